@@ -1,0 +1,73 @@
+cmake_minimum_required(VERSION 3.25)
+
+project(
+  hyservo
+  VERSION 0.1.0
+  DESCRIPTION "Simulation and saturated RISE control of valve-controlled hydraulic servo systems"
+  LANGUAGES CXX)
+
+option(HYSERVO_BUILD_TESTS "Build the test suite" ON)
+option(HYSERVO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+include(GNUInstallDirs)
+
+find_package(tomlplusplus 3 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+
+# Warnings for our own targets only (not exported to consumers).
+add_library(hyservo_warnings INTERFACE)
+target_compile_options(hyservo_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                                  -Wno-sign-conversion)
+if(HYSERVO_WARNINGS_AS_ERRORS)
+  target_compile_options(hyservo_warnings INTERFACE -Werror)
+endif()
+
+# The built-in default scenario is scenarios/consistent-case1.toml, compiled in.
+set(HYSERVO_DEFAULT_SCENARIO "${PROJECT_SOURCE_DIR}/scenarios/consistent-case1.toml")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${HYSERVO_DEFAULT_SCENARIO}")
+file(READ "${HYSERVO_DEFAULT_SCENARIO}" HYSERVO_DEFAULT_SCENARIO_TEXT)
+configure_file(cmake/default_scenario.cpp.in "${PROJECT_BINARY_DIR}/generated/default_scenario.cpp"
+               @ONLY)
+
+add_library(
+  hyservo
+  src/bound.cpp
+  src/controller.cpp
+  src/disturbance.cpp
+  src/output.cpp
+  src/parameters.cpp
+  src/plant.cpp
+  src/scenario.cpp
+  src/simulator.cpp
+  src/trajectory.cpp
+  "${PROJECT_BINARY_DIR}/generated/default_scenario.cpp")
+add_library(hyservo::hyservo ALIAS hyservo)
+target_include_directories(
+  hyservo PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
+                 "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+target_compile_features(hyservo PUBLIC cxx_std_20)
+target_link_libraries(
+  hyservo
+  PUBLIC nlohmann_json::nlohmann_json
+  PRIVATE tomlplusplus::tomlplusplus "$<BUILD_INTERFACE:hyservo_warnings>")
+set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_executable(hyservo_cli apps/main.cpp)
+set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
+target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
+
+include(cmake/install-rules.cmake)
+
+if(HYSERVO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

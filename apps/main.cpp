@@ -1,0 +1,223 @@
+// hyservo: a thin command-line front end over the library.
+//
+// Exit codes: 0 success, 2 bad usage or bad input, 1 a run that failed.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "hyservo/hyservo.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitRunFailed = 1;
+constexpr int kExitBadInput = 2;
+
+std::string cell(const json& v, double scale, const char* format) {
+  if (v.is_null()) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v.get<double>() * scale);
+  return buf;
+}
+
+/// One row per controller of a summary: the metrics people compare, in mm and V.
+void print_table(const std::vector<json>& summaries, std::ostream& os) {
+  char line[512];
+  std::snprintf(line, sizeof line, "%-22s %-6s %11s %11s %11s %11s %10s %9s %9s %s\n", "scenario",
+                "ctrl", "max|e| mm", "rms e mm", "final mm", "dist mm", "max|ucmd|V", "sat frac",
+                "1st sat s", "status");
+  os << line;
+  for (const json& s : summaries) {
+    for (const auto& [name, c] : s.at("controllers").items()) {
+      std::snprintf(line, sizeof line, "%-22s %-6s %11s %11s %11s %11s %10s %9s %9s %s\n",
+                    s.at("scenario").get<std::string>().c_str(), name.c_str(),
+                    cell(c.at("max_abs_error_m"), 1e3, "%.4g").c_str(),
+                    cell(c.at("rms_error_m"), 1e3, "%.4g").c_str(),
+                    cell(c.at("max_abs_error_final_m"), 1e3, "%.4g").c_str(),
+                    cell(c.at("max_abs_error_disturbance_m"), 1e3, "%.4g").c_str(),
+                    cell(c.at("max_abs_u_cmd_V"), 1.0, "%.4g").c_str(),
+                    cell(c.at("saturated_fraction"), 1.0, "%.3f").c_str(),
+                    cell(c.at("first_saturation_s"), 1.0, "%.4g").c_str(),
+                    c.at("completed").get<bool>() ? "ok" : "FAILED");
+      os << line;
+    }
+  }
+}
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+struct RunOptions {
+  std::string scenario;
+  std::string controllers;
+  std::string out;
+  int every = 1;
+  bool quiet = false;
+};
+
+int run_command(const RunOptions& o) {
+  hyservo::Scenario scenario;
+  try {
+    scenario = o.scenario.empty() ? hyservo::default_scenario() : hyservo::load_scenario(o.scenario);
+  } catch (const hyservo::ScenarioError& e) {
+    std::cerr << "hyservo run: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  std::vector<std::string> names =
+      o.controllers.empty() ? scenario.controllers : split_list(o.controllers);
+  std::vector<std::unique_ptr<hyservo::Controller>> controllers;
+  for (const auto& n : names) {
+    try {
+      controllers.push_back(hyservo::make_controller(scenario, n));
+    } catch (const std::exception& e) {
+      std::cerr << "hyservo run: --controller " << n << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
+  }
+  const fs::path out = o.out.empty() ? fs::path("results") / scenario.name : fs::path(o.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) {
+    std::cerr << "hyservo run: --out " << out.string() << ": cannot create folder: "
+              << ec.message() << "\n";
+    return kExitBadInput;
+  }
+
+  hyservo::SimulationConfig cfg = scenario.simulation;
+  cfg.record_every = o.every;
+  const hyservo::PlantModel plant = hyservo::make_plant(scenario);
+  if (scenario.srise) {
+    const auto b = hyservo::feedforward_bound(hyservo::nominal_theta(scenario), scenario.trajectory,
+                                              cfg.horizon_s, cfg.period_s, scenario.srise->gamma1);
+    if (b.u_bar_V > cfg.u_sat_V) {
+      std::cerr << "hyservo run: warning: " << scenario.name << ": the bound (13) fails: u_bar = "
+                << b.u_bar_V << " V > u_sat = " << cfg.u_sat_V
+                << " V, so SRISE's command is not guaranteed within the limit\n";
+    }
+  }
+
+  std::vector<hyservo::SimulationResult> results;
+  bool all_ok = true;
+  for (auto& c : controllers) {
+    hyservo::SimulationResult r;
+    try {
+      r = hyservo::simulate(plant, scenario.nominal_parameters, *c, scenario.trajectory,
+                            scenario.disturbance, cfg);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "hyservo run: " << scenario.source << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    if (!r.completed) {
+      all_ok = false;
+      std::cerr << "hyservo run: " << scenario.name << " / " << r.controller << ": " << r.failure
+                << "\n";
+    }
+    try {
+      hyservo::write_csv(out / (r.controller + ".csv"), r.series);
+    } catch (const std::exception& e) {
+      std::cerr << "hyservo run: " << e.what() << "\n";
+      return kExitRunFailed;
+    }
+    r.series = {};  // written; free the memory before the next run
+    results.push_back(std::move(r));
+  }
+  try {
+    hyservo::write_summary(out / "summary.json", scenario, results);
+  } catch (const std::exception& e) {
+    std::cerr << "hyservo run: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  if (!o.quiet) {
+    print_table({hyservo::summary_json(scenario, results)}, std::cout);
+    std::cout << "wrote " << (out / "summary.json").string() << " and "
+              << results.size() << " CSV file(s)\n";
+  }
+  return all_ok ? kExitOk : kExitRunFailed;
+}
+
+int table_command(const std::vector<std::string>& paths) {
+  std::vector<json> summaries;
+  for (const auto& p : paths) {
+    fs::path file = fs::is_directory(p) ? fs::path(p) / "summary.json" : fs::path(p);
+    std::ifstream in(file);
+    if (!in) {
+      std::cerr << "hyservo table: " << file.string() << ": cannot open\n";
+      return kExitBadInput;
+    }
+    try {
+      summaries.push_back(json::parse(in));
+      (void)summaries.back().at("controllers");
+    } catch (const std::exception& e) {
+      std::cerr << "hyservo table: " << file.string() << ": not a hyservo summary: " << e.what()
+                << "\n";
+      return kExitBadInput;
+    }
+  }
+  print_table(summaries, std::cout);
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"hyservo: simulate and control valve-controlled electro-hydraulic servo systems "
+               "(SRISE and RISE of Bai et al.)"};
+  app.set_version_flag("--version", std::string("hyservo ") + hyservo::kVersion);
+  app.require_subcommand(1);
+
+  RunOptions ro;
+  CLI::App* run = app.add_subcommand(
+      "run", "Run a scenario with its controllers; write DIR/<controller>.csv and DIR/summary.json");
+  run->add_option("scenario", ro.scenario,
+                  "Scenario TOML file (default: the built-in consistent Case 1)");
+  run->add_option("--controller", ro.controllers,
+                  "Comma-separated controllers to run (default: all the scenario defines)");
+  run->add_option("--out", ro.out, "Output folder (default: results/<scenario name>)");
+  run->add_option("--every", ro.every, "Store every N-th controller period in the CSV")
+      ->check(CLI::Range(1, 1000000));
+  run->add_flag("--quiet", ro.quiet, "Print no table");
+
+  std::vector<std::string> table_paths;
+  CLI::App* table = app.add_subcommand(
+      "table", "Print the metrics table of finished runs (summary.json files or their folders)");
+  table->add_option("summaries", table_paths, "summary.json files or folders holding one")
+      ->required();
+
+  CLI::App* print_default =
+      app.add_subcommand("default-scenario", "Print the built-in default scenario (TOML)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitBadInput;
+  }
+  try {
+    if (*run) return run_command(ro);
+    if (*table) return table_command(table_paths);
+    if (*print_default) {
+      std::cout << hyservo::default_scenario_text();
+      return kExitOk;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "hyservo: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  return kExitBadInput;
+}

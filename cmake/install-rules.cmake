@@ -1,0 +1,26 @@
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+install(DIRECTORY include/hyservo DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+install(
+  TARGETS hyservo
+  EXPORT hyservoTargets
+  ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}"
+  LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}"
+  RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+install(TARGETS hyservo_cli RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+install(DIRECTORY scenarios/ DESTINATION "${CMAKE_INSTALL_DATADIR}/hyservo/scenarios")
+
+set(HYSERVO_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/hyservo")
+install(
+  EXPORT hyservoTargets
+  NAMESPACE hyservo::
+  DESTINATION "${HYSERVO_CMAKE_DIR}")
+configure_package_config_file(cmake/hyservoConfig.cmake.in
+                              "${PROJECT_BINARY_DIR}/hyservoConfig.cmake"
+                              INSTALL_DESTINATION "${HYSERVO_CMAKE_DIR}")
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/hyservoConfigVersion.cmake"
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/hyservoConfig.cmake"
+              "${PROJECT_BINARY_DIR}/hyservoConfigVersion.cmake"
+        DESTINATION "${HYSERVO_CMAKE_DIR}")

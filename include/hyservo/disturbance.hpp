@@ -1,0 +1,51 @@
+// External force f(t) of (1) (m ÿ = P_L A − B ẏ − f) with its time derivative ḟ, which enters
+// δ(t) of (5).
+#pragma once
+
+#include <optional>
+#include <variant>
+#include <vector>
+
+namespace hyservo {
+
+struct DisturbanceSample {
+  double f_N = 0.0;
+  double df_N_per_s = 0.0;
+};
+
+/// Fig. 4, read as in paper-notes §2: f = a sin(ω (t − t0)) for t0 ≤ t ≤ t1, 0 elsewhere. The
+/// paper's case: a = 1000 N, ω = π rad/s, [t0, t1] = [10, 12] s (one full period).
+struct WindowSineDisturbance {
+  double amplitude_N = 1000.0;
+  double angular_frequency_rad_per_s = 3.14159265358979323846;
+  double start_s = 10.0;
+  double end_s = 12.0;
+  DisturbanceSample evaluate(double t_s) const noexcept;
+};
+
+/// f = value for t ≥ start_s (a step), 0 before.
+struct ConstantDisturbance {
+  double value_N = 0.0;
+  double start_s = 0.0;
+  DisturbanceSample evaluate(double t_s) const noexcept;
+};
+
+using DisturbanceComponent = std::variant<WindowSineDisturbance, ConstantDisturbance>;
+
+/// A sum of components; no components means f ≡ 0. Evaluation allocates nothing.
+class Disturbance {
+ public:
+  Disturbance() = default;
+  explicit Disturbance(std::vector<DisturbanceComponent> components)
+      : components_(std::move(components)) {}
+  DisturbanceSample evaluate(double t_s) const noexcept;
+  const std::vector<DisturbanceComponent>& components() const noexcept { return components_; }
+  /// The window [start, end] spanned by the window components, if any: the "disturbance window"
+  /// over which the metrics look at the error.
+  std::optional<std::pair<double, double>> window() const noexcept;
+
+ private:
+  std::vector<DisturbanceComponent> components_;
+};
+
+}  // namespace hyservo

@@ -1,0 +1,13 @@
+// Everything a user of the library may call.
+#pragma once
+
+#include "hyservo/bound.hpp"
+#include "hyservo/controller.hpp"
+#include "hyservo/disturbance.hpp"
+#include "hyservo/output.hpp"
+#include "hyservo/parameters.hpp"
+#include "hyservo/plant.hpp"
+#include "hyservo/scenario.hpp"
+#include "hyservo/simulator.hpp"
+#include "hyservo/trajectory.hpp"
+#include "hyservo/version.hpp"

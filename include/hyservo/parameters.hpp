@@ -1,0 +1,54 @@
+// Physical parameters of a valve-controlled hydraulic servo system and the lumped parameters
+// θ1, θ2, θ3 of the paper's design model (5).
+//
+// Paper: D. Bai, Z. Dong, P. Zhang, Z. Zhou, S. Pan, "Saturated RISE Control of Hydraulic Servo
+// System with Modeling Uncertainties". Equation numbers below are the paper's.
+#pragma once
+
+#include <string>
+
+namespace hyservo {
+
+/// Physical plant parameters, SI units throughout. Symbols as in (1)–(3) and (5).
+struct PlantParameters {
+  double mass_kg = 30.0;                        ///< m, inertial load
+  double viscous_friction_N_s_per_m = 4000.0;   ///< B
+  double area_m2 = 9e-4;                        ///< A, ram area
+  double total_volume_m3 = 7.96e-5;             ///< V_t, total control volume
+  double bulk_modulus_Pa = 700e6;               ///< β_e, effective bulk modulus
+  double flow_gain_m3_per_s_V = 1.18e-8;        ///< k_g = k_v k_u, linear flow gain of (3)
+  double leakage_m5_per_N_s = 9e-12;            ///< k_t = k_c + C_l, total flow-pressure coefficient
+  double supply_pressure_Pa = 21e6;             ///< P_s (orifice model and Assumption 1 only)
+  double return_pressure_Pa = 0.0;              ///< P_r (orifice model and Assumption 1 only)
+
+  /// Throws std::invalid_argument naming the first parameter that is out of its physical range.
+  void validate() const;
+};
+
+/// The paper's table (Section V) as printed, with k_g read as a linear flow gain in m³/(s·V)
+/// (paper-notes §1: the printed unit is that of a square-root flow gain). P_s, P_r are not in the
+/// table; the defaults above are a common industrial supply (21 MPa) and an ideal return.
+PlantParameters paper_table_parameters();
+
+/// θ = [θ1, θ2, θ3] of (5), in volts: θ1 [V·s³/m], θ2 [V·s/m], θ3 [V·s²/m].
+struct Theta {
+  double theta1 = 0.0;  ///< m V_t / (4 A k_g β_e)
+  double theta2 = 0.0;  ///< A/k_g + k_t B/(A k_g)
+  double theta3 = 0.0;  ///< k_t m/(A k_g) + B V_t/(4 A k_g β_e)
+};
+
+/// θ of (5) from physical parameters. Every θi is proportional to 1/k_g.
+Theta theta_from(const PlantParameters& p) noexcept;
+
+/// Hydraulic natural frequency ω_h = sqrt(4 β_e A² / (V_t m)) [rad/s] (≈ 975 rad/s for the table).
+double hydraulic_natural_frequency_rad_per_s(const PlantParameters& p) noexcept;
+
+/// Natural frequency and damping of the design model's second-order part θ1 s² + θ3 s + θ2:
+/// ω_n = sqrt(θ2/θ1), ζ = θ3 / (2 sqrt(θ1 θ2)). Independent of k_g.
+struct DesignModelModes {
+  double natural_frequency_rad_per_s = 0.0;
+  double damping_ratio = 0.0;
+};
+DesignModelModes design_model_modes(const Theta& theta) noexcept;
+
+}  // namespace hyservo

@@ -1,0 +1,79 @@
+// Scenario files: TOML documents that say everything a run needs (plant, nominal model,
+// trajectory, disturbance, simulation settings, controllers and their gains). The format is
+// documented in docs/scenarios.md; the shipped ones are in scenarios/.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hyservo/controller.hpp"
+#include "hyservo/disturbance.hpp"
+#include "hyservo/parameters.hpp"
+#include "hyservo/plant.hpp"
+#include "hyservo/simulator.hpp"
+#include "hyservo/trajectory.hpp"
+
+namespace hyservo {
+
+/// A scenario that cannot be used. what() reads "FILE:LINE:COLUMN: KEY = VALUE: problem,
+/// expected ...".
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Consistent reading of the valve gain (paper-notes §3): the plant's k_g is replaced by the one
+/// that makes (13) hold with equality for a reference trajectory, u_sat and γ1.
+struct FlowGainSizing {
+  double table_flow_gain_m3_per_s_V = 0.0;  ///< k_g as written in [plant]
+  double sized_flow_gain_m3_per_s_V = 0.0;  ///< k_g the plant runs with
+  double u_sat_V = 0.0;
+  double gamma1_V = 0.0;
+  double horizon_s = 0.0;
+  double sample_period_s = 0.0;
+  Trajectory trajectory;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source;  ///< file the scenario came from (or "<built-in>")
+  std::string plant_model = "linear";
+  PlantParameters true_parameters;
+  PlantParameters nominal_parameters;
+  std::optional<FlowGainSizing> flow_gain_sizing;
+  /// Factor applied to the gains that turn errors into volts (kr1, β of SRISE and RISE); 1 unless
+  /// [controllers] volt_gains_follow_flow_gain = true, where it is k_g,table / k_g,sized.
+  double volt_gain_scale = 1.0;
+  SimulationConfig simulation;
+  Trajectory trajectory;
+  Disturbance disturbance;
+  std::optional<SriseGains> srise;  ///< as run (scaled)
+  std::optional<RiseGains> rise;    ///< as run (scaled)
+  /// Names of the controllers the scenario defines, in file order.
+  std::vector<std::string> controllers;
+};
+
+/// Parses a scenario from TOML text; `source_name` is used in error messages.
+Scenario parse_scenario(std::string_view toml_text, const std::string& source_name);
+/// Reads and parses a scenario file. Throws ScenarioError (including for an unreadable file).
+Scenario load_scenario(const std::filesystem::path& path);
+/// The built-in default: scenarios/consistent-case1.toml, compiled in.
+Scenario default_scenario();
+std::string_view default_scenario_text() noexcept;
+
+PlantModel make_plant(const Scenario& s);
+/// Theta of the nominal parameters.
+Theta nominal_theta(const Scenario& s) noexcept;
+/// Throws ScenarioError if the scenario does not define `name`.
+std::unique_ptr<Controller> make_controller(const Scenario& s, std::string_view name);
+
+/// Names of the controllers this build knows.
+std::vector<std::string> known_controllers();
+
+}  // namespace hyservo

@@ -1,0 +1,162 @@
+#include "hyservo/output.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <unistd.h>
+
+#include "hyservo/bound.hpp"
+#include "hyservo/version.hpp"
+
+namespace hyservo {
+namespace {
+
+using nlohmann::json;
+
+json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+json plant_json(const PlantParameters& p) {
+  return json{{"mass_kg", p.mass_kg},
+              {"viscous_friction_N_s_per_m", p.viscous_friction_N_s_per_m},
+              {"area_m2", p.area_m2},
+              {"total_volume_m3", p.total_volume_m3},
+              {"bulk_modulus_Pa", p.bulk_modulus_Pa},
+              {"flow_gain_m3_per_s_V", p.flow_gain_m3_per_s_V},
+              {"leakage_m5_per_N_s", p.leakage_m5_per_N_s},
+              {"supply_pressure_Pa", p.supply_pressure_Pa},
+              {"return_pressure_Pa", p.return_pressure_Pa}};
+}
+
+json theta_json(const Theta& t) {
+  return json{{"theta1_V_s3_per_m", t.theta1},
+              {"theta2_V_s_per_m", t.theta2},
+              {"theta3_V_s2_per_m", t.theta3}};
+}
+
+json metrics_json(const Metrics& m) {
+  return json{{"max_abs_error_m", m.max_abs_error_m},
+              {"rms_error_m", m.rms_error_m},
+              {"max_abs_error_final_m", m.max_abs_error_final_m},
+              {"max_abs_error_disturbance_m", optional_number(m.max_abs_error_disturbance_m)},
+              {"max_abs_u_cmd_V", m.max_abs_u_cmd_V},
+              {"max_abs_u_V", m.max_abs_u_V},
+              {"saturated_fraction", m.saturated_fraction},
+              {"first_saturation_s", optional_number(m.first_saturation_s)},
+              {"periods", m.periods}};
+}
+
+}  // namespace
+
+std::string to_csv(const TimeSeries& series) {
+  std::string out;
+  for (std::size_t i = 0; i < series.names.size(); ++i) {
+    if (i) out += ',';
+    out += series.names[i];
+  }
+  out += '\n';
+  const std::size_t rows = series.rows();
+  out.reserve(out.size() + rows * series.names.size() * 14);
+  char buf[32];
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t c = 0; c < series.columns.size(); ++c) {
+      if (c) out += ',';
+      const auto res = std::to_chars(buf, buf + sizeof buf, series.columns[c][r]);
+      out.append(buf, res.ptr);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::string& contents) {
+  const std::filesystem::path tmp =
+      path.parent_path() / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing");
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    out.flush();
+    if (!out) {
+      out.close();
+      std::filesystem::remove(tmp);
+      throw std::runtime_error(path.string() + ": write failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp);
+    throw std::runtime_error(path.string() + ": cannot rename into place: " + ec.message());
+  }
+}
+
+void write_csv(const std::filesystem::path& path, const TimeSeries& series) {
+  write_file_atomically(path, to_csv(series));
+}
+
+json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs) {
+  json j;
+  j["hyservo_version"] = kVersion;
+  j["scenario"] = s.name;
+  j["description"] = s.description;
+  j["source"] = s.source;
+  j["plant_model"] = s.plant_model;
+  j["parameters"] = {{"true", plant_json(s.true_parameters)},
+                     {"nominal", plant_json(s.nominal_parameters)},
+                     {"theta_true", theta_json(theta_from(s.true_parameters))},
+                     {"theta_nominal", theta_json(nominal_theta(s))},
+                     {"hydraulic_natural_frequency_rad_per_s",
+                      hydraulic_natural_frequency_rad_per_s(s.true_parameters)}};
+  if (s.flow_gain_sizing) {
+    const FlowGainSizing& g = *s.flow_gain_sizing;
+    j["flow_gain_sizing"] = {{"table_flow_gain_m3_per_s_V", g.table_flow_gain_m3_per_s_V},
+                             {"sized_flow_gain_m3_per_s_V", g.sized_flow_gain_m3_per_s_V},
+                             {"factor", g.sized_flow_gain_m3_per_s_V / g.table_flow_gain_m3_per_s_V},
+                             {"u_sat_V", g.u_sat_V},
+                             {"gamma1_V", g.gamma1_V},
+                             {"horizon_s", g.horizon_s}};
+  }
+  j["volt_gain_scale"] = s.volt_gain_scale;
+  const SimulationConfig& c = s.simulation;
+  j["simulation"] = {{"period_s", c.period_s},
+                     {"horizon_s", c.horizon_s},
+                     {"u_sat_V", c.u_sat_V},
+                     {"acceleration", c.acceleration == AccelerationMeasurement::true_state
+                                          ? "true"
+                                          : "from_pressure"}};
+  json controllers = json::object();
+  for (const SimulationResult& r : runs) {
+    json cj;
+    if (r.controller == "srise" && s.srise) {
+      const SriseGains& g = *s.srise;
+      cj["gains"] = {{"k1", g.k1},   {"k2", g.k2},     {"k3", g.k3},        {"kr1", g.kr1},
+                     {"kr2", g.kr2}, {"beta", g.beta}, {"gamma1", g.gamma1}};
+      const FeedforwardBound b = feedforward_bound(nominal_theta(s), s.trajectory, c.horizon_s,
+                                                   c.period_s, g.gamma1);
+      cj["bound13"] = {{"u_bar_V", b.u_bar_V},
+                       {"sum_of_suprema_V", b.sum_of_suprema_V},
+                       {"max_abs_feedforward_V", b.max_abs_feedforward_V},
+                       {"holds", b.u_bar_V <= c.u_sat_V}};
+    } else if (r.controller == "rise" && s.rise) {
+      const RiseGains& g = *s.rise;
+      cj["gains"] = {{"k1", g.k1}, {"k2", g.k2}, {"k3", g.k3}, {"kr1", g.kr1}, {"beta", g.beta}};
+    }
+    cj["substeps"] = r.substeps;
+    cj["completed"] = r.completed;
+    cj["failure"] = r.completed ? json(nullptr) : json(r.failure);
+    cj.update(metrics_json(r.metrics));
+    controllers[r.controller] = cj;
+  }
+  j["controllers"] = controllers;
+  return j;
+}
+
+void write_summary(const std::filesystem::path& path, const Scenario& s,
+                   const std::vector<SimulationResult>& runs) {
+  write_file_atomically(path, summary_json(s, runs).dump(2) + "\n");
+}
+
+}  // namespace hyservo

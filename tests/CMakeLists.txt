@@ -1,0 +1,46 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+option(HYSERVO_SANITIZED "The build uses sanitizers (the malloc-counting guard is then skipped)" OFF)
+
+add_library(hyservo_test_support STATIC malloc_counter.cpp)
+target_include_directories(hyservo_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(hyservo_test_support PUBLIC hyservo::hyservo GTest::gtest)
+if(HYSERVO_SANITIZED)
+  target_compile_definitions(hyservo_test_support PUBLIC HYSERVO_SANITIZED=1)
+endif()
+
+set(HYSERVO_TESTS
+    test_parameters
+    test_plant
+    test_trajectory
+    test_disturbance
+    test_controller
+    test_simulator
+    test_scenario
+    test_reference_traces)
+foreach(t IN LISTS HYSERVO_TESTS)
+  add_executable(${t} ${t}.cpp)
+  target_link_libraries(${t} PRIVATE hyservo_test_support GTest::gtest_main hyservo_warnings)
+  target_compile_definitions(
+    ${t} PRIVATE HYSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                 HYSERVO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# The command-line tool end to end: exit codes, files written, messages.
+add_test(NAME cli_end_to_end
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" "$<TARGET_FILE:hyservo_cli>"
+                 "${PROJECT_SOURCE_DIR}")
+set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 600)
+
+# find_package(hyservo) works after cmake --install: install into a scratch prefix and build a
+# small consumer against it.
+if(NOT HYSERVO_SANITIZED)
+  add_test(NAME package_consumer
+           COMMAND "${CMAKE_COMMAND}" -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                   -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test -P
+                   "${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake")
+  set_tests_properties(package_consumer PROPERTIES TIMEOUT 600)
+endif()

@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# End-to-end test of the hyservo command: exit codes, files written, messages.
+#   cli_test.sh PATH/TO/hyservo SOURCE_DIR
+set -u
+bin="$1"
+src="$2"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+passes=0
+
+check() {  # check DESCRIPTION COMMAND...: the command must succeed
+  local what="$1"
+  shift
+  if "$@"; then
+    passes=$((passes + 1))
+  else
+    echo "FAIL: $what"
+    failures=$((failures + 1))
+  fi
+}
+
+expect_exit() {  # expect_exit CODE DESCRIPTION COMMAND...; stdout+stderr in $tmp/out
+  local code="$1" what="$2"
+  shift 2
+  "$@" >"$tmp/out" 2>&1
+  local got=$?
+  if [ "$got" -ne "$code" ]; then
+    echo "FAIL: $what: exit $got, expected $code"
+    sed 's/^/    /' "$tmp/out" | head -20
+    failures=$((failures + 1))
+  else
+    passes=$((passes + 1))
+  fi
+}
+
+expect_exit 0 "--version" "$bin" --version
+check "--version prints the version" grep -q "^hyservo [0-9]" "$tmp/out"
+expect_exit 0 "--help" "$bin" --help
+check "--help lists run" grep -q "run" "$tmp/out"
+expect_exit 0 "run --help" "$bin" run --help
+check "run --help names --controller" grep -q -- "--controller" "$tmp/out"
+expect_exit 0 "table --help" "$bin" table --help
+expect_exit 2 "no subcommand" "$bin"
+expect_exit 2 "unknown option" "$bin" run --bogus
+
+# The built-in default (consistent Case 1) writes a CSV per controller, a summary and a table.
+expect_exit 0 "run with no scenario" "$bin" run --out "$tmp/default"
+check "table printed" grep -q "consistent-case1 .*srise" "$tmp/out"
+for f in srise.csv rise.csv summary.json; do
+  check "default run wrote $f" test -s "$tmp/default/$f"
+done
+check "CSV header" grep -q "^time_s,x1d_m,x1_m,x2_m_per_s,x3_m_per_s2,z1_m,u_cmd_V,u_V,f_N,pL_Pa,tanh_zf,tanh_v$" "$tmp/default/srise.csv"
+check "RISE CSV has its integral" grep -q "rise_integral_V$" "$tmp/default/rise.csv"
+check "CSV has every period" test "$(wc -l <"$tmp/default/srise.csv")" -eq 100002
+for key in max_abs_error_m rms_error_m max_abs_error_final_m max_abs_error_disturbance_m \
+  max_abs_u_cmd_V saturated_fraction first_saturation_s theta_nominal; do
+  check "summary has $key" grep -q "\"$key\"" "$tmp/default/summary.json"
+done
+
+# Every shipped scenario runs; --controller picks; --every decimates.
+for s in paper-case1 paper-case2 consistent-case1 consistent-case2; do
+  expect_exit 0 "run $s" "$bin" run "$src/scenarios/$s.toml" --out "$tmp/$s" --quiet
+  check "$s summary" test -s "$tmp/$s/summary.json"
+done
+check "paper-case1 warns that (13) fails" grep -q "bound (13) fails" "$tmp/out" || true
+expect_exit 0 "run paper-case1 srise only" "$bin" run "$src/scenarios/paper-case1.toml" --controller srise --every 100 --out "$tmp/only"
+check "bound warning on the printed case" grep -q "the bound (13) fails: u_bar = 492" "$tmp/out"
+check "only srise written" test ! -e "$tmp/only/rise.csv"
+check "decimated CSV" test "$(wc -l <"$tmp/only/srise.csv")" -eq 1002
+expect_exit 0 "table of finished runs" "$bin" table "$tmp/paper-case1" "$tmp/consistent-case2/summary.json"
+check "table lists both" grep -q "consistent-case2" "$tmp/out"
+
+# Bad input: exit 2 and a message that names the problem.
+sed 's/^mass_kg = 30.0/mass_kgs = 30.0/' "$src/scenarios/consistent-case1.toml" >"$tmp/bad-key.toml"
+expect_exit 2 "unknown key" "$bin" run "$tmp/bad-key.toml" --out "$tmp/bad"
+check "message names file, line, key" grep -q "bad-key.toml:13:1: plant.mass_kgs: unknown key; did you mean 'mass_kg'" "$tmp/out"
+sed 's/^u_sat_V = 0.8 /u_sat_V = -1 /' "$src/scenarios/consistent-case1.toml" >"$tmp/bad-range.toml"
+expect_exit 2 "out of range" "$bin" run "$tmp/bad-range.toml" --out "$tmp/bad"
+check "message names key, value, range" grep -q "simulation.u_sat_V = -1: out of range, expected > 0 V" "$tmp/out"
+expect_exit 2 "missing file" "$bin" run "$tmp/nope.toml"
+check "message names the file" grep -q "nope.toml: cannot open" "$tmp/out"
+expect_exit 2 "unknown controller" "$bin" run --controller pid --out "$tmp/bad"
+check "message names the controller" grep -q "pid" "$tmp/out"
+check "nothing written for bad input" test ! -e "$tmp/bad/summary.json"
+
+# A run that fails (orifice plant leaves its pressure envelope): exit 1, files still written,
+# the summary says what stopped it.
+sed -e 's/^model = "linear" /model = "orifice"/' -e 's/^leakage_m5_per_N_s = 9e-12 .*/&\nsupply_pressure_Pa = 1.0e6/' \
+  "$src/scenarios/consistent-case1.toml" >"$tmp/fails.toml"
+expect_exit 1 "failing run" "$bin" run "$tmp/fails.toml" --out "$tmp/fails" --quiet
+check "failure reported" grep -q "Assumption 1" "$tmp/out"
+check "summary written for failed run" grep -q '"completed": false' "$tmp/fails/summary.json"
+check "CSV written for failed run" test -s "$tmp/fails/srise.csv"
+
+echo "$passes passed, $failures failed"
+[ "$failures" -eq 0 ]

@@ -1,0 +1,181 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "hyservo/bound.hpp"
+#include "hyservo/scenario.hpp"
+
+using namespace hyservo;
+
+namespace {
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+const std::string kDir = std::string(HYSERVO_SOURCE_DIR) + "/scenarios/";
+
+// The message of the ScenarioError that parsing `text` throws.
+std::string error_of(const std::string& text) {
+  try {
+    parse_scenario(text, "bad.toml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no error for:\n" << text;
+  return {};
+}
+
+// The consistent Case 1 with one line replaced (or appended when `from` is empty).
+std::string variant(const std::string& from, const std::string& to) {
+  std::string s = read(kDir + "consistent-case1.toml");
+  if (from.empty()) return s + to;
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return s.replace(pos, from.size(), to);
+}
+
+}  // namespace
+
+TEST(Scenario, ShippedScenariosParse) {
+  for (const std::string name : {"paper-case1", "paper-case2", "consistent-case1", "consistent-case2"}) {
+    const Scenario s = load_scenario(kDir + name + ".toml");
+    EXPECT_EQ(s.name, name);
+    EXPECT_TRUE(s.srise && s.rise) << name;
+    EXPECT_EQ(s.controllers, (std::vector<std::string>{"srise", "rise"}));
+    EXPECT_DOUBLE_EQ(s.simulation.period_s, 2e-4);
+    EXPECT_DOUBLE_EQ(s.simulation.horizon_s, 20.0);
+  }
+}
+
+TEST(Scenario, PaperCasesAsPrinted) {
+  const Scenario c1 = load_scenario(kDir + "paper-case1.toml");
+  EXPECT_DOUBLE_EQ(c1.true_parameters.flow_gain_m3_per_s_V, 1.18e-8);
+  EXPECT_DOUBLE_EQ(c1.simulation.u_sat_V, 0.8);
+  EXPECT_DOUBLE_EQ(c1.srise->gamma1, 0.7);
+  EXPECT_DOUBLE_EQ(c1.srise->kr1, 20.0);
+  EXPECT_DOUBLE_EQ(c1.rise->beta, 0.05);
+  EXPECT_EQ(c1.volt_gain_scale, 1.0);
+  const Scenario c2 = load_scenario(kDir + "paper-case2.toml");
+  EXPECT_DOUBLE_EQ(c2.simulation.u_sat_V, 0.6);
+  EXPECT_DOUBLE_EQ(c2.srise->gamma1, 0.6);
+  EXPECT_TRUE(std::holds_alternative<PointToPointTrajectory>(c2.trajectory));
+  // (13) for the printed Case 1: ū ≈ 4.9·10³ V (paper-notes §3).
+  const FeedforwardBound b = feedforward_bound(nominal_theta(c1), c1.trajectory, 20.0, 2e-4, 0.7);
+  EXPECT_NEAR(b.u_bar_V, 4.92e3, 0.02e3);
+  EXPECT_GT(b.u_bar_V, c1.simulation.u_sat_V);
+}
+
+// k_g of the consistent reading is computed, not pasted: ≈ 1.18e-8 · 4.9e4 ≈ 5.8e-4, and with
+// it (13) holds with equality for Case 1.
+TEST(Scenario, ConsistentFlowGainIsSizedByBound13) {
+  const Scenario s = load_scenario(kDir + "consistent-case1.toml");
+  ASSERT_TRUE(s.flow_gain_sizing);
+  EXPECT_NEAR(s.true_parameters.flow_gain_m3_per_s_V, 5.8e-4, 0.1e-4);
+  EXPECT_EQ(s.nominal_parameters.flow_gain_m3_per_s_V, s.true_parameters.flow_gain_m3_per_s_V);
+  const FeedforwardBound b =
+      feedforward_bound(nominal_theta(s), s.trajectory, 20.0, 2e-4, s.srise->gamma1);
+  EXPECT_NEAR(b.u_bar_V, 0.8, 1e-12);
+  // Volt gains follow: kr1 and β times k_g,table / k_g,sized; rate gains untouched.
+  const double scale = 1.18e-8 / s.true_parameters.flow_gain_m3_per_s_V;
+  EXPECT_DOUBLE_EQ(s.volt_gain_scale, scale);
+  EXPECT_DOUBLE_EQ(s.srise->kr1, 20.0 * scale);
+  EXPECT_DOUBLE_EQ(s.srise->beta, 0.05 * scale);
+  EXPECT_DOUBLE_EQ(s.rise->kr1, 20.0 * scale);
+  EXPECT_DOUBLE_EQ(s.srise->k1, 50.0);
+  EXPECT_DOUBLE_EQ(s.srise->kr2, 10.0);
+  EXPECT_DOUBLE_EQ(s.srise->gamma1, 0.7);
+  // Case 2 runs the same plant.
+  const Scenario s2 = load_scenario(kDir + "consistent-case2.toml");
+  EXPECT_EQ(s2.true_parameters.flow_gain_m3_per_s_V, s.true_parameters.flow_gain_m3_per_s_V);
+}
+
+TEST(Scenario, BuiltInDefaultIsConsistentCase1) {
+  EXPECT_EQ(std::string(default_scenario_text()), read(kDir + "consistent-case1.toml"));
+  EXPECT_EQ(default_scenario().name, "consistent-case1");
+}
+
+TEST(Scenario, UnknownKeyNamesFileLineKeyAndSuggestion) {
+  const std::string msg = error_of(variant("mass_kg = 30.0", "mass_kgs = 30.0"));
+  EXPECT_NE(msg.find("bad.toml:13:1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("plant.mass_kgs"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("unknown key"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("did you mean 'mass_kg'"), std::string::npos) << msg;
+}
+
+TEST(Scenario, OutOfRangeValueNamesKeyValueAndRange) {
+  const std::string msg = error_of(variant("bulk_modulus_Pa = 700e6", "bulk_modulus_Pa = -5"));
+  EXPECT_NE(msg.find("plant.bulk_modulus_Pa = -5"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("> 0 Pa"), std::string::npos) << msg;
+  EXPECT_TRUE(std::regex_search(msg, std::regex("bad\\.toml:[0-9]+:[0-9]+:"))) << msg;
+}
+
+TEST(Scenario, WrongTypeMissingKeyAndBadChoice) {
+  std::string msg = error_of(variant("k1 = 50.0", "k1 = \"fifty\""));
+  EXPECT_NE(msg.find("controllers.srise.k1 = \"fifty\" (a string): expected a number"),
+            std::string::npos)
+      << msg;
+  msg = error_of(variant("area_m2 = 9e-4", ""));
+  EXPECT_NE(msg.find("required key 'area_m2' is missing"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("[plant]"), std::string::npos) << msg;
+  msg = error_of(variant("model = \"linear\"", "model = \"cubic\""));
+  EXPECT_NE(msg.find("plant.model = \"cubic\": expected one of \"linear\", \"orifice\""),
+            std::string::npos)
+      << msg;
+  msg = error_of(variant("acceleration = \"true\"", "acceleration = true"));
+  EXPECT_NE(msg.find("simulation.acceleration"), std::string::npos) << msg;
+}
+
+TEST(Scenario, PhysicalAndControlSanity) {
+  std::string msg = error_of(variant("gamma1 = 0.7", "gamma1 = 0.9"));
+  EXPECT_NE(msg.find("controllers.srise.gamma1 = 0.9: expected <= simulation.u_sat_V = 0.8"),
+            std::string::npos)
+      << msg;
+  msg = error_of(variant("\nperiod_s = 2e-4", "\nperiod_s = 0.0"));
+  EXPECT_NE(msg.find("simulation.period_s = 0"), std::string::npos) << msg;
+  msg = error_of(variant("kr2 = 10.0", "kr2 = 0"));
+  EXPECT_NE(msg.find("controllers.srise.kr2 = 0: out of range, expected > 0"), std::string::npos)
+      << msg;
+  msg = error_of(variant("", "\n[controllers.pid]\nkp = 1.0\n"));
+  EXPECT_NE(msg.find("controllers.pid"), std::string::npos) << msg;
+  msg = error_of(variant("gamma1_V = 0.7", "gamma1_V = 0.8"));
+  EXPECT_NE(msg.find("gamma1_V"), std::string::npos) << msg;
+  msg = error_of(variant("", "\n[nominal]\nreturn_pressure_Pa = 30e6\n"));
+  EXPECT_NE(msg.find("nominal.return_pressure_Pa = 30000000: expected < supply_pressure_Pa"),
+            std::string::npos)
+      << msg;
+}
+
+TEST(Scenario, SyntaxErrorHasLine) {
+  const std::string msg = error_of("name = \"x\"\n[plant\nmass_kg = 3\n");
+  EXPECT_NE(msg.find("bad.toml:2:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("TOML syntax error"), std::string::npos) << msg;
+}
+
+TEST(Scenario, NominalOverridesOnlyWhatItNames) {
+  const Scenario s =
+      parse_scenario(variant("", "\n[nominal]\nmass_kg = 36.0\n"), "nominal.toml");
+  EXPECT_EQ(s.nominal_parameters.mass_kg, 36.0);
+  EXPECT_EQ(s.true_parameters.mass_kg, 30.0);
+  EXPECT_EQ(s.nominal_parameters.flow_gain_m3_per_s_V, s.true_parameters.flow_gain_m3_per_s_V);
+}
+
+TEST(Scenario, MissingFileAndUndefinedController) {
+  EXPECT_THROW(load_scenario("/nonexistent/x.toml"), ScenarioError);
+  std::string text = read(kDir + "consistent-case1.toml");
+  text = text.substr(0, text.find("[controllers.rise]"));
+  const Scenario s = parse_scenario(text, "srise-only.toml");
+  EXPECT_EQ(s.controllers, std::vector<std::string>{"srise"});
+  try {
+    make_controller(s, "rise");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("it defines: srise"), std::string::npos) << e.what();
+  }
+}

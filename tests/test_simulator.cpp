@@ -1,0 +1,225 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "hyservo/bound.hpp"
+#include "hyservo/scenario.hpp"
+#include "hyservo/simulator.hpp"
+
+using namespace hyservo;
+
+namespace {
+
+Scenario shipped(const std::string& name) {
+  return load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/" + name + ".toml");
+}
+
+SimulationResult run(const Scenario& s, const std::string& controller, SimulationConfig cfg) {
+  auto c = make_controller(s, controller);
+  return simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
+}
+
+double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double m = 0;
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) m = std::max(m, std::fabs(a[i] - b[i]));
+  return m;
+}
+
+}  // namespace
+
+TEST(Simulator, DefaultSubstepsFromHydraulicFrequency) {
+  EXPECT_EQ(default_substeps(paper_table_parameters(), 2e-4), 4);  // 2e-4·974.6/0.05 = 3.9
+  EXPECT_EQ(default_substeps(paper_table_parameters(), 1e-5), 1);
+  PlantParameters stiff = paper_table_parameters();
+  stiff.bulk_modulus_Pa *= 4;  // ω_h doubles
+  EXPECT_EQ(default_substeps(stiff, 2e-4), 8);
+}
+
+// The default substeps are converged: the error trace differs from a run with 16× the
+// substeps by less than 1e-9 m (a thousandth of a micrometre), for both controllers.
+TEST(Simulator, DefaultSubstepsAreConverged) {
+  const Scenario s = shipped("consistent-case1");
+  for (const std::string ctrl : {"srise", "rise"}) {
+    SimulationConfig cfg = s.simulation;
+    cfg.record_every = 50;
+    const SimulationResult a = run(s, ctrl, cfg);
+    ASSERT_EQ(a.substeps, 4);
+    cfg.substeps = 4 * 16;
+    const SimulationResult b = run(s, ctrl, cfg);
+    const double d = max_abs_diff(a.series.signal("z1_m"), b.series.signal("z1_m"));
+    EXPECT_LT(d, 1e-9) << ctrl;
+    EXPECT_LT(d, 1e-4 * a.metrics.max_abs_error_m) << ctrl;
+  }
+}
+
+// Halving the controller period converges (explicit Euler in the controller, ZOH: first order):
+// successive differences of the error trace shrink by about 2.
+TEST(Simulator, HalvingControllerPeriodConverges) {
+  Scenario s = shipped("consistent-case1");
+  std::vector<std::vector<double>> traces;
+  for (double T : {8e-4, 4e-4, 2e-4, 1e-4}) {
+    SimulationConfig cfg = s.simulation;
+    cfg.period_s = T;
+    cfg.horizon_s = 13.0;
+    cfg.record_every = static_cast<int>(std::lround(0.05 / T));
+    Scenario st = s;
+    st.simulation = cfg;
+    traces.push_back(run(st, "srise", cfg).series.signal("z1_m"));
+  }
+  const double d1 = max_abs_diff(traces[0], traces[1]);
+  const double d2 = max_abs_diff(traces[1], traces[2]);
+  const double d3 = max_abs_diff(traces[2], traces[3]);
+  EXPECT_GT(d1 / d2, 1.6) << d1 << " " << d2 << " " << d3;
+  EXPECT_GT(d2 / d3, 1.6) << d1 << " " << d2 << " " << d3;
+  EXPECT_LT(d3, 0.05 * *std::max_element(traces[3].begin(), traces[3].end(),
+                                          [](double a, double b) { return std::fabs(a) < std::fabs(b); }) +
+                    1e-12);
+}
+
+// (13): |u_cmd| ≤ ū at every sample, for the printed and the consistent Case 1.
+TEST(Simulator, SriseCommandWithinBound13AtEverySample) {
+  for (const std::string name : {"consistent-case1", "paper-case1", "consistent-case2"}) {
+    const Scenario s = shipped(name);
+    const FeedforwardBound b = feedforward_bound(nominal_theta(s), s.trajectory,
+                                                 s.simulation.horizon_s, s.simulation.period_s,
+                                                 s.srise->gamma1);
+    const SimulationResult r = run(s, "srise", s.simulation);
+    const auto& u = r.series.signal("u_cmd_V");
+    ASSERT_EQ(u.size(), 100001u);
+    for (std::size_t k = 0; k < u.size(); ++k) {
+      ASSERT_LE(std::fabs(u[k]), b.u_bar_V) << name << " at sample " << k;
+    }
+  }
+}
+
+TEST(Simulator, ConsistentCase1SriseNeverAboveUsat) {
+  const Scenario s = shipped("consistent-case1");
+  const SimulationResult r = run(s, "srise", s.simulation);
+  EXPECT_TRUE(r.completed);
+  EXPECT_LE(r.metrics.max_abs_u_cmd_V, s.simulation.u_sat_V);
+  EXPECT_EQ(r.metrics.saturated_fraction, 0.0);
+  EXPECT_FALSE(r.metrics.first_saturation_s.has_value());
+  for (double u : r.series.signal("u_cmd_V")) ASSERT_LE(std::fabs(u), s.simulation.u_sat_V);
+}
+
+// Metrics are accumulated during the run; recomputed here from the full-rate series.
+TEST(Simulator, MetricsAgreeWithTheSeries) {
+  const Scenario s = shipped("paper-case1");
+  const SimulationResult r = run(s, "rise", s.simulation);
+  const auto& t = r.series.signal("time_s");
+  const auto& z = r.series.signal("z1_m");
+  const auto& u = r.series.signal("u_cmd_V");
+  double mx = 0, sq = 0, fin = 0, dist = 0, umax = 0;
+  long sat = 0;
+  double first = -1;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    mx = std::max(mx, std::fabs(z[k]));
+    sq += z[k] * z[k];
+    if (t[k] >= 15.0) fin = std::max(fin, std::fabs(z[k]));
+    if (t[k] >= 10.0 && t[k] <= 12.5) dist = std::max(dist, std::fabs(z[k]));
+    umax = std::max(umax, std::fabs(u[k]));
+    if (std::fabs(u[k]) > 0.8) {
+      ++sat;
+      if (first < 0) first = t[k];
+    }
+  }
+  const Metrics& m = r.metrics;
+  EXPECT_EQ(m.periods, static_cast<long>(t.size()));
+  EXPECT_DOUBLE_EQ(m.max_abs_error_m, mx);
+  EXPECT_NEAR(m.rms_error_m, std::sqrt(sq / t.size()), 1e-12 * mx);
+  EXPECT_DOUBLE_EQ(m.max_abs_error_final_m, fin);
+  EXPECT_DOUBLE_EQ(*m.max_abs_error_disturbance_m, dist);
+  EXPECT_DOUBLE_EQ(m.max_abs_u_cmd_V, umax);
+  EXPECT_DOUBLE_EQ(m.saturated_fraction, static_cast<double>(sat) / t.size());
+  ASSERT_TRUE(m.first_saturation_s.has_value());
+  EXPECT_DOUBLE_EQ(*m.first_saturation_s, first);
+  // The applied input is the clipped command.
+  const auto& ua = r.series.signal("u_V");
+  for (std::size_t k = 0; k < t.size(); ++k) ASSERT_EQ(ua[k], std::clamp(u[k], -0.8, 0.8));
+}
+
+TEST(Simulator, RunsAreBitwiseReproducible) {
+  const Scenario s = shipped("consistent-case2");
+  SimulationConfig cfg = s.simulation;
+  cfg.horizon_s = 12.0;
+  const SimulationResult a = run(s, "srise", cfg), b = run(s, "srise", cfg);
+  ASSERT_EQ(a.series.names, b.series.names);
+  for (std::size_t i = 0; i < a.series.columns.size(); ++i) {
+    EXPECT_TRUE(a.series.columns[i] == b.series.columns[i]) << a.series.names[i];
+  }
+}
+
+// With f = 0 and nominal = true, the pressure-based acceleration is the true one.
+TEST(Simulator, FromPressureEqualsTrueAccelerationWithoutForce) {
+  Scenario s = shipped("consistent-case1");
+  s.disturbance = Disturbance{};
+  SimulationConfig cfg = s.simulation;
+  cfg.horizon_s = 3.0;
+  const SimulationResult a = run(s, "srise", cfg);
+  cfg.acceleration = AccelerationMeasurement::from_pressure;
+  const SimulationResult b = run(s, "srise", cfg);
+  EXPECT_TRUE(a.series.signal("z1_m") == b.series.signal("z1_m"));
+  // With the force acting it misses f/m, so the runs differ.
+  s = shipped("consistent-case1");
+  cfg.horizon_s = 12.0;
+  const SimulationResult c = run(s, "srise", cfg);
+  cfg.acceleration = AccelerationMeasurement::true_state;
+  const SimulationResult d = run(s, "srise", cfg);
+  EXPECT_GT(max_abs_diff(c.series.signal("z1_m"), d.series.signal("z1_m")), 1e-9);
+}
+
+TEST(Simulator, OrificePlantLeavingEnvelopeStopsWithMessage) {
+  PlantParameters p = paper_table_parameters();
+  p.flow_gain_m3_per_s_V = 5.8e-4;
+  p.supply_pressure_Pa = 1.2e6;  // 2000 N needs P_L ≈ 2.2 MPa > P_s
+  const PlantModel plant = OrificeValvePlant(p);
+  RiseGains g;
+  g.kr1 = 1e-3;
+  g.beta = 1e-6;
+  RiseController c(theta_from(p), g, 2e-4);
+  SimulationConfig cfg;
+  cfg.horizon_s = 2.0;
+  const SimulationResult r = simulate(plant, p, c, ConstantTrajectory{0.0},
+                                      Disturbance({ConstantDisturbance{2000.0, 0.5}}), cfg);
+  EXPECT_FALSE(r.completed);
+  EXPECT_NE(r.failure.find("pL_Pa"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("Assumption 1"), std::string::npos) << r.failure;
+  // What was computed until the fault is kept, and nothing after it.
+  const auto& t = r.series.signal("time_s");
+  ASSERT_FALSE(t.empty());
+  EXPECT_GT(t.back(), 0.5);
+  EXPECT_LT(t.back(), 2.0);
+  for (double x : r.series.signal("pL_Pa")) EXPECT_LT(std::fabs(x), 1.2e6);
+}
+
+TEST(Simulator, DivergingLoopStopsAtNonFiniteState) {
+  const Scenario s = shipped("paper-case1");
+  RiseGains g;
+  g.kr1 = 1e150;  // wildly unstable at this period
+  RiseController c(nominal_theta(s), g, s.simulation.period_s);
+  SimulationConfig cfg = s.simulation;
+  cfg.u_sat_V = 1e300;
+  const SimulationResult r =
+      simulate(make_plant(s), s.nominal_parameters, c, s.trajectory, s.disturbance, cfg);
+  EXPECT_FALSE(r.completed);
+  EXPECT_NE(r.failure.find("not finite"), std::string::npos) << r.failure;
+  for (const auto& col : r.series.columns) {
+    for (double v : col) ASSERT_TRUE(std::isfinite(v));
+  }
+}
+
+TEST(Simulator, ConfigRejectedByName) {
+  SimulationConfig cfg;
+  cfg.period_s = -1;
+  EXPECT_THROW(cfg.validate(), std::invalid_argument);
+  cfg = SimulationConfig{};
+  cfg.u_sat_V = 0;
+  try {
+    cfg.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("u_sat_V"), std::string::npos);
+  }
+}
