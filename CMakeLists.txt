@@ -25,8 +25,10 @@ find_package(CLI11 2 REQUIRED)
 
 # Warnings for our own targets only (not exported to consumers).
 add_library(hyservo_warnings INTERFACE)
-target_compile_options(hyservo_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-                                                  -Wno-sign-conversion)
+target_compile_options(hyservo_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+# The library and the CLI also check implicit numeric conversions (tests do not: index-to-time
+# arithmetic is everywhere there).
+set(HYSERVO_STRICT_WARNINGS -Wconversion -Wno-sign-conversion)
 if(HYSERVO_WARNINGS_AS_ERRORS)
   target_compile_options(hyservo_warnings INTERFACE -Werror)
 endif()
@@ -59,11 +61,13 @@ target_link_libraries(
   hyservo
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus "$<BUILD_INTERFACE:hyservo_warnings>")
+target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS})
 set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_executable(hyservo_cli apps/main.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
 target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
+target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})
 
 include(cmake/install-rules.cmake)
 

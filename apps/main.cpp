@@ -74,7 +74,8 @@ struct RunOptions {
 int run_command(const RunOptions& o) {
   hyservo::Scenario scenario;
   try {
-    scenario = o.scenario.empty() ? hyservo::default_scenario() : hyservo::load_scenario(o.scenario);
+    scenario =
+        o.scenario.empty() ? hyservo::default_scenario() : hyservo::load_scenario(o.scenario);
   } catch (const hyservo::ScenarioError& e) {
     std::cerr << "hyservo run: " << e.what() << "\n";
     return kExitBadInput;
@@ -94,8 +95,8 @@ int run_command(const RunOptions& o) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) {
-    std::cerr << "hyservo run: --out " << out.string() << ": cannot create folder: "
-              << ec.message() << "\n";
+    std::cerr << "hyservo run: --out " << out.string() << ": cannot create folder: " << ec.message()
+              << "\n";
     return kExitBadInput;
   }
 
@@ -106,8 +107,8 @@ int run_command(const RunOptions& o) {
     const auto b = hyservo::feedforward_bound(hyservo::nominal_theta(scenario), scenario.trajectory,
                                               cfg.horizon_s, cfg.period_s, scenario.srise->gamma1);
     if (b.u_bar_V > cfg.u_sat_V) {
-      std::cerr << "hyservo run: warning: " << scenario.name << ": the bound (13) fails: u_bar = "
-                << b.u_bar_V << " V > u_sat = " << cfg.u_sat_V
+      std::cerr << "hyservo run: warning: " << scenario.name
+                << ": the bound (13) fails: u_bar = " << b.u_bar_V << " V > u_sat = " << cfg.u_sat_V
                 << " V, so SRISE's command is not guaranteed within the limit\n";
     }
   }
@@ -145,8 +146,8 @@ int run_command(const RunOptions& o) {
   }
   if (!o.quiet) {
     print_table({hyservo::summary_json(scenario, results)}, std::cout);
-    std::cout << "wrote " << (out / "summary.json").string() << " and "
-              << results.size() << " CSV file(s)\n";
+    std::cout << "wrote " << (out / "summary.json").string() << " and " << results.size()
+              << " CSV file(s)\n";
   }
   return all_ok ? kExitOk : kExitRunFailed;
 }
@@ -176,14 +177,16 @@ int table_command(const std::vector<std::string>& paths) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"hyservo: simulate and control valve-controlled electro-hydraulic servo systems "
-               "(SRISE and RISE of Bai et al.)"};
+  CLI::App app{
+      "hyservo: simulate and control valve-controlled electro-hydraulic servo systems "
+      "(SRISE and RISE of Bai et al.)"};
   app.set_version_flag("--version", std::string("hyservo ") + hyservo::kVersion);
   app.require_subcommand(1);
 
   RunOptions ro;
   CLI::App* run = app.add_subcommand(
-      "run", "Run a scenario with its controllers; write DIR/<controller>.csv and DIR/summary.json");
+      "run",
+      "Run a scenario with its controllers; write DIR/<controller>.csv and DIR/summary.json");
   run->add_option("scenario", ro.scenario,
                   "Scenario TOML file (default: the built-in consistent Case 1)");
   run->add_option("--controller", ro.controllers,

@@ -22,7 +22,9 @@ void require_period(double period_s) {
   }
 }
 
-constexpr double sign(double x) noexcept { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
+constexpr double sign(double x) noexcept {
+  return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
+}
 
 // Projection of a tanh coordinate onto [−1, 1]; returns true when it was active.
 bool project_unit(double& x) noexcept {
@@ -101,7 +103,9 @@ std::span<const char* const> SriseController::internal_names() const noexcept {
   return kSriseInternals;
 }
 
-double SriseController::internal(std::size_t i) const noexcept { return i == 0 ? q_out_ : w_out_; }
+double SriseController::internal(std::size_t i) const noexcept {
+  return i == 0 ? q_out_ : w_out_;
+}
 
 void RiseGains::validate() const {
   require_positive("rise", "k1", k1);
@@ -139,6 +143,8 @@ std::span<const char* const> RiseController::internal_names() const noexcept {
   return kRiseInternals;
 }
 
-double RiseController::internal(std::size_t /*i*/) const noexcept { return integral_out_; }
+double RiseController::internal(std::size_t /*i*/) const noexcept {
+  return integral_out_;
+}
 
 }  // namespace hyservo

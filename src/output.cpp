@@ -1,12 +1,12 @@
 #include "hyservo/output.hpp"
 
+#include <unistd.h>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
-#include <unistd.h>
 
 #include "hyservo/bound.hpp"
 #include "hyservo/version.hpp"
@@ -16,7 +16,9 @@ namespace {
 
 using nlohmann::json;
 
-json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+json optional_number(const std::optional<double>& v) {
+  return v ? json(*v) : json(nullptr);
+}
 
 json plant_json(const PlantParameters& p) {
   return json{{"mass_kg", p.mass_kg},
@@ -72,8 +74,9 @@ std::string to_csv(const TimeSeries& series) {
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents) {
-  const std::filesystem::path tmp =
-      path.parent_path() / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
+  std::string tmp_name(1, '.');  // built by appending: GCC 12 warns falsely on "." + string
+  tmp_name.append(path.filename().string()).append(".tmp").append(std::to_string(::getpid()));
+  const std::filesystem::path tmp = path.parent_path() / tmp_name;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing");
@@ -112,21 +115,22 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs) 
                       hydraulic_natural_frequency_rad_per_s(s.true_parameters)}};
   if (s.flow_gain_sizing) {
     const FlowGainSizing& g = *s.flow_gain_sizing;
-    j["flow_gain_sizing"] = {{"table_flow_gain_m3_per_s_V", g.table_flow_gain_m3_per_s_V},
-                             {"sized_flow_gain_m3_per_s_V", g.sized_flow_gain_m3_per_s_V},
-                             {"factor", g.sized_flow_gain_m3_per_s_V / g.table_flow_gain_m3_per_s_V},
-                             {"u_sat_V", g.u_sat_V},
-                             {"gamma1_V", g.gamma1_V},
-                             {"horizon_s", g.horizon_s}};
+    j["flow_gain_sizing"] = {
+        {"table_flow_gain_m3_per_s_V", g.table_flow_gain_m3_per_s_V},
+        {"sized_flow_gain_m3_per_s_V", g.sized_flow_gain_m3_per_s_V},
+        {"factor", g.sized_flow_gain_m3_per_s_V / g.table_flow_gain_m3_per_s_V},
+        {"u_sat_V", g.u_sat_V},
+        {"gamma1_V", g.gamma1_V},
+        {"horizon_s", g.horizon_s}};
   }
   j["volt_gain_scale"] = s.volt_gain_scale;
   const SimulationConfig& c = s.simulation;
-  j["simulation"] = {{"period_s", c.period_s},
-                     {"horizon_s", c.horizon_s},
-                     {"u_sat_V", c.u_sat_V},
-                     {"acceleration", c.acceleration == AccelerationMeasurement::true_state
-                                          ? "true"
-                                          : "from_pressure"}};
+  j["simulation"] = {
+      {"period_s", c.period_s},
+      {"horizon_s", c.horizon_s},
+      {"u_sat_V", c.u_sat_V},
+      {"acceleration",
+       c.acceleration == AccelerationMeasurement::true_state ? "true" : "from_pressure"}};
   json controllers = json::object();
   for (const SimulationResult& r : runs) {
     json cj;
@@ -134,8 +138,8 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs) 
       const SriseGains& g = *s.srise;
       cj["gains"] = {{"k1", g.k1},   {"k2", g.k2},     {"k3", g.k3},        {"kr1", g.kr1},
                      {"kr2", g.kr2}, {"beta", g.beta}, {"gamma1", g.gamma1}};
-      const FeedforwardBound b = feedforward_bound(nominal_theta(s), s.trajectory, c.horizon_s,
-                                                   c.period_s, g.gamma1);
+      const FeedforwardBound b =
+          feedforward_bound(nominal_theta(s), s.trajectory, c.horizon_s, c.period_s, g.gamma1);
       cj["bound13"] = {{"u_bar_V", b.u_bar_V},
                        {"sum_of_suprema_V", b.sum_of_suprema_V},
                        {"max_abs_feedforward_V", b.max_abs_feedforward_V},

@@ -34,20 +34,24 @@ void PlantParameters::validate() const {
           "supply_pressure_Pa", supply_pressure_Pa, "> return_pressure_Pa");
 }
 
-PlantParameters paper_table_parameters() { return PlantParameters{}; }
+PlantParameters paper_table_parameters() {
+  return PlantParameters{};
+}
 
 Theta theta_from(const PlantParameters& p) noexcept {
   const double a_kg = p.area_m2 * p.flow_gain_m3_per_s_V;
   const double compliance = p.total_volume_m3 / (4.0 * p.bulk_modulus_Pa);
   return Theta{
       p.mass_kg * compliance / a_kg,
-      p.area_m2 / p.flow_gain_m3_per_s_V + p.leakage_m5_per_N_s * p.viscous_friction_N_s_per_m / a_kg,
+      p.area_m2 / p.flow_gain_m3_per_s_V +
+          p.leakage_m5_per_N_s * p.viscous_friction_N_s_per_m / a_kg,
       p.leakage_m5_per_N_s * p.mass_kg / a_kg + p.viscous_friction_N_s_per_m * compliance / a_kg,
   };
 }
 
 double hydraulic_natural_frequency_rad_per_s(const PlantParameters& p) noexcept {
-  return std::sqrt(4.0 * p.bulk_modulus_Pa * p.area_m2 * p.area_m2 / (p.total_volume_m3 * p.mass_kg));
+  return std::sqrt(4.0 * p.bulk_modulus_Pa * p.area_m2 * p.area_m2 /
+                   (p.total_volume_m3 * p.mass_kg));
 }
 
 DesignModelModes design_model_modes(const Theta& t) noexcept {

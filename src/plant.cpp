@@ -19,8 +19,8 @@ double LinearValvePlant::load_flow_m3_per_s(double u_V, double /*pL_Pa*/) const 
 
 PlantDerivative LinearValvePlant::derivative(const PlantState& x, double u_V, double f_N,
                                              double /*t_s*/) const noexcept {
-  const double flow = load_flow_m3_per_s(u_V, x.pL_Pa) - p_.area_m2 * x.v_m_per_s -
-                      p_.leakage_m5_per_N_s * x.pL_Pa;
+  const double flow =
+      load_flow_m3_per_s(u_V, x.pL_Pa) - p_.area_m2 * x.v_m_per_s - p_.leakage_m5_per_N_s * x.pL_Pa;
   return PlantDerivative{x.v_m_per_s, load_acceleration(p_, x, f_N), pressure_gain_ * flow};
 }
 
@@ -52,8 +52,8 @@ bool OrificeValvePlant::within_envelope(const PlantState& x) const noexcept {
 
 PlantDerivative OrificeValvePlant::derivative(const PlantState& x, double u_V, double f_N,
                                               double /*t_s*/) const noexcept {
-  const double flow = load_flow_m3_per_s(u_V, x.pL_Pa) - p_.area_m2 * x.v_m_per_s -
-                      p_.leakage_m5_per_N_s * x.pL_Pa;
+  const double flow =
+      load_flow_m3_per_s(u_V, x.pL_Pa) - p_.area_m2 * x.v_m_per_s - p_.leakage_m5_per_N_s * x.pL_Pa;
   return PlantDerivative{x.v_m_per_s, load_acceleration(p_, x, f_N), pressure_gain_ * flow};
 }
 

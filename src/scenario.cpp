@@ -1,12 +1,12 @@
 #include "hyservo/scenario.hpp"
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "hyservo/bound.hpp"
 
@@ -74,8 +74,12 @@ struct Range {
 };
 
 const Range kPositive{0.0, kInf, true};
-Range positive(const char* unit) { return Range{0.0, kInf, true, unit}; }
-Range non_negative(const char* unit) { return Range{0.0, kInf, false, unit}; }
+Range positive(const char* unit) {
+  return Range{0.0, kInf, true, unit};
+}
+Range non_negative(const char* unit) {
+  return Range{0.0, kInf, false, unit};
+}
 
 /// Reads one TOML table, remembering which keys were used so that the rest can be rejected.
 class Reader {
@@ -112,12 +116,23 @@ class Reader {
 
   bool has(std::string_view key) const { return table_.contains(key); }
 
+  /// A required key is missing: if an unread key is spelt nearly like it, that is the likelier
+  /// mistake, so report it as unknown with the suggestion.
+  [[noreturn]] void fail_missing(std::string_view key, const std::string& expected) const {
+    for (const auto& [k, v] : table_) {
+      const std::string other(k.str());
+      if (!used_.count(other) && edit_distance(other, key) <= 2) {
+        fail_at(k.source(), other, ": unknown key; did you mean '" + std::string(key) + "'?");
+      }
+    }
+    fail_table(": required key '" + std::string(key) + "' is missing" + expected);
+  }
+
   double number(std::string_view key, const Range& range, std::optional<double> def = {}) {
     const toml::node* n = node(key);
     if (!n) {
       if (def) return *def;
-      fail_table(": required key '" + std::string(key) + "' is missing (expected " +
-                 range.describe() + ")");
+      fail_missing(key, " (expected " + range.describe() + ")");
     }
     const std::optional<double> v = n->value<double>();
     if (!v || !(n->is_floating_point() || n->is_integer())) {
@@ -158,7 +173,7 @@ class Reader {
     const toml::node* n = node(key);
     if (!n) {
       if (def) return *def;
-      fail_table(": required key '" + std::string(key) + "' is missing");
+      fail_missing(key, "");
     }
     const auto v = n->value_exact<std::string>();
     if (!v) fail_at(n->source(), key, " = " + describe(*n) + ": expected a string");
@@ -200,7 +215,7 @@ class Reader {
       if (!best.empty() && best_d <= std::max<std::size_t>(2, key.size() / 3)) {
         hint = "; did you mean '" + best + "'?";
       }
-      fail_at(v.source(), key, ": unknown key" + hint);
+      fail_at(k.source(), key, ": unknown key" + hint);
     }
   }
 
@@ -211,15 +226,20 @@ class Reader {
   std::set<std::string> used_;
 };
 
-const std::vector<std::string> kPlantKeys = {
-    "mass_kg",           "viscous_friction_N_s_per_m", "area_m2",           "total_volume_m3",
-    "bulk_modulus_Pa",   "flow_gain_m3_per_s_V",       "leakage_m5_per_N_s", "supply_pressure_Pa",
-    "return_pressure_Pa"};
+const std::vector<std::string> kPlantKeys = {"mass_kg",
+                                             "viscous_friction_N_s_per_m",
+                                             "area_m2",
+                                             "total_volume_m3",
+                                             "bulk_modulus_Pa",
+                                             "flow_gain_m3_per_s_V",
+                                             "leakage_m5_per_N_s",
+                                             "supply_pressure_Pa",
+                                             "return_pressure_Pa"};
 
 void read_plant_values(Reader& r, PlantParameters& p, bool all_optional) {
   auto num = [&](std::string_view key, const Range& range, double current, bool required) {
-    return r.number(key, range, (all_optional || !required) ? std::optional<double>(current)
-                                                            : std::nullopt);
+    return r.number(key, range,
+                    (all_optional || !required) ? std::optional<double>(current) : std::nullopt);
   };
   p.mass_kg = num("mass_kg", positive("kg"), p.mass_kg, true);
   p.viscous_friction_N_s_per_m =
@@ -229,15 +249,16 @@ void read_plant_values(Reader& r, PlantParameters& p, bool all_optional) {
   p.bulk_modulus_Pa = num("bulk_modulus_Pa", positive("Pa"), p.bulk_modulus_Pa, true);
   p.flow_gain_m3_per_s_V =
       num("flow_gain_m3_per_s_V", positive("m^3/(s*V)"), p.flow_gain_m3_per_s_V, true);
-  p.leakage_m5_per_N_s = num("leakage_m5_per_N_s", non_negative("m^5/(N*s)"), p.leakage_m5_per_N_s, true);
+  p.leakage_m5_per_N_s =
+      num("leakage_m5_per_N_s", non_negative("m^5/(N*s)"), p.leakage_m5_per_N_s, true);
   p.supply_pressure_Pa = num("supply_pressure_Pa", positive("Pa"), p.supply_pressure_Pa, false);
   p.return_pressure_Pa = num("return_pressure_Pa", non_negative("Pa"), p.return_pressure_Pa, false);
   if (!(p.return_pressure_Pa < p.supply_pressure_Pa)) {
     const toml::node* n = r.node("return_pressure_Pa");
     const toml::source_region where = n ? n->source() : toml::source_region{};
     r.fail_at(where, "return_pressure_Pa",
-              " = " + fmt_number(p.return_pressure_Pa) + ": expected < supply_pressure_Pa = " +
-                  fmt_number(p.supply_pressure_Pa) + " Pa");
+              " = " + fmt_number(p.return_pressure_Pa) +
+                  ": expected < supply_pressure_Pa = " + fmt_number(p.supply_pressure_Pa) + " Pa");
   }
 }
 
@@ -311,8 +332,8 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
     g.gamma1_V = r.number("gamma1_V", Range{0.0, g.u_sat_V, true, "V (below u_sat_V)"});
     if (!(g.gamma1_V < g.u_sat_V)) {
       r.fail_at(r.node("gamma1_V")->source(), "gamma1_V",
-                " = " + fmt_number(g.gamma1_V) + ": expected < u_sat_V = " +
-                    fmt_number(g.u_sat_V) + " V, else (13) cannot hold for any k_g");
+                " = " + fmt_number(g.gamma1_V) + ": expected < u_sat_V = " + fmt_number(g.u_sat_V) +
+                    " V, else (13) cannot hold for any k_g");
     }
     g.horizon_s = r.number("horizon_s", positive("s"));
     g.sample_period_s = r.number("sample_period_s", positive("s"));
@@ -321,9 +342,8 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
     g.trajectory = read_trajectory(tr);
     r.finish();
     try {
-      g.sized_flow_gain_m3_per_s_V = flow_gain_for_bound(s.true_parameters, g.trajectory,
-                                                         g.horizon_s, g.sample_period_s, g.u_sat_V,
-                                                         g.gamma1_V);
+      g.sized_flow_gain_m3_per_s_V = flow_gain_for_bound(
+          s.true_parameters, g.trajectory, g.horizon_s, g.sample_period_s, g.u_sat_V, g.gamma1_V);
     } catch (const std::invalid_argument& e) {
       r.fail_table(std::string(": ") + e.what());
     }
@@ -393,9 +413,8 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
       s.volt_gain_scale = s.flow_gain_sizing->table_flow_gain_m3_per_s_V /
                           s.flow_gain_sizing->sized_flow_gain_m3_per_s_V;
     }
-    for (const auto& [k, v] : *ct) {
-      const std::string name(k.str());
-      if (name == "volt_gains_follow_flow_gain") continue;
+    for (const std::string& name : known_controllers()) {
+      if (!r.has(name)) continue;
       if (name == "srise") {
         Reader g(*r.table("srise", false), "controllers.srise", file);
         SriseGains sg;
@@ -408,8 +427,9 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
         sg.gamma1 = g.number("gamma1", positive("V"));
         if (sg.gamma1 > s.simulation.u_sat_V) {
           g.fail_at(g.node("gamma1")->source(), "gamma1",
-                    " = " + fmt_number(sg.gamma1) + ": expected <= simulation.u_sat_V = " +
-                        fmt_number(s.simulation.u_sat_V) + " V (|u_s| <= gamma1 is the bound (13))");
+                    " = " + fmt_number(sg.gamma1) +
+                        ": expected <= simulation.u_sat_V = " + fmt_number(s.simulation.u_sat_V) +
+                        " V (|u_s| <= gamma1 is the bound (13))");
         }
         g.finish();
         s.srise = sg;
@@ -423,13 +443,13 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
         rg.beta = g.number("beta", kPositive) * s.volt_gain_scale;
         g.finish();
         s.rise = rg;
-      } else {
-        continue;  // reported by finish() with a suggestion
       }
       s.controllers.push_back(name);
     }
     r.finish(known_controllers());
-    if (s.controllers.empty()) r.fail_table(": defines no controller (expected [controllers.srise] and/or [controllers.rise])");
+    if (s.controllers.empty())
+      r.fail_table(
+          ": defines no controller (expected [controllers.srise] and/or [controllers.rise])");
   }
 
   top.finish();
@@ -465,7 +485,9 @@ Scenario load_scenario(const std::filesystem::path& path) {
   return parse_scenario(buf.str(), path.string());
 }
 
-std::string_view default_scenario_text() noexcept { return default_scenario_text_impl(); }
+std::string_view default_scenario_text() noexcept {
+  return default_scenario_text_impl();
+}
 
 Scenario default_scenario() {
   return parse_scenario(default_scenario_text(), "<built-in consistent-case1>");
@@ -476,9 +498,13 @@ PlantModel make_plant(const Scenario& s) {
   return LinearValvePlant(s.true_parameters);
 }
 
-Theta nominal_theta(const Scenario& s) noexcept { return theta_from(s.nominal_parameters); }
+Theta nominal_theta(const Scenario& s) noexcept {
+  return theta_from(s.nominal_parameters);
+}
 
-std::vector<std::string> known_controllers() { return {"srise", "rise"}; }
+std::vector<std::string> known_controllers() {
+  return {"srise", "rise"};
+}
 
 std::unique_ptr<Controller> make_controller(const Scenario& s, std::string_view name) {
   const Theta th = nominal_theta(s);

@@ -10,21 +10,10 @@ namespace hyservo {
 namespace {
 
 // Fixed signals, in this order, before the controller's internals.
-enum Column : std::size_t {
-  kTime,
-  kX1d,
-  kX1,
-  kX2,
-  kX3,
-  kZ1,
-  kUcmd,
-  kU,
-  kF,
-  kPL,
-  kFixedColumns
-};
-constexpr const char* kFixedNames[kFixedColumns] = {
-    "time_s", "x1d_m", "x1_m", "x2_m_per_s", "x3_m_per_s2", "z1_m", "u_cmd_V", "u_V", "f_N", "pL_Pa"};
+enum Column : std::size_t { kTime, kX1d, kX1, kX2, kX3, kZ1, kUcmd, kU, kF, kPL, kFixedColumns };
+constexpr const char* kFixedNames[kFixedColumns] = {"time_s",      "x1d_m", "x1_m",    "x2_m_per_s",
+                                                    "x3_m_per_s2", "z1_m",  "u_cmd_V", "u_V",
+                                                    "f_N",         "pL_Pa"};
 
 std::string format_value(double v) {
   char buf[64];
@@ -123,8 +112,8 @@ SimulationResult run(const Plant& plant, const PlantParameters& nominal, Control
     metrics.add(t, z1, u_cmd, u);
 
     if (cfg.record && (k % cfg.record_every == 0 || k == periods)) {
-      const double row[kFixedColumns] = {t, ref.x_m, x.y_m, x.v_m_per_s, x3, z1, u_cmd, u, f,
-                                         x.pL_Pa};
+      const double row[kFixedColumns] = {t,  ref.x_m, x.y_m, x.v_m_per_s, x3,
+                                         z1, u_cmd,   u,     f,           x.pL_Pa};
       for (std::size_t i = 0; i < kFixedColumns; ++i) ts.columns[i].push_back(row[i]);
       for (std::size_t i = 0; i < internals.size(); ++i) {
         ts.columns[kFixedColumns + i].push_back(controller.internal(i));
@@ -138,8 +127,9 @@ SimulationResult run(const Plant& plant, const PlantParameters& nominal, Control
     const double t_next = static_cast<double>(k + 1) * cfg.period_s;
     if (!finite(x)) {
       result.completed = false;
-      result.failure = "t = " + format_value(t_next) + " s: plant state is not finite (x1_m = " +
-                       format_value(x.y_m) + ", x2_m_per_s = " + format_value(x.v_m_per_s) +
+      result.failure = "t = " + format_value(t_next) +
+                       " s: plant state is not finite (x1_m = " + format_value(x.y_m) +
+                       ", x2_m_per_s = " + format_value(x.v_m_per_s) +
                        ", pL_Pa = " + format_value(x.pL_Pa) + "); run stopped";
       break;
     }

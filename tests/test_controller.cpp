@@ -14,9 +14,13 @@ const Theta kTheta{0.0803, 7.97e4, 36.1};
 
 // A measurement whose unfiltered z3 (ż2 + k2 z2) equals e for the zero reference:
 // z1 = ż1 = 0, z̈1 = x3 = e.
-Measurement with_unfiltered_z3(double e) { return Measurement{0.0, 0.0, e}; }
+Measurement with_unfiltered_z3(double e) {
+  return Measurement{0.0, 0.0, e};
+}
 
-double sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
+double sign(double x) {
+  return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0);
+}
 
 }  // namespace
 
@@ -35,7 +39,8 @@ TEST(Feedforward, CorrectedFormOfTwelve) {
 // controller's q, w. The controller's explicit Euler converges to them as T_s shrinks.
 TEST(Srise, TanhCoordinatesEquivalentToOriginalAndEulerConverges) {
   SriseGains g;
-  g.kr1 = 0.02;
+  g.kr1 = 1.0;  // γ1 kr1 = 0.7: q settles near −0.1
+  g.k3 = 0.1;   // kr1 k3 = 0.1: w drifts to about −0.3 in 2 s, v stays finite
   g.beta = 0.01;
   auto e_of_t = [](double t) { return 1.5 + 0.3 * std::sin(3.0 * t); };  // keeps z3 > 0
   const double t_end = 2.0;
@@ -87,7 +92,7 @@ TEST(Srise, ProjectionKeepsRobustTermWithinGamma1) {
   // A large positive z3 drives w to −1 and holds it there.
   for (int k = 0; k < 20000; ++k) {
     const double u = c.step(with_unfiltered_z3(50.0), r);
-    EXPECT_LE(std::fabs(u - ua), g.gamma1 + 1e-15);
+    EXPECT_LE(std::fabs(u - ua), g.gamma1 * (1 + 1e-12));  // rounding of (u_a + γ1 w) − u_a
   }
   EXPECT_EQ(c.tanh_v(), -1.0);
   EXPECT_GT(c.saturated_internal_steps(), 0);
@@ -137,7 +142,8 @@ TEST(Controllers, StepAllocatesNothingAndIsDeterministic) {
   double acc = 0;
   const test::AllocationCounter counter;
   for (int k = 0; k < 20000; ++k) {
-    const Measurement y{1e-4 * std::sin(k * 1e-3), 1e-3 * std::cos(k * 1e-3), 0.01 * std::sin(k * 7e-3)};
+    const Measurement y{1e-4 * std::sin(k * 1e-3), 1e-3 * std::cos(k * 1e-3),
+                        0.01 * std::sin(k * 7e-3)};
     const ReferenceSample r{0.0, 0.01, 0.0, 0.0};
     const double a = s1.step(y, r), b = s2.step(y, r), c = r1.step(y, r), d = r2.step(y, r);
     if (a != b || c != d) {

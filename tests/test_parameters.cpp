@@ -36,8 +36,8 @@ TEST(Theta, DesignModelModesMatchPhysics) {
   // ω_n² = θ2/θ1 = 4β_e (A² + k_t B)/(V_t m): the hydraulic mode, stiffened by leakage·friction.
   const PlantParameters p = paper_table_parameters();
   const DesignModelModes m = design_model_modes(theta_from(p));
-  const double wn2 = 4 * p.bulk_modulus_Pa * (p.area_m2 * p.area_m2 + p.leakage_m5_per_N_s *
-                                                                          p.viscous_friction_N_s_per_m) /
+  const double wn2 = 4 * p.bulk_modulus_Pa *
+                     (p.area_m2 * p.area_m2 + p.leakage_m5_per_N_s * p.viscous_friction_N_s_per_m) /
                      (p.total_volume_m3 * p.mass_kg);
   EXPECT_NEAR(m.natural_frequency_rad_per_s * m.natural_frequency_rad_per_s, wn2, 1e-6 * wn2);
   EXPECT_GT(m.damping_ratio, 0.0);

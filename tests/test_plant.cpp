@@ -41,7 +41,8 @@ TEST(LinearPlant, SteadyStateUnderConstantForce) {
   const double f = 1000.0;
   const Disturbance d({ConstantDisturbance{f, 0.0}});
   const PlantState x = integrate(plant, {}, 0.0, d, 1.0, 1e-5);
-  const double pl = f / (p.area_m2 + p.leakage_m5_per_N_s * p.viscous_friction_N_s_per_m / p.area_m2);
+  const double pl =
+      f / (p.area_m2 + p.leakage_m5_per_N_s * p.viscous_friction_N_s_per_m / p.area_m2);
   EXPECT_NEAR(x.pL_Pa, pl, 1e-6 * pl);
   EXPECT_NEAR(x.v_m_per_s, -p.leakage_m5_per_N_s * pl / p.area_m2, 1e-12);
 }
@@ -67,8 +68,8 @@ TEST(LinearPlant, IsTheIntegratorFormDesignModel) {
     const double delta = -p.leakage_m5_per_N_s * f / kf - vf * df;
     const double lhs = th.theta1 * dx3;
     const double rhs = u - th.theta2 * x.v_m_per_s - th.theta3 * x3 + delta;
-    const double scale = std::fabs(u) + std::fabs(th.theta2 * x.v_m_per_s) + std::fabs(th.theta3 * x3) +
-                         std::fabs(delta);
+    const double scale = std::fabs(u) + std::fabs(th.theta2 * x.v_m_per_s) +
+                         std::fabs(th.theta3 * x3) + std::fabs(delta);
     EXPECT_NEAR(lhs, rhs, 1e-12 * scale);
     const double printed_delta = -p.leakage_m5_per_N_s * f / kf + vf * df;
     if (std::fabs(vf * df) > 1e-6 * scale) {
@@ -117,8 +118,8 @@ TEST(OrificePlant, SteadyVelocitySolvesTheOrificeBalance) {
   const double u = 0.6, h = 1e-5;
   for (int i = 0; i < 50000; ++i) x = rk4_step(plant, x, u, Disturbance{}, i * h, h);
   // Balance: k_q u sqrt(P_s − P_L) = k_t P_L + A v, with P_L = B v / A.
-  const double residual = plant.load_flow_m3_per_s(u, x.pL_Pa) -
-                          p.leakage_m5_per_N_s * x.pL_Pa - p.area_m2 * x.v_m_per_s;
+  const double residual = plant.load_flow_m3_per_s(u, x.pL_Pa) - p.leakage_m5_per_N_s * x.pL_Pa -
+                          p.area_m2 * x.v_m_per_s;
   EXPECT_NEAR(residual, 0.0, 1e-6 * p.area_m2 * std::fabs(x.v_m_per_s));
   EXPECT_NEAR(x.pL_Pa, p.viscous_friction_N_s_per_m * x.v_m_per_s / p.area_m2, 1.0);
 }

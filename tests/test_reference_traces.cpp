@@ -48,10 +48,10 @@ struct Tolerance {
   double rel_of_peak;
 };
 const std::map<std::string, Tolerance> kTolerances = {
-    {"time_s", {1e-12, 0}},         {"x1d_m", {1e-12, 0}},      {"x1_m", {1e-10, 1e-6}},
-    {"x2_m_per_s", {1e-9, 1e-6}},   {"x3_m_per_s2", {1e-7, 1e-5}}, {"z1_m", {1e-10, 1e-5}},
-    {"u_cmd_V", {1e-8, 1e-6}},      {"u_V", {1e-8, 1e-6}},      {"f_N", {1e-9, 0}},
-    {"pL_Pa", {1e-3, 1e-6}},        {"tanh_zf", {1e-9, 1e-5}},  {"tanh_v", {1e-9, 1e-5}},
+    {"time_s", {1e-12, 0}},           {"x1d_m", {1e-12, 0}},         {"x1_m", {1e-10, 1e-6}},
+    {"x2_m_per_s", {1e-9, 1e-6}},     {"x3_m_per_s2", {1e-7, 1e-5}}, {"z1_m", {1e-10, 1e-5}},
+    {"u_cmd_V", {1e-8, 1e-6}},        {"u_V", {1e-8, 1e-6}},         {"f_N", {1e-9, 0}},
+    {"pL_Pa", {1e-3, 1e-6}},          {"tanh_zf", {1e-9, 1e-5}},     {"tanh_v", {1e-9, 1e-5}},
     {"rise_integral_V", {1e-9, 1e-5}}};
 
 class ReferenceTrace : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
@@ -92,8 +92,9 @@ INSTANTIATE_TEST_SUITE_P(ConsistentCases, ReferenceTrace,
                          ::testing::Combine(::testing::Values("consistent-case1",
                                                               "consistent-case2"),
                                             ::testing::Values("srise", "rise")),
-                         [](const auto& info) {
-                           std::string n = std::get<0>(info.param) + "_" + std::get<1>(info.param);
+                         [](const auto& param_info) {
+                           std::string n =
+                               std::get<0>(param_info.param) + "_" + std::get<1>(param_info.param);
                            std::replace(n.begin(), n.end(), '-', '_');
                            return n;
                          });

@@ -44,7 +44,8 @@ std::string variant(const std::string& from, const std::string& to) {
 }  // namespace
 
 TEST(Scenario, ShippedScenariosParse) {
-  for (const std::string name : {"paper-case1", "paper-case2", "consistent-case1", "consistent-case2"}) {
+  for (const std::string name :
+       {"paper-case1", "paper-case2", "consistent-case1", "consistent-case2"}) {
     const Scenario s = load_scenario(kDir + name + ".toml");
     EXPECT_EQ(s.name, name);
     EXPECT_TRUE(s.srise && s.rise) << name;
@@ -133,7 +134,7 @@ TEST(Scenario, WrongTypeMissingKeyAndBadChoice) {
 }
 
 TEST(Scenario, PhysicalAndControlSanity) {
-  std::string msg = error_of(variant("gamma1 = 0.7", "gamma1 = 0.9"));
+  std::string msg = error_of(variant("\ngamma1 = 0.7", "\ngamma1 = 0.9"));
   EXPECT_NE(msg.find("controllers.srise.gamma1 = 0.9: expected <= simulation.u_sat_V = 0.8"),
             std::string::npos)
       << msg;
@@ -159,8 +160,7 @@ TEST(Scenario, SyntaxErrorHasLine) {
 }
 
 TEST(Scenario, NominalOverridesOnlyWhatItNames) {
-  const Scenario s =
-      parse_scenario(variant("", "\n[nominal]\nmass_kg = 36.0\n"), "nominal.toml");
+  const Scenario s = parse_scenario(variant("", "\n[nominal]\nmass_kg = 36.0\n"), "nominal.toml");
   EXPECT_EQ(s.nominal_parameters.mass_kg, 36.0);
   EXPECT_EQ(s.true_parameters.mass_kg, 30.0);
   EXPECT_EQ(s.nominal_parameters.flow_gain_m3_per_s_V, s.true_parameters.flow_gain_m3_per_s_V);

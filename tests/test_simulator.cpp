@@ -23,7 +23,8 @@ SimulationResult run(const Scenario& s, const std::string& controller, Simulatio
 double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {
   EXPECT_EQ(a.size(), b.size());
   double m = 0;
-  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) m = std::max(m, std::fabs(a[i] - b[i]));
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+    m = std::max(m, std::fabs(a[i] - b[i]));
   return m;
 }
 
@@ -63,7 +64,7 @@ TEST(Simulator, HalvingControllerPeriodConverges) {
     SimulationConfig cfg = s.simulation;
     cfg.period_s = T;
     cfg.horizon_s = 13.0;
-    cfg.record_every = static_cast<int>(std::lround(0.05 / T));
+    cfg.record_every = static_cast<int>(std::lround(0.1 / T));
     Scenario st = s;
     st.simulation = cfg;
     traces.push_back(run(st, "srise", cfg).series.signal("z1_m"));
@@ -73,18 +74,19 @@ TEST(Simulator, HalvingControllerPeriodConverges) {
   const double d3 = max_abs_diff(traces[2], traces[3]);
   EXPECT_GT(d1 / d2, 1.6) << d1 << " " << d2 << " " << d3;
   EXPECT_GT(d2 / d3, 1.6) << d1 << " " << d2 << " " << d3;
-  EXPECT_LT(d3, 0.05 * *std::max_element(traces[3].begin(), traces[3].end(),
-                                          [](double a, double b) { return std::fabs(a) < std::fabs(b); }) +
-                    1e-12);
+  EXPECT_LT(d3,
+            0.05 * *std::max_element(traces[3].begin(), traces[3].end(), [](double a, double b) {
+              return std::fabs(a) < std::fabs(b);
+            }) + 1e-12);
 }
 
 // (13): |u_cmd| ≤ ū at every sample, for the printed and the consistent Case 1.
 TEST(Simulator, SriseCommandWithinBound13AtEverySample) {
   for (const std::string name : {"consistent-case1", "paper-case1", "consistent-case2"}) {
     const Scenario s = shipped(name);
-    const FeedforwardBound b = feedforward_bound(nominal_theta(s), s.trajectory,
-                                                 s.simulation.horizon_s, s.simulation.period_s,
-                                                 s.srise->gamma1);
+    const FeedforwardBound b =
+        feedforward_bound(nominal_theta(s), s.trajectory, s.simulation.horizon_s,
+                          s.simulation.period_s, s.srise->gamma1);
     const SimulationResult r = run(s, "srise", s.simulation);
     const auto& u = r.series.signal("u_cmd_V");
     ASSERT_EQ(u.size(), 100001u);

@@ -43,13 +43,13 @@ class Controller {
 
 /// Gains of SRISE, named as in (9) and (12). All must be > 0 (Theorem 1).
 struct SriseGains {
-  double k1 = 50.0;      ///< 1/s, z2 = ż1 + k1 z1
-  double k2 = 100.0;     ///< 1/s, z3 = ż2 + k2 z2 + tanh z_f
-  double k3 = 50.0;      ///< 1/s, r = ż3 + k3 z3
-  double kr1 = 20.0;     ///< couples z3 into z_f and v
-  double kr2 = 10.0;     ///< 1/s, decay of tanh z_f
-  double beta = 0.05;    ///< β, the sign gain in v̇
-  double gamma1 = 0.7;   ///< V, bound of the robust term: |u_s| ≤ γ1
+  double k1 = 50.0;     ///< 1/s, z2 = ż1 + k1 z1
+  double k2 = 100.0;    ///< 1/s, z3 = ż2 + k2 z2 + tanh z_f
+  double k3 = 50.0;     ///< 1/s, r = ż3 + k3 z3
+  double kr1 = 20.0;    ///< couples z3 into z_f and v
+  double kr2 = 10.0;    ///< 1/s, decay of tanh z_f
+  double beta = 0.05;   ///< β, the sign gain in v̇
+  double gamma1 = 0.7;  ///< V, bound of the robust term: |u_s| ≤ γ1
   /// Throws std::invalid_argument naming the first gain that is not finite and > 0.
   void validate() const;
 };
@@ -103,11 +103,11 @@ class SriseController final : public Controller {
 
 /// Gains of RISE (24), shared with SRISE where the names match.
 struct RiseGains {
-  double k1 = 50.0;     ///< 1/s
-  double k2 = 100.0;    ///< 1/s
-  double k3 = 50.0;     ///< 1/s
-  double kr1 = 20.0;    ///< V/(m/s²), proportional gain on z3
-  double beta = 0.05;   ///< V/s, sign gain
+  double k1 = 50.0;    ///< 1/s
+  double k2 = 100.0;   ///< 1/s
+  double k3 = 50.0;    ///< 1/s
+  double kr1 = 20.0;   ///< V/(m/s²), proportional gain on z3
+  double beta = 0.05;  ///< V/s, sign gain
   void validate() const;
 };
 

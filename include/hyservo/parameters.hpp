@@ -11,15 +11,15 @@ namespace hyservo {
 
 /// Physical plant parameters, SI units throughout. Symbols as in (1)–(3) and (5).
 struct PlantParameters {
-  double mass_kg = 30.0;                        ///< m, inertial load
-  double viscous_friction_N_s_per_m = 4000.0;   ///< B
-  double area_m2 = 9e-4;                        ///< A, ram area
-  double total_volume_m3 = 7.96e-5;             ///< V_t, total control volume
-  double bulk_modulus_Pa = 700e6;               ///< β_e, effective bulk modulus
-  double flow_gain_m3_per_s_V = 1.18e-8;        ///< k_g = k_v k_u, linear flow gain of (3)
-  double leakage_m5_per_N_s = 9e-12;            ///< k_t = k_c + C_l, total flow-pressure coefficient
-  double supply_pressure_Pa = 21e6;             ///< P_s (orifice model and Assumption 1 only)
-  double return_pressure_Pa = 0.0;              ///< P_r (orifice model and Assumption 1 only)
+  double mass_kg = 30.0;                       ///< m, inertial load
+  double viscous_friction_N_s_per_m = 4000.0;  ///< B
+  double area_m2 = 9e-4;                       ///< A, ram area
+  double total_volume_m3 = 7.96e-5;            ///< V_t, total control volume
+  double bulk_modulus_Pa = 700e6;              ///< β_e, effective bulk modulus
+  double flow_gain_m3_per_s_V = 1.18e-8;       ///< k_g = k_v k_u, linear flow gain of (3)
+  double leakage_m5_per_N_s = 9e-12;           ///< k_t = k_c + C_l, total flow-pressure coefficient
+  double supply_pressure_Pa = 21e6;            ///< P_s (orifice model and Assumption 1 only)
+  double return_pressure_Pa = 0.0;             ///< P_r (orifice model and Assumption 1 only)
 
   /// Throws std::invalid_argument naming the first parameter that is out of its physical range.
   void validate() const;

@@ -29,14 +29,14 @@ enum class AccelerationMeasurement {
 int default_substeps(const PlantParameters& p, double period_s) noexcept;
 
 struct SimulationConfig {
-  double period_s = 2e-4;  ///< T_s, controller period [s]
+  double period_s = 2e-4;   ///< T_s, controller period [s]
   double horizon_s = 20.0;  ///< simulated time [s]; periods = round(horizon / T_s)
   int substeps = 0;         ///< RK4 substeps per period; 0 → default_substeps()
   double u_sat_V = 0.8;     ///< actuator limit |u| ≤ u_sat [V]
   AccelerationMeasurement acceleration = AccelerationMeasurement::true_state;
-  PlantState initial{};     ///< plant state at t = 0 (the paper's cases: at rest)
-  bool record = true;       ///< store the time series (metrics are computed either way)
-  int record_every = 1;     ///< store every n-th period (the last one is always stored)
+  PlantState initial{};  ///< plant state at t = 0 (the paper's cases: at rest)
+  bool record = true;    ///< store the time series (metrics are computed either way)
+  int record_every = 1;  ///< store every n-th period (the last one is always stored)
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
 };

@@ -8,10 +8,10 @@ namespace hyservo {
 
 /// x1d and its first three time derivatives at one instant.
 struct ReferenceSample {
-  double x_m = 0.0;           ///< x1d
-  double v_m_per_s = 0.0;     ///< ẋ1d
-  double a_m_per_s2 = 0.0;    ///< ẍ1d
-  double j_m_per_s3 = 0.0;    ///< x⃛1d
+  double x_m = 0.0;         ///< x1d
+  double v_m_per_s = 0.0;   ///< ẋ1d
+  double a_m_per_s2 = 0.0;  ///< ẍ1d
+  double j_m_per_s3 = 0.0;  ///< x⃛1d
 };
 
 /// Case 1 (Fig. 3): x1d = a sin(ω t) (1 − exp(−c t²)); the paper has a = 20 mm, ω = π rad/s,
