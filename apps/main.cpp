@@ -32,22 +32,24 @@ std::string cell(const json& v, double scale, const char* format) {
 /// One row per controller of a summary: the metrics people compare, in mm and V.
 void print_table(const std::vector<json>& summaries, std::ostream& os) {
   char line[512];
-  std::snprintf(line, sizeof line, "%-22s %-6s %11s %11s %11s %11s %10s %9s %9s %s\n", "scenario",
-                "ctrl", "max|e| mm", "rms e mm", "final mm", "dist mm", "max|ucmd|V", "sat frac",
-                "1st sat s", "status");
+  std::snprintf(line, sizeof line, "%-18s %-5s %10s %10s %10s %10s %10s %10s %8s %9s %s\n",
+                "scenario", "ctrl", "max|e| mm", "rms e mm", "pre-d mm", "dist mm", "final mm",
+                "max|ucmd|V", "sat frac", "1st sat s", "status");
   os << line;
   for (const json& s : summaries) {
     for (const auto& [name, c] : s.at("controllers").items()) {
-      std::snprintf(line, sizeof line, "%-22s %-6s %11s %11s %11s %11s %10s %9s %9s %s\n",
-                    s.at("scenario").get<std::string>().c_str(), name.c_str(),
-                    cell(c.at("max_abs_error_m"), 1e3, "%.4g").c_str(),
-                    cell(c.at("rms_error_m"), 1e3, "%.4g").c_str(),
-                    cell(c.at("max_abs_error_final_m"), 1e3, "%.4g").c_str(),
-                    cell(c.at("max_abs_error_disturbance_m"), 1e3, "%.4g").c_str(),
-                    cell(c.at("max_abs_u_cmd_V"), 1.0, "%.4g").c_str(),
-                    cell(c.at("saturated_fraction"), 1.0, "%.3f").c_str(),
-                    cell(c.at("first_saturation_s"), 1.0, "%.4g").c_str(),
-                    c.at("completed").get<bool>() ? "ok" : "FAILED");
+      std::snprintf(
+          line, sizeof line, "%-18s %-5s %10s %10s %10s %10s %10s %10s %8s %9s %s\n",
+          s.at("scenario").get<std::string>().c_str(), name.c_str(),
+          cell(c.at("max_abs_error_m"), 1e3, "%.4g").c_str(),
+          cell(c.at("rms_error_m"), 1e3, "%.4g").c_str(),
+          cell(c.value("max_abs_error_before_disturbance_m", json()), 1e3, "%.4g").c_str(),
+          cell(c.at("max_abs_error_disturbance_m"), 1e3, "%.4g").c_str(),
+          cell(c.at("max_abs_error_final_m"), 1e3, "%.4g").c_str(),
+          cell(c.at("max_abs_u_cmd_V"), 1.0, "%.4g").c_str(),
+          cell(c.at("saturated_fraction"), 1.0, "%.3f").c_str(),
+          cell(c.at("first_saturation_s"), 1.0, "%.4g").c_str(),
+          c.at("completed").get<bool>() ? "ok" : "FAILED");
       os << line;
     }
   }

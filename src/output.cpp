@@ -39,15 +39,17 @@ json theta_json(const Theta& t) {
 }
 
 json metrics_json(const Metrics& m) {
-  return json{{"max_abs_error_m", m.max_abs_error_m},
-              {"rms_error_m", m.rms_error_m},
-              {"max_abs_error_final_m", m.max_abs_error_final_m},
-              {"max_abs_error_disturbance_m", optional_number(m.max_abs_error_disturbance_m)},
-              {"max_abs_u_cmd_V", m.max_abs_u_cmd_V},
-              {"max_abs_u_V", m.max_abs_u_V},
-              {"saturated_fraction", m.saturated_fraction},
-              {"first_saturation_s", optional_number(m.first_saturation_s)},
-              {"periods", m.periods}};
+  return json{
+      {"max_abs_error_m", m.max_abs_error_m},
+      {"rms_error_m", m.rms_error_m},
+      {"max_abs_error_final_m", m.max_abs_error_final_m},
+      {"max_abs_error_disturbance_m", optional_number(m.max_abs_error_disturbance_m)},
+      {"max_abs_error_before_disturbance_m", optional_number(m.max_abs_error_before_disturbance_m)},
+      {"max_abs_u_cmd_V", m.max_abs_u_cmd_V},
+      {"max_abs_u_V", m.max_abs_u_V},
+      {"saturated_fraction", m.saturated_fraction},
+      {"first_saturation_s", optional_number(m.first_saturation_s)},
+      {"periods", m.periods}};
 }
 
 }  // namespace

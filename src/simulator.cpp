@@ -25,7 +25,10 @@ class MetricsAccumulator {
  public:
   MetricsAccumulator(double horizon_s, double u_sat_V, std::optional<std::pair<double, double>> w)
       : final_from_s_(horizon_s - 5.0), u_sat_V_(u_sat_V), window_(w) {
-    if (window_) m_.max_abs_error_disturbance_m = 0.0;
+    if (window_) {
+      m_.max_abs_error_disturbance_m = 0.0;
+      m_.max_abs_error_before_disturbance_m = 0.0;
+    }
   }
   void add(double t, double z1, double u_cmd, double u) noexcept {
     const double e = std::fabs(z1);
@@ -34,6 +37,9 @@ class MetricsAccumulator {
     if (t >= final_from_s_) m_.max_abs_error_final_m = std::max(m_.max_abs_error_final_m, e);
     if (window_ && t >= window_->first && t <= window_->second + 0.5) {
       *m_.max_abs_error_disturbance_m = std::max(*m_.max_abs_error_disturbance_m, e);
+    }
+    if (window_ && t < window_->first) {
+      *m_.max_abs_error_before_disturbance_m = std::max(*m_.max_abs_error_before_disturbance_m, e);
     }
     m_.max_abs_u_cmd_V = std::max(m_.max_abs_u_cmd_V, std::fabs(u_cmd));
     m_.max_abs_u_V = std::max(m_.max_abs_u_V, std::fabs(u));

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include "hyservo/bound.hpp"
@@ -114,7 +113,7 @@ TEST(Scenario, OutOfRangeValueNamesKeyValueAndRange) {
   const std::string msg = error_of(variant("bulk_modulus_Pa = 700e6", "bulk_modulus_Pa = -5"));
   EXPECT_NE(msg.find("plant.bulk_modulus_Pa = -5"), std::string::npos) << msg;
   EXPECT_NE(msg.find("> 0 Pa"), std::string::npos) << msg;
-  EXPECT_TRUE(std::regex_search(msg, std::regex("bad\\.toml:[0-9]+:[0-9]+:"))) << msg;
+  EXPECT_EQ(msg.rfind("bad.toml:17:19: ", 0), 0u) << msg;  // file:line:column of the value
 }
 
 TEST(Scenario, WrongTypeMissingKeyAndBadChoice) {

@@ -113,7 +113,7 @@ TEST(Simulator, MetricsAgreeWithTheSeries) {
   const auto& t = r.series.signal("time_s");
   const auto& z = r.series.signal("z1_m");
   const auto& u = r.series.signal("u_cmd_V");
-  double mx = 0, sq = 0, fin = 0, dist = 0, umax = 0;
+  double mx = 0, sq = 0, fin = 0, dist = 0, before = 0, umax = 0;
   long sat = 0;
   double first = -1;
   for (std::size_t k = 0; k < t.size(); ++k) {
@@ -121,6 +121,7 @@ TEST(Simulator, MetricsAgreeWithTheSeries) {
     sq += z[k] * z[k];
     if (t[k] >= 15.0) fin = std::max(fin, std::fabs(z[k]));
     if (t[k] >= 10.0 && t[k] <= 12.5) dist = std::max(dist, std::fabs(z[k]));
+    if (t[k] < 10.0) before = std::max(before, std::fabs(z[k]));
     umax = std::max(umax, std::fabs(u[k]));
     if (std::fabs(u[k]) > 0.8) {
       ++sat;
@@ -133,6 +134,7 @@ TEST(Simulator, MetricsAgreeWithTheSeries) {
   EXPECT_NEAR(m.rms_error_m, std::sqrt(sq / t.size()), 1e-12 * mx);
   EXPECT_DOUBLE_EQ(m.max_abs_error_final_m, fin);
   EXPECT_DOUBLE_EQ(*m.max_abs_error_disturbance_m, dist);
+  EXPECT_DOUBLE_EQ(*m.max_abs_error_before_disturbance_m, before);
   EXPECT_DOUBLE_EQ(m.max_abs_u_cmd_V, umax);
   EXPECT_DOUBLE_EQ(m.saturated_fraction, static_cast<double>(sat) / t.size());
   ASSERT_TRUE(m.first_saturation_s.has_value());

@@ -59,6 +59,8 @@ struct Metrics {
   double max_abs_error_final_m = 0.0;  ///< over the last 5 s of the horizon
   /// over the disturbance window and 0.5 s after; empty when there is no window
   std::optional<double> max_abs_error_disturbance_m;
+  /// over [0, start of the disturbance window); empty when there is no window
+  std::optional<double> max_abs_error_before_disturbance_m;
   double max_abs_u_cmd_V = 0.0;
   double max_abs_u_V = 0.0;
   double saturated_fraction = 0.0;  ///< share of periods with |u_cmd| > u_sat
