@@ -2,6 +2,8 @@
 //
 // Exit codes: 0 success, 2 bad usage or bad input, 1 a run that failed.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -176,6 +178,55 @@ int table_command(const std::vector<std::string>& paths) {
   return kExitOk;
 }
 
+/// max |signal| over [from, to) of every CSV in a results folder, read from the files.
+int stats_command(const std::string& dir, const std::string& signal, double from, double to) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() == ".csv") files.push_back(e.path());
+  }
+  if (ec || files.empty()) {
+    std::cerr << "hyservo stats: " << dir << ": no CSV files (" << ec.message() << ")\n";
+    return kExitBadInput;
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    std::ifstream in(f);
+    std::string header;
+    std::getline(in, header);
+    std::vector<std::string> names;
+    std::stringstream hs(header);
+    for (std::string n; std::getline(hs, n, ',');) names.push_back(n);
+    const auto it = std::find(names.begin(), names.end(), signal);
+    if (names.empty() || names.front() != "time_s" || it == names.end()) {
+      std::cerr << "hyservo stats: " << f.string() << ": no column '" << signal << "'\n";
+      return kExitBadInput;
+    }
+    const std::size_t col = static_cast<std::size_t>(it - names.begin());
+    double peak = 0.0, at = 0.0;
+    long rows = 0;
+    for (std::string line; std::getline(in, line);) {
+      std::stringstream ls(line);
+      std::string cell;
+      double t = 0.0, v = 0.0;
+      for (std::size_t i = 0; std::getline(ls, cell, ',') && i <= col; ++i) {
+        if (i == 0) t = std::stod(cell);
+        if (i == col) v = std::stod(cell);
+      }
+      if (t >= from && t < to) {
+        ++rows;
+        if (std::fabs(v) > peak) {
+          peak = std::fabs(v);
+          at = t;
+        }
+      }
+    }
+    std::printf("%-12s max|%s| over [%g, %g) s = %.6g at t = %.4f s (%ld samples)\n",
+                f.stem().string().c_str(), signal.c_str(), from, to, peak, at, rows);
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -204,6 +255,15 @@ int main(int argc, char** argv) {
   table->add_option("summaries", table_paths, "summary.json files or folders holding one")
       ->required();
 
+  std::string stats_dir, stats_signal = "z1_m";
+  double stats_from = 0.0, stats_to = 1e300;
+  CLI::App* stats = app.add_subcommand(
+      "stats", "max |signal| over a time window, for every CSV of a results folder");
+  stats->add_option("results", stats_dir, "Folder holding the CSV files of a run")->required();
+  stats->add_option("--signal", stats_signal, "Column name (default z1_m)");
+  stats->add_option("--from", stats_from, "Window start [s] (default 0)");
+  stats->add_option("--to", stats_to, "Window end, excluded [s] (default: the end)");
+
   CLI::App* print_default =
       app.add_subcommand("default-scenario", "Print the built-in default scenario (TOML)");
 
@@ -216,6 +276,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return run_command(ro);
     if (*table) return table_command(table_paths);
+    if (*stats) return stats_command(stats_dir, stats_signal, stats_from, stats_to);
     if (*print_default) {
       std::cout << hyservo::default_scenario_text();
       return kExitOk;

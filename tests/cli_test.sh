@@ -71,6 +71,11 @@ check "decimated CSV" test "$(wc -l <"$tmp/only/srise.csv")" -eq 1002
 expect_exit 0 "table of finished runs" "$bin" table "$tmp/paper-case1" "$tmp/consistent-case2/summary.json"
 check "table lists both" grep -q "consistent-case2" "$tmp/out"
 
+expect_exit 0 "stats over a window" "$bin" stats "$tmp/default" --from 10 --to 12.5
+check "stats names both runs" grep -q "^srise .*max|z1_m| over \[10, 12.5) s = " "$tmp/out"
+expect_exit 2 "stats of a missing column" "$bin" stats "$tmp/default" --signal nope
+check "stats names the column" grep -q "no column 'nope'" "$tmp/out"
+
 # Bad input: exit 2 and a message that names the problem.
 sed 's/^mass_kg = 30.0/mass_kgs = 30.0/' "$src/scenarios/consistent-case1.toml" >"$tmp/bad-key.toml"
 expect_exit 2 "unknown key" "$bin" run "$tmp/bad-key.toml" --out "$tmp/bad"

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 
 #include "hyservo/bound.hpp"
 #include "hyservo/scenario.hpp"
@@ -39,7 +40,7 @@ TEST(Simulator, DefaultSubstepsFromHydraulicFrequency) {
 }
 
 // The default substeps are converged: the error trace differs from a run with 16× the
-// substeps by less than 1e-9 m (a thousandth of a micrometre), for both controllers.
+// substeps by less than 1e-10 m (measured: 2.6e-12 m), for both controllers.
 TEST(Simulator, DefaultSubstepsAreConverged) {
   const Scenario s = shipped("consistent-case1");
   for (const std::string ctrl : {"srise", "rise"}) {
@@ -50,7 +51,9 @@ TEST(Simulator, DefaultSubstepsAreConverged) {
     cfg.substeps = 4 * 16;
     const SimulationResult b = run(s, ctrl, cfg);
     const double d = max_abs_diff(a.series.signal("z1_m"), b.series.signal("z1_m"));
-    EXPECT_LT(d, 1e-9) << ctrl;
+    std::cout << "[measured] " << ctrl << ": max |z1(4 substeps) - z1(64 substeps)| = " << d
+              << " m, max |z1| = " << a.metrics.max_abs_error_m << " m\n";
+    EXPECT_LT(d, 1e-10) << ctrl;
     EXPECT_LT(d, 1e-4 * a.metrics.max_abs_error_m) << ctrl;
   }
 }
@@ -72,6 +75,8 @@ TEST(Simulator, HalvingControllerPeriodConverges) {
   const double d1 = max_abs_diff(traces[0], traces[1]);
   const double d2 = max_abs_diff(traces[1], traces[2]);
   const double d3 = max_abs_diff(traces[2], traces[3]);
+  std::cout << "[measured] successive differences of z1 for T = 0.8, 0.4, 0.2, 0.1 ms: " << d1
+            << ", " << d2 << ", " << d3 << " m (ratios " << d1 / d2 << ", " << d2 / d3 << ")\n";
   EXPECT_GT(d1 / d2, 1.6) << d1 << " " << d2 << " " << d3;
   EXPECT_GT(d2 / d3, 1.6) << d1 << " " << d2 << " " << d3;
   EXPECT_LT(d3,

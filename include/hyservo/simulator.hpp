@@ -25,7 +25,7 @@ enum class AccelerationMeasurement {
 /// fastest mode). For that step RK4's relative amplitude error on the mode, (hω)⁶/144 per step,
 /// is below 2·10⁻¹⁰ and its phase error, (hω)⁵/120, below 3·10⁻⁹ rad per step. For the paper's
 /// table (ω_h ≈ 975 rad/s, T_s = 0.2 ms) n = 4. tests/test_simulator.cpp shows the default is
-/// converged: the error trace differs from a run with 16× the substeps by < 1e-9 m.
+/// converged: the error trace differs from a run with 16× the substeps by < 1e-10 m.
 int default_substeps(const PlantParameters& p, double period_s) noexcept;
 
 struct SimulationConfig {
