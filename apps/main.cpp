@@ -190,6 +190,7 @@ int stats_command(const std::string& dir, const std::string& signal, double from
     return kExitBadInput;
   }
   std::sort(files.begin(), files.end());
+  int with_column = 0;
   for (const auto& f : files) {
     std::ifstream in(f);
     std::string header;
@@ -200,8 +201,9 @@ int stats_command(const std::string& dir, const std::string& signal, double from
     const auto it = std::find(names.begin(), names.end(), signal);
     if (names.empty() || names.front() != "time_s" || it == names.end()) {
       std::cerr << "hyservo stats: " << f.string() << ": no column '" << signal << "'\n";
-      return kExitBadInput;
+      continue;
     }
+    ++with_column;
     const std::size_t col = static_cast<std::size_t>(it - names.begin());
     double peak = 0.0, at = 0.0;
     long rows = 0;
@@ -224,7 +226,7 @@ int stats_command(const std::string& dir, const std::string& signal, double from
     std::printf("%-12s max|%s| over [%g, %g) s = %.6g at t = %.4f s (%ld samples)\n",
                 f.stem().string().c_str(), signal.c_str(), from, to, peak, at, rows);
   }
-  return kExitOk;
+  return with_column > 0 ? kExitOk : kExitBadInput;
 }
 
 }  // namespace
