@@ -22,6 +22,7 @@ include(GNUInstallDirs)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # Warnings for our own targets only (not exported to consumers).
 add_library(hyservo_warnings INTERFACE)
@@ -50,6 +51,7 @@ add_library(
   src/plant.cpp
   src/scenario.cpp
   src/simulator.cpp
+  src/theory.cpp
   src/trajectory.cpp
   "${PROJECT_BINARY_DIR}/generated/default_scenario.cpp")
 add_library(hyservo::hyservo ALIAS hyservo)
@@ -60,7 +62,7 @@ target_compile_features(hyservo PUBLIC cxx_std_20)
 target_link_libraries(
   hyservo
   PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus "$<BUILD_INTERFACE:hyservo_warnings>")
+  PRIVATE tomlplusplus::tomlplusplus Eigen3::Eigen "$<BUILD_INTERFACE:hyservo_warnings>")
 target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS})
 set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

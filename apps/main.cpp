@@ -229,6 +229,166 @@ int stats_command(const std::string& dir, const std::string& signal, double from
   return with_column > 0 ? kExitOk : kExitBadInput;
 }
 
+json theory_json(const hyservo::TheoryReport& r) {
+  json j;
+  j["scenario"] = r.scenario;
+  j["theta_nominal"] = {{"theta1_V_s3_per_m", r.theta_nominal.theta1},
+                        {"theta2_V_s_per_m", r.theta_nominal.theta2},
+                        {"theta3_V_s2_per_m", r.theta_nominal.theta3}};
+  j["hydraulic_natural_frequency_rad_per_s"] = r.hydraulic_natural_frequency_rad_per_s;
+  j["design_model_natural_frequency_rad_per_s"] = r.modes.natural_frequency_rad_per_s;
+  j["design_model_damping_ratio"] = r.modes.damping_ratio;
+  const auto& b = r.bound13.bound;
+  j["bound13"] = {{"jerk_term_V", b.jerk_term_V},
+                  {"velocity_term_V", b.velocity_term_V},
+                  {"acceleration_term_V", b.acceleration_term_V},
+                  {"sum_of_suprema_V", b.sum_of_suprema_V},
+                  {"max_abs_feedforward_V", b.max_abs_feedforward_V},
+                  {"gamma1_V", b.gamma1_V},
+                  {"u_bar_V", b.u_bar_V},
+                  {"u_sat_V", r.bound13.u_sat_V},
+                  {"holds", r.bound13.holds},
+                  {"largest_gamma1_V",
+                   r.bound13.largest_gamma1_V ? json(*r.bound13.largest_gamma1_V) : json(nullptr)}};
+  if (r.coefficients) {
+    const auto& c = *r.coefficients;
+    j["coefficients_15"] = {{"c1", c.c1}, {"c2", c.c2}, {"c3", c.c3}, {"c4", c.c4}, {"c5", c.c5}};
+  }
+  if (r.lambda) {
+    j["lambda_20"] = {{"matrix", r.lambda->matrix},
+                      {"eigenvalues", r.lambda->eigenvalues},
+                      {"lambda_min", r.lambda->lambda_min},
+                      {"positive_definite", r.lambda->positive_definite}};
+  }
+  if (r.beta) {
+    const auto& be = *r.beta;
+    j["beta_condition_17"] = {{"sigma1_V_per_s", be.sigma1_V_per_s},
+                              {"sigma2_V_per_s2", be.sigma2_V_per_s2},
+                              {"beta_min", be.beta_min},
+                              {"beta", be.beta},
+                              {"holds", be.holds},
+                              {"largest_jump_of_delta_V", be.largest_jump_V},
+                              {"run_completed", be.run_completed}};
+  }
+  if (r.identity) {
+    j["lyapunov_identity_22"] = {{"periods_s", r.identity->periods_s},
+                                 {"relative_residual", r.identity->relative_residual},
+                                 {"used_fraction", r.identity->used_fraction},
+                                 {"initial_position_error_m", r.identity->initial_position_error_m},
+                                 {"applicable", r.identity->applicable},
+                                 {"converges", r.identity->converges}};
+  }
+  if (r.search) {
+    const auto& g = *r.search;
+    j["lambda_search"] = {{"found_positive_definite", g.found},
+                          {"best_lambda_min", g.lambda_min},
+                          {"kr1", g.kr1},
+                          {"kr2", g.kr2},
+                          {"gamma1", g.gamma1},
+                          {"kr1_range", {g.kr1_min, g.kr1_max}},
+                          {"kr2_range", {g.kr2_min, g.kr2_max}},
+                          {"points", g.points}};
+  }
+  j["theorem1_conditions_hold"] = r.theorem1_conditions_hold;
+  return j;
+}
+
+void print_theory(const hyservo::TheoryReport& r, std::ostream& os) {
+  char buf[512];
+  auto line = [&](const char* fmt, auto... args) {
+    std::snprintf(buf, sizeof buf, fmt, args...);
+    os << buf;
+  };
+  line("scenario %s\n", r.scenario.c_str());
+  line(
+      "1. theta_n = [%.6g, %.6g, %.6g] (V s^3/m, V s/m, V s^2/m); omega_h = %.6g rad/s; "
+      "design model: omega_n = %.6g rad/s, zeta = %.4g\n",
+      r.theta_nominal.theta1, r.theta_nominal.theta2, r.theta_nominal.theta3,
+      r.hydraulic_natural_frequency_rad_per_s, r.modes.natural_frequency_rad_per_s,
+      r.modes.damping_ratio);
+  const auto& b = r.bound13.bound;
+  line(
+      "2. bound (13): %.4g (jerk) + %.4g (velocity) + %.4g (acceleration) + gamma1 %.4g = "
+      "u_bar %.6g V vs u_sat %.4g V: %s\n",
+      b.jerk_term_V, b.velocity_term_V, b.acceleration_term_V, b.gamma1_V, b.u_bar_V,
+      r.bound13.u_sat_V, r.bound13.holds ? "holds" : "FAILS");
+  if (!r.bound13.holds) {
+    if (r.bound13.largest_gamma1_V) {
+      line("   the largest gamma1 satisfying (13) is %.6g V\n", *r.bound13.largest_gamma1_V);
+    } else {
+      line("   no gamma1 > 0 satisfies (13) for this trajectory (sum of suprema %.6g V >= u_sat)\n",
+           b.sum_of_suprema_V);
+    }
+  }
+  if (r.coefficients && r.lambda) {
+    const auto& c = *r.coefficients;
+    line("3. c1..c5 (15, derived) = %.6g, %.6g, %.6g, %.6g, %.6g\n", c.c1, c.c2, c.c3, c.c4, c.c5);
+    const auto& e = r.lambda->eigenvalues;
+    line("   eig(Lambda (20)) = %.6g, %.6g, %.6g, %.6g, %.6g; lambda_min = %.6g: %s\n", e[0], e[1],
+         e[2], e[3], e[4], r.lambda->lambda_min,
+         r.lambda->positive_definite ? "positive definite" : "NOT positive definite");
+  }
+  if (r.beta) {
+    const auto& be = *r.beta;
+    line(
+        "4. sigma1 = %.6g V/s, sigma2 = %.6g V/s^2 (Delta reconstructed along an SRISE run); "
+        "beta_min (17) = %.6g vs beta = %.6g: %s\n",
+        be.sigma1_V_per_s, be.sigma2_V_per_s2, be.beta_min, be.beta, be.holds ? "holds" : "FAILS");
+    if (be.largest_jump_V > 0) {
+      line(
+          "   Delta jumps by %.6g V at a disturbance window's end (f' jumps): Assumption 3 holds "
+          "only piecewise\n",
+          be.largest_jump_V);
+    }
+  }
+  if (r.identity) {
+    os << "5. identity (22): rms residual / rms rhs =";
+    for (std::size_t i = 0; i < r.identity->periods_s.size(); ++i) {
+      line(" %.3g (T=%.2g s)", r.identity->relative_residual[i], r.identity->periods_s[i]);
+    }
+    if (!r.identity->applicable) {
+      os << ": NOT APPLICABLE (the projection of tanh v or tanh z_f is active in more than half "
+            "of the periods, outside the paper's analysis)\n";
+    } else {
+      os << (r.identity->converges ? ": converges (derived c1..c5 confirmed)\n"
+                                   : ": DOES NOT converge\n");
+    }
+  }
+  if (r.search) {
+    const auto& g = *r.search;
+    if (g.found) {
+      line(
+          "6. Lambda positive definite for this k1,k2,k3: e.g. kr1 = %.4g, kr2 = %.4g, gamma1 = "
+          "%.4g (lambda_min %.4g)\n",
+          g.kr1, g.kr2, g.gamma1, g.lambda_min);
+    } else {
+      line(
+          "6. no kr1 in [%.0e, %.0e], kr2 in [%.0e, %.0e], gamma1 within (13) makes Lambda "
+          "positive definite for this k1,k2,k3 (best lambda_min %.4g at kr1 = %.4g, kr2 = %.4g)\n",
+          g.kr1_min, g.kr1_max, g.kr2_min, g.kr2_max, g.lambda_min, g.kr1, g.kr2);
+    }
+  }
+  line("Theorem 1's conditions (Lambda PD and (17)): %s\n",
+       r.theorem1_conditions_hold ? "hold" : "do NOT hold");
+}
+
+int check_command(const std::string& path, bool as_json, bool no_identity) {
+  hyservo::Scenario scenario;
+  try {
+    scenario = path.empty() ? hyservo::default_scenario() : hyservo::load_scenario(path);
+  } catch (const hyservo::ScenarioError& e) {
+    std::cerr << "hyservo check: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const hyservo::TheoryReport r = hyservo::check_theory(scenario, !no_identity);
+  if (as_json) {
+    std::cout << theory_json(r).dump(2) << "\n";
+  } else {
+    print_theory(r, std::cout);
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -266,6 +426,15 @@ int main(int argc, char** argv) {
   stats->add_option("--from", stats_from, "Window start [s] (default 0)");
   stats->add_option("--to", stats_to, "Window end, excluded [s] (default: the end)");
 
+  std::string check_path;
+  bool check_json = false, check_no_identity = false;
+  CLI::App* check = app.add_subcommand(
+      "check",
+      "The paper's conditions for a scenario: (13), Lambda (20), beta (17), identity (22)");
+  check->add_option("scenario", check_path, "Scenario TOML file (default: the built-in one)");
+  check->add_flag("--json", check_json, "Print JSON");
+  check->add_flag("--no-identity", check_no_identity, "Skip the (slower) identity check (22)");
+
   CLI::App* print_default =
       app.add_subcommand("default-scenario", "Print the built-in default scenario (TOML)");
 
@@ -278,6 +447,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return run_command(ro);
     if (*table) return table_command(table_paths);
+    if (*check) return check_command(check_path, check_json, check_no_identity);
     if (*stats) return stats_command(stats_dir, stats_signal, stats_from, stats_to);
     if (*print_default) {
       std::cout << hyservo::default_scenario_text();

@@ -8,11 +8,13 @@ namespace hyservo {
 DisturbanceSample WindowSineDisturbance::evaluate(double t) const noexcept {
   if (t < start_s || t > end_s) return {};
   const double ph = angular_frequency_rad_per_s * (t - start_s);
-  return {amplitude_N * std::sin(ph), amplitude_N * angular_frequency_rad_per_s * std::cos(ph)};
+  const double w = angular_frequency_rad_per_s;
+  return {amplitude_N * std::sin(ph), amplitude_N * w * std::cos(ph),
+          -amplitude_N * w * w * std::sin(ph)};
 }
 
 DisturbanceSample ConstantDisturbance::evaluate(double t) const noexcept {
-  return t >= start_s ? DisturbanceSample{value_N, 0.0} : DisturbanceSample{};
+  return t >= start_s ? DisturbanceSample{value_N, 0.0, 0.0} : DisturbanceSample{};
 }
 
 DisturbanceSample Disturbance::evaluate(double t_s) const noexcept {
@@ -21,6 +23,7 @@ DisturbanceSample Disturbance::evaluate(double t_s) const noexcept {
     const DisturbanceSample s = std::visit([t_s](const auto& d) { return d.evaluate(t_s); }, c);
     sum.f_N += s.f_N;
     sum.df_N_per_s += s.df_N_per_s;
+    sum.d2f_N_per_s2 += s.d2f_N_per_s2;
   }
   return sum;
 }

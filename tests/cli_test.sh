@@ -76,6 +76,17 @@ check "stats names both runs" grep -q "^srise .*max|z1_m| over \[10, 12.5) s = "
 expect_exit 2 "stats of a missing column" "$bin" stats "$tmp/default" --signal nope
 check "stats names the column" grep -q "no column 'nope'" "$tmp/out"
 
+# hyservo check: the paper's conditions, text and JSON, on every shipped scenario.
+for s in paper-case1 paper-case2 consistent-case1 consistent-case2; do
+  expect_exit 0 "check $s" "$bin" check "$src/scenarios/$s.toml" --no-identity
+  check "check $s reports Lambda" grep -q "eig(Lambda (20))" "$tmp/out"
+done
+expect_exit 0 "check --json" "$bin" check "$src/scenarios/consistent-case1.toml" --json
+check "check JSON has lambda_min" grep -q '"lambda_min"' "$tmp/out"
+check "check JSON has the identity" grep -q '"lyapunov_identity_22"' "$tmp/out"
+check "check: (13) holds for consistent Case 1" grep -q '"holds": true' "$tmp/out"
+expect_exit 2 "check of a bad scenario" "$bin" check "$tmp/nope.toml"
+
 # Bad input: exit 2 and a message that names the problem.
 sed 's/^mass_kg = 30.0/mass_kgs = 30.0/' "$src/scenarios/consistent-case1.toml" >"$tmp/bad-key.toml"
 expect_exit 2 "unknown key" "$bin" run "$tmp/bad-key.toml" --out "$tmp/bad"

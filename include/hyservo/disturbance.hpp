@@ -10,7 +10,8 @@ namespace hyservo {
 
 struct DisturbanceSample {
   double f_N = 0.0;
-  double df_N_per_s = 0.0;
+  double df_N_per_s = 0.0;    ///< ḟ (one-sided at a window's ends, where it jumps)
+  double d2f_N_per_s2 = 0.0;  ///< f̈
 };
 
 /// Fig. 4, read as in paper-notes §2: f = a sin(ω (t − t0)) for t0 ≤ t ≤ t1, 0 elsewhere. The

@@ -9,5 +9,6 @@
 #include "hyservo/plant.hpp"
 #include "hyservo/scenario.hpp"
 #include "hyservo/simulator.hpp"
+#include "hyservo/theory.hpp"
 #include "hyservo/trajectory.hpp"
 #include "hyservo/version.hpp"

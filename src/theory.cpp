@@ -1,0 +1,312 @@
+#include "hyservo/theory.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "hyservo/simulator.hpp"
+
+namespace hyservo {
+namespace {
+
+constexpr double sign(double x) noexcept {
+  return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
+}
+
+const SriseGains& require_srise(const Scenario& s) {
+  if (!s.srise) throw std::invalid_argument(s.source + ": the scenario defines no SRISE gains");
+  return *s.srise;
+}
+
+SimulationResult run_srise(const PlantModel& plant, const PlantParameters& nominal,
+                           const Scenario& s, const SimulationConfig& cfg) {
+  SriseController c(theta_from(nominal), require_srise(s), cfg.period_s);
+  return simulate(plant, nominal, c, s.trajectory, s.disturbance, cfg);
+}
+
+// The true jerk ẋ3 = (A Ṗ_L − B ẋ2 − ḟ)/m at a sample, from the plant model's derivative.
+double jerk(const PlantModel& plant, const PlantState& x, double u, double f, double df) {
+  return std::visit(
+      [&](const auto& p) {
+        const PlantDerivative d = p.derivative(x, u, f, 0.0);
+        const PlantParameters& q = p.parameters();
+        return (q.area_m2 * d.dpL - q.viscous_friction_N_s_per_m * d.dv - df) / q.mass_kg;
+      },
+      plant);
+}
+
+// The ends of the disturbance windows, where ḟ and so Δ jump.
+std::vector<double> window_edges(const Disturbance& d) {
+  std::vector<double> edges;
+  for (const auto& c : d.components()) {
+    if (const auto* w = std::get_if<WindowSineDisturbance>(&c)) {
+      edges.push_back(w->start_s);
+      edges.push_back(w->end_s);
+    }
+  }
+  return edges;
+}
+
+}  // namespace
+
+LyapunovCoefficients coefficients_15(const Theta& n, const SriseGains& g,
+                                     Coefficients which) noexcept {
+  const double t1 = n.theta1, t2 = n.theta2, t3 = n.theta3;
+  const double k1 = g.k1, k2 = g.k2, k3 = g.k3, kr2 = g.kr2, gk = g.gamma1 * g.kr1;
+  LyapunovCoefficients c;
+  c.c1 = t1 * (k1 + k2 + k3) - (t1 - 1.0) * gk - t3;
+  const double c2_gk = which == Coefficients::derived ? t1 * (k1 + k2 + k3 + kr2) - t3 - k3
+                                                      : t1 * (k1 + k2 + k3 + kr2) + t3 + k3;
+  c.c2 = c2_gk * gk - t1 * (k1 * k3 + k2 * k3 + k3 * k3 + k1 * k2 + k1 * k1 + k2 * k2) - t2 +
+         t3 * (k1 + k2 + k3);
+  c.c3 = t1 * (k1 * k2 * k2 + k1 * k1 * k2 + k2 * k2 * k2 + k1 * k1 * k1) + t2 * (k1 + k2) -
+         t3 * (k1 * k1 + k1 * k2 + k2 * k2);
+  c.c4 = t3 * k1 * k1 * k1 - t1 * k1 * k1 * k1 * k1 - t2 * k1 * k1;
+  c.c5 = t1 * (k1 * k2 + k1 * k1 + k2 * k2 + k1 * kr2 + k2 * kr2 + kr2 * kr2) + t2 -
+         t3 * (k1 + k2 + kr2);
+  return c;
+}
+
+LambdaAnalysis lambda_20(const LyapunovCoefficients& c, const SriseGains& g) {
+  const double gk = g.gamma1 * g.kr1;
+  LambdaAnalysis a;
+  auto& m = a.matrix;
+  m = {{{g.k1, -0.5, 0.0, 0.0, -c.c4 / 2},
+        {-0.5, g.k2, -0.5, 0.5, -c.c3 / 2},
+        {0.0, -0.5, g.k3, gk / 2, -(c.c2 + 1.0) / 2},
+        {0.0, 0.5, gk / 2, g.kr2, -c.c5 / 2},
+        {-c.c4 / 2, -c.c3 / 2, -(c.c2 + 1.0) / 2, -c.c5 / 2, gk - c.c1}}};
+  Eigen::Matrix<double, 5, 5> e;
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 5; ++j)
+      e(i, j) = m[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> solver(e,
+                                                                          Eigen::EigenvaluesOnly);
+  for (int i = 0; i < 5; ++i) a.eigenvalues[static_cast<std::size_t>(i)] = solver.eigenvalues()(i);
+  a.lambda_min = a.eigenvalues[0];
+  a.positive_definite = a.lambda_min > 0.0;
+  return a;
+}
+
+LambdaAnalysis lambda_20(const Theta& nominal, const SriseGains& g, Coefficients which) {
+  return lambda_20(coefficients_15(nominal, g, which), g);
+}
+
+Bound13Check check_bound13(const Scenario& s) {
+  const double gamma1 = s.srise ? s.srise->gamma1 : 0.0;
+  Bound13Check b;
+  b.bound = feedforward_bound(nominal_theta(s), s.trajectory, s.simulation.horizon_s,
+                              s.simulation.period_s, gamma1);
+  b.u_sat_V = s.simulation.u_sat_V;
+  b.holds = b.bound.u_bar_V <= b.u_sat_V;
+  const double room = b.u_sat_V - b.bound.sum_of_suprema_V;
+  if (room > 0.0) b.largest_gamma1_V = room;
+  return b;
+}
+
+BetaCondition check_beta_condition(const Scenario& s) {
+  const SriseGains& g = require_srise(s);
+  SimulationConfig cfg = s.simulation;
+  cfg.record = true;
+  cfg.record_every = 1;
+  cfg.acceleration = AccelerationMeasurement::true_state;
+  const PlantModel plant = make_plant(s);
+  const SimulationResult r = run_srise(plant, s.nominal_parameters, s, cfg);
+  const Theta n = nominal_theta(s);
+  const TimeSeries& ts = r.series;
+  const auto& t = ts.signal("time_s");
+  const auto& x1 = ts.signal("x1_m");
+  const auto& x2 = ts.signal("x2_m_per_s");
+  const auto& x3 = ts.signal("x3_m_per_s2");
+  const auto& u = ts.signal("u_V");
+  const auto& pl = ts.signal("pL_Pa");
+  const std::size_t rows = ts.rows();
+  std::vector<double> delta(rows);
+  for (std::size_t k = 0; k < rows; ++k) {
+    const DisturbanceSample d = s.disturbance.evaluate(t[k]);
+    const double dx3 = jerk(plant, PlantState{x1[k], x2[k], pl[k]}, u[k], d.f_N, d.df_N_per_s);
+    delta[k] = n.theta1 * dx3 - u[k] + n.theta2 * x2[k] + n.theta3 * x3[k];
+  }
+  // Samples near a window's ends, where ḟ jumps.
+  const std::vector<double> edges = window_edges(s.disturbance);
+  const double T = cfg.period_s;
+  auto near_edge = [&](double tk) {
+    return std::any_of(edges.begin(), edges.end(),
+                       [&](double e) { return std::fabs(tk - e) <= 2.5 * T; });
+  };
+  BetaCondition b;
+  b.run_completed = r.completed;
+  for (std::size_t k = 1; k + 1 < rows; ++k) {
+    if (near_edge(t[k])) {
+      b.largest_jump_V = std::max(b.largest_jump_V, std::fabs(delta[k + 1] - delta[k]));
+      continue;
+    }
+    const double d1 = (delta[k + 1] - delta[k - 1]) / (2 * T);
+    const double d2 = (delta[k + 1] - 2 * delta[k] + delta[k - 1]) / (T * T);
+    b.sigma1_V_per_s = std::max(b.sigma1_V_per_s, std::fabs(d1));
+    b.sigma2_V_per_s2 = std::max(b.sigma2_V_per_s2, std::fabs(d2));
+  }
+  b.beta = g.beta;
+  b.beta_min = (b.sigma1_V_per_s + b.sigma2_V_per_s2 / g.k3) / g.gamma1;
+  b.holds = b.beta >= b.beta_min;
+  return b;
+}
+
+IdentityCheck check_lyapunov_identity(const Scenario& s, Coefficients which, double horizon_s,
+                                      std::vector<double> periods_s,
+                                      double initial_position_error_m) {
+  const SriseGains& g = require_srise(s);
+  const PlantParameters& p = s.nominal_parameters;  // the design model: nominal = true
+  const PlantModel plant = LinearValvePlant(p);
+  const Theta n = theta_from(p);
+  const LyapunovCoefficients c = coefficients_15(n, g, which);
+  const LambdaAnalysis lam = lambda_20(c, g);
+  const double kf = p.area_m2 * p.flow_gain_m3_per_s_V;
+  const double vf = p.total_volume_m3 / (4.0 * kf * p.bulk_modulus_Pa);
+
+  const std::vector<double> edges = window_edges(s.disturbance);
+  IdentityCheck out;
+  out.periods_s = periods_s;
+  out.initial_position_error_m = initial_position_error_m;
+  for (double T : periods_s) {
+    SimulationConfig cfg = s.simulation;
+    cfg.period_s = T;
+    cfg.horizon_s = horizon_s;
+    cfg.substeps = 0;
+    cfg.u_sat_V = 1e300;
+    cfg.record = true;
+    cfg.record_every = 1;
+    cfg.acceleration = AccelerationMeasurement::true_state;
+    cfg.initial.y_m += initial_position_error_m;
+    const SimulationResult r = run_srise(plant, p, s, cfg);
+    const TimeSeries& ts = r.series;
+    const auto& t = ts.signal("time_s");
+    const auto& x1 = ts.signal("x1_m");
+    const auto& x2 = ts.signal("x2_m_per_s");
+    const auto& x3 = ts.signal("x3_m_per_s2");
+    const auto& u = ts.signal("u_V");
+    const auto& pl = ts.signal("pL_Pa");
+    const auto& q = ts.signal("tanh_zf");
+    const auto& w = ts.signal("tanh_v");
+    const std::size_t rows = ts.rows();
+    std::vector<double> V(rows), rhs(rows);
+    for (std::size_t k = 0; k < rows; ++k) {
+      const ReferenceSample ref = evaluate(s.trajectory, t[k]);
+      const DisturbanceSample d = s.disturbance.evaluate(t[k]);
+      const double dx3 = jerk(plant, PlantState{x1[k], x2[k], pl[k]}, u[k], d.f_N, d.df_N_per_s);
+      const double z1 = x1[k] - ref.x_m, dz1 = x2[k] - ref.v_m_per_s;
+      const double ddz1 = x3[k] - ref.a_m_per_s2, dddz1 = dx3 - ref.j_m_per_s3;
+      const double z2 = dz1 + g.k1 * z1, dz2 = ddz1 + g.k1 * dz1, ddz2 = dddz1 + g.k1 * ddz1;
+      const double z3 = dz2 + g.k2 * z2 + q[k];
+      const double dq = -g.gamma1 * g.kr1 * z3 - g.kr2 * q[k];
+      const double r3 = ddz2 + g.k2 * dz2 + dq + g.k3 * z3;  // r = ż3 + k3 z3
+      V[k] = 0.5 * (z1 * z1 + z2 * z2 + z3 * z3 + n.theta1 * r3 * r3 + q[k] * q[k]);
+      const std::array<double, 5> z{z1, z2, z3, q[k], r3};
+      double quad = 0.0;
+      for (std::size_t i = 0; i < 5; ++i) {
+        for (std::size_t j = 0; j < 5; ++j) quad += z[i] * lam.matrix[i][j] * z[j];
+      }
+      const double ddelta = -p.leakage_m5_per_N_s * d.df_N_per_s / kf - vf * d.d2f_N_per_s2;
+      rhs[k] = -quad + r3 * (ddelta - g.gamma1 * g.beta * sign(z3));
+    }
+    // Periods where (22) does not apply: a projection of q or w active (v = ±∞), or a
+    // disturbance window's end inside (Δ jumps there).
+    auto excluded = [&](std::size_t k) {
+      for (std::size_t j : {k, k + 1}) {
+        if (std::fabs(w[j]) >= 1.0 || std::fabs(q[j]) >= 1.0) return true;
+      }
+      return std::any_of(edges.begin(), edges.end(),
+                         [&](double e) { return e >= t[k] && e <= t[k + 1]; });
+    };
+    double sum_res = 0.0, sum_rhs = 0.0;
+    long used = 0;
+    for (std::size_t k = 0; k + 1 < rows; ++k) {
+      if (excluded(k)) continue;
+      const double res = (V[k + 1] - V[k]) / T - 0.5 * (rhs[k] + rhs[k + 1]);
+      sum_res += res * res;
+      sum_rhs += rhs[k] * rhs[k];
+      ++used;
+    }
+    out.relative_residual.push_back(sum_rhs > 0.0 ? std::sqrt(sum_res / sum_rhs) : 0.0);
+    out.used_fraction.push_back(rows > 1 ? static_cast<double>(used) / static_cast<double>(rows - 1)
+                                         : 0.0);
+  }
+  out.converges = out.relative_residual.size() >= 2;
+  for (std::size_t i = 1; i < out.relative_residual.size(); ++i) {
+    if (!(out.relative_residual[i - 1] >= 1.5 * out.relative_residual[i])) out.converges = false;
+  }
+  out.applicable = std::all_of(out.used_fraction.begin(), out.used_fraction.end(),
+                               [](double f) { return f >= 0.5; });
+  return out;
+}
+
+GainSearch search_positive_definite_lambda(const Theta& nominal, const SriseGains& base,
+                                           const std::vector<double>& gamma1_candidates,
+                                           int points_per_decade) {
+  GainSearch out;
+  out.kr1_min = 1e-8;
+  out.kr1_max = 1e14;
+  out.kr2_min = 1e-3;
+  out.kr2_max = 1e12;
+  out.lambda_min = -std::numeric_limits<double>::infinity();
+  const int n1 =
+      static_cast<int>(std::lround(std::log10(out.kr1_max / out.kr1_min) * points_per_decade));
+  const int n2 =
+      static_cast<int>(std::lround(std::log10(out.kr2_max / out.kr2_min) * points_per_decade));
+  for (int i = 0; i <= n1; ++i) {
+    for (int j = 0; j <= n2; ++j) {
+      for (double gamma1 : gamma1_candidates) {
+        SriseGains g = base;
+        g.kr1 = out.kr1_min * std::pow(10.0, static_cast<double>(i) / points_per_decade);
+        g.kr2 = out.kr2_min * std::pow(10.0, static_cast<double>(j) / points_per_decade);
+        g.gamma1 = gamma1;
+        const LambdaAnalysis a = lambda_20(nominal, g);
+        ++out.points;
+        if (a.lambda_min > out.lambda_min) {
+          out.lambda_min = a.lambda_min;
+          out.kr1 = g.kr1;
+          out.kr2 = g.kr2;
+          out.gamma1 = g.gamma1;
+        }
+      }
+    }
+  }
+  out.found = out.lambda_min > 0.0;
+  return out;
+}
+
+GainSearch search_positive_definite_lambda(const Scenario& s, int points_per_decade) {
+  const SriseGains& base = require_srise(s);
+  const Bound13Check b13 = check_bound13(s);
+  std::vector<double> gammas;
+  if (b13.largest_gamma1_V) {
+    for (int i = 1; i <= 8; ++i) gammas.push_back(*b13.largest_gamma1_V * i / 8.0);
+  } else {
+    gammas.push_back(base.gamma1);
+  }
+  return search_positive_definite_lambda(nominal_theta(s), base, gammas, points_per_decade);
+}
+
+TheoryReport check_theory(const Scenario& s, bool with_identity) {
+  TheoryReport r;
+  r.scenario = s.name;
+  r.theta_nominal = nominal_theta(s);
+  r.hydraulic_natural_frequency_rad_per_s =
+      hydraulic_natural_frequency_rad_per_s(s.nominal_parameters);
+  r.modes = design_model_modes(r.theta_nominal);
+  r.bound13 = check_bound13(s);
+  if (s.srise) {
+    r.coefficients = coefficients_15(r.theta_nominal, *s.srise);
+    r.lambda = lambda_20(*r.coefficients, *s.srise);
+    r.beta = check_beta_condition(s);
+    if (with_identity) r.identity = check_lyapunov_identity(s);
+    r.search = search_positive_definite_lambda(s);
+    r.theorem1_conditions_hold = r.lambda->positive_definite && r.beta->holds;
+  }
+  return r;
+}
+
+}  // namespace hyservo
