@@ -9,7 +9,7 @@ ensure_packages "${HYSERVO_PACKAGES[@]}"
 build_preset release
 
 bin=build/release/hyservo
-scenarios=(paper-case1 paper-case2 consistent-case1 consistent-case2)
+scenarios=(paper-case1 paper-case2 consistent-case1 consistent-case2 consistent-case1-orifice)
 status=0
 for s in "${scenarios[@]}"; do
   echo "== hyservo run scenarios/$s.toml --out results/$s"

@@ -34,14 +34,14 @@ std::string cell(const json& v, double scale, const char* format) {
 /// One row per controller of a summary: the metrics people compare, in mm and V.
 void print_table(const std::vector<json>& summaries, std::ostream& os) {
   char line[512];
-  std::snprintf(line, sizeof line, "%-18s %-5s %10s %10s %10s %10s %10s %10s %8s %9s %s\n",
+  std::snprintf(line, sizeof line, "%-26s %-5s %10s %10s %10s %10s %10s %10s %8s %9s %s\n",
                 "scenario", "ctrl", "max|e| mm", "rms e mm", "pre-d mm", "dist mm", "final mm",
                 "max|ucmd|V", "sat frac", "1st sat s", "status");
   os << line;
   for (const json& s : summaries) {
     for (const auto& [name, c] : s.at("controllers").items()) {
       std::snprintf(
-          line, sizeof line, "%-18s %-5s %10s %10s %10s %10s %10s %10s %8s %9s %s\n",
+          line, sizeof line, "%-26s %-5s %10s %10s %10s %10s %10s %10s %8s %9s %s\n",
           s.at("scenario").get<std::string>().c_str(), name.c_str(),
           cell(c.at("max_abs_error_m"), 1e3, "%.4g").c_str(),
           cell(c.at("rms_error_m"), 1e3, "%.4g").c_str(),

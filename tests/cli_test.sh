@@ -59,7 +59,7 @@ for key in max_abs_error_m rms_error_m max_abs_error_final_m max_abs_error_distu
 done
 
 # Every shipped scenario runs; --controller picks; --every decimates.
-for s in paper-case1 paper-case2 consistent-case1 consistent-case2; do
+for s in paper-case1 paper-case2 consistent-case1 consistent-case2 consistent-case1-orifice; do
   expect_exit 0 "run $s" "$bin" run "$src/scenarios/$s.toml" --out "$tmp/$s" --quiet
   check "$s summary" test -s "$tmp/$s/summary.json"
 done
