@@ -63,7 +63,6 @@ for s in paper-case1 paper-case2 consistent-case1 consistent-case2 consistent-ca
   expect_exit 0 "run $s" "$bin" run "$src/scenarios/$s.toml" --out "$tmp/$s" --quiet
   check "$s summary" test -s "$tmp/$s/summary.json"
 done
-check "paper-case1 warns that (13) fails" grep -q "bound (13) fails" "$tmp/out" || true
 expect_exit 0 "run paper-case1 srise only" "$bin" run "$src/scenarios/paper-case1.toml" --controller srise --every 100 --out "$tmp/only"
 check "bound warning on the printed case" grep -q "the bound (13) fails: u_bar = 492" "$tmp/out"
 check "only srise written" test ! -e "$tmp/only/rise.csv"
