@@ -44,6 +44,7 @@ configure_file(cmake/default_scenario.cpp.in "${PROJECT_BINARY_DIR}/generated/de
 add_library(
   hyservo
   src/bound.cpp
+  src/claims.cpp
   src/controller.cpp
   src/disturbance.cpp
   src/output.cpp

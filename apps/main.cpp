@@ -142,14 +142,21 @@ int run_command(const RunOptions& o) {
     r.series = {};  // written; free the memory before the next run
     results.push_back(std::move(r));
   }
+  std::optional<hyservo::TheoryReport> theory;
+  if (scenario.srise) theory = hyservo::check_theory(scenario, /*with_identity=*/false);
+  const auto claims = hyservo::evaluate_claims(scenario, results, theory);
   try {
-    hyservo::write_summary(out / "summary.json", scenario, results);
+    hyservo::write_summary(out / "summary.json", scenario, results, claims);
   } catch (const std::exception& e) {
     std::cerr << "hyservo run: " << e.what() << "\n";
     return kExitRunFailed;
   }
   if (!o.quiet) {
     print_table({hyservo::summary_json(scenario, results)}, std::cout);
+    for (const auto& c : claims) {
+      std::cout << "claim " << c.id << " (" << c.claim << "): " << hyservo::verdict_name(c.verdict)
+                << " -- " << c.evidence << "\n";
+    }
     std::cout << "wrote " << (out / "summary.json").string() << " and " << results.size()
               << " CSV file(s)\n";
   }

@@ -48,6 +48,9 @@ json metrics_json(const Metrics& m) {
       {"max_abs_u_cmd_V", m.max_abs_u_cmd_V},
       {"max_abs_u_V", m.max_abs_u_V},
       {"saturated_fraction", m.saturated_fraction},
+      {"saturated_fraction_disturbance", optional_number(m.saturated_fraction_disturbance)},
+      {"saturated_fraction_before_disturbance",
+       optional_number(m.saturated_fraction_before_disturbance)},
       {"first_saturation_s", optional_number(m.first_saturation_s)},
       {"periods", m.periods}};
 }
@@ -102,7 +105,8 @@ void write_csv(const std::filesystem::path& path, const TimeSeries& series) {
   write_file_atomically(path, to_csv(series));
 }
 
-json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs) {
+json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
+                  const std::vector<ClaimVerdict>& claims) {
   json j;
   j["hyservo_version"] = kVersion;
   j["scenario"] = s.name;
@@ -157,12 +161,22 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs) 
     controllers[r.controller] = cj;
   }
   j["controllers"] = controllers;
+  json cl = json::array();
+  for (const ClaimVerdict& v : claims) {
+    cl.push_back({{"id", v.id},
+                  {"claim", v.claim},
+                  {"criterion", v.criterion},
+                  {"verdict", verdict_name(v.verdict)},
+                  {"evidence", v.evidence}});
+  }
+  j["claims"] = cl;
   return j;
 }
 
 void write_summary(const std::filesystem::path& path, const Scenario& s,
-                   const std::vector<SimulationResult>& runs) {
-  write_file_atomically(path, summary_json(s, runs).dump(2) + "\n");
+                   const std::vector<SimulationResult>& runs,
+                   const std::vector<ClaimVerdict>& claims) {
+  write_file_atomically(path, summary_json(s, runs, claims).dump(2) + "\n");
 }
 
 }  // namespace hyservo

@@ -43,9 +43,19 @@ class MetricsAccumulator {
     }
     m_.max_abs_u_cmd_V = std::max(m_.max_abs_u_cmd_V, std::fabs(u_cmd));
     m_.max_abs_u_V = std::max(m_.max_abs_u_V, std::fabs(u));
-    if (std::fabs(u_cmd) > u_sat_V_) {
+    const bool saturated = std::fabs(u_cmd) > u_sat_V_;
+    if (saturated) {
       ++saturated_;
       if (!m_.first_saturation_s) m_.first_saturation_s = t;
+    }
+    if (window_) {
+      if (t < window_->first) {
+        ++before_;
+        if (saturated) ++saturated_before_;
+      } else if (t <= window_->second + 0.5) {
+        ++during_;
+        if (saturated) ++saturated_during_;
+      }
     }
     ++m_.periods;
   }
@@ -54,6 +64,13 @@ class MetricsAccumulator {
     if (m.periods > 0) {
       m.rms_error_m = std::sqrt(sum_sq_ / static_cast<double>(m.periods));
       m.saturated_fraction = static_cast<double>(saturated_) / static_cast<double>(m.periods);
+    }
+    if (window_) {
+      auto share = [](long n, long of) {
+        return of > 0 ? static_cast<double>(n) / static_cast<double>(of) : 0.0;
+      };
+      m.saturated_fraction_disturbance = share(saturated_during_, during_);
+      m.saturated_fraction_before_disturbance = share(saturated_before_, before_);
     }
     return m;
   }
@@ -65,6 +82,7 @@ class MetricsAccumulator {
   Metrics m_;
   double sum_sq_ = 0.0;
   long saturated_ = 0;
+  long before_ = 0, saturated_before_ = 0, during_ = 0, saturated_during_ = 0;
 };
 
 bool finite(const PlantState& x) noexcept {

@@ -119,7 +119,7 @@ TEST(Simulator, MetricsAgreeWithTheSeries) {
   const auto& z = r.series.signal("z1_m");
   const auto& u = r.series.signal("u_cmd_V");
   double mx = 0, sq = 0, fin = 0, dist = 0, before = 0, umax = 0;
-  long sat = 0;
+  long sat = 0, sat_during = 0, during = 0, sat_before = 0;
   double first = -1;
   for (std::size_t k = 0; k < t.size(); ++k) {
     mx = std::max(mx, std::fabs(z[k]));
@@ -131,7 +131,10 @@ TEST(Simulator, MetricsAgreeWithTheSeries) {
     if (std::fabs(u[k]) > 0.8) {
       ++sat;
       if (first < 0) first = t[k];
+      if (t[k] < 10.0) ++sat_before;
+      if (t[k] >= 10.0 && t[k] <= 12.5) ++sat_during;
     }
+    if (t[k] >= 10.0 && t[k] <= 12.5) ++during;
   }
   const Metrics& m = r.metrics;
   EXPECT_EQ(m.periods, static_cast<long>(t.size()));
@@ -142,6 +145,9 @@ TEST(Simulator, MetricsAgreeWithTheSeries) {
   EXPECT_DOUBLE_EQ(*m.max_abs_error_before_disturbance_m, before);
   EXPECT_DOUBLE_EQ(m.max_abs_u_cmd_V, umax);
   EXPECT_DOUBLE_EQ(m.saturated_fraction, static_cast<double>(sat) / t.size());
+  EXPECT_DOUBLE_EQ(*m.saturated_fraction_disturbance, static_cast<double>(sat_during) / during);
+  EXPECT_DOUBLE_EQ(*m.saturated_fraction_before_disturbance,
+                   static_cast<double>(sat_before) / 50000);
   ASSERT_TRUE(m.first_saturation_s.has_value());
   EXPECT_DOUBLE_EQ(*m.first_saturation_s, first);
   // The applied input is the clipped command.

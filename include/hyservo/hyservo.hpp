@@ -2,6 +2,7 @@
 #pragma once
 
 #include "hyservo/bound.hpp"
+#include "hyservo/claims.hpp"
 #include "hyservo/controller.hpp"
 #include "hyservo/disturbance.hpp"
 #include "hyservo/output.hpp"

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "hyservo/claims.hpp"
 #include "hyservo/scenario.hpp"
 #include "hyservo/simulator.hpp"
 
@@ -22,9 +23,12 @@ std::string to_csv(const TimeSeries& series);
 /// The summary of a scenario run: scenario name and source, parameters as run (true, nominal,
 /// θ of each), the valve sizing and gain scale if any, the simulation settings, and under
 /// `controllers.<name>` the gains and metrics of each run.
-nlohmann::json summary_json(const Scenario& scenario, const std::vector<SimulationResult>& runs);
+/// `claims`, when given, go under `claims` as {number, claim, criterion, verdict, evidence}.
+nlohmann::json summary_json(const Scenario& scenario, const std::vector<SimulationResult>& runs,
+                            const std::vector<ClaimVerdict>& claims = {});
 void write_summary(const std::filesystem::path& path, const Scenario& scenario,
-                   const std::vector<SimulationResult>& runs);
+                   const std::vector<SimulationResult>& runs,
+                   const std::vector<ClaimVerdict>& claims = {});
 
 /// Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents);

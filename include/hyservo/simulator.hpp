@@ -64,6 +64,10 @@ struct Metrics {
   double max_abs_u_cmd_V = 0.0;
   double max_abs_u_V = 0.0;
   double saturated_fraction = 0.0;  ///< share of periods with |u_cmd| > u_sat
+  /// the same share over the disturbance window and 0.5 s after, and over the time before it;
+  /// empty when there is no window
+  std::optional<double> saturated_fraction_disturbance;
+  std::optional<double> saturated_fraction_before_disturbance;
   std::optional<double> first_saturation_s;
   long periods = 0;  ///< controller periods evaluated
 };
