@@ -71,6 +71,7 @@ add_executable(hyservo_cli apps/main.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
 target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
 target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})
+target_compile_definitions(hyservo_cli PRIVATE HYSERVO_SOURCE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 
 include(cmake/install-rules.cmake)
 

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The main job: install what is missing, build, run the paper's Case 1 and Case 2 as printed and
-# in the consistent reading, for SRISE and RISE; results under results/, a table on stdout.
+# in the consistent reading (and the consistent Case 1 on the orifice-valve plant), for SRISE and
+# RISE; check the paper's conditions; render the figures and one HTML report. Everything goes to
+# results/; a comparison table goes to stdout.
 set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/common.sh
@@ -14,8 +16,15 @@ status=0
 for s in "${scenarios[@]}"; do
   echo "== hyservo run scenarios/$s.toml --out results/$s"
   "$bin" run "scenarios/$s.toml" --out "results/$s" --quiet || status=$?
+  "$bin" check "scenarios/$s.toml" --json >"results/$s/.check.json.tmp"
+  mv "results/$s/.check.json.tmp" "results/$s/check.json"
 done
+echo "== hyservo plot; hyservo report"
+"$bin" plot "${scenarios[@]/#/results/}"
+"$bin" report results
 echo
 echo "== comparison (errors in mm; results/<scenario>/summary.json has every number)"
 "$bin" table "${scenarios[@]/#/results/}"
+echo
+echo "open results/report.html for the figures and the verdict on each of the paper's claims"
 exit "$status"

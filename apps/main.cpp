@@ -1,10 +1,15 @@
 // hyservo: a thin command-line front end over the library.
 //
 // Exit codes: 0 success, 2 bad usage or bad input, 1 a run that failed.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -39,7 +44,16 @@ void print_table(const std::vector<json>& summaries, std::ostream& os) {
                 "max|ucmd|V", "sat frac", "1st sat s", "status");
   os << line;
   for (const json& s : summaries) {
-    for (const auto& [name, c] : s.at("controllers").items()) {
+    // SRISE first, then RISE, then any other, as everywhere else.
+    std::vector<std::string> names;
+    for (const auto& n : hyservo::known_controllers()) {
+      if (s.at("controllers").contains(n)) names.push_back(n);
+    }
+    for (const auto& [n, c] : s.at("controllers").items()) {
+      if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+    }
+    for (const std::string& name : names) {
+      const json& c = s.at("controllers").at(name);
       std::snprintf(
           line, sizeof line, "%-26s %-5s %10s %10s %10s %10s %10s %10s %8s %9s %s\n",
           s.at("scenario").get<std::string>().c_str(), name.c_str(),
@@ -396,6 +410,66 @@ int check_command(const std::string& path, bool as_json, bool no_identity) {
   return kExitOk;
 }
 
+/// The figure and report generator: tools/hyservo_report.py, installed beside the binary's
+/// share/ folder or found in the source tree this binary was built from.
+std::string report_script() {
+  if (const char* env = std::getenv("HYSERVO_REPORT_SCRIPT")) return env;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed =
+        exe.parent_path() / ".." / "share" / "hyservo" / "tools" / "hyservo_report.py";
+    if (fs::exists(installed)) return installed.string();
+  }
+  return std::string(HYSERVO_SOURCE_TOOLS_DIR) + "/hyservo_report.py";
+}
+
+/// Debian's python3 (where python3-matplotlib installs) unless HYSERVO_PYTHON says otherwise.
+std::string python() {
+  if (const char* env = std::getenv("HYSERVO_PYTHON")) return env;
+  if (::access("/usr/bin/python3", X_OK) == 0) return "/usr/bin/python3";
+  return "python3";
+}
+
+int spawn(const std::vector<std::string>& args, bool quiet = false) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (quiet) {
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  }
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+int report_tool(const char* command, const std::vector<std::string>& args) {
+  const std::string py = python();
+  if (spawn({py, "-c", "import matplotlib"}, true) != 0) {
+    std::cerr << "hyservo " << command << ": matplotlib is not available to " << py
+              << ": install it with 'apt-get install python3-matplotlib' (./run.sh does), or set "
+                 "HYSERVO_PYTHON to a python that has it\n";
+    return kExitRunFailed;
+  }
+  const std::string script = report_script();
+  if (!fs::exists(script)) {
+    std::cerr << "hyservo " << command << ": " << script
+              << " not found (set HYSERVO_REPORT_SCRIPT)\n";
+    return kExitRunFailed;
+  }
+  std::vector<std::string> argv = {py, script, command};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const int rc = spawn(argv);
+  return rc == 0 ? kExitOk : (rc == 2 ? kExitBadInput : kExitRunFailed);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -442,6 +516,19 @@ int main(int argc, char** argv) {
   check->add_flag("--json", check_json, "Print JSON");
   check->add_flag("--no-identity", check_no_identity, "Skip the (slower) identity check (22)");
 
+  std::vector<std::string> plot_dirs;
+  CLI::App* plot = app.add_subcommand(
+      "plot", "Render the figures of finished runs from their CSV files (into DIR/figures/)");
+  plot->add_option("results", plot_dirs, "Results folders (each with summary.json and CSVs)")
+      ->required();
+
+  std::string report_root = "results", report_out;
+  CLI::App* report = app.add_subcommand(
+      "report", "Write one self-contained HTML page for every results folder under ROOT");
+  report->add_option("root", report_root,
+                     "Folder holding one folder per scenario run (default results)");
+  report->add_option("--out", report_out, "Output file (default ROOT/report.html)");
+
   CLI::App* print_default =
       app.add_subcommand("default-scenario", "Print the built-in default scenario (TOML)");
 
@@ -453,6 +540,12 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return run_command(ro);
+    if (*plot) return report_tool("plot", plot_dirs);
+    if (*report) {
+      std::vector<std::string> a = {report_root};
+      if (!report_out.empty()) a.push_back(report_out);
+      return report_tool("report", a);
+    }
     if (*table) return table_command(table_paths);
     if (*check) return check_command(check_path, check_json, check_no_identity);
     if (*stats) return stats_command(stats_dir, stats_signal, stats_from, stats_to);

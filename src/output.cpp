@@ -130,6 +130,11 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
         {"horizon_s", g.horizon_s}};
   }
   j["volt_gain_scale"] = s.volt_gain_scale;
+  if (const auto w = s.disturbance.window()) {
+    j["disturbance_window_s"] = {w->first, w->second};
+  } else {
+    j["disturbance_window_s"] = nullptr;
+  }
   const SimulationConfig& c = s.simulation;
   j["simulation"] = {
       {"period_s", c.period_s},

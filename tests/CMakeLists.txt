@@ -36,6 +36,12 @@ add_test(NAME cli_end_to_end
                  "${PROJECT_SOURCE_DIR}")
 set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 600)
 
+# Figures and the HTML report (needs Debian's python3 with python3-matplotlib; test.sh installs it).
+add_test(NAME plot_and_report
+         COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_report.py"
+                 "$<TARGET_FILE:hyservo_cli>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(plot_and_report PROPERTIES TIMEOUT 600)
+
 # find_package(hyservo) works after cmake --install: install into a scratch prefix and build a
 # small consumer against it.
 if(NOT HYSERVO_SANITIZED)

@@ -1,0 +1,108 @@
+#!/usr/bin/env python3
+"""End-to-end test of `hyservo plot` and `hyservo report` on a small run.
+
+    test_report.py PATH/TO/hyservo SOURCE_DIR
+
+Checks that the figures exist, are valid PNG (of the stated pixel size) and SVG, that the
+decimation keeps every extreme, and that the report names every figure, every metric of
+summary.json and every claim verdict. Uses only the standard library (and the tool's script).
+"""
+import importlib.util
+import json
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+
+hyservo, src = sys.argv[1], sys.argv[2]
+passed = failed = 0
+
+
+def check(what, ok):
+    global passed, failed
+    if ok:
+        passed += 1
+    else:
+        failed += 1
+        print("FAIL: " + what)
+
+
+def run(*args):
+    p = subprocess.run([hyservo] + list(args), capture_output=True, text=True)
+    return p.returncode, p.stdout + p.stderr
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    # A small run: consistent Case 1 cut to 13 s (through the disturbance window).
+    text = open(os.path.join(src, "scenarios", "consistent-case1.toml")).read()
+    text = text.replace('horizon_s = 20.0                        # "0-20 s" [s]',
+                        "horizon_s = 13.0")
+    scen = os.path.join(tmp, "small.toml")
+    open(scen, "w").write(text)
+    root = os.path.join(tmp, "results")
+    run_dir = os.path.join(root, "small")
+    code, out = run("run", scen, "--out", run_dir, "--quiet")
+    check("run exit 0: " + out, code == 0)
+    code, out = run("check", scen, "--json", "--no-identity")
+    check("check exit 0", code == 0)
+    open(os.path.join(run_dir, "check.json"), "w").write(out)
+
+    code, out = run("plot", run_dir)
+    check("plot exit 0: " + out, code == 0)
+    figures = ["trajectory", "disturbance", "input", "error", "zoom"]
+    for stem in figures:
+        png = os.path.join(run_dir, "figures", stem + ".png")
+        svg = os.path.join(run_dir, "figures", stem + ".svg")
+        check(stem + ".png exists", os.path.isfile(png))
+        check(stem + ".svg exists", os.path.isfile(svg))
+        if os.path.isfile(png):
+            head = open(png, "rb").read(24)
+            check(stem + ".png signature", head[:8] == b"\x89PNG\r\n\x1a\n")
+            width, height = struct.unpack(">II", head[16:24])
+            check(stem + ".png is 960 px wide (8 in at 120 dpi), got %d" % width, width == 960)
+            check(stem + ".png has a sane height, got %d" % height, 250 <= height <= 1200)
+        if os.path.isfile(svg):
+            tree = ET.parse(svg).getroot()
+            check(stem + ".svg is SVG", tree.tag.endswith("svg"))
+            check(stem + ".svg is 576 pt wide, got " + tree.get("width", ""),
+                  tree.get("width", "").startswith("576"))
+
+    code, out = run("report", root)
+    check("report exit 0: " + out, code == 0)
+    page = open(os.path.join(root, "report.html")).read()
+    summary = json.load(open(os.path.join(run_dir, "summary.json")))
+    for stem in figures:
+        check("report names figures/%s.png" % stem, "figures/%s.png" % stem in page)
+    check("report inlines images", page.count("data:image/png;base64,") == len(figures))
+    for name, c in summary["controllers"].items():
+        for key in c:
+            if key in ("gains", "bound13", "failure", "completed"):
+                continue
+            check("report names metric %s" % key, key in page)
+    for c in summary["claims"]:
+        check("report states claim %s" % c["id"], c["evidence"].replace("&", "&amp;") in page)
+    check("report shows the theory checks", "eigenvalues of &Lambda;" in page)
+    check("report has no network references", "http://" not in page and "https://" not in page)
+
+    # Bad input: not a results folder.
+    code, out = run("plot", tmp)
+    check("plot of a non-results folder exits 2: %d %s" % (code, out), code == 2)
+
+# The decimation keeps every bin's extremes.
+spec = importlib.util.spec_from_file_location("hr", os.path.join(src, "tools", "hyservo_report.py"))
+hr = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(hr)
+np = hr.np
+t = np.arange(100000) * 2e-4
+y = np.sin(t)
+y[12345] = 50.0
+y[67890] = -40.0
+td, yd = hr.minmax_decimate(t, y, bins=500)
+check("decimated to at most 1000 points", len(td) <= 1000)
+check("spike kept", 50.0 in yd and -40.0 in yd)
+check("time order kept", bool(np.all(np.diff(td) >= 0)))
+
+print("%d passed, %d failed" % (passed, failed))
+sys.exit(1 if failed else 0)

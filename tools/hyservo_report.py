@@ -1,0 +1,462 @@
+#!/usr/bin/env python3
+"""Figures and the HTML report of hyservo runs, made from the files the simulator wrote.
+
+    hyservo_report.py plot RESULTS_DIR           figures of one run (its CSV files and summary.json)
+    hyservo_report.py report RESULTS_ROOT OUT    one self-contained HTML page for every run under ROOT
+
+Usually called through `hyservo plot` and `hyservo report`. Needs matplotlib (Debian:
+python3-matplotlib). Nothing is recomputed: every curve is a column of a CSV file, every number
+in the page comes from summary.json or check.json. Long series are decimated for drawing by
+keeping the minimum and the maximum of each bin, so every spike stays visible.
+"""
+
+import base64
+import csv
+import html
+import json
+import math
+import os
+import sys
+
+FIG_WIDTH_IN = 8.0
+FIG_DPI = 120
+FIGURES = ["trajectory", "disturbance", "input", "error", "zoom"]
+CONTROLLER_STYLE = {
+    "srise": {"label": "SRISE", "color": "#1f77b4"},
+    "rise": {"label": "RISE", "color": "#d62728"},
+}
+
+
+def die(message, code=1):
+    sys.stderr.write("hyservo_report.py: " + message + "\n")
+    sys.exit(code)
+
+
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker
+    import numpy as np
+except ImportError as e:  # the CLI checks first; this is for direct use
+    die("matplotlib is missing (%s): install it with 'apt-get install python3-matplotlib'" % e)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        data = np.array([[float(x) for x in row] for row in reader if row])
+    if data.size == 0:
+        data = np.zeros((0, len(header)))
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def minmax_decimate(t, y, bins=1500):
+    """At most 2*bins points: per bin of samples, the min and the max, in time order."""
+    n = len(t)
+    if n <= 2 * bins:
+        return t, y
+    edges = np.linspace(0, n, bins + 1).astype(int)
+    tt, yy = [], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        if b <= a:
+            continue
+        seg = y[a:b]
+        i_min, i_max = a + int(np.argmin(seg)), a + int(np.argmax(seg))
+        for i in sorted((i_min, i_max)):
+            tt.append(t[i])
+            yy.append(y[i])
+    return np.array(tt), np.array(yy)
+
+
+def load_run(run_dir):
+    summary_path = os.path.join(run_dir, "summary.json")
+    if not os.path.isfile(summary_path):
+        die("%s: no summary.json (not a hyservo results folder)" % run_dir, 2)
+    with open(summary_path) as f:
+        summary = json.load(f)
+    series = {}
+    for name in summary.get("controllers", {}):
+        path = os.path.join(run_dir, name + ".csv")
+        if os.path.isfile(path):
+            series[name] = read_csv(path)
+    check = None
+    check_path = os.path.join(run_dir, "check.json")
+    if os.path.isfile(check_path):
+        with open(check_path) as f:
+            check = json.load(f)
+    return summary, series, check
+
+
+def style(name):
+    return CONTROLLER_STYLE.get(name, {"label": name, "color": "#555555"})
+
+
+def save(fig, out_dir, stem):
+    fig.savefig(os.path.join(out_dir, stem + ".png"), dpi=FIG_DPI)
+    fig.savefig(os.path.join(out_dir, stem + ".svg"))
+    plt.close(fig)
+
+
+def finish_axes(ax, ylabel, xlabel=None):
+    ax.set_ylabel(ylabel)
+    if xlabel:
+        ax.set_xlabel(xlabel)
+    ax.grid(True, alpha=0.3)
+
+
+def plot_run(run_dir):
+    summary, series, _ = load_run(run_dir)
+    if not series:
+        die("%s: no CSV files to plot" % run_dir, 2)
+    out_dir = os.path.join(run_dir, "figures")
+    os.makedirs(out_dir, exist_ok=True)
+    title = summary.get("scenario", os.path.basename(run_dir))
+    usat = summary["simulation"]["u_sat_V"]
+    window = summary.get("disturbance_window_s")
+    names = ordered(series)
+    any_run = series[names[0]]
+    t_all = any_run["time_s"]
+    plt.rcParams.update({"font.size": 10, "axes.titlesize": 11, "legend.fontsize": 9})
+
+    # Fig. 3 / Fig. 7: desired trajectory (and the positions reached).
+    fig, ax = plt.subplots(figsize=(FIG_WIDTH_IN, 3.2), constrained_layout=True)
+    t, y = minmax_decimate(t_all, any_run["x1d_m"] * 1e3)
+    ax.plot(t, y, color="black", lw=2.0, label="desired $x_{1d}$")
+    for name in names:
+        s = series[name]
+        t, y = minmax_decimate(s["time_s"], s["x1_m"] * 1e3)
+        ax.plot(t, y, color=style(name)["color"], lw=1.0, ls="--",
+                label="$x_1$, " + style(name)["label"])
+    finish_axes(ax, "position [mm]", "time [s]")
+    ax.set_title(title + ": desired trajectory and positions reached")
+    ax.legend(loc="upper left")
+    save(fig, out_dir, "trajectory")
+
+    # Fig. 4: disturbance.
+    fig, ax = plt.subplots(figsize=(FIG_WIDTH_IN, 2.6), constrained_layout=True)
+    t, y = minmax_decimate(t_all, any_run["f_N"])
+    ax.plot(t, y, color="black", lw=1.5)
+    finish_axes(ax, "force f [N]", "time [s]")
+    ax.set_title(title + ": disturbance f(t)")
+    save(fig, out_dir, "disturbance")
+
+    # Fig. 5 / Fig. 8: control input, one panel per controller, with the limits on top.
+    def input_panel(ax, name, s, t0=None, t1=None):
+        tt = s["time_s"]
+        mask = slice(None) if t0 is None else (tt >= t0) & (tt <= t1)
+        tt = tt[mask]
+        ucmd, uapp = s["u_cmd_V"][mask], s["u_V"][mask]
+        big = len(ucmd) and np.max(np.abs(ucmd)) > 20 * usat
+        tc, yc = minmax_decimate(tt, ucmd)
+        ta, ya = minmax_decimate(tt, uapp)
+        ax.plot(tc, yc, color=style(name)["color"], lw=0.8, label="commanded $u_{cmd}$")
+        ax.plot(ta, ya, color="black", lw=1.2, ls=(0, (4, 2)), label="applied $u$")
+        for sign in (1, -1):
+            ax.axhline(sign * usat, color="#2ca02c", lw=1.4, ls="-.", zorder=5,
+                       label="$\\pm u_{sat}$ = %.3g V" % usat if sign > 0 else None)
+        if big:
+            # Linear inside ±u_sat, logarithmic beyond: the limits and the command's size both show.
+            ax.set_yscale("symlog", linthresh=usat, linscale=2.0)
+            top = math.ceil(math.log10(max(np.max(np.abs(ucmd)), usat)))
+            ticks = [10.0 ** k for k in range(-3, top + 1) if 10.0 ** k >= 5 * usat]
+            ax.set_yticks([-t for t in reversed(ticks)] + [-usat, 0.0, usat] + ticks)
+            ax.set_yticklabels(["$-10^{%d}$" % round(math.log10(t)) for t in reversed(ticks)] +
+                               ["%.3g" % -usat, "0", "%.3g" % usat] +
+                               ["$10^{%d}$" % round(math.log10(t)) for t in ticks])
+            ax.yaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+        finish_axes(ax, "u [V]" + (" (symlog)" if big else ""))
+        ax.set_title(style(name)["label"], loc="left")
+        ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3, frameon=False,
+                  borderaxespad=0.2)
+
+    fig, axes = plt.subplots(len(names), 1, figsize=(FIG_WIDTH_IN, 2.6 * len(names)),
+                             sharex=True, constrained_layout=True, squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        input_panel(ax, name, series[name])
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(title + ": control input")
+    save(fig, out_dir, "input")
+
+    # Fig. 6 / Fig. 9: tracking error, linear and logarithmic.
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(FIG_WIDTH_IN, 5.2), sharex=True,
+                                   constrained_layout=True)
+    for name in names:
+        s = series[name]
+        t, y = minmax_decimate(s["time_s"], s["z1_m"] * 1e3)
+        ax1.plot(t, y, color=style(name)["color"], lw=1.0, label=style(name)["label"])
+        e = np.abs(s["z1_m"]) * 1e3
+        t, y = minmax_decimate(s["time_s"], e)
+        ax2.plot(t, np.maximum(y, 1e-9), color=style(name)["color"], lw=0.8,
+                 label=style(name)["label"])
+    finish_axes(ax1, "error $z_1$ [mm]")
+    ax1.legend(loc="upper left")
+    ax2.set_yscale("log")
+    finish_axes(ax2, "$|z_1|$ [mm] (log)", "time [s]")
+    fig.suptitle(title + ": tracking error")
+    save(fig, out_dir, "error")
+
+    # Zoom on the disturbance window, where the paper's claims are made.
+    if window:
+        t0, t1 = window[0] - 0.5, window[1] + 1.0
+        fig, axes = plt.subplots(1 + len(names), 1, figsize=(FIG_WIDTH_IN, 2.4 * (1 + len(names))),
+                                 sharex=True, constrained_layout=True, squeeze=False)
+        ax = axes[0, 0]
+        for name in names:
+            s = series[name]
+            m = (s["time_s"] >= t0) & (s["time_s"] <= t1)
+            t, y = minmax_decimate(s["time_s"][m], s["z1_m"][m] * 1e3)
+            ax.plot(t, y, color=style(name)["color"], lw=1.0, label=style(name)["label"])
+        ax.axvspan(window[0], window[1], color="#999999", alpha=0.15, lw=0, label="disturbance")
+        finish_axes(ax, "error $z_1$ [mm]")
+        ax.legend(loc="upper left", ncol=3)
+        for ax, name in zip(axes[1:, 0], names):
+            input_panel(ax, name, series[name], t0, t1)
+            ax.axvspan(window[0], window[1], color="#999999", alpha=0.15, lw=0)
+        axes[-1, 0].set_xlabel("time [s]")
+        axes[-1, 0].set_xlim(t0, t1)
+        fig.suptitle(title + ": zoom on the disturbance window %g-%g s" % tuple(window))
+        save(fig, out_dir, "zoom")
+    print("wrote figures of %s to %s" % (title, out_dir))
+
+
+# ---------------------------------------------------------------------------------- the report
+
+METRIC_ROWS = [
+    ("max_abs_error_m", "max |z1|", 1e3, "mm"),
+    ("rms_error_m", "rms z1", 1e3, "mm"),
+    ("max_abs_error_before_disturbance_m", "max |z1| before the disturbance", 1e3, "mm"),
+    ("max_abs_error_disturbance_m", "max |z1| in the disturbance window +0.5 s", 1e3, "mm"),
+    ("max_abs_error_final_m", "max |z1| over the last 5 s", 1e3, "mm"),
+    ("max_abs_u_cmd_V", "max |u_cmd|", 1.0, "V"),
+    ("max_abs_u_V", "max |u| applied", 1.0, "V"),
+    ("saturated_fraction", "share of periods |u_cmd| > u_sat", 1.0, ""),
+    ("saturated_fraction_before_disturbance", "the same, before the disturbance", 1.0, ""),
+    ("saturated_fraction_disturbance", "the same, in the window +0.5 s", 1.0, ""),
+    ("first_saturation_s", "first saturation", 1.0, "s"),
+    ("periods", "controller periods", 1.0, ""),
+    ("substeps", "RK4 substeps per period", 1.0, ""),
+]
+
+
+def fmt(v, scale=1.0, unit=""):
+    if v is None:
+        return "&ndash;"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (int, float)):
+        x = v * scale
+        s = ("%d" % x) if isinstance(v, int) and scale == 1.0 else ("%.4g" % x)
+        return s + ((" " + unit) if unit else "")
+    return html.escape(str(v))
+
+
+def verdict_cell(v):
+    cls = {"holds": "ok", "fails": "bad"}.get(v, "na")
+    return '<td class="%s">%s</td>' % (cls, html.escape(v))
+
+
+def image_tag(path, alt):
+    with open(path, "rb") as f:
+        data = base64.b64encode(f.read()).decode("ascii")
+    return '<img alt="%s" src="data:image/png;base64,%s">' % (html.escape(alt), data)
+
+
+def theory_section(check):
+    if not check:
+        return "<p>No theory check for this scenario (run <code>hyservo check --json</code>).</p>"
+    rows = []
+    th = check["theta_nominal"]
+    rows.append(("&theta;<sub>n</sub> (V&middot;s&sup3;/m, V&middot;s/m, V&middot;s&sup2;/m)",
+                 "%.4g, %.4g, %.4g" % (th["theta1_V_s3_per_m"], th["theta2_V_s_per_m"],
+                                       th["theta3_V_s2_per_m"])))
+    rows.append(("hydraulic natural frequency", fmt(check["hydraulic_natural_frequency_rad_per_s"],
+                                                   unit="rad/s")))
+    b = check["bound13"]
+    rows.append(("bound (13): &#363; vs u<sub>sat</sub>",
+                 "%s vs %s: <b>%s</b>" % (fmt(b["u_bar_V"], unit="V"), fmt(b["u_sat_V"], unit="V"),
+                                          "holds" if b["holds"] else "fails")))
+    if "lambda_20" in check:
+        lam = check["lambda_20"]
+        rows.append(("eigenvalues of &Lambda; (20)",
+                     ", ".join("%.4g" % e for e in lam["eigenvalues"])))
+        rows.append(("&Lambda; positive definite (Theorem 1)",
+                     "<b>%s</b> (&lambda;<sub>min</sub> = %.4g)" %
+                     ("yes" if lam["positive_definite"] else "no", lam["lambda_min"])))
+    if "beta_condition_17" in check:
+        be = check["beta_condition_17"]
+        rows.append(("&sigma;<sub>1</sub>, &sigma;<sub>2</sub> (Assumption 3)",
+                     "%s, %s" % (fmt(be["sigma1_V_per_s"], unit="V/s"),
+                                 fmt(be["sigma2_V_per_s2"], unit="V/s&sup2;"))))
+        rows.append(("&beta; vs (17)", "%s vs &beta;<sub>min</sub> = %s: <b>%s</b>" %
+                     (fmt(be["beta"]), fmt(be["beta_min"]), "holds" if be["holds"] else "fails")))
+    if "lyapunov_identity_22" in check:
+        li = check["lyapunov_identity_22"]
+        res = ", ".join("%.3g (T<sub>s</sub> = %.3g s)" % (r, t)
+                        for r, t in zip(li["relative_residual"], li["periods_s"]))
+        verdict = ("not applicable" if not li["applicable"]
+                   else ("converges" if li["converges"] else "does not converge"))
+        rows.append(("identity (22): rms residual / rms rhs", res + ": <b>%s</b>" % verdict))
+    if "lambda_search" in check:
+        s = check["lambda_search"]
+        rows.append(("gains making &Lambda; PD (search)",
+                     ("found: kr1 = %.4g, kr2 = %.4g, &gamma;1 = %.4g" % (s["kr1"], s["kr2"], s["gamma1"]))
+                     if s["found_positive_definite"] else
+                     "none in kr1 &isin; [%.0e, %.0e], kr2 &isin; [%.0e, %.0e] (best &lambda;<sub>min</sub> %.4g)"
+                     % (s["kr1_range"][0], s["kr1_range"][1], s["kr2_range"][0], s["kr2_range"][1],
+                        s["best_lambda_min"])))
+    body = "".join("<tr><th>%s</th><td>%s</td></tr>" % r for r in rows)
+    return "<table class='kv'>%s</table>" % body
+
+
+def parameters_section(summary):
+    p = summary["parameters"]
+    keys = list(p["true"].keys())
+    rows = "".join("<tr><th>%s</th><td>%s</td><td>%s</td></tr>" %
+                   (html.escape(k), fmt(p["true"][k]), fmt(p["nominal"][k])) for k in keys)
+    extra = ""
+    if "flow_gain_sizing" in summary:
+        g = summary["flow_gain_sizing"]
+        extra = ("<p>Valve gain sized by (13): k<sub>g</sub> = %s &times; the table's %s = %s "
+                 "m&sup3;/(s&middot;V); volt gains scaled by %s.</p>" %
+                 (fmt(g["factor"]), fmt(g["table_flow_gain_m3_per_s_V"]),
+                  fmt(g["sized_flow_gain_m3_per_s_V"]), fmt(summary.get("volt_gain_scale"))))
+    sim = summary["simulation"]
+    simrow = ("<p>Plant model <b>%s</b>; T<sub>s</sub> = %s s, horizon %s s, u<sub>sat</sub> = %s V, "
+              "acceleration measurement: %s.</p>" %
+              (html.escape(summary.get("plant_model", "")), fmt(sim["period_s"]),
+               fmt(sim["horizon_s"]), fmt(sim["u_sat_V"]), html.escape(sim["acceleration"])))
+    gains = ""
+    for name in ordered(summary["controllers"]):
+        c = summary["controllers"][name]
+        if "gains" in c:
+            gains += "<p>%s gains: %s</p>" % (style(name)["label"], ", ".join(
+                "%s = %s" % (html.escape(k), fmt(v)) for k, v in c["gains"].items()))
+    return (simrow + extra + gains +
+            "<table><tr><th>parameter</th><th>true</th><th>nominal</th></tr>%s</table>" % rows)
+
+
+def ordered(names):
+    """SRISE first, then RISE, then any other controller."""
+    known = list(CONTROLLER_STYLE)
+    return sorted(names, key=lambda n: (known.index(n) if n in known else len(known), n))
+
+
+def metrics_section(summary):
+    names = ordered(summary["controllers"])
+    head = "".join("<th>%s</th>" % style(n)["label"] for n in names)
+    rows = ""
+    for key, label, scale, unit in METRIC_ROWS:
+        cells = "".join("<td>%s</td>" % fmt(summary["controllers"][n].get(key), scale, unit)
+                        for n in names)
+        rows += "<tr><th>%s <code>%s</code></th>%s</tr>" % (html.escape(label), key, cells)
+    status = "".join("<td>%s</td>" % ("completed" if summary["controllers"][n]["completed"]
+                                      else "FAILED: " + html.escape(summary["controllers"][n]["failure"]))
+                     for n in names)
+    rows += "<tr><th>status</th>%s</tr>" % status
+    return "<table><tr><th>metric</th>%s</tr>%s</table>" % (head, rows)
+
+
+def claims_section(summary):
+    claims = summary.get("claims", [])
+    if not claims:
+        return "<p>No claims evaluated.</p>"
+    rows = "".join("<tr><td>%s</td><td>%s</td>%s<td>%s</td><td class='small'>%s</td></tr>" %
+                   (html.escape(c["id"]), html.escape(c["claim"]), verdict_cell(c["verdict"]),
+                    html.escape(c["evidence"]), html.escape(c["criterion"])) for c in claims)
+    return ("<table><tr><th>#</th><th>the paper says</th><th>verdict</th><th>the numbers</th>"
+            "<th>criterion</th></tr>%s</table>" % rows)
+
+
+CSS = """
+body { font-family: sans-serif; max-width: 70em; margin: 2em auto; padding: 0 1em; color: #222; }
+table { border-collapse: collapse; margin: 0.5em 0 1em; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }
+th { background: #f4f4f4; font-weight: normal; }
+td.ok { background: #dff3df; font-weight: bold; }
+td.bad { background: #f8dada; font-weight: bold; }
+td.na { background: #eeeeee; }
+.small { font-size: 85%; color: #555; }
+img { max-width: 100%; display: block; margin: 0.5em 0; border: 1px solid #eee; }
+code { font-size: 90%; }
+"""
+
+
+def report(root, out_path):
+    runs = []
+    # The paper as printed first, then the rest, each alphabetically.
+    for entry in sorted(os.listdir(root), key=lambda e: (not e.startswith("paper"), e)):
+        d = os.path.join(root, entry)
+        if os.path.isfile(os.path.join(d, "summary.json")):
+            runs.append(d)
+    if not runs:
+        die("%s: no results folders (each holds a summary.json)" % root, 2)
+    overview_rows, sections = "", ""
+    claim_ids = None
+    for d in runs:
+        summary, _, check = load_run(d)
+        name = summary["scenario"]
+        anchor = html.escape(name)
+        claims = summary.get("claims", [])
+        if claim_ids is None:
+            claim_ids = [c["id"] for c in claims]
+        by_id = {c["id"]: c["verdict"] for c in claims}
+        overview_rows += "<tr><th><a href='#%s'>%s</a></th>%s</tr>" % (
+            anchor, anchor, "".join(verdict_cell(by_id.get(i, "not evaluated")) for i in claim_ids))
+        figs = ""
+        for stem in FIGURES:
+            png = os.path.join(d, "figures", stem + ".png")
+            if os.path.isfile(png):
+                rel = os.path.relpath(os.path.join(d, "figures", stem + ".svg"),
+                                      os.path.dirname(os.path.abspath(out_path)))
+                figs += ("<h4>%s <span class='small'>(<code>figures/%s.png</code>; "
+                         "<a href='%s'>SVG</a>)</span></h4>%s" %
+                         (stem, stem, html.escape(rel), image_tag(png, name + " " + stem)))
+        sections += (
+            "<h2 id='%s'>%s</h2><p>%s</p>"
+            "<h3>The paper's claims</h3>%s"
+            "<h3>Metrics</h3>%s"
+            "<h3>Theory checks (<code>hyservo check</code>)</h3>%s"
+            "<h3>Parameters as run</h3>%s"
+            "<h3>Figures</h3>%s" %
+            (anchor, anchor, html.escape(summary.get("description", "")), claims_section(summary),
+             metrics_section(summary), theory_section(check), parameters_section(summary),
+             figs or "<p>No figures (run <code>hyservo plot</code>).</p>"))
+    head = "".join("<th>claim %s</th>" % html.escape(i) for i in (claim_ids or []))
+    page = (
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>hyservo report</title>"
+        "<style>%s</style></head><body>"
+        "<h1>hyservo: the paper's claims, run by run</h1>"
+        "<p>Saturated RISE (SRISE) against RISE on the hydraulic servo of Bai et al. Every number "
+        "and curve comes from the files <code>hyservo run</code> and <code>hyservo check</code> "
+        "wrote in <code>%s</code>; the criteria behind each verdict are listed with it. See "
+        "docs/paper-reproduction.md for the discussion.</p>"
+        "<table><tr><th>scenario</th>%s</tr>%s</table>"
+        "<p class='small'>Claims: 1 SRISE keeps |u| &le; u<sub>sat</sub>; 2 RISE saturates when the "
+        "disturbance acts; 3 SRISE error significantly smaller; 4 SRISE error shows no "
+        "fluctuations under the disturbance, RISE's does; 5a the error decays; 5b Theorem 1's "
+        "conditions hold.</p>%s</body></html>" %
+        (CSS, html.escape(os.path.abspath(root)), head, overview_rows, sections))
+    tmp = out_path + ".tmp%d" % os.getpid()
+    with open(tmp, "w") as f:
+        f.write(page)
+    os.replace(tmp, out_path)
+    print("wrote %s (%d scenarios)" % (out_path, len(runs)))
+
+
+def main(argv):
+    if len(argv) >= 2 and argv[0] == "plot":
+        for d in argv[1:]:
+            plot_run(d)
+        return 0
+    if len(argv) in (2, 3) and argv[0] == "report":
+        report(argv[1], argv[2] if len(argv) == 3 else os.path.join(argv[1], "report.html"))
+        return 0
+    sys.stderr.write(__doc__)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
