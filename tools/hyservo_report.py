@@ -22,8 +22,8 @@ FIG_WIDTH_IN = 8.0
 FIG_DPI = 120
 FIGURES = ["trajectory", "disturbance", "input", "error", "zoom"]
 CONTROLLER_STYLE = {
-    "srise": {"label": "SRISE", "color": "#1f77b4"},
-    "rise": {"label": "RISE", "color": "#d62728"},
+    "srise": {"label": "SRISE", "color": "#1f77b4", "ls": "-"},
+    "rise": {"label": "RISE", "color": "#d62728", "ls": (0, (5, 2))},  # dashed: SRISE shows through
 }
 
 
@@ -91,7 +91,7 @@ def load_run(run_dir):
 
 
 def style(name):
-    return CONTROLLER_STYLE.get(name, {"label": name, "color": "#555555"})
+    return CONTROLLER_STYLE.get(name, {"label": name, "color": "#555555", "ls": ":"})
 
 
 def save(fig, out_dir, stem):
@@ -186,10 +186,11 @@ def plot_run(run_dir):
     for name in names:
         s = series[name]
         t, y = minmax_decimate(s["time_s"], s["z1_m"] * 1e3)
-        ax1.plot(t, y, color=style(name)["color"], lw=1.0, label=style(name)["label"])
+        ax1.plot(t, y, color=style(name)["color"], ls=style(name)["ls"], lw=1.0,
+                 label=style(name)["label"])
         e = np.abs(s["z1_m"]) * 1e3
         t, y = minmax_decimate(s["time_s"], e)
-        ax2.plot(t, np.maximum(y, 1e-9), color=style(name)["color"], lw=0.8,
+        ax2.plot(t, np.maximum(y, 1e-9), color=style(name)["color"], ls=style(name)["ls"], lw=0.8,
                  label=style(name)["label"])
     finish_axes(ax1, "error $z_1$ [mm]")
     ax1.legend(loc="upper left")
@@ -208,7 +209,8 @@ def plot_run(run_dir):
             s = series[name]
             m = (s["time_s"] >= t0) & (s["time_s"] <= t1)
             t, y = minmax_decimate(s["time_s"][m], s["z1_m"][m] * 1e3)
-            ax.plot(t, y, color=style(name)["color"], lw=1.0, label=style(name)["label"])
+            ax.plot(t, y, color=style(name)["color"], ls=style(name)["ls"], lw=1.0,
+                    label=style(name)["label"])
         ax.axvspan(window[0], window[1], color="#999999", alpha=0.15, lw=0, label="disturbance")
         finish_axes(ax, "error $z_1$ [mm]")
         ax.legend(loc="upper left", ncol=3)
