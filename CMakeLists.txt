@@ -8,6 +8,7 @@ project(
 
 option(HYSERVO_BUILD_TESTS "Build the test suite" ON)
 option(HYSERVO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(HYSERVO_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -78,4 +79,7 @@ include(cmake/install-rules.cmake)
 if(HYSERVO_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(HYSERVO_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
 endif()

@@ -4,7 +4,7 @@
 HYSERVO_PACKAGES=(
   cmake g++ make pkg-config
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libeigen3-dev
-  libgtest-dev libgmock-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib
 )
 

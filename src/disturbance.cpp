@@ -17,7 +17,23 @@ DisturbanceSample ConstantDisturbance::evaluate(double t) const noexcept {
   return t >= start_s ? DisturbanceSample{value_N, 0.0, 0.0} : DisturbanceSample{};
 }
 
-DisturbanceSample Disturbance::evaluate(double t_s) const noexcept {
+Disturbance::Disturbance(std::vector<DisturbanceComponent> components)
+    : components_(std::move(components)) {
+  if (components_.empty()) return;
+  support_begin_s_ = std::numeric_limits<double>::infinity();
+  support_end_s_ = -std::numeric_limits<double>::infinity();
+  for (const auto& c : components_) {
+    if (const auto* w = std::get_if<WindowSineDisturbance>(&c)) {
+      support_begin_s_ = std::min(support_begin_s_, w->start_s);
+      support_end_s_ = std::max(support_end_s_, w->end_s);
+    } else {
+      support_begin_s_ = std::min(support_begin_s_, std::get<ConstantDisturbance>(c).start_s);
+      support_end_s_ = std::numeric_limits<double>::infinity();
+    }
+  }
+}
+
+DisturbanceSample Disturbance::evaluate_components(double t_s) const noexcept {
   DisturbanceSample sum;
   for (const auto& c : components_) {
     const DisturbanceSample s = std::visit([t_s](const auto& d) { return d.evaluate(t_s); }, c);

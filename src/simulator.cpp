@@ -85,23 +85,41 @@ class MetricsAccumulator {
   long before_ = 0, saturated_before_ = 0, during_ = 0, saturated_during_ = 0;
 };
 
-bool finite(const PlantState& x) noexcept {
-  return std::isfinite(x.y_m) && std::isfinite(x.v_m_per_s) && std::isfinite(x.pL_Pa);
+std::string fault_message(Fault fault, const PeriodRecord& r, const PlantParameters& truth,
+                          double period_s) {
+  const double t_next = r.t_s + period_s;
+  switch (fault) {
+    case Fault::command_not_finite:
+      return "t = " + format_value(r.t_s) + " s: u_cmd_V = " + format_value(r.u_cmd_V) +
+             " is not finite; run stopped";
+    case Fault::state_not_finite:
+      return "t = " + format_value(t_next) +
+             " s: plant state is not finite (x1_m = " + format_value(r.next_state.y_m) +
+             ", x2_m_per_s = " + format_value(r.next_state.v_m_per_s) +
+             ", pL_Pa = " + format_value(r.next_state.pL_Pa) + "); run stopped";
+    case Fault::pressure_envelope:
+      return "t = " + format_value(t_next) + " s: pL_Pa = " + format_value(r.next_state.pL_Pa) +
+             " puts a chamber pressure outside (P_r, P_s) = (" +
+             format_value(truth.return_pressure_Pa) + ", " +
+             format_value(truth.supply_pressure_Pa) +
+             ") Pa (Assumption 1: |P_L| < P_s - P_r); run stopped";
+    default:
+      return {};
+  }
 }
 
 template <class Plant>
 SimulationResult run(const Plant& plant, const PlantParameters& nominal, Controller& controller,
                      const Trajectory& trajectory, const Disturbance& disturbance,
-                     const SimulationConfig& cfg, const char* model_name) {
-  const PlantParameters& truth = plant.parameters();
-  const int substeps = cfg.substeps > 0 ? cfg.substeps : default_substeps(truth, cfg.period_s);
-  const double h = cfg.period_s / substeps;
-  const long periods = std::lround(cfg.horizon_s / cfg.period_s);
+                     const SimulationConfig& cfg, const char* model_name,
+                     const PrecomputedInputs* pre) {
+  ClosedLoop<Plant> loop(plant, nominal, controller, trajectory, disturbance, cfg, pre);
+  const long periods = loop.periods();
 
   SimulationResult result;
   result.controller = controller.name();
   result.plant_model = model_name;
-  result.substeps = substeps;
+  result.substeps = loop.substeps();
 
   const auto internals = controller.internal_names();
   TimeSeries& ts = result.series;
@@ -114,59 +132,28 @@ SimulationResult run(const Plant& plant, const PlantParameters& nominal, Control
   }
 
   MetricsAccumulator metrics(cfg.horizon_s, cfg.u_sat_V, disturbance.window());
-  controller.reset();
-  PlantState x = cfg.initial;
-
   for (long k = 0; k <= periods; ++k) {
-    const double t = static_cast<double>(k) * cfg.period_s;
-    const ReferenceSample ref = evaluate(trajectory, t);
-    const double f = disturbance.evaluate(t).f_N;
-    const double x3 = cfg.acceleration == AccelerationMeasurement::true_state
-                          ? load_acceleration(truth, x, f)
-                          : load_acceleration(nominal, x, 0.0);
-    const double u_cmd = controller.step(Measurement{x.y_m, x.v_m_per_s, x3}, ref);
-    if (!std::isfinite(u_cmd)) {
+    const PeriodRecord r = loop.step();
+    if (r.fault == Fault::command_not_finite) {
       result.completed = false;
-      result.failure = "t = " + format_value(t) + " s: u_cmd_V = " + format_value(u_cmd) +
-                       " is not finite; run stopped";
+      result.failure = fault_message(r.fault, r, plant.parameters(), cfg.period_s);
       break;
     }
-    const double u = std::clamp(u_cmd, -cfg.u_sat_V, cfg.u_sat_V);
-    const double z1 = x.y_m - ref.x_m;
-    metrics.add(t, z1, u_cmd, u);
-
+    const double z1 = r.state.y_m - r.reference.x_m;
+    metrics.add(r.t_s, z1, r.u_cmd_V, r.u_V);
     if (cfg.record && (k % cfg.record_every == 0 || k == periods)) {
-      const double row[kFixedColumns] = {t,  ref.x_m, x.y_m, x.v_m_per_s, x3,
-                                         z1, u_cmd,   u,     f,           x.pL_Pa};
+      const double row[kFixedColumns] = {
+          r.t_s,     r.reference.x_m, r.state.y_m, r.state.v_m_per_s, r.x3_m_per_s2, z1,
+          r.u_cmd_V, r.u_V,           r.f_N,       r.state.pL_Pa};
       for (std::size_t i = 0; i < kFixedColumns; ++i) ts.columns[i].push_back(row[i]);
       for (std::size_t i = 0; i < internals.size(); ++i) {
         ts.columns[kFixedColumns + i].push_back(controller.internal(i));
       }
     }
-    if (k == periods) break;
-
-    for (int s = 0; s < substeps; ++s) {
-      x = rk4_step(plant, x, u, disturbance, t + s * h, h);
-    }
-    const double t_next = static_cast<double>(k + 1) * cfg.period_s;
-    if (!finite(x)) {
+    if (r.fault != Fault::none) {
       result.completed = false;
-      result.failure = "t = " + format_value(t_next) +
-                       " s: plant state is not finite (x1_m = " + format_value(x.y_m) +
-                       ", x2_m_per_s = " + format_value(x.v_m_per_s) +
-                       ", pL_Pa = " + format_value(x.pL_Pa) + "); run stopped";
+      result.failure = fault_message(r.fault, r, plant.parameters(), cfg.period_s);
       break;
-    }
-    if constexpr (std::is_same_v<Plant, OrificeValvePlant>) {
-      if (!plant.within_envelope(x)) {
-        result.completed = false;
-        result.failure = "t = " + format_value(t_next) + " s: pL_Pa = " + format_value(x.pL_Pa) +
-                         " puts a chamber pressure outside (P_r, P_s) = (" +
-                         format_value(truth.return_pressure_Pa) + ", " +
-                         format_value(truth.supply_pressure_Pa) +
-                         ") Pa (Assumption 1: |P_L| < P_s - P_r); run stopped";
-        break;
-      }
     }
   }
   result.metrics = metrics.finish();
@@ -206,15 +193,123 @@ bool TimeSeries::has(const std::string& name) const noexcept {
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
+LinearRk4Propagator::LinearRk4Propagator(const LinearValvePlant& plant, double h, int substeps)
+    : n_(substeps), d_(static_cast<std::size_t>(3 * (2 * substeps + 1)), 0.0) {
+  // The plant's affine pieces, read off its own derivative: A e_i, b_u, b_f.
+  using V = std::array<double, 3>;
+  auto deriv = [&](const V& x, double u, double f) {
+    const PlantDerivative d = plant.derivative(PlantState{x[0], x[1], x[2]}, u, f, 0.0);
+    return V{d.dy, d.dv, d.dpL};
+  };
+  const V zero{0, 0, 0};
+  // One RK4 substep of ż = A z + g(t) (g given at the three stage times), as plant code does it.
+  auto substep = [&](const V& x, double u, double f0, double fm, double f1, bool homogeneous) {
+    auto d = [&](const V& z, double uu, double ff) {
+      return homogeneous ? deriv(z, 0.0, 0.0) : deriv(z, uu, ff);
+    };
+    auto add = [](const V& a, const V& k, double c) {
+      return V{a[0] + c * k[0], a[1] + c * k[1], a[2] + c * k[2]};
+    };
+    const V k1 = d(x, u, f0);
+    const V k2 = d(add(x, k1, 0.5 * h), u, fm);
+    const V k3 = d(add(x, k2, 0.5 * h), u, fm);
+    const V k4 = d(add(x, k3, h), u, f1);
+    V y;
+    for (int i = 0; i < 3; ++i) y[i] = x[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    return y;
+  };
+  // T (columns: a homogeneous substep of e_i), c_u (a substep from 0 with u = 1), c_0, c_m, c_1.
+  std::array<V, 3> T;
+  for (int i = 0; i < 3; ++i) {
+    V e = zero;
+    e[i] = 1.0;
+    T[i] = substep(e, 0, 0, 0, 0, true);
+  }
+  const V cu = substep(zero, 1.0, 0, 0, 0, false);
+  const V c0 = substep(zero, 0.0, 1.0, 0, 0, false);
+  const V cm = substep(zero, 0.0, 0, 1.0, 0, false);
+  const V c1 = substep(zero, 0.0, 0, 0, 1.0, false);
+  auto apply_T = [&](const V& x) {
+    V y{0, 0, 0};
+    for (int i = 0; i < 3; ++i) {
+      for (int r = 0; r < 3; ++r) y[r] += T[i][r] * x[i];
+    }
+    return y;
+  };
+  // Compose n substeps: each earlier contribution is carried through the later substeps by T.
+  std::array<V, 3> phi = {V{1, 0, 0}, V{0, 1, 0}, V{0, 0, 1}};  // columns
+  V gamma = zero;
+  std::vector<V> D(static_cast<std::size_t>(2 * substeps + 1), zero);
+  for (int s = 0; s < substeps; ++s) {
+    for (auto& col : phi) col = apply_T(col);
+    gamma = apply_T(gamma);
+    for (auto& dj : D) dj = apply_T(dj);
+    for (int r = 0; r < 3; ++r) {
+      gamma[r] += cu[r];
+      D[static_cast<std::size_t>(2 * s)][r] += c0[r];
+      D[static_cast<std::size_t>(2 * s + 1)][r] += cm[r];
+      D[static_cast<std::size_t>(2 * s + 2)][r] += c1[r];
+    }
+  }
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c)
+      phi_[static_cast<std::size_t>(3 * r + c)] =
+          phi[static_cast<std::size_t>(c)][static_cast<std::size_t>(r)];
+    gamma_[static_cast<std::size_t>(r)] = gamma[static_cast<std::size_t>(r)];
+  }
+  for (std::size_t j = 0; j < D.size(); ++j) {
+    for (std::size_t r = 0; r < 3; ++r) d_[3 * j + r] = D[j][r];
+  }
+}
+
+PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturbance& disturbance,
+                                    const SimulationConfig& config, int substeps) {
+  config.validate();
+  PrecomputedInputs p;
+  p.period_s = config.period_s;
+  p.periods = std::lround(config.horizon_s / config.period_s);
+  p.substeps = substeps;
+  p.reference.resize(static_cast<std::size_t>(p.periods + 1));
+  for (long k = 0; k <= p.periods; ++k) {
+    p.reference[static_cast<std::size_t>(k)] =
+        evaluate(trajectory, static_cast<double>(k) * config.period_s);
+  }
+  if (!disturbance.components().empty()) {
+    // The same stage times as ClosedLoop::step computes them: t_k + j h/2.
+    const std::size_t per = static_cast<std::size_t>(2 * substeps);
+    const double h = config.period_s / substeps;
+    p.force_N.resize(static_cast<std::size_t>(p.periods) * per + 1);
+    for (long k = 0; k <= p.periods; ++k) {
+      const double t = static_cast<double>(k) * config.period_s;
+      const std::size_t last = k == p.periods ? 1 : per;
+      for (std::size_t j = 0; j < last; ++j) {
+        p.force_N[static_cast<std::size_t>(k) * per + j] =
+            j == 0 ? disturbance.evaluate(t).f_N
+                   : disturbance.evaluate(t + 0.5 * h * static_cast<double>(j)).f_N;
+      }
+    }
+  }
+  return p;
+}
+
 SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,
                           Controller& controller, const Trajectory& trajectory,
-                          const Disturbance& disturbance, const SimulationConfig& config) {
+                          const Disturbance& disturbance, const SimulationConfig& config,
+                          const PrecomputedInputs* pre) {
   config.validate();
   nominal.validate();
   return std::visit(
       [&](const auto& plant) {
+        const int n = config.substeps > 0 ? config.substeps
+                                          : default_substeps(plant.parameters(), config.period_s);
+        const long periods = std::lround(config.horizon_s / config.period_s);
+        if (pre && !pre->matches(config.period_s, periods, n)) {
+          throw std::invalid_argument(
+              "simulate: the precomputed inputs were built for other settings (period, horizon "
+              "or substeps)");
+        }
         return run(plant, nominal, controller, trajectory, disturbance, config,
-                   plant_model_name(true_plant));
+                   plant_model_name(true_plant), pre);
       },
       true_plant);
 }

@@ -2,6 +2,7 @@
 // δ(t) of (5).
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <variant>
 #include <vector>
@@ -37,16 +38,23 @@ using DisturbanceComponent = std::variant<WindowSineDisturbance, ConstantDisturb
 class Disturbance {
  public:
   Disturbance() = default;
-  explicit Disturbance(std::vector<DisturbanceComponent> components)
-      : components_(std::move(components)) {}
-  DisturbanceSample evaluate(double t_s) const noexcept;
+  explicit Disturbance(std::vector<DisturbanceComponent> components);
+  DisturbanceSample evaluate(double t_s) const noexcept {
+    // Outside the span where any component acts the force is zero: answered without a visit.
+    if (t_s < support_begin_s_ || t_s > support_end_s_) return {};
+    return evaluate_components(t_s);
+  }
   const std::vector<DisturbanceComponent>& components() const noexcept { return components_; }
   /// The window [start, end] spanned by the window components, if any: the "disturbance window"
   /// over which the metrics look at the error.
   std::optional<std::pair<double, double>> window() const noexcept;
 
  private:
+  DisturbanceSample evaluate_components(double t_s) const noexcept;
+
   std::vector<DisturbanceComponent> components_;
+  double support_begin_s_ = 1.0;  // empty support [1, 0] when there is no component
+  double support_end_s_ = 0.0;
 };
 
 }  // namespace hyservo

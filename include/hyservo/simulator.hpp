@@ -3,7 +3,11 @@
 // fixed-step classical Runge–Kutta (RK4) with n substeps per period.
 #pragma once
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -82,33 +86,233 @@ struct SimulationResult {
   std::string failure;    ///< what stopped it: time, signal, value
 };
 
-/// Runs one closed loop from t = 0 to the horizon. `true_plant` is what the plant runs,
-/// `nominal` what the controller (and the from-pressure acceleration) believe. The controller is
-/// reset first. A state that goes non-finite, or an orifice plant whose chamber pressures leave
-/// (P_r, P_s), stops the run at that period: the result keeps what was computed until then,
-/// with completed = false and the reason.
-SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,
-                          Controller& controller, const Trajectory& trajectory,
-                          const Disturbance& disturbance, const SimulationConfig& config);
-
-/// One classical RK4 step of a plant model with u and the disturbance held as given functions.
+/// One classical RK4 step of a plant model with u held and the force given at the stage times
+/// t, t + h/2, t + h.
 template <class Plant>
-PlantState rk4_step(const Plant& plant, const PlantState& x, double u_V, const Disturbance& dist,
-                    double t_s, double h_s) noexcept {
+PlantState rk4_step(const Plant& plant, const PlantState& x, double u_V, double f0_N, double fm_N,
+                    double f1_N, double t_s, double h_s) noexcept {
   auto add = [](const PlantState& s, const PlantDerivative& d, double c) {
     return PlantState{s.y_m + c * d.dy, s.v_m_per_s + c * d.dv, s.pL_Pa + c * d.dpL};
   };
-  const double f0 = dist.evaluate(t_s).f_N;
-  const double fm = dist.evaluate(t_s + 0.5 * h_s).f_N;
-  const double f1 = dist.evaluate(t_s + h_s).f_N;
-  const PlantDerivative k1 = plant.derivative(x, u_V, f0, t_s);
-  const PlantDerivative k2 = plant.derivative(add(x, k1, 0.5 * h_s), u_V, fm, t_s + 0.5 * h_s);
-  const PlantDerivative k3 = plant.derivative(add(x, k2, 0.5 * h_s), u_V, fm, t_s + 0.5 * h_s);
-  const PlantDerivative k4 = plant.derivative(add(x, k3, h_s), u_V, f1, t_s + h_s);
+  const PlantDerivative k1 = plant.derivative(x, u_V, f0_N, t_s);
+  const PlantDerivative k2 = plant.derivative(add(x, k1, 0.5 * h_s), u_V, fm_N, t_s + 0.5 * h_s);
+  const PlantDerivative k3 = plant.derivative(add(x, k2, 0.5 * h_s), u_V, fm_N, t_s + 0.5 * h_s);
+  const PlantDerivative k4 = plant.derivative(add(x, k3, h_s), u_V, f1_N, t_s + h_s);
   const double c = h_s / 6.0;
   return PlantState{x.y_m + c * (k1.dy + 2.0 * k2.dy + 2.0 * k3.dy + k4.dy),
                     x.v_m_per_s + c * (k1.dv + 2.0 * k2.dv + 2.0 * k3.dv + k4.dv),
                     x.pL_Pa + c * (k1.dpL + 2.0 * k2.dpL + 2.0 * k3.dpL + k4.dpL)};
 }
+
+/// The same with the force evaluated from a disturbance.
+template <class Plant>
+PlantState rk4_step(const Plant& plant, const PlantState& x, double u_V, const Disturbance& dist,
+                    double t_s, double h_s) noexcept {
+  return rk4_step(plant, x, u_V, dist.evaluate(t_s).f_N, dist.evaluate(t_s + 0.5 * h_s).f_N,
+                  dist.evaluate(t_s + h_s).f_N, t_s, h_s);
+}
+
+/// n RK4 substeps of the linear plant over one period, as one affine map. The linear plant is
+/// ẋ = A x + b_u u + b_f f(t), and RK4 applied to it is linear in (x, u, f at the stage times):
+/// one substep is x⁺ = T x + c_u u + c_0 f(t) + c_m f(t + h/2) + c_1 f(t + h) with
+/// T = I + hA + (hA)²/2 + (hA)³/6 + (hA)⁴/24, and n of them compose to
+///   x_{k+1} = Φ x_k + Γ u + Σ_{j=0}^{2n} D_j f(t_k + j h/2).
+/// Φ, Γ, D_j are built by running the RK4 stages themselves on unit vectors, so this is RK4
+/// exactly, only with the arithmetic regrouped (tests/test_simulator.cpp: a whole run agrees
+/// with stage-by-stage RK4 to 1e-12 relative). It costs ~3n+12 multiply-adds a period instead
+/// of 16n derivative evaluations.
+class LinearRk4Propagator {
+ public:
+  LinearRk4Propagator(const LinearValvePlant& plant, double substep_s, int substeps);
+  int substeps() const noexcept { return n_; }
+  /// `f` holds the force at t_k + j h/2, j = 0 … 2n (empty when the force is identically zero).
+  PlantState advance(const PlantState& x, double u_V, std::span<const double> f) const noexcept {
+    const auto& P = phi_;
+    PlantState y{P[0] * x.y_m + P[1] * x.v_m_per_s + P[2] * x.pL_Pa + gamma_[0] * u_V,
+                 P[3] * x.y_m + P[4] * x.v_m_per_s + P[5] * x.pL_Pa + gamma_[1] * u_V,
+                 P[6] * x.y_m + P[7] * x.v_m_per_s + P[8] * x.pL_Pa + gamma_[2] * u_V};
+    for (std::size_t j = 0; j < f.size(); ++j) {
+      y.y_m += d_[3 * j] * f[j];
+      y.v_m_per_s += d_[3 * j + 1] * f[j];
+      y.pL_Pa += d_[3 * j + 2] * f[j];
+    }
+    return y;
+  }
+
+ private:
+  int n_;
+  std::array<double, 9> phi_{};
+  std::array<double, 3> gamma_{};
+  std::vector<double> d_;  // 3 (2n + 1)
+};
+
+/// What stopped a period, if anything (the simulator turns it into a message).
+enum class Fault { none, command_not_finite, state_not_finite, pressure_envelope };
+
+/// One controller period as it happened: the sample at t_k, what the controller commanded and
+/// the valve got, and whether the integration to t_{k+1} ended in a fault.
+struct PeriodRecord {
+  double t_s = 0.0;
+  ReferenceSample reference;
+  double f_N = 0.0;
+  PlantState state;          ///< at t_k
+  double x3_m_per_s2 = 0.0;  ///< the acceleration the controller measured
+  double u_cmd_V = 0.0;
+  double u_V = 0.0;
+  Fault fault = Fault::none;  ///< fault at the end of this period (state is then at t_k)
+  PlantState next_state;      ///< at t_{k+1}, as integrated (meaningful when fault is none)
+};
+
+/// What a run needs that does not depend on the plant or the gains: the reference x1d and its
+/// derivatives at every sample t_k = k T_s (k = 0 … periods), and the force at every RK4 stage
+/// time t_k + j h/2 (j = 0 … 2n − 1, plus the end). A batch of runs with the same trajectory,
+/// disturbance, period, horizon and substeps shares one. Built once, read only.
+struct PrecomputedInputs {
+  double period_s = 0.0;
+  long periods = 0;
+  int substeps = 0;
+  std::vector<ReferenceSample> reference;  ///< periods + 1 samples
+  std::vector<double> force_N;             ///< periods · 2n + 1 samples; empty when f ≡ 0
+  /// true when this table was built for these settings (period, horizon, substeps)
+  bool matches(double period_s_, long periods_, int substeps_) const noexcept {
+    return period_s == period_s_ && periods == periods_ && substeps == substeps_;
+  }
+};
+/// `substeps` must be the run's (default_substeps() of the true plant when the config says 0).
+PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturbance& disturbance,
+                                    const SimulationConfig& config, int substeps);
+
+/// One closed loop, configured once; `step()` advances one controller period. `step()` is
+/// real-time safe: noexcept, no allocation, no I/O (tested with a malloc-counting guard). The
+/// objects passed in must outlive the loop.
+template <class Plant>
+class ClosedLoop {
+ public:
+  /// `pre`, if given, must have been built for this trajectory, disturbance and settings
+  /// (checked by simulate()); otherwise the trajectory and force are evaluated as needed.
+  ClosedLoop(const Plant& plant, const PlantParameters& nominal, Controller& controller,
+             const Trajectory& trajectory, const Disturbance& disturbance,
+             const SimulationConfig& config, const PrecomputedInputs* pre = nullptr)
+      : plant_(plant),
+        nominal_(nominal),
+        controller_(controller),
+        trajectory_(trajectory),
+        disturbance_(disturbance),
+        config_(config),
+        pre_(pre),
+        substeps_(config.substeps > 0 ? config.substeps
+                                      : default_substeps(plant.parameters(), config.period_s)),
+        h_(config.period_s / substeps_),
+        periods_(std::lround(config.horizon_s / config.period_s)),
+        forces_(disturbance.components().empty() ? 0
+                                                 : static_cast<std::size_t>(2 * substeps_ + 1)) {
+    if constexpr (std::is_same_v<Plant, LinearValvePlant>) {
+      propagator_.emplace(plant, h_, substeps_);
+    }
+    reset();
+  }
+
+  void reset() noexcept {
+    controller_.reset();
+    x_ = config_.initial;
+    k_ = 0;
+  }
+  long periods() const noexcept { return periods_; }
+  long index() const noexcept { return k_; }
+  int substeps() const noexcept { return substeps_; }
+  const PlantState& state() const noexcept { return x_; }
+
+  /// Samples at t_k, steps the controller, applies the limited command and, unless this is the
+  /// last sample (k = periods), integrates the plant to t_{k+1}. A fault leaves the state at t_k.
+  PeriodRecord step() noexcept {
+    PeriodRecord rec;
+    const double t = static_cast<double>(k_) * config_.period_s;
+    rec.t_s = t;
+    rec.reference = pre_ ? pre_->reference[static_cast<std::size_t>(k_)] : evaluate(trajectory_, t);
+    rec.f_N = pre_ ? (pre_->force_N.empty()
+                          ? 0.0
+                          : pre_->force_N[static_cast<std::size_t>(k_) * (forces_.size() - 1)])
+                   : disturbance_.evaluate(t).f_N;
+    rec.state = x_;
+    rec.x3_m_per_s2 = config_.acceleration == AccelerationMeasurement::true_state
+                          ? load_acceleration(plant_.parameters(), x_, rec.f_N)
+                          : load_acceleration(nominal_, x_, 0.0);
+    rec.u_cmd_V =
+        controller_.step(Measurement{x_.y_m, x_.v_m_per_s, rec.x3_m_per_s2}, rec.reference);
+    if (!std::isfinite(rec.u_cmd_V)) {
+      rec.fault = Fault::command_not_finite;
+      return rec;
+    }
+    rec.u_V = std::clamp(rec.u_cmd_V, -config_.u_sat_V, config_.u_sat_V);
+    if (k_ == periods_) {
+      rec.next_state = x_;
+      ++k_;
+      return rec;
+    }
+    // The force at the stage times t + j h/2, j = 0 … 2n.
+    std::span<const double> forces = forces_;
+    if (pre_ && !pre_->force_N.empty()) {
+      forces = std::span<const double>(pre_->force_N)
+                   .subspan(static_cast<std::size_t>(k_) * (forces_.size() - 1), forces_.size());
+    } else {
+      for (std::size_t j = 0; j < forces_.size(); ++j) {
+        forces_[j] =
+            j == 0 ? rec.f_N : disturbance_.evaluate(t + 0.5 * h_ * static_cast<double>(j)).f_N;
+      }
+    }
+    PlantState x = x_;
+    if constexpr (std::is_same_v<Plant, LinearValvePlant>) {
+      x = propagator_->advance(x, rec.u_V, forces);
+    } else {
+      for (int s = 0; s < substeps_; ++s) {
+        const std::size_t j = static_cast<std::size_t>(2 * s);
+        const bool forced = !forces.empty();
+        x = rk4_step(plant_, x, rec.u_V, forced ? forces[j] : 0.0, forced ? forces[j + 1] : 0.0,
+                     forced ? forces[j + 2] : 0.0, t + s * h_, h_);
+      }
+    }
+    rec.next_state = x;
+    if (!(std::isfinite(x.y_m) && std::isfinite(x.v_m_per_s) && std::isfinite(x.pL_Pa))) {
+      rec.fault = Fault::state_not_finite;
+      return rec;
+    }
+    if constexpr (requires { plant_.within_envelope(x); }) {
+      if (!plant_.within_envelope(x)) {
+        rec.fault = Fault::pressure_envelope;
+        return rec;
+      }
+    }
+    x_ = x;
+    ++k_;
+    return rec;
+  }
+
+ private:
+  const Plant& plant_;
+  const PlantParameters& nominal_;
+  Controller& controller_;
+  const Trajectory& trajectory_;
+  const Disturbance& disturbance_;
+  SimulationConfig config_;
+  const PrecomputedInputs* pre_;
+  int substeps_;
+  double h_;
+  long periods_;
+  std::vector<double> forces_;  // sized once; reused every period
+  std::optional<LinearRk4Propagator> propagator_;
+  PlantState x_{};
+  long k_ = 0;
+};
+
+/// Runs one closed loop from t = 0 to the horizon. `true_plant` is what the plant runs,
+/// `nominal` what the controller (and the from-pressure acceleration) believe. The controller is
+/// reset first. A state that goes non-finite, or an orifice plant whose chamber pressures leave
+/// (P_r, P_s), stops the run at that period: the result keeps what was computed until then,
+/// with completed = false and the reason.
+/// `pre`: optional precompute_inputs() for this trajectory, disturbance and settings.
+SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,
+                          Controller& controller, const Trajectory& trajectory,
+                          const Disturbance& disturbance, const SimulationConfig& config,
+                          const PrecomputedInputs* pre = nullptr);
 
 }  // namespace hyservo
