@@ -7,6 +7,7 @@
 #include "hyservo/bound.hpp"
 #include "hyservo/scenario.hpp"
 #include "hyservo/simulator.hpp"
+#include "malloc_counter.hpp"
 
 using namespace hyservo;
 
@@ -236,5 +237,103 @@ TEST(Simulator, ConfigRejectedByName) {
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("u_sat_V"), std::string::npos);
+  }
+}
+
+namespace {
+
+// The linear plant through the generic stage-by-stage RK4 path (ClosedLoop only uses the affine
+// propagator for LinearValvePlant itself).
+struct StageWiseLinear {
+  const LinearValvePlant& plant;
+  const PlantParameters& parameters() const noexcept { return plant.parameters(); }
+  PlantDerivative derivative(const PlantState& x, double u, double f, double t) const noexcept {
+    return plant.derivative(x, u, f, t);
+  }
+};
+
+template <class Plant>
+std::vector<double> error_trace(const Plant& plant, const Scenario& s,
+                                const PrecomputedInputs* pre) {
+  SriseController c(nominal_theta(s), *s.srise, s.simulation.period_s);
+  ClosedLoop<Plant> loop(plant, s.nominal_parameters, c, s.trajectory, s.disturbance, s.simulation,
+                         pre);
+  std::vector<double> z;
+  for (long k = 0; k <= loop.periods(); ++k) {
+    const PeriodRecord r = loop.step();
+    z.push_back(r.state.y_m - r.reference.x_m);
+  }
+  return z;
+}
+
+}  // namespace
+
+// The affine RK4 propagator is RK4: a whole consistent Case 1 run agrees with stage-by-stage
+// RK4 far below RK4's own error (2.6e-12 m, DefaultSubstepsAreConverged).
+TEST(Simulator, AffinePropagatorIsStageWiseRk4) {
+  const Scenario s = shipped("consistent-case1");
+  const LinearValvePlant plant(s.true_parameters);
+  const std::vector<double> fast = error_trace(plant, s, nullptr);
+  const std::vector<double> slow = error_trace(StageWiseLinear{plant}, s, nullptr);
+  const double d = max_abs_diff(fast, slow);
+  std::cout << "[measured] affine propagator vs stage-wise RK4: max |dz1| = " << d << " m\n";
+  EXPECT_LT(d, 1e-13);
+  // And one period from a random state with a force, component by component.
+  const LinearRk4Propagator prop(plant, 5e-5, 4);
+  const PlantState x{0.003, -0.02, 2.5e5};
+  std::vector<double> f(9);
+  for (std::size_t j = 0; j < f.size(); ++j) f[j] = 300.0 * std::sin(0.7 * static_cast<double>(j));
+  PlantState y = x;
+  for (int st = 0; st < 4; ++st) {
+    y = rk4_step(plant, y, 0.3, f[2 * st], f[2 * st + 1], f[2 * st + 2], 0.0, 5e-5);
+  }
+  const PlantState z = prop.advance(x, 0.3, f);
+  EXPECT_NEAR(z.y_m, y.y_m, 1e-15);
+  EXPECT_NEAR(z.v_m_per_s, y.v_m_per_s, 1e-13);
+  EXPECT_NEAR(z.pL_Pa, y.pL_Pa, 1e-7);
+}
+
+// Tables shared by a batch give bitwise the same run as evaluating everything in the loop.
+TEST(Simulator, PrecomputedInputsGiveTheSameRunBitwise) {
+  for (const std::string name : {"consistent-case1", "consistent-case1-orifice", "paper-case2"}) {
+    const Scenario s = shipped(name);
+    const PlantModel plant = make_plant(s);
+    const int n =
+        std::visit([&](const auto& p) { return default_substeps(p.parameters(), 2e-4); }, plant);
+    const PrecomputedInputs pre = precompute_inputs(s.trajectory, s.disturbance, s.simulation, n);
+    auto c = make_controller(s, "srise");
+    const SimulationResult a =
+        simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, s.simulation);
+    const SimulationResult b =
+        simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, s.simulation, &pre);
+    for (std::size_t i = 0; i < a.series.columns.size(); ++i) {
+      EXPECT_TRUE(a.series.columns[i] == b.series.columns[i]) << name << " " << a.series.names[i];
+    }
+    SimulationConfig other = s.simulation;
+    other.horizon_s = 5.0;
+    EXPECT_THROW(
+        simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, other, &pre),
+        std::invalid_argument);
+  }
+}
+
+// A whole closed-loop period is real-time safe: no allocation, for either plant model.
+TEST(Simulator, ClosedLoopPeriodAllocatesNothing) {
+  if (!test::allocation_counting_available()) GTEST_SKIP() << "allocator replaced by a sanitizer";
+  for (const std::string name : {"consistent-case1", "consistent-case1-orifice"}) {
+    const Scenario s = shipped(name);
+    const PlantModel plant = make_plant(s);
+    SriseController c(nominal_theta(s), *s.srise, s.simulation.period_s);
+    std::visit(
+        [&](const auto& p) {
+          using P = std::decay_t<decltype(p)>;
+          ClosedLoop<P> loop(p, s.nominal_parameters, c, s.trajectory, s.disturbance, s.simulation);
+          double acc = 0;
+          const test::AllocationCounter counter;
+          for (long k = 0; k <= loop.periods(); ++k) acc += loop.step().u_V;
+          EXPECT_EQ(counter.allocations(), 0) << name;
+          EXPECT_TRUE(std::isfinite(acc));
+        },
+        plant);
   }
 }

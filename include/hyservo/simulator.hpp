@@ -254,10 +254,14 @@ class ClosedLoop {
     if (pre_ && !pre_->force_N.empty()) {
       forces = std::span<const double>(pre_->force_N)
                    .subspan(static_cast<std::size_t>(k_) * (forces_.size() - 1), forces_.size());
-    } else {
-      for (std::size_t j = 0; j < forces_.size(); ++j) {
-        forces_[j] =
-            j == 0 ? rec.f_N : disturbance_.evaluate(t + 0.5 * h_ * static_cast<double>(j)).f_N;
+    } else if (!forces_.empty()) {
+      // j = 0 is t_k and j = 2n is t_{k+1} = (k + 1) T_s, exactly as precompute_inputs() has them.
+      const std::size_t last = forces_.size() - 1;
+      for (std::size_t j = 0; j <= last; ++j) {
+        const double tj = j == 0      ? t
+                          : j == last ? static_cast<double>(k_ + 1) * config_.period_s
+                                      : t + 0.5 * h_ * static_cast<double>(j);
+        forces_[j] = j == 0 ? rec.f_N : disturbance_.evaluate(tj).f_N;
       }
     }
     PlantState x = x_;
