@@ -42,8 +42,11 @@ file(READ "${HYSERVO_DEFAULT_SCENARIO}" HYSERVO_DEFAULT_SCENARIO_TEXT)
 configure_file(cmake/default_scenario.cpp.in "${PROJECT_BINARY_DIR}/generated/default_scenario.cpp"
                @ONLY)
 
+find_package(Threads REQUIRED)
+
 add_library(
   hyservo
+  src/batch.cpp
   src/bound.cpp
   src/claims.cpp
   src/controller.cpp
@@ -63,7 +66,7 @@ target_include_directories(
 target_compile_features(hyservo PUBLIC cxx_std_20)
 target_link_libraries(
   hyservo
-  PUBLIC nlohmann_json::nlohmann_json
+  PUBLIC nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus Eigen3::Eigen "$<BUILD_INTERFACE:hyservo_warnings>")
 target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS})
 set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON)

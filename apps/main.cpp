@@ -7,6 +7,7 @@
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -410,6 +411,104 @@ int check_command(const std::string& path, bool as_json, bool no_identity) {
   return kExitOk;
 }
 
+struct BatchOptions {
+  std::string scenario;
+  std::vector<std::string> grids;
+  std::string controllers;
+  int threads = 0;
+  std::string out;
+};
+
+int batch_command(const BatchOptions& o) {
+  std::string text, source;
+  if (o.scenario.empty()) {
+    text = std::string(hyservo::default_scenario_text());
+    source = "<built-in consistent-case1>";
+  } else {
+    std::ifstream in(o.scenario, std::ios::binary);
+    if (!in) {
+      std::cerr << "hyservo batch: " << o.scenario << ": cannot open scenario file\n";
+      return kExitBadInput;
+    }
+    std::ostringstream buf;
+    buf << in.rdbuf();
+    text = buf.str();
+    source = o.scenario;
+  }
+  std::vector<hyservo::GridAxis> axes;
+  try {
+    for (const auto& g : o.grids) axes.push_back(hyservo::parse_grid_axis(g));
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hyservo batch: --grid " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const auto variants = hyservo::grid_variants(axes);
+  std::vector<hyservo::Scenario> scenarios;
+  scenarios.reserve(variants.size());
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    try {
+      scenarios.push_back(hyservo::parse_scenario(text, source, variants[v]));
+    } catch (const hyservo::ScenarioError& e) {
+      std::cerr << "hyservo batch: variant " << v << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
+  }
+  const std::vector<std::string> names =
+      o.controllers.empty() ? scenarios.front().controllers : split_list(o.controllers);
+  for (const auto& n : names) {
+    try {
+      (void)hyservo::make_controller(scenarios.front(), n);
+    } catch (const std::exception& e) {
+      std::cerr << "hyservo batch: --controller " << n << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<hyservo::BatchRun> runs = hyservo::run_batch(scenarios, names, o.threads);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "variant";
+  for (const auto& a : axes) csv << ',' << a.key;
+  csv << ",controller,completed,max_abs_error_m,rms_error_m,max_abs_error_final_m,"
+         "max_abs_error_disturbance_m,max_abs_u_cmd_V,saturated_fraction,first_saturation_s\n";
+  auto opt = [](const std::optional<double>& v) {
+    std::ostringstream os;
+    os.precision(17);
+    if (v) os << *v;
+    return os.str();
+  };
+  int failed = 0;
+  for (const auto& r : runs) {
+    csv << r.variant;
+    for (const auto& ov : variants[r.variant]) csv << ',' << ov.value;
+    const auto& m = r.metrics;
+    csv << ',' << r.controller << ',' << (r.completed ? "true" : "false") << ','
+        << m.max_abs_error_m << ',' << m.rms_error_m << ',' << m.max_abs_error_final_m << ','
+        << opt(m.max_abs_error_disturbance_m) << ',' << m.max_abs_u_cmd_V << ','
+        << m.saturated_fraction << ',' << opt(m.first_saturation_s) << '\n';
+    if (!r.completed) ++failed;
+  }
+  const fs::path out = o.out.empty()
+                           ? fs::path("results") / ("batch-" + scenarios.front().name + ".csv")
+                           : fs::path(o.out);
+  try {
+    if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
+    hyservo::write_file_atomically(out, csv.str());
+  } catch (const std::exception& e) {
+    std::cerr << "hyservo batch: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  std::printf(
+      "%zu variants x %zu controllers = %zu runs in %.3f s (%.1f runs/s); %d failed; "
+      "wrote %s\n",
+      variants.size(), names.size(), runs.size(), wall, static_cast<double>(runs.size()) / wall,
+      failed, out.string().c_str());
+  return failed ? kExitRunFailed : kExitOk;
+}
+
 /// The figure and report generator: tools/hyservo_report.py, installed beside the binary's
 /// share/ folder or found in the source tree this binary was built from.
 std::string report_script() {
@@ -516,6 +615,19 @@ int main(int argc, char** argv) {
   check->add_flag("--json", check_json, "Print JSON");
   check->add_flag("--no-identity", check_no_identity, "Skip the (slower) identity check (22)");
 
+  BatchOptions bo;
+  CLI::App* batch = app.add_subcommand(
+      "batch",
+      "Run a grid of scenario variants on all cores; write one CSV row of metrics per run");
+  batch->add_option("scenario", bo.scenario, "Scenario TOML file (default: the built-in one)");
+  batch->add_option("--grid", bo.grids,
+                    "KEY=V1,V2,... or KEY=START:STOP:COUNT, KEY a dotted scenario key (e.g. "
+                    "plant.mass_kg, controllers.srise.kr1); repeat for a product grid");
+  batch->add_option("--controller", bo.controllers, "Comma-separated controllers (default: all)");
+  batch->add_option("--threads", bo.threads, "Threads (default 0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  batch->add_option("--out", bo.out, "Output CSV (default results/batch-<scenario>.csv)");
+
   std::vector<std::string> plot_dirs;
   CLI::App* plot = app.add_subcommand(
       "plot", "Render the figures of finished runs from their CSV files (into DIR/figures/)");
@@ -540,6 +652,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return run_command(ro);
+    if (*batch) return batch_command(bo);
     if (*plot) return report_tool("plot", plot_dirs);
     if (*report) {
       std::vector<std::string> a = {report_root};

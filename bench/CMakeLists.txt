@@ -8,6 +8,6 @@ if(HYSERVO_BUILD_TESTS)
   # The benchmarks are examples too: each runs once, briefly, in the test suite (no timing is
   # checked there; the targets are read off the benchmark's own output, bench/README.md).
   add_test(NAME benchmarks_smoke COMMAND hyservo_bench --benchmark_min_time=0.001
-                                         --benchmark_filter=.)
+                                         --benchmark_filter=-Batch)
   set_tests_properties(benchmarks_smoke PROPERTIES TIMEOUT 900)
 endif()

@@ -3,6 +3,8 @@
 
 #include <array>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -152,6 +154,28 @@ void BM_Case1Csv(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<int64_t>(bytes) * state.iterations());
 }
 BENCHMARK(BM_Case1Csv)->Unit(benchmark::kMillisecond);
+
+// A batch of 1000 consistent Case 1 runs (SRISE; 1000 masses), on 1 and 2 threads: the
+// scaling target is >= 1.9x on 2 threads.
+void BM_Batch1000(benchmark::State& state) {
+  const std::string path = std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml";
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::vector<Scenario> scenarios;
+  for (const auto& v : grid_variants({parse_grid_axis("plant.mass_kg=25:35:1000")})) {
+    scenarios.push_back(parse_scenario(text.str(), path, v));
+  }
+  const std::vector<std::string> ctrls{"srise"};
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    const auto runs = run_batch(scenarios, ctrls, threads);
+    benchmark::DoNotOptimize(runs.data());
+  }
+  state.counters["runs_per_s"] = benchmark::Counter(
+      1000.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Batch1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

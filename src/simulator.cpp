@@ -275,17 +275,32 @@ PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturba
         evaluate(trajectory, static_cast<double>(k) * config.period_s);
   }
   if (!disturbance.components().empty()) {
-    // The same stage times as ClosedLoop::step computes them: t_k + j h/2.
-    const std::size_t per = static_cast<std::size_t>(2 * substeps);
-    const double h = config.period_s / substeps;
-    p.force_N.resize(static_cast<std::size_t>(p.periods) * per + 1);
+    // The periods whose stage times meet the support, chosen by the same test as
+    // ClosedLoop::step, and their forces at the same stage times: t_k + j h/2, t_{k+1} last.
+    const auto [begin, end] = disturbance.support();
+    const double T = config.period_s;
+    long first = -1, last = -2;
     for (long k = 0; k <= p.periods; ++k) {
-      const double t = static_cast<double>(k) * config.period_s;
-      const std::size_t last = k == p.periods ? 1 : per;
-      for (std::size_t j = 0; j < last; ++j) {
-        p.force_N[static_cast<std::size_t>(k) * per + j] =
-            j == 0 ? disturbance.evaluate(t).f_N
-                   : disturbance.evaluate(t + 0.5 * h * static_cast<double>(j)).f_N;
+      const double t = static_cast<double>(k) * T;
+      if (t + T >= begin && t <= end) {
+        if (first < 0) first = k;
+        last = k;
+      }
+    }
+    if (first >= 0) {
+      p.first_forced_period = first;
+      p.last_forced_period = last;
+      const std::size_t per = static_cast<std::size_t>(2 * substeps);
+      const double h = T / substeps;
+      p.force_N.resize(static_cast<std::size_t>(last - first + 1) * per + 1);
+      for (long k = first; k <= last; ++k) {
+        const double t = static_cast<double>(k) * T;
+        for (std::size_t j = 0; j <= per; ++j) {
+          const double tj = j == 0     ? t
+                            : j == per ? static_cast<double>(k + 1) * T
+                                       : t + 0.5 * h * static_cast<double>(j);
+          p.force_N[static_cast<std::size_t>(k - first) * per + j] = disturbance.evaluate(tj).f_N;
+        }
       }
     }
   }

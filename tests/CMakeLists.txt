@@ -20,7 +20,8 @@ set(HYSERVO_TESTS
     test_scenario
     test_reference_traces
     test_theory
-    test_claims)
+    test_claims
+    test_batch)
 foreach(t IN LISTS HYSERVO_TESTS)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE hyservo_test_support GTest::gtest_main hyservo_warnings)

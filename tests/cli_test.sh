@@ -86,6 +86,17 @@ check "check JSON has the identity" grep -q '"lyapunov_identity_22"' "$tmp/out"
 check "check: (13) holds for consistent Case 1" grep -q '"holds": true' "$tmp/out"
 expect_exit 2 "check of a bad scenario" "$bin" check "$tmp/nope.toml"
 
+# hyservo batch: a grid, bitwise the same whatever the thread count.
+expect_exit 0 "batch, 1 thread" "$bin" batch --grid plant.mass_kg=25,35 --grid simulation.horizon_s=11.0 --threads 1 --out "$tmp/b1.csv"
+check "batch says how many runs" grep -q "2 variants x 2 controllers = 4 runs" "$tmp/out"
+expect_exit 0 "batch, 2 threads" "$bin" batch --grid plant.mass_kg=25,35 --grid simulation.horizon_s=11.0 --threads 2 --out "$tmp/b2.csv"
+check "batch CSV identical across thread counts" cmp -s "$tmp/b1.csv" "$tmp/b2.csv"
+check "batch CSV header" grep -q "^variant,plant.mass_kg,simulation.horizon_s,controller,completed,max_abs_error_m" "$tmp/b1.csv"
+check "batch CSV rows" test "$(wc -l <"$tmp/b1.csv")" -eq 5
+expect_exit 2 "batch with a bad grid value" "$bin" batch --grid plant.mass_kg=-3 --out "$tmp/b3.csv"
+check "batch names the variant and key" grep -q "variant 0: .*plant.mass_kg = -3: out of range" "$tmp/out"
+expect_exit 2 "batch with a malformed grid" "$bin" batch --grid plant.mass_kg --out "$tmp/b3.csv"
+
 # Bad input: exit 2 and a message that names the problem.
 sed 's/^mass_kg = 30.0/mass_kgs = 30.0/' "$src/scenarios/consistent-case1.toml" >"$tmp/bad-key.toml"
 expect_exit 2 "unknown key" "$bin" run "$tmp/bad-key.toml" --out "$tmp/bad"

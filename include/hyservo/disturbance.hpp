@@ -23,6 +23,7 @@ struct WindowSineDisturbance {
   double start_s = 10.0;
   double end_s = 12.0;
   DisturbanceSample evaluate(double t_s) const noexcept;
+  bool operator==(const WindowSineDisturbance&) const = default;
 };
 
 /// f = value for t ≥ start_s (a step), 0 before.
@@ -30,6 +31,7 @@ struct ConstantDisturbance {
   double value_N = 0.0;
   double start_s = 0.0;
   DisturbanceSample evaluate(double t_s) const noexcept;
+  bool operator==(const ConstantDisturbance&) const = default;
 };
 
 using DisturbanceComponent = std::variant<WindowSineDisturbance, ConstantDisturbance>;
@@ -45,6 +47,9 @@ class Disturbance {
     return evaluate_components(t_s);
   }
   const std::vector<DisturbanceComponent>& components() const noexcept { return components_; }
+  bool operator==(const Disturbance& o) const noexcept { return components_ == o.components_; }
+  /// [begin, end] outside which f = 0 (begin > end when there is no component).
+  std::pair<double, double> support() const noexcept { return {support_begin_s_, support_end_s_}; }
   /// The window [start, end] spanned by the window components, if any: the "disturbance window"
   /// over which the metrics look at the error.
   std::optional<std::pair<double, double>> window() const noexcept;

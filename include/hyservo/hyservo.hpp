@@ -1,6 +1,7 @@
 // Everything a user of the library may call.
 #pragma once
 
+#include "hyservo/batch.hpp"
 #include "hyservo/bound.hpp"
 #include "hyservo/claims.hpp"
 #include "hyservo/controller.hpp"

@@ -61,6 +61,17 @@ struct Scenario {
 
 /// Parses a scenario from TOML text; `source_name` is used in error messages.
 Scenario parse_scenario(std::string_view toml_text, const std::string& source_name);
+
+/// One changed value: a dotted key of the scenario file ("plant.mass_kg",
+/// "controllers.srise.kr1") and a TOML value as text ("36.0", "\"orifice\"", "true").
+struct ScenarioOverride {
+  std::string key;
+  std::string value;
+};
+/// The same, with values changed before validation: an overridden value is checked exactly as
+/// one written in the file (a key that does not exist there is added, and rejected if unknown).
+Scenario parse_scenario(std::string_view toml_text, const std::string& source_name,
+                        const std::vector<ScenarioOverride>& overrides);
 /// Reads and parses a scenario file. Throws ScenarioError (including for an unreadable file).
 Scenario load_scenario(const std::filesystem::path& path);
 /// The built-in default: scenarios/consistent-case1.toml, compiled in.

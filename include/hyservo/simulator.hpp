@@ -172,7 +172,12 @@ struct PrecomputedInputs {
   long periods = 0;
   int substeps = 0;
   std::vector<ReferenceSample> reference;  ///< periods + 1 samples
-  std::vector<double> force_N;             ///< periods · 2n + 1 samples; empty when f ≡ 0
+  /// The force of periods first_forced_period … last_forced_period (those whose stage times
+  /// meet the disturbance's support), 2n per period plus the end: (last − first + 1)·2n + 1
+  /// samples; empty when f ≡ 0. Every other period has f = 0 at all its stage times.
+  std::vector<double> force_N;
+  long first_forced_period = 0;
+  long last_forced_period = -1;
   /// true when this table was built for these settings (period, horizon, substeps)
   bool matches(double period_s_, long periods_, int substeps_) const noexcept {
     return period_s == period_s_ && periods == periods_ && substeps == substeps_;
@@ -204,6 +209,7 @@ class ClosedLoop {
                                       : default_substeps(plant.parameters(), config.period_s)),
         h_(config.period_s / substeps_),
         periods_(std::lround(config.horizon_s / config.period_s)),
+        support_(disturbance.support()),
         forces_(disturbance.components().empty() ? 0
                                                  : static_cast<std::size_t>(2 * substeps_ + 1)) {
     if constexpr (std::is_same_v<Plant, LinearValvePlant>) {
@@ -229,10 +235,14 @@ class ClosedLoop {
     const double t = static_cast<double>(k_) * config_.period_s;
     rec.t_s = t;
     rec.reference = pre_ ? pre_->reference[static_cast<std::size_t>(k_)] : evaluate(trajectory_, t);
-    rec.f_N = pre_ ? (pre_->force_N.empty()
-                          ? 0.0
-                          : pre_->force_N[static_cast<std::size_t>(k_) * (forces_.size() - 1)])
-                   : disturbance_.evaluate(t).f_N;
+    // Periods entirely outside the force's support skip the force terms (f = 0 there).
+    const bool forced = !forces_.empty() &&
+                        (pre_ ? (k_ >= pre_->first_forced_period && k_ <= pre_->last_forced_period)
+                              : (t + config_.period_s >= support_.first && t <= support_.second));
+    const std::size_t per = forces_.empty() ? 0 : forces_.size() - 1;
+    const std::size_t offset =
+        pre_ && forced ? static_cast<std::size_t>(k_ - pre_->first_forced_period) * per : 0;
+    rec.f_N = !forced ? 0.0 : (pre_ ? pre_->force_N[offset] : disturbance_.evaluate(t).f_N);
     rec.state = x_;
     rec.x3_m_per_s2 = config_.acceleration == AccelerationMeasurement::true_state
                           ? load_acceleration(plant_.parameters(), x_, rec.f_N)
@@ -250,11 +260,11 @@ class ClosedLoop {
       return rec;
     }
     // The force at the stage times t + j h/2, j = 0 … 2n.
-    std::span<const double> forces = forces_;
-    if (pre_ && !pre_->force_N.empty()) {
-      forces = std::span<const double>(pre_->force_N)
-                   .subspan(static_cast<std::size_t>(k_) * (forces_.size() - 1), forces_.size());
-    } else if (!forces_.empty()) {
+    std::span<const double> forces;
+    if (forced && pre_) {
+      forces = std::span<const double>(pre_->force_N).subspan(offset, forces_.size());
+    } else if (forced) {
+      forces = forces_;
       // j = 0 is t_k and j = 2n is t_{k+1} = (k + 1) T_s, exactly as precompute_inputs() has them.
       const std::size_t last = forces_.size() - 1;
       for (std::size_t j = 0; j <= last; ++j) {
@@ -270,7 +280,6 @@ class ClosedLoop {
     } else {
       for (int s = 0; s < substeps_; ++s) {
         const std::size_t j = static_cast<std::size_t>(2 * s);
-        const bool forced = !forces.empty();
         x = rk4_step(plant_, x, rec.u_V, forced ? forces[j] : 0.0, forced ? forces[j + 1] : 0.0,
                      forced ? forces[j + 2] : 0.0, t + s * h_, h_);
       }
@@ -302,6 +311,7 @@ class ClosedLoop {
   int substeps_;
   double h_;
   long periods_;
+  std::pair<double, double> support_;
   std::vector<double> forces_;  // sized once; reused every period
   std::optional<LinearRk4Propagator> propagator_;
   PlantState x_{};

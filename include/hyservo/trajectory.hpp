@@ -21,6 +21,7 @@ struct SineRampTrajectory {
   double angular_frequency_rad_per_s = 3.14159265358979323846;
   double ramp_rate_per_s2 = 0.01;
   ReferenceSample evaluate(double t_s) const noexcept;
+  bool operator==(const SineRampTrajectory&) const = default;
 };
 
 /// Case 2 (Fig. 7), read as in paper-notes §2: rest-to-rest moves 0 → a in `move_time_s` with
@@ -31,6 +32,7 @@ struct PointToPointTrajectory {
   double move_time_s = 2.0;
   double dwell_time_s = 3.0;
   ReferenceSample evaluate(double t_s) const noexcept;
+  bool operator==(const PointToPointTrajectory&) const = default;
 };
 
 /// x1d = a sin(ω t + φ) + offset: a test trajectory.
@@ -40,12 +42,14 @@ struct SineTrajectory {
   double phase_rad = 0.0;
   double offset_m = 0.0;
   ReferenceSample evaluate(double t_s) const noexcept;
+  bool operator==(const SineTrajectory&) const = default;
 };
 
 /// x1d = constant: a set-point regulation test.
 struct ConstantTrajectory {
   double position_m = 0.0;
   ReferenceSample evaluate(double /*t_s*/) const noexcept { return {position_m, 0.0, 0.0, 0.0}; }
+  bool operator==(const ConstantTrajectory&) const = default;
 };
 
 using Trajectory =

@@ -1,0 +1,42 @@
+// Batches of runs: scenario variants from a parameter grid, run across threads. Every run is
+// independent and deterministic and its result lands in its own slot, so a batch gives bitwise
+// the same results whatever the thread count.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "hyservo/scenario.hpp"
+#include "hyservo/simulator.hpp"
+
+namespace hyservo {
+
+/// One axis of a grid: a dotted scenario key and the TOML values it takes.
+struct GridAxis {
+  std::string key;
+  std::vector<std::string> values;
+};
+
+/// Parses "KEY=V1,V2,…" or "KEY=START:STOP:COUNT" (COUNT values evenly spaced, ends included).
+/// Throws std::invalid_argument with the text and what is wrong.
+GridAxis parse_grid_axis(const std::string& text);
+
+/// Every combination of the axes' values (the last axis varies fastest); one empty variant when
+/// there are no axes.
+std::vector<std::vector<ScenarioOverride>> grid_variants(const std::vector<GridAxis>& axes);
+
+struct BatchRun {
+  std::size_t variant = 0;
+  std::string controller;
+  Metrics metrics;
+  bool completed = true;
+  std::string failure;
+};
+
+/// Runs every controller of `controllers` on every scenario, on `threads` threads (0: all
+/// cores). Inputs that runs share (reference and force tables) are computed once. Results are
+/// ordered by (scenario, controller) whatever the thread count. Time series are not stored.
+std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
+                                const std::vector<std::string>& controllers, int threads);
+
+}  // namespace hyservo

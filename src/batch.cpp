@@ -1,0 +1,144 @@
+#include "hyservo/batch.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace hyservo {
+namespace {
+
+std::string format_number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s = buf;
+  // Keep it a TOML float.
+  if (s.find_first_of(".eEin") == std::string::npos) s += ".0";
+  return s;
+}
+
+int substeps_for(const Scenario& s) {
+  if (s.simulation.substeps > 0) return s.simulation.substeps;
+  return default_substeps(s.true_parameters, s.simulation.period_s);
+}
+
+// Runs with the same trajectory, disturbance and timing share their precomputed inputs.
+bool same_inputs(const Scenario& a, const Scenario& b) {
+  return a.simulation.period_s == b.simulation.period_s &&
+         a.simulation.horizon_s == b.simulation.horizon_s && substeps_for(a) == substeps_for(b) &&
+         a.trajectory == b.trajectory && a.disturbance == b.disturbance;
+}
+
+}  // namespace
+
+GridAxis parse_grid_axis(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) {
+    throw std::invalid_argument("grid '" + text +
+                                "': expected KEY=V1,V2,... or KEY=START:STOP:COUNT");
+  }
+  GridAxis axis;
+  axis.key = text.substr(0, eq);
+  const std::string rhs = text.substr(eq + 1);
+  if (rhs.find(':') != std::string::npos && rhs.find('"') == std::string::npos) {
+    double a = 0, b = 0;
+    long n = 0;
+    char c1 = 0, c2 = 0, extra = 0;
+    std::istringstream is(rhs);
+    if (!(is >> a >> c1 >> b >> c2 >> n) || c1 != ':' || c2 != ':' || (is >> extra) || n < 1 ||
+        n > 1000000 || !std::isfinite(a) || !std::isfinite(b)) {
+      throw std::invalid_argument("grid '" + text +
+                                  "': expected START:STOP:COUNT with COUNT in [1, 1e6]");
+    }
+    for (long i = 0; i < n; ++i) {
+      const double v =
+          n == 1 ? a : a + (b - a) * static_cast<double>(i) / static_cast<double>(n - 1);
+      axis.values.push_back(format_number(v));
+    }
+  } else {
+    std::stringstream ss(rhs);
+    for (std::string v; std::getline(ss, v, ',');) {
+      if (v.empty()) throw std::invalid_argument("grid '" + text + "': empty value");
+      axis.values.push_back(v);
+    }
+  }
+  return axis;
+}
+
+std::vector<std::vector<ScenarioOverride>> grid_variants(const std::vector<GridAxis>& axes) {
+  std::vector<std::vector<ScenarioOverride>> out(1);
+  for (const GridAxis& a : axes) {
+    std::vector<std::vector<ScenarioOverride>> next;
+    next.reserve(out.size() * a.values.size());
+    for (const auto& base : out) {
+      for (const std::string& v : a.values) {
+        auto o = base;
+        o.push_back({a.key, v});
+        next.push_back(std::move(o));
+      }
+    }
+    out = std::move(next);
+  }
+  return out;
+}
+
+std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
+                                const std::vector<std::string>& controllers, int threads) {
+  // What every run needs, prepared before any thread starts: controllers (one per run: they
+  // hold state), plants, and the shared input tables.
+  struct Job {
+    std::size_t scenario;
+    const std::string* controller;
+    const PrecomputedInputs* inputs;
+  };
+  std::vector<std::pair<std::size_t, std::unique_ptr<PrecomputedInputs>>> tables;  // (owner, table)
+  std::vector<PlantModel> plants;
+  plants.reserve(scenarios.size());
+  std::vector<Job> jobs;
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    const Scenario& s = scenarios[i];
+    plants.push_back(make_plant(s));
+    const PrecomputedInputs* table = nullptr;
+    for (const auto& [owner, t] : tables) {
+      if (same_inputs(scenarios[owner], s)) table = t.get();
+    }
+    if (!table) {
+      tables.emplace_back(i, std::make_unique<PrecomputedInputs>(precompute_inputs(
+                                 s.trajectory, s.disturbance, s.simulation, substeps_for(s))));
+      table = tables.back().second.get();
+    }
+    for (const std::string& c : controllers) {
+      (void)make_controller(s, c);  // throws here, before any thread starts, if undefined
+      jobs.push_back(Job{i, &c, table});
+    }
+  }
+  std::vector<BatchRun> results(jobs.size());
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t j = next.fetch_add(1); j < jobs.size(); j = next.fetch_add(1)) {
+      const Scenario& s = scenarios[jobs[j].scenario];
+      SimulationConfig cfg = s.simulation;
+      cfg.record = false;
+      // Made by the thread that runs it: controllers of concurrent runs must not share cache
+      // lines (their states change every period).
+      const std::unique_ptr<Controller> controller = make_controller(s, *jobs[j].controller);
+      const SimulationResult r =
+          simulate(plants[jobs[j].scenario], s.nominal_parameters, *controller, s.trajectory,
+                   s.disturbance, cfg, jobs[j].inputs);
+      results[j] = BatchRun{jobs[j].scenario, r.controller, r.metrics, r.completed, r.failure};
+    }
+  };
+  unsigned n = threads > 0 ? static_cast<unsigned>(threads) : std::thread::hardware_concurrency();
+  if (n == 0) n = 1;
+  n = std::min<unsigned>(n, static_cast<unsigned>(std::max<std::size_t>(jobs.size(), 1)));
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < n; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  return results;
+}
+
+}  // namespace hyservo

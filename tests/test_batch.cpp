@@ -1,0 +1,98 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "hyservo/batch.hpp"
+
+using namespace hyservo;
+
+namespace {
+
+std::string case1_text() {
+  std::ifstream in(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+}  // namespace
+
+TEST(Grid, ParsesListsAndRanges) {
+  const GridAxis a = parse_grid_axis("plant.mass_kg=20,30,40");
+  EXPECT_EQ(a.key, "plant.mass_kg");
+  EXPECT_EQ(a.values, (std::vector<std::string>{"20", "30", "40"}));
+  const GridAxis b = parse_grid_axis("controllers.srise.gamma1=0.5:0.7:3");
+  ASSERT_EQ(b.values.size(), 3u);
+  EXPECT_DOUBLE_EQ(std::stod(b.values[0]), 0.5);
+  EXPECT_DOUBLE_EQ(std::stod(b.values[1]), 0.6);
+  EXPECT_DOUBLE_EQ(std::stod(b.values[2]), 0.7);
+  const GridAxis c = parse_grid_axis("plant.model=\"linear\",\"orifice\"");
+  EXPECT_EQ(c.values[1], "\"orifice\"");
+  for (const char* bad : {"plant.mass_kg", "=1,2", "plant.mass_kg=", "plant.mass_kg=1:2",
+                          "plant.mass_kg=1:2:0", "plant.mass_kg=1,,2"}) {
+    EXPECT_THROW(parse_grid_axis(bad), std::invalid_argument) << bad;
+  }
+}
+
+TEST(Grid, VariantsAreTheProductLastAxisFastest) {
+  const auto v = grid_variants({parse_grid_axis("a=1,2"), parse_grid_axis("b=x,y,z")});
+  ASSERT_EQ(v.size(), 6u);
+  EXPECT_EQ(v[0][0].value, "1");
+  EXPECT_EQ(v[0][1].value, "x");
+  EXPECT_EQ(v[1][1].value, "y");
+  EXPECT_EQ(v[3][0].value, "2");
+  EXPECT_EQ(grid_variants({}).size(), 1u);
+}
+
+TEST(Overrides, AreValidatedLikeFileValues) {
+  const std::string text = case1_text();
+  const Scenario s = parse_scenario(text, "x.toml", {{"plant.mass_kg", "36.0"}});
+  EXPECT_EQ(s.true_parameters.mass_kg, 36.0);
+  const Scenario n = parse_scenario(text, "x.toml", {{"nominal.mass_kg", "33"}});
+  EXPECT_EQ(n.nominal_parameters.mass_kg, 33.0);
+  EXPECT_EQ(n.true_parameters.mass_kg, 30.0);
+  try {
+    parse_scenario(text, "x.toml", {{"plant.mass_kg", "-1.0"}});
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("plant.mass_kg = -1: out of range"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(parse_scenario(text, "x.toml", {{"plant.mass_kgs", "1.0"}}), ScenarioError);
+  EXPECT_THROW(parse_scenario(text, "x.toml", {{"plant.model", "orifice"}}), ScenarioError);
+  EXPECT_THROW(parse_scenario(text, "x.toml", {{"name.x", "1"}}), ScenarioError);
+}
+
+// The batch gives bitwise the same metrics whatever the thread count, and the same as one
+// simulate() per variant.
+TEST(Batch, ThreadCountDoesNotChangeResults) {
+  const std::string text = case1_text();
+  std::vector<Scenario> scenarios;
+  for (const auto& v : grid_variants({parse_grid_axis("plant.mass_kg=20:40:5"),
+                                      parse_grid_axis("simulation.horizon_s=11.0")})) {
+    scenarios.push_back(parse_scenario(text, "x.toml", v));
+  }
+  const std::vector<std::string> ctrls{"srise", "rise"};
+  const auto one = run_batch(scenarios, ctrls, 1);
+  const auto two = run_batch(scenarios, ctrls, 2);
+  const auto three = run_batch(scenarios, ctrls, 3);
+  ASSERT_EQ(one.size(), 10u);
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    for (const auto* other : {&two, &three}) {
+      EXPECT_EQ(one[i].variant, (*other)[i].variant);
+      EXPECT_EQ(one[i].controller, (*other)[i].controller);
+      EXPECT_EQ(one[i].metrics.max_abs_error_m, (*other)[i].metrics.max_abs_error_m);
+      EXPECT_EQ(one[i].metrics.rms_error_m, (*other)[i].metrics.rms_error_m);
+      EXPECT_EQ(one[i].metrics.max_abs_u_cmd_V, (*other)[i].metrics.max_abs_u_cmd_V);
+    }
+  }
+  const Scenario& s = scenarios[3];
+  auto c = make_controller(s, "rise");
+  const SimulationResult r =
+      simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, s.simulation);
+  EXPECT_EQ(one[7].variant, 3u);
+  EXPECT_EQ(one[7].controller, "rise");
+  EXPECT_EQ(one[7].metrics.max_abs_error_m, r.metrics.max_abs_error_m);
+  EXPECT_EQ(one[7].metrics.rms_error_m, r.metrics.rms_error_m);
+}
