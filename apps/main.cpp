@@ -88,6 +88,7 @@ struct RunOptions {
   std::string out;
   int every = 1;
   bool quiet = false;
+  bool no_series = false;
 };
 
 int run_command(const RunOptions& o) {
@@ -121,6 +122,7 @@ int run_command(const RunOptions& o) {
 
   hyservo::SimulationConfig cfg = scenario.simulation;
   cfg.record_every = o.every;
+  cfg.record = !o.no_series;
   const hyservo::PlantModel plant = hyservo::make_plant(scenario);
   if (scenario.srise) {
     const auto b = hyservo::feedforward_bound(hyservo::nominal_theta(scenario), scenario.trajectory,
@@ -148,11 +150,13 @@ int run_command(const RunOptions& o) {
       std::cerr << "hyservo run: " << scenario.name << " / " << r.controller << ": " << r.failure
                 << "\n";
     }
-    try {
-      hyservo::write_csv(out / (r.controller + ".csv"), r.series);
-    } catch (const std::exception& e) {
-      std::cerr << "hyservo run: " << e.what() << "\n";
-      return kExitRunFailed;
+    if (cfg.record) {
+      try {
+        hyservo::write_csv(out / (r.controller + ".csv"), r.series);
+      } catch (const std::exception& e) {
+        std::cerr << "hyservo run: " << e.what() << "\n";
+        return kExitRunFailed;
+      }
     }
     r.series = {};  // written; free the memory before the next run
     results.push_back(std::move(r));
@@ -172,8 +176,8 @@ int run_command(const RunOptions& o) {
       std::cout << "claim " << c.id << " (" << c.claim << "): " << hyservo::verdict_name(c.verdict)
                 << " -- " << c.evidence << "\n";
     }
-    std::cout << "wrote " << (out / "summary.json").string() << " and " << results.size()
-              << " CSV file(s)\n";
+    std::cout << "wrote " << (out / "summary.json").string() << " and "
+              << (cfg.record ? results.size() : 0) << " CSV file(s)\n";
   }
   return all_ok ? kExitOk : kExitRunFailed;
 }
@@ -590,6 +594,8 @@ int main(int argc, char** argv) {
   run->add_option("--every", ro.every, "Store every N-th controller period in the CSV")
       ->check(CLI::Range(1, 1000000));
   run->add_flag("--quiet", ro.quiet, "Print no table");
+  run->add_flag("--no-series", ro.no_series,
+                "Store no time series and write no CSV (metrics and summary.json only)");
 
   std::vector<std::string> table_paths;
   CLI::App* table = app.add_subcommand(

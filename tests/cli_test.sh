@@ -86,6 +86,10 @@ check "check JSON has the identity" grep -q '"lyapunov_identity_22"' "$tmp/out"
 check "check: (13) holds for consistent Case 1" grep -q '"holds": true' "$tmp/out"
 expect_exit 2 "check of a bad scenario" "$bin" check "$tmp/nope.toml"
 
+expect_exit 0 "run --no-series" "$bin" run --no-series --out "$tmp/noseries"
+check "no CSV with --no-series" test ! -e "$tmp/noseries/srise.csv"
+check "summary with --no-series" grep -q '"max_abs_error_m"' "$tmp/noseries/summary.json"
+
 # hyservo batch: a grid, bitwise the same whatever the thread count.
 expect_exit 0 "batch, 1 thread" "$bin" batch --grid plant.mass_kg=25,35 --grid simulation.horizon_s=11.0 --threads 1 --out "$tmp/b1.csv"
 check "batch says how many runs" grep -q "2 variants x 2 controllers = 4 runs" "$tmp/out"
