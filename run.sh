@@ -15,7 +15,7 @@ scenarios=(paper-case1 paper-case2 consistent-case1 consistent-case2 consistent-
 status=0
 for s in "${scenarios[@]}"; do
   echo "== hyservo run scenarios/$s.toml --out results/$s"
-  "$bin" run "scenarios/$s.toml" --out "results/$s" --quiet || status=$?
+  "$bin" run "scenarios/$s.toml" --out "results/$s" --quiet --force || status=$?
   "$bin" check "scenarios/$s.toml" --json >"results/$s/.check.json.tmp"
   mv "results/$s/.check.json.tmp" "results/$s/check.json"
 done

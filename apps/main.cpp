@@ -89,6 +89,7 @@ struct RunOptions {
   int every = 1;
   bool quiet = false;
   bool no_series = false;
+  bool force = false;
 };
 
 int run_command(const RunOptions& o) {
@@ -112,12 +113,35 @@ int run_command(const RunOptions& o) {
     }
   }
   const fs::path out = o.out.empty() ? fs::path("results") / scenario.name : fs::path(o.out);
+  // A folder that holds an earlier run is refused, or (--force) cleared of that run as a whole
+  // first: never a mix of two runs' files.
+  std::vector<fs::path> earlier;
   std::error_code ec;
+  if (fs::is_directory(out, ec)) {
+    for (const auto& e : fs::directory_iterator(out, ec)) {
+      const fs::path& p = e.path();
+      const std::string name = p.filename().string();
+      if (p.extension() == ".csv" || name == "summary.json" || name == "check.json" ||
+          name == "figures") {
+        earlier.push_back(p);
+      }
+    }
+  }
+  if (!earlier.empty() && !o.force) {
+    std::cerr << "hyservo run: --out " << out.string() << " holds an earlier run ("
+              << earlier.front().filename().string() << (earlier.size() > 1 ? " and more" : "")
+              << "); nothing was written. Use --force to replace it, or another --out\n";
+    return kExitBadInput;
+  }
   fs::create_directories(out, ec);
   if (ec) {
     std::cerr << "hyservo run: --out " << out.string() << ": cannot create folder: " << ec.message()
               << "\n";
     return kExitBadInput;
+  }
+  if (!earlier.empty()) {
+    for (const auto& p : earlier) fs::remove_all(p, ec);
+    if (!o.quiet) std::cout << "replacing the earlier run in " << out.string() << "\n";
   }
 
   hyservo::SimulationConfig cfg = scenario.simulation;
@@ -139,26 +163,23 @@ int run_command(const RunOptions& o) {
   for (auto& c : controllers) {
     hyservo::SimulationResult r;
     try {
+      // The CSV is streamed as the run goes: memory stays bounded whatever the horizon.
+      std::optional<hyservo::CsvFileSink> csv;
+      if (cfg.record) csv.emplace(out / (std::string(c->name()) + ".csv"));
       r = hyservo::simulate(plant, scenario.nominal_parameters, *c, scenario.trajectory,
-                            scenario.disturbance, cfg);
+                            scenario.disturbance, cfg, nullptr, csv ? &*csv : nullptr);
     } catch (const std::invalid_argument& e) {
       std::cerr << "hyservo run: " << scenario.source << ": " << e.what() << "\n";
       return kExitBadInput;
+    } catch (const std::exception& e) {
+      std::cerr << "hyservo run: " << e.what() << "\n";
+      return kExitRunFailed;
     }
     if (!r.completed) {
       all_ok = false;
       std::cerr << "hyservo run: " << scenario.name << " / " << r.controller << ": " << r.failure
                 << "\n";
     }
-    if (cfg.record) {
-      try {
-        hyservo::write_csv(out / (r.controller + ".csv"), r.series);
-      } catch (const std::exception& e) {
-        std::cerr << "hyservo run: " << e.what() << "\n";
-        return kExitRunFailed;
-      }
-    }
-    r.series = {};  // written; free the memory before the next run
     results.push_back(std::move(r));
   }
   std::optional<hyservo::TheoryReport> theory;
@@ -594,6 +615,8 @@ int main(int argc, char** argv) {
   run->add_option("--every", ro.every, "Store every N-th controller period in the CSV")
       ->check(CLI::Range(1, 1000000));
   run->add_flag("--quiet", ro.quiet, "Print no table");
+  run->add_flag("--force", ro.force,
+                "Replace an earlier run in the output folder (otherwise such a folder is refused)");
   run->add_flag("--no-series", ro.no_series,
                 "Store no time series and write no CSV (metrics and summary.json only)");
 

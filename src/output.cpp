@@ -57,6 +57,22 @@ json metrics_json(const Metrics& m) {
 
 }  // namespace
 
+namespace {
+
+std::filesystem::path temporary_beside(const std::filesystem::path& path) {
+  std::string name(1, '.');  // built by appending: GCC 12 warns falsely on "." + string
+  name.append(path.filename().string()).append(".tmp").append(std::to_string(::getpid()));
+  return path.parent_path() / name;
+}
+
+void append_number(std::string& out, double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, res.ptr);
+}
+
+}  // namespace
+
 std::string to_csv(const TimeSeries& series) {
   std::string out;
   for (std::size_t i = 0; i < series.names.size(); ++i) {
@@ -66,22 +82,75 @@ std::string to_csv(const TimeSeries& series) {
   out += '\n';
   const std::size_t rows = series.rows();
   out.reserve(out.size() + rows * series.names.size() * 14);
-  char buf[32];
   for (std::size_t r = 0; r < rows; ++r) {
     for (std::size_t c = 0; c < series.columns.size(); ++c) {
       if (c) out += ',';
-      const auto res = std::to_chars(buf, buf + sizeof buf, series.columns[c][r]);
-      out.append(buf, res.ptr);
+      append_number(out, series.columns[c][r]);
     }
     out += '\n';
   }
   return out;
 }
 
+CsvFileSink::CsvFileSink(std::filesystem::path path)
+    : path_(std::move(path)), tmp_(temporary_beside(path_)) {
+  file_ = std::fopen(tmp_.c_str(), "wb");
+  if (!file_) throw std::runtime_error(tmp_.string() + ": cannot open for writing");
+  buffer_.reserve(1 << 20);
+}
+
+CsvFileSink::~CsvFileSink() {
+  if (file_) {
+    std::fclose(file_);
+    std::error_code ec;
+    std::filesystem::remove(tmp_, ec);
+  }
+}
+
+void CsvFileSink::flush() {
+  if (!buffer_.empty() && std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
+    throw std::runtime_error(path_.string() + ": write failed (disk full?)");
+  }
+  buffer_.clear();
+}
+
+void CsvFileSink::begin(const std::vector<std::string>& names) {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i) buffer_ += ',';
+    buffer_ += names[i];
+  }
+  buffer_ += '\n';
+}
+
+void CsvFileSink::row(std::span<const double> values) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i) buffer_ += ',';
+    append_number(buffer_, values[i]);
+  }
+  buffer_ += '\n';
+  ++rows_;
+  if (buffer_.size() > (1u << 20) - 512) flush();
+}
+
+void CsvFileSink::end(bool /*completed*/) {
+  flush();
+  const bool ok = std::fflush(file_) == 0;
+  std::fclose(file_);
+  file_ = nullptr;
+  std::error_code ec;
+  if (!ok) {
+    std::filesystem::remove(tmp_, ec);
+    throw std::runtime_error(path_.string() + ": write failed (disk full?)");
+  }
+  std::filesystem::rename(tmp_, path_, ec);
+  if (ec) {
+    std::filesystem::remove(tmp_, ec);
+    throw std::runtime_error(path_.string() + ": cannot rename into place: " + ec.message());
+  }
+}
+
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents) {
-  std::string tmp_name(1, '.');  // built by appending: GCC 12 warns falsely on "." + string
-  tmp_name.append(path.filename().string()).append(".tmp").append(std::to_string(::getpid()));
-  const std::filesystem::path tmp = path.parent_path() / tmp_name;
+  const std::filesystem::path tmp = temporary_beside(path);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing");

@@ -1,6 +1,7 @@
 #include "hyservo/simulator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -112,7 +113,7 @@ template <class Plant>
 SimulationResult run(const Plant& plant, const PlantParameters& nominal, Controller& controller,
                      const Trajectory& trajectory, const Disturbance& disturbance,
                      const SimulationConfig& cfg, const char* model_name,
-                     const PrecomputedInputs* pre) {
+                     const PrecomputedInputs* pre, SeriesSink* sink) {
   ClosedLoop<Plant> loop(plant, nominal, controller, trajectory, disturbance, cfg, pre);
   const long periods = loop.periods();
 
@@ -123,13 +124,19 @@ SimulationResult run(const Plant& plant, const PlantParameters& nominal, Control
 
   const auto internals = controller.internal_names();
   TimeSeries& ts = result.series;
-  if (cfg.record) {
-    for (const char* n : kFixedNames) ts.names.emplace_back(n);
-    for (const char* n : internals) ts.names.emplace_back(n);
+  std::vector<std::string> names;
+  for (const char* n : kFixedNames) names.emplace_back(n);
+  for (const char* n : internals) names.emplace_back(n);
+  if (cfg.record && sink) {
+    sink->begin(names);
+  } else if (cfg.record) {
+    ts.names = names;
     ts.columns.resize(ts.names.size());
     const std::size_t rows = static_cast<std::size_t>(periods / cfg.record_every + 2);
     for (auto& c : ts.columns) c.reserve(rows);
   }
+  std::array<double, kFixedColumns + 8> row{};
+  const std::size_t width = std::min(row.size(), names.size());
 
   MetricsAccumulator metrics(cfg.horizon_s, cfg.u_sat_V, disturbance.window());
   for (long k = 0; k <= periods; ++k) {
@@ -142,12 +149,15 @@ SimulationResult run(const Plant& plant, const PlantParameters& nominal, Control
     const double z1 = r.state.y_m - r.reference.x_m;
     metrics.add(r.t_s, z1, r.u_cmd_V, r.u_V);
     if (cfg.record && (k % cfg.record_every == 0 || k == periods)) {
-      const double row[kFixedColumns] = {
-          r.t_s,     r.reference.x_m, r.state.y_m, r.state.v_m_per_s, r.x3_m_per_s2, z1,
-          r.u_cmd_V, r.u_V,           r.f_N,       r.state.pL_Pa};
-      for (std::size_t i = 0; i < kFixedColumns; ++i) ts.columns[i].push_back(row[i]);
-      for (std::size_t i = 0; i < internals.size(); ++i) {
-        ts.columns[kFixedColumns + i].push_back(controller.internal(i));
+      row = {r.t_s,     r.reference.x_m, r.state.y_m, r.state.v_m_per_s, r.x3_m_per_s2, z1,
+             r.u_cmd_V, r.u_V,           r.f_N,       r.state.pL_Pa};
+      for (std::size_t i = kFixedColumns; i < width; ++i) {
+        row[i] = controller.internal(i - kFixedColumns);
+      }
+      if (sink) {
+        sink->row(std::span<const double>(row.data(), width));
+      } else {
+        for (std::size_t i = 0; i < width; ++i) ts.columns[i].push_back(row[i]);
       }
     }
     if (r.fault != Fault::none) {
@@ -157,6 +167,7 @@ SimulationResult run(const Plant& plant, const PlantParameters& nominal, Control
     }
   }
   result.metrics = metrics.finish();
+  if (cfg.record && sink) sink->end(result.completed);
   return result;
 }
 
@@ -310,7 +321,7 @@ PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturba
 SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,
                           Controller& controller, const Trajectory& trajectory,
                           const Disturbance& disturbance, const SimulationConfig& config,
-                          const PrecomputedInputs* pre) {
+                          const PrecomputedInputs* pre, SeriesSink* sink) {
   config.validate();
   nominal.validate();
   return std::visit(
@@ -324,7 +335,7 @@ SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& n
               "or substeps)");
         }
         return run(plant, nominal, controller, trajectory, disturbance, config,
-                   plant_model_name(true_plant), pre);
+                   plant_model_name(true_plant), pre, sink);
       },
       true_plant);
 }

@@ -114,41 +114,55 @@ BetaCondition check_beta_condition(const Scenario& s) {
   cfg.record_every = 1;
   cfg.acceleration = AccelerationMeasurement::true_state;
   const PlantModel plant = make_plant(s);
-  const SimulationResult r = run_srise(plant, s.nominal_parameters, s, cfg);
   const Theta n = nominal_theta(s);
-  const TimeSeries& ts = r.series;
-  const auto& t = ts.signal("time_s");
-  const auto& x1 = ts.signal("x1_m");
-  const auto& x2 = ts.signal("x2_m_per_s");
-  const auto& x3 = ts.signal("x3_m_per_s2");
-  const auto& u = ts.signal("u_V");
-  const auto& pl = ts.signal("pL_Pa");
-  const std::size_t rows = ts.rows();
-  std::vector<double> delta(rows);
-  for (std::size_t k = 0; k < rows; ++k) {
-    const DisturbanceSample d = s.disturbance.evaluate(t[k]);
-    const double dx3 = jerk(plant, PlantState{x1[k], x2[k], pl[k]}, u[k], d.f_N, d.df_N_per_s);
-    delta[k] = n.theta1 * dx3 - u[k] + n.theta2 * x2[k] + n.theta3 * x3[k];
-  }
-  // Samples near a window's ends, where ḟ jumps.
   const std::vector<double> edges = window_edges(s.disturbance);
   const double T = cfg.period_s;
-  auto near_edge = [&](double tk) {
-    return std::any_of(edges.begin(), edges.end(),
-                       [&](double e) { return std::fabs(tk - e) <= 2.5 * T; });
-  };
-  BetaCondition b;
-  b.run_completed = r.completed;
-  for (std::size_t k = 1; k + 1 < rows; ++k) {
-    if (near_edge(t[k])) {
-      b.largest_jump_V = std::max(b.largest_jump_V, std::fabs(delta[k + 1] - delta[k]));
-      continue;
+
+  // Δ at each sample, and its central differences, as the run goes: three samples are kept, so
+  // memory does not grow with the horizon.
+  struct DeltaSink final : SeriesSink {
+    const Scenario& s;
+    const PlantModel& plant;
+    const Theta& n;
+    const std::vector<double>& edges;
+    double T;
+    BetaCondition b;
+    double d[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+    long seen = 0;
+    DeltaSink(const Scenario& sc, const PlantModel& pm, const Theta& th,
+              const std::vector<double>& e, double period)
+        : s(sc), plant(pm), n(th), edges(e), T(period) {}
+    // columns: time_s, x1d_m, x1_m, x2_m_per_s, x3_m_per_s2, z1_m, u_cmd_V, u_V, f_N, pL_Pa, ...
+    void begin(const std::vector<std::string>&) override {}
+    void row(std::span<const double> v) override {
+      const DisturbanceSample dist = s.disturbance.evaluate(v[0]);
+      const double dx3 = jerk(plant, PlantState{v[2], v[3], v[9]}, v[7], dist.f_N, dist.df_N_per_s);
+      d[0] = d[1];
+      d[1] = d[2];
+      d[2] = n.theta1 * dx3 - v[7] + n.theta2 * v[3] + n.theta3 * v[4];
+      t[0] = t[1];
+      t[1] = t[2];
+      t[2] = v[0];
+      if (++seen < 3) return;
+      // The middle sample; left out within 2 periods of a window's end, where ḟ jumps.
+      const bool near_edge = std::any_of(edges.begin(), edges.end(),
+                                         [&](double e) { return std::fabs(t[1] - e) <= 2.5 * T; });
+      if (near_edge) {
+        b.largest_jump_V = std::max(b.largest_jump_V, std::fabs(d[2] - d[1]));
+        return;
+      }
+      b.sigma1_V_per_s = std::max(b.sigma1_V_per_s, std::fabs((d[2] - d[0]) / (2 * T)));
+      b.sigma2_V_per_s2 =
+          std::max(b.sigma2_V_per_s2, std::fabs((d[2] - 2 * d[1] + d[0]) / (T * T)));
     }
-    const double d1 = (delta[k + 1] - delta[k - 1]) / (2 * T);
-    const double d2 = (delta[k + 1] - 2 * delta[k] + delta[k - 1]) / (T * T);
-    b.sigma1_V_per_s = std::max(b.sigma1_V_per_s, std::fabs(d1));
-    b.sigma2_V_per_s2 = std::max(b.sigma2_V_per_s2, std::fabs(d2));
-  }
+    void end(bool) override {}
+  } sink(s, plant, n, edges, T);
+
+  SriseController c(n, g, cfg.period_s);
+  const SimulationResult r =
+      simulate(plant, s.nominal_parameters, c, s.trajectory, s.disturbance, cfg, nullptr, &sink);
+  BetaCondition b = sink.b;
+  b.run_completed = r.completed;
   b.beta = g.beta;
   b.beta_min = (b.sigma1_V_per_s + b.sigma2_V_per_s2 / g.k3) / g.gamma1;
   b.holds = b.beta >= b.beta_min;

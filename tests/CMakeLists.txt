@@ -21,7 +21,8 @@ set(HYSERVO_TESTS
     test_reference_traces
     test_theory
     test_claims
-    test_batch)
+    test_batch
+    test_output)
 foreach(t IN LISTS HYSERVO_TESTS)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE hyservo_test_support GTest::gtest_main hyservo_warnings)

@@ -90,6 +90,20 @@ expect_exit 0 "run --no-series" "$bin" run --no-series --out "$tmp/noseries"
 check "no CSV with --no-series" test ! -e "$tmp/noseries/srise.csv"
 check "summary with --no-series" grep -q '"max_abs_error_m"' "$tmp/noseries/summary.json"
 
+# A folder holding an earlier run: refused (nothing touched), or replaced as a whole with --force.
+cp "$tmp/default/summary.json" "$tmp/summary.before"
+expect_exit 2 "run into a folder with an earlier run" "$bin" run --out "$tmp/default" --every 1000
+check "refusal says why" grep -q "holds an earlier run .*--force" "$tmp/out"
+check "earlier run untouched" cmp -s "$tmp/default/summary.json" "$tmp/summary.before"
+check "earlier CSV untouched" test "$(wc -l <"$tmp/default/srise.csv")" -eq 100002
+mkdir -p "$tmp/default/figures" && touch "$tmp/default/figures/old.png" "$tmp/default/notes.txt"
+expect_exit 0 "run --force replaces it" "$bin" run --out "$tmp/default" --every 1000 --force
+check "says it replaced" grep -q "replacing the earlier run" "$tmp/out"
+check "new CSV" test "$(wc -l <"$tmp/default/srise.csv")" -eq 102
+check "old figures gone" test ! -e "$tmp/default/figures"
+check "unrelated files kept" test -e "$tmp/default/notes.txt"
+check "no temporary files left" test -z "$(ls -A "$tmp/default" | grep '^\.')"
+
 # hyservo batch: a grid, bitwise the same whatever the thread count.
 expect_exit 0 "batch, 1 thread" "$bin" batch --grid plant.mass_kg=25,35 --grid simulation.horizon_s=11.0 --threads 1 --out "$tmp/b1.csv"
 check "batch says how many runs" grep -q "2 variants x 2 controllers = 4 runs" "$tmp/out"

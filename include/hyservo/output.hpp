@@ -3,7 +3,9 @@
 // sees a half-written file under its final name.
 #pragma once
 
+#include <cstdio>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -29,6 +31,30 @@ nlohmann::json summary_json(const Scenario& scenario, const std::vector<Simulati
 void write_summary(const std::filesystem::path& path, const Scenario& scenario,
                    const std::vector<SimulationResult>& runs,
                    const std::vector<ClaimVerdict>& claims = {});
+
+/// Streams a run's samples to a CSV file as they come (bounded memory for any horizon): rows go
+/// to a temporary file in the same folder, which end() renames to `path`. Destroyed without
+/// end() (an exception, a crash), it removes the temporary file: a file under `path` is always
+/// a whole run (completed or stopped by a fault, as summary.json says). A write error (a full
+/// disk) throws std::runtime_error naming the file.
+class CsvFileSink final : public SeriesSink {
+ public:
+  explicit CsvFileSink(std::filesystem::path path);
+  ~CsvFileSink() override;
+  CsvFileSink(const CsvFileSink&) = delete;
+  CsvFileSink& operator=(const CsvFileSink&) = delete;
+  void begin(const std::vector<std::string>& names) override;
+  void row(std::span<const double> values) override;
+  void end(bool completed) override;
+  std::size_t rows_written() const noexcept { return rows_; }
+
+ private:
+  void flush();
+  std::filesystem::path path_, tmp_;
+  std::FILE* file_ = nullptr;
+  std::string buffer_;
+  std::size_t rows_ = 0;
+};
 
 /// Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents);

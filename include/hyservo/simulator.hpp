@@ -323,10 +323,22 @@ class ClosedLoop {
 /// reset first. A state that goes non-finite, or an orifice plant whose chamber pressures leave
 /// (P_r, P_s), stops the run at that period: the result keeps what was computed until then,
 /// with completed = false and the reason.
+/// Receives a run's stored samples as they are produced, instead of the result keeping them:
+/// memory then stays bounded whatever the horizon. Called from simulate(): begin() once, row()
+/// for every stored sample, end() once with whether the run completed.
+class SeriesSink {
+ public:
+  virtual ~SeriesSink() = default;
+  virtual void begin(const std::vector<std::string>& names) = 0;
+  virtual void row(std::span<const double> values) = 0;
+  virtual void end(bool completed) = 0;
+};
+
 /// `pre`: optional precompute_inputs() for this trajectory, disturbance and settings.
+/// `sink`: when given (and config.record), the samples go there and result.series stays empty.
 SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,
                           Controller& controller, const Trajectory& trajectory,
                           const Disturbance& disturbance, const SimulationConfig& config,
-                          const PrecomputedInputs* pre = nullptr);
+                          const PrecomputedInputs* pre = nullptr, SeriesSink* sink = nullptr);
 
 }  // namespace hyservo

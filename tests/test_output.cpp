@@ -1,0 +1,80 @@
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "hyservo/output.hpp"
+#include "hyservo/scenario.hpp"
+
+using namespace hyservo;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("hyservo-test-" + std::to_string(::getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+}  // namespace
+
+// Streaming the CSV during the run writes byte for byte what the in-memory series gives, and the
+// metrics do not depend on where the samples go.
+TEST(CsvFileSink, StreamsExactlyTheInMemoryCsv) {
+  const Scenario s =
+      load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
+  SimulationConfig cfg = s.simulation;
+  cfg.record_every = 7;
+  auto c = make_controller(s, "srise");
+  const SimulationResult in_memory =
+      simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
+  TempDir dir;
+  const fs::path file = dir.path / "srise.csv";
+  SimulationResult streamed;
+  {
+    CsvFileSink sink(file);
+    streamed = simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg,
+                        nullptr, &sink);
+    EXPECT_EQ(sink.rows_written(), in_memory.series.rows());
+  }
+  EXPECT_EQ(streamed.series.rows(), 0u);
+  EXPECT_EQ(slurp(file), to_csv(in_memory.series));
+  EXPECT_EQ(streamed.metrics.max_abs_error_m, in_memory.metrics.max_abs_error_m);
+  EXPECT_EQ(streamed.metrics.rms_error_m, in_memory.metrics.rms_error_m);
+}
+
+// A sink that never reaches end() (an exception, an interrupted run) leaves nothing that looks
+// like a finished file: neither the file nor its temporary.
+TEST(CsvFileSink, AnUnfinishedRunLeavesNoFile) {
+  TempDir dir;
+  const fs::path file = dir.path / "run.csv";
+  {
+    CsvFileSink sink(file);
+    sink.begin({"time_s", "x"});
+    const double row[2] = {0.0, 1.0};
+    sink.row(row);
+  }
+  EXPECT_FALSE(fs::exists(file));
+  EXPECT_TRUE(fs::is_empty(dir.path));
+  EXPECT_THROW(CsvFileSink(dir.path / "no-such-folder" / "x.csv"), std::runtime_error);
+}
+
+TEST(WriteFileAtomically, ReplacesWholeAndLeavesNoTemporary) {
+  TempDir dir;
+  const fs::path file = dir.path / "summary.json";
+  write_file_atomically(file, "first\n");
+  write_file_atomically(file, "second\n");
+  EXPECT_EQ(slurp(file), "second\n");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator{}), 1);
+  EXPECT_THROW(write_file_atomically(dir.path / "missing" / "x", "y"), std::runtime_error);
+}
