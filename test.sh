@@ -1,19 +1,39 @@
 #!/usr/bin/env bash
 # Every test: install what is missing, build, run the suite (optimised build), then the same
-# suite under the address and undefined-behaviour sanitizers.
-#   ./test.sh            both builds
+# suite under the address and undefined-behaviour sanitizers, then fuzz the scenario parser for
+# a minute (libFuzzer, clang) from the corpus in tests/fuzz/corpus.
+#   ./test.sh            all three
 #   ./test.sh --fast     the optimised build only
 set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/common.sh
 
+fast=0
+if [ "${1:-}" = "--fast" ]; then fast=1; fi
 ensure_packages "${HYSERVO_PACKAGES[@]}"
-
-presets=(release sanitize)
-if [ "${1:-}" = "--fast" ]; then presets=(release); fi
+presets=(release)
+if [ "$fast" -eq 0 ]; then
+  presets+=(sanitize)
+  ensure_packages "${HYSERVO_FUZZ_PACKAGES[@]}"
+fi
 
 for p in "${presets[@]}"; do
   echo "== build and test: preset $p"
   build_preset "$p"
   ctest --preset "$p" -j "$(nproc)"
 done
+
+if [ "$fast" -eq 0 ]; then
+  echo "== fuzz the scenario parser and validator for ${HYSERVO_FUZZ_SECONDS:-60} s"
+  build_preset fuzz
+  work=$(mktemp -d)
+  trap 'rm -rf "$work"' EXIT
+  cp tests/fuzz/corpus/* "$work/"
+  # Any crash, sanitizer report or hang fails the run; the input is left as crash-*/timeout-*
+  # in build/fuzz/artifacts/ and belongs in tests/fuzz/regressions/ once fixed.
+  mkdir -p build/fuzz/artifacts
+  build/fuzz/fuzz_scenario "$work" -dict=tests/fuzz/scenario.dict \
+    -max_total_time="${HYSERVO_FUZZ_SECONDS:-60}" -timeout=10 -rss_limit_mb=2048 \
+    -artifact_prefix=build/fuzz/artifacts/ -print_final_stats=1 2>&1 | tail -n 12
+  echo "fuzzing: no crash"
+fi

@@ -337,6 +337,12 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
     }
     g.horizon_s = r.number("horizon_s", positive("s"));
     g.sample_period_s = r.number("sample_period_s", positive("s"));
+    if (g.horizon_s / g.sample_period_s > 1e7) {
+      r.fail_at(r.node("sample_period_s")->source(), "sample_period_s",
+                " = " + fmt_number(g.sample_period_s) +
+                    ": too fine for horizon_s = " + fmt_number(g.horizon_s) +
+                    ", expected at most 1e7 samples (horizon_s / sample_period_s)");
+    }
     const toml::table* tt = r.table("trajectory", true);
     Reader tr(*tt, "plant.size_flow_gain.trajectory", file);
     g.trajectory = read_trajectory(tr);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -177,4 +178,23 @@ TEST(Scenario, MissingFileAndUndefinedController) {
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("it defines: srise"), std::string::npos) << e.what();
   }
+}
+
+// Every input the fuzzer (tests/fuzz/) ever stopped on, and the tricky ones found by hand: each
+// is either a scenario or a ScenarioError with a message naming the file, quickly.
+TEST(Scenario, FuzzRegressions) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(HYSERVO_SOURCE_DIR) / "tests" / "fuzz" / "regressions";
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++files;
+    const std::string name = e.path().filename().string();
+    try {
+      const Scenario s = load_scenario(e.path());
+      for (const auto& c : s.controllers) (void)make_controller(s, c);
+    } catch (const ScenarioError& err) {
+      EXPECT_NE(std::string(err.what()).find(name), std::string::npos) << err.what();
+    }
+  }
+  EXPECT_GE(files, 5);
 }
