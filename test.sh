@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test: install what is missing, build, run the suite (optimised build), then the same
-# suite under the address and undefined-behaviour sanitizers, then fuzz the scenario parser for
-# a minute (libFuzzer, clang) from the corpus in tests/fuzz/corpus.
+# suite under the address and undefined-behaviour sanitizers, the static checks
+# (scripts/lint.sh: clang-format, cppcheck, clang-tidy), then fuzz the scenario parser for a
+# minute (libFuzzer, clang) from the corpus in tests/fuzz/corpus.
 #   ./test.sh            all three
 #   ./test.sh --fast     the optimised build only
 set -euo pipefail
@@ -22,6 +23,11 @@ for p in "${presets[@]}"; do
   build_preset "$p"
   ctest --preset "$p" -j "$(nproc)"
 done
+
+if [ "$fast" -eq 0 ]; then
+  echo "== static checks: clang-format, cppcheck, clang-tidy"
+  scripts/lint.sh
+fi
 
 if [ "$fast" -eq 0 ]; then
   echo "== fuzz the scenario parser and validator for ${HYSERVO_FUZZ_SECONDS:-60} s"

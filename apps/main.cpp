@@ -557,6 +557,7 @@ std::string python() {
 
 int spawn(const std::vector<std::string>& args, bool quiet = false) {
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   posix_spawn_file_actions_t actions;

@@ -7,8 +7,8 @@ HYSERVO_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib
 )
-# The fuzzing step of test.sh (libFuzzer comes with clang's runtime).
-HYSERVO_FUZZ_PACKAGES=(clang libclang-rt-14-dev)
+# The fuzzing and static-check steps of test.sh (libFuzzer comes with clang's runtime).
+HYSERVO_FUZZ_PACKAGES=(clang libclang-rt-14-dev clang-tidy clang-format cppcheck)
 
 ensure_packages() {
   local missing=()

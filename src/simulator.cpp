@@ -135,8 +135,13 @@ SimulationResult run(const Plant& plant, const PlantParameters& nominal, Control
     const std::size_t rows = static_cast<std::size_t>(periods / cfg.record_every + 2);
     for (auto& c : ts.columns) c.reserve(rows);
   }
-  std::array<double, kFixedColumns + 8> row{};
-  const std::size_t width = std::min(row.size(), names.size());
+  constexpr std::size_t kRowCapacity = 24;  // the fixed signals and up to 14 internals
+  if (names.size() > kRowCapacity) {
+    throw std::invalid_argument(std::string("simulate: controller '") + controller.name() +
+                                "' has more internal signals than the recorder holds");
+  }
+  std::array<double, kRowCapacity> row{};
+  const std::size_t width = names.size();
 
   MetricsAccumulator metrics(cfg.horizon_s, cfg.u_sat_V, disturbance.window());
   for (long k = 0; k <= periods; ++k) {
@@ -149,8 +154,10 @@ SimulationResult run(const Plant& plant, const PlantParameters& nominal, Control
     const double z1 = r.state.y_m - r.reference.x_m;
     metrics.add(r.t_s, z1, r.u_cmd_V, r.u_V);
     if (cfg.record && (k % cfg.record_every == 0 || k == periods)) {
-      row = {r.t_s,     r.reference.x_m, r.state.y_m, r.state.v_m_per_s, r.x3_m_per_s2, z1,
-             r.u_cmd_V, r.u_V,           r.f_N,       r.state.pL_Pa};
+      const double fixed[kFixedColumns] = {
+          r.t_s,     r.reference.x_m, r.state.y_m, r.state.v_m_per_s, r.x3_m_per_s2, z1,
+          r.u_cmd_V, r.u_V,           r.f_N,       r.state.pL_Pa};
+      std::copy(std::begin(fixed), std::end(fixed), row.begin());
       for (std::size_t i = kFixedColumns; i < width; ++i) {
         row[i] = controller.internal(i - kFixedColumns);
       }
@@ -226,12 +233,13 @@ LinearRk4Propagator::LinearRk4Propagator(const LinearValvePlant& plant, double h
     const V k3 = d(add(x, k2, 0.5 * h), u, fm);
     const V k4 = d(add(x, k3, h), u, f1);
     V y;
-    for (int i = 0; i < 3; ++i) y[i] = x[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    for (std::size_t i = 0; i < 3; ++i)
+      y[i] = x[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
     return y;
   };
   // T (columns: a homogeneous substep of e_i), c_u (a substep from 0 with u = 1), c_0, c_m, c_1.
   std::array<V, 3> T;
-  for (int i = 0; i < 3; ++i) {
+  for (std::size_t i = 0; i < 3; ++i) {
     V e = zero;
     e[i] = 1.0;
     T[i] = substep(e, 0, 0, 0, 0, true);
@@ -242,31 +250,30 @@ LinearRk4Propagator::LinearRk4Propagator(const LinearValvePlant& plant, double h
   const V c1 = substep(zero, 0.0, 0, 0, 1.0, false);
   auto apply_T = [&](const V& x) {
     V y{0, 0, 0};
-    for (int i = 0; i < 3; ++i) {
-      for (int r = 0; r < 3; ++r) y[r] += T[i][r] * x[i];
+    for (std::size_t i = 0; i < 3; ++i) {
+      for (std::size_t r = 0; r < 3; ++r) y[r] += T[i][r] * x[i];
     }
     return y;
   };
   // Compose n substeps: each earlier contribution is carried through the later substeps by T.
+  const std::size_t n = static_cast<std::size_t>(substeps);
   std::array<V, 3> phi = {V{1, 0, 0}, V{0, 1, 0}, V{0, 0, 1}};  // columns
   V gamma = zero;
-  std::vector<V> D(static_cast<std::size_t>(2 * substeps + 1), zero);
-  for (int s = 0; s < substeps; ++s) {
+  std::vector<V> D(2 * n + 1, zero);
+  for (std::size_t st = 0; st < n; ++st) {
     for (auto& col : phi) col = apply_T(col);
     gamma = apply_T(gamma);
     for (auto& dj : D) dj = apply_T(dj);
-    for (int r = 0; r < 3; ++r) {
+    for (std::size_t r = 0; r < 3; ++r) {
       gamma[r] += cu[r];
-      D[static_cast<std::size_t>(2 * s)][r] += c0[r];
-      D[static_cast<std::size_t>(2 * s + 1)][r] += cm[r];
-      D[static_cast<std::size_t>(2 * s + 2)][r] += c1[r];
+      D[2 * st][r] += c0[r];
+      D[2 * st + 1][r] += cm[r];
+      D[2 * st + 2][r] += c1[r];
     }
   }
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c)
-      phi_[static_cast<std::size_t>(3 * r + c)] =
-          phi[static_cast<std::size_t>(c)][static_cast<std::size_t>(r)];
-    gamma_[static_cast<std::size_t>(r)] = gamma[static_cast<std::size_t>(r)];
+  for (std::size_t r = 0; r < 3; ++r) {
+    for (std::size_t c = 0; c < 3; ++c) phi_[3 * r + c] = phi[c][r];
+    gamma_[r] = gamma[r];
   }
   for (std::size_t j = 0; j < D.size(); ++j) {
     for (std::size_t r = 0; r < 3; ++r) d_[3 * j + r] = D[j][r];
@@ -301,7 +308,7 @@ PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturba
     if (first >= 0) {
       p.first_forced_period = first;
       p.last_forced_period = last;
-      const std::size_t per = static_cast<std::size_t>(2 * substeps);
+      const std::size_t per = 2 * static_cast<std::size_t>(substeps);
       const double h = T / substeps;
       p.force_N.resize(static_cast<std::size_t>(last - first + 1) * per + 1);
       for (long k = first; k <= last; ++k) {

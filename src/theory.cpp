@@ -170,7 +170,7 @@ BetaCondition check_beta_condition(const Scenario& s) {
 }
 
 IdentityCheck check_lyapunov_identity(const Scenario& s, Coefficients which, double horizon_s,
-                                      std::vector<double> periods_s,
+                                      const std::vector<double>& periods_s,
                                       double initial_position_error_m) {
   const SriseGains& g = require_srise(s);
   const PlantParameters& p = s.nominal_parameters;  // the design model: nominal = true

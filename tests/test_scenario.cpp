@@ -169,7 +169,7 @@ TEST(Scenario, NominalOverridesOnlyWhatItNames) {
 TEST(Scenario, MissingFileAndUndefinedController) {
   EXPECT_THROW(load_scenario("/nonexistent/x.toml"), ScenarioError);
   std::string text = read(kDir + "consistent-case1.toml");
-  text = text.substr(0, text.find("[controllers.rise]"));
+  text.resize(text.find("[controllers.rise]"));
   const Scenario s = parse_scenario(text, "srise-only.toml");
   EXPECT_EQ(s.controllers, std::vector<std::string>{"srise"});
   try {

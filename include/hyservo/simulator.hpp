@@ -279,7 +279,7 @@ class ClosedLoop {
       x = propagator_->advance(x, rec.u_V, forces);
     } else {
       for (int s = 0; s < substeps_; ++s) {
-        const std::size_t j = static_cast<std::size_t>(2 * s);
+        const std::size_t j = 2 * static_cast<std::size_t>(s);
         x = rk4_step(plant_, x, rec.u_V, forced ? forces[j] : 0.0, forced ? forces[j + 1] : 0.0,
                      forced ? forces[j + 2] : 0.0, t + s * h_, h_);
       }

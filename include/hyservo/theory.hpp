@@ -104,7 +104,7 @@ struct IdentityCheck {
 };
 IdentityCheck check_lyapunov_identity(const Scenario& s, Coefficients which = Coefficients::derived,
                                       double horizon_s = 12.0,
-                                      std::vector<double> periods_s = {1e-4, 5e-5, 2.5e-5},
+                                      const std::vector<double>& periods_s = {1e-4, 5e-5, 2.5e-5},
                                       double initial_position_error_m = 1e-3);
 
 /// For the scenario's k1, k2, k3: a grid search over kr1 ∈ [1e-8, 1e14], kr2 ∈ [1e-3, 1e12]

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Static checks: clang-format (the repository's .clang-format), cppcheck and clang-tidy
+# (.clang-tidy). Needs build/release/compile_commands.json (./test.sh makes it). Exits non-zero
+# on any finding; the checks disabled on purpose are listed, with why, in .clang-tidy.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+status=0
+sources=$(git ls-files '*.cpp' '*.hpp')
+
+echo "== clang-format"
+for f in $sources; do
+  clang-format --dry-run --Werror "$f" 2>/dev/null || { echo "needs clang-format: $f"; status=1; }
+done
+
+echo "== cppcheck"
+cppcheck --enable=warning,performance,portability --std=c++20 -I include --library=googletest \
+  --suppress=missingIncludeSystem --inline-suppr --quiet --error-exitcode=1 \
+  src apps tests bench || status=1
+
+echo "== clang-tidy (src, apps)"
+out=$(for f in src/*.cpp apps/*.cpp; do clang-tidy -p build/release --quiet "$f" 2>/dev/null; done)
+if echo "$out" | grep -qE "(warning|error):"; then
+  echo "$out" | grep -E "(warning|error):"
+  status=1
+fi
+[ "$status" -eq 0 ] && echo "lint: clean"
+exit "$status"
