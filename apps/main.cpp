@@ -276,70 +276,6 @@ int stats_command(const std::string& dir, const std::string& signal, double from
   return with_column > 0 ? kExitOk : kExitBadInput;
 }
 
-json theory_json(const hyservo::TheoryReport& r) {
-  json j;
-  j["scenario"] = r.scenario;
-  j["theta_nominal"] = {{"theta1_V_s3_per_m", r.theta_nominal.theta1},
-                        {"theta2_V_s_per_m", r.theta_nominal.theta2},
-                        {"theta3_V_s2_per_m", r.theta_nominal.theta3}};
-  j["hydraulic_natural_frequency_rad_per_s"] = r.hydraulic_natural_frequency_rad_per_s;
-  j["design_model_natural_frequency_rad_per_s"] = r.modes.natural_frequency_rad_per_s;
-  j["design_model_damping_ratio"] = r.modes.damping_ratio;
-  const auto& b = r.bound13.bound;
-  j["bound13"] = {{"jerk_term_V", b.jerk_term_V},
-                  {"velocity_term_V", b.velocity_term_V},
-                  {"acceleration_term_V", b.acceleration_term_V},
-                  {"sum_of_suprema_V", b.sum_of_suprema_V},
-                  {"max_abs_feedforward_V", b.max_abs_feedforward_V},
-                  {"gamma1_V", b.gamma1_V},
-                  {"u_bar_V", b.u_bar_V},
-                  {"u_sat_V", r.bound13.u_sat_V},
-                  {"holds", r.bound13.holds},
-                  {"largest_gamma1_V",
-                   r.bound13.largest_gamma1_V ? json(*r.bound13.largest_gamma1_V) : json(nullptr)}};
-  if (r.coefficients) {
-    const auto& c = *r.coefficients;
-    j["coefficients_15"] = {{"c1", c.c1}, {"c2", c.c2}, {"c3", c.c3}, {"c4", c.c4}, {"c5", c.c5}};
-  }
-  if (r.lambda) {
-    j["lambda_20"] = {{"matrix", r.lambda->matrix},
-                      {"eigenvalues", r.lambda->eigenvalues},
-                      {"lambda_min", r.lambda->lambda_min},
-                      {"positive_definite", r.lambda->positive_definite}};
-  }
-  if (r.beta) {
-    const auto& be = *r.beta;
-    j["beta_condition_17"] = {{"sigma1_V_per_s", be.sigma1_V_per_s},
-                              {"sigma2_V_per_s2", be.sigma2_V_per_s2},
-                              {"beta_min", be.beta_min},
-                              {"beta", be.beta},
-                              {"holds", be.holds},
-                              {"largest_jump_of_delta_V", be.largest_jump_V},
-                              {"run_completed", be.run_completed}};
-  }
-  if (r.identity) {
-    j["lyapunov_identity_22"] = {{"periods_s", r.identity->periods_s},
-                                 {"relative_residual", r.identity->relative_residual},
-                                 {"used_fraction", r.identity->used_fraction},
-                                 {"initial_position_error_m", r.identity->initial_position_error_m},
-                                 {"applicable", r.identity->applicable},
-                                 {"converges", r.identity->converges}};
-  }
-  if (r.search) {
-    const auto& g = *r.search;
-    j["lambda_search"] = {{"found_positive_definite", g.found},
-                          {"best_lambda_min", g.lambda_min},
-                          {"kr1", g.kr1},
-                          {"kr2", g.kr2},
-                          {"gamma1", g.gamma1},
-                          {"kr1_range", {g.kr1_min, g.kr1_max}},
-                          {"kr2_range", {g.kr2_min, g.kr2_max}},
-                          {"points", g.points}};
-  }
-  j["theorem1_conditions_hold"] = r.theorem1_conditions_hold;
-  return j;
-}
-
 void print_theory(const hyservo::TheoryReport& r, std::ostream& os) {
   char buf[512];
   auto line = [&](const char* fmt, auto... args) {
@@ -429,7 +365,7 @@ int check_command(const std::string& path, bool as_json, bool no_identity) {
   }
   const hyservo::TheoryReport r = hyservo::check_theory(scenario, !no_identity);
   if (as_json) {
-    std::cout << theory_json(r).dump(2) << "\n";
+    std::cout << hyservo::theory_json(r).dump(2) << "\n";
   } else {
     print_theory(r, std::cout);
   }

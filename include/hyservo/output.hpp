@@ -14,6 +14,7 @@
 #include "hyservo/claims.hpp"
 #include "hyservo/scenario.hpp"
 #include "hyservo/simulator.hpp"
+#include "hyservo/theory.hpp"
 
 namespace hyservo {
 
@@ -55,6 +56,9 @@ class CsvFileSink final : public SeriesSink {
   std::string buffer_;
   std::size_t rows_ = 0;
 };
+
+/// What `hyservo check --json` prints: every field of a TheoryReport, SI units in the names.
+nlohmann::json theory_json(const TheoryReport& report);
 
 /// Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents);
