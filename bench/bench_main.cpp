@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -176,6 +177,33 @@ void BM_Batch1000(benchmark::State& state) {
       1000.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Batch1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The 2-thread speed-up measured in pairs: each iteration times the same 200-run batch on 1 and
+// then on 2 threads, back to back, so that a noisy neighbour hits both; `speedup` is the ratio
+// (its median over repetitions is the figure to quote).
+void BM_BatchSpeedup(benchmark::State& state) {
+  const std::string path = std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml";
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::vector<Scenario> scenarios;
+  for (const auto& v : grid_variants({parse_grid_axis("plant.mass_kg=25:35:200")})) {
+    scenarios.push_back(parse_scenario(text.str(), path, v));
+  }
+  const std::vector<std::string> ctrls{"srise"};
+  double ratio_sum = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(run_batch(scenarios, ctrls, 1).data());
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(run_batch(scenarios, ctrls, 2).data());
+    const auto t2 = std::chrono::steady_clock::now();
+    ratio_sum += std::chrono::duration<double>(t1 - t0).count() /
+                 std::chrono::duration<double>(t2 - t1).count();
+  }
+  state.counters["speedup"] = ratio_sum / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_BatchSpeedup)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 }  // namespace
 
