@@ -39,19 +39,16 @@ bool project_unit(double& x) noexcept {
   return false;
 }
 
-// z2 and ż2 + k2 z2 from the measured states and the reference (shared by SRISE and RISE).
-struct ErrorSignals {
-  double z3_without_filter;  // ż2 + k2 z2
-};
-
-ErrorSignals error_signals(double k1, double k2, const Measurement& y,
-                           const ReferenceSample& r) noexcept {
+// ż2 + k2 z2 from the measured states and the reference (z3 without SRISE's filter term; RISE's
+// z3), shared by SRISE and RISE.
+double unfiltered_z3(double k1, double k2, const Measurement& y,
+                     const ReferenceSample& r) noexcept {
   const double z1 = y.x1_m - r.x_m;
   const double dz1 = y.x2_m_per_s - r.v_m_per_s;
   const double ddz1 = y.x3_m_per_s2 - r.a_m_per_s2;
   const double z2 = dz1 + k1 * z1;
   const double dz2 = ddz1 + k1 * dz1;
-  return {dz2 + k2 * z2};
+  return dz2 + k2 * z2;
 }
 
 constexpr std::array<const char*, 2> kSriseInternals{"tanh_zf", "tanh_v"};
@@ -86,7 +83,7 @@ void SriseController::reset() noexcept {
 
 double SriseController::step(const Measurement& y, const ReferenceSample& r) noexcept {
   const SriseGains& g = gains_;
-  const double z3 = error_signals(g.k1, g.k2, y, r).z3_without_filter + q_;
+  const double z3 = unfiltered_z3(g.k1, g.k2, y, r) + q_;
   const double u = feedforward_V(nominal_, r) + g.gamma1 * w_;
   q_out_ = q_;
   w_out_ = w_;
@@ -128,7 +125,7 @@ void RiseController::reset() noexcept {
 
 double RiseController::step(const Measurement& y, const ReferenceSample& r) noexcept {
   const RiseGains& g = gains_;
-  const double z3 = error_signals(g.k1, g.k2, y, r).z3_without_filter;
+  const double z3 = unfiltered_z3(g.k1, g.k2, y, r);
   if (first_) {
     z3_initial_ = z3;
     first_ = false;
