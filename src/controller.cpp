@@ -1,5 +1,6 @@
 #include "hyservo/controller.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -53,6 +54,7 @@ double unfiltered_z3(double k1, double k2, const Measurement& y,
 
 constexpr std::array<const char*, 2> kSriseInternals{"tanh_zf", "tanh_v"};
 constexpr std::array<const char*, 1> kRiseInternals{"rise_integral_V"};
+constexpr std::array<const char*, 1> kPidInternals{"pid_integral_V"};
 
 }  // namespace
 
@@ -141,6 +143,51 @@ std::span<const char* const> RiseController::internal_names() const noexcept {
 }
 
 double RiseController::internal(std::size_t /*i*/) const noexcept {
+  return integral_out_;
+}
+
+void PidGains::validate() const {
+  require_positive("pid", "kp", kp);
+  auto non_negative = [](const char* name, double v) {
+    if (!(std::isfinite(v) && v >= 0.0)) {
+      throw std::invalid_argument(std::string("pid gain ") + name + " = " + std::to_string(v) +
+                                  " is out of range: expected >= 0");
+    }
+  };
+  non_negative("ki", ki);
+  non_negative("kd", kd);
+  if (ki > 0.0) require_positive("pid", "tracking_time_s", tracking_time_s);
+  require_positive("pid", "u_limit_V", u_limit_V);
+}
+
+PidController::PidController(const Theta& nominal, const PidGains& gains, double period_s)
+    : nominal_(nominal), gains_(gains), period_s_(period_s) {
+  gains_.validate();
+  require_period(period_s);
+}
+
+void PidController::reset() noexcept {
+  integral_ = integral_out_ = 0.0;
+}
+
+double PidController::step(const Measurement& y, const ReferenceSample& r) noexcept {
+  const PidGains& g = gains_;
+  const double e = r.x_m - y.x1_m;
+  const double de = r.v_m_per_s - y.x2_m_per_s;
+  const double u = nominal_.theta2 * r.v_m_per_s + g.kp * e + integral_ + g.kd * de;
+  integral_out_ = integral_;
+  if (g.ki > 0.0) {
+    const double applied = std::clamp(u, -g.u_limit_V, g.u_limit_V);
+    integral_ += period_s_ * (g.ki * e + (applied - u) / g.tracking_time_s);
+  }
+  return u;
+}
+
+std::span<const char* const> PidController::internal_names() const noexcept {
+  return kPidInternals;
+}
+
+double PidController::internal(std::size_t /*i*/) const noexcept {
   return integral_out_;
 }
 

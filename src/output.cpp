@@ -228,6 +228,13 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
     } else if (r.controller == "rise" && s.rise) {
       const RiseGains& g = *s.rise;
       cj["gains"] = {{"k1", g.k1}, {"k2", g.k2}, {"k3", g.k3}, {"kr1", g.kr1}, {"beta", g.beta}};
+    } else if (r.controller == "pid" && s.pid) {
+      const PidGains& g = *s.pid;
+      cj["gains"] = {{"kp", g.kp},
+                     {"ki", g.ki},
+                     {"kd", g.kd},
+                     {"tracking_time_s", g.tracking_time_s},
+                     {"u_limit_V", g.u_limit_V}};
     }
     cj["substeps"] = r.substeps;
     cj["completed"] = r.completed;

@@ -449,13 +449,24 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
         rg.beta = g.number("beta", kPositive) * s.volt_gain_scale;
         g.finish();
         s.rise = rg;
+      } else if (name == "pid") {
+        Reader g(*r.table("pid", false), "controllers.pid", file);
+        PidGains pg;
+        pg.kp = g.number("kp", positive("V/m"));
+        pg.ki = g.number("ki", non_negative("V/(m*s)"), 0.0);
+        pg.kd = g.number("kd", non_negative("V*s/m"), 0.0);
+        if (pg.ki > 0.0) pg.tracking_time_s = g.number("tracking_time_s", positive("s"));
+        pg.u_limit_V = s.simulation.u_sat_V;
+        g.finish();
+        s.pid = pg;
       }
       s.controllers.push_back(name);
     }
     r.finish(known_controllers());
     if (s.controllers.empty())
       r.fail_table(
-          ": defines no controller (expected [controllers.srise] and/or [controllers.rise])");
+          ": defines no controller (expected [controllers.srise], [controllers.rise] or "
+          "[controllers.pid])");
   }
 
   top.finish();
@@ -552,7 +563,7 @@ Theta nominal_theta(const Scenario& s) noexcept {
 }
 
 std::vector<std::string> known_controllers() {
-  return {"srise", "rise"};
+  return {"srise", "rise", "pid"};
 }
 
 std::unique_ptr<Controller> make_controller(const Scenario& s, std::string_view name) {
@@ -562,6 +573,9 @@ std::unique_ptr<Controller> make_controller(const Scenario& s, std::string_view 
   }
   if (name == "rise" && s.rise) {
     return std::make_unique<RiseController>(th, *s.rise, s.simulation.period_s);
+  }
+  if (name == "pid" && s.pid) {
+    return std::make_unique<PidController>(th, *s.pid, s.simulation.period_s);
   }
   throw ScenarioError(s.source + ": controller '" + std::string(name) +
                       "' is not defined in this scenario (it defines: " +

@@ -105,9 +105,9 @@ check "unrelated files kept" test -e "$tmp/default/notes.txt"
 check "no temporary files left" test -z "$(ls -A "$tmp/default" | grep '^\.')"
 
 # hyservo batch: a grid, bitwise the same whatever the thread count.
-expect_exit 0 "batch, 1 thread" "$bin" batch --grid plant.mass_kg=25,35 --grid simulation.horizon_s=11.0 --threads 1 --out "$tmp/b1.csv"
+expect_exit 0 "batch, 1 thread" "$bin" batch --grid plant.mass_kg=25,35 --grid simulation.horizon_s=11.0 --controller srise,rise --threads 1 --out "$tmp/b1.csv"
 check "batch says how many runs" grep -q "2 variants x 2 controllers = 4 runs" "$tmp/out"
-expect_exit 0 "batch, 2 threads" "$bin" batch --grid plant.mass_kg=25,35 --grid simulation.horizon_s=11.0 --threads 2 --out "$tmp/b2.csv"
+expect_exit 0 "batch, 2 threads" "$bin" batch --grid plant.mass_kg=25,35 --grid simulation.horizon_s=11.0 --controller srise,rise --threads 2 --out "$tmp/b2.csv"
 check "batch CSV identical across thread counts" cmp -s "$tmp/b1.csv" "$tmp/b2.csv"
 check "batch CSV header" grep -q "^variant,plant.mass_kg,simulation.horizon_s,controller,completed,max_abs_error_m" "$tmp/b1.csv"
 check "batch CSV rows" test "$(wc -l <"$tmp/b1.csv")" -eq 5
@@ -124,8 +124,8 @@ expect_exit 2 "out of range" "$bin" run "$tmp/bad-range.toml" --out "$tmp/bad"
 check "message names key, value, range" grep -q "simulation.u_sat_V = -1: out of range, expected > 0 V" "$tmp/out"
 expect_exit 2 "missing file" "$bin" run "$tmp/nope.toml"
 check "message names the file" grep -q "nope.toml: cannot open" "$tmp/out"
-expect_exit 2 "unknown controller" "$bin" run --controller pid --out "$tmp/bad"
-check "message names the controller" grep -q "pid" "$tmp/out"
+expect_exit 2 "unknown controller" "$bin" run --controller lqr --out "$tmp/bad"
+check "message names the controller" grep -q "lqr" "$tmp/out"
 check "nothing written for bad input" test ! -e "$tmp/bad/summary.json"
 
 # A run that fails (orifice plant leaves its pressure envelope): exit 1, files still written,

@@ -26,6 +26,7 @@ double sign(double x) {
 
 static_assert(noexcept(std::declval<SriseController&>().step(Measurement{}, ReferenceSample{})));
 static_assert(noexcept(std::declval<RiseController&>().step(Measurement{}, ReferenceSample{})));
+static_assert(noexcept(std::declval<PidController&>().step(Measurement{}, ReferenceSample{})));
 static_assert(noexcept(std::declval<Controller&>().reset()));
 
 TEST(Feedforward, CorrectedFormOfTwelve) {
@@ -131,10 +132,50 @@ TEST(Rise, ClosedFormForConstantError) {
   EXPECT_NEAR(u, -g.kr1 * 0.1 - (before + T * (g.kr1 * g.k3 * e + g.beta)), 1e-12);
 }
 
+TEST(Pid, ClosedFormAndBackCalculation) {
+  PidGains g;
+  g.kp = 100.0;
+  g.ki = 2000.0;
+  g.tracking_time_s = 0.05;
+  g.u_limit_V = 0.8;
+  const double T = 2e-4;
+  PidController c(kTheta, g, T);
+  c.reset();
+  // Unsaturated: u = θ2 ẋ1d + kp e + I_k with I_k = k T ki e for a constant error e.
+  const ReferenceSample r{0.001, 1e-6, 0.0, 0.0};
+  const Measurement y{0.0, 1e-6, 0.0};
+  for (int k = 0; k < 50; ++k) {
+    const double u = c.step(y, r);
+    EXPECT_NEAR(u, kTheta.theta2 * 1e-6 + g.kp * 0.001 + k * T * g.ki * 0.001, 1e-12) << k;
+  }
+  // Held in saturation by a large error, the integral settles where ki e = (u − sat(u))/T_t:
+  // I = sat + T_t ki e − u_ff − kp e (bounded), instead of growing without end.
+  c.reset();
+  const ReferenceSample far{0.1, 0.0, 0.0, 0.0};
+  double u = 0;
+  for (int k = 0; k < 200000; ++k) u = c.step(Measurement{}, far);
+  const double e = 0.1;
+  EXPECT_NEAR(c.internal(0), 0.8 + g.tracking_time_s * g.ki * e - g.kp * e, 1e-6);
+  EXPECT_NEAR(u, 0.8 + g.tracking_time_s * g.ki * e, 1e-6);
+  g.kp = 0.0;
+  EXPECT_THROW(PidController(kTheta, g, T), std::invalid_argument);
+  g.kp = 1.0;
+  g.tracking_time_s = 0.0;
+  EXPECT_THROW(PidController(kTheta, g, T), std::invalid_argument);
+}
+
 TEST(Controllers, StepAllocatesNothingAndIsDeterministic) {
   if (!test::allocation_counting_available()) GTEST_SKIP() << "allocator replaced by a sanitizer";
   SriseController s1(kTheta, SriseGains{}, 2e-4), s2(kTheta, SriseGains{}, 2e-4);
   RiseController r1(kTheta, RiseGains{}, 2e-4), r2(kTheta, RiseGains{}, 2e-4);
+  PidGains pg;
+  pg.kp = 150;
+  pg.ki = 3000;
+  pg.tracking_time_s = 0.05;
+  pg.u_limit_V = 0.8;
+  PidController p1(kTheta, pg, 2e-4), p2(kTheta, pg, 2e-4);
+  p1.reset();
+  p2.reset();
   for (Controller* c : {static_cast<Controller*>(&s1), static_cast<Controller*>(&s2),
                         static_cast<Controller*>(&r1), static_cast<Controller*>(&r2)}) {
     c->reset();
@@ -146,7 +187,8 @@ TEST(Controllers, StepAllocatesNothingAndIsDeterministic) {
                         0.01 * std::sin(k * 7e-3)};
     const ReferenceSample r{0.0, 0.01, 0.0, 0.0};
     const double a = s1.step(y, r), b = s2.step(y, r), c = r1.step(y, r), d = r2.step(y, r);
-    if (a != b || c != d) {
+    const double p = p1.step(y, r), q = p2.step(y, r);
+    if (a != b || c != d || p != q) {
       ADD_FAILURE() << "not deterministic at step " << k;
       break;
     }

@@ -49,7 +49,10 @@ TEST(Scenario, ShippedScenariosParse) {
     const Scenario s = load_scenario(kDir + name + ".toml");
     EXPECT_EQ(s.name, name);
     EXPECT_TRUE(s.srise && s.rise) << name;
-    EXPECT_EQ(s.controllers, (std::vector<std::string>{"srise", "rise"}));
+    const std::vector<std::string> expected = name.rfind("consistent", 0) == 0
+                                                  ? std::vector<std::string>{"srise", "rise", "pid"}
+                                                  : std::vector<std::string>{"srise", "rise"};
+    EXPECT_EQ(s.controllers, expected) << name;
     EXPECT_DOUBLE_EQ(s.simulation.period_s, 2e-4);
     EXPECT_DOUBLE_EQ(s.simulation.horizon_s, 20.0);
   }
@@ -143,8 +146,8 @@ TEST(Scenario, PhysicalAndControlSanity) {
   msg = error_of(variant("kr2 = 10.0", "kr2 = 0"));
   EXPECT_NE(msg.find("controllers.srise.kr2 = 0: out of range, expected > 0"), std::string::npos)
       << msg;
-  msg = error_of(variant("", "\n[controllers.pid]\nkp = 1.0\n"));
-  EXPECT_NE(msg.find("controllers.pid"), std::string::npos) << msg;
+  msg = error_of(variant("", "\n[controllers.lqr]\nq = 1.0\n"));
+  EXPECT_NE(msg.find("controllers.lqr"), std::string::npos) << msg;
   msg = error_of(variant("gamma1_V = 0.7", "gamma1_V = 0.8"));
   EXPECT_NE(msg.find("gamma1_V"), std::string::npos) << msg;
   msg = error_of(variant("", "\n[nominal]\nreturn_pressure_Pa = 30e6\n"));
@@ -171,7 +174,7 @@ TEST(Scenario, MissingFileAndUndefinedController) {
   std::string text = read(kDir + "consistent-case1.toml");
   text.resize(text.find("[controllers.rise]"));
   const Scenario s = parse_scenario(text, "srise-only.toml");
-  EXPECT_EQ(s.controllers, std::vector<std::string>{"srise"});
+  EXPECT_EQ(s.controllers, std::vector<std::string>{"srise"});  // [controllers.pid] is after rise
   try {
     make_controller(s, "rise");
     FAIL();

@@ -24,6 +24,7 @@ FIGURES = ["trajectory", "disturbance", "input", "error", "zoom"]
 CONTROLLER_STYLE = {
     "srise": {"label": "SRISE", "color": "#1f77b4", "ls": "-"},
     "rise": {"label": "RISE", "color": "#d62728", "ls": (0, (5, 2))},  # dashed: SRISE shows through
+    "pid": {"label": "PID", "color": "#9467bd", "ls": (0, (1, 1))},
 }
 
 

@@ -140,4 +140,39 @@ class RiseController final : public Controller {
   bool first_ = true;
 };
 
+/// Gains of the industrial baseline, a PID position controller with velocity feedforward and
+/// back-calculation anti-windup.
+struct PidGains {
+  double kp = 0.0;               ///< V/m
+  double ki = 0.0;               ///< V/(m·s)
+  double kd = 0.0;               ///< V·s/m (on the measured velocity error: no differentiation)
+  double tracking_time_s = 0.0;  ///< T_t of the back-calculation; > 0 when ki > 0
+  double u_limit_V = 0.0;        ///< the actuator limit the anti-windup tracks (u_sat)
+  /// Throws std::invalid_argument naming the first gain out of range (kp > 0; ki, kd >= 0).
+  void validate() const;
+};
+
+/// PID with velocity feedforward and back-calculation anti-windup (Åström & Hägglund):
+///   e = x1d − x1,  ė = ẋ1d − x2 (measured velocity),  u_ff = θ2n ẋ1d
+///   u = u_ff + kp e + I + kd ė,   İ = ki e + (sat(u) − u)/T_t,  sat = clamp to ±u_limit
+/// u_ff is the command that holds the velocity ẋ1d in steady state on the design model (5).
+/// Discretisation: explicit Euler at T_s, the output of sample k using I_k. The command returned
+/// is u (the actuator clips it); the integrator tracks the clipped value, so it does not wind up.
+class PidController final : public Controller {
+ public:
+  PidController(const Theta& nominal, const PidGains& gains, double period_s);
+  const char* name() const noexcept override { return "pid"; }
+  void reset() noexcept override;
+  double step(const Measurement& y, const ReferenceSample& r) noexcept override;
+  std::span<const char* const> internal_names() const noexcept override;
+  double internal(std::size_t i) const noexcept override;
+  const PidGains& gains() const noexcept { return gains_; }
+
+ private:
+  Theta nominal_;
+  PidGains gains_;
+  double period_s_;
+  double integral_ = 0.0, integral_out_ = 0.0;
+};
+
 }  // namespace hyservo

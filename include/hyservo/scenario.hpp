@@ -55,6 +55,7 @@ struct Scenario {
   Disturbance disturbance;
   std::optional<SriseGains> srise;  ///< as run (scaled)
   std::optional<RiseGains> rise;    ///< as run (scaled)
+  std::optional<PidGains> pid;      ///< as written (u_limit_V = simulation.u_sat_V)
   /// Names of the controllers the scenario defines, in file order.
   std::vector<std::string> controllers;
 };
