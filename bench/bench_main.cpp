@@ -158,15 +158,22 @@ BENCHMARK(BM_Case1Csv)->Unit(benchmark::kMillisecond);
 
 // A batch of 1000 consistent Case 1 runs (SRISE; 1000 masses), on 1 and 2 threads: the
 // scaling target is >= 1.9x on 2 threads.
-void BM_Batch1000(benchmark::State& state) {
+// Consistent Case 1 with `count` masses evenly spread over 25–35 kg.
+std::vector<Scenario> mass_grid(int count) {
   const std::string path = std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml";
   std::ifstream in(path);
   std::ostringstream text;
   text << in.rdbuf();
   std::vector<Scenario> scenarios;
-  for (const auto& v : grid_variants({parse_grid_axis("plant.mass_kg=25:35:1000")})) {
+  const std::string axis = "plant.mass_kg=25:35:" + std::to_string(count);
+  for (const auto& v : grid_variants({parse_grid_axis(axis)})) {
     scenarios.push_back(parse_scenario(text.str(), path, v));
   }
+  return scenarios;
+}
+
+void BM_Batch1000(benchmark::State& state) {
+  const std::vector<Scenario> scenarios = mass_grid(1000);
   const std::vector<std::string> ctrls{"srise"};
   const int threads = static_cast<int>(state.range(0));
   for (auto _ : state) {
@@ -182,14 +189,7 @@ BENCHMARK(BM_Batch1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealT
 // then on 2 threads, back to back, so that a noisy neighbour hits both; `speedup` is the ratio
 // (its median over repetitions is the figure to quote).
 void BM_BatchSpeedup(benchmark::State& state) {
-  const std::string path = std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml";
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::vector<Scenario> scenarios;
-  for (const auto& v : grid_variants({parse_grid_axis("plant.mass_kg=25:35:200")})) {
-    scenarios.push_back(parse_scenario(text.str(), path, v));
-  }
+  const std::vector<Scenario> scenarios = mass_grid(200);
   const std::vector<std::string> ctrls{"srise"};
   double ratio_sum = 0;
   for (auto _ : state) {
