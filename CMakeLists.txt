@@ -25,6 +25,8 @@ find_package(tomlplusplus 3 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# NLopt: the gain tuner's optimiser (COBYLA); Debian libnlopt-dev + libnlopt-cxx-dev (nlopt.hpp).
+find_package(NLopt 2.7 REQUIRED CONFIG)
 
 # Warnings for our own targets only (not exported to consumers).
 add_library(hyservo_warnings INTERFACE)
@@ -52,6 +54,7 @@ add_library(
   src/claims.cpp
   src/controller.cpp
   src/disturbance.cpp
+  src/montecarlo.cpp
   src/output.cpp
   src/parameters.cpp
   src/plant.cpp
@@ -59,6 +62,7 @@ add_library(
   src/simulator.cpp
   src/theory.cpp
   src/trajectory.cpp
+  src/tune.cpp
   "${PROJECT_BINARY_DIR}/generated/default_scenario.cpp")
 add_library(hyservo::hyservo ALIAS hyservo)
 target_include_directories(
@@ -68,11 +72,11 @@ target_compile_features(hyservo PUBLIC cxx_std_20)
 target_link_libraries(
   hyservo
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE tomlplusplus::tomlplusplus Eigen3::Eigen "$<BUILD_INTERFACE:hyservo_warnings>")
+  PRIVATE tomlplusplus::tomlplusplus Eigen3::Eigen NLopt::nlopt "$<BUILD_INTERFACE:hyservo_warnings>")
 target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS})
 set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(hyservo_cli apps/main.cpp)
+add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
 target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
 target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})

@@ -15,20 +15,22 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "hyservo/hyservo.hpp"
+#include "study_commands.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitRunFailed = 1;
-constexpr int kExitBadInput = 2;
+using hyservo::cli::kExitBadInput;
+using hyservo::cli::kExitOk;
+using hyservo::cli::kExitRunFailed;
 
 std::string cell(const json& v, double scale, const char* format) {
   if (v.is_null()) return "-";
@@ -90,6 +92,8 @@ struct RunOptions {
   bool quiet = false;
   bool no_series = false;
   bool force = false;
+  std::optional<std::uint64_t> sample;  ///< replay this Monte Carlo sample
+  std::optional<std::uint64_t> seed;    ///< its seed (default: [uncertainty] seed)
 };
 
 int run_command(const RunOptions& o) {
@@ -100,6 +104,20 @@ int run_command(const RunOptions& o) {
   } catch (const hyservo::ScenarioError& e) {
     std::cerr << "hyservo run: " << e.what() << "\n";
     return kExitBadInput;
+  }
+  if (o.seed && !o.sample) {
+    std::cerr << "hyservo run: --seed needs --sample (it is the seed of the Monte Carlo sample)\n";
+    return kExitBadInput;
+  }
+  if (o.sample) {
+    try {
+      const std::uint64_t seed =
+          o.seed.value_or(scenario.uncertainty ? scenario.uncertainty->seed : std::uint64_t{1});
+      scenario = hyservo::apply_draw(scenario, hyservo::draw_sample(scenario, seed, *o.sample));
+    } catch (const hyservo::ScenarioError& e) {
+      std::cerr << "hyservo run: --sample " << *o.sample << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
   }
   std::vector<std::string> names =
       o.controllers.empty() ? scenario.controllers : split_list(o.controllers);
@@ -556,6 +574,10 @@ int main(int argc, char** argv) {
                 "Replace an earlier run in the output folder (otherwise such a folder is refused)");
   run->add_flag("--no-series", ro.no_series,
                 "Store no time series and write no CSV (metrics and summary.json only)");
+  run->add_option("--sample", ro.sample,
+                  "Replay Monte Carlo sample K of the scenario's [uncertainty] exactly (as "
+                  "hyservo montecarlo ran it)");
+  run->add_option("--seed", ro.seed, "Seed of --sample (default: [uncertainty] seed)");
 
   std::vector<std::string> table_paths;
   CLI::App* table = app.add_subcommand(
@@ -607,6 +629,11 @@ int main(int argc, char** argv) {
                      "Folder holding one folder per scenario run (default results)");
   report->add_option("--out", report_out, "Output file (default ROOT/report.html)");
 
+  hyservo::cli::MonteCarloOptions mco;
+  hyservo::cli::MergeOptions mgo;
+  hyservo::cli::TuneOptions tno;
+  const auto study = hyservo::cli::add_study_commands(app, mco, mgo, tno);
+
   CLI::App* print_default =
       app.add_subcommand("default-scenario", "Print the built-in default scenario (TOML)");
 
@@ -619,6 +646,9 @@ int main(int argc, char** argv) {
   try {
     if (*run) return run_command(ro);
     if (*batch) return batch_command(bo);
+    if (*study[0]) return hyservo::cli::montecarlo_command(mco);
+    if (*study[1]) return hyservo::cli::merge_command(mgo);
+    if (*study[2]) return hyservo::cli::tune_command(tno);
     if (*plot) return report_tool("plot", plot_dirs);
     if (*report) {
       std::vector<std::string> a = {report_root};

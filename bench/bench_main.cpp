@@ -1,4 +1,6 @@
 // hyservo benchmarks (Google Benchmark). Figures and the command that gives them: bench/README.md.
+#include <sys/resource.h>
+
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -185,25 +187,55 @@ void BM_Batch1000(benchmark::State& state) {
 }
 BENCHMARK(BM_Batch1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The 2-thread speed-up measured in pairs: each iteration times the same 200-run batch on 1 and
-// then on 2 threads, back to back, so that a noisy neighbour hits both; `speedup` is the ratio
-// (its median over repetitions is the figure to quote).
-void BM_BatchSpeedup(benchmark::State& state) {
-  const std::vector<Scenario> scenarios = mass_grid(200);
-  const std::vector<std::string> ctrls{"srise"};
-  double ratio_sum = 0;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(run_batch(scenarios, ctrls, 1).data());
-    const auto t1 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(run_batch(scenarios, ctrls, 2).data());
-    const auto t2 = std::chrono::steady_clock::now();
-    ratio_sum += std::chrono::duration<double>(t1 - t0).count() /
-                 std::chrono::duration<double>(t2 - t1).count();
-  }
-  state.counters["speedup"] = ratio_sum / static_cast<double>(state.iterations());
+// The 2-thread speed-up measured in pairs: each iteration times the same 1000-run batch on 1 and
+// then on 2 threads, alternating three times, and takes the ratio of the fastest 1-thread time to
+// the fastest 2-thread time (the minimum is the estimate least touched by a noisy neighbour,
+// which can only add time); `speedup` is that ratio, and its median over repetitions is the
+// figure to quote. Two more counters separate the code from the machine, from the process's CPU
+// time (getrusage): `cpu_ratio` = CPU time on 1 thread / total CPU time on 2 threads (1.0 means
+// running in parallel adds no work: no contention, no false sharing), and `core_share` = CPU
+// time on 2 threads / (2 × wall time) (1.0 means the machine gave us both cores throughout).
+// speedup ≈ 2 × cpu_ratio × core_share.
+double process_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
-BENCHMARK(BM_BatchSpeedup)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+void BM_BatchSpeedup(benchmark::State& state) {
+  const std::vector<Scenario> scenarios = mass_grid(1000);
+  const std::vector<std::string> ctrls{"srise"};
+  double ratio_sum = 0, cpu_ratio_sum = 0, core_share_sum = 0;
+  struct Timing {
+    double wall_s, cpu_s;
+  };
+  auto timed = [&](int threads) {
+    const double c0 = process_cpu_s();
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(run_batch(scenarios, ctrls, threads).data());
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return Timing{wall, process_cpu_s() - c0};
+  };
+  for (auto _ : state) {
+    Timing best1{1e300, 0}, best2{1e300, 0};
+    for (int pair = 0; pair < 3; ++pair) {
+      const Timing t1 = timed(1);
+      const Timing t2 = timed(2);
+      if (t1.wall_s < best1.wall_s) best1 = t1;
+      if (t2.wall_s < best2.wall_s) best2 = t2;
+    }
+    ratio_sum += best1.wall_s / best2.wall_s;
+    cpu_ratio_sum += best1.cpu_s / best2.cpu_s;
+    core_share_sum += best2.cpu_s / (2.0 * best2.wall_s);
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["speedup"] = ratio_sum / n;
+  state.counters["cpu_ratio"] = cpu_ratio_sum / n;
+  state.counters["core_share"] = core_share_sum / n;
+}
+BENCHMARK(BM_BatchSpeedup)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 

@@ -3,7 +3,7 @@
 
 HYSERVO_PACKAGES=(
   cmake g++ make pkg-config
-  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libeigen3-dev
+  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libeigen3-dev libnlopt-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib
 )

@@ -34,6 +34,12 @@ bool same_inputs(const Scenario& a, const Scenario& b) {
 
 }  // namespace
 
+int thread_count(int requested) noexcept {
+  if (requested > 0) return requested;
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(n);
+}
+
 GridAxis parse_grid_axis(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) {
@@ -106,8 +112,9 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
       if (same_inputs(scenarios[owner], s)) table = t.get();
     }
     if (!table) {
-      tables.emplace_back(i, std::make_unique<PrecomputedInputs>(precompute_inputs(
-                                 s.trajectory, s.disturbance, s.simulation, substeps_for(s))));
+      tables.emplace_back(i, std::make_unique<PrecomputedInputs>(
+                                 precompute_inputs(s.trajectory, s.disturbance, s.simulation,
+                                                   substeps_for(s), thread_count(threads))));
       table = tables.back().second.get();
     }
     for (const std::string& c : controllers) {
@@ -131,8 +138,7 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
       results[j] = BatchRun{jobs[j].scenario, r.controller, r.metrics, r.completed, r.failure};
     }
   };
-  unsigned n = threads > 0 ? static_cast<unsigned>(threads) : std::thread::hardware_concurrency();
-  if (n == 0) n = 1;
+  unsigned n = static_cast<unsigned>(thread_count(threads));
   n = std::min<unsigned>(n, static_cast<unsigned>(std::max<std::size_t>(jobs.size(), 1)));
   std::vector<std::thread> pool;
   for (unsigned t = 1; t < n; ++t) pool.emplace_back(worker);

@@ -13,24 +13,20 @@
 #include "hyservo/version.hpp"
 
 namespace hyservo {
-namespace {
 
 using nlohmann::json;
 
+namespace {
 json optional_number(const std::optional<double>& v) {
   return v ? json(*v) : json(nullptr);
 }
 
+}  // namespace
+
 json plant_json(const PlantParameters& p) {
-  return json{{"mass_kg", p.mass_kg},
-              {"viscous_friction_N_s_per_m", p.viscous_friction_N_s_per_m},
-              {"area_m2", p.area_m2},
-              {"total_volume_m3", p.total_volume_m3},
-              {"bulk_modulus_Pa", p.bulk_modulus_Pa},
-              {"flow_gain_m3_per_s_V", p.flow_gain_m3_per_s_V},
-              {"leakage_m5_per_N_s", p.leakage_m5_per_N_s},
-              {"supply_pressure_Pa", p.supply_pressure_Pa},
-              {"return_pressure_Pa", p.return_pressure_Pa}};
+  json j = json::object();
+  for (const PlantParameterField& f : kPlantParameterFields) j[f.name] = p.*f.member;
+  return j;
 }
 
 json theta_json(const Theta& t) {
@@ -49,6 +45,7 @@ json metrics_json(const Metrics& m) {
       {"max_abs_u_cmd_V", m.max_abs_u_cmd_V},
       {"max_abs_u_V", m.max_abs_u_V},
       {"saturated_fraction", m.saturated_fraction},
+      {"u_cmd_variation_V_per_s", m.u_cmd_variation_V_per_s},
       {"saturated_fraction_disturbance", optional_number(m.saturated_fraction_disturbance)},
       {"saturated_fraction_before_disturbance",
        optional_number(m.saturated_fraction_before_disturbance)},
@@ -56,7 +53,38 @@ json metrics_json(const Metrics& m) {
       {"periods", m.periods}};
 }
 
+namespace {
+std::optional<double> optional_from(const json& j, const char* key) {
+  const json& v = j.at(key);
+  return v.is_null() ? std::nullopt : std::optional<double>(v.get<double>());
+}
 }  // namespace
+
+PlantParameters plant_from_json(const json& j) {
+  PlantParameters p;
+  for (const PlantParameterField& f : kPlantParameterFields)
+    p.*f.member = j.at(f.name).get<double>();
+  return p;
+}
+
+Metrics metrics_from_json(const json& j) {
+  Metrics m;
+  m.max_abs_error_m = j.at("max_abs_error_m").get<double>();
+  m.rms_error_m = j.at("rms_error_m").get<double>();
+  m.max_abs_error_final_m = j.at("max_abs_error_final_m").get<double>();
+  m.max_abs_error_disturbance_m = optional_from(j, "max_abs_error_disturbance_m");
+  m.max_abs_error_before_disturbance_m = optional_from(j, "max_abs_error_before_disturbance_m");
+  m.max_abs_u_cmd_V = j.at("max_abs_u_cmd_V").get<double>();
+  m.max_abs_u_V = j.at("max_abs_u_V").get<double>();
+  m.saturated_fraction = j.at("saturated_fraction").get<double>();
+  m.u_cmd_variation_V_per_s = j.at("u_cmd_variation_V_per_s").get<double>();
+  m.saturated_fraction_disturbance = optional_from(j, "saturated_fraction_disturbance");
+  m.saturated_fraction_before_disturbance =
+      optional_from(j, "saturated_fraction_before_disturbance");
+  m.first_saturation_s = optional_from(j, "first_saturation_s");
+  m.periods = j.at("periods").get<long>();
+  return m;
+}
 
 namespace {
 

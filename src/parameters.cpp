@@ -59,4 +59,11 @@ DesignModelModes design_model_modes(const Theta& t) noexcept {
                           t.theta3 / (2.0 * std::sqrt(t.theta1 * t.theta2))};
 }
 
+double PlantParameters::*plant_parameter(std::string_view name) noexcept {
+  for (const PlantParameterField& f : kPlantParameterFields) {
+    if (name == f.name) return f.member;
+  }
+  return nullptr;
+}
+
 }  // namespace hyservo

@@ -17,6 +17,7 @@ std::string_view default_scenario_text_impl() noexcept;  // generated at build t
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::int64_t kMaxSeed = std::numeric_limits<std::int64_t>::max();
 
 std::string fmt_number(double v) {
   std::ostringstream os;
@@ -158,6 +159,19 @@ class Reader {
                   std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     return static_cast<int>(*v);
+  }
+
+  std::int64_t integer64(std::string_view key, std::int64_t lo, std::int64_t hi, std::int64_t def) {
+    const toml::node* n = node(key);
+    if (!n) return def;
+    const auto v = n->value_exact<int64_t>();
+    if (!v) fail_at(n->source(), key, " = " + describe(*n) + ": expected an integer");
+    if (*v < lo || *v > hi) {
+      fail_at(n->source(), key,
+              " = " + std::to_string(*v) + ": out of range, expected an integer in [" +
+                  std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    return *v;
   }
 
   bool boolean(std::string_view key, bool def) {
@@ -312,6 +326,110 @@ DisturbanceComponent read_disturbance(Reader& r) {
   return c;
 }
 
+double plant_value(const PlantParameters& p, std::string_view key) {
+  return p.*plant_parameter(key);
+}
+
+// [lo, hi] with lo <= hi, both in `range`.
+Interval read_interval(Reader& r, std::string_view key, const Range& range) {
+  const toml::node* n = r.node(key);
+  const toml::array* a = n ? n->as_array() : nullptr;
+  const std::string expected = ": expected [low, high] with low <= high, each " + range.describe();
+  if (!a || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number()) {
+    r.fail_at(n->source(), key, " = " + describe(*n) + expected);
+  }
+  const Interval v{*(*a)[0].value<double>(), *(*a)[1].value<double>()};
+  if (!(range.contains(v.low) && range.contains(v.high) && v.low <= v.high)) {
+    r.fail_at(n->source(), key,
+              " = [" + fmt_number(v.low) + ", " + fmt_number(v.high) + "]" + expected);
+  }
+  return v;
+}
+
+UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const std::string& file) {
+  Reader r(t, "uncertainty", file);
+  UncertaintySet u;
+  u.seed = static_cast<std::uint64_t>(r.integer64("seed", 0, kMaxSeed, 1));
+  u.samples = static_cast<long>(r.integer64("samples", 1, 100000000, 100));
+  if (const toml::table* pt = r.table("plant", false)) {
+    Reader p(*pt, "uncertainty.plant", file);
+    for (const std::string& key : kPlantKeys) {
+      const toml::node* n = p.node(key);
+      if (!n) continue;
+      ParameterSpread sp;
+      sp.key = key;
+      if (n->is_number()) {
+        // A relative half-width h: the value times a factor in [1 - h, 1 + h].
+        const double h = p.number(key, Range{0.0, 1.0, false, "(relative half-width, < 1)"});
+        if (!(h < 1.0)) {
+          p.fail_at(n->source(), key,
+                    " = " + fmt_number(h) + ": expected a relative half-width in [0, 1)");
+        }
+        sp.low = 1.0 - h;
+        sp.high = 1.0 + h;
+      } else {
+        const Interval v = read_interval(p, key, Range{0.0, kInf, false, "(same unit as [plant])"});
+        sp.low = v.low;
+        sp.high = v.high;
+        sp.relative = false;
+        if (key != "viscous_friction_N_s_per_m" && key != "leakage_m5_per_N_s" &&
+            key != "return_pressure_Pa" && !(v.low > 0.0)) {
+          p.fail_at(n->source(), key,
+                    " = [" + fmt_number(v.low) + ", " + fmt_number(v.high) +
+                        "]: expected low > 0 (the parameter must stay positive)");
+        }
+      }
+      u.plant.push_back(sp);
+    }
+    p.finish();
+    // The drawn plant must stay physical: return pressure below supply whatever the draw.
+    auto bound = [&](std::string_view key, bool upper) {
+      const double v = plant_value(s.true_parameters, key);
+      for (const ParameterSpread& sp : u.plant) {
+        if (sp.key == key) {
+          const double e = upper ? sp.high : sp.low;
+          return sp.relative ? v * e : e;
+        }
+      }
+      return v;
+    };
+    if (!(bound("return_pressure_Pa", true) < bound("supply_pressure_Pa", false))) {
+      p.fail_table(
+          ": the ranges of return_pressure_Pa and supply_pressure_Pa overlap; expected every "
+          "draw to keep return_pressure_Pa < supply_pressure_Pa");
+    }
+  }
+  if (const toml::table* dt = r.table("disturbance", false)) {
+    Reader d(*dt, "uncertainty.disturbance", file);
+    if (d.has("amplitude_scale")) {
+      u.disturbance.amplitude_scale =
+          read_interval(d, "amplitude_scale", Range{-kInf, kInf, false, "(factor)"});
+    }
+    if (d.has("frequency_scale")) {
+      u.disturbance.frequency_scale =
+          read_interval(d, "frequency_scale", Range{0.0, kInf, true, "(factor)"});
+    }
+    if (d.has("start_shift_s")) {
+      u.disturbance.start_shift_s =
+          read_interval(d, "start_shift_s", Range{-kInf, kInf, false, "s"});
+      double earliest = kInf;
+      for (const auto& c : s.disturbance.components()) {
+        earliest = std::min(earliest, std::visit([](const auto& x) { return x.start_s; }, c));
+      }
+      if (earliest < kInf && earliest + u.disturbance.start_shift_s->low < 0.0) {
+        d.fail_at(d.node("start_shift_s")->source(), "start_shift_s",
+                  " = [" + fmt_number(u.disturbance.start_shift_s->low) + ", " +
+                      fmt_number(u.disturbance.start_shift_s->high) +
+                      "]: would start a disturbance before t = 0 (earliest start_s = " +
+                      fmt_number(earliest) + " s); expected low >= " + fmt_number(-earliest));
+      }
+    }
+    d.finish();
+  }
+  r.finish();
+  return u;
+}
+
 Scenario parse_table(const toml::table& root, const std::string& file) {
   Scenario s;
   s.source = file;
@@ -383,6 +501,19 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
         r.string("acceleration", std::string("true"), {"true", "from_pressure"});
     c.acceleration = acc == "true" ? AccelerationMeasurement::true_state
                                    : AccelerationMeasurement::from_pressure;
+    r.finish();
+  }
+
+  // [sensors]: optional; absent means the controller measures the state exactly.
+  if (const toml::table* st = top.table("sensors", false)) {
+    Reader r(*st, "sensors", file);
+    SensorModel& m = s.simulation.sensors;
+    m.position_resolution_m = r.number("position_resolution_m", non_negative("m"), 0.0);
+    m.position_noise_m = r.number("position_noise_m", non_negative("m"), 0.0);
+    m.velocity_noise_m_per_s = r.number("velocity_noise_m_per_s", non_negative("m/s"), 0.0);
+    m.acceleration_noise_m_per_s2 =
+        r.number("acceleration_noise_m_per_s2", non_negative("m/s^2"), 0.0);
+    m.seed = static_cast<std::uint64_t>(r.integer64("seed", 0, kMaxSeed, 1));
     r.finish();
   }
 
@@ -469,6 +600,11 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
           "[controllers.pid])");
   }
 
+  // [uncertainty]: the set Monte Carlo samples are drawn from.
+  if (const toml::table* ut = top.table("uncertainty", false)) {
+    s.uncertainty = read_uncertainty(*ut, s, file);
+  }
+
   top.finish();
   try {
     s.true_parameters.validate();
@@ -529,8 +665,22 @@ void apply_override(toml::table& root, const ScenarioOverride& o, const std::str
 Scenario parse_scenario(std::string_view text, const std::string& source_name,
                         const std::vector<ScenarioOverride>& overrides) {
   toml::table root = parse_document(text, source_name);
-  for (const ScenarioOverride& o : overrides) apply_override(root, o, source_name);
-  return parse_table(root, source_name);
+  std::uint64_t digest = 14695981039346656037ULL;  // FNV-1a, 64 bit
+  auto hash = [&](std::string_view part) {
+    for (const char c : part) {
+      digest = (digest ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+    }
+    digest = (digest ^ 0xffU) * 1099511628211ULL;  // separator
+  };
+  hash(text);
+  for (const ScenarioOverride& o : overrides) {
+    apply_override(root, o, source_name);
+    hash(o.key);
+    hash(o.value);
+  }
+  Scenario s = parse_table(root, source_name);
+  s.digest = digest;
+  return s;
 }
 
 Scenario parse_scenario(std::string_view text, const std::string& source_name) {

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace hyservo {
 namespace {
@@ -43,6 +45,9 @@ class MetricsAccumulator {
       *m_.max_abs_error_before_disturbance_m = std::max(*m_.max_abs_error_before_disturbance_m, e);
     }
     m_.max_abs_u_cmd_V = std::max(m_.max_abs_u_cmd_V, std::fabs(u_cmd));
+    if (m_.periods > 0) variation_V_ += std::fabs(u_cmd - last_u_cmd_);
+    last_u_cmd_ = u_cmd;
+    last_t_ = t;
     m_.max_abs_u_V = std::max(m_.max_abs_u_V, std::fabs(u));
     const bool saturated = std::fabs(u_cmd) > u_sat_V_;
     if (saturated) {
@@ -66,6 +71,7 @@ class MetricsAccumulator {
       m.rms_error_m = std::sqrt(sum_sq_ / static_cast<double>(m.periods));
       m.saturated_fraction = static_cast<double>(saturated_) / static_cast<double>(m.periods);
     }
+    if (last_t_ > 0.0) m.u_cmd_variation_V_per_s = variation_V_ / last_t_;
     if (window_) {
       auto share = [](long n, long of) {
         return of > 0 ? static_cast<double>(n) / static_cast<double>(of) : 0.0;
@@ -82,6 +88,7 @@ class MetricsAccumulator {
   std::optional<std::pair<double, double>> window_;
   Metrics m_;
   double sum_sq_ = 0.0;
+  double variation_V_ = 0.0, last_u_cmd_ = 0.0, last_t_ = 0.0;
   long saturated_ = 0;
   long before_ = 0, saturated_before_ = 0, during_ = 0, saturated_during_ = 0;
 };
@@ -107,6 +114,19 @@ std::string fault_message(Fault fault, const PeriodRecord& r, const PlantParamet
     default:
       return {};
   }
+}
+
+// Calls work(from, to) on consecutive pieces of [0, count), on up to `threads` threads (pieces
+// of at least 10 000). Every index is a pure function of itself, so the split changes no bit.
+template <class Work>
+void parallel_ranges(long count, int threads, Work work) {
+  const long parts = std::clamp<long>(threads, 1, std::max<long>(1, count / 10000));
+  std::vector<std::thread> helpers;
+  for (long i = 1; i < parts; ++i) {
+    helpers.emplace_back(work, count * i / parts, count * (i + 1) / parts);
+  }
+  work(0, count / parts);
+  for (auto& h : helpers) h.join();
 }
 
 template <class Plant>
@@ -198,6 +218,13 @@ void SimulationConfig::validate() const {
   if (substeps < 0 || substeps > 10000) fail("substeps", substeps, "0 (automatic) to 10000");
   if (!(std::isfinite(u_sat_V) && u_sat_V > 0.0)) fail("u_sat_V", u_sat_V, "> 0");
   if (record_every < 1) fail("record_every", record_every, ">= 1");
+  auto sensor = [&](const char* key, double v) {
+    if (!(std::isfinite(v) && v >= 0.0)) fail(std::string("sensors.") + key, v, ">= 0");
+  };
+  sensor("position_resolution_m", sensors.position_resolution_m);
+  sensor("position_noise_m", sensors.position_noise_m);
+  sensor("velocity_noise_m_per_s", sensors.velocity_noise_m_per_s);
+  sensor("acceleration_noise_m_per_s2", sensors.acceleration_noise_m_per_s2);
 }
 
 const std::vector<double>& TimeSeries::signal(const std::string& name) const {
@@ -280,49 +307,66 @@ LinearRk4Propagator::LinearRk4Propagator(const LinearValvePlant& plant, double h
   }
 }
 
-PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturbance& disturbance,
-                                    const SimulationConfig& config, int substeps) {
-  config.validate();
+PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturbance& disturbance,
+                                   int substeps, int threads) {
   PrecomputedInputs p;
-  p.period_s = config.period_s;
-  p.periods = std::lround(config.horizon_s / config.period_s);
+  p.period_s = base.period_s;
+  p.periods = base.periods;
   p.substeps = substeps;
-  p.reference.resize(static_cast<std::size_t>(p.periods + 1));
+  p.reference = base.reference;
+  p.reference_storage = base.reference_storage;
+  if (disturbance.components().empty()) return p;
+  // The periods whose stage times meet the support, chosen by the same test as
+  // ClosedLoop::step, and their forces at the same stage times: t_k + j h/2, t_{k+1} last.
+  const auto [begin, end] = disturbance.support();
+  const double T = p.period_s;
+  long first = -1, last = -2;
   for (long k = 0; k <= p.periods; ++k) {
-    p.reference[static_cast<std::size_t>(k)] =
-        evaluate(trajectory, static_cast<double>(k) * config.period_s);
+    const double t = static_cast<double>(k) * T;
+    if (t + T >= begin && t <= end) {
+      if (first < 0) first = k;
+      last = k;
+    }
   }
-  if (!disturbance.components().empty()) {
-    // The periods whose stage times meet the support, chosen by the same test as
-    // ClosedLoop::step, and their forces at the same stage times: t_k + j h/2, t_{k+1} last.
-    const auto [begin, end] = disturbance.support();
-    const double T = config.period_s;
-    long first = -1, last = -2;
-    for (long k = 0; k <= p.periods; ++k) {
+  if (first < 0) return p;
+  p.first_forced_period = first;
+  p.last_forced_period = last;
+  const std::size_t per = 2 * static_cast<std::size_t>(substeps);
+  const double h = T / substeps;
+  p.force_N.resize(static_cast<std::size_t>(last - first + 1) * per + 1);
+  // Each period writes its stage times j < 2n; j = 2n is the next period's j = 0, the same
+  // time (k + 1) T, so only the last period's end is written separately.
+  parallel_ranges(last - first + 1, threads, [&](long from, long to) {
+    for (long k = first + from; k < first + to; ++k) {
       const double t = static_cast<double>(k) * T;
-      if (t + T >= begin && t <= end) {
-        if (first < 0) first = k;
-        last = k;
+      for (std::size_t j = 0; j < per; ++j) {
+        const double tj = j == 0 ? t : t + 0.5 * h * static_cast<double>(j);
+        p.force_N[static_cast<std::size_t>(k - first) * per + j] = disturbance.evaluate(tj).f_N;
       }
     }
-    if (first >= 0) {
-      p.first_forced_period = first;
-      p.last_forced_period = last;
-      const std::size_t per = 2 * static_cast<std::size_t>(substeps);
-      const double h = T / substeps;
-      p.force_N.resize(static_cast<std::size_t>(last - first + 1) * per + 1);
-      for (long k = first; k <= last; ++k) {
-        const double t = static_cast<double>(k) * T;
-        for (std::size_t j = 0; j <= per; ++j) {
-          const double tj = j == 0     ? t
-                            : j == per ? static_cast<double>(k + 1) * T
-                                       : t + 0.5 * h * static_cast<double>(j);
-          p.force_N[static_cast<std::size_t>(k - first) * per + j] = disturbance.evaluate(tj).f_N;
-        }
-      }
-    }
-  }
+  });
+  p.force_N.back() = disturbance.evaluate(static_cast<double>(last + 1) * T).f_N;
   return p;
+}
+
+PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturbance& disturbance,
+                                    const SimulationConfig& config, int substeps, int threads) {
+  config.validate();
+  PrecomputedInputs base;
+  base.period_s = config.period_s;
+  base.periods = std::lround(config.horizon_s / config.period_s);
+  auto storage =
+      std::make_shared<std::vector<ReferenceSample>>(static_cast<std::size_t>(base.periods + 1));
+  std::vector<ReferenceSample>& ref = *storage;
+  parallel_ranges(base.periods + 1, threads, [&](long from, long to) {
+    for (long k = from; k < to; ++k) {
+      ref[static_cast<std::size_t>(k)] =
+          evaluate(trajectory, static_cast<double>(k) * config.period_s);
+    }
+  });
+  base.reference = std::span<const ReferenceSample>(ref);
+  base.reference_storage = std::move(storage);
+  return precompute_force(base, disturbance, substeps, threads);
 }
 
 SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <iostream>
 
 #include "hyservo/bound.hpp"
@@ -301,6 +302,15 @@ TEST(Simulator, PrecomputedInputsGiveTheSameRunBitwise) {
     const int n =
         std::visit([&](const auto& p) { return default_substeps(p.parameters(), 2e-4); }, plant);
     const PrecomputedInputs pre = precompute_inputs(s.trajectory, s.disturbance, s.simulation, n);
+    // Built on three threads, the tables are the same bit for bit.
+    const PrecomputedInputs split =
+        precompute_inputs(s.trajectory, s.disturbance, s.simulation, n, 3);
+    EXPECT_TRUE(split.force_N == pre.force_N) << name;
+    ASSERT_EQ(split.reference.size(), pre.reference.size());
+    for (std::size_t k = 0; k < pre.reference.size(); ++k) {
+      ASSERT_EQ(std::memcmp(&split.reference[k], &pre.reference[k], sizeof(ReferenceSample)), 0)
+          << name << " k = " << k;
+    }
     auto c = make_controller(s, "srise");
     const SimulationResult a =
         simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, s.simulation);

@@ -238,6 +238,7 @@ METRIC_ROWS = [
     ("saturated_fraction", "share of periods |u_cmd| > u_sat", 1.0, ""),
     ("saturated_fraction_before_disturbance", "the same, before the disturbance", 1.0, ""),
     ("saturated_fraction_disturbance", "the same, in the window +0.5 s", 1.0, ""),
+    ("u_cmd_variation_V_per_s", "total variation of u_cmd per second (chattering)", 1.0, "V/s"),
     ("first_saturation_s", "first saturation", 1.0, "s"),
     ("periods", "controller periods", 1.0, ""),
     ("substeps", "RK4 substeps per period", 1.0, ""),

@@ -11,6 +11,9 @@
 
 namespace hyservo {
 
+/// `requested` threads, or every core when it is 0 or less (at least 1).
+int thread_count(int requested) noexcept;
+
 /// One axis of a grid: a dotted scenario key and the TOML values it takes.
 struct GridAxis {
   std::string key;

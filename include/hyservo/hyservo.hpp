@@ -6,6 +6,7 @@
 #include "hyservo/claims.hpp"
 #include "hyservo/controller.hpp"
 #include "hyservo/disturbance.hpp"
+#include "hyservo/montecarlo.hpp"
 #include "hyservo/output.hpp"
 #include "hyservo/parameters.hpp"
 #include "hyservo/plant.hpp"
@@ -13,4 +14,5 @@
 #include "hyservo/simulator.hpp"
 #include "hyservo/theory.hpp"
 #include "hyservo/trajectory.hpp"
+#include "hyservo/tune.hpp"
 #include "hyservo/version.hpp"

@@ -57,6 +57,13 @@ class CsvFileSink final : public SeriesSink {
   std::size_t rows_ = 0;
 };
 
+/// The JSON forms used in every result file (numbers round-trip exactly), and back.
+nlohmann::json plant_json(const PlantParameters& p);
+nlohmann::json theta_json(const Theta& t);
+nlohmann::json metrics_json(const Metrics& m);
+PlantParameters plant_from_json(const nlohmann::json& j);
+Metrics metrics_from_json(const nlohmann::json& j);
+
 /// What `hyservo check --json` prints: every field of a TheoryReport, SI units in the names.
 nlohmann::json theory_json(const TheoryReport& report);
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 namespace hyservo {
 
@@ -24,6 +25,25 @@ struct PlantParameters {
   /// Throws std::invalid_argument naming the first parameter that is out of its physical range.
   void validate() const;
 };
+
+/// The fields of PlantParameters by their scenario-file names, in file order, for code that
+/// reads or changes a parameter by name.
+struct PlantParameterField {
+  const char* name;
+  double PlantParameters::*member;
+};
+inline constexpr PlantParameterField kPlantParameterFields[] = {
+    {"mass_kg", &PlantParameters::mass_kg},
+    {"viscous_friction_N_s_per_m", &PlantParameters::viscous_friction_N_s_per_m},
+    {"area_m2", &PlantParameters::area_m2},
+    {"total_volume_m3", &PlantParameters::total_volume_m3},
+    {"bulk_modulus_Pa", &PlantParameters::bulk_modulus_Pa},
+    {"flow_gain_m3_per_s_V", &PlantParameters::flow_gain_m3_per_s_V},
+    {"leakage_m5_per_N_s", &PlantParameters::leakage_m5_per_N_s},
+    {"supply_pressure_Pa", &PlantParameters::supply_pressure_Pa},
+    {"return_pressure_Pa", &PlantParameters::return_pressure_Pa}};
+/// The member named `name`, or nullptr.
+double PlantParameters::*plant_parameter(std::string_view name) noexcept;
 
 /// The paper's table (Section V) as printed, with k_g read as a linear flow gain in m³/(s·V)
 /// (paper-notes §1: the printed unit is that of a square-root flow gain). P_s, P_r are not in the

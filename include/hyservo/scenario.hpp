@@ -3,6 +3,7 @@
 // documented in docs/scenarios.md; the shipped ones are in scenarios/.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -39,6 +40,46 @@ struct FlowGainSizing {
   Trajectory trajectory;
 };
 
+/// One uncertain plant parameter: its true value is drawn uniformly from [low, high], as a
+/// factor of the scenario's value (relative) or as the value itself (absolute).
+struct ParameterSpread {
+  std::string key;  ///< a [plant] key, e.g. "mass_kg"
+  double low = 1.0;
+  double high = 1.0;
+  bool relative = true;
+  bool operator==(const ParameterSpread&) const = default;
+};
+
+/// A uniform interval [low, high]; low == high is a fixed value.
+struct Interval {
+  double low = 0.0;
+  double high = 0.0;
+  bool operator==(const Interval&) const = default;
+};
+
+/// A family of disturbances around the scenario's: every component's amplitude (or value) is
+/// scaled, every window sine's frequency scaled with its window shortened or lengthened to keep
+/// the same number of periods, and every start time shifted; one draw per sample, applied to all
+/// components alike.
+struct DisturbanceFamily {
+  std::optional<Interval> amplitude_scale;
+  std::optional<Interval> frequency_scale;
+  std::optional<Interval> start_shift_s;
+  bool empty() const noexcept { return !amplitude_scale && !frequency_scale && !start_shift_s; }
+  bool operator==(const DisturbanceFamily&) const = default;
+};
+
+/// Ω_θ of Assumption 2, as a box of physical parameters ([uncertainty] in a scenario file), and
+/// the disturbance family. The nominal model the controllers use is the scenario's [nominal]
+/// (or [plant]) and does not change; only the true plant does.
+struct UncertaintySet {
+  std::vector<ParameterSpread> plant;  ///< in the order of the [plant] keys
+  DisturbanceFamily disturbance;
+  std::uint64_t seed = 1;  ///< default seed of `hyservo montecarlo` and `run --sample`
+  long samples = 100;      ///< default sample count
+  bool operator==(const UncertaintySet&) const = default;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -58,6 +99,10 @@ struct Scenario {
   std::optional<PidGains> pid;      ///< as written (u_limit_V = simulation.u_sat_V)
   /// Names of the controllers the scenario defines, in file order.
   std::vector<std::string> controllers;
+  std::optional<UncertaintySet> uncertainty;
+  /// FNV-1a hash of the scenario text and overrides: tells partial results of different
+  /// scenarios apart.
+  std::uint64_t digest = 0;
 };
 
 /// Parses a scenario from TOML text; `source_name` is used in error messages.

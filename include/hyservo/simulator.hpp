@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <memory>
 #include <optional>
+#include <random>
 #include <span>
 #include <string>
 #include <vector>
@@ -32,15 +35,35 @@ enum class AccelerationMeasurement {
 /// converged: the error trace differs from a run with 16× the substeps by < 1e-10 m.
 int default_substeps(const PlantParameters& p, double period_s) noexcept;
 
+/// What the controller's sensors add to the true state (Remark 2 (i): x3 comes from a pressure
+/// measurement and is noisy). Per period, in this order: x1 = q·round((y + n1)/q) (an encoder of
+/// resolution q reading the position with white noise n1; q = 0 means no quantisation),
+/// x2 = ẏ + n2, x3 = (acceleration as configured) + n3, with n1, n2, n3 independent zero-mean
+/// Gaussians of the given standard deviations, drawn from std::mt19937_64 seeded with `seed` at
+/// the start of a run (so a run is reproducible, and the same seed gives every controller the
+/// same noise). The metrics use the true position.
+struct SensorModel {
+  double position_resolution_m = 0.0;        ///< q, encoder resolution [m]; 0: exact
+  double position_noise_m = 0.0;             ///< std of n1 [m]
+  double velocity_noise_m_per_s = 0.0;       ///< std of n2 [m/s]
+  double acceleration_noise_m_per_s2 = 0.0;  ///< std of n3 [m/s²]
+  std::uint64_t seed = 1;
+  bool ideal() const noexcept {
+    return position_resolution_m == 0.0 && position_noise_m == 0.0 &&
+           velocity_noise_m_per_s == 0.0 && acceleration_noise_m_per_s2 == 0.0;
+  }
+};
+
 struct SimulationConfig {
   double period_s = 2e-4;   ///< T_s, controller period [s]
   double horizon_s = 20.0;  ///< simulated time [s]; periods = round(horizon / T_s)
   int substeps = 0;         ///< RK4 substeps per period; 0 → default_substeps()
   double u_sat_V = 0.8;     ///< actuator limit |u| ≤ u_sat [V]
   AccelerationMeasurement acceleration = AccelerationMeasurement::true_state;
-  PlantState initial{};  ///< plant state at t = 0 (the paper's cases: at rest)
-  bool record = true;    ///< store the time series (metrics are computed either way)
-  int record_every = 1;  ///< store every n-th period (the last one is always stored)
+  PlantState initial{};   ///< plant state at t = 0 (the paper's cases: at rest)
+  SensorModel sensors{};  ///< ideal unless a scenario's [sensors] says otherwise
+  bool record = true;     ///< store the time series (metrics are computed either way)
+  int record_every = 1;   ///< store every n-th period (the last one is always stored)
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
 };
@@ -68,6 +91,10 @@ struct Metrics {
   double max_abs_u_cmd_V = 0.0;
   double max_abs_u_V = 0.0;
   double saturated_fraction = 0.0;  ///< share of periods with |u_cmd| > u_sat
+  /// Σ|u_cmd,k − u_cmd,k−1| / (time from the first to the last period) [V/s]: the command's
+  /// total variation per second, the chattering measure (a tracking command of amplitude a at
+  /// frequency f has 4af; a command switching ±γ1 every period has 2γ1/T_s)
+  double u_cmd_variation_V_per_s = 0.0;
   /// the same share over the disturbance window and 0.5 s after, and over the time before it;
   /// empty when there is no window
   std::optional<double> saturated_fraction_disturbance;
@@ -157,6 +184,7 @@ struct PeriodRecord {
   double f_N = 0.0;
   PlantState state;          ///< at t_k
   double x3_m_per_s2 = 0.0;  ///< the acceleration the controller measured
+  Measurement measured;      ///< x1, x2, x3 as the controller got them (sensor model applied)
   double u_cmd_V = 0.0;
   double u_V = 0.0;
   Fault fault = Fault::none;  ///< fault at the end of this period (state is then at t_k)
@@ -171,7 +199,9 @@ struct PrecomputedInputs {
   double period_s = 0.0;
   long periods = 0;
   int substeps = 0;
-  std::vector<ReferenceSample> reference;  ///< periods + 1 samples
+  std::span<const ReferenceSample> reference;  ///< periods + 1 samples (in reference_storage)
+  /// Owns the reference samples; shared (read only) by tables that differ only in the force.
+  std::shared_ptr<const std::vector<ReferenceSample>> reference_storage;
   /// The force of periods first_forced_period … last_forced_period (those whose stage times
   /// meet the disturbance's support), 2n per period plus the end: (last − first + 1)·2n + 1
   /// samples; empty when f ≡ 0. Every other period has f = 0 at all its stage times.
@@ -184,8 +214,13 @@ struct PrecomputedInputs {
   }
 };
 /// `substeps` must be the run's (default_substeps() of the true plant when the config says 0).
+/// `threads` > 1 splits the reference table over that many threads (same table, bit for bit).
 PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturbance& disturbance,
-                                    const SimulationConfig& config, int substeps);
+                                    const SimulationConfig& config, int substeps, int threads = 1);
+/// A table for another disturbance or substep count that shares `base`'s reference samples
+/// (same trajectory, period and horizon): only the force is computed.
+PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturbance& disturbance,
+                                   int substeps, int threads = 1);
 
 /// One closed loop, configured once; `step()` advances one controller period. `step()` is
 /// real-time safe: noexcept, no allocation, no I/O (tested with a malloc-counting guard). The
@@ -219,6 +254,8 @@ class ClosedLoop {
   }
 
   void reset() noexcept {
+    rng_.seed(config_.sensors.seed);
+    normal_.reset();
     controller_.reset();
     x_ = config_.initial;
     k_ = 0;
@@ -247,8 +284,19 @@ class ClosedLoop {
     rec.x3_m_per_s2 = config_.acceleration == AccelerationMeasurement::true_state
                           ? load_acceleration(plant_.parameters(), x_, rec.f_N)
                           : load_acceleration(nominal_, x_, 0.0);
-    rec.u_cmd_V =
-        controller_.step(Measurement{x_.y_m, x_.v_m_per_s, rec.x3_m_per_s2}, rec.reference);
+    rec.measured = Measurement{x_.y_m, x_.v_m_per_s, rec.x3_m_per_s2};
+    if (!ideal_sensors_) {
+      const SensorModel& m = config_.sensors;
+      const double n1 = m.position_noise_m * normal_(rng_);
+      const double n2 = m.velocity_noise_m_per_s * normal_(rng_);
+      const double n3 = m.acceleration_noise_m_per_s2 * normal_(rng_);
+      const double q = m.position_resolution_m;
+      rec.measured.x1_m = q > 0.0 ? q * std::round((x_.y_m + n1) / q) : x_.y_m + n1;
+      rec.measured.x2_m_per_s += n2;
+      rec.measured.x3_m_per_s2 += n3;
+      rec.x3_m_per_s2 = rec.measured.x3_m_per_s2;
+    }
+    rec.u_cmd_V = controller_.step(rec.measured, rec.reference);
     if (!std::isfinite(rec.u_cmd_V)) {
       rec.fault = Fault::command_not_finite;
       return rec;
@@ -314,6 +362,9 @@ class ClosedLoop {
   std::pair<double, double> support_;
   std::vector<double> forces_;  // sized once; reused every period
   std::optional<LinearRk4Propagator> propagator_;
+  bool ideal_sensors_ = config_.sensors.ideal();
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
   PlantState x_{};
   long k_ = 0;
 };

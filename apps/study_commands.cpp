@@ -1,0 +1,423 @@
+// hyservo montecarlo / merge / tune: thin wrappers over montecarlo.hpp and tune.hpp.
+#include "study_commands.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "hyservo/hyservo.hpp"
+
+namespace hyservo::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+bool read_text(const std::string& path, std::string& text) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  text = buf.str();
+  return true;
+}
+
+// Refuses to replace an existing result file unless --force; creates the folder.
+bool prepare_output(const char* command, const fs::path& dir, const std::vector<fs::path>& files,
+                    bool force) {
+  std::error_code ec;
+  if (!force) {
+    for (const fs::path& f : files) {
+      if (fs::exists(dir / f, ec)) {
+        std::cerr << "hyservo " << command << ": " << (dir / f).string()
+                  << " exists (an earlier result); nothing was written. Use --force to replace "
+                     "it, or another --out\n";
+        return false;
+      }
+    }
+  }
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::cerr << "hyservo " << command << ": --out " << dir.string()
+              << ": cannot create folder: " << ec.message() << "\n";
+    return false;
+  }
+  return true;
+}
+
+void print_summary(const std::vector<ControllerSummary>& summary, const json& study,
+                   std::ostream& os) {
+  char buf[400];
+  std::snprintf(buf, sizeof buf, "%-6s %7s %6s %8s | %-36s | %-22s | %s\n", "ctrl", "samples",
+                "failed", ">u_sat", "max|z1| mm: mean  p50  p95  max (worst)",
+                "rms z1 mm: mean p95", "max|u_cmd| V: p95 max");
+  os << buf;
+  for (const ControllerSummary& c : summary) {
+    auto find = [&](const char* name) -> const MetricDistribution* {
+      for (const auto& d : c.metrics) {
+        if (d.metric == name) return &d;
+      }
+      return nullptr;
+    };
+    const MetricDistribution* e = find("max_abs_error_m");
+    const MetricDistribution* r = find("rms_error_m");
+    const MetricDistribution* u = find("max_abs_u_cmd_V");
+    std::string es = "-", rs = "-", us = "-";
+    if (e) {
+      std::snprintf(buf, sizeof buf, "%.4g %.4g %.4g %.4g (#%llu)", 1e3 * e->mean, 1e3 * e->p50,
+                    1e3 * e->p95, 1e3 * e->max, static_cast<unsigned long long>(e->worst_sample));
+      es = buf;
+    }
+    if (r) {
+      std::snprintf(buf, sizeof buf, "%.4g %.4g", 1e3 * r->mean, 1e3 * r->p95);
+      rs = buf;
+    }
+    if (u) {
+      std::snprintf(buf, sizeof buf, "%.4g %.4g", u->p95, u->max);
+      us = buf;
+    }
+    std::snprintf(buf, sizeof buf, "%-6s %7zu %6zu %7.1f%% | %-36s | %-22s | %s\n",
+                  c.controller.c_str(), c.samples, c.failed_samples.size(),
+                  100.0 * c.exceeded_u_sat_share, es.c_str(), rs.c_str(), us.c_str());
+    os << buf;
+  }
+  os << "(u_sat = " << study.at("u_sat_V").get<double>() << " V; worst samples replay with "
+     << "hyservo run " << study.at("source").get<std::string>() << " --sample K --seed "
+     << study.at("seed").get<std::uint64_t>() << ")\n";
+}
+
+int write_study(const char* command, const fs::path& dir, const MonteCarloRows& rows, bool quiet) {
+  const auto summary = summarize(rows);
+  try {
+    write_file_atomically(dir / "samples.csv", samples_csv(rows));
+    write_file_atomically(dir / "montecarlo.json", montecarlo_json(rows, summary).dump(2) + "\n");
+  } catch (const std::exception& e) {
+    std::cerr << "hyservo " << command << ": " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  if (!quiet) {
+    print_summary(summary, rows.header, std::cout);
+    std::cout << "wrote " << (dir / "montecarlo.json").string() << " and "
+              << (dir / "samples.csv").string() << "\n";
+  }
+  for (const auto& c : summary) {
+    if (!c.failed_samples.empty()) return kExitRunFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int montecarlo_command(const MonteCarloOptions& o) {
+  Scenario s;
+  try {
+    s = load_scenario(o.scenario);
+  } catch (const ScenarioError& e) {
+    std::cerr << "hyservo montecarlo: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  if (!s.uncertainty) {
+    std::cerr << "hyservo montecarlo: " << s.source
+              << ": the scenario has no [uncertainty] table (the set to draw the true plant "
+                 "from; docs/robustness.md shows one)\n";
+    return kExitBadInput;
+  }
+  MonteCarloSettings settings;
+  settings.seed = o.seed.value_or(s.uncertainty->seed);
+  settings.samples = o.samples.value_or(s.uncertainty->samples);
+  settings.controllers = split_list(o.controllers);
+  settings.threads = o.threads;
+  try {
+    if (!o.shard.empty()) settings.shard = parse_shard(o.shard);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hyservo montecarlo: --shard " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const fs::path dir =
+      o.out.empty() ? fs::path("results") / ("montecarlo-" + s.name) : fs::path(o.out);
+  const bool partial = settings.shard.count > 1;
+  const std::string partial_name = "partial-" + std::to_string(settings.shard.index) + "-of-" +
+                                   std::to_string(settings.shard.count) + ".json";
+  const std::vector<fs::path> files = partial
+                                          ? std::vector<fs::path>{partial_name}
+                                          : std::vector<fs::path>{"montecarlo.json", "samples.csv"};
+  MonteCarloRows rows;
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    // Checked before the folder is touched: bad controllers, too many shards.
+    for (const auto& c : settings.controllers) (void)make_controller(s, c);
+    if (settings.shard.count > settings.samples) {
+      throw std::invalid_argument("--shard " + o.shard + ": more shards than the " +
+                                  std::to_string(settings.samples) + " samples");
+    }
+    if (!prepare_output("montecarlo", dir, files, o.force)) return kExitBadInput;
+    rows = run_montecarlo(s, settings);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hyservo montecarlo: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const ScenarioError& e) {
+    std::cerr << "hyservo montecarlo: --controller: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!o.quiet) {
+    std::printf("%zu samples x %zu controllers = %zu runs in %.2f s (%.0f runs/s)\n",
+                rows.draws.size(), rows.header.at("controllers").size(), rows.runs.size(), wall,
+                static_cast<double>(rows.runs.size()) / wall);
+  }
+  if (partial) {
+    try {
+      write_file_atomically(dir / partial_name, partial_json(rows).dump() + "\n");
+    } catch (const std::exception& e) {
+      std::cerr << "hyservo montecarlo: " << e.what() << "\n";
+      return kExitRunFailed;
+    }
+    if (!o.quiet) {
+      std::cout << "wrote " << (dir / partial_name).string() << " (shard " << o.shard
+                << "); combine all shards with: hyservo merge " << dir.string() << "/partial-*-of-"
+                << settings.shard.count << ".json --out DIR\n";
+    }
+    return kExitOk;
+  }
+  return write_study("montecarlo", dir, rows, o.quiet);
+}
+
+int merge_command(const MergeOptions& o) {
+  std::vector<MonteCarloRows> parts;
+  for (const std::string& p : o.partials) {
+    std::string text;
+    if (!read_text(p, text)) {
+      std::cerr << "hyservo merge: " << p << ": cannot open\n";
+      return kExitBadInput;
+    }
+    try {
+      parts.push_back(rows_from_partial(json::parse(text), p));
+    } catch (const json::parse_error& e) {
+      std::cerr << "hyservo merge: " << p << ": not JSON: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "hyservo merge: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+  }
+  MonteCarloRows rows;
+  try {
+    rows = merge_partials(parts, o.partials);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hyservo " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const fs::path dir =
+      o.out.empty()
+          ? fs::path("results") / ("montecarlo-" + rows.header.at("scenario").get<std::string>())
+          : fs::path(o.out);
+  if (!prepare_output("merge", dir, {"montecarlo.json", "samples.csv"}, o.force)) {
+    return kExitBadInput;
+  }
+  return write_study("merge", dir, rows, false);
+}
+
+int tune_command(const TuneOptions& o) {
+  std::string text;
+  if (!read_text(o.scenario, text)) {
+    std::cerr << "hyservo tune: " << o.scenario << ": cannot open scenario file\n";
+    return kExitBadInput;
+  }
+  Scenario s;
+  TuneSettings settings;
+  try {
+    s = parse_scenario(text, o.scenario);
+    (void)make_controller(s, o.controller);
+  } catch (const ScenarioError& e) {
+    std::cerr << "hyservo tune: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  settings.controller = o.controller;
+  settings.objective = o.objective == "rms" ? TuneObjective::rms_error : TuneObjective::max_error;
+  settings.samples = o.samples;
+  settings.seed = o.seed;
+  settings.max_evaluations = o.max_evaluations;
+  settings.max_variation_V_per_s = o.max_variation_per_u_sat * s.simulation.u_sat_V;
+  settings.require_lambda_pd = !o.lambda_report_only;
+  settings.threads = o.threads;
+  if (o.samples > 0 && !s.uncertainty) {
+    std::cerr << "hyservo tune: --samples " << o.samples << ": " << s.source
+              << " has no [uncertainty] table to draw them from\n";
+    return kExitBadInput;
+  }
+  const fs::path dir = o.out.empty() ? fs::path("results") / ("tune-" + s.name + "-" + o.controller)
+                                     : fs::path(o.out);
+  const fs::path tuned_file = s.name + "-tuned.toml";
+  if (!prepare_output("tune", dir, {tuned_file, "tune.json"}, o.force)) return kExitBadInput;
+
+  const auto start = std::chrono::steady_clock::now();
+  TuneResult r;
+  try {
+    r = tune(s, settings);
+  } catch (const std::exception& e) {
+    std::cerr << "hyservo tune: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  auto eval_json = [&](const TuneEvaluation& e) {
+    return json{{"objective_mm", e.objective_mm},
+                {"max_abs_error_mm", e.max_abs_error_mm},
+                {"mean_rms_error_mm", e.mean_rms_error_mm},
+                {"max_abs_u_cmd_V", e.max_abs_u_cmd_V},
+                {"max_u_cmd_variation_V_per_s", e.max_u_cmd_variation_V_per_s},
+                {"lambda_min", e.lambda_min ? json(*e.lambda_min) : json(nullptr)},
+                {"all_completed", e.all_completed},
+                {"within_u_sat", e.within_u_sat},
+                {"no_chattering", e.no_chattering},
+                {"lambda_ok", e.lambda_ok},
+                {"feasible", e.feasible()}};
+  };
+  json j;
+  j["scenario"] = s.source;
+  j["controller"] = o.controller;
+  j["objective"] = o.objective == "rms" ? "mean over the set of rms z1 [mm]"
+                                        : "max over the set of max |z1| [mm]";
+  j["tuning_set"] = {{"runs", r.tuning_runs}, {"samples", o.samples}, {"seed", o.seed}};
+  j["constraints"] = {
+      {"u_sat_V", s.simulation.u_sat_V},
+      {"max_u_cmd_variation_V_per_s", settings.max_variation_V_per_s},
+      {"lambda_positive_definite", o.controller == "srise" && settings.require_lambda_pd}};
+  j["optimizer"] = {{"algorithm", "NLopt LN_COBYLA"},
+                    {"evaluations", r.evaluations},
+                    {"max_evaluations", o.max_evaluations},
+                    {"stop", r.stop_reason}};
+  for (std::size_t i = 0; i < r.before.names.size(); ++i) {
+    j["gains"][r.before.names[i]] = {{"before", r.before.values[i]}, {"after", r.after.values[i]}};
+  }
+  j["before"] = eval_json(r.before_evaluation);
+  j["after"] = eval_json(r.after_evaluation);
+  j["found_feasible"] = r.found_feasible;
+  j["wall_s"] = wall;
+
+  // The before/after table.
+  char buf[300];
+  std::printf("tuning %s on %s: %ld run(s) per evaluation, %d evaluations in %.1f s (%s)\n",
+              o.controller.c_str(), s.name.c_str(), r.tuning_runs, r.evaluations, wall,
+              r.stop_reason.c_str());
+  std::printf("%-16s %14s %14s\n", "gain", "before", "after");
+  for (std::size_t i = 0; i < r.before.names.size(); ++i) {
+    std::printf("%-16s %14.6g %14.6g\n", r.before.names[i].c_str(), r.before.values[i],
+                r.after.values[i]);
+  }
+  auto row = [&](const char* name, double a, double b) {
+    std::snprintf(buf, sizeof buf, "%-16s %14.6g %14.6g\n", name, a, b);
+    std::cout << buf;
+  };
+  const TuneEvaluation& b = r.before_evaluation;
+  const TuneEvaluation& a = r.after_evaluation;
+  row("objective mm", b.objective_mm, a.objective_mm);
+  row("max|z1| mm", b.max_abs_error_mm, a.max_abs_error_mm);
+  row("mean rms z1 mm", b.mean_rms_error_mm, a.mean_rms_error_mm);
+  row("max|u_cmd| V", b.max_abs_u_cmd_V, a.max_abs_u_cmd_V);
+  row("TV(u_cmd) V/s", b.max_u_cmd_variation_V_per_s, a.max_u_cmd_variation_V_per_s);
+  if (b.lambda_min) row("lambda_min", *b.lambda_min, *a.lambda_min);
+  std::printf("%-16s %14s %14s\n", "feasible", b.feasible() ? "yes" : "no",
+              a.feasible() ? "yes" : "no");
+
+  try {
+    write_file_atomically(dir / "tune.json", j.dump(2) + "\n");
+    if (r.found_feasible) {
+      std::ostringstream comment;
+      comment << "Tuned by `hyservo tune " << o.scenario << " --controller " << o.controller
+              << " --objective " << o.objective << " --samples " << o.samples << " --seed "
+              << o.seed << "`:\n"
+              << "NLopt COBYLA, " << r.evaluations << " evaluations; objective "
+              << j["objective"].get<std::string>() << " " << b.objective_mm << " -> "
+              << a.objective_mm
+              << "; constraints |u_cmd| <= u_sat, TV(u_cmd) <= " << settings.max_variation_V_per_s
+              << " V/s"
+              << (o.controller == "srise" && settings.require_lambda_pd ? ", Lambda (20) PD" : "")
+              << ". Only [controllers." << o.controller << "] and the name differ from the source.";
+      write_file_atomically(dir / tuned_file, tuned_scenario_text(text, o.scenario, s, o.controller,
+                                                                  r.after, comment.str()));
+      std::cout << "wrote " << (dir / tuned_file).string() << " and "
+                << (dir / "tune.json").string() << "\n";
+    } else {
+      std::cout << "no gains met every constraint (the least infeasible are in "
+                << (dir / "tune.json").string() << "); no tuned scenario written\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "hyservo tune: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  return r.found_feasible ? kExitOk : kExitRunFailed;
+}
+
+std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, MergeOptions& mo,
+                                          TuneOptions& to) {
+  CLI::App* m = app.add_subcommand(
+      "montecarlo",
+      "Monte Carlo over the scenario's [uncertainty]: every controller on every sample; write "
+      "DIR/montecarlo.json (distributions) and DIR/samples.csv");
+  m->add_option("scenario", mc.scenario, "Scenario TOML file with an [uncertainty] table")
+      ->required();
+  m->add_option("--samples", mc.samples, "Samples N (default: [uncertainty] samples)")
+      ->check(CLI::Range(1L, 100000000L));
+  m->add_option("--seed", mc.seed, "Seed (default: [uncertainty] seed)");
+  m->add_option("--controller", mc.controllers, "Comma-separated controllers (default: all)");
+  m->add_option("--shard", mc.shard,
+                "I/N: run only shard I of N and write DIR/partial-I-of-N.json (combine with "
+                "hyservo merge)");
+  m->add_option("--threads", mc.threads, "Threads (default 0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  m->add_option("--out", mc.out, "Output folder (default results/montecarlo-<scenario>)");
+  m->add_flag("--force", mc.force, "Replace earlier results in the output folder");
+  m->add_flag("--quiet", mc.quiet, "Print nothing on success");
+
+  CLI::App* g = app.add_subcommand(
+      "merge", "Combine the partial results of montecarlo --shard into the whole study's files");
+  g->add_option("partials", mo.partials, "partial-I-of-N.json files, one per shard")->required();
+  g->add_option("--out", mo.out, "Output folder (default results/montecarlo-<scenario>)");
+  g->add_flag("--force", mo.force, "Replace earlier results in the output folder");
+
+  CLI::App* t = app.add_subcommand(
+      "tune",
+      "Search a controller's gains (NLopt COBYLA) for the least tracking error subject to "
+      "|u_cmd| <= u_sat, no chattering and (SRISE) Lambda (20) positive definite");
+  t->add_option("scenario", to.scenario, "Scenario TOML file")->required();
+  t->add_option("--controller", to.controller, "srise, rise or pid")->required();
+  t->add_option("--objective", to.objective,
+                "max: max over the set of max|z1| (default); rms: mean of rms z1")
+      ->check(CLI::IsMember({"max", "rms"}));
+  t->add_option("--samples", to.samples,
+                "Monte Carlo samples of [uncertainty] in the tuning set besides the scenario's "
+                "plant (default 0)")
+      ->check(CLI::Range(0L, 100000L));
+  t->add_option("--seed", to.seed, "Seed of the tuning samples (default 1001)");
+  t->add_option("--max-evals", to.max_evaluations, "Evaluation budget (default 300)")
+      ->check(CLI::Range(1, 100000));
+  t->add_option("--max-variation", to.max_variation_per_u_sat,
+                "Chattering bound: total variation of u_cmd per second <= this x u_sat "
+                "(default 20, i.e. 16 V/s for u_sat = 0.8 V)")
+      ->check(CLI::PositiveNumber);
+  t->add_flag("--lambda-report-only", to.lambda_report_only,
+              "SRISE: report lambda_min(Lambda) instead of requiring it positive");
+  t->add_option("--threads", to.threads, "Threads (default 0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  t->add_option("--out", to.out, "Output folder (default results/tune-<scenario>-<controller>)");
+  t->add_flag("--force", to.force, "Replace earlier results in the output folder");
+  return {m, g, t};
+}
+
+}  // namespace hyservo::cli

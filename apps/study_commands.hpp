@@ -1,0 +1,55 @@
+// The CLI's study commands: montecarlo, merge and tune (apps/study_commands.cpp).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hyservo::cli {
+
+constexpr int kExitOk = 0;
+constexpr int kExitRunFailed = 1;
+constexpr int kExitBadInput = 2;
+
+struct MonteCarloOptions {
+  std::string scenario;
+  std::optional<long> samples;
+  std::optional<std::uint64_t> seed;
+  std::string controllers;
+  std::string shard;
+  int threads = 0;
+  std::string out;
+  bool force = false;
+  bool quiet = false;
+};
+int montecarlo_command(const MonteCarloOptions& o);
+
+struct MergeOptions {
+  std::vector<std::string> partials;
+  std::string out;
+  bool force = false;
+};
+int merge_command(const MergeOptions& o);
+
+struct TuneOptions {
+  std::string scenario;
+  std::string controller;
+  std::string objective = "max";
+  long samples = 0;  ///< Monte Carlo samples to tune on besides the nominal plant
+  std::uint64_t seed = 1001;
+  int max_evaluations = 300;
+  double max_variation_per_u_sat = 20.0;
+  bool lambda_report_only = false;
+  int threads = 0;
+  std::string out;
+  bool force = false;
+};
+int tune_command(const TuneOptions& o);
+
+/// Adds the three subcommands to `app`; returns them in order (montecarlo, merge, tune).
+std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, MergeOptions& merge,
+                                          TuneOptions& tune);
+
+}  // namespace hyservo::cli
