@@ -1,0 +1,105 @@
+// The constrained gain tuner: gains by name, the tuned file, and the search itself.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "hyservo/theory.hpp"
+#include "hyservo/tune.hpp"
+
+using namespace hyservo;
+
+namespace {
+
+std::string text_of(const std::string& name) {
+  std::ifstream in(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/" + name + ".toml");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Scenario short_case1(double horizon_s = 2.0) {
+  return parse_scenario(text_of("consistent-case1"), "consistent-case1.toml",
+                        {{"simulation.horizon_s", std::to_string(horizon_s)}});
+}
+
+}  // namespace
+
+TEST(Tune, GainsAreReadAndWrittenAsInTheFile) {
+  const Scenario s = short_case1();
+  const GainSet g = tunable_gains(s, "srise");
+  ASSERT_EQ(g.names.size(), 7u);
+  EXPECT_EQ(g.names[3], "kr1");
+  EXPECT_DOUBLE_EQ(g.values[3], 20.0);  // as written, not as run (scaled by the volt-gain factor)
+  EXPECT_DOUBLE_EQ(s.srise->kr1, 20.0 * s.volt_gain_scale);
+  GainSet h = g;
+  h.values[3] = 40.0;
+  const Scenario t = with_gains(s, "srise", h);
+  EXPECT_DOUBLE_EQ(t.srise->kr1, 40.0 * s.volt_gain_scale);
+  EXPECT_EQ(tunable_gains(s, "pid").names,
+            (std::vector<std::string>{"kp", "ki", "tracking_time_s"}));
+  EXPECT_THROW(tunable_gains(parse_scenario(text_of("paper-case1"), "p"), "pid"), ScenarioError);
+}
+
+TEST(Tune, TunedFileKeepsCommentsAndReadsBackExactly) {
+  const std::string text = text_of("consistent-case1");
+  const Scenario s = parse_scenario(text, "c1");
+  GainSet g = tunable_gains(s, "rise");
+  g.values = {60.5, 110.25, 40.125, 21.0, 0.0625};
+  const std::string out = tuned_scenario_text(text, "c1", s, "rise", g, "two\nlines");
+  EXPECT_EQ(out.rfind("# two\n# lines\n", 0), 0u);
+  EXPECT_NE(out.find("name = \"consistent-case1-tuned\""), std::string::npos);
+  EXPECT_NE(out.find("k2 = 110.25"), std::string::npos);
+  EXPECT_NE(out.find("# [V/(m/s^2)]"), std::string::npos);  // the comment of rise.kr1 kept
+  const Scenario back = parse_scenario(out, "tuned");
+  EXPECT_EQ(tunable_gains(back, "rise").values, g.values);
+  EXPECT_EQ(back.srise->k2, s.srise->k2);  // other controllers untouched
+  // A key the file lacks is added to its table.
+  Scenario p = s;
+  p.pid->kd = 1.0;
+  GainSet pg = tunable_gains(p, "pid");
+  const std::string with_kd = tuned_scenario_text(text, "c1", p, "pid", pg, "x");
+  EXPECT_DOUBLE_EQ(parse_scenario(with_kd, "t").pid->kd, 1.0);
+}
+
+// The search improves the objective of the scenario's gains and every constraint holds at the
+// result; it is deterministic.
+TEST(Tune, ImprovesTheObjectiveWithinTheConstraints) {
+  const Scenario s = short_case1(4.0);
+  TuneSettings t;
+  t.controller = "pid";
+  t.max_evaluations = 60;
+  const TuneResult a = tune(s, t);
+  ASSERT_TRUE(a.found_feasible);
+  EXPECT_LE(a.evaluations, 60);
+  EXPECT_LT(a.after_evaluation.objective_mm, 0.5 * a.before_evaluation.objective_mm);
+  EXPECT_LE(a.after_evaluation.max_abs_u_cmd_V, s.simulation.u_sat_V);
+  EXPECT_LE(a.after_evaluation.max_u_cmd_variation_V_per_s, t.max_variation_V_per_s);
+  // Judged again from scratch, the reported point gives the reported numbers.
+  const TuneEvaluation again = evaluate_gains(s, t, a.after);
+  EXPECT_EQ(again.objective_mm, a.after_evaluation.objective_mm);
+  const TuneResult b = tune(s, t);
+  EXPECT_EQ(a.after.values, b.after.values);
+
+  // A chattering bound below what any tracking command needs leaves nothing feasible, and the
+  // tuner says so rather than returning an infeasible point as tuned.
+  t.max_variation_V_per_s = 1e-6;
+  t.max_evaluations = 20;
+  const TuneResult c = tune(s, t);
+  EXPECT_FALSE(c.found_feasible);
+  EXPECT_FALSE(c.after_evaluation.no_chattering);
+}
+
+// For SRISE, Λ of (20) is a constraint: the evaluation reports λ_min from theory.hpp.
+TEST(Tune, SriseEvaluationCarriesLambdaMin) {
+  const Scenario s = short_case1();
+  TuneSettings t;
+  t.controller = "srise";
+  const TuneEvaluation e = evaluate_gains(s, t, tunable_gains(s, "srise"));
+  ASSERT_TRUE(e.lambda_min);
+  EXPECT_DOUBLE_EQ(*e.lambda_min, lambda_20(nominal_theta(s), *s.srise).lambda_min);
+  EXPECT_LT(*e.lambda_min, 0.0);  // the paper's gains: not PD (docs/theory.md)
+  EXPECT_FALSE(e.feasible());
+  t.require_lambda_pd = false;
+  EXPECT_TRUE(evaluate_gains(s, t, tunable_gains(s, "srise")).lambda_ok);
+}
