@@ -115,6 +115,45 @@ expect_exit 2 "batch with a bad grid value" "$bin" batch --grid plant.mass_kg=-3
 check "batch names the variant and key" grep -q "variant 0: .*plant.mass_kg = -3: out of range" "$tmp/out"
 expect_exit 2 "batch with a malformed grid" "$bin" batch --grid plant.mass_kg --out "$tmp/b3.csv"
 
+# hyservo montecarlo / merge / run --sample: a short version of the robustness scenario.
+sed 's/^horizon_s = 20.0  *# "0-20 s"/horizon_s = 3.0 # shortened/' "$src/scenarios/robust-case1.toml" >"$tmp/robust.toml"
+check "short robust scenario written" grep -q "^horizon_s = 3.0 # shortened" "$tmp/robust.toml"
+expect_exit 0 "montecarlo" "$bin" montecarlo "$tmp/robust.toml" --samples 6 --seed 3 --threads 2 --out "$tmp/mc"
+check "montecarlo prints the table" grep -q "^srise  *6  *0" "$tmp/out"
+check "montecarlo writes montecarlo.json" grep -q '"replay_worst"' "$tmp/mc/montecarlo.json"
+check "samples.csv: header and 6 x 3 rows" test "$(wc -l <"$tmp/mc/samples.csv")" -eq 19
+for i in 1 2 3; do
+  expect_exit 0 "montecarlo shard $i/3" "$bin" montecarlo "$tmp/robust.toml" --samples 6 --seed 3 --threads 1 --shard $i/3 --out "$tmp/parts"
+done
+check "shards write partials" test -s "$tmp/parts/partial-2-of-3.json"
+expect_exit 0 "merge" "$bin" merge "$tmp/parts/partial-3-of-3.json" "$tmp/parts/partial-1-of-3.json" "$tmp/parts/partial-2-of-3.json" --out "$tmp/merged"
+check "merged montecarlo.json = one run's, bitwise" cmp -s "$tmp/mc/montecarlo.json" "$tmp/merged/montecarlo.json"
+check "merged samples.csv = one run's, bitwise" cmp -s "$tmp/mc/samples.csv" "$tmp/merged/samples.csv"
+expect_exit 2 "merge with a shard missing" "$bin" merge "$tmp/parts/partial-1-of-3.json" --out "$tmp/merged2"
+check "merge says a shard is missing" grep -q "a shard is missing" "$tmp/out"
+expect_exit 2 "merge refuses to overwrite" "$bin" merge "$tmp/parts/partial-1-of-3.json" "$tmp/parts/partial-2-of-3.json" "$tmp/parts/partial-3-of-3.json" --out "$tmp/merged"
+check "merge names the existing file" grep -q "montecarlo.json exists" "$tmp/out"
+expect_exit 0 "run --sample replays a sample" "$bin" run "$tmp/robust.toml" --sample 4 --seed 3 --no-series --quiet --out "$tmp/replay"
+check "replayed metrics equal the sample's row" /usr/bin/python3 -c "
+import csv, json, sys
+s = json.load(open('$tmp/replay/summary.json'))['controllers']
+rows = [r for r in csv.DictReader(open('$tmp/mc/samples.csv')) if r['sample'] == '4']
+sys.exit(0 if len(rows) == 3 and all(float(r['max_abs_error_m']) == s[r['controller']]['max_abs_error_m'] and float(r['max_abs_u_cmd_V']) == s[r['controller']]['max_abs_u_cmd_V'] for r in rows) else 1)"
+expect_exit 2 "montecarlo without [uncertainty]" "$bin" montecarlo "$src/scenarios/consistent-case1.toml" --out "$tmp/mc-none"
+check "montecarlo says what is missing" grep -q "no \[uncertainty\] table" "$tmp/out"
+expect_exit 2 "montecarlo with a bad shard" "$bin" montecarlo "$tmp/robust.toml" --shard 4/3 --out "$tmp/mc-bad"
+check "bad shard message" grep -q "expected I/N with 1 <= I <= N" "$tmp/out"
+expect_exit 2 "run --seed without --sample" "$bin" run "$tmp/robust.toml" --seed 3 --out "$tmp/r-bad"
+
+# hyservo tune: a short PID search writes a tuned scenario that runs.
+sed 's/^horizon_s = 20.0  *# "0-20 s"/horizon_s = 3.0 # shortened/' "$src/scenarios/consistent-case1.toml" >"$tmp/short.toml"
+expect_exit 0 "tune pid" "$bin" tune "$tmp/short.toml" --controller pid --max-evals 30 --out "$tmp/tune"
+check "tune prints the before/after table" grep -q "^objective mm" "$tmp/out"
+check "tune writes tune.json" grep -q '"found_feasible": true' "$tmp/tune/tune.json"
+expect_exit 0 "the tuned scenario runs" "$bin" run "$tmp/tune/consistent-case1-tuned.toml" --controller pid --no-series --quiet --out "$tmp/tuned-run"
+expect_exit 2 "tune an undefined controller" "$bin" tune "$src/scenarios/paper-case1.toml" --controller pid --out "$tmp/tune-bad"
+check "tune names the controller" grep -q "'pid' is not defined" "$tmp/out"
+
 # Bad input: exit 2 and a message that names the problem.
 sed 's/^mass_kg = 30.0/mass_kgs = 30.0/' "$src/scenarios/consistent-case1.toml" >"$tmp/bad-key.toml"
 expect_exit 2 "unknown key" "$bin" run "$tmp/bad-key.toml" --out "$tmp/bad"
