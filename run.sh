@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job: install what is missing, build, run the paper's Case 1 and Case 2 as printed and
 # in the consistent reading (and the consistent Case 1 on the orifice-valve plant), for SRISE and
-# RISE; check the paper's conditions; render the figures and one HTML report. Everything goes to
-# results/; a comparison table goes to stdout.
+# RISE (and PID); check the paper's conditions; run the robustness study (Monte Carlo, tuning);
+# render the figures and one HTML report. Everything goes to results/; a comparison table goes to
+# stdout.
 set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/common.sh
@@ -19,6 +20,8 @@ for s in "${scenarios[@]}"; do
   "$bin" check "scenarios/$s.toml" --json >"results/$s/.check.json.tmp"
   mv "results/$s/.check.json.tmp" "results/$s/check.json"
 done
+echo "== robustness: Monte Carlo over Omega_theta with sensor noise, tuned gains (docs/robustness.md)"
+scripts/robustness-study.sh "$bin" results/robustness || status=$?
 echo "== hyservo plot; hyservo report"
 "$bin" plot "${scenarios[@]/#/results/}"
 "$bin" report results
@@ -26,5 +29,6 @@ echo
 echo "== comparison (errors in mm; results/<scenario>/summary.json has every number)"
 "$bin" table "${scenarios[@]/#/results/}"
 echo
-echo "open results/report.html for the figures and the verdict on each of the paper's claims"
+echo "open results/report.html for the figures and the verdict on each of the paper's claims,"
+echo "and results/robustness/comparison.png for the robustness study"
 exit "$status"

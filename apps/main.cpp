@@ -617,10 +617,16 @@ int main(int argc, char** argv) {
   batch->add_option("--out", bo.out, "Output CSV (default results/batch-<scenario>.csv)");
 
   std::vector<std::string> plot_dirs;
+  std::string plot_compare;
   CLI::App* plot = app.add_subcommand(
-      "plot", "Render the figures of finished runs from their CSV files (into DIR/figures/)");
-  plot->add_option("results", plot_dirs, "Results folders (each with summary.json and CSVs)")
+      "plot",
+      "Render the figures of finished runs or Monte Carlo studies from their files (into "
+      "DIR/figures/)");
+  plot->add_option("results", plot_dirs,
+                   "Results folders (summary.json and CSVs, or montecarlo.json and samples.csv)")
       ->required();
+  plot->add_option("--compare", plot_compare,
+                   "Also draw one figure comparing the Monte Carlo studies: STEM.png and STEM.svg");
 
   std::string report_root = "results", report_out;
   CLI::App* report = app.add_subcommand(
@@ -649,7 +655,12 @@ int main(int argc, char** argv) {
     if (*study[0]) return hyservo::cli::montecarlo_command(mco);
     if (*study[1]) return hyservo::cli::merge_command(mgo);
     if (*study[2]) return hyservo::cli::tune_command(tno);
-    if (*plot) return report_tool("plot", plot_dirs);
+    if (*plot) {
+      std::vector<std::string> a;
+      if (!plot_compare.empty()) a = {"--compare", plot_compare};
+      a.insert(a.end(), plot_dirs.begin(), plot_dirs.end());
+      return report_tool("plot", a);
+    }
     if (*report) {
       std::vector<std::string> a = {report_root};
       if (!report_out.empty()) a.push_back(report_out);

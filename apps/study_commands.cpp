@@ -261,7 +261,9 @@ int tune_command(const TuneOptions& o) {
   }
   const fs::path dir = o.out.empty() ? fs::path("results") / ("tune-" + s.name + "-" + o.controller)
                                      : fs::path(o.out);
-  const fs::path tuned_file = s.name + "-tuned.toml";
+  const bool already_tuned =
+      s.name.size() >= 6 && s.name.compare(s.name.size() - 6, 6, "-tuned") == 0;
+  const fs::path tuned_file = (already_tuned ? s.name : s.name + "-tuned") + ".toml";
   if (!prepare_output("tune", dir, {tuned_file, "tune.json"}, o.force)) return kExitBadInput;
 
   const auto start = std::chrono::steady_clock::now();

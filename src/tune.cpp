@@ -351,14 +351,20 @@ std::string tuned_scenario_text(const std::string& text, const std::string& sour
     return trim(t.substr(0, eq));
   };
   // Replaces the value of `key = value  # comment`, keeping the comment and the alignment.
-  auto set_value = [&](std::string& line, const std::string& value) {
+  // With `note`, the comment says the value was tuned and what it was.
+  auto set_value = [&](std::string& line, const std::string& value, bool note) {
     const auto eq = line.find('=');
     const auto hash = line.find('#', eq);
+    const std::string old_value =
+        trim(line.substr(eq + 1, hash == std::string::npos ? std::string::npos : hash - eq - 1));
+    std::string remark = hash == std::string::npos ? std::string() : trim(line.substr(hash + 1));
+    if (note) remark = "tuned, was " + old_value + (remark.empty() ? "" : "; " + remark);
     std::string head = line.substr(0, eq + 1) + " " + value;
-    if (hash != std::string::npos) {
-      const std::size_t width = std::max<std::size_t>(hash, head.size() + 1);
+    if (!remark.empty()) {
+      const std::size_t width =
+          std::max<std::size_t>(hash == std::string::npos ? 40 : hash, head.size() + 1);
       head.resize(width, ' ');
-      head += line.substr(hash);
+      head += "# " + remark;
     }
     line = head;
   };
@@ -381,7 +387,7 @@ std::string tuned_scenario_text(const std::string& text, const std::string& sour
     bool done = false;
     for (std::size_t i = begin + 1; i < end && !done; ++i) {
       if (key_of(lines[i]) == gains.names[g]) {
-        set_value(lines[i], value);
+        set_value(lines[i], value, true);
         done = true;
       }
     }
@@ -393,7 +399,8 @@ std::string tuned_scenario_text(const std::string& text, const std::string& sour
   }
   for (std::string& line : lines) {
     if (key_of(line) == "name") {
-      set_value(line, "\"" + s.name + "-tuned\"");
+      const bool already = s.name.size() >= 6 && s.name.compare(s.name.size() - 6, 6, "-tuned") == 0;
+      set_value(line, "\"" + (already ? s.name : s.name + "-tuned") + "\"", false);
       break;
     }
   }

@@ -50,7 +50,8 @@ TEST(Tune, TunedFileKeepsCommentsAndReadsBackExactly) {
   EXPECT_EQ(out.rfind("# two\n# lines\n", 0), 0u);
   EXPECT_NE(out.find("name = \"consistent-case1-tuned\""), std::string::npos);
   EXPECT_NE(out.find("k2 = 110.25"), std::string::npos);
-  EXPECT_NE(out.find("# [V/(m/s^2)]"), std::string::npos);  // the comment of rise.kr1 kept
+  // The comment of rise.kr1 kept, and saying what the value was.
+  EXPECT_NE(out.find("# tuned, was 20.0; [V/(m/s^2)]"), std::string::npos);
   const Scenario back = parse_scenario(out, "tuned");
   EXPECT_EQ(tunable_gains(back, "rise").values, g.values);
   EXPECT_EQ(back.srise->k2, s.srise->k2);  // other controllers untouched

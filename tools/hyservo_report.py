@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Figures and the HTML report of hyservo runs, made from the files the simulator wrote.
 
-    hyservo_report.py plot RESULTS_DIR           figures of one run (its CSV files and summary.json)
+    hyservo_report.py plot RESULTS_DIR...        figures of runs (CSV files and summary.json) or of
+                                                 Monte Carlo studies (montecarlo.json, samples.csv)
+    hyservo_report.py plot --compare STEM DIR... also one figure comparing the studies, STEM.png/.svg
     hyservo_report.py report RESULTS_ROOT OUT    one self-contained HTML page for every run under ROOT
 
 Usually called through `hyservo plot` and `hyservo report`. Needs matplotlib (Debian:
@@ -450,10 +452,129 @@ def report(root, out_path):
     print("wrote %s (%d scenarios)" % (out_path, len(runs)))
 
 
+# ---------------------------------------------------------------------------- Monte Carlo studies
+
+
+def load_study(study_dir):
+    with open(os.path.join(study_dir, "montecarlo.json")) as f:
+        study = json.load(f)
+    rows = {}
+    with open(os.path.join(study_dir, "samples.csv"), newline="") as f:
+        for r in csv.DictReader(f):
+            rows.setdefault(r["controller"], []).append(r)
+    return study, rows
+
+
+def column(rows, name, scale=1.0):
+    return np.array([float(r[name]) * scale for r in rows if r[name] != "" and r["completed"] == "1"])
+
+
+def ecdf(ax, values, **kw):
+    v = np.sort(values)
+    ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post", **kw)
+
+
+def plot_study(study_dir):
+    study, rows = load_study(study_dir)
+    out_dir = os.path.join(study_dir, "figures")
+    os.makedirs(out_dir, exist_ok=True)
+    head = study["study"]
+    u_sat = head["u_sat_V"]
+    n = head["samples"]
+    title = "%s: %d samples, seed %d" % (head["scenario"], n, head["seed"])
+
+    fig, axes = plt.subplots(1, 2, figsize=(FIG_WIDTH_IN, 3.4))
+    for name, r in rows.items():
+        st = style(name)
+        ecdf(axes[0], column(r, "max_abs_error_m", 1e3), color=st["color"], ls=st["ls"],
+             label=st["label"])
+        ecdf(axes[1], column(r, "max_abs_u_cmd_V"), color=st["color"], ls=st["ls"], label=st["label"])
+    axes[0].set_xscale("log")
+    finish_axes(axes[0], "share of samples", "max |z1| over the run [mm] (log)")
+    axes[1].axvline(u_sat, color="k", lw=1.2, label="u_sat")
+    finish_axes(axes[1], "share of samples", "max |u_cmd| over the run [V]")
+    axes[0].legend(loc="lower right", fontsize=8)
+    axes[1].legend(loc="lower right", fontsize=8)
+    fig.suptitle(title + ": distributions (empirical CDF)", fontsize=10)
+    fig.tight_layout()
+    save(fig, out_dir, "mc_distributions")
+
+    # Where each controller loses: the error against the disturbance's peak rate, which scales as
+    # amplitude x frequency, and against the true/nominal valve gain.
+    fig, axes = plt.subplots(1, 2, figsize=(FIG_WIDTH_IN, 3.4), sharey=True)
+    nominal_kg = head["nominal"]["flow_gain_m3_per_s_V"]
+    for name, r in rows.items():
+        st = style(name)
+        done = [x for x in r if x["completed"] == "1"]
+        e = np.array([float(x["max_abs_error_m"]) * 1e3 for x in done])
+        rate = np.array([float(x["amplitude_scale"]) * float(x["frequency_scale"]) for x in done])
+        axes[0].scatter(rate, e, s=8, color=st["color"], label=st["label"], alpha=0.7)
+        if done and "flow_gain_m3_per_s_V" in done[0]:
+            kg = np.array([float(x["flow_gain_m3_per_s_V"]) / nominal_kg for x in done])
+            axes[1].scatter(kg, e, s=8, color=st["color"], label=st["label"], alpha=0.7)
+    axes[0].set_yscale("log")
+    finish_axes(axes[0], "max |z1| [mm] (log)", "disturbance amplitude x frequency factor")
+    finish_axes(axes[1], "", "true k_g / nominal k_g")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title + ": error against the drawn disturbance and valve gain", fontsize=10)
+    fig.tight_layout()
+    save(fig, out_dir, "mc_sensitivity")
+    print("wrote figures of %s to %s" % (title, out_dir))
+
+
+def plot_comparison(stem, study_dirs):
+    """Box plots of max |z1| and max |u_cmd| for every (study, controller)."""
+    labels, errors, inputs, colors = [], [], [], []
+    u_sat = None
+    for d in study_dirs:
+        study, rows = load_study(d)
+        u_sat = study["study"]["u_sat_V"]
+        for name, r in rows.items():
+            labels.append("%s\n%s" % (style(name)["label"], study["study"]["scenario"]))
+            errors.append(column(r, "max_abs_error_m", 1e3))
+            inputs.append(column(r, "max_abs_u_cmd_V"))
+            colors.append(style(name)["color"])
+    fig, axes = plt.subplots(2, 1, figsize=(FIG_WIDTH_IN, 6.0), sharex=True)
+    for ax, data in ((axes[0], errors), (axes[1], inputs)):
+        b = ax.boxplot(data, whis=(5, 95), showfliers=True, patch_artist=True,
+                       flierprops={"markersize": 3})
+        for patch, c in zip(b["boxes"], colors):
+            patch.set_facecolor(c)
+            patch.set_alpha(0.35)
+    axes[0].set_yscale("log")
+    finish_axes(axes[0], "max |z1| [mm] (log)")
+    axes[1].axhline(u_sat, color="k", lw=1.2)
+    axes[1].text(0.6, u_sat, " u_sat", va="bottom", fontsize=8)
+    finish_axes(axes[1], "max |u_cmd| [V]")
+    axes[1].set_xticks(range(1, len(labels) + 1))
+    axes[1].set_xticklabels(labels, fontsize=7)
+    fig.suptitle("Monte Carlo comparison (box: quartiles, whiskers: 5th-95th percentile)",
+                 fontsize=10)
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(os.path.abspath(stem)), exist_ok=True)
+    fig.savefig(stem + ".png", dpi=FIG_DPI)
+    fig.savefig(stem + ".svg")
+    plt.close(fig)
+    print("wrote %s.png and %s.svg" % (stem, stem))
+
+
 def main(argv):
     if len(argv) >= 2 and argv[0] == "plot":
-        for d in argv[1:]:
-            plot_run(d)
+        dirs, compare = argv[1:], None
+        if dirs[0] == "--compare":
+            if len(dirs) < 3:
+                die("plot --compare STEM needs study folders", 2)
+            compare, dirs = dirs[1], dirs[2:]
+        for d in dirs:
+            if os.path.isfile(os.path.join(d, "montecarlo.json")):
+                plot_study(d)
+            else:
+                plot_run(d)
+        if compare:
+            studies = [d for d in dirs if os.path.isfile(os.path.join(d, "montecarlo.json"))]
+            if not studies:
+                die("plot --compare: none of the folders holds a montecarlo.json", 2)
+            plot_comparison(compare, studies)
         return 0
     if len(argv) in (2, 3) and argv[0] == "report":
         report(argv[1], argv[2] if len(argv) == 3 else os.path.join(argv[1], "report.html"))
