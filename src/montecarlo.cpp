@@ -341,8 +341,11 @@ json montecarlo_json(const MonteCarloRows& rows, const std::vector<ControllerSum
     const auto worst = std::find_if(cs.metrics.begin(), cs.metrics.end(),
                                     [](const auto& d) { return d.metric == "max_abs_error_m"; });
     if (worst != cs.metrics.end()) {
-      c["replay_worst"] = "hyservo run " + source + " --controller " + cs.controller +
-                          " --sample " + std::to_string(worst->worst_sample) + " --seed " + seed;
+      std::string replay = "hyservo run ";
+      replay.append(source).append(" --controller ").append(cs.controller);
+      replay.append(" --sample ").append(std::to_string(worst->worst_sample));
+      replay.append(" --seed ").append(seed);
+      c["replay_worst"] = replay;
     }
     j["controllers"][cs.controller] = c;
   }

@@ -333,8 +333,9 @@ double plant_value(const PlantParameters& p, std::string_view key) {
 // [lo, hi] with lo <= hi, both in `range`.
 Interval read_interval(Reader& r, std::string_view key, const Range& range) {
   const toml::node* n = r.node(key);
-  const toml::array* a = n ? n->as_array() : nullptr;
   const std::string expected = ": expected [low, high] with low <= high, each " + range.describe();
+  if (!n) r.fail_missing(key, expected);
+  const toml::array* a = n->as_array();
   if (!a || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number()) {
     r.fail_at(n->source(), key, " = " + describe(*n) + expected);
   }

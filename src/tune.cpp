@@ -165,7 +165,7 @@ GainSet tunable_gains(const Scenario& s, const std::string& controller) {
   } else if (controller == "pid" && s.pid) {
     g.names = {"kp"};
     if (s.pid->ki > 0) g.names.insert(g.names.end(), {"ki", "tracking_time_s"});
-    if (s.pid->kd > 0) g.names.push_back("kd");
+    if (s.pid->kd > 0) g.names.emplace_back("kd");
   } else {
     (void)make_controller(s, controller);  // throws: not defined in this scenario
     throw std::invalid_argument("tune: no tunable gains for controller '" + controller + "'");
@@ -291,6 +291,7 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
     }
   };
   std::vector<Context> contexts;
+  contexts.reserve(5);
   for (int w = 0; w < 5; ++w) {
     contexts.push_back(
         Context{&evaluate, w, u_sat, settings.max_variation_V_per_s, settings.require_lambda_pd});
@@ -399,7 +400,8 @@ std::string tuned_scenario_text(const std::string& text, const std::string& sour
   }
   for (std::string& line : lines) {
     if (key_of(line) == "name") {
-      const bool already = s.name.size() >= 6 && s.name.compare(s.name.size() - 6, 6, "-tuned") == 0;
+      const bool already =
+          s.name.size() >= 6 && s.name.compare(s.name.size() - 6, 6, "-tuned") == 0;
       set_value(line, "\"" + (already ? s.name : s.name + "-tuned") + "\"", false);
       break;
     }
