@@ -226,26 +226,55 @@ TEST(MonteCarlo, UncertaintyAndSensorTablesAreCheckedWithFileLineAndRange) {
   EXPECT_LE(m, 35.0);
 }
 
+namespace {
+// Passes the SRISE command through and keeps what the controller was given each period.
+class MeasurementSpy final : public Controller {
+ public:
+  explicit MeasurementSpy(std::unique_ptr<Controller> inner) : inner_(std::move(inner)) {}
+  const char* name() const noexcept override { return "spy"; }
+  void reset() noexcept override { inner_->reset(); }
+  double step(const Measurement& y, const ReferenceSample& r) noexcept override {
+    seen.push_back(y);  // a test double: allocation is fine here
+    return inner_->step(y, r);
+  }
+  std::span<const char* const> internal_names() const noexcept override { return {}; }
+  double internal(std::size_t) const noexcept override { return 0.0; }
+  std::vector<Measurement> seen;
+
+ private:
+  std::unique_ptr<Controller> inner_;
+};
+
+struct Sensed {
+  PeriodRecord record;
+  Measurement measured;
+};
+}  // namespace
+
 // The sensor model of SimulationConfig: encoder quantisation, white noise of the given standard
 // deviation, reproducible from the seed; ideal sensors give the exact state.
 TEST(Sensors, QuantisationNoiseAndSeed) {
   Scenario s = parse_scenario(text_of("consistent-case1"), "c1", {{"simulation.horizon_s", "4.0"}});
   const PlantModel plant = make_plant(s);
   const auto& lin = std::get<LinearValvePlant>(plant);
-  auto run = [&](const SensorModel& m, std::vector<PeriodRecord>& out) {
+  auto run = [&](const SensorModel& m, std::vector<Sensed>& out) {
     SimulationConfig cfg = s.simulation;
     cfg.sensors = m;
-    auto c = make_controller(s, "srise");
-    ClosedLoop<LinearValvePlant> loop(lin, s.nominal_parameters, *c, s.trajectory, s.disturbance,
+    MeasurementSpy c(make_controller(s, "srise"));
+    ClosedLoop<LinearValvePlant> loop(lin, s.nominal_parameters, c, s.trajectory, s.disturbance,
                                       cfg);
     out.clear();
-    for (long k = 0; k <= loop.periods(); ++k) out.push_back(loop.step());
+    for (long k = 0; k <= loop.periods(); ++k) {
+      const PeriodRecord r = loop.step();
+      out.push_back(Sensed{r, c.seen.back()});
+    }
   };
-  std::vector<PeriodRecord> ideal, quantised, noisy, again;
+  std::vector<Sensed> ideal, quantised, noisy, again;
   run(SensorModel{}, ideal);
   for (const auto& r : ideal) {
-    EXPECT_EQ(r.measured.x1_m, r.state.y_m);
-    EXPECT_EQ(r.measured.x2_m_per_s, r.state.v_m_per_s);
+    EXPECT_EQ(r.measured.x1_m, r.record.state.y_m);
+    EXPECT_EQ(r.measured.x2_m_per_s, r.record.state.v_m_per_s);
+    EXPECT_EQ(r.measured.x3_m_per_s2, r.record.x3_m_per_s2);
   }
   SensorModel q;
   q.position_resolution_m = 1e-5;
@@ -253,7 +282,7 @@ TEST(Sensors, QuantisationNoiseAndSeed) {
   for (const auto& r : quantised) {
     const double counts = r.measured.x1_m / 1e-5;
     EXPECT_NEAR(counts, std::round(counts), 1e-6);
-    EXPECT_LE(std::fabs(r.measured.x1_m - r.state.y_m), 0.5e-5 * (1 + 1e-9));
+    EXPECT_LE(std::fabs(r.measured.x1_m - r.record.state.y_m), 0.5e-5 * (1 + 1e-9));
   }
   SensorModel n;
   n.acceleration_noise_m_per_s2 = 0.3;
@@ -264,9 +293,11 @@ TEST(Sensors, QuantisationNoiseAndSeed) {
   double s3 = 0, s2 = 0, m3 = 0;
   for (std::size_t k = 0; k < noisy.size(); ++k) {
     EXPECT_EQ(noisy[k].measured.x3_m_per_s2, again[k].measured.x3_m_per_s2);  // same seed
-    const double e3 = noisy[k].measured.x3_m_per_s2 -
-                      load_acceleration(s.true_parameters, noisy[k].state, noisy[k].f_N);
-    const double e2 = noisy[k].measured.x2_m_per_s - noisy[k].state.v_m_per_s;
+    const PeriodRecord& r = noisy[k].record;
+    EXPECT_EQ(r.x3_m_per_s2, noisy[k].measured.x3_m_per_s2);  // the record keeps the measured x3
+    const double e3 =
+        noisy[k].measured.x3_m_per_s2 - load_acceleration(s.true_parameters, r.state, r.f_N);
+    const double e2 = noisy[k].measured.x2_m_per_s - r.state.v_m_per_s;
     m3 += e3;
     s3 += e3 * e3;
     s2 += e2 * e2;

@@ -184,7 +184,6 @@ struct PeriodRecord {
   double f_N = 0.0;
   PlantState state;          ///< at t_k
   double x3_m_per_s2 = 0.0;  ///< the acceleration the controller measured
-  Measurement measured;      ///< x1, x2, x3 as the controller got them (sensor model applied)
   double u_cmd_V = 0.0;
   double u_V = 0.0;
   Fault fault = Fault::none;  ///< fault at the end of this period (state is then at t_k)
@@ -284,19 +283,12 @@ class ClosedLoop {
     rec.x3_m_per_s2 = config_.acceleration == AccelerationMeasurement::true_state
                           ? load_acceleration(plant_.parameters(), x_, rec.f_N)
                           : load_acceleration(nominal_, x_, 0.0);
-    rec.measured = Measurement{x_.y_m, x_.v_m_per_s, rec.x3_m_per_s2};
+    Measurement measured{x_.y_m, x_.v_m_per_s, rec.x3_m_per_s2};
     if (!ideal_sensors_) {
-      const SensorModel& m = config_.sensors;
-      const double n1 = m.position_noise_m * normal_(rng_);
-      const double n2 = m.velocity_noise_m_per_s * normal_(rng_);
-      const double n3 = m.acceleration_noise_m_per_s2 * normal_(rng_);
-      const double q = m.position_resolution_m;
-      rec.measured.x1_m = q > 0.0 ? q * std::round((x_.y_m + n1) / q) : x_.y_m + n1;
-      rec.measured.x2_m_per_s += n2;
-      rec.measured.x3_m_per_s2 += n3;
-      rec.x3_m_per_s2 = rec.measured.x3_m_per_s2;
+      apply_sensors(measured);
+      rec.x3_m_per_s2 = measured.x3_m_per_s2;
     }
-    rec.u_cmd_V = controller_.step(rec.measured, rec.reference);
+    rec.u_cmd_V = controller_.step(measured, rec.reference);
     if (!std::isfinite(rec.u_cmd_V)) {
       rec.fault = Fault::command_not_finite;
       return rec;
@@ -349,6 +341,18 @@ class ClosedLoop {
   }
 
  private:
+  // Out of line: the noise generator's code kept out of the period's hot path.
+  [[gnu::noinline]] void apply_sensors(Measurement& m) noexcept {
+    const SensorModel& s = config_.sensors;
+    const double n1 = s.position_noise_m * normal_(rng_);
+    const double n2 = s.velocity_noise_m_per_s * normal_(rng_);
+    const double n3 = s.acceleration_noise_m_per_s2 * normal_(rng_);
+    const double q = s.position_resolution_m;
+    m.x1_m = q > 0.0 ? q * std::round((m.x1_m + n1) / q) : m.x1_m + n1;
+    m.x2_m_per_s += n2;
+    m.x3_m_per_s2 += n3;
+  }
+
   const Plant& plant_;
   const PlantParameters& nominal_;
   Controller& controller_;
