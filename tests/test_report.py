@@ -90,6 +90,39 @@ with tempfile.TemporaryDirectory() as tmp:
     code, out = run("plot", tmp)
     check("plot of a non-results folder exits 2: %d %s" % (code, out), code == 2)
 
+    # A Monte Carlo study: its figures, the comparison figure and its section in the report.
+    text = open(os.path.join(src, "scenarios", "robust-case1.toml")).read()
+    text = text.replace('horizon_s = 20.0                        # "0-20 s" [s]', "horizon_s = 3.0")
+    robust = os.path.join(tmp, "robust.toml")
+    open(robust, "w").write(text)
+    study = os.path.join(root, "robustness", "mc")
+    code, out = run("montecarlo", robust, "--samples", "4", "--out", study, "--quiet")
+    check("montecarlo exit 0: " + out, code == 0)
+    code, out = run("plot", study, "--compare", os.path.join(root, "robustness", "comparison"))
+    check("plot of a study exit 0: " + out, code == 0)
+    for stem in ("mc_distributions", "mc_sensitivity"):
+        png = os.path.join(study, "figures", stem + ".png")
+        check(stem + ".png exists", os.path.isfile(png))
+        if os.path.isfile(png):
+            width = struct.unpack(">I", open(png, "rb").read(24)[16:20])[0]
+            check(stem + ".png is 960 px wide, got %d" % width, width == 960)
+        check(stem + ".svg exists", os.path.isfile(os.path.join(study, "figures", stem + ".svg")))
+    check("comparison figure written",
+          os.path.isfile(os.path.join(root, "robustness", "comparison.png")) and
+          os.path.isfile(os.path.join(root, "robustness", "comparison.svg")))
+    code, out = run("report", root)
+    check("report with a study exit 0: " + out, code == 0)
+    page = open(os.path.join(root, "report.html")).read()
+    mc = json.load(open(os.path.join(study, "montecarlo.json")))
+    check("report has the Monte Carlo section", "Monte Carlo studies" in page)
+    check("report names the study", "robustness/mc" in page and mc["study"]["scenario"] in page)
+    worst = mc["controllers"]["srise"]["metrics"]["max_abs_error_m"]["worst_sample"]
+    check("report gives the worst sample", "#%d" % worst in page)
+    check("report inlines the study's figures and the comparison",
+          page.count("data:image/png;base64,") == len(figures) + 3)
+    code, out = run("plot", "--compare", os.path.join(tmp, "c"), run_dir)
+    check("--compare without a study exits 2: %d %s" % (code, out), code == 2)
+
 # The decimation keeps every bin's extremes.
 spec = importlib.util.spec_from_file_location("hr", os.path.join(src, "tools", "hyservo_report.py"))
 hr = importlib.util.module_from_spec(spec)

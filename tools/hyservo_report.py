@@ -390,6 +390,53 @@ code { font-size: 90%; }
 """
 
 
+def studies_section(root, out_path):
+    """The Monte Carlo studies under ROOT (ROOT/*/montecarlo.json, ROOT/*/*/montecarlo.json)."""
+    studies = []
+    for pattern_depth in (1, 2):
+        for dirpath, dirnames, files in os.walk(root):
+            depth = os.path.relpath(dirpath, root).count(os.sep) + 1
+            if dirpath != root and depth == pattern_depth and "montecarlo.json" in files:
+                studies.append(dirpath)
+    if not studies:
+        return ""
+    out = ("<h2 id='montecarlo'>Monte Carlo studies</h2><p>From <code>hyservo montecarlo</code>'s "
+           "montecarlo.json; docs/robustness.md discusses them. max |z1| in mm.</p>")
+    comparison = os.path.join(root, "robustness", "comparison.png")
+    if os.path.isfile(comparison):
+        out += "<h3>Comparison</h3>" + image_tag(comparison, "Monte Carlo comparison")
+    for d in sorted(studies):
+        with open(os.path.join(d, "montecarlo.json")) as f:
+            mc = json.load(f)
+        head = mc["study"]
+        rows = ""
+        for name in ordered(mc["controllers"]):
+            c = mc["controllers"][name]
+            m = c.get("metrics", {})
+            e = m.get("max_abs_error_m")
+            u = m.get("max_abs_u_cmd_V")
+            tv = m.get("u_cmd_variation_V_per_s")
+            cells = [str(c["samples"]), str(len(c["failed_samples"])),
+                     "%.1f %%" % (100 * c["exceeded_u_sat_share"])]
+            cells += (["%.4g" % (1e3 * e[k]) for k in ("mean", "p50", "p95", "max")] +
+                      ["#%d" % e["worst_sample"]]) if e else ["&ndash;"] * 5
+            cells += ["%.4g" % u["p95"], "%.4g" % u["max"]] if u else ["&ndash;"] * 2
+            cells += ["%.4g" % tv["p50"]] if tv else ["&ndash;"]
+            rows += "<tr><th>%s</th>%s</tr>" % (html.escape(style(name)["label"]),
+                                                "".join("<td>%s</td>" % x for x in cells))
+        rel = os.path.relpath(d, root)
+        out += ("<h3>%s <span class='small'>(<code>%s</code>: %d samples, seed %d)</span></h3>"
+                "<table><tr><th></th><th>samples</th><th>failed</th><th>|u_cmd| &gt; u_sat</th>"
+                "<th>mean</th><th>p50</th><th>p95</th><th>max</th><th>worst</th>"
+                "<th>max |u_cmd| p95 V</th><th>max V</th><th>TV(u_cmd) p50 V/s</th></tr>%s</table>" %
+                (html.escape(head["scenario"]), html.escape(rel), head["samples"], head["seed"], rows))
+        for stem in ("mc_distributions", "mc_sensitivity"):
+            png = os.path.join(d, "figures", stem + ".png")
+            if os.path.isfile(png):
+                out += image_tag(png, head["scenario"] + " " + stem)
+    return out
+
+
 def report(root, out_path):
     runs = []
     # The paper as printed first, then the rest, each alphabetically.
@@ -430,6 +477,7 @@ def report(root, out_path):
             (anchor, anchor, html.escape(summary.get("description", "")), claims_section(summary),
              metrics_section(summary), theory_section(check), parameters_section(summary),
              figs or "<p>No figures (run <code>hyservo plot</code>).</p>"))
+    sections += studies_section(root, out_path)
     head = "".join("<th>claim %s</th>" % html.escape(i) for i in (claim_ids or []))
     page = (
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>hyservo report</title>"
