@@ -193,6 +193,32 @@ TEST(MonteCarlo, RejectsWhatCannotRun) {
   EXPECT_THROW(rows_from_partial(nlohmann::json{{"format", "x"}}, "f.json"), std::invalid_argument);
 }
 
+// A sample whose run fails (the orifice plant leaves its pressure envelope on a low supply
+// pressure) is kept as failed with the reason: out of the distributions, listed by index.
+TEST(MonteCarlo, FailedSamplesAreListedNotHidden) {
+  std::string text = text_of("consistent-case1-orifice");
+  text += "\n[uncertainty.plant]\nsupply_pressure_Pa = [0.5e6, 2.5e6]\n";
+  const Scenario s = parse_scenario(text, "o.toml", {{"simulation.horizon_s", "12.0"}});
+  MonteCarloSettings m;
+  m.samples = 12;
+  m.controllers = {"srise"};
+  const MonteCarloRows rows = run_montecarlo(s, m);
+  const auto summary = summarize(rows);
+  std::size_t failed = 0;
+  for (const SampleRun& r : rows.runs) {
+    if (r.completed) continue;
+    ++failed;
+    EXPECT_NE(r.failure.find("Assumption 1"), std::string::npos) << r.failure;
+    // The envelope |P_L| < P_s - P_r: only low supply pressures fail.
+    EXPECT_LT(rows.draws[r.sample].truth.supply_pressure_Pa, 2.0e6);
+  }
+  ASSERT_GT(failed, 0u);
+  ASSERT_LT(failed, 12u);
+  EXPECT_EQ(summary[0].failed_samples.size(), failed);
+  EXPECT_EQ(summary[0].completed + failed, 12u);
+  EXPECT_EQ(summary[0].metrics.front().count, 12u - failed);
+}
+
 TEST(MonteCarlo, UncertaintyAndSensorTablesAreCheckedWithFileLineAndRange) {
   const std::string base = text_of("consistent-case1");
   EXPECT_NE(parse_error(base + "\n[uncertainty.plant]\nmass_kg = 1.5\n")
