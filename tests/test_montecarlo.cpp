@@ -10,22 +10,18 @@
 #include "hyservo/montecarlo.hpp"
 #include "hyservo/output.hpp"
 #include "hyservo/scenario.hpp"
+#include "scenario_files.hpp"
 
 using namespace hyservo;
 
 namespace {
 
-std::string text_of(const std::string& name) {
-  std::ifstream in(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/" + name + ".toml");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::scenario_text;
 
-// The robustness scenario, shortened to keep the suite fast (sanitizers run it too). The
-// disturbance window is moved into the horizon.
+// The robustness scenario, shortened to keep the suite fast (sanitizers run it too); the
+// disturbance window lies beyond the horizon: these tests are about draws and bookkeeping.
 Scenario robust(double horizon_s = 3.0) {
-  return parse_scenario(text_of("robust-case1"), "robust-case1.toml",
+  return parse_scenario(scenario_text("robust-case1"), "robust-case1.toml",
                         {{"simulation.horizon_s", std::to_string(horizon_s)}});
 }
 
@@ -196,7 +192,7 @@ TEST(MonteCarlo, RejectsWhatCannotRun) {
 // A sample whose run fails (the orifice plant leaves its pressure envelope on a low supply
 // pressure) is kept as failed with the reason: out of the distributions, listed by index.
 TEST(MonteCarlo, FailedSamplesAreListedNotHidden) {
-  std::string text = text_of("consistent-case1-orifice");
+  std::string text = scenario_text("consistent-case1-orifice");
   text += "\n[uncertainty.plant]\nsupply_pressure_Pa = [0.5e6, 2.5e6]\n";
   const Scenario s = parse_scenario(text, "o.toml", {{"simulation.horizon_s", "12.0"}});
   MonteCarloSettings m;
@@ -220,7 +216,7 @@ TEST(MonteCarlo, FailedSamplesAreListedNotHidden) {
 }
 
 TEST(MonteCarlo, UncertaintyAndSensorTablesAreCheckedWithFileLineAndRange) {
-  const std::string base = text_of("consistent-case1");
+  const std::string base = scenario_text("consistent-case1");
   EXPECT_NE(parse_error(base + "\n[uncertainty.plant]\nmass_kg = 1.5\n")
                 .find("uncertainty.plant.mass_kg = 1.5: out of range"),
             std::string::npos);
@@ -280,7 +276,8 @@ struct Sensed {
 // The sensor model of SimulationConfig: encoder quantisation, white noise of the given standard
 // deviation, reproducible from the seed; ideal sensors give the exact state.
 TEST(Sensors, QuantisationNoiseAndSeed) {
-  Scenario s = parse_scenario(text_of("consistent-case1"), "c1", {{"simulation.horizon_s", "4.0"}});
+  Scenario s =
+      parse_scenario(scenario_text("consistent-case1"), "c1", {{"simulation.horizon_s", "4.0"}});
   const PlantModel plant = make_plant(s);
   const auto& lin = std::get<LinearValvePlant>(plant);
   auto run = [&](const SensorModel& m, std::vector<Sensed>& out) {

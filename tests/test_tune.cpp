@@ -6,20 +6,16 @@
 
 #include "hyservo/theory.hpp"
 #include "hyservo/tune.hpp"
+#include "scenario_files.hpp"
 
 using namespace hyservo;
 
 namespace {
 
-std::string text_of(const std::string& name) {
-  std::ifstream in(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/" + name + ".toml");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::scenario_text;
 
 Scenario short_case1(double horizon_s = 2.0) {
-  return parse_scenario(text_of("consistent-case1"), "consistent-case1.toml",
+  return parse_scenario(scenario_text("consistent-case1"), "consistent-case1.toml",
                         {{"simulation.horizon_s", std::to_string(horizon_s)}});
 }
 
@@ -38,11 +34,12 @@ TEST(Tune, GainsAreReadAndWrittenAsInTheFile) {
   EXPECT_DOUBLE_EQ(t.srise->kr1, 40.0 * s.volt_gain_scale);
   EXPECT_EQ(tunable_gains(s, "pid").names,
             (std::vector<std::string>{"kp", "ki", "tracking_time_s"}));
-  EXPECT_THROW(tunable_gains(parse_scenario(text_of("paper-case1"), "p"), "pid"), ScenarioError);
+  EXPECT_THROW(tunable_gains(parse_scenario(scenario_text("paper-case1"), "p"), "pid"),
+               ScenarioError);
 }
 
 TEST(Tune, TunedFileKeepsCommentsAndReadsBackExactly) {
-  const std::string text = text_of("consistent-case1");
+  const std::string text = scenario_text("consistent-case1");
   const Scenario s = parse_scenario(text, "c1");
   GainSet g = tunable_gains(s, "rise");
   g.values = {60.5, 110.25, 40.125, 21.0, 0.0625};
