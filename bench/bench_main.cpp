@@ -237,6 +237,20 @@ void BM_BatchSpeedup(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchSpeedup)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
+// A Monte Carlo study as `hyservo montecarlo` runs it: robust-case1 (uncertain plant, disturbance
+// family, sensor noise), 100 samples x 3 controllers = 300 full 20 s runs, on 1 and 2 threads.
+void BM_BatchMonteCarlo(benchmark::State& state) {
+  const Scenario s =
+      load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/robust-case1.toml");
+  MonteCarloSettings m;
+  m.samples = 100;
+  m.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(run_montecarlo(s, m).runs.data());
+  state.counters["runs_per_s"] = benchmark::Counter(300.0 * static_cast<double>(state.iterations()),
+                                                    benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_BatchMonteCarlo)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();
