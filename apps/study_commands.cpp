@@ -264,7 +264,9 @@ int tune_command(const TuneOptions& o) {
   const bool already_tuned =
       s.name.size() >= 6 && s.name.compare(s.name.size() - 6, 6, "-tuned") == 0;
   const fs::path tuned_file = (already_tuned ? s.name : s.name + "-tuned") + ".toml";
-  if (!prepare_output("tune", dir, {tuned_file, "tune.json"}, o.force)) return kExitBadInput;
+  if (!prepare_output("tune", dir, {tuned_file, "tune.json", "tune.txt"}, o.force)) {
+    return kExitBadInput;
+  }
 
   const auto start = std::chrono::steady_clock::now();
   TuneResult r;
@@ -312,33 +314,35 @@ int tune_command(const TuneOptions& o) {
   j["found_feasible"] = r.found_feasible;
   j["wall_s"] = wall;
 
-  // The before/after table.
-  char buf[300];
-  std::printf("tuning %s on %s: %ld run(s) per evaluation, %d evaluations in %.1f s (%s)\n",
-              o.controller.c_str(), s.name.c_str(), r.tuning_runs, r.evaluations, wall,
-              r.stop_reason.c_str());
-  std::printf("%-16s %14s %14s\n", "gain", "before", "after");
-  for (std::size_t i = 0; i < r.before.names.size(); ++i) {
-    std::printf("%-16s %14.6g %14.6g\n", r.before.names[i].c_str(), r.before.values[i],
-                r.after.values[i]);
-  }
-  auto row = [&](const char* name, double a, double b) {
-    std::snprintf(buf, sizeof buf, "%-16s %14.6g %14.6g\n", name, a, b);
-    std::cout << buf;
+  // The before/after table: printed, and written to DIR/tune.txt.
+  std::string table;
+  char buf[400];
+  auto line = [&](const char* fmt, auto... args) {
+    std::snprintf(buf, sizeof buf, fmt, args...);
+    table += buf;
   };
+  line("tuning %s on %s: %ld run(s) per evaluation, %d evaluations in %.1f s (%s)\n",
+       o.controller.c_str(), s.name.c_str(), r.tuning_runs, r.evaluations, wall,
+       r.stop_reason.c_str());
+  line("%-16s %14s %14s\n", "gain", "before", "after");
+  for (std::size_t i = 0; i < r.before.names.size(); ++i) {
+    line("%-16s %14.6g %14.6g\n", r.before.names[i].c_str(), r.before.values[i], r.after.values[i]);
+  }
   const TuneEvaluation& b = r.before_evaluation;
   const TuneEvaluation& a = r.after_evaluation;
-  row("objective mm", b.objective_mm, a.objective_mm);
-  row("max|z1| mm", b.max_abs_error_mm, a.max_abs_error_mm);
-  row("mean rms z1 mm", b.mean_rms_error_mm, a.mean_rms_error_mm);
-  row("max|u_cmd| V", b.max_abs_u_cmd_V, a.max_abs_u_cmd_V);
-  row("TV(u_cmd) V/s", b.max_u_cmd_variation_V_per_s, a.max_u_cmd_variation_V_per_s);
-  if (b.lambda_min) row("lambda_min", *b.lambda_min, *a.lambda_min);
-  std::printf("%-16s %14s %14s\n", "feasible", b.feasible() ? "yes" : "no",
-              a.feasible() ? "yes" : "no");
+  line("%-16s %14.6g %14.6g\n", "objective mm", b.objective_mm, a.objective_mm);
+  line("%-16s %14.6g %14.6g\n", "max|z1| mm", b.max_abs_error_mm, a.max_abs_error_mm);
+  line("%-16s %14.6g %14.6g\n", "mean rms z1 mm", b.mean_rms_error_mm, a.mean_rms_error_mm);
+  line("%-16s %14.6g %14.6g\n", "max|u_cmd| V", b.max_abs_u_cmd_V, a.max_abs_u_cmd_V);
+  line("%-16s %14.6g %14.6g\n", "TV(u_cmd) V/s", b.max_u_cmd_variation_V_per_s,
+       a.max_u_cmd_variation_V_per_s);
+  if (b.lambda_min) line("%-16s %14.6g %14.6g\n", "lambda_min", *b.lambda_min, *a.lambda_min);
+  line("%-16s %14s %14s\n", "feasible", b.feasible() ? "yes" : "no", a.feasible() ? "yes" : "no");
+  std::cout << table;
 
   try {
     write_file_atomically(dir / "tune.json", j.dump(2) + "\n");
+    write_file_atomically(dir / "tune.txt", table);
     if (r.found_feasible) {
       std::ostringstream comment;
       comment << "Tuned by `hyservo tune " << o.scenario << " --controller " << o.controller
@@ -353,8 +357,8 @@ int tune_command(const TuneOptions& o) {
               << ". Only [controllers." << o.controller << "] and the name differ from the source.";
       write_file_atomically(dir / tuned_file, tuned_scenario_text(text, o.scenario, s, o.controller,
                                                                   r.after, comment.str()));
-      std::cout << "wrote " << (dir / tuned_file).string() << " and "
-                << (dir / "tune.json").string() << "\n";
+      std::cout << "wrote " << (dir / tuned_file).string() << ", " << (dir / "tune.json").string()
+                << " and tune.txt\n";
     } else {
       std::cout << "no gains met every constraint (the least infeasible are in "
                 << (dir / "tune.json").string() << "); no tuned scenario written\n";

@@ -191,10 +191,13 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
                                                {"frequency_scale", interval(fam.frequency_scale)},
                                                {"start_shift_s", interval(fam.start_shift_s)}};
   const SensorModel& sm = s.simulation.sensors;
-  rows.header["sensors"] = {{"position_resolution_m", sm.position_resolution_m},
-                            {"position_noise_m", sm.position_noise_m},
-                            {"velocity_noise_m_per_s", sm.velocity_noise_m_per_s},
-                            {"acceleration_noise_m_per_s2", sm.acceleration_noise_m_per_s2}};
+  rows.header["sensors"] = {
+      {"position_resolution_m", sm.position_resolution_m},
+      {"position_noise_m", sm.position_noise_m},
+      {"velocity_noise_m_per_s", sm.velocity_noise_m_per_s},
+      {"acceleration_noise_m_per_s2", sm.acceleration_noise_m_per_s2},
+      {"velocity_resolution_m_per_s", sm.velocity_resolution_m_per_s},
+      {"acceleration_resolution_m_per_s2", sm.acceleration_resolution_m_per_s2}};
   rows.header["nominal"] = plant_json(s.nominal_parameters);
 
   const auto [first, last] = shard_range(settings.shard, settings.samples);

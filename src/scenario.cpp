@@ -514,6 +514,10 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
     m.velocity_noise_m_per_s = r.number("velocity_noise_m_per_s", non_negative("m/s"), 0.0);
     m.acceleration_noise_m_per_s2 =
         r.number("acceleration_noise_m_per_s2", non_negative("m/s^2"), 0.0);
+    m.velocity_resolution_m_per_s =
+        r.number("velocity_resolution_m_per_s", non_negative("m/s"), 0.0);
+    m.acceleration_resolution_m_per_s2 =
+        r.number("acceleration_resolution_m_per_s2", non_negative("m/s^2"), 0.0);
     m.seed = static_cast<std::uint64_t>(r.integer64("seed", 0, kMaxSeed, 1));
     r.finish();
   }

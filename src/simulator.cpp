@@ -225,6 +225,8 @@ void SimulationConfig::validate() const {
   sensor("position_noise_m", sensors.position_noise_m);
   sensor("velocity_noise_m_per_s", sensors.velocity_noise_m_per_s);
   sensor("acceleration_noise_m_per_s2", sensors.acceleration_noise_m_per_s2);
+  sensor("velocity_resolution_m_per_s", sensors.velocity_resolution_m_per_s);
+  sensor("acceleration_resolution_m_per_s2", sensors.acceleration_resolution_m_per_s2);
 }
 
 const std::vector<double>& TimeSeries::signal(const std::string& name) const {

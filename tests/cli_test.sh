@@ -150,6 +150,7 @@ sed 's/^horizon_s = 20.0  *# "0-20 s"/horizon_s = 3.0 # shortened/' "$src/scenar
 expect_exit 0 "tune pid" "$bin" tune "$tmp/short.toml" --controller pid --max-evals 30 --out "$tmp/tune"
 check "tune prints the before/after table" grep -q "^objective mm" "$tmp/out"
 check "tune writes tune.json" grep -q '"found_feasible": true' "$tmp/tune/tune.json"
+check "tune writes the table to tune.txt" grep -q "^objective mm" "$tmp/tune/tune.txt"
 expect_exit 0 "the tuned scenario runs" "$bin" run "$tmp/tune/consistent-case1-tuned.toml" --controller pid --no-series --quiet --out "$tmp/tuned-run"
 expect_exit 2 "tune an undefined controller" "$bin" tune "$src/scenarios/paper-case1.toml" --controller pid --out "$tmp/tune-bad"
 check "tune names the controller" grep -q "'pid' is not defined" "$tmp/out"

@@ -307,6 +307,17 @@ TEST(Sensors, QuantisationNoiseAndSeed) {
     EXPECT_NEAR(counts, std::round(counts), 1e-6);
     EXPECT_LE(std::fabs(r.measured.x1_m - r.record.state.y_m), 0.5e-5 * (1 + 1e-9));
   }
+  SensorModel q23;  // x2 and x3 quantised to their resolutions
+  q23.velocity_resolution_m_per_s = 1e-3;
+  q23.acceleration_resolution_m_per_s2 = 0.05;
+  std::vector<Sensed> q2;
+  run(q23, q2);
+  for (const auto& r : q2) {
+    EXPECT_NEAR(r.measured.x2_m_per_s / 1e-3, std::round(r.measured.x2_m_per_s / 1e-3), 1e-6);
+    EXPECT_NEAR(r.measured.x3_m_per_s2 / 0.05, std::round(r.measured.x3_m_per_s2 / 0.05), 1e-6);
+    EXPECT_LE(std::fabs(r.measured.x2_m_per_s - r.record.state.v_m_per_s), 0.5e-3 * (1 + 1e-9));
+    EXPECT_EQ(r.measured.x1_m, r.record.state.y_m);
+  }
   SensorModel n;
   n.acceleration_noise_m_per_s2 = 0.3;
   n.velocity_noise_m_per_s = 2e-3;

@@ -38,7 +38,8 @@ int default_substeps(const PlantParameters& p, double period_s) noexcept;
 /// What the controller's sensors add to the true state (Remark 2 (i): x3 comes from a pressure
 /// measurement and is noisy). Per period, in this order: x1 = q·round((y + n1)/q) (an encoder of
 /// resolution q reading the position with white noise n1; q = 0 means no quantisation),
-/// x2 = ẏ + n2, x3 = (acceleration as configured) + n3, with n1, n2, n3 independent zero-mean
+/// x2 = Q2(ẏ + n2), x3 = Q3((acceleration as configured) + n3) with Q2, Q3 the same rounding to
+/// their resolutions (none by default), and n1, n2, n3 independent zero-mean
 /// Gaussians of the given standard deviations, drawn from std::mt19937_64 seeded with `seed` at
 /// the start of a run (so a run is reproducible, and the same seed gives every controller the
 /// same noise). The metrics use the true position.
@@ -47,10 +48,15 @@ struct SensorModel {
   double position_noise_m = 0.0;             ///< std of n1 [m]
   double velocity_noise_m_per_s = 0.0;       ///< std of n2 [m/s]
   double acceleration_noise_m_per_s2 = 0.0;  ///< std of n3 [m/s²]
+  /// Quantisation of x2 and x3 as of x1 (a velocity from an ADC, the pressure sensor's ADC step
+  /// times A/m for x3): applied after the noise; 0: none
+  double velocity_resolution_m_per_s = 0.0;
+  double acceleration_resolution_m_per_s2 = 0.0;
   std::uint64_t seed = 1;
   bool ideal() const noexcept {
     return position_resolution_m == 0.0 && position_noise_m == 0.0 &&
-           velocity_noise_m_per_s == 0.0 && acceleration_noise_m_per_s2 == 0.0;
+           velocity_noise_m_per_s == 0.0 && acceleration_noise_m_per_s2 == 0.0 &&
+           velocity_resolution_m_per_s == 0.0 && acceleration_resolution_m_per_s2 == 0.0;
   }
 };
 
@@ -347,10 +353,10 @@ class ClosedLoop {
     const double n1 = s.position_noise_m * normal_(rng_);
     const double n2 = s.velocity_noise_m_per_s * normal_(rng_);
     const double n3 = s.acceleration_noise_m_per_s2 * normal_(rng_);
-    const double q = s.position_resolution_m;
-    m.x1_m = q > 0.0 ? q * std::round((m.x1_m + n1) / q) : m.x1_m + n1;
-    m.x2_m_per_s += n2;
-    m.x3_m_per_s2 += n3;
+    auto quantise = [](double v, double q) { return q > 0.0 ? q * std::round(v / q) : v; };
+    m.x1_m = quantise(m.x1_m + n1, s.position_resolution_m);
+    m.x2_m_per_s = quantise(m.x2_m_per_s + n2, s.velocity_resolution_m_per_s);
+    m.x3_m_per_s2 = quantise(m.x3_m_per_s2 + n3, s.acceleration_resolution_m_per_s2);
   }
 
   const Plant& plant_;
