@@ -1,6 +1,5 @@
 #include "hyservo/batch.hpp"
 
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -123,27 +122,17 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
     }
   }
   std::vector<BatchRun> results(jobs.size());
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t j = next.fetch_add(1); j < jobs.size(); j = next.fetch_add(1)) {
-      const Scenario& s = scenarios[jobs[j].scenario];
-      SimulationConfig cfg = s.simulation;
-      cfg.record = false;
-      // Made by the thread that runs it: controllers of concurrent runs must not share cache
-      // lines (their states change every period).
-      const std::unique_ptr<Controller> controller = make_controller(s, *jobs[j].controller);
-      const SimulationResult r =
-          simulate(plants[jobs[j].scenario], s.nominal_parameters, *controller, s.trajectory,
-                   s.disturbance, cfg, jobs[j].inputs);
-      results[j] = BatchRun{jobs[j].scenario, r.controller, r.metrics, r.completed, r.failure};
-    }
-  };
-  unsigned n = static_cast<unsigned>(thread_count(threads));
-  n = std::min<unsigned>(n, static_cast<unsigned>(std::max<std::size_t>(jobs.size(), 1)));
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < n; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  parallel_for_each_index(jobs.size(), threads, [&](std::size_t j) {
+    const Scenario& s = scenarios[jobs[j].scenario];
+    SimulationConfig cfg = s.simulation;
+    cfg.record = false;
+    // Made by the thread that runs it: controllers of concurrent runs must not share cache
+    // lines (their states change every period).
+    const std::unique_ptr<Controller> controller = make_controller(s, *jobs[j].controller);
+    const SimulationResult r = simulate(plants[jobs[j].scenario], s.nominal_parameters, *controller,
+                                        s.trajectory, s.disturbance, cfg, jobs[j].inputs);
+    results[j] = BatchRun{jobs[j].scenario, r.controller, r.metrics, r.completed, r.failure};
+  });
   return results;
 }
 

@@ -1,7 +1,6 @@
 #include "hyservo/montecarlo.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -225,41 +224,32 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   }
 
   rows.runs.resize(rows.draws.size() * controllers.size());
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i = next.fetch_add(1); i < rows.draws.size(); i = next.fetch_add(1)) {
-      const Scenario sample = apply_draw(s, rows.draws[i]);
-      const int n = substeps_of(sample.true_parameters);
-      std::optional<PrecomputedInputs> own;
-      if (disturbance_varies) own = precompute_force(reference, sample.disturbance, n);
-      const PrecomputedInputs& inputs = own ? *own : shared_force.at(n);
-      SimulationConfig cfg = sample.simulation;
-      cfg.record = false;
-      for (std::size_t c = 0; c < controllers.size(); ++c) {
-        SampleRun& out = rows.runs[i * controllers.size() + c];
-        out.sample = rows.draws[i].index;
-        out.controller = controllers[c];
-        try {
-          const PlantModel plant = make_plant(sample);
-          const std::unique_ptr<Controller> ctrl = make_controller(sample, controllers[c]);
-          const SimulationResult r = simulate(plant, sample.nominal_parameters, *ctrl,
-                                              sample.trajectory, sample.disturbance, cfg, &inputs);
-          out.metrics = r.metrics;
-          out.completed = r.completed;
-          out.failure = r.failure;
-        } catch (const std::exception& e) {  // a drawn plant that is not physical
-          out.completed = false;
-          out.failure = e.what();
-        }
+  parallel_for_each_index(rows.draws.size(), threads, [&](std::size_t i) {
+    const Scenario sample = apply_draw(s, rows.draws[i]);
+    const int n = substeps_of(sample.true_parameters);
+    std::optional<PrecomputedInputs> own;
+    if (disturbance_varies) own = precompute_force(reference, sample.disturbance, n);
+    const PrecomputedInputs& inputs = own ? *own : shared_force.at(n);
+    SimulationConfig cfg = sample.simulation;
+    cfg.record = false;
+    for (std::size_t c = 0; c < controllers.size(); ++c) {
+      SampleRun& out = rows.runs[i * controllers.size() + c];
+      out.sample = rows.draws[i].index;
+      out.controller = controllers[c];
+      try {
+        const PlantModel plant = make_plant(sample);
+        const std::unique_ptr<Controller> ctrl = make_controller(sample, controllers[c]);
+        const SimulationResult r = simulate(plant, sample.nominal_parameters, *ctrl,
+                                            sample.trajectory, sample.disturbance, cfg, &inputs);
+        out.metrics = r.metrics;
+        out.completed = r.completed;
+        out.failure = r.failure;
+      } catch (const std::exception& e) {  // a drawn plant that is not physical
+        out.completed = false;
+        out.failure = e.what();
       }
     }
-  };
-  const unsigned n = static_cast<unsigned>(std::min<std::size_t>(
-      static_cast<std::size_t>(threads), std::max<std::size_t>(1, rows.draws.size())));
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < n; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  });
   return rows;
 }
 

@@ -3,7 +3,6 @@
 #include <nlopt.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -88,28 +87,20 @@ TuneEvaluation evaluate_on(const std::vector<Member>& set, const Scenario& base,
                            const TuneSettings& settings, const GainSet& gains) {
   std::vector<Metrics> metrics(set.size());
   std::vector<char> completed(set.size(), 0);
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i = next.fetch_add(1); i < set.size(); i = next.fetch_add(1)) {
-      const Scenario x = with_gains(set[i].scenario, settings.controller, gains);
-      SimulationConfig cfg = x.simulation;
-      cfg.record = false;
-      try {
-        const std::unique_ptr<Controller> c = make_controller(x, settings.controller);
-        const SimulationResult r = simulate(make_plant(x), x.nominal_parameters, *c, x.trajectory,
-                                            x.disturbance, cfg, &set[i].inputs);
-        metrics[i] = r.metrics;
-        completed[i] = r.completed ? 1 : 0;
-      } catch (const std::exception&) {
-        completed[i] = 0;
-      }
+  parallel_for_each_index(set.size(), settings.threads, [&](std::size_t i) {
+    const Scenario x = with_gains(set[i].scenario, settings.controller, gains);
+    SimulationConfig cfg = x.simulation;
+    cfg.record = false;
+    try {
+      const std::unique_ptr<Controller> c = make_controller(x, settings.controller);
+      const SimulationResult r = simulate(make_plant(x), x.nominal_parameters, *c, x.trajectory,
+                                          x.disturbance, cfg, &set[i].inputs);
+      metrics[i] = r.metrics;
+      completed[i] = r.completed ? 1 : 0;
+    } catch (const std::exception&) {
+      completed[i] = 0;
     }
-  };
-  const int n = std::min<int>(thread_count(settings.threads), static_cast<int>(set.size()));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < n; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  });
 
   TuneEvaluation e;
   double rms_sum = 0;

@@ -3,7 +3,10 @@
 // the same results whatever the thread count.
 #pragma once
 
+#include <algorithm>
+#include <atomic>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "hyservo/scenario.hpp"
@@ -13,6 +16,23 @@ namespace hyservo {
 
 /// `requested` threads, or every core when it is 0 or less (at least 1).
 int thread_count(int requested) noexcept;
+
+/// Calls job(i) once for every i in [0, count), on up to thread_count(threads) threads (the
+/// calling one among them), handing the indices out in order from one atomic counter. Jobs must
+/// write only their own slots; then the result does not depend on the thread count.
+template <class Job>
+void parallel_for_each_index(std::size_t count, int threads, Job job) {
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i = next.fetch_add(1); i < count; i = next.fetch_add(1)) job(i);
+  };
+  const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(thread_count(threads)),
+                                              std::max<std::size_t>(count, 1));
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < n; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+}
 
 /// One axis of a grid: a dotted scenario key and the TOML values it takes.
 struct GridAxis {
