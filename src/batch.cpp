@@ -20,8 +20,7 @@ std::string format_number(double v) {
 }
 
 int substeps_for(const Scenario& s) {
-  if (s.simulation.substeps > 0) return s.simulation.substeps;
-  return default_substeps(s.true_parameters, s.simulation.period_s);
+  return s.simulation.substeps_for(s.true_parameters);
 }
 
 // Runs with the same trajectory, disturbance and timing share their precomputed inputs.

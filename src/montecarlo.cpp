@@ -206,17 +206,14 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   // Shared by every sample: the reference table; force tables by substep count when the
   // disturbance does not vary (otherwise each sample builds its own force table).
   const int threads = thread_count(settings.threads);
-  auto substeps_of = [&](const PlantParameters& truth) {
-    return s.simulation.substeps > 0 ? s.simulation.substeps
-                                     : default_substeps(truth, s.simulation.period_s);
-  };
-  const PrecomputedInputs reference = precompute_inputs(s.trajectory, Disturbance{}, s.simulation,
-                                                        substeps_of(s.true_parameters), threads);
+  const PrecomputedInputs reference =
+      precompute_inputs(s.trajectory, Disturbance{}, s.simulation,
+                        s.simulation.substeps_for(s.true_parameters), threads);
   const bool disturbance_varies = !fam.empty() && !s.disturbance.components().empty();
   std::map<int, PrecomputedInputs> shared_force;
   if (!disturbance_varies) {
     for (const SampleDraw& d : rows.draws) {
-      const int n = substeps_of(d.truth);
+      const int n = s.simulation.substeps_for(d.truth);
       if (!shared_force.count(n)) {
         shared_force.emplace(n, precompute_force(reference, s.disturbance, n, threads));
       }
@@ -226,7 +223,7 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   rows.runs.resize(rows.draws.size() * controllers.size());
   parallel_for_each_index(rows.draws.size(), threads, [&](std::size_t i) {
     const Scenario sample = apply_draw(s, rows.draws[i]);
-    const int n = substeps_of(sample.true_parameters);
+    const int n = s.simulation.substeps_for(sample.true_parameters);
     std::optional<PrecomputedInputs> own;
     if (disturbance_varies) own = precompute_force(reference, sample.disturbance, n);
     const PrecomputedInputs& inputs = own ? *own : shared_force.at(n);

@@ -379,8 +379,7 @@ SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& n
   nominal.validate();
   return std::visit(
       [&](const auto& plant) {
-        const int n = config.substeps > 0 ? config.substeps
-                                          : default_substeps(plant.parameters(), config.period_s);
+        const int n = config.substeps_for(plant.parameters());
         const long periods = std::lround(config.horizon_s / config.period_s);
         if (pre && !pre->matches(config.period_s, periods, n)) {
           throw std::invalid_argument(

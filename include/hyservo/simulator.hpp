@@ -72,6 +72,10 @@ struct SimulationConfig {
   int record_every = 1;   ///< store every n-th period (the last one is always stored)
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
+  /// The substeps a run of the plant `truth` uses: `substeps`, or default_substeps() when 0.
+  int substeps_for(const PlantParameters& truth) const noexcept {
+    return substeps > 0 ? substeps : default_substeps(truth, period_s);
+  }
 };
 
 /// Named time series: `columns[i]` holds the samples of signal `names[i]`. Names carry SI units
@@ -218,7 +222,7 @@ struct PrecomputedInputs {
     return period_s == period_s_ && periods == periods_ && substeps == substeps_;
   }
 };
-/// `substeps` must be the run's (default_substeps() of the true plant when the config says 0).
+/// `substeps` must be the run's: config.substeps_for(the true plant).
 /// `threads` > 1 splits the reference table over that many threads (same table, bit for bit).
 PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturbance& disturbance,
                                     const SimulationConfig& config, int substeps, int threads = 1);
@@ -245,8 +249,7 @@ class ClosedLoop {
         disturbance_(disturbance),
         config_(config),
         pre_(pre),
-        substeps_(config.substeps > 0 ? config.substeps
-                                      : default_substeps(plant.parameters(), config.period_s)),
+        substeps_(config.substeps_for(plant.parameters())),
         h_(config.period_s / substeps_),
         periods_(std::lround(config.horizon_s / config.period_s)),
         support_(disturbance.support()),
