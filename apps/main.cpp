@@ -31,6 +31,7 @@ namespace {
 using hyservo::cli::kExitBadInput;
 using hyservo::cli::kExitOk;
 using hyservo::cli::kExitRunFailed;
+using hyservo::cli::split_list;
 
 std::string cell(const json& v, double scale, const char* format) {
   if (v.is_null()) return "-";
@@ -72,16 +73,6 @@ void print_table(const std::vector<json>& summaries, std::ostream& os) {
       os << line;
     }
   }
-}
-
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
 }
 
 struct RunOptions {
@@ -404,14 +395,10 @@ int batch_command(const BatchOptions& o) {
     text = std::string(hyservo::default_scenario_text());
     source = "<built-in consistent-case1>";
   } else {
-    std::ifstream in(o.scenario, std::ios::binary);
-    if (!in) {
+    if (!hyservo::cli::read_text(o.scenario, text)) {
       std::cerr << "hyservo batch: " << o.scenario << ": cannot open scenario file\n";
       return kExitBadInput;
     }
-    std::ostringstream buf;
-    buf << in.rdbuf();
-    text = buf.str();
     source = o.scenario;
   }
   std::vector<hyservo::GridAxis> axes;

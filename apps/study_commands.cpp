@@ -12,11 +12,6 @@
 #include "hyservo/hyservo.hpp"
 
 namespace hyservo::cli {
-namespace {
-
-namespace fs = std::filesystem;
-using nlohmann::json;
-
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
@@ -34,6 +29,11 @@ bool read_text(const std::string& path, std::string& text) {
   text = buf.str();
   return true;
 }
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
 
 // Refuses to replace an existing result file unless --force; creates the folder.
 bool prepare_output(const char* command, const fs::path& dir, const std::vector<fs::path>& files,
@@ -261,9 +261,7 @@ int tune_command(const TuneOptions& o) {
   }
   const fs::path dir = o.out.empty() ? fs::path("results") / ("tune-" + s.name + "-" + o.controller)
                                      : fs::path(o.out);
-  const bool already_tuned =
-      s.name.size() >= 6 && s.name.compare(s.name.size() - 6, 6, "-tuned") == 0;
-  const fs::path tuned_file = (already_tuned ? s.name : s.name + "-tuned") + ".toml";
+  const fs::path tuned_file = tuned_scenario_name(s.name) + ".toml";
   if (!prepare_output("tune", dir, {tuned_file, "tune.json", "tune.txt"}, o.force)) {
     return kExitBadInput;
   }

@@ -13,6 +13,11 @@ constexpr int kExitOk = 0;
 constexpr int kExitRunFailed = 1;
 constexpr int kExitBadInput = 2;
 
+/// "a,b,,c" → {"a", "b", "c"}: a comma-separated option, empty items dropped.
+std::vector<std::string> split_list(const std::string& s);
+/// The whole file at `path` into `text`; false when it cannot be opened.
+bool read_text(const std::string& path, std::string& text);
+
 struct MonteCarloOptions {
   std::string scenario;
   std::optional<long> samples;

@@ -322,6 +322,13 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   return result;
 }
 
+std::string tuned_scenario_name(const std::string& name) {
+  const std::string suffix = "-tuned";
+  const bool already = name.size() >= suffix.size() &&
+                       name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return already ? name : name + suffix;
+}
+
 std::string tuned_scenario_text(const std::string& text, const std::string& source,
                                 const Scenario& s, const std::string& controller,
                                 const GainSet& gains, const std::string& comment) {
@@ -388,9 +395,7 @@ std::string tuned_scenario_text(const std::string& text, const std::string& sour
   }
   for (std::string& line : lines) {
     if (key_of(line) == "name") {
-      const bool already =
-          s.name.size() >= 6 && s.name.compare(s.name.size() - 6, 6, "-tuned") == 0;
-      set_value(line, "\"" + (already ? s.name : s.name + "-tuned") + "\"", false);
+      set_value(line, "\"" + tuned_scenario_name(s.name) + "\"", false);
       break;
     }
   }

@@ -46,6 +46,9 @@ TEST(Tune, TunedFileKeepsCommentsAndReadsBackExactly) {
   const std::string out = tuned_scenario_text(text, "c1", s, "rise", g, "two\nlines");
   EXPECT_EQ(out.rfind("# two\n# lines\n", 0), 0u);
   EXPECT_NE(out.find("name = \"consistent-case1-tuned\""), std::string::npos);
+  // Tuning a tuned scenario keeps one suffix.
+  EXPECT_EQ(tuned_scenario_name("consistent-case1-tuned"), "consistent-case1-tuned");
+  EXPECT_EQ(tuned_scenario_name("tuned"), "tuned-tuned");
   EXPECT_NE(out.find("k2 = 110.25"), std::string::npos);
   // The comment of rise.kr1 kept, and saying what the value was.
   EXPECT_NE(out.find("# tuned, was 20.0; [V/(m/s^2)]"), std::string::npos);

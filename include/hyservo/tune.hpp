@@ -78,9 +78,13 @@ TuneEvaluation evaluate_gains(const Scenario& s, const TuneSettings& settings,
 /// seen, or the least infeasible one when none was (found_feasible = false).
 TuneResult tune(const Scenario& s, const TuneSettings& settings);
 
+/// The name of a scenario once tuned: `name` with a "-tuned" suffix, unless it has one already
+/// (tuning one controller after another keeps one suffix).
+std::string tuned_scenario_name(const std::string& name);
+
 /// The scenario file text with the controller's gains replaced (comments and layout kept), the
-/// name given a "-tuned" suffix, and a comment saying how it was tuned. The result is parsed back
-/// and checked to give exactly `gains`; throws std::runtime_error if it does not.
+/// name made tuned_scenario_name(), and a comment saying how it was tuned. The result is parsed
+/// back and checked to give exactly `gains`; throws std::runtime_error if it does not.
 std::string tuned_scenario_text(const std::string& text, const std::string& source,
                                 const Scenario& s, const std::string& controller,
                                 const GainSet& gains, const std::string& comment);
