@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <map>
 #include <random>
@@ -83,12 +82,6 @@ double percentile(const std::vector<double>& v, double p) {
   const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
   const std::size_t hi = std::min(lo + 1, v.size() - 1);
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
-std::string round_trip(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
 }
 
 json shard_json(const Shard& s) {
@@ -366,17 +359,18 @@ std::string samples_csv(const MonteCarloRows& rows) {
   for (const SampleRun& r : rows.runs) {
     const SampleDraw& d = *draws.at(r.sample);
     out += std::to_string(r.sample) + "," + r.controller + "," + (r.completed ? "1" : "0");
-    auto field = [&out](const std::string& v) { out.append(1, ',').append(v); };
-    for (const auto& k : keys) field(round_trip(d.truth.*plant_parameter(k)));
+    // One field: a number in round-trip form, or empty when there is none.
+    auto field = [&out](std::optional<double> v) {
+      out += ',';
+      if (v) append_number(out, *v);
+    };
+    for (const auto& k : keys) field(d.truth.*plant_parameter(k));
     for (const double v : {d.theta.theta1, d.theta.theta2, d.theta.theta3, d.amplitude_scale,
                            d.frequency_scale, d.start_shift_s}) {
-      field(round_trip(v));
+      field(v);
     }
-    field(std::to_string(d.noise_seed));
-    for (const auto& m : summary_metrics()) {
-      const std::optional<double> v = metric_value(r.metrics, m);
-      field(v ? round_trip(*v) : std::string());
-    }
+    out += ',' + std::to_string(d.noise_seed);
+    for (const auto& m : summary_metrics()) field(metric_value(r.metrics, m));
     std::string failure = r.failure;
     std::replace(failure.begin(), failure.end(), '"', '\'');
     out += ",\"" + failure + "\"\n";

@@ -94,13 +94,13 @@ std::filesystem::path temporary_beside(const std::filesystem::path& path) {
   return path.parent_path() / name;
 }
 
+}  // namespace
+
 void append_number(std::string& out, double v) {
   char buf[32];
   const auto res = std::to_chars(buf, buf + sizeof buf, v);
   out.append(buf, res.ptr);
 }
-
-}  // namespace
 
 std::string to_csv(const TimeSeries& series) {
   std::string out;

@@ -18,6 +18,9 @@
 
 namespace hyservo {
 
+/// Appends `v` in the shortest form that reads back to the same double (every CSV of the tool).
+void append_number(std::string& out, double v);
+
 /// CSV with a header row of the signal names (SI units in the names, first column `time_s`)
 /// and one row per stored sample; numbers in shortest round-trip form.
 void write_csv(const std::filesystem::path& path, const TimeSeries& series);
