@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -227,12 +228,21 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
     GainSet best;
     TuneEvaluation best_evaluation;
   } search;
+  // The constraint terms, each <= 0 when met; λ_min enters through asinh, a scale COBYLA can
+  // step on across the decades λ_min spans.
+  const double v_max = settings.max_variation_V_per_s;
+  auto over_u_sat = [u_sat](const TuneEvaluation& e) {
+    return (e.max_abs_u_cmd_V - u_sat) / u_sat;
+  };
+  auto chattering = [v_max](const TuneEvaluation& e) {
+    return (e.max_u_cmd_variation_V_per_s - v_max) / v_max;
+  };
+  auto not_pd = [](const TuneEvaluation& e) {
+    return e.lambda_min ? -std::asinh(*e.lambda_min) : -1.0;
+  };
   auto violation = [&](const TuneEvaluation& e) {
-    double v = 0;
-    v += std::max(0.0, (e.max_abs_u_cmd_V - u_sat) / u_sat);
-    v += std::max(0.0, (e.max_u_cmd_variation_V_per_s - settings.max_variation_V_per_s) /
-                           settings.max_variation_V_per_s);
-    if (settings.require_lambda_pd && e.lambda_min) v += std::max(0.0, -std::asinh(*e.lambda_min));
+    double v = std::max(0.0, over_u_sat(e)) + std::max(0.0, chattering(e));
+    if (settings.require_lambda_pd) v += std::max(0.0, not_pd(e));
     if (!e.all_completed) v += 10.0;
     return v;
   };
@@ -256,45 +266,35 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
     return search.last;
   };
 
+  // NLopt calls plain functions: each objective or constraint is a Context, evaluated at x (one
+  // simulation set per x, cached by `evaluate`).
   struct Context {
     decltype(evaluate)* eval;
-    int which;
-    double u_sat, v_max;
-    bool lambda;
+    std::function<double(const TuneEvaluation&)> value;
   };
   auto callback = [](unsigned, const double* x, double*, void* data) -> double {
     auto* c = static_cast<Context*>(data);
-    const TuneEvaluation& e = (*c->eval)(x);
-    switch (c->which) {
-      case 0:
-        return e.objective_mm;
-      case 1:
-        return e.all_completed ? (e.max_abs_u_cmd_V - c->u_sat) / c->u_sat : 1.0;
-      case 2:
-        return e.all_completed ? (e.max_u_cmd_variation_V_per_s - c->v_max) / c->v_max : 1.0;
-      case 3:
-        return e.lambda_min ? -std::asinh(*e.lambda_min) : -1.0;
-      default:
-        return e.all_completed ? -1.0 : 1.0;
-    }
+    return c->value((*c->eval)(x));
   };
-  std::vector<Context> contexts;
-  contexts.reserve(5);
-  for (int w = 0; w < 5; ++w) {
-    contexts.push_back(
-        Context{&evaluate, w, u_sat, settings.max_variation_V_per_s, settings.require_lambda_pd});
-  }
+  Context objective{&evaluate, [](const TuneEvaluation& e) { return e.objective_mm; }};
+  Context within_u_sat{
+      &evaluate, [&](const TuneEvaluation& e) { return e.all_completed ? over_u_sat(e) : 1.0; }};
+  Context no_chattering{
+      &evaluate, [&](const TuneEvaluation& e) { return e.all_completed ? chattering(e) : 1.0; }};
+  Context lambda_pd{&evaluate, not_pd};
+  Context completed{&evaluate,
+                    [](const TuneEvaluation& e) { return e.all_completed ? -1.0 : 1.0; }};
   nlopt::opt opt(nlopt::LN_COBYLA, static_cast<unsigned>(n));
   opt.set_lower_bounds(lo);
   opt.set_upper_bounds(hi);
   opt.set_initial_step(step);
-  opt.set_min_objective(callback, &contexts[0]);
-  opt.add_inequality_constraint(callback, &contexts[1], 1e-9);
-  opt.add_inequality_constraint(callback, &contexts[2], 1e-9);
+  opt.set_min_objective(callback, &objective);
+  opt.add_inequality_constraint(callback, &within_u_sat, 1e-9);
+  opt.add_inequality_constraint(callback, &no_chattering, 1e-9);
   if (settings.controller == "srise" && settings.require_lambda_pd) {
-    opt.add_inequality_constraint(callback, &contexts[3], 1e-9);
+    opt.add_inequality_constraint(callback, &lambda_pd, 1e-9);
   }
-  opt.add_inequality_constraint(callback, &contexts[4], 0.0);
+  opt.add_inequality_constraint(callback, &completed, 0.0);
   opt.set_maxeval(settings.max_evaluations);
   opt.set_xtol_abs(1e-3);
   std::vector<double> x = x0;
