@@ -94,15 +94,20 @@ std::pair<std::uint64_t, std::uint64_t> shard_range(const Shard& s, long samples
   return {(i - 1) * n / c, i * n / c};
 }
 
-}  // namespace
-
-SampleDraw draw_sample(const Scenario& s, std::uint64_t seed, std::uint64_t index) {
+// The scenario's [uncertainty]; throws ScenarioError when it has none.
+const UncertaintySet& uncertainty_of(const Scenario& s) {
   if (!s.uncertainty) {
     throw ScenarioError(s.source +
                         ": [uncertainty] is missing: the scenario defines no set to "
                         "draw samples from (docs/robustness.md)");
   }
-  const UncertaintySet& u = *s.uncertainty;
+  return *s.uncertainty;
+}
+
+}  // namespace
+
+SampleDraw draw_sample(const Scenario& s, std::uint64_t seed, std::uint64_t index) {
+  const UncertaintySet& u = uncertainty_of(s);
   std::mt19937_64 rng = sample_engine(seed, index);
   SampleDraw d;
   d.index = index;
@@ -144,7 +149,7 @@ Shard parse_shard(const std::string& text) {
 }
 
 MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& settings) {
-  if (!s.uncertainty) (void)draw_sample(s, settings.seed, 0);  // throws the message
+  const UncertaintySet& uncertainty = uncertainty_of(s);
   if (settings.samples < 1) throw std::invalid_argument("montecarlo: samples must be >= 1");
   if (settings.shard.count > settings.samples) {
     throw std::invalid_argument("montecarlo: " + std::to_string(settings.shard.count) +
@@ -167,7 +172,7 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
                      {"horizon_s", s.simulation.horizon_s},
                      {"period_s", s.simulation.period_s}};
   json spreads = json::array();
-  for (const ParameterSpread& sp : s.uncertainty->plant) {
+  for (const ParameterSpread& sp : uncertainty.plant) {
     spreads.push_back(json{{"key", sp.key},
                            {"low", sp.low},
                            {"high", sp.high},
@@ -175,7 +180,7 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
                            {"scenario_value", s.true_parameters.*plant_parameter(sp.key)}});
   }
   rows.header["uncertainty"]["plant"] = spreads;
-  const DisturbanceFamily& fam = s.uncertainty->disturbance;
+  const DisturbanceFamily& fam = uncertainty.disturbance;
   auto interval = [](const std::optional<Interval>& i) {
     return i ? json::array({i->low, i->high}) : json(nullptr);
   };
