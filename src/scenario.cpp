@@ -240,16 +240,6 @@ class Reader {
   std::set<std::string> used_;
 };
 
-const std::vector<std::string> kPlantKeys = {"mass_kg",
-                                             "viscous_friction_N_s_per_m",
-                                             "area_m2",
-                                             "total_volume_m3",
-                                             "bulk_modulus_Pa",
-                                             "flow_gain_m3_per_s_V",
-                                             "leakage_m5_per_N_s",
-                                             "supply_pressure_Pa",
-                                             "return_pressure_Pa"};
-
 void read_plant_values(Reader& r, PlantParameters& p, bool all_optional) {
   auto num = [&](std::string_view key, const Range& range, double current, bool required) {
     return r.number(key, range,
@@ -326,10 +316,6 @@ DisturbanceComponent read_disturbance(Reader& r) {
   return c;
 }
 
-double plant_value(const PlantParameters& p, std::string_view key) {
-  return p.*plant_parameter(key);
-}
-
 // [lo, hi] with lo <= hi, both in `range`.
 Interval read_interval(Reader& r, std::string_view key, const Range& range) {
   const toml::node* n = r.node(key);
@@ -354,7 +340,8 @@ UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const s
   u.samples = static_cast<long>(r.integer64("samples", 1, 100000000, 100));
   if (const toml::table* pt = r.table("plant", false)) {
     Reader p(*pt, "uncertainty.plant", file);
-    for (const std::string& key : kPlantKeys) {
+    for (const PlantParameterField& field : kPlantParameterFields) {
+      const std::string key = field.name;
       const toml::node* n = p.node(key);
       if (!n) continue;
       ParameterSpread sp;
@@ -385,7 +372,7 @@ UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const s
     p.finish();
     // The drawn plant must stay physical: return pressure below supply whatever the draw.
     auto bound = [&](std::string_view key, bool upper) {
-      const double v = plant_value(s.true_parameters, key);
+      const double v = s.true_parameters.*plant_parameter(key);
       for (const ParameterSpread& sp : u.plant) {
         if (sp.key == key) {
           const double e = upper ? sp.high : sp.low;
