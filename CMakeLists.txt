@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 
 project(
   hyservo
-  VERSION 0.1.0
+  VERSION 0.2.0
   DESCRIPTION "Simulation and saturated RISE control of valve-controlled hydraulic servo systems"
   LANGUAGES CXX)
 
@@ -47,36 +47,54 @@ configure_file(cmake/default_scenario.cpp.in "${PROJECT_BINARY_DIR}/generated/de
 
 find_package(Threads REQUIRED)
 
+configure_file(cmake/version.hpp.in "${PROJECT_BINARY_DIR}/generated/include/hyservo/version.hpp"
+               @ONLY)
+
+# A shared library: the CLI, the tests, plugins (--plugin) and bindings all see one registry of
+# controllers and plants, and every registration in it runs when it is loaded.
 add_library(
-  hyservo
+  hyservo SHARED
   src/batch.cpp
   src/bound.cpp
   src/claims.cpp
   src/controller.cpp
   src/disturbance.cpp
+  src/fields.cpp
+  src/metrics.cpp
   src/montecarlo.cpp
   src/output.cpp
   src/parameters.cpp
+  src/pid.cpp
   src/plant.cpp
+  src/registry.cpp
+  src/rise.cpp
   src/scenario.cpp
+  src/scenario_tables.cpp
   src/simulator.cpp
+  src/srise.cpp
   src/theory.cpp
+  src/toml_reader.cpp
   src/trajectory.cpp
   src/tune.cpp
   "${PROJECT_BINARY_DIR}/generated/default_scenario.cpp")
 add_library(hyservo::hyservo ALIAS hyservo)
 target_include_directories(
   hyservo PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
+                 "$<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>"
                  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
 target_compile_features(hyservo PUBLIC cxx_std_20)
 target_link_libraries(
   hyservo
-  PUBLIC nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS}
   PRIVATE tomlplusplus::tomlplusplus Eigen3::Eigen NLopt::nlopt "$<BUILD_INTERFACE:hyservo_warnings>")
-target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS})
-set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# -fno-semantic-interposition: calls inside the library bind locally, as in a static one.
+target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS} -fno-semantic-interposition)
+set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION}
+                                         SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+# The installed tool finds the installed library beside it.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
-add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp)
+add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/list_commands.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
 target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
 target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})

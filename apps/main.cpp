@@ -157,9 +157,9 @@ int run_command(const RunOptions& o) {
   cfg.record_every = o.every;
   cfg.record = !o.no_series;
   const hyservo::PlantModel plant = hyservo::make_plant(scenario);
-  if (scenario.srise) {
+  if (const auto srise = hyservo::srise_gains(scenario)) {
     const auto b = hyservo::feedforward_bound(hyservo::nominal_theta(scenario), scenario.trajectory,
-                                              cfg.horizon_s, cfg.period_s, scenario.srise->gamma1);
+                                              cfg.horizon_s, cfg.period_s, srise->gamma1);
     if (b.u_bar_V > cfg.u_sat_V) {
       std::cerr << "hyservo run: warning: " << scenario.name
                 << ": the bound (13) fails: u_bar = " << b.u_bar_V << " V > u_sat = " << cfg.u_sat_V
@@ -192,7 +192,8 @@ int run_command(const RunOptions& o) {
     results.push_back(std::move(r));
   }
   std::optional<hyservo::TheoryReport> theory;
-  if (scenario.srise) theory = hyservo::check_theory(scenario, /*with_identity=*/false);
+  if (hyservo::srise_gains(scenario))
+    theory = hyservo::check_theory(scenario, /*with_identity=*/false);
   const auto claims = hyservo::evaluate_claims(scenario, results, theory);
   try {
     hyservo::write_summary(out / "summary.json", scenario, results, claims);
@@ -434,35 +435,14 @@ int batch_command(const BatchOptions& o) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  std::ostringstream csv;
-  csv.precision(17);
-  csv << "variant";
-  for (const auto& a : axes) csv << ',' << a.key;
-  csv << ",controller,completed,max_abs_error_m,rms_error_m,max_abs_error_final_m,"
-         "max_abs_error_disturbance_m,max_abs_u_cmd_V,saturated_fraction,first_saturation_s\n";
-  auto opt = [](const std::optional<double>& v) {
-    std::ostringstream os;
-    os.precision(17);
-    if (v) os << *v;
-    return os.str();
-  };
   int failed = 0;
-  for (const auto& r : runs) {
-    csv << r.variant;
-    for (const auto& ov : variants[r.variant]) csv << ',' << ov.value;
-    const auto& m = r.metrics;
-    csv << ',' << r.controller << ',' << (r.completed ? "true" : "false") << ','
-        << m.max_abs_error_m << ',' << m.rms_error_m << ',' << m.max_abs_error_final_m << ','
-        << opt(m.max_abs_error_disturbance_m) << ',' << m.max_abs_u_cmd_V << ','
-        << m.saturated_fraction << ',' << opt(m.first_saturation_s) << '\n';
-    if (!r.completed) ++failed;
-  }
+  for (const auto& r : runs) failed += r.completed ? 0 : 1;
   const fs::path out = o.out.empty()
                            ? fs::path("results") / ("batch-" + scenarios.front().name + ".csv")
                            : fs::path(o.out);
   try {
     if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
-    hyservo::write_file_atomically(out, csv.str());
+    hyservo::write_file_atomically(out, hyservo::batch_csv(axes, variants, runs));
   } catch (const std::exception& e) {
     std::cerr << "hyservo batch: " << e.what() << "\n";
     return kExitRunFailed;
@@ -630,13 +610,39 @@ int main(int argc, char** argv) {
   CLI::App* print_default =
       app.add_subcommand("default-scenario", "Print the built-in default scenario (TOML)");
 
+  bool list_json = false;
+  CLI::App* list_controllers = app.add_subcommand(
+      "controllers", "List the registered controllers with every gain's unit, range and default");
+  list_controllers->add_flag("--json", list_json, "Print JSON");
+  CLI::App* list_plants = app.add_subcommand(
+      "plants", "List the registered plant models with every parameter's unit, range and default");
+  list_plants->add_flag("--json", list_json, "Print JSON");
+
+  // --plugin on every command (CLI11 lets a subcommand's unknown option fall through to here).
+  std::vector<std::string> plugins;
+  app.add_option("--plugin", plugins,
+                 "Load controllers or plant models from a shared library built against this "
+                 "hyservo (repeatable; a scenario file never loads code)")
+      ->check(CLI::ExistingFile);
+  app.fallthrough();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? kExitOk : kExitBadInput;
   }
+  for (const std::string& p : plugins) {
+    try {
+      hyservo::Registry::instance().load_plugin(p);
+    } catch (const std::exception& e) {
+      std::cerr << "hyservo: --plugin " << e.what() << "\n";
+      return kExitBadInput;
+    }
+  }
   try {
+    if (*list_controllers) return hyservo::cli::list_command(false, list_json);
+    if (*list_plants) return hyservo::cli::list_command(true, list_json);
     if (*run) return run_command(ro);
     if (*batch) return batch_command(bo);
     if (*study[0]) return hyservo::cli::montecarlo_command(mco);

@@ -299,7 +299,8 @@ int tune_command(const TuneOptions& o) {
   j["constraints"] = {
       {"u_sat_V", s.simulation.u_sat_V},
       {"max_u_cmd_variation_V_per_s", settings.max_variation_V_per_s},
-      {"lambda_positive_definite", o.controller == "srise" && settings.require_lambda_pd}};
+      {"lambda_positive_definite",
+       hyservo::controller_spec(o.controller).design_margin && settings.require_lambda_pd}};
   j["optimizer"] = {{"algorithm", "NLopt LN_COBYLA"},
                     {"evaluations", r.evaluations},
                     {"max_evaluations", o.max_evaluations},
@@ -351,7 +352,9 @@ int tune_command(const TuneOptions& o) {
               << a.objective_mm
               << "; constraints |u_cmd| <= u_sat, TV(u_cmd) <= " << settings.max_variation_V_per_s
               << " V/s"
-              << (o.controller == "srise" && settings.require_lambda_pd ? ", Lambda (20) PD" : "")
+              << (hyservo::controller_spec(o.controller).design_margin && settings.require_lambda_pd
+                      ? ", " + hyservo::controller_spec(o.controller).design_margin_name + " > 0"
+                      : std::string())
               << ". Only [controllers." << o.controller << "] and the name differ from the source.";
       write_file_atomically(dir / tuned_file, tuned_scenario_text(text, o.scenario, s, o.controller,
                                                                   r.after, comment.str()));

@@ -53,6 +53,9 @@ struct TuneOptions {
 };
 int tune_command(const TuneOptions& o);
 
+/// `hyservo controllers [--json]` (plants = false) and `hyservo plants [--json]`.
+int list_command(bool plants, bool as_json);
+
 /// Adds the three subcommands to `app`; returns them in order (montecarlo, merge, tune).
 std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, MergeOptions& merge,
                                           TuneOptions& tune);

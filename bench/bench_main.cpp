@@ -54,10 +54,10 @@ void controller_step(benchmark::State& state, const G& gains) {
 }
 
 void BM_SriseStep(benchmark::State& state) {
-  controller_step<SriseController>(state, *case1().srise);
+  controller_step<SriseController>(state, *srise_gains(case1()));
 }
 void BM_RiseStep(benchmark::State& state) {
-  controller_step<RiseController>(state, *case1().rise);
+  controller_step<RiseController>(state, *gains_of<RiseGains>(case1(), "rise", kRiseGainFields));
 }
 BENCHMARK(BM_SriseStep);
 BENCHMARK(BM_RiseStep);
@@ -91,7 +91,7 @@ BENCHMARK(BM_Rk4SubstepOrifice);
 void BM_ClosedLoopPeriod(benchmark::State& state) {
   const Scenario& s = case1();
   const LinearValvePlant plant(s.true_parameters);
-  SriseController c(nominal_theta(s), *s.srise, s.simulation.period_s);
+  SriseController c(nominal_theta(s), *srise_gains(s), s.simulation.period_s);
   const SimulationConfig cfg = s.simulation;
   const PrecomputedInputs pre = precompute_inputs(s.trajectory, s.disturbance, cfg, 4);
   ClosedLoop<LinearValvePlant> loop(plant, s.nominal_parameters, c, s.trajectory, s.disturbance,

@@ -1,5 +1,7 @@
 #include "hyservo/batch.hpp"
 
+#include "hyservo/output.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -10,7 +12,7 @@
 namespace hyservo {
 namespace {
 
-std::string format_number(double v) {
+std::string toml_float(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   std::string s = buf;
@@ -60,7 +62,7 @@ GridAxis parse_grid_axis(const std::string& text) {
     for (long i = 0; i < n; ++i) {
       const double v =
           n == 1 ? a : a + (b - a) * static_cast<double>(i) / static_cast<double>(n - 1);
-      axis.values.push_back(format_number(v));
+      axis.values.push_back(toml_float(v));
     }
   } else {
     std::stringstream ss(rhs);
@@ -133,6 +135,31 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
     results[j] = BatchRun{jobs[j].scenario, r.controller, r.metrics, r.completed, r.failure};
   });
   return results;
+}
+
+std::string batch_csv(const std::vector<GridAxis>& axes,
+                      const std::vector<std::vector<ScenarioOverride>>& variants,
+                      const std::vector<BatchRun>& runs) {
+  std::string csv = "variant";
+  for (const auto& a : axes) csv += "," + a.key;
+  csv += ",controller,completed";
+  for (const MetricInfo& m : kMetrics) csv.append(",").append(m.name);
+  csv += ",failure\n";
+  for (const auto& r : runs) {
+    csv += std::to_string(r.variant);
+    for (const auto& ov : variants.at(r.variant)) csv += "," + ov.value;
+    csv += "," + r.controller + (r.completed ? ",true" : ",false");
+    for (const MetricInfo& m : kMetrics) {
+      csv += ',';
+      if (const std::optional<double> v = metric_value(r.metrics, m)) append_number(csv, *v);
+    }
+    // The failure text without the separators of the format.
+    std::string why = r.failure;
+    std::replace(why.begin(), why.end(), ',', ';');
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    csv += "," + why + "\n";
+  }
+  return csv;
 }
 
 }  // namespace hyservo

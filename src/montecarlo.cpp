@@ -48,32 +48,21 @@ Disturbance disturbance_of(const Disturbance& base, const SampleDraw& d) {
   return Disturbance(std::move(out));
 }
 
-// Every metric of a run that has a distribution (first_saturation_s and periods have none worth
-// summarising: the first is absent on most samples, the second is fixed).
+// Every metric of a run that has a distribution (kMetrics' `distribution`).
 const std::vector<std::string>& summary_metrics() {
-  static const std::vector<std::string> names = {"max_abs_error_m",
-                                                 "rms_error_m",
-                                                 "max_abs_error_before_disturbance_m",
-                                                 "max_abs_error_disturbance_m",
-                                                 "max_abs_error_final_m",
-                                                 "max_abs_u_cmd_V",
-                                                 "max_abs_u_V",
-                                                 "saturated_fraction",
-                                                 "u_cmd_variation_V_per_s"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const MetricInfo& m : kMetrics) {
+      if (m.distribution) v.emplace_back(m.name);
+    }
+    return v;
+  }();
   return names;
 }
 
 std::optional<double> metric_value(const Metrics& m, const std::string& name) {
-  if (name == "max_abs_error_m") return m.max_abs_error_m;
-  if (name == "rms_error_m") return m.rms_error_m;
-  if (name == "max_abs_error_before_disturbance_m") return m.max_abs_error_before_disturbance_m;
-  if (name == "max_abs_error_disturbance_m") return m.max_abs_error_disturbance_m;
-  if (name == "max_abs_error_final_m") return m.max_abs_error_final_m;
-  if (name == "max_abs_u_cmd_V") return m.max_abs_u_cmd_V;
-  if (name == "max_abs_u_V") return m.max_abs_u_V;
-  if (name == "saturated_fraction") return m.saturated_fraction;
-  if (name == "u_cmd_variation_V_per_s") return m.u_cmd_variation_V_per_s;
-  return std::nullopt;
+  const MetricInfo* info = find_metric(name);
+  return info ? hyservo::metric_value(m, *info) : std::nullopt;
 }
 
 // Linear interpolation between order statistics of sorted `v` (numpy's default).

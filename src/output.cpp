@@ -25,7 +25,9 @@ json optional_number(const std::optional<double>& v) {
 
 json plant_json(const PlantParameters& p) {
   json j = json::object();
-  for (const PlantParameterField& f : kPlantParameterFields) j[f.name] = p.*f.member;
+  for (const Field<PlantParameters>& f : kPlantParameterFields) {
+    j[std::string(f.info.name)] = p.*f.real();
+  }
   return j;
 }
 
@@ -36,21 +38,35 @@ json theta_json(const Theta& t) {
 }
 
 json metrics_json(const Metrics& m) {
-  return json{
-      {"max_abs_error_m", m.max_abs_error_m},
-      {"rms_error_m", m.rms_error_m},
-      {"max_abs_error_final_m", m.max_abs_error_final_m},
-      {"max_abs_error_disturbance_m", optional_number(m.max_abs_error_disturbance_m)},
-      {"max_abs_error_before_disturbance_m", optional_number(m.max_abs_error_before_disturbance_m)},
-      {"max_abs_u_cmd_V", m.max_abs_u_cmd_V},
-      {"max_abs_u_V", m.max_abs_u_V},
-      {"saturated_fraction", m.saturated_fraction},
-      {"u_cmd_variation_V_per_s", m.u_cmd_variation_V_per_s},
-      {"saturated_fraction_disturbance", optional_number(m.saturated_fraction_disturbance)},
-      {"saturated_fraction_before_disturbance",
-       optional_number(m.saturated_fraction_before_disturbance)},
-      {"first_saturation_s", optional_number(m.first_saturation_s)},
-      {"periods", m.periods}};
+  json j = json::object();
+  for (const MetricInfo& info : kMetrics) {
+    const std::string key(info.name);
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_cvref_t<decltype(m.*member)>;
+          if constexpr (std::is_same_v<T, std::optional<double>>) {
+            j[key] = optional_number(m.*member);
+          } else {
+            j[key] = m.*member;
+          }
+        },
+        info.member);
+  }
+  return j;
+}
+
+json metrics_schema() {
+  json metrics = json::array();
+  for (const MetricInfo& info : kMetrics) {
+    metrics.push_back({{"name", info.name},
+                       {"unit", info.unit},
+                       {"label", info.label},
+                       {"description", info.description},
+                       {"display_scale", info.display_scale},
+                       {"display_unit", info.display_unit},
+                       {"distribution", info.distribution}});
+  }
+  return metrics;
 }
 
 namespace {
@@ -62,27 +78,27 @@ std::optional<double> optional_from(const json& j, const char* key) {
 
 PlantParameters plant_from_json(const json& j) {
   PlantParameters p;
-  for (const PlantParameterField& f : kPlantParameterFields)
-    p.*f.member = j.at(f.name).get<double>();
+  for (const Field<PlantParameters>& f : kPlantParameterFields) {
+    p.*f.real() = j.at(std::string(f.info.name)).get<double>();
+  }
   return p;
 }
 
 Metrics metrics_from_json(const json& j) {
   Metrics m;
-  m.max_abs_error_m = j.at("max_abs_error_m").get<double>();
-  m.rms_error_m = j.at("rms_error_m").get<double>();
-  m.max_abs_error_final_m = j.at("max_abs_error_final_m").get<double>();
-  m.max_abs_error_disturbance_m = optional_from(j, "max_abs_error_disturbance_m");
-  m.max_abs_error_before_disturbance_m = optional_from(j, "max_abs_error_before_disturbance_m");
-  m.max_abs_u_cmd_V = j.at("max_abs_u_cmd_V").get<double>();
-  m.max_abs_u_V = j.at("max_abs_u_V").get<double>();
-  m.saturated_fraction = j.at("saturated_fraction").get<double>();
-  m.u_cmd_variation_V_per_s = j.at("u_cmd_variation_V_per_s").get<double>();
-  m.saturated_fraction_disturbance = optional_from(j, "saturated_fraction_disturbance");
-  m.saturated_fraction_before_disturbance =
-      optional_from(j, "saturated_fraction_before_disturbance");
-  m.first_saturation_s = optional_from(j, "first_saturation_s");
-  m.periods = j.at("periods").get<long>();
+  for (const MetricInfo& info : kMetrics) {
+    const std::string key(info.name);
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_cvref_t<decltype(m.*member)>;
+          if constexpr (std::is_same_v<T, std::optional<double>>) {
+            m.*member = optional_from(j, key.c_str());
+          } else {
+            m.*member = j.at(key).get<T>();
+          }
+        },
+        info.member);
+  }
   return m;
 }
 
@@ -234,6 +250,8 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
     j["disturbance_window_s"] = nullptr;
   }
   const SimulationConfig& c = s.simulation;
+  j["metric_windows"] = {{"final_window_s", c.windows.final_window_s},
+                         {"disturbance_tail_s", c.windows.disturbance_tail_s}};
   j["simulation"] = {
       {"period_s", c.period_s},
       {"horizon_s", c.horizon_s},
@@ -243,26 +261,14 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
   json controllers = json::object();
   for (const SimulationResult& r : runs) {
     json cj;
-    if (r.controller == "srise" && s.srise) {
-      const SriseGains& g = *s.srise;
-      cj["gains"] = {{"k1", g.k1},   {"k2", g.k2},     {"k3", g.k3},        {"kr1", g.kr1},
-                     {"kr2", g.kr2}, {"beta", g.beta}, {"gamma1", g.gamma1}};
-      const FeedforwardBound b =
-          feedforward_bound(nominal_theta(s), s.trajectory, c.horizon_s, c.period_s, g.gamma1);
-      cj["bound13"] = {{"u_bar_V", b.u_bar_V},
-                       {"sum_of_suprema_V", b.sum_of_suprema_V},
-                       {"max_abs_feedforward_V", b.max_abs_feedforward_V},
-                       {"holds", b.u_bar_V <= c.u_sat_V}};
-    } else if (r.controller == "rise" && s.rise) {
-      const RiseGains& g = *s.rise;
-      cj["gains"] = {{"k1", g.k1}, {"k2", g.k2}, {"k3", g.k3}, {"kr1", g.kr1}, {"beta", g.beta}};
-    } else if (r.controller == "pid" && s.pid) {
-      const PidGains& g = *s.pid;
-      cj["gains"] = {{"kp", g.kp},
-                     {"ki", g.ki},
-                     {"kd", g.kd},
-                     {"tracking_time_s", g.tracking_time_s},
-                     {"u_limit_V", g.u_limit_V}};
+    if (const ControllerSetup* setup = s.find_controller(r.controller)) {
+      const ControllerSpec& spec = controller_spec(r.controller);
+      json gains = json::object();
+      for (std::size_t i = 0; i < spec.fields.size(); ++i) {
+        gains[std::string(spec.fields[i].name)] = setup->gains[i];
+      }
+      cj["gains"] = gains;
+      if (spec.summary) cj.merge_patch(spec.summary(controller_context(s), setup->gains));
     }
     cj["substeps"] = r.substeps;
     cj["completed"] = r.completed;
@@ -271,6 +277,15 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
     controllers[r.controller] = cj;
   }
   j["controllers"] = controllers;
+  // What the numbers are: the report reads labels, units and styles from here.
+  json styles = json::object();
+  for (const SimulationResult& r : runs) {
+    if (const ControllerSpec* spec = Registry::instance().controller(r.controller)) {
+      styles[r.controller] = {
+          {"label", spec->label}, {"color", spec->color}, {"line_style", spec->line_style}};
+    }
+  }
+  j["schema"] = {{"metrics", metrics_schema()}, {"controllers", styles}};
   json cl = json::array();
   for (const ClaimVerdict& v : claims) {
     cl.push_back({{"id", v.id},

@@ -5,33 +5,18 @@
 #include <string>
 
 namespace hyservo {
-namespace {
-
-void require(bool ok, const char* name, double value, const char* expected) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("plant parameter ") + name + " = " +
-                                std::to_string(value) + " is out of range: expected " + expected);
+void PlantParameters::validate() const {
+  validate_fields("plant parameter", *this, kPlantParameterFields);
+  if (!(supply_pressure_Pa > return_pressure_Pa)) {
+    throw std::invalid_argument(
+        "plant parameter supply_pressure_Pa = " + format_number(supply_pressure_Pa) +
+        " is out of range: expected > return_pressure_Pa = " + format_number(return_pressure_Pa));
   }
 }
 
-}  // namespace
-
-void PlantParameters::validate() const {
-  auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  require(finite_positive(mass_kg), "mass_kg", mass_kg, "> 0");
-  require(std::isfinite(viscous_friction_N_s_per_m) && viscous_friction_N_s_per_m >= 0.0,
-          "viscous_friction_N_s_per_m", viscous_friction_N_s_per_m, ">= 0");
-  require(finite_positive(area_m2), "area_m2", area_m2, "> 0");
-  require(finite_positive(total_volume_m3), "total_volume_m3", total_volume_m3, "> 0");
-  require(finite_positive(bulk_modulus_Pa), "bulk_modulus_Pa", bulk_modulus_Pa, "> 0");
-  require(finite_positive(flow_gain_m3_per_s_V), "flow_gain_m3_per_s_V", flow_gain_m3_per_s_V,
-          "> 0");
-  require(std::isfinite(leakage_m5_per_N_s) && leakage_m5_per_N_s >= 0.0, "leakage_m5_per_N_s",
-          leakage_m5_per_N_s, ">= 0");
-  require(std::isfinite(return_pressure_Pa) && return_pressure_Pa >= 0.0, "return_pressure_Pa",
-          return_pressure_Pa, ">= 0");
-  require(std::isfinite(supply_pressure_Pa) && supply_pressure_Pa > return_pressure_Pa,
-          "supply_pressure_Pa", supply_pressure_Pa, "> return_pressure_Pa");
+std::span<const FieldInfo> plant_parameter_fields() {
+  static const std::vector<FieldInfo> infos = field_infos(kPlantParameterFields);
+  return infos;
 }
 
 PlantParameters paper_table_parameters() {
@@ -60,10 +45,7 @@ DesignModelModes design_model_modes(const Theta& t) noexcept {
 }
 
 double PlantParameters::*plant_parameter(std::string_view name) noexcept {
-  for (const PlantParameterField& f : kPlantParameterFields) {
-    if (name == f.name) return f.member;
-  }
-  return nullptr;
+  return field_member(kPlantParameterFields, name);
 }
 
 }  // namespace hyservo

@@ -1,5 +1,7 @@
 #include "hyservo/plant.hpp"
 
+#include "hyservo/registry.hpp"
+
 #include <cmath>
 
 namespace hyservo {
@@ -60,5 +62,38 @@ PlantDerivative OrificeValvePlant::derivative(const PlantState& x, double u_V, d
 const char* plant_model_name(const PlantModel& m) noexcept {
   return std::holds_alternative<LinearValvePlant>(m) ? "linear" : "orifice";
 }
+
+}  // namespace hyservo
+
+namespace hyservo {
+namespace {
+
+PlantSpec linear_plant_spec() {
+  PlantSpec spec;
+  spec.name = std::string("linear");
+  spec.description = std::string("linear valve flow (3): exactly the design model (5)");
+  spec.make = [](const PlantParameters& p, GainValues) -> PlantModel {
+    return LinearValvePlant(p);
+  };
+  spec.order = 10;
+  return spec;
+}
+
+PlantSpec orifice_plant_spec() {
+  PlantSpec spec;
+  spec.name = std::string("orifice");
+  spec.description =
+      "square-root orifice flow of a critically centred 4-way valve; stops outside (P_r, P_s)";
+  spec.make = [](const PlantParameters& p, GainValues) -> PlantModel {
+    return OrificeValvePlant(p);
+  };
+  spec.order = 20;
+  return spec;
+}
+
+}  // namespace
+
+HYSERVO_REGISTER_PLANT(linear_plant_spec);
+HYSERVO_REGISTER_PLANT(orifice_plant_spec);
 
 }  // namespace hyservo

@@ -26,8 +26,12 @@ std::string format_value(double v) {
 
 class MetricsAccumulator {
  public:
-  MetricsAccumulator(double horizon_s, double u_sat_V, std::optional<std::pair<double, double>> w)
-      : final_from_s_(horizon_s - 5.0), u_sat_V_(u_sat_V), window_(w) {
+  MetricsAccumulator(double horizon_s, double u_sat_V, const MetricWindows& windows,
+                     std::optional<std::pair<double, double>> w)
+      : final_from_s_(horizon_s - windows.final_window_s),
+        tail_s_(windows.disturbance_tail_s),
+        u_sat_V_(u_sat_V),
+        window_(w) {
     if (window_) {
       m_.max_abs_error_disturbance_m = 0.0;
       m_.max_abs_error_before_disturbance_m = 0.0;
@@ -38,7 +42,7 @@ class MetricsAccumulator {
     m_.max_abs_error_m = std::max(m_.max_abs_error_m, e);
     sum_sq_ += z1 * z1;
     if (t >= final_from_s_) m_.max_abs_error_final_m = std::max(m_.max_abs_error_final_m, e);
-    if (window_ && t >= window_->first && t <= window_->second + 0.5) {
+    if (window_ && t >= window_->first && t <= window_->second + tail_s_) {
       *m_.max_abs_error_disturbance_m = std::max(*m_.max_abs_error_disturbance_m, e);
     }
     if (window_ && t < window_->first) {
@@ -58,7 +62,7 @@ class MetricsAccumulator {
       if (t < window_->first) {
         ++before_;
         if (saturated) ++saturated_before_;
-      } else if (t <= window_->second + 0.5) {
+      } else if (t <= window_->second + tail_s_) {
         ++during_;
         if (saturated) ++saturated_during_;
       }
@@ -84,6 +88,7 @@ class MetricsAccumulator {
 
  private:
   double final_from_s_;
+  double tail_s_;
   double u_sat_V_;
   std::optional<std::pair<double, double>> window_;
   Metrics m_;
@@ -163,7 +168,7 @@ SimulationResult run(const Plant& plant, const PlantParameters& nominal, Control
   std::array<double, kRowCapacity> row{};
   const std::size_t width = names.size();
 
-  MetricsAccumulator metrics(cfg.horizon_s, cfg.u_sat_V, disturbance.window());
+  MetricsAccumulator metrics(cfg.horizon_s, cfg.u_sat_V, cfg.windows, disturbance.window());
   for (long k = 0; k <= periods; ++k) {
     const PeriodRecord r = loop.step();
     if (r.fault == Fault::command_not_finite) {
@@ -218,6 +223,7 @@ void SimulationConfig::validate() const {
   if (substeps < 0 || substeps > 10000) fail("substeps", substeps, "0 (automatic) to 10000");
   if (!(std::isfinite(u_sat_V) && u_sat_V > 0.0)) fail("u_sat_V", u_sat_V, "> 0");
   if (record_every < 1) fail("record_every", record_every, ">= 1");
+  validate_fields("metrics", windows, kMetricWindowFields);
   auto sensor = [&](const char* key, double v) {
     if (!(std::isfinite(v) && v >= 0.0)) fail(std::string("sensors.") + key, v, ">= 0");
   };

@@ -15,9 +15,10 @@ constexpr double sign(double x) noexcept {
   return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
 }
 
-const SriseGains& require_srise(const Scenario& s) {
-  if (!s.srise) throw std::invalid_argument(s.source + ": the scenario defines no SRISE gains");
-  return *s.srise;
+SriseGains require_srise(const Scenario& s) {
+  const std::optional<SriseGains> g = srise_gains(s);
+  if (!g) throw std::invalid_argument(s.source + ": the scenario defines no SRISE gains");
+  return *g;
 }
 
 SimulationResult run_srise(const PlantModel& plant, const PlantParameters& nominal,
@@ -96,7 +97,8 @@ LambdaAnalysis lambda_20(const Theta& nominal, const SriseGains& g, Coefficients
 }
 
 Bound13Check check_bound13(const Scenario& s) {
-  const double gamma1 = s.srise ? s.srise->gamma1 : 0.0;
+  const std::optional<SriseGains> g = srise_gains(s);
+  const double gamma1 = g ? g->gamma1 : 0.0;
   Bound13Check b;
   b.bound = feedforward_bound(nominal_theta(s), s.trajectory, s.simulation.horizon_s,
                               s.simulation.period_s, gamma1);
@@ -312,9 +314,9 @@ TheoryReport check_theory(const Scenario& s, bool with_identity) {
       hydraulic_natural_frequency_rad_per_s(s.nominal_parameters);
   r.modes = design_model_modes(r.theta_nominal);
   r.bound13 = check_bound13(s);
-  if (s.srise) {
-    r.coefficients = coefficients_15(r.theta_nominal, *s.srise);
-    r.lambda = lambda_20(*r.coefficients, *s.srise);
+  if (const std::optional<SriseGains> g = srise_gains(s)) {
+    r.coefficients = coefficients_15(r.theta_nominal, *g);
+    r.lambda = lambda_20(*r.coefficients, *g);
     r.beta = check_beta_condition(s);
     if (with_identity) r.identity = check_lyapunov_identity(s);
     r.search = search_positive_definite_lambda(s);

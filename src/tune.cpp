@@ -20,38 +20,6 @@
 namespace hyservo {
 namespace {
 
-// Gains that turn errors into volts, scaled by the scenario's volt-gain factor when run.
-bool volt_gain(const std::string& controller, const std::string& name) {
-  return controller != "pid" && (name == "kr1" || name == "beta");
-}
-
-double& gain_ref(Scenario& s, const std::string& controller, const std::string& name) {
-  if (controller == "srise" && s.srise) {
-    SriseGains& g = *s.srise;
-    if (name == "k1") return g.k1;
-    if (name == "k2") return g.k2;
-    if (name == "k3") return g.k3;
-    if (name == "kr1") return g.kr1;
-    if (name == "kr2") return g.kr2;
-    if (name == "beta") return g.beta;
-    if (name == "gamma1") return g.gamma1;
-  } else if (controller == "rise" && s.rise) {
-    RiseGains& g = *s.rise;
-    if (name == "k1") return g.k1;
-    if (name == "k2") return g.k2;
-    if (name == "k3") return g.k3;
-    if (name == "kr1") return g.kr1;
-    if (name == "beta") return g.beta;
-  } else if (controller == "pid" && s.pid) {
-    PidGains& g = *s.pid;
-    if (name == "kp") return g.kp;
-    if (name == "ki") return g.ki;
-    if (name == "kd") return g.kd;
-    if (name == "tracking_time_s") return g.tracking_time_s;
-  }
-  throw std::invalid_argument("tune: controller '" + controller + "' has no gain '" + name + "'");
-}
-
 std::string fmt(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.10g", v);
@@ -116,10 +84,12 @@ TuneEvaluation evaluate_on(const std::vector<Member>& set, const Scenario& base,
   if (!e.all_completed || !std::isfinite(e.objective_mm)) e.objective_mm = 1e3;
   e.within_u_sat = e.max_abs_u_cmd_V <= base.simulation.u_sat_V;
   e.no_chattering = e.max_u_cmd_variation_V_per_s <= settings.max_variation_V_per_s;
-  if (settings.controller == "srise") {
-    const Scenario x = with_gains(base, "srise", gains);
-    e.lambda_min = lambda_20(nominal_theta(x), *x.srise).lambda_min;
-    e.lambda_ok = !settings.require_lambda_pd || *e.lambda_min > 0.0;
+  const ControllerSpec& spec = controller_spec(settings.controller);
+  if (spec.design_margin) {
+    const Scenario x = with_gains(base, settings.controller, gains);
+    e.lambda_min =
+        spec.design_margin(controller_context(x), x.find_controller(settings.controller)->gains);
+    e.lambda_ok = !settings.require_lambda_pd || !e.lambda_min || *e.lambda_min > 0.0;
   }
   return e;
 }
@@ -146,23 +116,20 @@ const char* result_name(nlopt::result r) {
 }  // namespace
 
 GainSet tunable_gains(const Scenario& s, const std::string& controller) {
+  (void)make_controller(s, controller);  // throws: not defined in this scenario
+  const ControllerSpec& spec = controller_spec(controller);
   GainSet g;
-  if (controller == "srise" && s.srise) {
-    g.names = {"k1", "k2", "k3", "kr1", "kr2", "beta", "gamma1"};
-  } else if (controller == "rise" && s.rise) {
-    g.names = {"k1", "k2", "k3", "kr1", "beta"};
-  } else if (controller == "pid" && s.pid) {
-    g.names = {"kp"};
-    if (s.pid->ki > 0) g.names.insert(g.names.end(), {"ki", "tracking_time_s"});
-    if (s.pid->kd > 0) g.names.emplace_back("kd");
-  } else {
-    (void)make_controller(s, controller);  // throws: not defined in this scenario
-    throw std::invalid_argument("tune: no tunable gains for controller '" + controller + "'");
+  // Every tunable field that is on: a zero gain (a PID without integral) stays off.
+  for (const FieldInfo& f : spec.fields) {
+    if (f.tune == TuneScale::none) continue;
+    const double v = gain_as_written(s, controller, f.name);
+    if (v > 0.0) {
+      g.names.emplace_back(f.name);
+      g.values.push_back(v);
+    }
   }
-  Scenario copy = s;
-  for (const std::string& n : g.names) {
-    const double v = gain_ref(copy, controller, n);
-    g.values.push_back(volt_gain(controller, n) ? v / s.volt_gain_scale : v);
+  if (g.names.empty()) {
+    throw std::invalid_argument("tune: no tunable gains for controller '" + controller + "'");
   }
   return g;
 }
@@ -170,9 +137,7 @@ GainSet tunable_gains(const Scenario& s, const std::string& controller) {
 Scenario with_gains(const Scenario& s, const std::string& controller, const GainSet& gains) {
   Scenario out = s;
   for (std::size_t i = 0; i < gains.names.size(); ++i) {
-    const std::string& n = gains.names[i];
-    gain_ref(out, controller, n) =
-        volt_gain(controller, n) ? gains.values[i] * s.volt_gain_scale : gains.values[i];
+    set_gain_as_written(out, controller, gains.names[i], gains.values[i]);
   }
   return out;
 }
@@ -195,8 +160,12 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   const double u_sat = s.simulation.u_sat_V;
   const std::size_t n = result.before.names.size();
 
-  // Search coordinates: log10 of each gain, γ1 as it is.
-  auto is_linear = [&](std::size_t i) { return result.before.names[i] == "gamma1"; };
+  // Search coordinates: log10 of each gain, a bound in volts (SRISE's γ1) as it is.
+  const ControllerSpec& spec = controller_spec(settings.controller);
+  auto is_linear = [&](std::size_t i) {
+    return spec.fields[*field_index(spec.fields, result.before.names[i])].tune ==
+           TuneScale::up_to_u_sat;
+  };
   std::vector<double> x0(n), lo(n), hi(n), step(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double v = result.before.values[i];
@@ -291,7 +260,7 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   opt.set_min_objective(callback, &objective);
   opt.add_inequality_constraint(callback, &within_u_sat, 1e-9);
   opt.add_inequality_constraint(callback, &no_chattering, 1e-9);
-  if (settings.controller == "srise" && settings.require_lambda_pd) {
+  if (spec.design_margin && settings.require_lambda_pd) {
     opt.add_inequality_constraint(callback, &lambda_pd, 1e-9);
   }
   opt.add_inequality_constraint(callback, &completed, 0.0);

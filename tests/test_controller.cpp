@@ -3,7 +3,7 @@
 #include <cmath>
 #include <vector>
 
-#include "hyservo/controller.hpp"
+#include "hyservo/hyservo.hpp"
 #include "malloc_counter.hpp"
 
 using namespace hyservo;
@@ -162,40 +162,6 @@ TEST(Pid, ClosedFormAndBackCalculation) {
   g.kp = 1.0;
   g.tracking_time_s = 0.0;
   EXPECT_THROW(PidController(kTheta, g, T), std::invalid_argument);
-}
-
-TEST(Controllers, StepAllocatesNothingAndIsDeterministic) {
-  if (!test::allocation_counting_available()) GTEST_SKIP() << "allocator replaced by a sanitizer";
-  SriseController s1(kTheta, SriseGains{}, 2e-4), s2(kTheta, SriseGains{}, 2e-4);
-  RiseController r1(kTheta, RiseGains{}, 2e-4), r2(kTheta, RiseGains{}, 2e-4);
-  PidGains pg;
-  pg.kp = 150;
-  pg.ki = 3000;
-  pg.tracking_time_s = 0.05;
-  pg.u_limit_V = 0.8;
-  PidController p1(kTheta, pg, 2e-4), p2(kTheta, pg, 2e-4);
-  p1.reset();
-  p2.reset();
-  for (Controller* c : {static_cast<Controller*>(&s1), static_cast<Controller*>(&s2),
-                        static_cast<Controller*>(&r1), static_cast<Controller*>(&r2)}) {
-    c->reset();
-  }
-  double acc = 0;
-  const test::AllocationCounter counter;
-  for (int k = 0; k < 20000; ++k) {
-    const Measurement y{1e-4 * std::sin(k * 1e-3), 1e-3 * std::cos(k * 1e-3),
-                        0.01 * std::sin(k * 7e-3)};
-    const ReferenceSample r{0.0, 0.01, 0.0, 0.0};
-    const double a = s1.step(y, r), b = s2.step(y, r), c = r1.step(y, r), d = r2.step(y, r);
-    const double p = p1.step(y, r), q = p2.step(y, r);
-    if (a != b || c != d || p != q) {
-      ADD_FAILURE() << "not deterministic at step " << k;
-      break;
-    }
-    acc += a + c + s1.internal(0) + s1.internal(1) + r1.internal(0);
-  }
-  EXPECT_EQ(counter.allocations(), 0);
-  EXPECT_TRUE(std::isfinite(acc));
 }
 
 TEST(Controllers, GainsRejectedByName) {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "hyservo/bound.hpp"
+#include "hyservo/hyservo.hpp"
 #include "hyservo/scenario.hpp"
 
 using namespace hyservo;
@@ -48,7 +49,7 @@ TEST(Scenario, ShippedScenariosParse) {
        {"paper-case1", "paper-case2", "consistent-case1", "consistent-case2"}) {
     const Scenario s = load_scenario(kDir + name + ".toml");
     EXPECT_EQ(s.name, name);
-    EXPECT_TRUE(s.srise && s.rise) << name;
+    EXPECT_TRUE(s.find_controller("srise") && s.find_controller("rise")) << name;
     const std::vector<std::string> expected = name.rfind("consistent", 0) == 0
                                                   ? std::vector<std::string>{"srise", "rise", "pid"}
                                                   : std::vector<std::string>{"srise", "rise"};
@@ -62,13 +63,13 @@ TEST(Scenario, PaperCasesAsPrinted) {
   const Scenario c1 = load_scenario(kDir + "paper-case1.toml");
   EXPECT_DOUBLE_EQ(c1.true_parameters.flow_gain_m3_per_s_V, 1.18e-8);
   EXPECT_DOUBLE_EQ(c1.simulation.u_sat_V, 0.8);
-  EXPECT_DOUBLE_EQ(c1.srise->gamma1, 0.7);
-  EXPECT_DOUBLE_EQ(c1.srise->kr1, 20.0);
-  EXPECT_DOUBLE_EQ(c1.rise->beta, 0.05);
+  EXPECT_DOUBLE_EQ(srise_gains(c1)->gamma1, 0.7);
+  EXPECT_DOUBLE_EQ(srise_gains(c1)->kr1, 20.0);
+  EXPECT_DOUBLE_EQ(gains_of<RiseGains>(c1, "rise", kRiseGainFields)->beta, 0.05);
   EXPECT_EQ(c1.volt_gain_scale, 1.0);
   const Scenario c2 = load_scenario(kDir + "paper-case2.toml");
   EXPECT_DOUBLE_EQ(c2.simulation.u_sat_V, 0.6);
-  EXPECT_DOUBLE_EQ(c2.srise->gamma1, 0.6);
+  EXPECT_DOUBLE_EQ(srise_gains(c2)->gamma1, 0.6);
   EXPECT_TRUE(std::holds_alternative<PointToPointTrajectory>(c2.trajectory));
   // (13) for the printed Case 1: ū ≈ 4.9·10³ V (paper-notes §3).
   const FeedforwardBound b = feedforward_bound(nominal_theta(c1), c1.trajectory, 20.0, 2e-4, 0.7);
@@ -84,17 +85,17 @@ TEST(Scenario, ConsistentFlowGainIsSizedByBound13) {
   EXPECT_NEAR(s.true_parameters.flow_gain_m3_per_s_V, 5.8e-4, 0.1e-4);
   EXPECT_EQ(s.nominal_parameters.flow_gain_m3_per_s_V, s.true_parameters.flow_gain_m3_per_s_V);
   const FeedforwardBound b =
-      feedforward_bound(nominal_theta(s), s.trajectory, 20.0, 2e-4, s.srise->gamma1);
+      feedforward_bound(nominal_theta(s), s.trajectory, 20.0, 2e-4, srise_gains(s)->gamma1);
   EXPECT_NEAR(b.u_bar_V, 0.8, 1e-12);
   // Volt gains follow: kr1 and β times k_g,table / k_g,sized; rate gains untouched.
   const double scale = 1.18e-8 / s.true_parameters.flow_gain_m3_per_s_V;
   EXPECT_DOUBLE_EQ(s.volt_gain_scale, scale);
-  EXPECT_DOUBLE_EQ(s.srise->kr1, 20.0 * scale);
-  EXPECT_DOUBLE_EQ(s.srise->beta, 0.05 * scale);
-  EXPECT_DOUBLE_EQ(s.rise->kr1, 20.0 * scale);
-  EXPECT_DOUBLE_EQ(s.srise->k1, 50.0);
-  EXPECT_DOUBLE_EQ(s.srise->kr2, 10.0);
-  EXPECT_DOUBLE_EQ(s.srise->gamma1, 0.7);
+  EXPECT_DOUBLE_EQ(srise_gains(s)->kr1, 20.0 * scale);
+  EXPECT_DOUBLE_EQ(srise_gains(s)->beta, 0.05 * scale);
+  EXPECT_DOUBLE_EQ(gains_of<RiseGains>(s, "rise", kRiseGainFields)->kr1, 20.0 * scale);
+  EXPECT_DOUBLE_EQ(srise_gains(s)->k1, 50.0);
+  EXPECT_DOUBLE_EQ(srise_gains(s)->kr2, 10.0);
+  EXPECT_DOUBLE_EQ(srise_gains(s)->gamma1, 0.7);
   // Case 2 runs the same plant.
   const Scenario s2 = load_scenario(kDir + "consistent-case2.toml");
   EXPECT_EQ(s2.true_parameters.flow_gain_m3_per_s_V, s.true_parameters.flow_gain_m3_per_s_V);
@@ -128,9 +129,12 @@ TEST(Scenario, WrongTypeMissingKeyAndBadChoice) {
   msg = error_of(variant("area_m2 = 9e-4", ""));
   EXPECT_NE(msg.find("required key 'area_m2' is missing"), std::string::npos) << msg;
   EXPECT_NE(msg.find("[plant]"), std::string::npos) << msg;
+  msg = error_of(variant("model = \"linear\"", "model = \"orifise\""));
+  EXPECT_NE(msg.find("unknown plant model; did you mean 'orifice'?"), std::string::npos) << msg;
   msg = error_of(variant("model = \"linear\"", "model = \"cubic\""));
-  EXPECT_NE(msg.find("plant.model = \"cubic\": expected one of \"linear\", \"orifice\""),
-            std::string::npos)
+  EXPECT_NE(
+      msg.find("plant.model = \"cubic\": unknown plant model (registered: \"linear\", \"orifice\""),
+      std::string::npos)
       << msg;
   msg = error_of(variant("acceleration = \"true\"", "acceleration = true"));
   EXPECT_NE(msg.find("simulation.acceleration"), std::string::npos) << msg;

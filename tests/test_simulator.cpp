@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "hyservo/bound.hpp"
+#include "hyservo/hyservo.hpp"
 #include "hyservo/scenario.hpp"
 #include "hyservo/simulator.hpp"
 #include "malloc_counter.hpp"
@@ -93,7 +94,7 @@ TEST(Simulator, SriseCommandWithinBound13AtEverySample) {
     const Scenario s = shipped(name);
     const FeedforwardBound b =
         feedforward_bound(nominal_theta(s), s.trajectory, s.simulation.horizon_s,
-                          s.simulation.period_s, s.srise->gamma1);
+                          s.simulation.period_s, srise_gains(s)->gamma1);
     const SimulationResult r = run(s, "srise", s.simulation);
     const auto& u = r.series.signal("u_cmd_V");
     ASSERT_EQ(u.size(), 100001u);
@@ -256,7 +257,7 @@ struct StageWiseLinear {
 template <class Plant>
 std::vector<double> error_trace(const Plant& plant, const Scenario& s,
                                 const PrecomputedInputs* pre) {
-  SriseController c(nominal_theta(s), *s.srise, s.simulation.period_s);
+  SriseController c(nominal_theta(s), *srise_gains(s), s.simulation.period_s);
   ClosedLoop<Plant> loop(plant, s.nominal_parameters, c, s.trajectory, s.disturbance, s.simulation,
                          pre);
   std::vector<double> z;
@@ -333,7 +334,7 @@ TEST(Simulator, ClosedLoopPeriodAllocatesNothing) {
   for (const std::string name : {"consistent-case1", "consistent-case1-orifice"}) {
     const Scenario s = shipped(name);
     const PlantModel plant = make_plant(s);
-    SriseController c(nominal_theta(s), *s.srise, s.simulation.period_s);
+    SriseController c(nominal_theta(s), *srise_gains(s), s.simulation.period_s);
     std::visit(
         [&](const auto& p) {
           using P = std::decay_t<decltype(p)>;

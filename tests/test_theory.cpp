@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "hyservo/hyservo.hpp"
 #include "hyservo/scenario.hpp"
 #include "hyservo/theory.hpp"
 
@@ -131,7 +132,8 @@ TEST(BetaCondition, SigmasMatchClosedFormForExactModel) {
   const double sigma2 = F * w * w * std::hypot(a, v * w);
   EXPECT_NEAR(b.sigma1_V_per_s, sigma1, 0.01 * sigma1);
   EXPECT_NEAR(b.sigma2_V_per_s2, sigma2, 0.01 * sigma2);
-  EXPECT_NEAR(b.beta_min, (sigma1 + sigma2 / s.srise->k3) / s.srise->gamma1, 0.01 * b.beta_min);
+  EXPECT_NEAR(b.beta_min, (sigma1 + sigma2 / srise_gains(s)->k3) / srise_gains(s)->gamma1,
+              0.01 * b.beta_min);
   // The jump of Δ at the window's start: v · ḟ(10⁺) = v F w.
   // (One sample step also holds the smooth change T_s δ̇, at most T_s σ1.)
   EXPECT_NEAR(b.largest_jump_V, v * F * w, s.simulation.period_s * sigma1 + 1e-3 * v * F * w);

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "hyservo/hyservo.hpp"
 #include "hyservo/theory.hpp"
 #include "hyservo/tune.hpp"
 #include "scenario_files.hpp"
@@ -27,11 +28,11 @@ TEST(Tune, GainsAreReadAndWrittenAsInTheFile) {
   ASSERT_EQ(g.names.size(), 7u);
   EXPECT_EQ(g.names[3], "kr1");
   EXPECT_DOUBLE_EQ(g.values[3], 20.0);  // as written, not as run (scaled by the volt-gain factor)
-  EXPECT_DOUBLE_EQ(s.srise->kr1, 20.0 * s.volt_gain_scale);
+  EXPECT_DOUBLE_EQ(srise_gains(s)->kr1, 20.0 * s.volt_gain_scale);
   GainSet h = g;
   h.values[3] = 40.0;
   const Scenario t = with_gains(s, "srise", h);
-  EXPECT_DOUBLE_EQ(t.srise->kr1, 40.0 * s.volt_gain_scale);
+  EXPECT_DOUBLE_EQ(srise_gains(t)->kr1, 40.0 * s.volt_gain_scale);
   EXPECT_EQ(tunable_gains(s, "pid").names,
             (std::vector<std::string>{"kp", "ki", "tracking_time_s"}));
   EXPECT_THROW(tunable_gains(parse_scenario(scenario_text("paper-case1"), "p"), "pid"),
@@ -54,13 +55,13 @@ TEST(Tune, TunedFileKeepsCommentsAndReadsBackExactly) {
   EXPECT_NE(out.find("# tuned, was 20.0; [V/(m/s^2)]"), std::string::npos);
   const Scenario back = parse_scenario(out, "tuned");
   EXPECT_EQ(tunable_gains(back, "rise").values, g.values);
-  EXPECT_EQ(back.srise->k2, s.srise->k2);  // other controllers untouched
+  EXPECT_EQ(srise_gains(back)->k2, srise_gains(s)->k2);  // other controllers untouched
   // A key the file lacks is added to its table.
   Scenario p = s;
-  p.pid->kd = 1.0;
+  set_gain_as_written(p, "pid", "kd", 1.0);
   GainSet pg = tunable_gains(p, "pid");
   const std::string with_kd = tuned_scenario_text(text, "c1", p, "pid", pg, "x");
-  EXPECT_DOUBLE_EQ(parse_scenario(with_kd, "t").pid->kd, 1.0);
+  EXPECT_DOUBLE_EQ(gain_as_written(parse_scenario(with_kd, "t"), "pid", "kd"), 1.0);
 }
 
 // The search improves the objective of the scenario's gains and every constraint holds at the
@@ -98,7 +99,7 @@ TEST(Tune, SriseEvaluationCarriesLambdaMin) {
   t.controller = "srise";
   const TuneEvaluation e = evaluate_gains(s, t, tunable_gains(s, "srise"));
   ASSERT_TRUE(e.lambda_min);
-  EXPECT_DOUBLE_EQ(*e.lambda_min, lambda_20(nominal_theta(s), *s.srise).lambda_min);
+  EXPECT_DOUBLE_EQ(*e.lambda_min, lambda_20(nominal_theta(s), *srise_gains(s)).lambda_min);
   EXPECT_LT(*e.lambda_min, 0.0);  // the paper's gains: not PD (docs/theory.md)
   EXPECT_FALSE(e.feasible());
   t.require_lambda_pd = false;

@@ -62,4 +62,10 @@ struct BatchRun {
 std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
                                 const std::vector<std::string>& controllers, int threads);
 
+/// The batch CSV: one row per run, the grid's values, then every metric of kMetrics (empty
+/// where a metric is empty) and the failure, if any. Numbers in shortest round-trip form.
+std::string batch_csv(const std::vector<GridAxis>& axes,
+                      const std::vector<std::vector<ScenarioOverride>>& variants,
+                      const std::vector<BatchRun>& runs);
+
 }  // namespace hyservo

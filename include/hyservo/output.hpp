@@ -64,6 +64,8 @@ class CsvFileSink final : public SeriesSink {
 nlohmann::json plant_json(const PlantParameters& p);
 nlohmann::json theta_json(const Theta& t);
 nlohmann::json metrics_json(const Metrics& m);
+/// Every metric's name, unit, label, description and display scale (summary.json's `schema`).
+nlohmann::json metrics_schema();
 PlantParameters plant_from_json(const nlohmann::json& j);
 Metrics metrics_from_json(const nlohmann::json& j);
 

@@ -5,12 +5,16 @@
 // System with Modeling Uncertainties". Equation numbers below are the paper's.
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 
+#include "hyservo/fields.hpp"
+
 namespace hyservo {
 
-/// Physical plant parameters, SI units throughout. Symbols as in (1)–(3) and (5).
+/// Physical plant parameters, SI units throughout. Symbols as in (1)–(3) and (5). Their names,
+/// units, ranges and docs are kPlantParameterFields below.
 struct PlantParameters {
   double mass_kg = 30.0;                       ///< m, inertial load
   double viscous_friction_N_s_per_m = 4000.0;  ///< B
@@ -22,26 +26,39 @@ struct PlantParameters {
   double supply_pressure_Pa = 21e6;            ///< P_s (orifice model and Assumption 1 only)
   double return_pressure_Pa = 0.0;             ///< P_r (orifice model and Assumption 1 only)
 
-  /// Throws std::invalid_argument naming the first parameter that is out of its physical range.
+  /// Throws std::invalid_argument naming the first parameter that is out of its physical range
+  /// (the ranges of kPlantParameterFields, then P_s > P_r).
   void validate() const;
 };
 
-/// The fields of PlantParameters by their scenario-file names, in file order, for code that
-/// reads or changes a parameter by name.
-struct PlantParameterField {
-  const char* name;
-  double PlantParameters::*member;
-};
-inline constexpr PlantParameterField kPlantParameterFields[] = {
-    {"mass_kg", &PlantParameters::mass_kg},
-    {"viscous_friction_N_s_per_m", &PlantParameters::viscous_friction_N_s_per_m},
-    {"area_m2", &PlantParameters::area_m2},
-    {"total_volume_m3", &PlantParameters::total_volume_m3},
-    {"bulk_modulus_Pa", &PlantParameters::bulk_modulus_Pa},
-    {"flow_gain_m3_per_s_V", &PlantParameters::flow_gain_m3_per_s_V},
-    {"leakage_m5_per_N_s", &PlantParameters::leakage_m5_per_N_s},
-    {"supply_pressure_Pa", &PlantParameters::supply_pressure_Pa},
-    {"return_pressure_Pa", &PlantParameters::return_pressure_Pa}};
+/// The [plant] (and [nominal]) keys: the one declaration of each plant parameter. The first
+/// seven are required in [plant]; P_s and P_r default to a 21 MPa supply and an ideal return.
+inline constexpr Field<PlantParameters> kPlantParameterFields[] = {
+    {{"mass_kg", "kg", Range::positive(), std::nullopt, "m, the moving mass (load and piston)"},
+     &PlantParameters::mass_kg},
+    {{"viscous_friction_N_s_per_m", "N*s/m", Range::non_negative(), std::nullopt,
+      "B, viscous friction coefficient of (1)"},
+     &PlantParameters::viscous_friction_N_s_per_m},
+    {{"area_m2", "m^2", Range::positive(), std::nullopt, "A, ram area"}, &PlantParameters::area_m2},
+    {{"total_volume_m3", "m^3", Range::positive(), std::nullopt,
+      "V_t, total control volume of both chambers"},
+     &PlantParameters::total_volume_m3},
+    {{"bulk_modulus_Pa", "Pa", Range::positive(), std::nullopt, "beta_e, effective bulk modulus"},
+     &PlantParameters::bulk_modulus_Pa},
+    {{"flow_gain_m3_per_s_V", "m^3/(s*V)", Range::positive(), std::nullopt,
+      "k_g = k_v k_u, linear flow gain of (3) (the orifice model's gain at P_L = 0)"},
+     &PlantParameters::flow_gain_m3_per_s_V},
+    {{"leakage_m5_per_N_s", "m^5/(N*s)", Range::non_negative(), std::nullopt,
+      "k_t = k_c + C_l, total flow-pressure coefficient"},
+     &PlantParameters::leakage_m5_per_N_s},
+    {{"supply_pressure_Pa", "Pa", Range::positive(), 21e6,
+      "P_s, supply pressure (orifice model and Assumption 1)"},
+     &PlantParameters::supply_pressure_Pa},
+    {{"return_pressure_Pa", "Pa", Range::non_negative(), 0.0,
+      "P_r, return pressure, below P_s (orifice model and Assumption 1)"},
+     &PlantParameters::return_pressure_Pa}};
+/// The same as field infos (for the generic readers and listings).
+std::span<const FieldInfo> plant_parameter_fields();
 /// The member named `name`, or nullptr.
 double PlantParameters::*plant_parameter(std::string_view name) noexcept;
 

@@ -16,6 +16,7 @@
 #include "hyservo/disturbance.hpp"
 #include "hyservo/parameters.hpp"
 #include "hyservo/plant.hpp"
+#include "hyservo/registry.hpp"
 #include "hyservo/simulator.hpp"
 #include "hyservo/trajectory.hpp"
 
@@ -80,6 +81,13 @@ struct UncertaintySet {
   bool operator==(const UncertaintySet&) const = default;
 };
 
+/// A controller the scenario defines: its registered name and its gains as run (in the order of
+/// its spec's field table; volt gains multiplied by the volt-gain factor).
+struct ControllerSetup {
+  std::string name;
+  std::vector<double> gains;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -94,11 +102,14 @@ struct Scenario {
   SimulationConfig simulation;
   Trajectory trajectory;
   Disturbance disturbance;
-  std::optional<SriseGains> srise;  ///< as run (scaled)
-  std::optional<RiseGains> rise;    ///< as run (scaled)
-  std::optional<PidGains> pid;      ///< as written (u_limit_V = simulation.u_sat_V)
-  /// Names of the controllers the scenario defines, in file order.
+  /// The values of the plant model's own fields (PlantSpec::fields), in table order.
+  std::vector<double> plant_fields;
+  /// The controllers the scenario defines, in the registry's listing order.
+  std::vector<ControllerSetup> controller_setups;
+  /// Their names, in the same order.
   std::vector<std::string> controllers;
+  const ControllerSetup* find_controller(std::string_view name) const noexcept;
+  ControllerSetup* find_controller(std::string_view name) noexcept;
   std::optional<UncertaintySet> uncertainty;
   /// FNV-1a hash of the scenario text and overrides: tells partial results of different
   /// scenarios apart.
@@ -124,13 +135,32 @@ Scenario load_scenario(const std::filesystem::path& path);
 Scenario default_scenario();
 std::string_view default_scenario_text() noexcept;
 
+/// The true plant of the scenario, built by its registered plant model.
 PlantModel make_plant(const Scenario& s);
 /// Theta of the nominal parameters.
 Theta nominal_theta(const Scenario& s) noexcept;
+/// What the scenario's controllers are designed from (its trajectory is referenced, not copied).
+ControllerContext controller_context(const Scenario& s);
 /// Throws ScenarioError if the scenario does not define `name`.
 std::unique_ptr<Controller> make_controller(const Scenario& s, std::string_view name);
 
-/// Names of the controllers this build knows.
+/// The gains of controller `name` as a typed struct through its field table (as run), if the
+/// scenario defines it: gains_of<RiseGains>(s, "rise", kRiseGainFields).
+template <class G, std::size_t N>
+std::optional<G> gains_of(const Scenario& s, std::string_view name, const Field<G> (&table)[N]) {
+  const ControllerSetup* c = s.find_controller(name);
+  if (!c) return std::nullopt;
+  return from_field_values<G>(c->gains, table);
+}
+
+/// Names of the controllers registered (built in, in the program, or from plugins).
 std::vector<std::string> known_controllers();
+
+/// A gain of a controller the scenario defines, as written in the file (volt gains divided by
+/// the volt-gain factor again); throws std::invalid_argument naming what does not exist.
+double gain_as_written(const Scenario& s, std::string_view controller, std::string_view gain);
+/// Sets it (the value as written; the scaling is applied as the parser would).
+void set_gain_as_written(Scenario& s, std::string_view controller, std::string_view gain,
+                         double value);
 
 }  // namespace hyservo

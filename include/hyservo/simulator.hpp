@@ -16,6 +16,8 @@
 
 #include "hyservo/controller.hpp"
 #include "hyservo/disturbance.hpp"
+#include "hyservo/fields.hpp"
+#include "hyservo/metrics.hpp"
 #include "hyservo/plant.hpp"
 #include "hyservo/trajectory.hpp"
 
@@ -60,16 +62,39 @@ struct SensorModel {
   }
 };
 
+/// [sensors]: every key optional; absent means an exact measurement.
+inline constexpr Field<SensorModel> kSensorFields[] = {
+    {{"position_resolution_m", "m", Range::non_negative(), 0.0,
+      "q, encoder resolution of x1 (0: exact)"},
+     &SensorModel::position_resolution_m},
+    {{"position_noise_m", "m", Range::non_negative(), 0.0, "std of the white noise on x1"},
+     &SensorModel::position_noise_m},
+    {{"velocity_noise_m_per_s", "m/s", Range::non_negative(), 0.0, "std of the noise on x2"},
+     &SensorModel::velocity_noise_m_per_s},
+    {{"acceleration_noise_m_per_s2", "m/s^2", Range::non_negative(), 0.0, "std of the noise on x3"},
+     &SensorModel::acceleration_noise_m_per_s2},
+    {{"velocity_resolution_m_per_s", "m/s", Range::non_negative(), 0.0,
+      "quantisation step of x2, after the noise (0: none)"},
+     &SensorModel::velocity_resolution_m_per_s},
+    {{"acceleration_resolution_m_per_s2", "m/s^2", Range::non_negative(), 0.0,
+      "quantisation step of x3, after the noise (0: none)"},
+     &SensorModel::acceleration_resolution_m_per_s2},
+    {{"seed", "", Range::closed(0.0, 9.2233720368547758e18), 1.0,
+      "seed of the noise generator (the same for every controller of a run)", TuneScale::none,
+      false, FieldKind::integer},
+     &SensorModel::seed}};
+
 struct SimulationConfig {
   double period_s = 2e-4;   ///< T_s, controller period [s]
   double horizon_s = 20.0;  ///< simulated time [s]; periods = round(horizon / T_s)
   int substeps = 0;         ///< RK4 substeps per period; 0 → default_substeps()
   double u_sat_V = 0.8;     ///< actuator limit |u| ≤ u_sat [V]
   AccelerationMeasurement acceleration = AccelerationMeasurement::true_state;
-  PlantState initial{};   ///< plant state at t = 0 (the paper's cases: at rest)
-  SensorModel sensors{};  ///< ideal unless a scenario's [sensors] says otherwise
-  bool record = true;     ///< store the time series (metrics are computed either way)
-  int record_every = 1;   ///< store every n-th period (the last one is always stored)
+  PlantState initial{};     ///< plant state at t = 0 (the paper's cases: at rest)
+  SensorModel sensors{};    ///< ideal unless a scenario's [sensors] says otherwise
+  MetricWindows windows{};  ///< the windows of the windowed metrics ([metrics])
+  bool record = true;       ///< store the time series (metrics are computed either way)
+  int record_every = 1;     ///< store every n-th period (the last one is always stored)
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
   /// The substeps a run of the plant `truth` uses: `substeps`, or default_substeps() when 0.
@@ -77,6 +102,20 @@ struct SimulationConfig {
     return substeps > 0 ? substeps : default_substeps(truth, period_s);
   }
 };
+
+/// [simulation]: the numeric keys (the string key `acceleration` is "true" or "from_pressure").
+inline constexpr Field<SimulationConfig> kSimulationFields[] = {
+    {{"period_s", "s", Range::left_open(0.0, 1.0), std::nullopt, "T_s, the controller period"},
+     &SimulationConfig::period_s},
+    {{"horizon_s", "s", Range::left_open(0.0, 1e7), std::nullopt,
+      "simulated time; at most 1e9 controller periods"},
+     &SimulationConfig::horizon_s},
+    {{"substeps", "", Range::closed(0.0, 10000.0), 0.0,
+      "RK4 substeps per period (0: automatic, ceil(T_s omega_h / 0.05))", TuneScale::none, false,
+      FieldKind::integer},
+     &SimulationConfig::substeps},
+    {{"u_sat_V", "V", Range::positive(), std::nullopt, "u_sat, the actuator limit |u| <= u_sat"},
+     &SimulationConfig::u_sat_V}};
 
 /// Named time series: `columns[i]` holds the samples of signal `names[i]`. Names carry SI units
 /// (`x1_m`, `u_cmd_V`); the first column is `time_s`.
@@ -87,30 +126,6 @@ struct TimeSeries {
   /// The column named `name`; throws std::out_of_range if there is none.
   const std::vector<double>& signal(const std::string& name) const;
   bool has(const std::string& name) const noexcept;
-};
-
-/// Metrics over every controller period (not only the stored ones). Error z1 = x1 − x1d.
-struct Metrics {
-  double max_abs_error_m = 0.0;
-  double rms_error_m = 0.0;
-  double max_abs_error_final_m = 0.0;  ///< over the last 5 s of the horizon
-  /// over the disturbance window and 0.5 s after; empty when there is no window
-  std::optional<double> max_abs_error_disturbance_m;
-  /// over [0, start of the disturbance window); empty when there is no window
-  std::optional<double> max_abs_error_before_disturbance_m;
-  double max_abs_u_cmd_V = 0.0;
-  double max_abs_u_V = 0.0;
-  double saturated_fraction = 0.0;  ///< share of periods with |u_cmd| > u_sat
-  /// Σ|u_cmd,k − u_cmd,k−1| / (time from the first to the last period) [V/s]: the command's
-  /// total variation per second, the chattering measure (a tracking command of amplitude a at
-  /// frequency f has 4af; a command switching ±γ1 every period has 2γ1/T_s)
-  double u_cmd_variation_V_per_s = 0.0;
-  /// the same share over the disturbance window and 0.5 s after, and over the time before it;
-  /// empty when there is no window
-  std::optional<double> saturated_fraction_disturbance;
-  std::optional<double> saturated_fraction_before_disturbance;
-  std::optional<double> first_saturation_s;
-  long periods = 0;  ///< controller periods evaluated
 };
 
 struct SimulationResult {
@@ -267,6 +282,7 @@ class ClosedLoop {
     controller_.reset();
     x_ = config_.initial;
     k_ = 0;
+    u_applied_ = 0.0;
   }
   long periods() const noexcept { return periods_; }
   long index() const noexcept { return k_; }
@@ -293,6 +309,12 @@ class ClosedLoop {
                           ? load_acceleration(plant_.parameters(), x_, rec.f_N)
                           : load_acceleration(nominal_, x_, 0.0);
     Measurement measured{x_.y_m, x_.v_m_per_s, rec.x3_m_per_s2};
+    measured.pL_Pa = x_.pL_Pa;
+    if constexpr (requires { plant_.chamber1_pressure_Pa(0.0); }) {
+      measured.p1_Pa = plant_.chamber1_pressure_Pa(x_.pL_Pa);
+      measured.p2_Pa = plant_.chamber2_pressure_Pa(x_.pL_Pa);
+    }
+    measured.u_applied_V = u_applied_;
     if (!ideal_sensors_) {
       apply_sensors(measured);
       rec.x3_m_per_s2 = measured.x3_m_per_s2;
@@ -303,6 +325,7 @@ class ClosedLoop {
       return rec;
     }
     rec.u_V = std::clamp(rec.u_cmd_V, -config_.u_sat_V, config_.u_sat_V);
+    u_applied_ = rec.u_V;
     if (k_ == periods_) {
       rec.next_state = x_;
       ++k_;
@@ -380,6 +403,7 @@ class ClosedLoop {
   std::normal_distribution<double> normal_{0.0, 1.0};
   PlantState x_{};
   long k_ = 0;
+  double u_applied_ = 0.0;  // the limited input of the previous period
 };
 
 /// Runs one closed loop from t = 0 to the horizon. `true_plant` is what the plant runs,

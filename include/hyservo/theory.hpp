@@ -12,6 +12,7 @@
 #include "hyservo/controller.hpp"
 #include "hyservo/parameters.hpp"
 #include "hyservo/scenario.hpp"
+#include "hyservo/srise.hpp"
 
 namespace hyservo {
 

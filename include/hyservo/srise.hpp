@@ -1,0 +1,101 @@
+// Saturated RISE (SRISE), the paper's controller: (9), (12). Registered as "srise".
+#pragma once
+
+#include <optional>
+
+#include "hyservo/controller.hpp"
+#include "hyservo/fields.hpp"
+
+namespace hyservo {
+
+/// Gains of SRISE, named as in (9) and (12). All must be > 0 (Theorem 1).
+struct SriseGains {
+  double k1 = 50.0;     ///< 1/s, z2 = ż1 + k1 z1
+  double k2 = 100.0;    ///< 1/s, z3 = ż2 + k2 z2 + tanh z_f
+  double k3 = 50.0;     ///< 1/s, r = ż3 + k3 z3
+  double kr1 = 20.0;    ///< couples z3 into z_f and v
+  double kr2 = 10.0;    ///< 1/s, decay of tanh z_f
+  double beta = 0.05;   ///< β, the sign gain in v̇
+  double gamma1 = 0.7;  ///< V, bound of the robust term: |u_s| ≤ γ1
+  /// Throws std::invalid_argument naming the first gain that is not finite and > 0.
+  void validate() const;
+};
+
+/// [controllers.srise]: every gain required. kr1 and β turn errors into volts and follow the
+/// valve-gain factor (volt_gain); the tuner moves every gain, γ1 within [0.05 u_sat, u_sat].
+inline constexpr Field<SriseGains> kSriseGainFields[] = {
+    {{"k1", "1/s", Range::positive(), std::nullopt, "k1 of z2 = z1' + k1 z1", TuneScale::log},
+     &SriseGains::k1},
+    {{"k2", "1/s", Range::positive(), std::nullopt, "k2 of z3 = z2' + k2 z2 + tanh z_f",
+      TuneScale::log},
+     &SriseGains::k2},
+    {{"k3", "1/s", Range::positive(), std::nullopt, "k3 of r = z3' + k3 z3", TuneScale::log},
+     &SriseGains::k3},
+    {{"kr1", "", Range::positive(), std::nullopt,
+      "kr1, couples z3 into tanh z_f and tanh v (scaled by the volt-gain factor)", TuneScale::log,
+      true},
+     &SriseGains::kr1},
+    {{"kr2", "1/s", Range::positive(), std::nullopt, "kr2, decay rate of tanh z_f", TuneScale::log},
+     &SriseGains::kr2},
+    {{"beta", "", Range::positive(), std::nullopt,
+      "beta, the sign gain of v' (scaled by the volt-gain factor)", TuneScale::log, true},
+     &SriseGains::beta},
+    {{"gamma1", "V", Range::positive(), std::nullopt,
+      "gamma1, bound of the robust term |u - u_a| <= gamma1; at most simulation.u_sat_V",
+      TuneScale::up_to_u_sat},
+     &SriseGains::gamma1}};
+
+/// Saturated RISE, (9) and (12):
+///   z1 = x1 − x1d,  z2 = ż1 + k1 z1,  z3 = ż2 + k2 z2 + tanh z_f
+///   ż_f = cosh²(z_f) [−γ1 kr1 z3 − kr2 tanh z_f]
+///   u = u_a + γ1 tanh v,  v̇ = cosh²(v) [−kr1 k3 z3 − β sign z3]
+///
+/// Implementation in tanh coordinates, q = tanh z_f and w = tanh v. Since d tanh(x)/dt =
+/// ẋ / cosh²(x), the cosh² factors cancel exactly:
+///   q̇ = −γ1 kr1 z3 − kr2 q,   ẇ = −kr1 k3 z3 − β sign z3,   u = u_a + γ1 w.
+/// Nothing overflows, and z3 and u need only q and w. z2 and ż2 use the measured x2, x3:
+/// ż1 = x2 − ẋ1d, z̈1 = x3 − ẍ1d.
+///
+/// Discretisation at the controller period T_s: explicit (forward) Euler. The output of sample
+/// k uses q_k, w_k; then q_{k+1} = q_k + T_s q̇_k and w_{k+1} = w_k + T_s ẇ_k (outputs before
+/// updates, as a discrete S-function computes mdlOutputs before mdlUpdate). First order in
+/// T_s (tested by halving the period).
+///
+/// |w| → 1: in continuous time v escapes to ±∞ in finite time if ẇ keeps its sign, and w = tanh v
+/// cannot pass ±1. The discrete update is therefore projected onto [−1, 1]: at w = ±1 the
+/// integrator holds (v = ±∞) until ẇ points back inside, where it resumes at once. The same
+/// projection applies to q. So |u − u_a| ≤ γ1 holds at every sample, which is the bound (13).
+/// `saturated_internal_steps()` counts the periods at which either projection was active.
+class SriseController final : public Controller {
+ public:
+  SriseController(const Theta& nominal, const SriseGains& gains, double period_s);
+  const char* name() const noexcept override { return "srise"; }
+  void reset() noexcept override;
+  double step(const Measurement& y, const ReferenceSample& r) noexcept override;
+  std::span<const char* const> internal_names() const noexcept override;
+  double internal(std::size_t i) const noexcept override;
+
+  const SriseGains& gains() const noexcept { return gains_; }
+  double tanh_zf() const noexcept { return q_out_; }
+  double tanh_v() const noexcept { return w_out_; }
+  /// z3 of the last step.
+  double z3() const noexcept { return z3_; }
+  long saturated_internal_steps() const noexcept { return projected_steps_; }
+
+ private:
+  Theta nominal_;
+  SriseGains gains_;
+  double period_s_;
+  double q_ = 0.0, w_ = 0.0;          // states for the next output
+  double q_out_ = 0.0, w_out_ = 0.0;  // values used by the last output
+  double z3_ = 0.0;
+  long projected_steps_ = 0;
+};
+
+}  // namespace hyservo
+
+namespace hyservo {
+struct Scenario;
+/// The SRISE gains of a scenario as run (scaled), if it defines [controllers.srise].
+std::optional<SriseGains> srise_gains(const Scenario& s);
+}  // namespace hyservo

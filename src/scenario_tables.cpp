@@ -1,0 +1,163 @@
+// The parts of a scenario file that are not a flat field table: the trajectory, the
+// disturbance components, and the [uncertainty] set.
+#include <algorithm>
+#include <cmath>
+
+#include "toml_reader.hpp"
+
+namespace hyservo::detail {
+
+Trajectory read_trajectory(Reader& r) {
+  const std::string type =
+      r.string("type", std::nullopt, {"sine_ramp", "point_to_point", "sine", "constant"});
+  Trajectory t;
+  if (type == "sine_ramp") {
+    SineRampTrajectory s;
+    s.amplitude_m = r.number("amplitude_m", non_negative("m"));
+    s.angular_frequency_rad_per_s = 2.0 * M_PI / r.number("period_s", positive("s"));
+    s.ramp_rate_per_s2 = r.number("ramp_rate_per_s2", non_negative("1/s^2"));
+    t = s;
+  } else if (type == "point_to_point") {
+    PointToPointTrajectory s;
+    s.amplitude_m = r.number("amplitude_m", Bounds{-kInf, kInf, false, "m"});
+    s.move_time_s = r.number("move_time_s", positive("s"));
+    s.dwell_time_s = r.number("dwell_time_s", non_negative("s"));
+    t = s;
+  } else if (type == "sine") {
+    SineTrajectory s;
+    s.amplitude_m = r.number("amplitude_m", Bounds{-kInf, kInf, false, "m"});
+    s.angular_frequency_rad_per_s = 2.0 * M_PI / r.number("period_s", positive("s"));
+    s.phase_rad = r.number("phase_rad", Bounds{-kInf, kInf, false, "rad"}, 0.0);
+    s.offset_m = r.number("offset_m", Bounds{-kInf, kInf, false, "m"}, 0.0);
+    t = s;
+  } else {
+    t = ConstantTrajectory{r.number("position_m", Bounds{-kInf, kInf, false, "m"})};
+  }
+  r.finish();
+  return t;
+}
+
+DisturbanceComponent read_disturbance(Reader& r) {
+  const std::string type = r.string("type", std::nullopt, {"window_sine", "constant"});
+  DisturbanceComponent c;
+  if (type == "window_sine") {
+    WindowSineDisturbance d;
+    d.amplitude_N = r.number("amplitude_N", Bounds{-kInf, kInf, false, "N"});
+    d.angular_frequency_rad_per_s = 2.0 * M_PI / r.number("period_s", positive("s"));
+    d.start_s = r.number("start_s", non_negative("s"));
+    d.end_s = r.number("end_s", Bounds{d.start_s, kInf, true, "s (after start_s)"});
+    c = d;
+  } else {
+    ConstantDisturbance d;
+    d.value_N = r.number("value_N", Bounds{-kInf, kInf, false, "N"});
+    d.start_s = r.number("start_s", non_negative("s"), 0.0);
+    c = d;
+  }
+  r.finish();
+  return c;
+}
+
+// [lo, hi] with lo <= hi, both in `range`.
+Interval read_interval(Reader& r, std::string_view key, const Bounds& range) {
+  const toml::node* n = r.node(key);
+  const std::string expected = ": expected [low, high] with low <= high, each " + range.describe();
+  if (!n) r.fail_missing(key, expected);
+  const toml::array* a = n->as_array();
+  if (!a || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number()) {
+    r.fail_at(n->source(), key, " = " + describe(*n) + expected);
+  }
+  const Interval v{*(*a)[0].value<double>(), *(*a)[1].value<double>()};
+  if (!(range.contains(v.low) && range.contains(v.high) && v.low <= v.high)) {
+    r.fail_at(n->source(), key,
+              " = [" + fmt_number(v.low) + ", " + fmt_number(v.high) + "]" + expected);
+  }
+  return v;
+}
+
+UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const std::string& file) {
+  Reader r(t, "uncertainty", file);
+  UncertaintySet u;
+  u.seed = static_cast<std::uint64_t>(r.integer64("seed", 0, kMaxSeed, 1));
+  u.samples = static_cast<long>(r.integer64("samples", 1, 100000000, 100));
+  if (const toml::table* pt = r.table("plant", false)) {
+    Reader p(*pt, "uncertainty.plant", file);
+    for (const FieldInfo& field : plant_parameter_fields()) {
+      const std::string key(field.name);
+      const toml::node* n = p.node(key);
+      if (!n) continue;
+      ParameterSpread sp;
+      sp.key = key;
+      if (n->is_number()) {
+        // A relative half-width h: the value times a factor in [1 - h, 1 + h].
+        const double h = p.number(key, Bounds{0.0, 1.0, false, "(relative half-width, < 1)"});
+        if (!(h < 1.0)) {
+          p.fail_at(n->source(), key,
+                    " = " + fmt_number(h) + ": expected a relative half-width in [0, 1)");
+        }
+        sp.low = 1.0 - h;
+        sp.high = 1.0 + h;
+      } else {
+        const Interval v =
+            read_interval(p, key, Bounds{0.0, kInf, false, "(same unit as [plant])"});
+        sp.low = v.low;
+        sp.high = v.high;
+        sp.relative = false;
+        if (key != "viscous_friction_N_s_per_m" && key != "leakage_m5_per_N_s" &&
+            key != "return_pressure_Pa" && !(v.low > 0.0)) {
+          p.fail_at(n->source(), key,
+                    " = [" + fmt_number(v.low) + ", " + fmt_number(v.high) +
+                        "]: expected low > 0 (the parameter must stay positive)");
+        }
+      }
+      u.plant.push_back(sp);
+    }
+    p.finish();
+    // The drawn plant must stay physical: return pressure below supply whatever the draw.
+    auto bound = [&](std::string_view key, bool upper) {
+      const double v = s.true_parameters.*plant_parameter(key);
+      for (const ParameterSpread& sp : u.plant) {
+        if (sp.key == key) {
+          const double e = upper ? sp.high : sp.low;
+          return sp.relative ? v * e : e;
+        }
+      }
+      return v;
+    };
+    if (!(bound("return_pressure_Pa", true) < bound("supply_pressure_Pa", false))) {
+      p.fail_table(
+          ": the ranges of return_pressure_Pa and supply_pressure_Pa overlap; expected every "
+          "draw to keep return_pressure_Pa < supply_pressure_Pa");
+    }
+  }
+  if (const toml::table* dt = r.table("disturbance", false)) {
+    Reader d(*dt, "uncertainty.disturbance", file);
+    if (d.has("amplitude_scale")) {
+      u.disturbance.amplitude_scale =
+          read_interval(d, "amplitude_scale", Bounds{-kInf, kInf, false, "(factor)"});
+    }
+    if (d.has("frequency_scale")) {
+      u.disturbance.frequency_scale =
+          read_interval(d, "frequency_scale", Bounds{0.0, kInf, true, "(factor)"});
+    }
+    if (d.has("start_shift_s")) {
+      u.disturbance.start_shift_s =
+          read_interval(d, "start_shift_s", Bounds{-kInf, kInf, false, "s"});
+      double earliest = kInf;
+      for (const auto& c : s.disturbance.components()) {
+        earliest = std::min(earliest, std::visit([](const auto& x) { return x.start_s; }, c));
+      }
+      if (earliest < kInf && earliest + u.disturbance.start_shift_s->low < 0.0) {
+        d.fail_at(d.node("start_shift_s")->source(), "start_shift_s",
+                  " = [" + fmt_number(u.disturbance.start_shift_s->low) + ", " +
+                      fmt_number(u.disturbance.start_shift_s->high) +
+                      "]: would start a disturbance before t = 0 (earliest start_s = " +
+                      fmt_number(earliest) + " s); expected low >= " + fmt_number(-earliest));
+      }
+    }
+    d.finish();
+  }
+  r.finish();
+  return u;
+}
+
+}  // namespace hyservo::detail
