@@ -24,7 +24,9 @@ set(HYSERVO_TESTS
     test_batch
     test_output
     test_montecarlo
-    test_tune)
+    test_tune
+    test_registration
+    test_contracts)
 foreach(t IN LISTS HYSERVO_TESTS)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE hyservo_test_support GTest::gtest_main hyservo_warnings)

@@ -1,0 +1,209 @@
+// The contract every registered controller and plant model keeps, checked over the registry
+// (built-ins and whatever else is registered in this program): a valid spec, a noexcept,
+// allocation-free, deterministic step, reset back to the initial state, internals that are
+// named and finite, and a closed-loop run on the consistent Case 1 that completes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "hyservo/hyservo.hpp"
+#include "malloc_counter.hpp"
+#include "scenario_files.hpp"
+
+using namespace hyservo;
+
+static_assert(noexcept(std::declval<Controller&>().step(Measurement{}, ReferenceSample{})));
+static_assert(noexcept(std::declval<Controller&>().reset()));
+
+namespace {
+
+const Scenario& case1() {
+  static const Scenario s = parse_scenario(test::scenario_text("consistent-case1"), "case1",
+                                           {{"simulation.horizon_s", "11.0"}});
+  return s;
+}
+
+// The gains a contract run uses: the shipped Case 1's where it defines the controller, else the
+// spec's defaults (a controller outside the shipped scenarios must have a default for each).
+std::vector<double> contract_gains(const ControllerSpec& spec) {
+  if (const ControllerSetup* c = case1().find_controller(spec.name)) return c->gains;
+  std::vector<double> v;
+  for (const FieldInfo& f : spec.fields) {
+    if (!f.default_value) {
+      ADD_FAILURE() << spec.name << "." << f.name
+                    << ": no default and not in consistent-case1; the contract suite cannot "
+                       "build it";
+      return {};
+    }
+    v.push_back(*f.default_value);
+  }
+  return v;
+}
+
+std::vector<Measurement> inputs() {
+  std::vector<Measurement> y;
+  for (int k = 0; k < 4000; ++k) {
+    Measurement m{1e-4 * std::sin(k * 1e-3), 1e-3 * std::cos(k * 1e-3), 0.01 * std::sin(k * 7e-3)};
+    m.pL_Pa = 1e5 * std::sin(k * 3e-3);
+    m.u_applied_V = 0.01 * std::cos(k * 2e-3);
+    y.push_back(m);
+  }
+  return y;
+}
+
+class ControllerContract : public ::testing::TestWithParam<std::string> {};
+
+}  // namespace
+
+TEST(Contracts, EveryControllerSpecIsComplete) {
+  ASSERT_GE(Registry::instance().controllers().size(), 3u);
+  for (const ControllerSpec* spec : Registry::instance().controllers()) {
+    EXPECT_FALSE(spec->label.empty()) << spec->name;
+    EXPECT_FALSE(spec->description.empty()) << spec->name;
+    for (const FieldInfo& f : spec->fields) {
+      EXPECT_FALSE(f.doc.empty()) << spec->name << "." << f.name;
+      if (f.default_value) {
+        EXPECT_TRUE(f.range.contains(*f.default_value));
+      }
+    }
+  }
+}
+
+TEST_P(ControllerContract, StepIsDeterministicAllocationFreeAndResets) {
+  const ControllerSpec& spec = controller_spec(GetParam());
+  const std::vector<double> gains = contract_gains(spec);
+  ASSERT_EQ(gains.size(), spec.fields.size());
+  const ControllerContext ctx = controller_context(case1());
+  auto a = spec.make(ctx, gains), b = spec.make(ctx, gains);
+  EXPECT_STREQ(a->name(), spec.name.c_str());
+  const std::vector<Measurement> y = inputs();
+  const ReferenceSample r{0.0, 0.01, 0.0, 0.0};
+  a->reset();
+  b->reset();
+  std::vector<double> first(y.size());
+  const bool counting = test::allocation_counting_available();
+  {
+    const test::AllocationCounter counter;
+    for (std::size_t k = 0; k < y.size(); ++k) {
+      first[k] = a->step(y[k], r);
+      const double other = b->step(y[k], r);
+      if (first[k] != other || !std::isfinite(first[k])) {
+        ADD_FAILURE() << spec.name << ": step " << k << " gives " << first[k] << " and " << other;
+        break;
+      }
+      for (std::size_t i = 0; i < a->internal_names().size(); ++i) {
+        if (!std::isfinite(a->internal(i))) {
+          ADD_FAILURE() << spec.name << ": internal " << i << " not finite at step " << k;
+        }
+      }
+    }
+    if (counting) {
+      EXPECT_EQ(counter.allocations(), 0) << spec.name << ": step allocates";
+    }
+  }
+  // reset() returns to the initial state: the same inputs replay the same outputs.
+  a->reset();
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    if (a->step(y[k], r) != first[k]) {
+      ADD_FAILURE() << spec.name << ": after reset, step " << k << " differs";
+      break;
+    }
+  }
+}
+
+TEST_P(ControllerContract, InternalsAreNamedAndDoNotCollideWithTheFixedColumns) {
+  const ControllerSpec& spec = controller_spec(GetParam());
+  const auto c = spec.make(controller_context(case1()), contract_gains(spec));
+  std::set<std::string> seen = {"time_s", "x1d_m", "x1_m", "x2_m_per_s", "x3_m_per_s2",
+                                "z1_m",   "u_cmd_V", "u_V", "f_N",        "pL_Pa"};
+  for (const char* n : c->internal_names()) {
+    ASSERT_NE(n, nullptr);
+    EXPECT_FALSE(std::string(n).empty());
+    EXPECT_TRUE(seen.insert(n).second) << spec.name << ": column '" << n << "' twice";
+  }
+}
+
+TEST_P(ControllerContract, ClosedLoopOnCase1Completes) {
+  const ControllerSpec& spec = controller_spec(GetParam());
+  const Scenario& s = case1();
+  const auto c = spec.make(controller_context(s), contract_gains(spec));
+  SimulationConfig cfg = s.simulation;
+  cfg.record = false;
+  const SimulationResult r =
+      simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
+  EXPECT_TRUE(r.completed) << spec.name << ": " << r.failure;
+  EXPECT_TRUE(std::isfinite(r.metrics.max_abs_error_m));
+  EXPECT_EQ(r.controller, spec.name);
+}
+
+INSTANTIATE_TEST_SUITE_P(Registered, ControllerContract,
+                         ::testing::ValuesIn(Registry::instance().controller_names()),
+                         [](const auto& p) { return p.param; });
+
+TEST(Contracts, EveryPlantModelBuildsAndRuns) {
+  ASSERT_GE(Registry::instance().plants().size(), 2u);
+  for (const PlantSpec* p : Registry::instance().plants()) {
+    std::vector<double> extra;
+    for (const FieldInfo& f : p->fields) {
+      ASSERT_TRUE(f.default_value) << p->name << "." << f.name;
+      extra.push_back(*f.default_value);
+    }
+    Scenario s = case1();
+    s.plant_model = p->name;
+    s.plant_fields = extra;
+    const PlantModel plant = make_plant(s);
+    EXPECT_STREQ(plant_model_name(plant), p->name.c_str());
+    const auto c = make_controller(s, "pid");
+    SimulationConfig cfg = s.simulation;
+    cfg.record = false;
+    const SimulationResult r =
+        simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
+    EXPECT_TRUE(r.completed) << p->name << ": " << r.failure;
+    EXPECT_EQ(r.plant_model, p->name);
+  }
+}
+
+TEST(Contracts, UnknownNamesGetSuggestions) {
+  try {
+    (void)controller_spec("srice");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean 'srise'"), std::string::npos) << e.what();
+  }
+  try {
+    (void)make_controller(case1(), "rize");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean 'rise'"), std::string::npos) << e.what();
+  }
+  const std::string text = test::scenario_text("consistent-case1") + "\n[controllers.srice]\n";
+  try {
+    (void)parse_scenario(text, "f");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("controllers.srice: unknown key; did you mean 'srise'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Contracts, PluginThatIsNotOneIsRefusedWithAReason) {
+  try {
+    Registry::instance().load_plugin("/nonexistent/plugin.so");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos) << e.what();
+  }
+  // A shared library without the HYSERVO_PLUGIN entry point (libm is one everywhere).
+  for (const char* lib : {"/lib/x86_64-linux-gnu/libm.so.6", "/usr/lib/x86_64-linux-gnu/libm.so.6"}) {
+    if (!std::filesystem::exists(lib)) continue;
+    try {
+      Registry::instance().load_plugin(lib);
+      FAIL();
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("not a hyservo plugin"), std::string::npos) << e.what();
+    }
+    break;
+  }
+}

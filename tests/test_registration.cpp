@@ -1,0 +1,149 @@
+// A controller defined in this file and registered with one line runs through run, batch,
+// montecarlo and tune with no other edit anywhere: the registry is the only list.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <nlohmann/json.hpp>
+
+#include "hyservo/hyservo.hpp"
+#include "scenario_files.hpp"
+
+using namespace hyservo;
+using hyservo::test::scenario_text;
+
+namespace {
+
+// P control of the position with the design model's velocity feedforward: u = θ2n ẋ1d + kp e.
+class TestPController final : public Controller {
+ public:
+  TestPController(const Theta& nominal, double kp) : nominal_(nominal), kp_(kp) {}
+  const char* name() const noexcept override { return "test_p"; }
+  void reset() noexcept override { last_error_ = 0.0; }
+  double step(const Measurement& y, const ReferenceSample& r) noexcept override {
+    last_error_ = r.x_m - y.x1_m;
+    return nominal_.theta2 * r.v_m_per_s + kp_ * last_error_;
+  }
+  std::span<const char* const> internal_names() const noexcept override { return kNames; }
+  double internal(std::size_t) const noexcept override { return last_error_; }
+
+ private:
+  static constexpr std::array<const char*, 1> kNames{"test_p_error_m"};
+  Theta nominal_;
+  double kp_;
+  double last_error_ = 0.0;
+};
+
+ControllerSpec test_p_spec() {
+  ControllerSpec spec;
+  spec.name = std::string("test_p");
+  spec.label = std::string("test P");
+  spec.description = std::string("P control with velocity feedforward (registration test)");
+  spec.fields = {{"kp", "V/m", Range::positive(), 100.0, "proportional gain", TuneScale::log}};
+  spec.make = [](const ControllerContext& c, GainValues v) -> std::unique_ptr<Controller> {
+    return std::make_unique<TestPController>(c.nominal, v[0]);
+  };
+  return spec;
+}
+
+}  // namespace
+
+HYSERVO_REGISTER_CONTROLLER(test_p_spec);
+
+namespace {
+
+// The robust Case 1 (it has an [uncertainty] box), 2 s, with the test controller added.
+std::string scenario_with_test_p() {
+  return scenario_text("robust-case1") + "\n[controllers.test_p]\nkp = 150.0\n";
+}
+
+Scenario short_scenario() {
+  return parse_scenario(scenario_with_test_p(), "robust-case1+test_p",
+                        {{"simulation.horizon_s", "2.0"}});
+}
+
+}  // namespace
+
+TEST(Registration, OneLineMakesTheControllerKnown) {
+  EXPECT_NE(Registry::instance().controller("test_p"), nullptr);
+  const auto names = known_controllers();
+  EXPECT_NE(std::find(names.begin(), names.end(), "test_p"), names.end());
+  bool listed = false;
+  for (const auto& c : controllers_json()) listed = listed || c.at("name") == "test_p";
+  EXPECT_TRUE(listed);
+  // Registering the same name twice is refused.
+  EXPECT_THROW(Registry::instance().add_controller(test_p_spec()), std::invalid_argument);
+}
+
+TEST(Registration, RunsThroughRunWithItsOwnColumnsAndGains) {
+  const Scenario s = short_scenario();
+  ASSERT_NE(s.find_controller("test_p"), nullptr);
+  EXPECT_DOUBLE_EQ(gain_as_written(s, "test_p", "kp"), 150.0);
+  const auto c = make_controller(s, "test_p");
+  const SimulationResult r = simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory,
+                                      s.disturbance, s.simulation);
+  EXPECT_TRUE(r.completed) << r.failure;
+  EXPECT_TRUE(r.series.has("test_p_error_m"));
+  EXPECT_LT(r.metrics.max_abs_error_m, 5e-3);  // it tracks: under 5 mm on a 10 mm sine
+  const nlohmann::json j = summary_json(s, {r});
+  EXPECT_EQ(j.at("controllers").at("test_p").at("gains").at("kp"), 150.0);
+  EXPECT_EQ(j.at("schema").at("controllers").at("test_p").at("label"), "test P");
+  // A gain out of its declared range is rejected with the key, value and range.
+  try {
+    (void)parse_scenario(scenario_with_test_p(), "f", {{"controllers.test_p.kp", "-1.0"}});
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("controllers.test_p.kp = -1: out of range, expected > 0 V/m"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Registration, RunsThroughBatch) {
+  const std::string text = scenario_with_test_p();
+  std::vector<Scenario> variants;
+  for (const char* kp : {"100.0", "200.0"}) {
+    variants.push_back(parse_scenario(
+        text, "b", {{"simulation.horizon_s", "2.0"}, {"controllers.test_p.kp", kp}}));
+  }
+  const auto runs = run_batch(variants, {"test_p", "srise"}, 2);
+  ASSERT_EQ(runs.size(), 4u);
+  EXPECT_EQ(runs[0].controller, "test_p");
+  EXPECT_TRUE(runs[0].completed && runs[2].completed);
+  // Each batch run is the run of its variant, bit for bit, and the gain reached the controller.
+  for (std::size_t v = 0; v < 2; ++v) {
+    const auto c = make_controller(variants[v], "test_p");
+    SimulationConfig cfg = variants[v].simulation;
+    cfg.record = false;
+    const SimulationResult r = simulate(make_plant(variants[v]), variants[v].nominal_parameters,
+                                        *c, variants[v].trajectory, variants[v].disturbance, cfg);
+    EXPECT_EQ(runs[2 * v].metrics.max_abs_error_m, r.metrics.max_abs_error_m);
+    EXPECT_EQ(runs[2 * v].metrics.rms_error_m, r.metrics.rms_error_m);
+  }
+  EXPECT_NE(runs[0].metrics.rms_error_m, runs[2].metrics.rms_error_m);
+}
+
+TEST(Registration, RunsThroughMonteCarlo) {
+  const Scenario s = short_scenario();
+  MonteCarloSettings settings;
+  settings.samples = 6;
+  settings.controllers = {"test_p"};
+  settings.threads = 2;
+  const MonteCarloRows rows = run_montecarlo(s, settings);
+  ASSERT_EQ(rows.runs.size(), 6u);
+  const auto summary = summarize(rows);
+  ASSERT_EQ(summary.size(), 1u);
+  EXPECT_EQ(summary[0].controller, "test_p");
+  EXPECT_EQ(summary[0].completed, 6u);
+}
+
+TEST(Registration, RunsThroughTune) {
+  const Scenario s = short_scenario();
+  TuneSettings settings;
+  settings.controller = "test_p";
+  settings.max_evaluations = 12;
+  settings.threads = 2;
+  const TuneResult r = tune(s, settings);
+  ASSERT_EQ(r.before.names, std::vector<std::string>{"kp"});
+  EXPECT_TRUE(r.found_feasible);
+  EXPECT_LE(r.after_evaluation.objective_mm, r.before_evaluation.objective_mm);
+}
