@@ -618,13 +618,13 @@ int main(int argc, char** argv) {
       "plants", "List the registered plant models with every parameter's unit, range and default");
   list_plants->add_flag("--json", list_json, "Print JSON");
 
-  // --plugin on every command (CLI11 lets a subcommand's unknown option fall through to here).
+  // --plugin on every command.
   std::vector<std::string> plugins;
-  app.add_option("--plugin", plugins,
-                 "Load controllers or plant models from a shared library built against this "
-                 "hyservo (repeatable; a scenario file never loads code)")
-      ->check(CLI::ExistingFile);
-  app.fallthrough();
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    sub->add_option("--plugin", plugins,
+                    "Load controllers or plant models from a shared library built against this "
+                    "hyservo (repeatable; a scenario file never loads code)");
+  }
 
   try {
     app.parse(argc, argv);

@@ -186,6 +186,18 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
       s.controller_setups.push_back(read_controller(g, *spec, context, s.volt_gain_scale));
       s.controllers.push_back(spec->name);
     }
+    // A table for a controller nobody registered: say so, and how plugins come in.
+    for (const auto& [k, v] : *ct) {
+      const std::string key(k.str());
+      if (!v.is_table() || Registry::instance().controller(key)) continue;
+      const std::string near = nearest_name(key, known_controllers());
+      std::string list;
+      for (const auto& n : known_controllers()) list += (list.empty() ? "" : ", ") + n;
+      r.fail_at(k.source(), key,
+                ": unknown controller" + (near.empty() ? "" : "; did you mean '" + near + "'?") +
+                    " (registered: " + list +
+                    "; a controller from a plugin needs --plugin PATH.so on the command line)");
+    }
     r.finish(known_controllers());
     if (s.controllers.empty()) {
       std::string list;

@@ -54,7 +54,21 @@ if(NOT HYSERVO_SANITIZED)
   add_test(NAME package_consumer
            COMMAND "${CMAKE_COMMAND}" -DBUILD_DIR=${PROJECT_BINARY_DIR}
                    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package
+                   -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/examples/custom-controller
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test -P
                    "${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake")
   set_tests_properties(package_consumer PROPERTIES TIMEOUT 600)
 endif()
+
+# The plugin example built in this tree (CI also builds it against an install: package_consumer),
+# and a plugin that claims another hyservo version, which must be refused before it runs.
+add_library(example_pd_plugin MODULE "${PROJECT_SOURCE_DIR}/examples/custom-controller/example_pd.cpp")
+target_link_libraries(example_pd_plugin PRIVATE hyservo::hyservo)
+add_library(mismatched_plugin MODULE plugins/mismatched_plugin.cpp)
+target_link_libraries(mismatched_plugin PRIVATE hyservo::hyservo)
+target_compile_definitions(
+  test_contracts PRIVATE HYSERVO_EXAMPLE_PLUGIN="$<TARGET_FILE:example_pd_plugin>"
+                         HYSERVO_MISMATCHED_PLUGIN="$<TARGET_FILE:mismatched_plugin>")
+add_dependencies(test_contracts example_pd_plugin mismatched_plugin)
+set_property(TEST cli_end_to_end PROPERTY ENVIRONMENT
+             "HYSERVO_EXAMPLE_PLUGIN=$<TARGET_FILE:example_pd_plugin>;HYSERVO_MISMATCHED_PLUGIN=$<TARGET_FILE:mismatched_plugin>")

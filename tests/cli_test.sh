@@ -177,5 +177,44 @@ check "failure reported" grep -q "Assumption 1" "$tmp/out"
 check "summary written for failed run" grep -q '"completed": false' "$tmp/fails/summary.json"
 check "CSV written for failed run" test -s "$tmp/fails/srise.csv"
 
+# The registries: listings, and a controller from a plugin through run, batch and montecarlo.
+expect_exit 0 "controllers --json" "$bin" controllers --json
+check "controllers --json is a JSON array with srise's fields" python3 -c "
+import json, sys
+a = json.load(open('$tmp/out'))
+s = [c for c in a if c['name'] == 'srise'][0]
+assert [f['name'] for f in s['fields']] == ['k1', 'k2', 'k3', 'kr1', 'kr2', 'beta', 'gamma1']
+assert s['fields'][6]['unit'] == 'V' and s['fields'][0]['required']"
+expect_exit 0 "plants --json" "$bin" plants --json
+check "plants lists linear and orifice with units" python3 -c "
+import json
+a = json.load(open('$tmp/out'))
+assert [p['name'] for p in a][:2] == ['linear', 'orifice']
+assert a[0]['fields'][0] == dict(a[0]['fields'][0], name='mass_kg', unit='kg')"
+sed -e 's/^model = "linear" /model = "orifise"/' "$src/scenarios/consistent-case1.toml" >"$tmp/model.toml"
+expect_exit 2 "unknown plant model" "$bin" run "$tmp/model.toml" --out "$tmp/bad"
+check "unknown plant model suggests one" grep -q "unknown plant model; did you mean 'orifice'" "$tmp/out"
+if [ -n "${HYSERVO_EXAMPLE_PLUGIN:-}" ]; then
+  ex="$src/examples/custom-controller/example.toml"
+  expect_exit 2 "a plugin's controller without --plugin" "$bin" run "$ex" --out "$tmp/ex0"
+  check "message says how plugins come in" grep -q "unknown controller.*--plugin" "$tmp/out"
+  expect_exit 0 "run with --plugin" "$bin" run "$ex" --plugin "$HYSERVO_EXAMPLE_PLUGIN" \
+    --controller example_pd,srise --out "$tmp/ex" --quiet
+  check "plugin run wrote its CSV with its internal" grep -q "example_pd_error_m" <(head -1 "$tmp/ex/example_pd.csv")
+  check "plugin run in summary.json" grep -q '"example_pd"' "$tmp/ex/summary.json"
+  expect_exit 0 "batch with --plugin" "$bin" batch "$ex" --plugin "$HYSERVO_EXAMPLE_PLUGIN" \
+    --grid controllers.example_pd.kp=100,200 --grid simulation.horizon_s=2.0 --out "$tmp/exb.csv"
+  check "batch rows of the plugin controller" test "$(grep -c ',example_pd,true' "$tmp/exb.csv")" -eq 2
+  expect_exit 0 "montecarlo with --plugin" "$bin" montecarlo "$ex" --plugin "$HYSERVO_EXAMPLE_PLUGIN" \
+    --samples 4 --controller example_pd --out "$tmp/exmc"
+  check "montecarlo of the plugin controller" grep -q '"example_pd"' "$tmp/exmc/montecarlo.json"
+  expect_exit 0 "controllers lists the plugin's" "$bin" controllers --plugin "$HYSERVO_EXAMPLE_PLUGIN"
+  check "with its gains" grep -q "kp .*V/m" "$tmp/out"
+  expect_exit 2 "a plugin of another version is refused" "$bin" run "$ex" \
+    --plugin "$HYSERVO_MISMATCHED_PLUGIN" --out "$tmp/ex9"
+  check "refusal names both versions" grep -q "built against 'hyservo 0.0.1.*rebuild the plugin" "$tmp/out"
+  check "nothing written by the refused run" test ! -e "$tmp/ex9"
+fi
+
 echo "$passes passed, $failures failed"
 [ "$failures" -eq 0 ]

@@ -18,6 +18,13 @@ static_assert(noexcept(std::declval<Controller&>().reset()));
 
 namespace {
 
+// The plugin example is loaded before the suite is instantiated, so that the contract covers it
+// as it covers the built-ins.
+const bool example_plugin_loaded = [] {
+  Registry::instance().load_plugin(HYSERVO_EXAMPLE_PLUGIN);
+  return true;
+}();
+
 const Scenario& case1() {
   static const Scenario s = parse_scenario(test::scenario_text("consistent-case1"), "case1",
                                            {{"simulation.horizon_s", "11.0"}});
@@ -115,8 +122,8 @@ TEST_P(ControllerContract, StepIsDeterministicAllocationFreeAndResets) {
 TEST_P(ControllerContract, InternalsAreNamedAndDoNotCollideWithTheFixedColumns) {
   const ControllerSpec& spec = controller_spec(GetParam());
   const auto c = spec.make(controller_context(case1()), contract_gains(spec));
-  std::set<std::string> seen = {"time_s", "x1d_m", "x1_m", "x2_m_per_s", "x3_m_per_s2",
-                                "z1_m",   "u_cmd_V", "u_V", "f_N",        "pL_Pa"};
+  std::set<std::string> seen = {"time_s", "x1d_m",   "x1_m", "x2_m_per_s", "x3_m_per_s2",
+                                "z1_m",   "u_cmd_V", "u_V",  "f_N",        "pL_Pa"};
   for (const char* n : c->internal_names()) {
     ASSERT_NE(n, nullptr);
     EXPECT_FALSE(std::string(n).empty());
@@ -196,7 +203,8 @@ TEST(Contracts, PluginThatIsNotOneIsRefusedWithAReason) {
     EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos) << e.what();
   }
   // A shared library without the HYSERVO_PLUGIN entry point (libm is one everywhere).
-  for (const char* lib : {"/lib/x86_64-linux-gnu/libm.so.6", "/usr/lib/x86_64-linux-gnu/libm.so.6"}) {
+  for (const char* lib :
+       {"/lib/x86_64-linux-gnu/libm.so.6", "/usr/lib/x86_64-linux-gnu/libm.so.6"}) {
     if (!std::filesystem::exists(lib)) continue;
     try {
       Registry::instance().load_plugin(lib);
@@ -205,5 +213,31 @@ TEST(Contracts, PluginThatIsNotOneIsRefusedWithAReason) {
       EXPECT_NE(std::string(e.what()).find("not a hyservo plugin"), std::string::npos) << e.what();
     }
     break;
+  }
+}
+
+TEST(Contracts, ThePluginExampleRegistersItsController) {
+  ASSERT_TRUE(example_plugin_loaded);
+  const ControllerSpec* spec = Registry::instance().controller("example_pd");
+  ASSERT_NE(spec, nullptr);
+  EXPECT_EQ(spec->fields.size(), 2u);
+  EXPECT_EQ(spec->fields[0].name, "kp");
+  EXPECT_EQ(spec->fields[0].unit, "V/m");
+  // Loading it again is a no-op, not a second registration.
+  EXPECT_NO_THROW(Registry::instance().load_plugin(HYSERVO_EXAMPLE_PLUGIN));
+  const Scenario s =
+      load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/examples/custom-controller/example.toml");
+  EXPECT_EQ(s.controllers, (std::vector<std::string>{"srise", "example_pd"}));
+}
+
+TEST(Contracts, APluginOfAnotherVersionIsRefusedBeforeItRuns) {
+  try {
+    Registry::instance().load_plugin(HYSERVO_MISMATCHED_PLUGIN);
+    FAIL() << "loaded";
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("built against 'hyservo 0.0.1"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(abi_tag()), std::string::npos) << msg;
+    EXPECT_NE(msg.find("rebuild the plugin"), std::string::npos) << msg;
   }
 }

@@ -79,8 +79,8 @@ TEST(Registration, RunsThroughRunWithItsOwnColumnsAndGains) {
   ASSERT_NE(s.find_controller("test_p"), nullptr);
   EXPECT_DOUBLE_EQ(gain_as_written(s, "test_p", "kp"), 150.0);
   const auto c = make_controller(s, "test_p");
-  const SimulationResult r = simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory,
-                                      s.disturbance, s.simulation);
+  const SimulationResult r =
+      simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, s.simulation);
   EXPECT_TRUE(r.completed) << r.failure;
   EXPECT_TRUE(r.series.has("test_p_error_m"));
   EXPECT_LT(r.metrics.max_abs_error_m, 5e-3);  // it tracks: under 5 mm on a 10 mm sine
@@ -92,8 +92,9 @@ TEST(Registration, RunsThroughRunWithItsOwnColumnsAndGains) {
     (void)parse_scenario(scenario_with_test_p(), "f", {{"controllers.test_p.kp", "-1.0"}});
     FAIL();
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("controllers.test_p.kp = -1: out of range, expected > 0 V/m"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("controllers.test_p.kp = -1: out of range, expected > 0 V/m"),
+        std::string::npos)
         << e.what();
   }
 }
@@ -114,8 +115,8 @@ TEST(Registration, RunsThroughBatch) {
     const auto c = make_controller(variants[v], "test_p");
     SimulationConfig cfg = variants[v].simulation;
     cfg.record = false;
-    const SimulationResult r = simulate(make_plant(variants[v]), variants[v].nominal_parameters,
-                                        *c, variants[v].trajectory, variants[v].disturbance, cfg);
+    const SimulationResult r = simulate(make_plant(variants[v]), variants[v].nominal_parameters, *c,
+                                        variants[v].trajectory, variants[v].disturbance, cfg);
     EXPECT_EQ(runs[2 * v].metrics.max_abs_error_m, r.metrics.max_abs_error_m);
     EXPECT_EQ(runs[2 * v].metrics.rms_error_m, r.metrics.rms_error_m);
   }

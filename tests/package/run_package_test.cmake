@@ -19,3 +19,36 @@ execute_process(COMMAND "${WORK_DIR}/build/consumer" RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "the consumer failed")
 endif()
+
+# The plugin example, built against the install like a user's own controller, run by the
+# installed tool through run, batch and montecarlo.
+set(example "${EXAMPLE_DIR}")
+execute_process(COMMAND "${CMAKE_COMMAND}" -S "${example}" -B "${WORK_DIR}/example"
+                        "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" -DCMAKE_BUILD_TYPE=Release
+                RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "configuring the plugin example failed")
+endif()
+execute_process(COMMAND "${CMAKE_COMMAND}" --build "${WORK_DIR}/example" RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "building the plugin example failed")
+endif()
+set(hyservo "${WORK_DIR}/prefix/bin/hyservo")
+set(plugin "${WORK_DIR}/example/libexample_pd.so")
+foreach(
+  command IN
+  ITEMS "run;${example}/example.toml;--controller;example_pd,srise;--out;${WORK_DIR}/run;--quiet"
+        "batch;${example}/example.toml;--grid;controllers.example_pd.kp=120,160;--grid;simulation.horizon_s=2.0;--out;${WORK_DIR}/batch.csv"
+        "montecarlo;${example}/example.toml;--samples;3;--controller;example_pd;--out;${WORK_DIR}/mc")
+  execute_process(COMMAND "${hyservo}" ${command} --plugin "${plugin}" RESULT_VARIABLE rc
+                  OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(rc)
+    message(FATAL_ERROR "installed hyservo ${command} --plugin failed (${rc}): ${out}${err}")
+  endif()
+endforeach()
+file(READ "${WORK_DIR}/run/summary.json" summary)
+string(FIND "${summary}" "\"example_pd\"" at)
+if(at LESS 0)
+  message(FATAL_ERROR "the plugin's controller is not in summary.json")
+endif()
+message(STATUS "plugin example: run, batch, montecarlo from the install: ok")
