@@ -67,12 +67,14 @@ add_library(
   src/pid.cpp
   src/plant.cpp
   src/registry.cpp
+  src/run.cpp
   src/rise.cpp
   src/scenario.cpp
   src/scenario_tables.cpp
   src/simulator.cpp
   src/srise.cpp
   src/theory.cpp
+  src/theory_text.cpp
   src/toml_reader.cpp
   src/trajectory.cpp
   src/tune.cpp
@@ -94,7 +96,8 @@ set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${
 # The installed tool finds the installed library beside it.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
-add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/list_commands.cpp)
+add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/list_commands.cpp
+                           apps/tool_commands.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
 target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
 target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})

@@ -1,22 +1,13 @@
 // hyservo: a thin command-line front end over the library.
 //
 // Exit codes: 0 success, 2 bad usage or bad input, 1 a run that failed.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -32,48 +23,6 @@ using hyservo::cli::kExitBadInput;
 using hyservo::cli::kExitOk;
 using hyservo::cli::kExitRunFailed;
 using hyservo::cli::split_list;
-
-std::string cell(const json& v, double scale, const char* format) {
-  if (v.is_null()) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v.get<double>() * scale);
-  return buf;
-}
-
-/// One row per controller of a summary: the metrics people compare, in mm and V.
-void print_table(const std::vector<json>& summaries, std::ostream& os) {
-  char line[512];
-  std::snprintf(line, sizeof line, "%-26s %-5s %10s %10s %10s %10s %10s %10s %8s %9s %s\n",
-                "scenario", "ctrl", "max|e| mm", "rms e mm", "pre-d mm", "dist mm", "final mm",
-                "max|ucmd|V", "sat frac", "1st sat s", "status");
-  os << line;
-  for (const json& s : summaries) {
-    // SRISE first, then RISE, then any other, as everywhere else.
-    std::vector<std::string> names;
-    for (const auto& n : hyservo::known_controllers()) {
-      if (s.at("controllers").contains(n)) names.push_back(n);
-    }
-    for (const auto& [n, c] : s.at("controllers").items()) {
-      if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
-    }
-    for (const std::string& name : names) {
-      const json& c = s.at("controllers").at(name);
-      std::snprintf(
-          line, sizeof line, "%-26s %-5s %10s %10s %10s %10s %10s %10s %8s %9s %s\n",
-          s.at("scenario").get<std::string>().c_str(), name.c_str(),
-          cell(c.at("max_abs_error_m"), 1e3, "%.4g").c_str(),
-          cell(c.at("rms_error_m"), 1e3, "%.4g").c_str(),
-          cell(c.value("max_abs_error_before_disturbance_m", json()), 1e3, "%.4g").c_str(),
-          cell(c.at("max_abs_error_disturbance_m"), 1e3, "%.4g").c_str(),
-          cell(c.at("max_abs_error_final_m"), 1e3, "%.4g").c_str(),
-          cell(c.at("max_abs_u_cmd_V"), 1.0, "%.4g").c_str(),
-          cell(c.at("saturated_fraction"), 1.0, "%.3f").c_str(),
-          cell(c.at("first_saturation_s"), 1.0, "%.4g").c_str(),
-          c.at("completed").get<bool>() ? "ok" : "FAILED");
-      os << line;
-    }
-  }
-}
 
 struct RunOptions {
   std::string scenario;
@@ -153,216 +102,42 @@ int run_command(const RunOptions& o) {
     if (!o.quiet) std::cout << "replacing the earlier run in " << out.string() << "\n";
   }
 
-  hyservo::SimulationConfig cfg = scenario.simulation;
-  cfg.record_every = o.every;
-  cfg.record = !o.no_series;
-  const hyservo::PlantModel plant = hyservo::make_plant(scenario);
-  if (const auto srise = hyservo::srise_gains(scenario)) {
-    const auto b = hyservo::feedforward_bound(hyservo::nominal_theta(scenario), scenario.trajectory,
-                                              cfg.horizon_s, cfg.period_s, srise->gamma1);
-    if (b.u_bar_V > cfg.u_sat_V) {
-      std::cerr << "hyservo run: warning: " << scenario.name
-                << ": the bound (13) fails: u_bar = " << b.u_bar_V << " V > u_sat = " << cfg.u_sat_V
-                << " V, so SRISE's command is not guaranteed within the limit\n";
-    }
-  }
-
-  std::vector<hyservo::SimulationResult> results;
-  bool all_ok = true;
-  for (auto& c : controllers) {
-    hyservo::SimulationResult r;
-    try {
-      // The CSV is streamed as the run goes: memory stays bounded whatever the horizon.
-      std::optional<hyservo::CsvFileSink> csv;
-      if (cfg.record) csv.emplace(out / (std::string(c->name()) + ".csv"));
-      r = hyservo::simulate(plant, scenario.nominal_parameters, *c, scenario.trajectory,
-                            scenario.disturbance, cfg, nullptr, csv ? &*csv : nullptr);
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "hyservo run: " << scenario.source << ": " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::exception& e) {
-      std::cerr << "hyservo run: " << e.what() << "\n";
-      return kExitRunFailed;
-    }
-    if (!r.completed) {
-      all_ok = false;
-      std::cerr << "hyservo run: " << scenario.name << " / " << r.controller << ": " << r.failure
-                << "\n";
-    }
-    results.push_back(std::move(r));
-  }
-  std::optional<hyservo::TheoryReport> theory;
-  if (hyservo::srise_gains(scenario))
-    theory = hyservo::check_theory(scenario, /*with_identity=*/false);
-  const auto claims = hyservo::evaluate_claims(scenario, results, theory);
+  hyservo::RunSettings settings;
+  settings.controllers = names;
+  settings.series = !o.no_series;
+  settings.record_every = o.every;
+  hyservo::ScenarioRun result;
   try {
-    hyservo::write_summary(out / "summary.json", scenario, results, claims);
+    result = hyservo::run_scenario(scenario, settings, out);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hyservo run: " << scenario.source << ": " << e.what() << "\n";
+    return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "hyservo run: " << e.what() << "\n";
     return kExitRunFailed;
   }
+  if (const auto& b = result.failed_bound13) {
+    std::cerr << "hyservo run: warning: " << scenario.name
+              << ": the bound (13) fails: u_bar = " << b->u_bar_V
+              << " V > u_sat = " << scenario.simulation.u_sat_V
+              << " V, so SRISE's command is not guaranteed within the limit\n";
+  }
+  for (const auto& r : result.results) {
+    if (!r.completed) {
+      std::cerr << "hyservo run: " << scenario.name << " / " << r.controller << ": " << r.failure
+                << "\n";
+    }
+  }
   if (!o.quiet) {
-    print_table({hyservo::summary_json(scenario, results)}, std::cout);
-    for (const auto& c : claims) {
+    std::cout << hyservo::metrics_table({hyservo::summary_json(scenario, result.results)});
+    for (const auto& c : result.claims) {
       std::cout << "claim " << c.id << " (" << c.claim << "): " << hyservo::verdict_name(c.verdict)
                 << " -- " << c.evidence << "\n";
     }
     std::cout << "wrote " << (out / "summary.json").string() << " and "
-              << (cfg.record ? results.size() : 0) << " CSV file(s)\n";
+              << (settings.series ? result.results.size() : 0) << " CSV file(s)\n";
   }
-  return all_ok ? kExitOk : kExitRunFailed;
-}
-
-int table_command(const std::vector<std::string>& paths) {
-  std::vector<json> summaries;
-  for (const auto& p : paths) {
-    fs::path file = fs::is_directory(p) ? fs::path(p) / "summary.json" : fs::path(p);
-    std::ifstream in(file);
-    if (!in) {
-      std::cerr << "hyservo table: " << file.string() << ": cannot open\n";
-      return kExitBadInput;
-    }
-    try {
-      summaries.push_back(json::parse(in));
-      (void)summaries.back().at("controllers");
-    } catch (const std::exception& e) {
-      std::cerr << "hyservo table: " << file.string() << ": not a hyservo summary: " << e.what()
-                << "\n";
-      return kExitBadInput;
-    }
-  }
-  print_table(summaries, std::cout);
-  return kExitOk;
-}
-
-/// max |signal| over [from, to) of every CSV in a results folder, read from the files.
-int stats_command(const std::string& dir, const std::string& signal, double from, double to) {
-  std::vector<fs::path> files;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    if (e.path().extension() == ".csv") files.push_back(e.path());
-  }
-  if (ec || files.empty()) {
-    std::cerr << "hyservo stats: " << dir << ": no CSV files (" << ec.message() << ")\n";
-    return kExitBadInput;
-  }
-  std::sort(files.begin(), files.end());
-  int with_column = 0;
-  for (const auto& f : files) {
-    std::ifstream in(f);
-    std::string header;
-    std::getline(in, header);
-    std::vector<std::string> names;
-    std::stringstream hs(header);
-    for (std::string n; std::getline(hs, n, ',');) names.push_back(n);
-    const auto it = std::find(names.begin(), names.end(), signal);
-    if (names.empty() || names.front() != "time_s" || it == names.end()) {
-      std::cerr << "hyservo stats: " << f.string() << ": no column '" << signal << "'\n";
-      continue;
-    }
-    ++with_column;
-    const std::size_t col = static_cast<std::size_t>(it - names.begin());
-    double peak = 0.0, at = 0.0;
-    long rows = 0;
-    for (std::string line; std::getline(in, line);) {
-      std::stringstream ls(line);
-      std::string cell;
-      double t = 0.0, v = 0.0;
-      for (std::size_t i = 0; std::getline(ls, cell, ',') && i <= col; ++i) {
-        if (i == 0) t = std::stod(cell);
-        if (i == col) v = std::stod(cell);
-      }
-      if (t >= from && t < to) {
-        ++rows;
-        if (std::fabs(v) > peak) {
-          peak = std::fabs(v);
-          at = t;
-        }
-      }
-    }
-    std::printf("%-12s max|%s| over [%g, %g) s = %.6g at t = %.4f s (%ld samples)\n",
-                f.stem().string().c_str(), signal.c_str(), from, to, peak, at, rows);
-  }
-  return with_column > 0 ? kExitOk : kExitBadInput;
-}
-
-void print_theory(const hyservo::TheoryReport& r, std::ostream& os) {
-  char buf[512];
-  auto line = [&](const char* fmt, auto... args) {
-    std::snprintf(buf, sizeof buf, fmt, args...);
-    os << buf;
-  };
-  line("scenario %s\n", r.scenario.c_str());
-  line(
-      "1. theta_n = [%.6g, %.6g, %.6g] (V s^3/m, V s/m, V s^2/m); omega_h = %.6g rad/s; "
-      "design model: omega_n = %.6g rad/s, zeta = %.4g\n",
-      r.theta_nominal.theta1, r.theta_nominal.theta2, r.theta_nominal.theta3,
-      r.hydraulic_natural_frequency_rad_per_s, r.modes.natural_frequency_rad_per_s,
-      r.modes.damping_ratio);
-  const auto& b = r.bound13.bound;
-  line(
-      "2. bound (13): %.4g (jerk) + %.4g (velocity) + %.4g (acceleration) + gamma1 %.4g = "
-      "u_bar %.6g V vs u_sat %.4g V: %s\n",
-      b.jerk_term_V, b.velocity_term_V, b.acceleration_term_V, b.gamma1_V, b.u_bar_V,
-      r.bound13.u_sat_V, r.bound13.holds ? "holds" : "FAILS");
-  if (!r.bound13.holds) {
-    if (r.bound13.largest_gamma1_V) {
-      line("   the largest gamma1 satisfying (13) is %.6g V\n", *r.bound13.largest_gamma1_V);
-    } else {
-      line("   no gamma1 > 0 satisfies (13) for this trajectory (sum of suprema %.6g V >= u_sat)\n",
-           b.sum_of_suprema_V);
-    }
-  }
-  if (r.coefficients && r.lambda) {
-    const auto& c = *r.coefficients;
-    line("3. c1..c5 (15, derived) = %.6g, %.6g, %.6g, %.6g, %.6g\n", c.c1, c.c2, c.c3, c.c4, c.c5);
-    const auto& e = r.lambda->eigenvalues;
-    line("   eig(Lambda (20)) = %.6g, %.6g, %.6g, %.6g, %.6g; lambda_min = %.6g: %s\n", e[0], e[1],
-         e[2], e[3], e[4], r.lambda->lambda_min,
-         r.lambda->positive_definite ? "positive definite" : "NOT positive definite");
-  }
-  if (r.beta) {
-    const auto& be = *r.beta;
-    line(
-        "4. sigma1 = %.6g V/s, sigma2 = %.6g V/s^2 (Delta reconstructed along an SRISE run); "
-        "beta_min (17) = %.6g vs beta = %.6g: %s\n",
-        be.sigma1_V_per_s, be.sigma2_V_per_s2, be.beta_min, be.beta, be.holds ? "holds" : "FAILS");
-    if (be.largest_jump_V > 0) {
-      line(
-          "   Delta jumps by %.6g V at a disturbance window's end (f' jumps): Assumption 3 holds "
-          "only piecewise\n",
-          be.largest_jump_V);
-    }
-  }
-  if (r.identity) {
-    os << "5. identity (22): rms residual / rms rhs =";
-    for (std::size_t i = 0; i < r.identity->periods_s.size(); ++i) {
-      line(" %.3g (T=%.2g s)", r.identity->relative_residual[i], r.identity->periods_s[i]);
-    }
-    if (!r.identity->applicable) {
-      os << ": NOT APPLICABLE (the projection of tanh v or tanh z_f is active in more than half "
-            "of the periods, outside the paper's analysis)\n";
-    } else {
-      os << (r.identity->converges ? ": converges (derived c1..c5 confirmed)\n"
-                                   : ": DOES NOT converge\n");
-    }
-  }
-  if (r.search) {
-    const auto& g = *r.search;
-    if (g.found) {
-      line(
-          "6. Lambda positive definite for this k1,k2,k3: e.g. kr1 = %.4g, kr2 = %.4g, gamma1 = "
-          "%.4g (lambda_min %.4g)\n",
-          g.kr1, g.kr2, g.gamma1, g.lambda_min);
-    } else {
-      line(
-          "6. no kr1 in [%.0e, %.0e], kr2 in [%.0e, %.0e], gamma1 within (13) makes Lambda "
-          "positive definite for this k1,k2,k3 (best lambda_min %.4g at kr1 = %.4g, kr2 = %.4g)\n",
-          g.kr1_min, g.kr1_max, g.kr2_min, g.kr2_max, g.lambda_min, g.kr1, g.kr2);
-    }
-  }
-  line("Theorem 1's conditions (Lambda PD and (17)): %s\n",
-       r.theorem1_conditions_hold ? "hold" : "do NOT hold");
+  return result.all_completed() ? kExitOk : kExitRunFailed;
 }
 
 int check_command(const std::string& path, bool as_json, bool no_identity) {
@@ -377,7 +152,7 @@ int check_command(const std::string& path, bool as_json, bool no_identity) {
   if (as_json) {
     std::cout << hyservo::theory_json(r).dump(2) << "\n";
   } else {
-    print_theory(r, std::cout);
+    std::cout << hyservo::theory_text(r);
   }
   return kExitOk;
 }
@@ -453,67 +228,6 @@ int batch_command(const BatchOptions& o) {
       variants.size(), names.size(), runs.size(), wall, static_cast<double>(runs.size()) / wall,
       failed, out.string().c_str());
   return failed ? kExitRunFailed : kExitOk;
-}
-
-/// The figure and report generator: tools/hyservo_report.py, installed beside the binary's
-/// share/ folder or found in the source tree this binary was built from.
-std::string report_script() {
-  if (const char* env = std::getenv("HYSERVO_REPORT_SCRIPT")) return env;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path installed =
-        exe.parent_path() / ".." / "share" / "hyservo" / "tools" / "hyservo_report.py";
-    if (fs::exists(installed)) return installed.string();
-  }
-  return std::string(HYSERVO_SOURCE_TOOLS_DIR) + "/hyservo_report.py";
-}
-
-/// Debian's python3 (where python3-matplotlib installs) unless HYSERVO_PYTHON says otherwise.
-std::string python() {
-  if (const char* env = std::getenv("HYSERVO_PYTHON")) return env;
-  if (::access("/usr/bin/python3", X_OK) == 0) return "/usr/bin/python3";
-  return "python3";
-}
-
-int spawn(const std::vector<std::string>& args, bool quiet = false) {
-  std::vector<char*> argv;
-  argv.reserve(args.size() + 1);
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  if (quiet) {
-    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-  }
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-int report_tool(const char* command, const std::vector<std::string>& args) {
-  const std::string py = python();
-  if (spawn({py, "-c", "import matplotlib"}, true) != 0) {
-    std::cerr << "hyservo " << command << ": matplotlib is not available to " << py
-              << ": install it with 'apt-get install python3-matplotlib' (./run.sh does), or set "
-                 "HYSERVO_PYTHON to a python that has it\n";
-    return kExitRunFailed;
-  }
-  const std::string script = report_script();
-  if (!fs::exists(script)) {
-    std::cerr << "hyservo " << command << ": " << script
-              << " not found (set HYSERVO_REPORT_SCRIPT)\n";
-    return kExitRunFailed;
-  }
-  std::vector<std::string> argv = {py, script, command};
-  argv.insert(argv.end(), args.begin(), args.end());
-  const int rc = spawn(argv);
-  return rc == 0 ? kExitOk : (rc == 2 ? kExitBadInput : kExitRunFailed);
 }
 
 }  // namespace
@@ -652,16 +366,16 @@ int main(int argc, char** argv) {
       std::vector<std::string> a;
       if (!plot_compare.empty()) a = {"--compare", plot_compare};
       a.insert(a.end(), plot_dirs.begin(), plot_dirs.end());
-      return report_tool("plot", a);
+      return hyservo::cli::report_tool("plot", a);
     }
     if (*report) {
       std::vector<std::string> a = {report_root};
       if (!report_out.empty()) a.push_back(report_out);
-      return report_tool("report", a);
+      return hyservo::cli::report_tool("report", a);
     }
-    if (*table) return table_command(table_paths);
+    if (*table) return hyservo::cli::table_command(table_paths);
     if (*check) return check_command(check_path, check_json, check_no_identity);
-    if (*stats) return stats_command(stats_dir, stats_signal, stats_from, stats_to);
+    if (*stats) return hyservo::cli::stats_command(stats_dir, stats_signal, stats_from, stats_to);
     if (*print_default) {
       std::cout << hyservo::default_scenario_text();
       return kExitOk;

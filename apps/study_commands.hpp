@@ -53,6 +53,13 @@ struct TuneOptions {
 };
 int tune_command(const TuneOptions& o);
 
+/// `hyservo plot` and `hyservo report`: run tools/hyservo_report.py COMMAND ARGS.
+int report_tool(const char* command, const std::vector<std::string>& args);
+/// `hyservo table`: the metrics table of finished runs.
+int table_command(const std::vector<std::string>& paths);
+/// `hyservo stats`: max |signal| over [from, to) of every CSV of a results folder.
+int stats_command(const std::string& dir, const std::string& signal, double from, double to);
+
 /// `hyservo controllers [--json]` (plants = false) and `hyservo plants [--json]`.
 int list_command(bool plants, bool as_json);
 

@@ -14,6 +14,7 @@
 #include "hyservo/plant.hpp"
 #include "hyservo/registry.hpp"
 #include "hyservo/rise.hpp"
+#include "hyservo/run.hpp"
 #include "hyservo/scenario.hpp"
 #include "hyservo/simulator.hpp"
 #include "hyservo/srise.hpp"

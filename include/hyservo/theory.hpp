@@ -140,4 +140,7 @@ struct TheoryReport {
 };
 TheoryReport check_theory(const Scenario& s, bool with_identity = true);
 
+/// The report as `hyservo check` prints it (one numbered line per check).
+std::string theory_text(const TheoryReport& report);
+
 }  // namespace hyservo
