@@ -332,6 +332,9 @@ int main(int argc, char** argv) {
       "plants", "List the registered plant models with every parameter's unit, range and default");
   list_plants->add_flag("--json", list_json, "Print JSON");
 
+  CLI::App* keys = app.add_subcommand(
+      "keys", "Print the key tables of scenario files (Markdown: key, unit, range, default, doc)");
+
   // --plugin on every command.
   std::vector<std::string> plugins;
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
@@ -357,6 +360,12 @@ int main(int argc, char** argv) {
   try {
     if (*list_controllers) return hyservo::cli::list_command(false, list_json);
     if (*list_plants) return hyservo::cli::list_command(true, list_json);
+    if (*keys) {
+      for (const auto& [section, markdown] : hyservo::scenario_key_tables()) {
+        std::cout << "[" << section << "]\n" << markdown << "\n";
+      }
+      return kExitOk;
+    }
     if (*run) return run_command(ro);
     if (*batch) return batch_command(bo);
     if (*study[0]) return hyservo::cli::montecarlo_command(mco);

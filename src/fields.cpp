@@ -86,6 +86,18 @@ void validate_values(std::string_view what, std::span<const FieldInfo> fields,
   }
 }
 
+namespace {
+// A table cell: '|' would end it.
+std::string cell_text(std::string_view s) {
+  std::string out;
+  for (const char c : s) {
+    if (c == '|') out += '\\';
+    out += c;
+  }
+  return out;
+}
+}  // namespace
+
 std::string fields_markdown(std::span<const FieldInfo> fields) {
   std::string out = "| key | unit | range | default | meaning |\n|---|---|---|---|---|\n";
   for (const FieldInfo& f : fields) {
@@ -93,7 +105,7 @@ std::string fields_markdown(std::span<const FieldInfo> fields) {
     out.append(f.unit.empty() ? std::string("-") : std::string(f.unit)).append(" | ");
     out.append(f.range.describe()).append(" | ");
     out.append(f.default_value ? format_number(*f.default_value) : std::string("required"));
-    out.append(" | ").append(f.doc).append(" |\n");
+    out.append(" | ").append(cell_text(f.doc)).append(" |\n");
   }
   return out;
 }

@@ -26,7 +26,8 @@ set(HYSERVO_TESTS
     test_montecarlo
     test_tune
     test_registration
-    test_contracts)
+    test_contracts
+    test_docs)
 foreach(t IN LISTS HYSERVO_TESTS)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE hyservo_test_support GTest::gtest_main hyservo_warnings)

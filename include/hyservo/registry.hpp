@@ -20,6 +20,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -129,6 +130,11 @@ const PlantSpec& plant_spec(std::string_view name);
 nlohmann::json controllers_json();
 nlohmann::json plants_json();
 nlohmann::json field_json(const FieldInfo& f);
+
+/// The key tables of a scenario file as Markdown, one per table: "plant", "metrics", "sensors",
+/// "simulation", then "controllers.<name>" for every registered controller (docs/scenarios.md
+/// holds these, checked by a test; `hyservo keys` prints them).
+std::vector<std::pair<std::string, std::string>> scenario_key_tables();
 
 /// The string a plugin and the library must agree on: version, compiler ABI, standard library.
 /// A plugin built against another hyservo is refused with both tags in the message.
