@@ -15,6 +15,7 @@ namespace {
 template <class Spec>
 std::vector<const Spec*> sorted(const std::vector<std::unique_ptr<Spec>>& specs) {
   std::vector<const Spec*> out;
+  out.reserve(specs.size());
   for (const auto& s : specs) out.push_back(s.get());
   std::sort(out.begin(), out.end(), [](const Spec* a, const Spec* b) {
     return a->order != b->order ? a->order < b->order : a->name < b->name;

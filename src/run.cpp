@@ -21,6 +21,7 @@ ScenarioRun run_scenario(const Scenario& s, const RunSettings& settings,
   const std::vector<std::string>& names =
       settings.controllers.empty() ? s.controllers : settings.controllers;
   std::vector<std::unique_ptr<Controller>> controllers;
+  controllers.reserve(names.size());
   for (const std::string& n : names) controllers.push_back(make_controller(s, n));
   SimulationConfig cfg = s.simulation;
   cfg.record = settings.series;

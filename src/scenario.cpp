@@ -193,10 +193,11 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
       const std::string near = nearest_name(key, known_controllers());
       std::string list;
       for (const auto& n : known_controllers()) list += (list.empty() ? "" : ", ") + n;
-      r.fail_at(k.source(), key,
-                ": unknown controller" + (near.empty() ? "" : "; did you mean '" + near + "'?") +
-                    " (registered: " + list +
-                    "; a controller from a plugin needs --plugin PATH.so on the command line)");
+      std::string what = ": unknown controller";
+      if (!near.empty()) what.append("; did you mean '").append(near).append("'?");
+      what.append(" (registered: ").append(list);
+      what.append("; a controller from a plugin needs --plugin PATH.so on the command line)");
+      r.fail_at(k.source(), key, what);
     }
     r.finish(known_controllers());
     if (s.controllers.empty()) {

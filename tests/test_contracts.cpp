@@ -189,8 +189,9 @@ TEST(Contracts, UnknownNamesGetSuggestions) {
     (void)parse_scenario(text, "f");
     FAIL();
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("controllers.srice: unknown controller; did you mean 'srise'?"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("controllers.srice: unknown controller; did you mean 'srise'?"),
+        std::string::npos)
         << e.what();
   }
 }

@@ -175,6 +175,7 @@ struct Registrar {
 /// The entry point of a plugin: `HYSERVO_PLUGIN(r) { r.add_controller(spec()); }`. It defines
 /// the plugin's ABI tag (checked before anything of the plugin is called) and its registration
 /// function, both extern "C".
+// NOLINTBEGIN(bugprone-macro-parentheses): `registry` names a parameter
 #define HYSERVO_PLUGIN(registry)                                                           \
   extern "C" __attribute__((visibility("default"))) const char* hyservo_plugin_abi_tag() { \
     return HYSERVO_ABI_TAG_STRING;                                                         \
@@ -185,3 +186,4 @@ struct Registrar {
     hyservo_plugin_register_impl(*r);                                                      \
   }                                                                                        \
   static void hyservo_plugin_register_impl(::hyservo::Registry& registry)
+// NOLINTEND(bugprone-macro-parentheses)
