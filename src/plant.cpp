@@ -59,10 +59,6 @@ PlantDerivative OrificeValvePlant::derivative(const PlantState& x, double u_V, d
   return PlantDerivative{x.v_m_per_s, load_acceleration(p_, x, f_N), pressure_gain_ * flow};
 }
 
-const char* plant_model_name(const PlantModel& m) noexcept {
-  return std::holds_alternative<LinearValvePlant>(m) ? "linear" : "orifice";
-}
-
 }  // namespace hyservo
 
 namespace hyservo {

@@ -29,13 +29,15 @@ SimulationResult run_srise(const PlantModel& plant, const PlantParameters& nomin
 
 // The true jerk ẋ3 = (A Ṗ_L − B ẋ2 − ḟ)/m at a sample, from the plant model's derivative.
 double jerk(const PlantModel& plant, const PlantState& x, double u, double f, double df) {
-  return std::visit(
-      [&](const auto& p) {
-        const PlantDerivative d = p.derivative(x, u, f, 0.0);
-        const PlantParameters& q = p.parameters();
-        return (q.area_m2 * d.dpL - q.viscous_friction_N_s_per_m * d.dv - df) / q.mass_kg;
-      },
-      plant);
+  const std::optional<PlantDerivative> d = plant.runner().design_derivative(x, u, f);
+  if (!d) {
+    throw std::invalid_argument(std::string("the theory checks need a plant whose state is (y, "
+                                            "y', P_L); plant model '") +
+                                plant.name() + "' has " + std::to_string(plant.state_size()) +
+                                " states");
+  }
+  const PlantParameters& q = plant.parameters();
+  return (q.area_m2 * d->dpL - q.viscous_friction_N_s_per_m * d->dv - df) / q.mass_kg;
 }
 
 // The ends of the disturbance windows, where ḟ and so Δ jump.

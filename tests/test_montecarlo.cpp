@@ -279,7 +279,7 @@ TEST(Sensors, QuantisationNoiseAndSeed) {
   Scenario s =
       parse_scenario(scenario_text("consistent-case1"), "c1", {{"simulation.horizon_s", "4.0"}});
   const PlantModel plant = make_plant(s);
-  const auto& lin = std::get<LinearValvePlant>(plant);
+  const auto& lin = *plant.as<LinearValvePlant>();
   auto run = [&](const SensorModel& m, std::vector<Sensed>& out) {
     SimulationConfig cfg = s.simulation;
     cfg.sensors = m;

@@ -102,11 +102,11 @@ TEST(OrificePlant, ChamberPressuresAndEnvelope) {
   const OrificeValvePlant plant(p);
   EXPECT_DOUBLE_EQ(plant.chamber1_pressure_Pa(0.0), 10e6);
   EXPECT_DOUBLE_EQ(plant.chamber1_pressure_Pa(4e6) - plant.chamber2_pressure_Pa(4e6), 4e6);
-  EXPECT_TRUE(plant.within_envelope({0, 0, 19.9e6}));
-  EXPECT_FALSE(plant.within_envelope({0, 0, 20.1e6}));
-  EXPECT_FALSE(plant.within_envelope({0, 0, -20.1e6}));
+  EXPECT_TRUE(plant.within_envelope(PlantState{0, 0, 19.9e6}));
+  EXPECT_FALSE(plant.within_envelope(PlantState{0, 0, 20.1e6}));
+  EXPECT_FALSE(plant.within_envelope(PlantState{0, 0, -20.1e6}));
   // Past the envelope the derivative stays finite (the square-root argument is clamped).
-  const PlantDerivative d = plant.derivative({0, 0, 30e6}, 0.8, 0.0, 0.0);
+  const PlantDerivative d = plant.derivative(PlantState{0, 0, 30e6}, 0.8, 0.0, 0.0);
   EXPECT_TRUE(std::isfinite(d.dpL));
 }
 

@@ -246,13 +246,20 @@ namespace {
 
 // The linear plant through the generic stage-by-stage RK4 path (ClosedLoop only uses the affine
 // propagator for LinearValvePlant itself).
-struct StageWiseLinear {
+// The same plant without kAffine: a plant model of a test's own, through PlantConcept.
+struct StageWiseLinear : ThreeStatePlant {
+  static constexpr const char* kModelName = "stagewise_linear";
   const LinearValvePlant& plant;
+  explicit StageWiseLinear(const LinearValvePlant& p) : plant(p) {}
   const PlantParameters& parameters() const noexcept { return plant.parameters(); }
-  PlantDerivative derivative(const PlantState& x, double u, double f, double t) const noexcept {
+  State derivative(const State& x, double u, double f, double t) const noexcept {
     return plant.derivative(x, u, f, t);
   }
+  PlantOutputs outputs(const State& x) const noexcept { return plant.outputs(x); }
+  double acceleration(const State& x, double f) const noexcept { return plant.acceleration(x, f); }
+  double fastest_mode_rad_per_s() const noexcept { return plant.fastest_mode_rad_per_s(); }
 };
+static_assert(PlantConcept<StageWiseLinear> && !is_affine_plant<StageWiseLinear>());
 
 template <class Plant>
 std::vector<double> error_trace(const Plant& plant, const Scenario& s,
@@ -300,8 +307,8 @@ TEST(Simulator, PrecomputedInputsGiveTheSameRunBitwise) {
   for (const std::string name : {"consistent-case1", "consistent-case1-orifice", "paper-case2"}) {
     const Scenario s = shipped(name);
     const PlantModel plant = make_plant(s);
-    const int n =
-        std::visit([&](const auto& p) { return default_substeps(p.parameters(), 2e-4); }, plant);
+    const int n = plant.substeps(s.simulation);
+    EXPECT_EQ(n, default_substeps(plant.parameters(), 2e-4));
     const PrecomputedInputs pre = precompute_inputs(s.trajectory, s.disturbance, s.simulation, n);
     // Built on three threads, the tables are the same bit for bit.
     const PrecomputedInputs split =
@@ -335,16 +342,17 @@ TEST(Simulator, ClosedLoopPeriodAllocatesNothing) {
     const Scenario s = shipped(name);
     const PlantModel plant = make_plant(s);
     SriseController c(nominal_theta(s), *srise_gains(s), s.simulation.period_s);
-    std::visit(
-        [&](const auto& p) {
-          using P = std::decay_t<decltype(p)>;
-          ClosedLoop<P> loop(p, s.nominal_parameters, c, s.trajectory, s.disturbance, s.simulation);
-          double acc = 0;
-          const test::AllocationCounter counter;
-          for (long k = 0; k <= loop.periods(); ++k) acc += loop.step().u_V;
-          EXPECT_EQ(counter.allocations(), 0) << name;
-          EXPECT_TRUE(std::isfinite(acc));
-        },
-        plant);
+    auto check = [&](const auto& p) {
+      using P = std::decay_t<decltype(p)>;
+      ClosedLoop<P> loop(p, s.nominal_parameters, c, s.trajectory, s.disturbance, s.simulation);
+      double acc = 0;
+      const test::AllocationCounter counter;
+      for (long k = 0; k <= loop.periods(); ++k) acc += loop.step().u_V;
+      EXPECT_EQ(counter.allocations(), 0) << name;
+      EXPECT_TRUE(std::isfinite(acc));
+    };
+    if (const auto* lin = plant.as<LinearValvePlant>()) check(*lin);
+    if (const auto* ori = plant.as<OrificeValvePlant>()) check(*ori);
+    EXPECT_TRUE(plant.as<LinearValvePlant>() || plant.as<OrificeValvePlant>());
   }
 }

@@ -7,7 +7,11 @@
 //                  orifice:     Q_L = k_q u sqrt(P_s − P_r − sign(u) P_L), leakage k_t P_L
 #pragma once
 
-#include <variant>
+#include <array>
+#include <cmath>
+#include <concepts>
+#include <cstddef>
+#include <limits>
 
 #include "hyservo/parameters.hpp"
 
@@ -27,16 +31,89 @@ struct PlantDerivative {
   double dpL = 0.0;  ///< Pa/s
 };
 
+/// The true acceleration ÿ = (P_L A − B ẏ − f)/m of (1) for parameters p.
+double load_acceleration(const PlantParameters& p, const PlantState& x, double f_N) noexcept;
+
+/// What a plant shows at a state: the mechanical state the design model has (y, ẏ, P_L) and the
+/// chamber pressures where the model has chambers (NaN otherwise).
+struct PlantOutputs {
+  PlantState state;
+  double p1_Pa = std::numeric_limits<double>::quiet_NaN();
+  double p2_Pa = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// A plant model the closed loop can integrate (docs/architecture.md, "add a plant model"):
+///   State            std::array<double, kStates>, the model's own state (any size)
+///   derivative       ẋ = F(x, u, f, t), const and noexcept
+///   outputs          y, ẏ, P_L (and P_1, P_2) at a state: what the sensors see
+///   acceleration     the true ÿ at a state and force (the "true" x3 of the measurement)
+///   state_from       the state at rest-like initial conditions (y, ẏ, P_L) of a scenario
+///   fastest_mode_rad_per_s   for the default RK4 substeps
+///   parameters       the shared [plant] parameters it was built from
+///   kModelName       its registered name
+/// Optional, detected at compile time: `within_envelope(state)` (a physical limit that stops a
+/// run) and `kAffine = true` (ẋ affine in (x, u, f): the closed loop then folds each period's
+/// RK4 substeps into one affine map, tests/test_simulator.cpp shows it is RK4 exactly).
+template <class P>
+concept PlantConcept = requires(const P& p, const typename P::State& x, const PlantState& s,
+                                double u, double f, double t) {
+  requires std::same_as<typename P::State, std::array<double, P::kStates>>;
+  { p.derivative(x, u, f, t) }
+  noexcept->std::same_as<typename P::State>;
+  { p.outputs(x) }
+  noexcept->std::same_as<PlantOutputs>;
+  { p.acceleration(x, f) }
+  noexcept->std::convertible_to<double>;
+  { p.state_from(s) }
+  noexcept->std::same_as<typename P::State>;
+  { p.fastest_mode_rad_per_s() }
+  noexcept->std::convertible_to<double>;
+  { p.parameters() }
+  noexcept->std::convertible_to<const PlantParameters&>;
+  { P::kModelName } -> std::convertible_to<const char*>;
+};
+
+/// Whether P declares itself affine (kAffine = true).
+template <class P>
+constexpr bool is_affine_plant() noexcept {
+  if constexpr (requires { P::kAffine; }) {
+    return P::kAffine;
+  } else {
+    return false;
+  }
+}
+
+/// The common part of the two valve-controlled symmetric cylinders below: state (y, ẏ, P_L).
+struct ThreeStatePlant {
+  static constexpr std::size_t kStates = 3;
+  using State = std::array<double, 3>;
+  static State state_from(const PlantState& s) noexcept { return {s.y_m, s.v_m_per_s, s.pL_Pa}; }
+  static PlantState as_plant_state(const State& x) noexcept { return {x[0], x[1], x[2]}; }
+};
+
 /// Linear flow model (3). With k_t = k_c + C_l this is exactly the design model (5) in the
 /// coordinates x1 = y, x2 = ẏ, x3 = ÿ (tested: the integrator-form identity holds to rounding).
 /// Note: differentiating (1) gives δ(t) = Q_d/k_g − k_t f/(A k_g) − V_t ḟ/(4 A k_g β_e); the
 /// paper prints + for the ḟ term (docs/paper-reproduction.md).
-class LinearValvePlant {
+class LinearValvePlant : public ThreeStatePlant {
  public:
+  static constexpr const char* kModelName = "linear";
+  static constexpr bool kAffine = true;
   explicit LinearValvePlant(const PlantParameters& p);
   const PlantParameters& parameters() const noexcept { return p_; }
   PlantDerivative derivative(const PlantState& x, double u_V, double f_N,
                              double t_s) const noexcept;
+  State derivative(const State& x, double u_V, double f_N, double t_s) const noexcept {
+    const PlantDerivative d = derivative(as_plant_state(x), u_V, f_N, t_s);
+    return {d.dy, d.dv, d.dpL};
+  }
+  PlantOutputs outputs(const State& x) const noexcept { return {as_plant_state(x)}; }
+  double acceleration(const State& x, double f_N) const noexcept {
+    return load_acceleration(p_, as_plant_state(x), f_N);
+  }
+  double fastest_mode_rad_per_s() const noexcept {
+    return hydraulic_natural_frequency_rad_per_s(p_);
+  }
   /// Load flow Q_L [m³/s] of the valve at command u and load pressure P_L (leakage excluded).
   double load_flow_m3_per_s(double u_V, double pL_Pa) const noexcept;
 
@@ -58,13 +135,28 @@ class LinearValvePlant {
 /// `within_envelope` tests it and the simulator stops a run that leaves it. Inside `derivative`
 /// the square-root argument is clamped at 0 so that a Runge–Kutta stage beyond the envelope
 /// stays finite until the check stops the run.
-class OrificeValvePlant {
+class OrificeValvePlant : public ThreeStatePlant {
  public:
+  static constexpr const char* kModelName = "orifice";
   explicit OrificeValvePlant(const PlantParameters& p);
   const PlantParameters& parameters() const noexcept { return p_; }
   double orifice_coefficient() const noexcept { return kq_; }
   PlantDerivative derivative(const PlantState& x, double u_V, double f_N,
                              double t_s) const noexcept;
+  State derivative(const State& x, double u_V, double f_N, double t_s) const noexcept {
+    const PlantDerivative d = derivative(as_plant_state(x), u_V, f_N, t_s);
+    return {d.dy, d.dv, d.dpL};
+  }
+  PlantOutputs outputs(const State& x) const noexcept {
+    return {as_plant_state(x), chamber1_pressure_Pa(x[2]), chamber2_pressure_Pa(x[2])};
+  }
+  double acceleration(const State& x, double f_N) const noexcept {
+    return load_acceleration(p_, as_plant_state(x), f_N);
+  }
+  double fastest_mode_rad_per_s() const noexcept {
+    return hydraulic_natural_frequency_rad_per_s(p_);
+  }
+  bool within_envelope(const State& x) const noexcept { return within_envelope(as_plant_state(x)); }
   double load_flow_m3_per_s(double u_V, double pL_Pa) const noexcept;
   double chamber1_pressure_Pa(double pL_Pa) const noexcept;
   double chamber2_pressure_Pa(double pL_Pa) const noexcept;
@@ -77,12 +169,7 @@ class OrificeValvePlant {
   double pressure_span_;  // P_s − P_r
 };
 
-using PlantModel = std::variant<LinearValvePlant, OrificeValvePlant>;
-
-/// "linear" or "orifice".
-const char* plant_model_name(const PlantModel& m) noexcept;
-
-/// The true acceleration ÿ = (P_L A − B ẏ − f)/m of (1) for parameters p.
-double load_acceleration(const PlantParameters& p, const PlantState& x, double f_N) noexcept;
+static_assert(PlantConcept<LinearValvePlant> && PlantConcept<OrificeValvePlant>);
+static_assert(is_affine_plant<LinearValvePlant>() && !is_affine_plant<OrificeValvePlant>());
 
 }  // namespace hyservo

@@ -29,6 +29,7 @@
 #include "hyservo/fields.hpp"
 #include "hyservo/parameters.hpp"
 #include "hyservo/plant.hpp"
+#include "hyservo/simulator.hpp"
 #include "hyservo/trajectory.hpp"
 #include "hyservo/version.hpp"
 

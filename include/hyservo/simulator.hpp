@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -36,6 +37,8 @@ enum class AccelerationMeasurement {
 /// table (ω_h ≈ 975 rad/s, T_s = 0.2 ms) n = 4. tests/test_simulator.cpp shows the default is
 /// converged: the error trace differs from a run with 16× the substeps by < 1e-10 m.
 int default_substeps(const PlantParameters& p, double period_s) noexcept;
+/// The same rule for a plant's fastest mode ω: n = ceil(T_s ω / 0.05), at least 1.
+int substeps_for_mode(double omega_rad_per_s, double period_s) noexcept;
 
 /// What the controller's sensors add to the true state (Remark 2 (i): x3 comes from a pressure
 /// measurement and is noisy). Per period, in this order: x1 = q·round((y + n1)/q) (an encoder of
@@ -138,28 +141,45 @@ struct SimulationResult {
   std::string failure;    ///< what stopped it: time, signal, value
 };
 
-/// One classical RK4 step of a plant model with u held and the force given at the stage times
-/// t, t + h/2, t + h.
-template <class Plant>
-PlantState rk4_step(const Plant& plant, const PlantState& x, double u_V, double f0_N, double fm_N,
-                    double f1_N, double t_s, double h_s) noexcept {
-  auto add = [](const PlantState& s, const PlantDerivative& d, double c) {
-    return PlantState{s.y_m + c * d.dy, s.v_m_per_s + c * d.dv, s.pL_Pa + c * d.dpL};
+/// One classical RK4 step of any plant model (any state size) with u held and the force given
+/// at the stage times t, t + h/2, t + h.
+template <PlantConcept Plant>
+typename Plant::State rk4_step(const Plant& plant, const typename Plant::State& x, double u_V,
+                               double f0_N, double fm_N, double f1_N, double t_s,
+                               double h_s) noexcept {
+  using State = typename Plant::State;
+  auto add = [](const State& s, const State& d, double c) {
+    State out;
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = s[i] + c * d[i];
+    return out;
   };
-  const PlantDerivative k1 = plant.derivative(x, u_V, f0_N, t_s);
-  const PlantDerivative k2 = plant.derivative(add(x, k1, 0.5 * h_s), u_V, fm_N, t_s + 0.5 * h_s);
-  const PlantDerivative k3 = plant.derivative(add(x, k2, 0.5 * h_s), u_V, fm_N, t_s + 0.5 * h_s);
-  const PlantDerivative k4 = plant.derivative(add(x, k3, h_s), u_V, f1_N, t_s + h_s);
+  const State k1 = plant.derivative(x, u_V, f0_N, t_s);
+  const State k2 = plant.derivative(add(x, k1, 0.5 * h_s), u_V, fm_N, t_s + 0.5 * h_s);
+  const State k3 = plant.derivative(add(x, k2, 0.5 * h_s), u_V, fm_N, t_s + 0.5 * h_s);
+  const State k4 = plant.derivative(add(x, k3, h_s), u_V, f1_N, t_s + h_s);
   const double c = h_s / 6.0;
-  return PlantState{x.y_m + c * (k1.dy + 2.0 * k2.dy + 2.0 * k3.dy + k4.dy),
-                    x.v_m_per_s + c * (k1.dv + 2.0 * k2.dv + 2.0 * k3.dv + k4.dv),
-                    x.pL_Pa + c * (k1.dpL + 2.0 * k2.dpL + 2.0 * k3.dpL + k4.dpL)};
+  State y;
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    y[i] = x[i] + c * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  }
+  return y;
+}
+
+/// The same in the (y, ẏ, P_L) coordinates of the three-state plants.
+template <PlantConcept Plant>
+requires(Plant::kStates == 3) PlantState
+    rk4_step(const Plant& plant, const PlantState& x, double u_V, double f0_N, double fm_N,
+             double f1_N, double t_s, double h_s)
+noexcept {
+  return plant.outputs(rk4_step(plant, plant.state_from(x), u_V, f0_N, fm_N, f1_N, t_s, h_s)).state;
 }
 
 /// The same with the force evaluated from a disturbance.
-template <class Plant>
-PlantState rk4_step(const Plant& plant, const PlantState& x, double u_V, const Disturbance& dist,
-                    double t_s, double h_s) noexcept {
+template <PlantConcept Plant>
+requires(Plant::kStates == 3) PlantState
+    rk4_step(const Plant& plant, const PlantState& x, double u_V, const Disturbance& dist,
+             double t_s, double h_s)
+noexcept {
   return rk4_step(plant, x, u_V, dist.evaluate(t_s).f_N, dist.evaluate(t_s + 0.5 * h_s).f_N,
                   dist.evaluate(t_s + h_s).f_N, t_s, h_s);
 }
@@ -175,8 +195,22 @@ PlantState rk4_step(const Plant& plant, const PlantState& x, double u_V, const D
 /// of 16n derivative evaluations.
 class LinearRk4Propagator {
  public:
-  LinearRk4Propagator(const LinearValvePlant& plant, double substep_s, int substeps);
+  using State = std::array<double, 3>;
+  /// `derivative(x, u, f)`: an affine plant's ẋ (its time argument is not used: affine plants
+  /// are time invariant).
+  LinearRk4Propagator(const std::function<State(const State&, double, double)>& derivative,
+                      double substep_s, int substeps);
+  template <PlantConcept Plant>
+  requires(Plant::kStates == 3)
+      LinearRk4Propagator(const Plant& plant, double substep_s, int substeps)
+      : LinearRk4Propagator(
+            [&plant](const State& x, double u, double f) { return plant.derivative(x, u, f, 0.0); },
+            substep_s, substeps) {}
   int substeps() const noexcept { return n_; }
+  State advance(const State& x, double u_V, std::span<const double> f) const noexcept {
+    const PlantState y = advance(PlantState{x[0], x[1], x[2]}, u_V, f);
+    return {y.y_m, y.v_m_per_s, y.pL_Pa};
+  }
   /// `f` holds the force at t_k + j h/2, j = 0 … 2n (empty when the force is identically zero).
   PlantState advance(const PlantState& x, double u_V, std::span<const double> f) const noexcept {
     const auto& P = phi_;
@@ -249,7 +283,7 @@ PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturba
 /// One closed loop, configured once; `step()` advances one controller period. `step()` is
 /// real-time safe: noexcept, no allocation, no I/O (tested with a malloc-counting guard). The
 /// objects passed in must outlive the loop.
-template <class Plant>
+template <PlantConcept Plant>
 class ClosedLoop {
  public:
   /// `pre`, if given, must have been built for this trajectory, disturbance and settings
@@ -264,15 +298,15 @@ class ClosedLoop {
         disturbance_(disturbance),
         config_(config),
         pre_(pre),
-        substeps_(config.substeps_for(plant.parameters())),
+        substeps_(config.substeps > 0
+                      ? config.substeps
+                      : substeps_for_mode(plant.fastest_mode_rad_per_s(), config.period_s)),
         h_(config.period_s / substeps_),
         periods_(std::lround(config.horizon_s / config.period_s)),
         support_(disturbance.support()),
         forces_(disturbance.components().empty() ? 0
                                                  : static_cast<std::size_t>(2 * substeps_ + 1)) {
-    if constexpr (std::is_same_v<Plant, LinearValvePlant>) {
-      propagator_.emplace(plant, h_, substeps_);
-    }
+    if constexpr (kFoldPeriods) propagator_.emplace(plant, h_, substeps_);
     reset();
   }
 
@@ -280,14 +314,15 @@ class ClosedLoop {
     rng_.seed(config_.sensors.seed);
     normal_.reset();
     controller_.reset();
-    x_ = config_.initial;
+    x_ = plant_.state_from(config_.initial);
     k_ = 0;
     u_applied_ = 0.0;
   }
   long periods() const noexcept { return periods_; }
   long index() const noexcept { return k_; }
   int substeps() const noexcept { return substeps_; }
-  const PlantState& state() const noexcept { return x_; }
+  /// y, ẏ, P_L of the current state.
+  PlantState state() const noexcept { return plant_.outputs(x_).state; }
 
   /// Samples at t_k, steps the controller, applies the limited command and, unless this is the
   /// last sample (k = periods), integrates the plant to t_{k+1}. A fault leaves the state at t_k.
@@ -304,16 +339,15 @@ class ClosedLoop {
     const std::size_t offset =
         pre_ && forced ? static_cast<std::size_t>(k_ - pre_->first_forced_period) * per : 0;
     rec.f_N = !forced ? 0.0 : (pre_ ? pre_->force_N[offset] : disturbance_.evaluate(t).f_N);
-    rec.state = x_;
+    const PlantOutputs out = plant_.outputs(x_);
+    rec.state = out.state;
     rec.x3_m_per_s2 = config_.acceleration == AccelerationMeasurement::true_state
-                          ? load_acceleration(plant_.parameters(), x_, rec.f_N)
-                          : load_acceleration(nominal_, x_, 0.0);
-    Measurement measured{x_.y_m, x_.v_m_per_s, rec.x3_m_per_s2};
-    measured.pL_Pa = x_.pL_Pa;
-    if constexpr (requires { plant_.chamber1_pressure_Pa(0.0); }) {
-      measured.p1_Pa = plant_.chamber1_pressure_Pa(x_.pL_Pa);
-      measured.p2_Pa = plant_.chamber2_pressure_Pa(x_.pL_Pa);
-    }
+                          ? plant_.acceleration(x_, rec.f_N)
+                          : load_acceleration(nominal_, out.state, 0.0);
+    Measurement measured{out.state.y_m, out.state.v_m_per_s, rec.x3_m_per_s2};
+    measured.pL_Pa = out.state.pL_Pa;
+    measured.p1_Pa = out.p1_Pa;
+    measured.p2_Pa = out.p2_Pa;
     measured.u_applied_V = u_applied_;
     if (!ideal_sensors_) {
       apply_sensors(measured);
@@ -327,7 +361,7 @@ class ClosedLoop {
     rec.u_V = std::clamp(rec.u_cmd_V, -config_.u_sat_V, config_.u_sat_V);
     u_applied_ = rec.u_V;
     if (k_ == periods_) {
-      rec.next_state = x_;
+      rec.next_state = out.state;
       ++k_;
       return rec;
     }
@@ -346,8 +380,8 @@ class ClosedLoop {
         forces_[j] = j == 0 ? rec.f_N : disturbance_.evaluate(tj).f_N;
       }
     }
-    PlantState x = x_;
-    if constexpr (std::is_same_v<Plant, LinearValvePlant>) {
+    State x = x_;
+    if constexpr (kFoldPeriods) {
       x = propagator_->advance(x, rec.u_V, forces);
     } else {
       for (int s = 0; s < substeps_; ++s) {
@@ -356,10 +390,12 @@ class ClosedLoop {
                      forced ? forces[j + 2] : 0.0, t + s * h_, h_);
       }
     }
-    rec.next_state = x;
-    if (!(std::isfinite(x.y_m) && std::isfinite(x.v_m_per_s) && std::isfinite(x.pL_Pa))) {
-      rec.fault = Fault::state_not_finite;
-      return rec;
+    rec.next_state = plant_.outputs(x).state;
+    for (const double xi : x) {
+      if (!std::isfinite(xi)) {
+        rec.fault = Fault::state_not_finite;
+        return rec;
+      }
     }
     if constexpr (requires { plant_.within_envelope(x); }) {
       if (!plant_.within_envelope(x)) {
@@ -373,6 +409,10 @@ class ClosedLoop {
   }
 
  private:
+  using State = typename Plant::State;
+  // An affine plant of three states: each period's substeps folded into one affine map.
+  static constexpr bool kFoldPeriods = is_affine_plant<Plant>() && Plant::kStates == 3;
+
   // Out of line: the noise generator's code kept out of the period's hot path.
   [[gnu::noinline]] void apply_sensors(Measurement& m) noexcept {
     const SensorModel& s = config_.sensors;
@@ -401,16 +441,11 @@ class ClosedLoop {
   bool ideal_sensors_ = config_.sensors.ideal();
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
-  PlantState x_{};
+  State x_{};
   long k_ = 0;
   double u_applied_ = 0.0;  // the limited input of the previous period
 };
 
-/// Runs one closed loop from t = 0 to the horizon. `true_plant` is what the plant runs,
-/// `nominal` what the controller (and the from-pressure acceleration) believe. The controller is
-/// reset first. A state that goes non-finite, or an orifice plant whose chamber pressures leave
-/// (P_r, P_s), stops the run at that period: the result keeps what was computed until then,
-/// with completed = false and the reason.
 /// Receives a run's stored samples as they are produced, instead of the result keeping them:
 /// memory then stays bounded whatever the horizon. Called from simulate(): begin() once, row()
 /// for every stored sample, end() once with whether the run completed.
@@ -422,6 +457,99 @@ class SeriesSink {
   virtual void end(bool completed) = 0;
 };
 
+}  // namespace hyservo
+
+#include "hyservo/detail/closed_loop_run.hpp"
+
+namespace hyservo {
+
+namespace detail {
+/// A plant model behind PlantModel: its closed loop compiled for its type.
+class PlantRunner {
+ public:
+  virtual ~PlantRunner() = default;
+  virtual const char* name() const noexcept = 0;
+  virtual const PlantParameters& parameters() const noexcept = 0;
+  virtual std::size_t state_size() const noexcept = 0;
+  /// The RK4 substeps a run with `config` uses: config.substeps, or from the fastest mode.
+  virtual int substeps(const SimulationConfig& config) const noexcept = 0;
+  virtual SimulationResult run(const PlantParameters& nominal, Controller& controller,
+                               const Trajectory& trajectory, const Disturbance& disturbance,
+                               const SimulationConfig& config, const PrecomputedInputs* pre,
+                               SeriesSink* sink) const = 0;
+  /// ẏ, ÿ, Ṗ_L at (y, ẏ, P_L) for a plant whose state is exactly that (three states), else
+  /// nothing: the theory checks reconstruct Δ of (7) from it.
+  virtual std::optional<PlantDerivative> design_derivative(const PlantState& x, double u_V,
+                                                           double f_N) const noexcept = 0;
+};
+
+template <PlantConcept P>
+class PlantRunnerOf final : public PlantRunner {
+ public:
+  explicit PlantRunnerOf(P plant) : plant_(std::move(plant)) {}
+  const P& plant() const noexcept { return plant_; }
+  const char* name() const noexcept override { return P::kModelName; }
+  const PlantParameters& parameters() const noexcept override { return plant_.parameters(); }
+  std::size_t state_size() const noexcept override { return P::kStates; }
+  int substeps(const SimulationConfig& c) const noexcept override {
+    return c.substeps > 0 ? c.substeps
+                          : substeps_for_mode(plant_.fastest_mode_rad_per_s(), c.period_s);
+  }
+  SimulationResult run(const PlantParameters& nominal, Controller& controller,
+                       const Trajectory& trajectory, const Disturbance& disturbance,
+                       const SimulationConfig& config, const PrecomputedInputs* pre,
+                       SeriesSink* sink) const override {
+    return run_closed_loop(plant_, nominal, controller, trajectory, disturbance, config,
+                           P::kModelName, pre, sink);
+  }
+  std::optional<PlantDerivative> design_derivative(const PlantState& x, double u_V,
+                                                   double f_N) const noexcept override {
+    if constexpr (P::kStates == 3) {
+      const typename P::State d = plant_.derivative(plant_.state_from(x), u_V, f_N, 0.0);
+      return PlantDerivative{d[0], d[1], d[2]};
+    } else {
+      return std::nullopt;
+    }
+  }
+
+ private:
+  P plant_;
+};
+}  // namespace detail
+
+/// Any plant model (PlantConcept), immutable and cheap to copy (shared): what make_plant()
+/// returns, what the plant registry's factories build, what simulate() runs.
+class PlantModel {
+ public:
+  template <PlantConcept P>
+  PlantModel(P plant)  // NOLINT(google-explicit-constructor): a plant is a plant model
+      : impl_(std::make_shared<const detail::PlantRunnerOf<P>>(std::move(plant))) {}
+  const char* name() const noexcept { return impl_->name(); }
+  const PlantParameters& parameters() const noexcept { return impl_->parameters(); }
+  std::size_t state_size() const noexcept { return impl_->state_size(); }
+  int substeps(const SimulationConfig& config) const noexcept { return impl_->substeps(config); }
+  /// The model as its own type, or nullptr if it is another.
+  template <PlantConcept P>
+  const P* as() const noexcept {
+    const auto* r = dynamic_cast<const detail::PlantRunnerOf<P>*>(impl_.get());
+    return r ? &r->plant() : nullptr;
+  }
+  const detail::PlantRunner& runner() const noexcept { return *impl_; }
+
+ private:
+  std::shared_ptr<const detail::PlantRunner> impl_;
+};
+
+/// The model's registered name ("linear", "orifice", ...).
+inline const char* plant_model_name(const PlantModel& m) noexcept {
+  return m.name();
+}
+
+/// Runs one closed loop from t = 0 to the horizon. `true_plant` is what the plant runs,
+/// `nominal` what the controller (and the from-pressure acceleration) believe. The controller is
+/// reset first. A state that goes non-finite, or a plant that leaves its envelope (the orifice
+/// plant's chamber pressures outside (P_r, P_s)), stops the run at that period: the result keeps
+/// what was computed until then, with completed = false and the reason.
 /// `pre`: optional precompute_inputs() for this trajectory, disturbance and settings.
 /// `sink`: when given (and config.record), the samples go there and result.series stays empty.
 SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,

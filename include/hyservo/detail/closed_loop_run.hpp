@@ -1,0 +1,196 @@
+// The closed loop of one plant model run from t = 0 to the horizon, with its metrics: a template
+// so that every plant model (a plugin's too) gets its own compiled loop. Used through
+// PlantModel (simulator.hpp); not an interface of its own.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hyservo::detail {
+
+// Fixed signals, in this order, before the controller's internals.
+enum Column : std::size_t { kTime, kX1d, kX1, kX2, kX3, kZ1, kUcmd, kU, kF, kPL, kFixedColumns };
+inline constexpr const char* kFixedNames[kFixedColumns] = {
+    "time_s", "x1d_m",   "x1_m", "x2_m_per_s", "x3_m_per_s2",
+    "z1_m",   "u_cmd_V", "u_V",  "f_N",        "pL_Pa"};
+
+inline std::string format_value(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+class MetricsAccumulator {
+ public:
+  MetricsAccumulator(double horizon_s, double u_sat_V, const MetricWindows& windows,
+                     std::optional<std::pair<double, double>> w)
+      : final_from_s_(horizon_s - windows.final_window_s),
+        tail_s_(windows.disturbance_tail_s),
+        u_sat_V_(u_sat_V),
+        window_(w) {
+    if (window_) {
+      m_.max_abs_error_disturbance_m = 0.0;
+      m_.max_abs_error_before_disturbance_m = 0.0;
+    }
+  }
+  void add(double t, double z1, double u_cmd, double u) noexcept {
+    const double e = std::fabs(z1);
+    m_.max_abs_error_m = std::max(m_.max_abs_error_m, e);
+    sum_sq_ += z1 * z1;
+    if (t >= final_from_s_) m_.max_abs_error_final_m = std::max(m_.max_abs_error_final_m, e);
+    if (window_ && t >= window_->first && t <= window_->second + tail_s_) {
+      *m_.max_abs_error_disturbance_m = std::max(*m_.max_abs_error_disturbance_m, e);
+    }
+    if (window_ && t < window_->first) {
+      *m_.max_abs_error_before_disturbance_m = std::max(*m_.max_abs_error_before_disturbance_m, e);
+    }
+    m_.max_abs_u_cmd_V = std::max(m_.max_abs_u_cmd_V, std::fabs(u_cmd));
+    if (m_.periods > 0) variation_V_ += std::fabs(u_cmd - last_u_cmd_);
+    last_u_cmd_ = u_cmd;
+    last_t_ = t;
+    m_.max_abs_u_V = std::max(m_.max_abs_u_V, std::fabs(u));
+    const bool saturated = std::fabs(u_cmd) > u_sat_V_;
+    if (saturated) {
+      ++saturated_;
+      if (!m_.first_saturation_s) m_.first_saturation_s = t;
+    }
+    if (window_) {
+      if (t < window_->first) {
+        ++before_;
+        if (saturated) ++saturated_before_;
+      } else if (t <= window_->second + tail_s_) {
+        ++during_;
+        if (saturated) ++saturated_during_;
+      }
+    }
+    ++m_.periods;
+  }
+  Metrics finish() const {
+    Metrics m = m_;
+    if (m.periods > 0) {
+      m.rms_error_m = std::sqrt(sum_sq_ / static_cast<double>(m.periods));
+      m.saturated_fraction = static_cast<double>(saturated_) / static_cast<double>(m.periods);
+    }
+    if (last_t_ > 0.0) m.u_cmd_variation_V_per_s = variation_V_ / last_t_;
+    if (window_) {
+      auto share = [](long n, long of) {
+        return of > 0 ? static_cast<double>(n) / static_cast<double>(of) : 0.0;
+      };
+      m.saturated_fraction_disturbance = share(saturated_during_, during_);
+      m.saturated_fraction_before_disturbance = share(saturated_before_, before_);
+    }
+    return m;
+  }
+
+ private:
+  double final_from_s_;
+  double tail_s_;
+  double u_sat_V_;
+  std::optional<std::pair<double, double>> window_;
+  Metrics m_;
+  double sum_sq_ = 0.0;
+  double variation_V_ = 0.0, last_u_cmd_ = 0.0, last_t_ = 0.0;
+  long saturated_ = 0;
+  long before_ = 0, saturated_before_ = 0, during_ = 0, saturated_during_ = 0;
+};
+
+inline std::string fault_message(Fault fault, const PeriodRecord& r, const PlantParameters& truth,
+                                 double period_s) {
+  const double t_next = r.t_s + period_s;
+  switch (fault) {
+    case Fault::command_not_finite:
+      return "t = " + format_value(r.t_s) + " s: u_cmd_V = " + format_value(r.u_cmd_V) +
+             " is not finite; run stopped";
+    case Fault::state_not_finite:
+      return "t = " + format_value(t_next) +
+             " s: plant state is not finite (x1_m = " + format_value(r.next_state.y_m) +
+             ", x2_m_per_s = " + format_value(r.next_state.v_m_per_s) +
+             ", pL_Pa = " + format_value(r.next_state.pL_Pa) + "); run stopped";
+    case Fault::pressure_envelope:
+      return "t = " + format_value(t_next) + " s: pL_Pa = " + format_value(r.next_state.pL_Pa) +
+             " puts a chamber pressure outside (P_r, P_s) = (" +
+             format_value(truth.return_pressure_Pa) + ", " +
+             format_value(truth.supply_pressure_Pa) +
+             ") Pa (Assumption 1: |P_L| < P_s - P_r); run stopped";
+    default:
+      return {};
+  }
+}
+
+template <PlantConcept Plant>
+SimulationResult run_closed_loop(const Plant& plant, const PlantParameters& nominal,
+                                 Controller& controller, const Trajectory& trajectory,
+                                 const Disturbance& disturbance, const SimulationConfig& cfg,
+                                 const char* model_name, const PrecomputedInputs* pre,
+                                 SeriesSink* sink) {
+  ClosedLoop<Plant> loop(plant, nominal, controller, trajectory, disturbance, cfg, pre);
+  const long periods = loop.periods();
+
+  SimulationResult result;
+  result.controller = controller.name();
+  result.plant_model = model_name;
+  result.substeps = loop.substeps();
+
+  const auto internals = controller.internal_names();
+  TimeSeries& ts = result.series;
+  std::vector<std::string> names;
+  for (const char* n : kFixedNames) names.emplace_back(n);
+  for (const char* n : internals) names.emplace_back(n);
+  if (cfg.record && sink) {
+    sink->begin(names);
+  } else if (cfg.record) {
+    ts.names = names;
+    ts.columns.resize(ts.names.size());
+    const std::size_t rows = static_cast<std::size_t>(periods / cfg.record_every + 2);
+    for (auto& c : ts.columns) c.reserve(rows);
+  }
+  constexpr std::size_t kRowCapacity = 24;  // the fixed signals and up to 14 internals
+  if (names.size() > kRowCapacity) {
+    throw std::invalid_argument(std::string("simulate: controller '") + controller.name() +
+                                "' has more internal signals than the recorder holds");
+  }
+  std::array<double, kRowCapacity> row{};
+  const std::size_t width = names.size();
+
+  MetricsAccumulator metrics(cfg.horizon_s, cfg.u_sat_V, cfg.windows, disturbance.window());
+  for (long k = 0; k <= periods; ++k) {
+    const PeriodRecord r = loop.step();
+    if (r.fault == Fault::command_not_finite) {
+      result.completed = false;
+      result.failure = fault_message(r.fault, r, plant.parameters(), cfg.period_s);
+      break;
+    }
+    const double z1 = r.state.y_m - r.reference.x_m;
+    metrics.add(r.t_s, z1, r.u_cmd_V, r.u_V);
+    if (cfg.record && (k % cfg.record_every == 0 || k == periods)) {
+      const double fixed[kFixedColumns] = {
+          r.t_s,     r.reference.x_m, r.state.y_m, r.state.v_m_per_s, r.x3_m_per_s2, z1,
+          r.u_cmd_V, r.u_V,           r.f_N,       r.state.pL_Pa};
+      std::copy(std::begin(fixed), std::end(fixed), row.begin());
+      for (std::size_t i = kFixedColumns; i < width; ++i) {
+        row[i] = controller.internal(i - kFixedColumns);
+      }
+      if (sink) {
+        sink->row(std::span<const double>(row.data(), width));
+      } else {
+        for (std::size_t i = 0; i < width; ++i) ts.columns[i].push_back(row[i]);
+      }
+    }
+    if (r.fault != Fault::none) {
+      result.completed = false;
+      result.failure = fault_message(r.fault, r, plant.parameters(), cfg.period_s);
+      break;
+    }
+  }
+  result.metrics = metrics.finish();
+  if (cfg.record && sink) sink->end(result.completed);
+  return result;
+}
+
+}  // namespace hyservo::detail
