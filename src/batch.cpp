@@ -22,7 +22,7 @@ std::string toml_float(double v) {
 }
 
 int substeps_for(const Scenario& s) {
-  return s.simulation.substeps_for(s.true_parameters);
+  return run_substeps(s);
 }
 
 // Runs with the same trajectory, disturbance and timing share their precomputed inputs.

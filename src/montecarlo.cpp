@@ -195,12 +195,12 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   const int threads = thread_count(settings.threads);
   const PrecomputedInputs reference =
       precompute_inputs(s.trajectory, Disturbance{}, s.simulation,
-                        s.simulation.substeps_for(s.true_parameters), threads);
+                        run_substeps(s), threads);
   const bool disturbance_varies = !fam.empty() && !s.disturbance.components().empty();
   std::map<int, PrecomputedInputs> shared_force;
   if (!disturbance_varies) {
     for (const SampleDraw& d : rows.draws) {
-      const int n = s.simulation.substeps_for(d.truth);
+      const int n = run_substeps(s, d.truth);
       if (!shared_force.count(n)) {
         shared_force.emplace(n, precompute_force(reference, s.disturbance, n, threads));
       }
@@ -210,7 +210,7 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   rows.runs.resize(rows.draws.size() * controllers.size());
   parallel_for_each_index(rows.draws.size(), threads, [&](std::size_t i) {
     const Scenario sample = apply_draw(s, rows.draws[i]);
-    const int n = s.simulation.substeps_for(sample.true_parameters);
+    const int n = run_substeps(sample);
     std::optional<PrecomputedInputs> own;
     if (disturbance_varies) own = precompute_force(reference, sample.disturbance, n);
     const PrecomputedInputs& inputs = own ? *own : shared_force.at(n);

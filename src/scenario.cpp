@@ -316,6 +316,14 @@ PlantModel make_plant(const Scenario& s) {
   return plant_spec(s.plant_model).make(s.true_parameters, s.plant_fields);
 }
 
+int run_substeps(const Scenario& s) {
+  return run_substeps(s, s.true_parameters);
+}
+
+int run_substeps(const Scenario& s, const PlantParameters& truth) {
+  return plant_spec(s.plant_model).make(truth, s.plant_fields).substeps(s.simulation);
+}
+
 Theta nominal_theta(const Scenario& s) noexcept {
   return theta_from(s.nominal_parameters);
 }

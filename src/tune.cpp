@@ -38,7 +38,7 @@ std::vector<Member> tuning_set(const Scenario& s, const TuneSettings& settings) 
     scenarios.push_back(
         apply_draw(s, draw_sample(s, settings.seed, static_cast<std::uint64_t>(k))));
   }
-  auto substeps = [](const Scenario& x) { return x.simulation.substeps_for(x.true_parameters); };
+  auto substeps = [](const Scenario& x) { return run_substeps(x); };
   const PrecomputedInputs reference = precompute_inputs(
       s.trajectory, Disturbance{}, s.simulation, substeps(s), thread_count(settings.threads));
   std::vector<Member> set;

@@ -2,7 +2,9 @@
 // montecarlo and tune with no other edit anywhere: the registry is the only list.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "hyservo/hyservo.hpp"
@@ -48,6 +50,57 @@ ControllerSpec test_p_spec() {
 }  // namespace
 
 HYSERVO_REGISTER_CONTROLLER(test_p_spec);
+
+namespace {
+
+// A plant model of four states registered the same way: the linear plant (3) whose valve flow
+// follows the command through a first-order lag, Q = k_g s, τ ṡ = u − s. As τ → 0 it is the
+// linear plant; its fastest mode is max(ω_h, 1/τ).
+class LagValvePlant {
+ public:
+  static constexpr std::size_t kStates = 4;
+  static constexpr const char* kModelName = "test_lag";
+  using State = std::array<double, 4>;
+  LagValvePlant(const PlantParameters& p, double tau_s) : linear_(p), tau_s_(tau_s) {}
+  const PlantParameters& parameters() const noexcept { return linear_.parameters(); }
+  State derivative(const State& x, double u, double f, double t) const noexcept {
+    // The linear plant driven by the spool's s instead of u.
+    const LinearValvePlant::State d =
+        linear_.derivative(LinearValvePlant::State{x[0], x[1], x[2]}, x[3], f, t);
+    return {d[0], d[1], d[2], (u - x[3]) / tau_s_};
+  }
+  PlantOutputs outputs(const State& x) const noexcept { return {PlantState{x[0], x[1], x[2]}}; }
+  double acceleration(const State& x, double f) const noexcept {
+    return load_acceleration(parameters(), PlantState{x[0], x[1], x[2]}, f);
+  }
+  static State state_from(const PlantState& s) noexcept {
+    return {s.y_m, s.v_m_per_s, s.pL_Pa, 0.0};
+  }
+  double fastest_mode_rad_per_s() const noexcept {
+    return std::max(linear_.fastest_mode_rad_per_s(), 1.0 / tau_s_);
+  }
+
+ private:
+  LinearValvePlant linear_;
+  double tau_s_;
+};
+static_assert(PlantConcept<LagValvePlant>);
+
+PlantSpec test_lag_spec() {
+  PlantSpec spec;
+  spec.name = std::string("test_lag");
+  spec.description = std::string("linear plant with a first-order valve lag (registration test)");
+  spec.fields = {{"valve_time_constant_s", "s", Range::positive(), 1e-3,
+                  "tau, time constant of the valve's first-order lag"}};
+  spec.make = [](const PlantParameters& p, GainValues v) -> PlantModel {
+    return LagValvePlant(p, v[0]);
+  };
+  return spec;
+}
+
+}  // namespace
+
+HYSERVO_REGISTER_PLANT(test_lag_spec);
 
 namespace {
 
@@ -147,4 +200,53 @@ TEST(Registration, RunsThroughTune) {
   ASSERT_EQ(r.before.names, std::vector<std::string>{"kp"});
   EXPECT_TRUE(r.found_feasible);
   EXPECT_LE(r.after_evaluation.objective_mm, r.before_evaluation.objective_mm);
+}
+
+// The four-state plant from scenario text: its own key in [plant], its own substep rule, and the
+// lag's effect vanishing as τ → 0 (the result approaches the linear plant's).
+TEST(Registration, AFourStatePlantRunsFromAScenario) {
+  const std::string base = scenario_text("consistent-case1");
+  auto with_lag = [&](const char* tau) {
+    std::string t = base;
+    const std::string from = "model = \"linear\"";
+    t.replace(t.find(from), from.size(),
+              std::string("model = \"test_lag\"\nvalve_time_constant_s = ") + tau);
+    return parse_scenario(t, "lag", {{"simulation.horizon_s", "11.0"}});
+  };
+  const Scenario lin = parse_scenario(base, "lin", {{"simulation.horizon_s", "11.0"}});
+  auto run = [](const Scenario& s) {
+    const auto c = make_controller(s, "pid");
+    SimulationConfig cfg = s.simulation;
+    cfg.record = false;
+    return simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
+  };
+  const SimulationResult r0 = run(lin);
+  double previous = 1.0;
+  for (const char* tau : {"1e-3", "1e-4", "1e-5"}) {
+    const Scenario s = with_lag(tau);
+    EXPECT_EQ(s.plant_fields, std::vector<double>{std::stod(tau)});
+    EXPECT_EQ(make_plant(s).state_size(), 4u);
+    const SimulationResult r = run(s);
+    ASSERT_TRUE(r.completed) << r.failure;
+    EXPECT_EQ(r.plant_model, "test_lag");
+    // 1/τ = 1e5 rad/s needs ceil(2e-4 · 1e5 / 0.05) = 400 substeps.
+    if (std::string(tau) == "1e-5") {
+      EXPECT_EQ(r.substeps, 400);
+    }
+    const double gap = std::fabs(r.metrics.max_abs_error_m - r0.metrics.max_abs_error_m);
+    EXPECT_LT(gap, previous) << "tau = " << tau;  // shrinks with τ
+    previous = gap;
+  }
+  EXPECT_LT(previous, 1e-3 * r0.metrics.max_abs_error_m);
+  // Its key is checked like any other.
+  try {
+    (void)with_lag("-1.0");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("plant.valve_time_constant_s = -1: out of range"),
+              std::string::npos)
+        << e.what();
+  }
+  // The theory checks, which need the state (y, y', P_L), say so instead of guessing.
+  EXPECT_THROW((void)check_theory(with_lag("1e-4"), false), std::invalid_argument);
 }

@@ -137,6 +137,10 @@ std::string_view default_scenario_text() noexcept;
 
 /// The true plant of the scenario, built by its registered plant model.
 PlantModel make_plant(const Scenario& s);
+/// The RK4 substeps a run of the scenario uses (its plant model's rule: simulation.substeps, or
+/// from the model's fastest mode), for the true plant `truth` (default: the scenario's own).
+int run_substeps(const Scenario& s);
+int run_substeps(const Scenario& s, const PlantParameters& truth);
 /// Theta of the nominal parameters.
 Theta nominal_theta(const Scenario& s) noexcept;
 /// What the scenario's controllers are designed from (its trajectory is referenced, not copied).
