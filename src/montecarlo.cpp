@@ -194,8 +194,7 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   // disturbance does not vary (otherwise each sample builds its own force table).
   const int threads = thread_count(settings.threads);
   const PrecomputedInputs reference =
-      precompute_inputs(s.trajectory, Disturbance{}, s.simulation,
-                        run_substeps(s), threads);
+      precompute_inputs(s.trajectory, Disturbance{}, s.simulation, run_substeps(s), threads);
   const bool disturbance_varies = !fam.empty() && !s.disturbance.components().empty();
   std::map<int, PrecomputedInputs> shared_force;
   if (!disturbance_varies) {
@@ -335,6 +334,9 @@ json montecarlo_json(const MonteCarloRows& rows, const std::vector<ControllerSum
     }
     j["controllers"][cs.controller] = c;
   }
+  std::vector<std::string> names;
+  for (const ControllerSummary& cs : summary) names.push_back(cs.controller);
+  j["schema"] = {{"metrics", metrics_schema()}, {"controllers", controller_styles(names)}};
   return j;
 }
 

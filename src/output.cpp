@@ -55,6 +55,19 @@ json metrics_json(const Metrics& m) {
   return j;
 }
 
+json controller_styles(const std::vector<std::string>& names) {
+  json styles = json::object();
+  for (const std::string& n : names) {
+    if (const ControllerSpec* spec = Registry::instance().controller(n)) {
+      styles[n] = {{"label", spec->label},
+                   {"color", spec->color},
+                   {"line_style", spec->line_style},
+                   {"order", spec->order}};
+    }
+  }
+  return styles;
+}
+
 json metrics_schema() {
   json metrics = json::array();
   for (const MetricInfo& info : kMetrics) {
@@ -278,14 +291,9 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
   }
   j["controllers"] = controllers;
   // What the numbers are: the report reads labels, units and styles from here.
-  json styles = json::object();
-  for (const SimulationResult& r : runs) {
-    if (const ControllerSpec* spec = Registry::instance().controller(r.controller)) {
-      styles[r.controller] = {
-          {"label", spec->label}, {"color", spec->color}, {"line_style", spec->line_style}};
-    }
-  }
-  j["schema"] = {{"metrics", metrics_schema()}, {"controllers", styles}};
+  std::vector<std::string> names;
+  for (const SimulationResult& r : runs) names.push_back(r.controller);
+  j["schema"] = {{"metrics", metrics_schema()}, {"controllers", controller_styles(names)}};
   json cl = json::array();
   for (const ClaimVerdict& v : claims) {
     cl.push_back({{"id", v.id},

@@ -23,11 +23,22 @@ import sys
 FIG_WIDTH_IN = 8.0
 FIG_DPI = 120
 FIGURES = ["trajectory", "disturbance", "input", "error", "zoom"]
-CONTROLLER_STYLE = {
-    "srise": {"label": "SRISE", "color": "#1f77b4", "ls": "-"},
-    "rise": {"label": "RISE", "color": "#d62728", "ls": (0, (5, 2))},  # dashed: SRISE shows through
-    "pid": {"label": "PID", "color": "#9467bd", "ls": (0, (1, 1))},
-}
+# Labels, colours and line styles of the controllers, and the metrics' labels and units, come
+# from the results themselves (the `schema` block hyservo writes from its registry and metric
+# table): a controller of a plugin gets its own label and style with no edit here.
+STYLES = {}
+METRICS = []
+DASHES = {"-": "-", "--": (0, (5, 2)), ":": (0, (1, 1)), "-.": "-."}  # dashed: SRISE shows through
+
+
+def learn_schema(doc):
+    schema = doc.get("schema", {})
+    for name, st in schema.get("controllers", {}).items():
+        STYLES[name] = {"label": st["label"], "color": st["color"],
+                        "ls": DASHES.get(st["line_style"], st["line_style"]),
+                        "order": st.get("order", 1000)}
+    if schema.get("metrics") and not METRICS:
+        METRICS.extend(schema["metrics"])
 
 
 def die(message, code=1):
@@ -80,6 +91,7 @@ def load_run(run_dir):
         die("%s: no summary.json (not a hyservo results folder)" % run_dir, 2)
     with open(summary_path) as f:
         summary = json.load(f)
+    learn_schema(summary)
     series = {}
     for name in summary.get("controllers", {}):
         path = os.path.join(run_dir, name + ".csv")
@@ -94,7 +106,7 @@ def load_run(run_dir):
 
 
 def style(name):
-    return CONTROLLER_STYLE.get(name, {"label": name, "color": "#555555", "ls": ":"})
+    return STYLES.get(name, {"label": name, "color": "#555555", "ls": ":", "order": 1000})
 
 
 def save(fig, out_dir, stem):
@@ -229,22 +241,10 @@ def plot_run(run_dir):
 
 # ---------------------------------------------------------------------------------- the report
 
-METRIC_ROWS = [
-    ("max_abs_error_m", "max |z1|", 1e3, "mm"),
-    ("rms_error_m", "rms z1", 1e3, "mm"),
-    ("max_abs_error_before_disturbance_m", "max |z1| before the disturbance", 1e3, "mm"),
-    ("max_abs_error_disturbance_m", "max |z1| in the disturbance window +0.5 s", 1e3, "mm"),
-    ("max_abs_error_final_m", "max |z1| over the last 5 s", 1e3, "mm"),
-    ("max_abs_u_cmd_V", "max |u_cmd|", 1.0, "V"),
-    ("max_abs_u_V", "max |u| applied", 1.0, "V"),
-    ("saturated_fraction", "share of periods |u_cmd| > u_sat", 1.0, ""),
-    ("saturated_fraction_before_disturbance", "the same, before the disturbance", 1.0, ""),
-    ("saturated_fraction_disturbance", "the same, in the window +0.5 s", 1.0, ""),
-    ("u_cmd_variation_V_per_s", "total variation of u_cmd per second (chattering)", 1.0, "V/s"),
-    ("first_saturation_s", "first saturation", 1.0, "s"),
-    ("periods", "controller periods", 1.0, ""),
-    ("substeps", "RK4 substeps per period", 1.0, ""),
-]
+def metric_rows():
+    """(key, label, scale, unit) of every metric, from the results' schema, then the substeps."""
+    rows = [(m["name"], m["label"], m["display_scale"], m["display_unit"]) for m in METRICS]
+    return rows + [("substeps", "RK4 substeps per period", 1.0, "")]
 
 
 def fmt(v, scale=1.0, unit=""):
@@ -346,15 +346,14 @@ def parameters_section(summary):
 
 def ordered(names):
     """SRISE first, then RISE, then any other controller."""
-    known = list(CONTROLLER_STYLE)
-    return sorted(names, key=lambda n: (known.index(n) if n in known else len(known), n))
+    return sorted(names, key=lambda n: (style(n)["order"], n))
 
 
 def metrics_section(summary):
     names = ordered(summary["controllers"])
     head = "".join("<th>%s</th>" % style(n)["label"] for n in names)
     rows = ""
-    for key, label, scale, unit in METRIC_ROWS:
+    for key, label, scale, unit in metric_rows():
         cells = "".join("<td>%s</td>" % fmt(summary["controllers"][n].get(key), scale, unit)
                         for n in names)
         rows += "<tr><th>%s <code>%s</code></th>%s</tr>" % (html.escape(label), key, cells)
@@ -408,6 +407,7 @@ def studies_section(root, out_path):
     for d in sorted(studies):
         with open(os.path.join(d, "montecarlo.json")) as f:
             mc = json.load(f)
+        learn_schema(mc)
         head = mc["study"]
         rows = ""
         for name in ordered(mc["controllers"]):
@@ -506,6 +506,7 @@ def report(root, out_path):
 def load_study(study_dir):
     with open(os.path.join(study_dir, "montecarlo.json")) as f:
         study = json.load(f)
+    learn_schema(study)
     rows = {}
     with open(os.path.join(study_dir, "samples.csv"), newline="") as f:
         for r in csv.DictReader(f):

@@ -66,6 +66,9 @@ nlohmann::json theta_json(const Theta& t);
 nlohmann::json metrics_json(const Metrics& m);
 /// Every metric's name, unit, label, description and display scale (summary.json's `schema`).
 nlohmann::json metrics_schema();
+/// Label, colour, line style and listing order of the named registered controllers (the
+/// `schema.controllers` block of summary.json and montecarlo.json).
+nlohmann::json controller_styles(const std::vector<std::string>& names);
 PlantParameters plant_from_json(const nlohmann::json& j);
 Metrics metrics_from_json(const nlohmann::json& j);
 
