@@ -78,6 +78,7 @@ add_library(
   src/toml_reader.cpp
   src/trajectory.cpp
   src/tune.cpp
+  src/tune_report.cpp
   "${PROJECT_BINARY_DIR}/generated/default_scenario.cpp")
 add_library(hyservo::hyservo ALIAS hyservo)
 target_include_directories(

@@ -21,6 +21,14 @@ void print_fields(std::span<const FieldInfo> fields) {
 
 }  // namespace
 
+std::string controllers_help() {
+  std::string list;
+  for (const std::string& n : Registry::instance().controller_names()) {
+    list += (list.empty() ? "" : ", ") + n;
+  }
+  return "registered: " + list + " (and any a --plugin adds; `hyservo controllers` lists them)";
+}
+
 int list_command(bool plants, bool as_json) {
   if (as_json) {
     std::cout << (plants ? plants_json() : controllers_json()).dump(2) << "\n";

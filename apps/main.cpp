@@ -246,7 +246,8 @@ int main(int argc, char** argv) {
   run->add_option("scenario", ro.scenario,
                   "Scenario TOML file (default: the built-in consistent Case 1)");
   run->add_option("--controller", ro.controllers,
-                  "Comma-separated controllers to run (default: all the scenario defines)");
+                  "Comma-separated controllers to run (default: all the scenario defines); " +
+                      hyservo::cli::controllers_help());
   run->add_option("--out", ro.out, "Output folder (default: results/<scenario name>)");
   run->add_option("--every", ro.every, "Store every N-th controller period in the CSV")
       ->check(CLI::Range(1, 1000000));
@@ -292,7 +293,9 @@ int main(int argc, char** argv) {
   batch->add_option("--grid", bo.grids,
                     "KEY=V1,V2,... or KEY=START:STOP:COUNT, KEY a dotted scenario key (e.g. "
                     "plant.mass_kg, controllers.srise.kr1); repeat for a product grid");
-  batch->add_option("--controller", bo.controllers, "Comma-separated controllers (default: all)");
+  batch->add_option(
+      "--controller", bo.controllers,
+      "Comma-separated controllers (default: all); " + hyservo::cli::controllers_help());
   batch->add_option("--threads", bo.threads, "Threads (default 0: all cores)")
       ->check(CLI::Range(0, 1024));
   batch->add_option("--out", bo.out, "Output CSV (default results/batch-<scenario>.csv)");

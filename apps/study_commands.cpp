@@ -277,66 +277,10 @@ int tune_command(const TuneOptions& o) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  auto eval_json = [&](const TuneEvaluation& e) {
-    return json{{"objective_mm", e.objective_mm},
-                {"max_abs_error_mm", e.max_abs_error_mm},
-                {"mean_rms_error_mm", e.mean_rms_error_mm},
-                {"max_abs_u_cmd_V", e.max_abs_u_cmd_V},
-                {"max_u_cmd_variation_V_per_s", e.max_u_cmd_variation_V_per_s},
-                {"lambda_min", e.lambda_min ? json(*e.lambda_min) : json(nullptr)},
-                {"all_completed", e.all_completed},
-                {"within_u_sat", e.within_u_sat},
-                {"no_chattering", e.no_chattering},
-                {"lambda_ok", e.lambda_ok},
-                {"feasible", e.feasible()}};
-  };
-  json j;
-  j["scenario"] = s.source;
-  j["controller"] = o.controller;
-  j["objective"] = o.objective == "rms" ? "mean over the set of rms z1 [mm]"
-                                        : "max over the set of max |z1| [mm]";
-  j["tuning_set"] = {{"runs", r.tuning_runs}, {"samples", o.samples}, {"seed", o.seed}};
-  j["constraints"] = {
-      {"u_sat_V", s.simulation.u_sat_V},
-      {"max_u_cmd_variation_V_per_s", settings.max_variation_V_per_s},
-      {"lambda_positive_definite",
-       hyservo::controller_spec(o.controller).design_margin && settings.require_lambda_pd}};
-  j["optimizer"] = {{"algorithm", "NLopt LN_COBYLA"},
-                    {"evaluations", r.evaluations},
-                    {"max_evaluations", o.max_evaluations},
-                    {"stop", r.stop_reason}};
-  for (std::size_t i = 0; i < r.before.names.size(); ++i) {
-    j["gains"][r.before.names[i]] = {{"before", r.before.values[i]}, {"after", r.after.values[i]}};
-  }
-  j["before"] = eval_json(r.before_evaluation);
-  j["after"] = eval_json(r.after_evaluation);
-  j["found_feasible"] = r.found_feasible;
-  j["wall_s"] = wall;
-
-  // The before/after table: printed, and written to DIR/tune.txt.
-  std::string table;
-  char buf[400];
-  auto line = [&](const char* fmt, auto... args) {
-    std::snprintf(buf, sizeof buf, fmt, args...);
-    table += buf;
-  };
-  line("tuning %s on %s: %ld run(s) per evaluation, %d evaluations in %.1f s (%s)\n",
-       o.controller.c_str(), s.name.c_str(), r.tuning_runs, r.evaluations, wall,
-       r.stop_reason.c_str());
-  line("%-16s %14s %14s\n", "gain", "before", "after");
-  for (std::size_t i = 0; i < r.before.names.size(); ++i) {
-    line("%-16s %14.6g %14.6g\n", r.before.names[i].c_str(), r.before.values[i], r.after.values[i]);
-  }
+  const json j = tune_json(s, settings, r, wall);
+  const std::string table = tune_table(s, settings, r, wall);
   const TuneEvaluation& b = r.before_evaluation;
   const TuneEvaluation& a = r.after_evaluation;
-  line("%-16s %14.6g %14.6g\n", "objective mm", b.objective_mm, a.objective_mm);
-  line("%-16s %14.6g %14.6g\n", "max|z1| mm", b.max_abs_error_mm, a.max_abs_error_mm);
-  line("%-16s %14.6g %14.6g\n", "mean rms z1 mm", b.mean_rms_error_mm, a.mean_rms_error_mm);
-  line("%-16s %14.6g %14.6g\n", "max|u_cmd| V", b.max_abs_u_cmd_V, a.max_abs_u_cmd_V);
-  line("%-16s %14.6g %14.6g\n", "TV(u_cmd) V/s", b.max_u_cmd_variation_V_per_s,
-       a.max_u_cmd_variation_V_per_s);
-  if (b.lambda_min) line("%-16s %14.6g %14.6g\n", "lambda_min", *b.lambda_min, *a.lambda_min);
-  line("%-16s %14s %14s\n", "feasible", b.feasible() ? "yes" : "no", a.feasible() ? "yes" : "no");
   std::cout << table;
 
   try {
@@ -382,7 +326,8 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
   m->add_option("--samples", mc.samples, "Samples N (default: [uncertainty] samples)")
       ->check(CLI::Range(1L, 100000000L));
   m->add_option("--seed", mc.seed, "Seed (default: [uncertainty] seed)");
-  m->add_option("--controller", mc.controllers, "Comma-separated controllers (default: all)");
+  m->add_option("--controller", mc.controllers,
+                "Comma-separated controllers (default: all); " + controllers_help());
   m->add_option("--shard", mc.shard,
                 "I/N: run only shard I of N and write DIR/partial-I-of-N.json (combine with "
                 "hyservo merge)");
@@ -403,7 +348,8 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
       "Search a controller's gains (NLopt COBYLA) for the least tracking error subject to "
       "|u_cmd| <= u_sat, no chattering and (SRISE) Lambda (20) positive definite");
   t->add_option("scenario", to.scenario, "Scenario TOML file")->required();
-  t->add_option("--controller", to.controller, "srise, rise or pid")->required();
+  t->add_option("--controller", to.controller, "The controller to tune; " + controllers_help())
+      ->required();
   t->add_option("--objective", to.objective,
                 "max: max over the set of max|z1| (default); rms: mean of rms z1")
       ->check(CLI::IsMember({"max", "rms"}));

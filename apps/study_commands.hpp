@@ -60,6 +60,10 @@ int table_command(const std::vector<std::string>& paths);
 /// `hyservo stats`: max |signal| over [from, to) of every CSV of a results folder.
 int stats_command(const std::string& dir, const std::string& signal, double from, double to);
 
+/// "registered: srise, rise, pid; hyservo controllers lists them with their gains" for the
+/// --controller help of every command (the registry's list, not a copy of it).
+std::string controllers_help();
+
 /// `hyservo controllers [--json]` (plants = false) and `hyservo plants [--json]`.
 int list_command(bool plants, bool as_json);
 

@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "hyservo/scenario.hpp"
 
 namespace hyservo {
@@ -88,5 +90,13 @@ std::string tuned_scenario_name(const std::string& name);
 std::string tuned_scenario_text(const std::string& text, const std::string& source,
                                 const Scenario& s, const std::string& controller,
                                 const GainSet& gains, const std::string& comment);
+
+/// What tune.json holds: the settings, the optimiser's stop, every gain before and after, both
+/// evaluations; and the before/after table printed and written to tune.txt.
+nlohmann::json tune_json(const Scenario& s, const TuneSettings& settings, const TuneResult& r,
+                         double wall_s);
+std::string tune_table(const Scenario& s, const TuneSettings& settings, const TuneResult& r,
+                       double wall_s);
+std::string tune_objective_text(TuneObjective o);
 
 }  // namespace hyservo
