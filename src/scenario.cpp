@@ -15,39 +15,6 @@ std::string_view default_scenario_text_impl() noexcept;  // generated at build t
 namespace detail {
 namespace {
 
-void read_plant_values(Reader& r, PlantParameters& p, bool keep_current) {
-  read_struct(r, p, kPlantParameterFields, keep_current);
-  if (!(p.return_pressure_Pa < p.supply_pressure_Pa)) {
-    const toml::node* n = r.node("return_pressure_Pa");
-    const toml::source_region where = n ? n->source() : toml::source_region{};
-    r.fail_at(where, "return_pressure_Pa",
-              " = " + fmt_number(p.return_pressure_Pa) +
-                  ": expected < supply_pressure_Pa = " + fmt_number(p.supply_pressure_Pa) + " Pa");
-  }
-}
-
-// [controllers.<name>]: the spec's fields, the volt gains scaled, then the spec's own rules.
-ControllerSetup read_controller(Reader& g, const ControllerSpec& spec,
-                                const ControllerContext& context, double volt_gain_scale) {
-  ControllerSetup setup{spec.name, {}};
-  read_fields(g, spec.fields, setup.gains, false);
-  const std::vector<double> written = setup.gains;
-  for (std::size_t i = 0; i < spec.fields.size(); ++i) {
-    if (spec.fields[i].volt_gain) setup.gains[i] *= volt_gain_scale;
-  }
-  if (spec.check) {
-    if (const std::optional<FieldProblem> p = spec.check(context, setup.gains)) {
-      const std::string key(spec.fields.at(p->field).name);
-      if (const toml::node* n = g.node(key)) {
-        g.fail_at(n->source(), key, " = " + fmt_number(written[p->field]) + ": " + p->message);
-      }
-      g.fail_table(": key '" + key + "' is missing: " + p->message);
-    }
-  }
-  g.finish();
-  return setup;
-}
-
 Scenario parse_table(const toml::table& root, const std::string& file) {
   Scenario s;
   s.source = file;

@@ -1,5 +1,5 @@
-// The parts of a scenario file that are not a flat field table: the trajectory, the
-// disturbance components, and the [uncertainty] set.
+// The parts of a scenario file read table by table: the plant values, a controller's table,
+// the trajectory, the disturbance components, and the [uncertainty] set.
 #include <algorithm>
 #include <cmath>
 
@@ -158,6 +158,39 @@ UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const s
   }
   r.finish();
   return u;
+}
+
+void read_plant_values(Reader& r, PlantParameters& p, bool keep_current) {
+  read_struct(r, p, kPlantParameterFields, keep_current);
+  if (!(p.return_pressure_Pa < p.supply_pressure_Pa)) {
+    const toml::node* n = r.node("return_pressure_Pa");
+    const toml::source_region where = n ? n->source() : toml::source_region{};
+    r.fail_at(where, "return_pressure_Pa",
+              " = " + fmt_number(p.return_pressure_Pa) +
+                  ": expected < supply_pressure_Pa = " + fmt_number(p.supply_pressure_Pa) + " Pa");
+  }
+}
+
+// [controllers.<name>]: the spec's fields, the volt gains scaled, then the spec's own rules.
+ControllerSetup read_controller(Reader& g, const ControllerSpec& spec,
+                                const ControllerContext& context, double volt_gain_scale) {
+  ControllerSetup setup{spec.name, {}};
+  read_fields(g, spec.fields, setup.gains, false);
+  const std::vector<double> written = setup.gains;
+  for (std::size_t i = 0; i < spec.fields.size(); ++i) {
+    if (spec.fields[i].volt_gain) setup.gains[i] *= volt_gain_scale;
+  }
+  if (spec.check) {
+    if (const std::optional<FieldProblem> p = spec.check(context, setup.gains)) {
+      const std::string key(spec.fields.at(p->field).name);
+      if (const toml::node* n = g.node(key)) {
+        g.fail_at(n->source(), key, " = " + fmt_number(written[p->field]) + ": " + p->message);
+      }
+      g.fail_table(": key '" + key + "' is missing: " + p->message);
+    }
+  }
+  g.finish();
+  return setup;
 }
 
 }  // namespace hyservo::detail

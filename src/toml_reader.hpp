@@ -266,4 +266,9 @@ Trajectory read_trajectory(Reader& r);
 DisturbanceComponent read_disturbance(Reader& r);
 Interval read_interval(Reader& r, std::string_view key, const Bounds& range);
 UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const std::string& file);
+/// [plant] or [nominal]: the shared plant keys (keep_current: missing keys keep their values).
+void read_plant_values(Reader& r, PlantParameters& p, bool keep_current);
+/// [controllers.<name>]: the spec's fields, the volt gains scaled, then the spec's own rules.
+ControllerSetup read_controller(Reader& g, const ControllerSpec& spec,
+                                const ControllerContext& context, double volt_gain_scale);
 }  // namespace hyservo::detail

@@ -1,0 +1,181 @@
+// One closed loop of a plant model and a controller, period by period: sample, measure (with
+// the sensor model), control, limit, integrate. Included by simulator.hpp, which defines what it
+// uses (SimulationConfig, PeriodRecord, PrecomputedInputs).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <random>
+#include <span>
+#include <vector>
+
+namespace hyservo {
+
+/// One closed loop, configured once; `step()` advances one controller period. `step()` is
+/// real-time safe: noexcept, no allocation, no I/O (tested with a malloc-counting guard). The
+/// objects passed in must outlive the loop.
+template <PlantConcept Plant>
+class ClosedLoop {
+ public:
+  /// `pre`, if given, must have been built for this trajectory, disturbance and settings
+  /// (checked by simulate()); otherwise the trajectory and force are evaluated as needed.
+  ClosedLoop(const Plant& plant, const PlantParameters& nominal, Controller& controller,
+             const Trajectory& trajectory, const Disturbance& disturbance,
+             const SimulationConfig& config, const PrecomputedInputs* pre = nullptr)
+      : plant_(plant),
+        nominal_(nominal),
+        controller_(controller),
+        trajectory_(trajectory),
+        disturbance_(disturbance),
+        config_(config),
+        pre_(pre),
+        substeps_(config.substeps > 0
+                      ? config.substeps
+                      : substeps_for_mode(plant.fastest_mode_rad_per_s(), config.period_s)),
+        h_(config.period_s / substeps_),
+        periods_(std::lround(config.horizon_s / config.period_s)),
+        support_(disturbance.support()),
+        forces_(disturbance.components().empty() ? 0
+                                                 : static_cast<std::size_t>(2 * substeps_ + 1)) {
+    if constexpr (kFoldPeriods) propagator_.emplace(plant, h_, substeps_);
+    reset();
+  }
+
+  void reset() noexcept {
+    rng_.seed(config_.sensors.seed);
+    normal_.reset();
+    controller_.reset();
+    x_ = plant_.state_from(config_.initial);
+    k_ = 0;
+    u_applied_ = 0.0;
+  }
+  long periods() const noexcept { return periods_; }
+  long index() const noexcept { return k_; }
+  int substeps() const noexcept { return substeps_; }
+  /// y, ẏ, P_L of the current state.
+  PlantState state() const noexcept { return plant_.outputs(x_).state; }
+
+  /// Samples at t_k, steps the controller, applies the limited command and, unless this is the
+  /// last sample (k = periods), integrates the plant to t_{k+1}. A fault leaves the state at t_k.
+  PeriodRecord step() noexcept {
+    PeriodRecord rec;
+    const double t = static_cast<double>(k_) * config_.period_s;
+    rec.t_s = t;
+    rec.reference = pre_ ? pre_->reference[static_cast<std::size_t>(k_)] : evaluate(trajectory_, t);
+    // Periods entirely outside the force's support skip the force terms (f = 0 there).
+    const bool forced = !forces_.empty() &&
+                        (pre_ ? (k_ >= pre_->first_forced_period && k_ <= pre_->last_forced_period)
+                              : (t + config_.period_s >= support_.first && t <= support_.second));
+    const std::size_t per = forces_.empty() ? 0 : forces_.size() - 1;
+    const std::size_t offset =
+        pre_ && forced ? static_cast<std::size_t>(k_ - pre_->first_forced_period) * per : 0;
+    rec.f_N = !forced ? 0.0 : (pre_ ? pre_->force_N[offset] : disturbance_.evaluate(t).f_N);
+    const PlantOutputs out = plant_.outputs(x_);
+    rec.state = out.state;
+    rec.x3_m_per_s2 = config_.acceleration == AccelerationMeasurement::true_state
+                          ? plant_.acceleration(x_, rec.f_N)
+                          : load_acceleration(nominal_, out.state, 0.0);
+    Measurement measured{out.state.y_m, out.state.v_m_per_s, rec.x3_m_per_s2};
+    measured.pL_Pa = out.state.pL_Pa;
+    measured.p1_Pa = out.p1_Pa;
+    measured.p2_Pa = out.p2_Pa;
+    measured.u_applied_V = u_applied_;
+    if (!ideal_sensors_) {
+      apply_sensors(measured);
+      rec.x3_m_per_s2 = measured.x3_m_per_s2;
+    }
+    rec.u_cmd_V = controller_.step(measured, rec.reference);
+    if (!std::isfinite(rec.u_cmd_V)) {
+      rec.fault = Fault::command_not_finite;
+      return rec;
+    }
+    rec.u_V = std::clamp(rec.u_cmd_V, -config_.u_sat_V, config_.u_sat_V);
+    u_applied_ = rec.u_V;
+    if (k_ == periods_) {
+      rec.next_state = out.state;
+      ++k_;
+      return rec;
+    }
+    // The force at the stage times t + j h/2, j = 0 … 2n.
+    std::span<const double> forces;
+    if (forced && pre_) {
+      forces = std::span<const double>(pre_->force_N).subspan(offset, forces_.size());
+    } else if (forced) {
+      forces = forces_;
+      // j = 0 is t_k and j = 2n is t_{k+1} = (k + 1) T_s, exactly as precompute_inputs() has them.
+      const std::size_t last = forces_.size() - 1;
+      for (std::size_t j = 0; j <= last; ++j) {
+        const double tj = j == 0      ? t
+                          : j == last ? static_cast<double>(k_ + 1) * config_.period_s
+                                      : t + 0.5 * h_ * static_cast<double>(j);
+        forces_[j] = j == 0 ? rec.f_N : disturbance_.evaluate(tj).f_N;
+      }
+    }
+    State x = x_;
+    if constexpr (kFoldPeriods) {
+      x = propagator_->advance(x, rec.u_V, forces);
+    } else {
+      for (int s = 0; s < substeps_; ++s) {
+        const std::size_t j = 2 * static_cast<std::size_t>(s);
+        x = rk4_step(plant_, x, rec.u_V, forced ? forces[j] : 0.0, forced ? forces[j + 1] : 0.0,
+                     forced ? forces[j + 2] : 0.0, t + s * h_, h_);
+      }
+    }
+    rec.next_state = plant_.outputs(x).state;
+    for (const double xi : x) {
+      if (!std::isfinite(xi)) {
+        rec.fault = Fault::state_not_finite;
+        return rec;
+      }
+    }
+    if constexpr (requires { plant_.within_envelope(x); }) {
+      if (!plant_.within_envelope(x)) {
+        rec.fault = Fault::pressure_envelope;
+        return rec;
+      }
+    }
+    x_ = x;
+    ++k_;
+    return rec;
+  }
+
+ private:
+  using State = typename Plant::State;
+  // An affine plant of three states: each period's substeps folded into one affine map.
+  static constexpr bool kFoldPeriods = is_affine_plant<Plant>() && Plant::kStates == 3;
+
+  // Out of line: the noise generator's code kept out of the period's hot path.
+  [[gnu::noinline]] void apply_sensors(Measurement& m) noexcept {
+    const SensorModel& s = config_.sensors;
+    const double n1 = s.position_noise_m * normal_(rng_);
+    const double n2 = s.velocity_noise_m_per_s * normal_(rng_);
+    const double n3 = s.acceleration_noise_m_per_s2 * normal_(rng_);
+    auto quantise = [](double v, double q) { return q > 0.0 ? q * std::round(v / q) : v; };
+    m.x1_m = quantise(m.x1_m + n1, s.position_resolution_m);
+    m.x2_m_per_s = quantise(m.x2_m_per_s + n2, s.velocity_resolution_m_per_s);
+    m.x3_m_per_s2 = quantise(m.x3_m_per_s2 + n3, s.acceleration_resolution_m_per_s2);
+  }
+
+  const Plant& plant_;
+  const PlantParameters& nominal_;
+  Controller& controller_;
+  const Trajectory& trajectory_;
+  const Disturbance& disturbance_;
+  SimulationConfig config_;
+  const PrecomputedInputs* pre_;
+  int substeps_;
+  double h_;
+  long periods_;
+  std::pair<double, double> support_;
+  std::vector<double> forces_;  // sized once; reused every period
+  std::optional<LinearRk4Propagator> propagator_;
+  bool ideal_sensors_ = config_.sensors.ideal();
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  State x_{};
+  long k_ = 0;
+  double u_applied_ = 0.0;  // the limited input of the previous period
+};
+
+}  // namespace hyservo
