@@ -242,3 +242,18 @@ TEST(Contracts, APluginOfAnotherVersionIsRefusedBeforeItRuns) {
     EXPECT_NE(msg.find("rebuild the plugin"), std::string::npos) << msg;
   }
 }
+
+TEST(Contracts, ASpecsOwnRuleAcrossFieldsNamesTheKey) {
+  std::string text = test::scenario_text("consistent-case1");
+  const std::string line = "tracking_time_s = 0.05131";
+  text.erase(text.find(line), line.size());
+  try {
+    (void)parse_scenario(text, "t.toml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("[controllers.pid]: key 'tracking_time_s' is missing: "
+                                         "expected > 0 s when ki > 0"),
+              std::string::npos)
+        << e.what();
+  }
+}
