@@ -57,7 +57,6 @@ add_library(
   src/batch.cpp
   src/bound.cpp
   src/claims.cpp
-  src/controller.cpp
   src/disturbance.cpp
   src/fields.cpp
   src/metrics.cpp

@@ -35,7 +35,10 @@ struct Measurement {
 
 /// Model compensation of (12) and (24), with the misprint of paper-notes §1 corrected:
 /// u_a = θ1n x⃛1d + θ2n ẋ1d + θ3n ẍ1d  [V].
-double feedforward_V(const Theta& nominal, const ReferenceSample& r) noexcept;
+/// Inline: every controller's step calls it once a period.
+inline double feedforward_V(const Theta& n, const ReferenceSample& r) noexcept {
+  return n.theta1 * r.j_m_per_s3 + n.theta2 * r.v_m_per_s + n.theta3 * r.a_m_per_s2;
+}
 
 class Controller {
  public:
