@@ -89,6 +89,11 @@ struct ThreeStatePlant {
   using State = std::array<double, 3>;
   static State state_from(const PlantState& s) noexcept { return {s.y_m, s.v_m_per_s, s.pL_Pa}; }
   static PlantState as_plant_state(const State& x) noexcept { return {x[0], x[1], x[2]}; }
+  /// load_acceleration() of (1), inline for the closed loop (the same arithmetic, bit for bit).
+  static double three_state_acceleration(const PlantParameters& p, const State& x,
+                                         double f_N) noexcept {
+    return (x[2] * p.area_m2 - p.viscous_friction_N_s_per_m * x[1] - f_N) / p.mass_kg;
+  }
 };
 
 /// Linear flow model (3). With k_t = k_c + C_l this is exactly the design model (5) in the
@@ -109,7 +114,7 @@ class LinearValvePlant : public ThreeStatePlant {
   }
   PlantOutputs outputs(const State& x) const noexcept { return {as_plant_state(x)}; }
   double acceleration(const State& x, double f_N) const noexcept {
-    return load_acceleration(p_, as_plant_state(x), f_N);
+    return three_state_acceleration(p_, x, f_N);
   }
   double fastest_mode_rad_per_s() const noexcept {
     return hydraulic_natural_frequency_rad_per_s(p_);
@@ -151,7 +156,7 @@ class OrificeValvePlant : public ThreeStatePlant {
     return {as_plant_state(x), chamber1_pressure_Pa(x[2]), chamber2_pressure_Pa(x[2])};
   }
   double acceleration(const State& x, double f_N) const noexcept {
-    return load_acceleration(p_, as_plant_state(x), f_N);
+    return three_state_acceleration(p_, x, f_N);
   }
   double fastest_mode_rad_per_s() const noexcept {
     return hydraulic_natural_frequency_rad_per_s(p_);

@@ -79,8 +79,16 @@ class LinearRk4Propagator {
             substep_s, substeps) {}
   int substeps() const noexcept { return n_; }
   State advance(const State& x, double u_V, std::span<const double> f) const noexcept {
-    const PlantState y = advance(PlantState{x[0], x[1], x[2]}, u_V, f);
-    return {y.y_m, y.v_m_per_s, y.pL_Pa};
+    const auto& P = phi_;
+    State y{P[0] * x[0] + P[1] * x[1] + P[2] * x[2] + gamma_[0] * u_V,
+            P[3] * x[0] + P[4] * x[1] + P[5] * x[2] + gamma_[1] * u_V,
+            P[6] * x[0] + P[7] * x[1] + P[8] * x[2] + gamma_[2] * u_V};
+    for (std::size_t j = 0; j < f.size(); ++j) {
+      y[0] += d_[3 * j] * f[j];
+      y[1] += d_[3 * j + 1] * f[j];
+      y[2] += d_[3 * j + 2] * f[j];
+    }
+    return y;
   }
   /// `f` holds the force at t_k + j h/2, j = 0 … 2n (empty when the force is identically zero).
   PlantState advance(const PlantState& x, double u_V, std::span<const double> f) const noexcept {
