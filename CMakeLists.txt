@@ -61,6 +61,7 @@ add_library(
   src/fields.cpp
   src/metrics.cpp
   src/montecarlo.cpp
+  src/montecarlo_merge.cpp
   src/output.cpp
   src/parameters.cpp
   src/pid.cpp

@@ -73,9 +73,13 @@ double percentile(const std::vector<double>& v, double p) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
+}  // namespace
+
 json shard_json(const Shard& s) {
   return json{{"index", s.index}, {"count", s.count}};
 }
+
+namespace {
 
 std::pair<std::uint64_t, std::uint64_t> shard_range(const Shard& s, long samples) {
   const auto n = static_cast<std::uint64_t>(samples);
@@ -370,146 +374,6 @@ std::string samples_csv(const MonteCarloRows& rows) {
     std::string failure = r.failure;
     std::replace(failure.begin(), failure.end(), '"', '\'');
     out += ",\"" + failure + "\"\n";
-  }
-  return out;
-}
-
-json partial_json(const MonteCarloRows& rows) {
-  json j;
-  j["format"] = "hyservo-montecarlo-partial-1";
-  j["study"] = rows.header;
-  j["shard"] = shard_json(rows.shard);
-  json draws = json::array();
-  for (const SampleDraw& d : rows.draws) {
-    draws.push_back(json{{"index", d.index},
-                         {"truth", plant_json(d.truth)},
-                         {"theta", theta_json(d.theta)},
-                         {"amplitude_scale", d.amplitude_scale},
-                         {"frequency_scale", d.frequency_scale},
-                         {"start_shift_s", d.start_shift_s},
-                         {"noise_seed", d.noise_seed}});
-  }
-  j["draws"] = draws;
-  json runs = json::array();
-  for (const SampleRun& r : rows.runs) {
-    runs.push_back(json{{"sample", r.sample},
-                        {"controller", r.controller},
-                        {"completed", r.completed},
-                        {"failure", r.failure},
-                        {"metrics", metrics_json(r.metrics)}});
-  }
-  j["runs"] = runs;
-  return j;
-}
-
-MonteCarloRows rows_from_partial(const json& j, const std::string& source) {
-  try {
-    if (j.value("format", std::string()) != "hyservo-montecarlo-partial-1") {
-      throw std::invalid_argument(
-          "not a partial result of `hyservo montecarlo --shard` (format is not "
-          "hyservo-montecarlo-partial-1)");
-    }
-    MonteCarloRows rows;
-    rows.header = j.at("study");
-    rows.shard =
-        Shard{j.at("shard").at("index").get<long>(), j.at("shard").at("count").get<long>()};
-    for (const json& d : j.at("draws")) {
-      SampleDraw x;
-      x.index = d.at("index").get<std::uint64_t>();
-      x.truth = plant_from_json(d.at("truth"));
-      const json& t = d.at("theta");
-      x.theta =
-          Theta{t.at("theta1_V_s3_per_m").get<double>(), t.at("theta2_V_s_per_m").get<double>(),
-                t.at("theta3_V_s2_per_m").get<double>()};
-      x.amplitude_scale = d.at("amplitude_scale").get<double>();
-      x.frequency_scale = d.at("frequency_scale").get<double>();
-      x.start_shift_s = d.at("start_shift_s").get<double>();
-      x.noise_seed = d.at("noise_seed").get<std::uint64_t>();
-      rows.draws.push_back(x);
-    }
-    for (const json& r : j.at("runs")) {
-      SampleRun x;
-      x.sample = r.at("sample").get<std::uint64_t>();
-      x.controller = r.at("controller").get<std::string>();
-      x.completed = r.at("completed").get<bool>();
-      x.failure = r.at("failure").get<std::string>();
-      x.metrics = metrics_from_json(r.at("metrics"));
-      rows.runs.push_back(std::move(x));
-    }
-    return rows;
-  } catch (const json::exception& e) {
-    throw std::invalid_argument(source + ": malformed partial result: " + e.what());
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(source + ": " + e.what());
-  }
-}
-
-MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
-                              const std::vector<std::string>& sources) {
-  if (parts.empty()) throw std::invalid_argument("merge: no partial results given");
-  const MonteCarloRows& first = parts.front();
-  const long samples = first.header.at("samples").get<long>();
-  std::vector<int> seen(static_cast<std::size_t>(samples), -1);
-  MonteCarloRows out;
-  out.header = first.header;
-  out.shard = Shard{1, 1};
-  std::vector<std::pair<std::uint64_t, std::size_t>> order;  // (first sample, part)
-  for (std::size_t p = 0; p < parts.size(); ++p) {
-    if (parts[p].header != first.header) {
-      throw std::invalid_argument("merge: " + sources[p] + " belongs to another study than " +
-                                  sources[0] +
-                                  " (scenario, digest, seed, samples, controllers or uncertainty "
-                                  "differ)");
-    }
-    for (const SampleDraw& d : parts[p].draws) {
-      if (d.index >= static_cast<std::uint64_t>(samples)) {
-        throw std::invalid_argument("merge: " + sources[p] + " has sample " +
-                                    std::to_string(d.index) + ", beyond the study's " +
-                                    std::to_string(samples));
-      }
-      int& owner = seen[d.index];
-      if (owner >= 0) {
-        throw std::invalid_argument("merge: sample " + std::to_string(d.index) + " is in both " +
-                                    sources[static_cast<std::size_t>(owner)] + " and " +
-                                    sources[p]);
-      }
-      owner = static_cast<int>(p);
-    }
-    order.emplace_back(parts[p].draws.empty() ? 0 : parts[p].draws.front().index, p);
-  }
-  std::vector<std::uint64_t> missing;
-  for (std::size_t k = 0; k < seen.size(); ++k) {
-    if (seen[k] < 0) missing.push_back(k);
-  }
-  if (!missing.empty()) {
-    std::string list;
-    for (std::size_t i = 0; i < std::min<std::size_t>(missing.size(), 5); ++i) {
-      list += (i ? ", " : "") + std::to_string(missing[i]);
-    }
-    throw std::invalid_argument(
-        "merge: " + std::to_string(missing.size()) + " of " + std::to_string(samples) +
-        " samples are in no partial (first: " + list + "); a shard is missing");
-  }
-  // Rows in sample order, exactly as one whole run lays them out.
-  std::vector<const SampleDraw*> draws(seen.size());
-  for (const auto& part : parts) {
-    for (const SampleDraw& d : part.draws) draws[d.index] = &d;
-  }
-  const auto controllers = first.header.at("controllers").get<std::vector<std::string>>();
-  std::map<std::pair<std::uint64_t, std::string>, const SampleRun*> runs;
-  for (const auto& part : parts) {
-    for (const SampleRun& r : part.runs) runs[{r.sample, r.controller}] = &r;
-  }
-  for (const SampleDraw* d : draws) {
-    out.draws.push_back(*d);
-    for (const std::string& c : controllers) {
-      const auto it = runs.find({d->index, c});
-      if (it == runs.end()) {
-        throw std::invalid_argument("merge: no run of controller " + c + " on sample " +
-                                    std::to_string(d->index));
-      }
-      out.runs.push_back(*it->second);
-    }
   }
   return out;
 }

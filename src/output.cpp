@@ -24,11 +24,7 @@ json optional_number(const std::optional<double>& v) {
 }  // namespace
 
 json plant_json(const PlantParameters& p) {
-  json j = json::object();
-  for (const Field<PlantParameters>& f : kPlantParameterFields) {
-    j[std::string(f.info.name)] = p.*f.real();
-  }
-  return j;
+  return fields_json(p, kPlantParameterFields);
 }
 
 json theta_json(const Theta& t) {
@@ -263,14 +259,10 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
     j["disturbance_window_s"] = nullptr;
   }
   const SimulationConfig& c = s.simulation;
-  j["metric_windows"] = {{"final_window_s", c.windows.final_window_s},
-                         {"disturbance_tail_s", c.windows.disturbance_tail_s}};
-  j["simulation"] = {
-      {"period_s", c.period_s},
-      {"horizon_s", c.horizon_s},
-      {"u_sat_V", c.u_sat_V},
-      {"acceleration",
-       c.acceleration == AccelerationMeasurement::true_state ? "true" : "from_pressure"}};
+  j["metric_windows"] = fields_json(c.windows, kMetricWindowFields);
+  j["simulation"] = fields_json(c, kSimulationFields);
+  j["simulation"]["acceleration"] =
+      c.acceleration == AccelerationMeasurement::true_state ? "true" : "from_pressure";
   json controllers = json::object();
   for (const SimulationResult& r : runs) {
     json cj;

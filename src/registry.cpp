@@ -1,5 +1,6 @@
 #include "hyservo/registry.hpp"
 
+#include "hyservo/scenario.hpp"
 #include "hyservo/simulator.hpp"
 
 #include <dlfcn.h>
@@ -222,6 +223,7 @@ std::vector<std::pair<std::string, std::string>> scenario_key_tables() {
   out.emplace_back("simulation", fields_markdown(field_infos(kSimulationFields)));
   out.emplace_back("sensors", fields_markdown(field_infos(kSensorFields)));
   out.emplace_back("metrics", fields_markdown(field_infos(kMetricWindowFields)));
+  out.emplace_back("uncertainty", fields_markdown(field_infos(kUncertaintyFields)));
   for (const ControllerSpec* c : Registry::instance().controllers()) {
     out.emplace_back("controllers." + c->name, fields_markdown(c->fields));
   }

@@ -77,8 +77,7 @@ Interval read_interval(Reader& r, std::string_view key, const Bounds& range) {
 UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const std::string& file) {
   Reader r(t, "uncertainty", file);
   UncertaintySet u;
-  u.seed = static_cast<std::uint64_t>(r.integer64("seed", 0, kMaxSeed, 1));
-  u.samples = static_cast<long>(r.integer64("samples", 1, 100000000, 100));
+  read_struct(r, u, kUncertaintyFields, false);
   if (const toml::table* pt = r.table("plant", false)) {
     Reader p(*pt, "uncertainty.plant", file);
     for (const FieldInfo& field : plant_parameter_fields()) {

@@ -1,10 +1,13 @@
 // A controller defined in this file and registered with one line runs through run, batch,
 // montecarlo and tune with no other edit anywhere: the registry is the only list.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "hyservo/hyservo.hpp"
@@ -131,13 +134,26 @@ TEST(Registration, RunsThroughRunWithItsOwnColumnsAndGains) {
   const Scenario s = short_scenario();
   ASSERT_NE(s.find_controller("test_p"), nullptr);
   EXPECT_DOUBLE_EQ(gain_as_written(s, "test_p", "kp"), 150.0);
-  const auto c = make_controller(s, "test_p");
-  const SimulationResult r =
-      simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, s.simulation);
+  // Through run_scenario (what `hyservo run` calls): its CSV with its internal, its gains and
+  // label in summary.json.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("hyservo-test-p-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  RunSettings settings;
+  settings.controllers = {"test_p"};
+  settings.record_every = 100;
+  const ScenarioRun run = run_scenario(s, settings, dir);
+  ASSERT_EQ(run.results.size(), 1u);
+  const SimulationResult& r = run.results[0];
   EXPECT_TRUE(r.completed) << r.failure;
-  EXPECT_TRUE(r.series.has("test_p_error_m"));
-  EXPECT_LT(r.metrics.max_abs_error_m, 5e-3);  // it tracks: under 5 mm on a 10 mm sine
-  const nlohmann::json j = summary_json(s, {r});
+  EXPECT_LT(r.metrics.max_abs_error_m, 5e-3);  // it tracks: under 5 mm on a 20 mm sine
+  std::ifstream csv(dir / "test_p.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_NE(header.find(",test_p_error_m"), std::string::npos) << header;
+  std::ifstream summary_file(dir / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(summary_file);
+  std::filesystem::remove_all(dir);
   EXPECT_EQ(j.at("controllers").at("test_p").at("gains").at("kp"), 150.0);
   EXPECT_EQ(j.at("schema").at("controllers").at("test_p").at("label"), "test P");
   // A gain out of its declared range is rejected with the key, value and range.

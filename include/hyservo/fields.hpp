@@ -70,7 +70,7 @@ struct FieldInfo {
 /// A field of struct S: its description and its member (a double, or an integer read as one).
 template <class S>
 struct Field {
-  using Member = std::variant<double S::*, int S::*, std::uint64_t S::*>;
+  using Member = std::variant<double S::*, int S::*, long S::*, std::uint64_t S::*>;
   FieldInfo info;
   Member member;
   /// The member of a real field (every gain and plant parameter is one).

@@ -111,6 +111,9 @@ nlohmann::json montecarlo_json(const MonteCarloRows& rows,
 /// noise seed, metrics (numbers in round-trip form).
 std::string samples_csv(const MonteCarloRows& rows);
 
+/// {"index": I, "count": N} (in partial results and montecarlo.json).
+nlohmann::json shard_json(const Shard& s);
+
 /// A shard's partial result (everything needed to merge), and back. `source` names the file in
 /// errors.
 nlohmann::json partial_json(const MonteCarloRows& rows);

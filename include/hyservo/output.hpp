@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
+#include <nlohmann/json.hpp>
 
 #include "hyservo/claims.hpp"
 #include "hyservo/scenario.hpp"
@@ -59,6 +59,16 @@ class CsvFileSink final : public SeriesSink {
   std::string buffer_;
   std::size_t rows_ = 0;
 };
+
+/// Every field of `s` by its table, {name: value} (integers as integers).
+template <class S, std::size_t N>
+nlohmann::json fields_json(const S& s, const Field<S> (&table)[N]) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const Field<S>& f : table) {
+    std::visit([&](auto m) { j[std::string(f.info.name)] = s.*m; }, f.member);
+  }
+  return j;
+}
 
 /// The JSON forms used in every result file (numbers round-trip exactly), and back.
 nlohmann::json plant_json(const PlantParameters& p);

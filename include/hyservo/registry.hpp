@@ -132,9 +132,9 @@ nlohmann::json controllers_json();
 nlohmann::json plants_json();
 nlohmann::json field_json(const FieldInfo& f);
 
-/// The key tables of a scenario file as Markdown, one per table: "plant", "metrics", "sensors",
-/// "simulation", then "controllers.<name>" for every registered controller (docs/scenarios.md
-/// holds these, checked by a test; `hyservo keys` prints them).
+/// The key tables of a scenario file as Markdown, one per table: "plant", "simulation",
+/// "sensors", "metrics", "uncertainty", then "controllers.<name>" for every registered controller
+/// (docs/scenarios.md holds these, checked by a test; `hyservo keys` prints them).
 std::vector<std::pair<std::string, std::string>> scenario_key_tables();
 
 /// The string a plugin and the library must agree on: version, compiler ABI, standard library.
