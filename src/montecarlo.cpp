@@ -339,6 +339,7 @@ json montecarlo_json(const MonteCarloRows& rows, const std::vector<ControllerSum
     j["controllers"][cs.controller] = c;
   }
   std::vector<std::string> names;
+  names.reserve(summary.size());
   for (const ControllerSummary& cs : summary) names.push_back(cs.controller);
   j["schema"] = {{"metrics", metrics_schema()}, {"controllers", controller_styles(names)}};
   return j;

@@ -284,6 +284,7 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
   j["controllers"] = controllers;
   // What the numbers are: the report reads labels, units and styles from here.
   std::vector<std::string> names;
+  names.reserve(runs.size());
   for (const SimulationResult& r : runs) names.push_back(r.controller);
   j["schema"] = {{"metrics", metrics_schema()}, {"controllers", controller_styles(names)}};
   json cl = json::array();
