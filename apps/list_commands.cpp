@@ -14,7 +14,7 @@ void print_fields(std::span<const FieldInfo> fields) {
   for (const FieldInfo& f : fields) {
     const std::string def = f.default_value ? format_number(*f.default_value) : "required";
     std::printf("    %-28s %-10s %-22s %-10s %s\n", std::string(f.name).c_str(),
-                f.unit.empty() ? "-" : std::string(f.unit).c_str(), f.range.describe().c_str(),
+                f.unit.empty() ? "-" : std::string(f.unit).c_str(), describe_range(f).c_str(),
                 def.c_str(), std::string(f.doc).c_str());
   }
 }

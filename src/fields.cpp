@@ -98,12 +98,24 @@ std::string cell_text(std::string_view s) {
 }
 }  // namespace
 
+std::string describe_range(const FieldInfo& f) {
+  if (f.kind != FieldKind::integer) return f.range.describe();
+  auto as_int = [](double v) {
+    return v >= 9.2233720368547e18 ? std::string("9223372036854775807")
+                                   : std::to_string(static_cast<long long>(v));
+  };
+  const bool lo = std::isfinite(f.range.lo), hi = std::isfinite(f.range.hi);
+  if (lo && hi) return "integer in [" + as_int(f.range.lo) + ", " + as_int(f.range.hi) + "]";
+  if (lo) return "integer >= " + as_int(f.range.lo);
+  return "integer";
+}
+
 std::string fields_markdown(std::span<const FieldInfo> fields) {
   std::string out = "| key | unit | range | default | meaning |\n|---|---|---|---|---|\n";
   for (const FieldInfo& f : fields) {
     out.append("| `").append(f.name).append("` | ");
     out.append(f.unit.empty() ? std::string("-") : std::string(f.unit)).append(" | ");
-    out.append(f.range.describe()).append(" | ");
+    out.append(describe_range(f)).append(" | ");
     out.append(f.default_value ? format_number(*f.default_value) : std::string("required"));
     out.append(" | ").append(cell_text(f.doc)).append(" |\n");
   }

@@ -200,7 +200,7 @@ const PlantSpec& plant_spec(std::string_view name) {
 nlohmann::json field_json(const FieldInfo& f) {
   nlohmann::json j{{"name", f.name},
                    {"unit", f.unit},
-                   {"range", f.range.describe()},
+                   {"range", describe_range(f)},
                    {"required", f.required()},
                    {"doc", f.doc},
                    {"kind", f.kind == FieldKind::integer ? "integer" : "real"}};

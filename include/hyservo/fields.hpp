@@ -137,6 +137,9 @@ void validate_fields(std::string_view what, const S& s, const Field<S> (&table)[
   validate_values(what, infos, values);
 }
 
+/// The range of a field as text: Range::describe, or "integer in [0, 10000]" for integers.
+std::string describe_range(const FieldInfo& f);
+
 /// A Markdown table of the fields (key, unit, range, default, meaning): the key tables of
 /// docs/scenarios.md are these, checked by a test.
 std::string fields_markdown(std::span<const FieldInfo> fields);
