@@ -30,7 +30,8 @@ static_assert(noexcept(std::declval<PidController&>().step(Measurement{}, Refere
 static_assert(noexcept(std::declval<Controller&>().reset()));
 
 TEST(Feedforward, CorrectedFormOfTwelve) {
-  // u_a = θ1 x⃛1d + θ2 ẋ1d + θ3 ẍ1d (paper-notes §1: the first term is the jerk).
+  // u_a = θ1 x⃛1d + θ2 ẋ1d + θ3 ẍ1d (the misprints in docs/paper-reproduction.md: the first term is
+  // the jerk).
   const ReferenceSample r{0.0, 0.01, 0.2, 3.0};
   EXPECT_DOUBLE_EQ(feedforward_V(kTheta, r), 0.0803 * 3.0 + 7.97e4 * 0.01 + 36.1 * 0.2);
 }

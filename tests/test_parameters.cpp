@@ -6,7 +6,7 @@
 
 using namespace hyservo;
 
-// θ of (5) from the paper's table, computed by hand (paper-notes §3):
+// θ of (5) from the paper's table, computed by hand (docs/consistent-benchmark.md):
 // θ1 = 30·7.96e-5 / (4·9e-4·1.18e-8·7e8) = 0.080306699
 // θ2 = 9e-4/1.18e-8 + 9e-12·4000/(9e-4·1.18e-8) = 76271.186 + 3389.831 = 79661.017
 // θ3 = 9e-12·30/(9e-4·1.18e-8) + 4000·7.96e-5/(4·9e-4·1.18e-8·7e8) = 25.423729 + 10.707560

@@ -71,7 +71,7 @@ TEST(Scenario, PaperCasesAsPrinted) {
   EXPECT_DOUBLE_EQ(c2.simulation.u_sat_V, 0.6);
   EXPECT_DOUBLE_EQ(srise_gains(c2)->gamma1, 0.6);
   EXPECT_TRUE(std::holds_alternative<PointToPointTrajectory>(c2.trajectory));
-  // (13) for the printed Case 1: ū ≈ 4.9·10³ V (paper-notes §3).
+  // (13) for the printed Case 1: ū ≈ 4.9·10³ V (docs/consistent-benchmark.md).
   const FeedforwardBound b = feedforward_bound(nominal_theta(c1), c1.trajectory, 20.0, 2e-4, 0.7);
   EXPECT_NEAR(b.u_bar_V, 4.92e3, 0.02e3);
   EXPECT_GT(b.u_bar_V, c1.simulation.u_sat_V);

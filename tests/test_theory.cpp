@@ -104,7 +104,7 @@ TEST(LyapunovIdentity, ProjectionActiveMeansNotApplicable) {
 
 TEST(Bound13, PrintedAndConsistentCases) {
   const Bound13Check p1 = check_bound13(shipped("paper-case1"));
-  EXPECT_NEAR(p1.bound.u_bar_V, 4.92e3, 0.01e3);  // paper-notes §3
+  EXPECT_NEAR(p1.bound.u_bar_V, 4.92e3, 0.01e3);  // docs/consistent-benchmark.md
   EXPECT_NEAR(p1.bound.velocity_term_V, 4914, 1);
   EXPECT_FALSE(p1.holds);
   EXPECT_FALSE(p1.largest_gamma1_V.has_value());

@@ -34,7 +34,8 @@ TEST(SineRamp, DerivativesMatchCentralDifferences) {
 }
 
 TEST(SineRamp, PaperCase1Peaks) {
-  // paper-notes §3: |ẋ1d| ≈ 0.0617 m/s, |ẍ1d| ≈ 0.193 m/s², |x⃛1d| ≈ 0.609 m/s³ over 0–20 s.
+  // docs/consistent-benchmark.md: |ẋ1d| ≈ 0.0617 m/s, |ẍ1d| ≈ 0.193 m/s², |x⃛1d| ≈ 0.609 m/s³ over
+  // 0–20 s.
   const Trajectory tr = SineRampTrajectory{};
   double v = 0, a = 0, j = 0;
   for (long k = 0; k <= 100000; ++k) {

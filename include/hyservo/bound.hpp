@@ -1,4 +1,4 @@
-// The input bound (13) and the valve sizing that makes it hold (paper-notes §3).
+// The input bound (13) and the valve sizing that makes it hold (docs/consistent-benchmark.md).
 #pragma once
 
 #include "hyservo/parameters.hpp"

@@ -1,5 +1,6 @@
-// The paper's claims (Section V; shared/paper-notes.md §4) turned into checks with stated
-// thresholds, evaluated on the runs of one scenario. Each verdict carries the numbers behind it.
+// The paper's claims (Section V; docs/paper-reproduction.md, the claims) turned into checks with
+// stated thresholds, evaluated on the runs of one scenario. Each verdict carries the numbers behind
+// it.
 #pragma once
 
 #include <optional>
@@ -16,7 +17,7 @@ enum class Verdict { holds, fails, not_evaluated };
 const char* verdict_name(Verdict v) noexcept;
 
 struct ClaimVerdict {
-  std::string id;         ///< as in paper-notes §4: "1" … "5a", "5b"
+  std::string id;         ///< as in docs/paper-reproduction.md, the claims: "1" … "5a", "5b"
   std::string claim;      ///< the paper's statement, shortened
   std::string criterion;  ///< how we decide it, with its thresholds
   Verdict verdict = Verdict::not_evaluated;

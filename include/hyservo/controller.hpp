@@ -33,9 +33,9 @@ struct Measurement {
   double u_applied_V = 0.0;  ///< u of the previous period after the limit |u| ≤ u_sat
 };
 
-/// Model compensation of (12) and (24), with the misprint of paper-notes §1 corrected:
-/// u_a = θ1n x⃛1d + θ2n ẋ1d + θ3n ẍ1d  [V].
-/// Inline: every controller's step calls it once a period.
+/// Model compensation of (12) and (24), with the misprint of the misprints in
+/// docs/paper-reproduction.md corrected: u_a = θ1n x⃛1d + θ2n ẋ1d + θ3n ẍ1d  [V]. Inline: every
+/// controller's step calls it once a period.
 inline double feedforward_V(const Theta& n, const ReferenceSample& r) noexcept {
   return n.theta1 * r.j_m_per_s3 + n.theta2 * r.v_m_per_s + n.theta3 * r.a_m_per_s2;
 }

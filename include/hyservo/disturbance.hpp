@@ -15,8 +15,9 @@ struct DisturbanceSample {
   double d2f_N_per_s2 = 0.0;  ///< f̈
 };
 
-/// Fig. 4, read as in paper-notes §2: f = a sin(ω (t − t0)) for t0 ≤ t ≤ t1, 0 elsewhere. The
-/// paper's case: a = 1000 N, ω = π rad/s, [t0, t1] = [10, 12] s (one full period).
+/// Fig. 4, read as in our reading in docs/paper-reproduction.md: f = a sin(ω (t − t0)) for t0 ≤ t ≤
+/// t1, 0 elsewhere. The paper's case: a = 1000 N, ω = π rad/s, [t0, t1] = [10, 12] s (one full
+/// period).
 struct WindowSineDisturbance {
   double amplitude_N = 1000.0;
   double angular_frequency_rad_per_s = 3.14159265358979323846;

@@ -63,8 +63,9 @@ std::span<const FieldInfo> plant_parameter_fields();
 double PlantParameters::*plant_parameter(std::string_view name) noexcept;
 
 /// The paper's table (Section V) as printed, with k_g read as a linear flow gain in m³/(s·V)
-/// (paper-notes §1: the printed unit is that of a square-root flow gain). P_s, P_r are not in the
-/// table; the defaults above are a common industrial supply (21 MPa) and an ideal return.
+/// (the misprints in docs/paper-reproduction.md: the printed unit is that of a square-root flow
+/// gain). P_s, P_r are not in the table; the defaults above are a common industrial supply (21 MPa)
+/// and an ideal return.
 PlantParameters paper_table_parameters();
 
 /// θ = [θ1, θ2, θ3] of (5), in volts: θ1 [V·s³/m], θ2 [V·s/m], θ3 [V·s²/m].

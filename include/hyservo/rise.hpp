@@ -33,7 +33,8 @@ inline constexpr Field<RiseGains> kRiseGainFields[] = {
       "beta, sign gain of the integral (scaled by the volt-gain factor)", TuneScale::log, true},
      &RiseGains::beta}};
 
-/// RISE of [21] as the paper's (24), in the corrected form of paper-notes §1:
+/// RISE of [21] as the paper's (24), in the corrected form of the misprints in
+/// docs/paper-reproduction.md:
 ///   z2 = ż1 + k1 z1,  z3 = ż2 + k2 z2,  r = ż3 + k3 z3
 ///   u = u_a + u_s,  u_s = −kr1 (z3(t) − z3(0)) − ∫0^t [kr1 k3 z3 + β sign z3] dτ
 /// so that u_s(0) = 0. z3(0) is the z3 of the first step after reset().

@@ -29,8 +29,8 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Consistent reading of the valve gain (paper-notes §3): the plant's k_g is replaced by the one
-/// that makes (13) hold with equality for a reference trajectory, u_sat and γ1.
+/// Consistent reading of the valve gain (docs/consistent-benchmark.md): the plant's k_g is replaced
+/// by the one that makes (13) hold with equality for a reference trajectory, u_sat and γ1.
 struct FlowGainSizing {
   double table_flow_gain_m3_per_s_V = 0.0;  ///< k_g as written in [plant]
   double sized_flow_gain_m3_per_s_V = 0.0;  ///< k_g the plant runs with

@@ -24,7 +24,7 @@
 
 namespace hyservo {
 
-/// How the controller gets x3 = ÿ (paper-notes §2).
+/// How the controller gets x3 = ÿ (our reading in docs/paper-reproduction.md).
 enum class AccelerationMeasurement {
   true_state,     ///< the true ÿ of (1), f included: what the paper's simulation uses
   from_pressure,  ///< ÿ ≈ (P_L A − B ẏ)/m with nominal parameters: what a rig's sensors give

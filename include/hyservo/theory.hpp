@@ -34,8 +34,8 @@ struct LyapunovCoefficients {
 LyapunovCoefficients coefficients_15(const Theta& nominal, const SriseGains& g,
                                      Coefficients which = Coefficients::derived) noexcept;
 
-/// Λ of (20), symmetric (paper-notes §1: Λ(4,2) = Λ(2,4) = +1/2), for z = [z1, z2, z3, tanh z_f,
-/// r]:
+/// Λ of (20), symmetric (the misprints in docs/paper-reproduction.md: Λ(4,2) = Λ(2,4) = +1/2), for
+/// z = [z1, z2, z3, tanh z_f, r]:
 ///   [ k1    −1/2   0          0          −c4/2     ]
 ///   [ −1/2  k2     −1/2       1/2        −c3/2     ]
 ///   [ 0     −1/2   k3         γ1kr1/2    −(c2+1)/2 ]

@@ -24,9 +24,10 @@ struct SineRampTrajectory {
   bool operator==(const SineRampTrajectory&) const = default;
 };
 
-/// Case 2 (Fig. 7), read as in paper-notes §2: rest-to-rest moves 0 → a in `move_time_s` with
-/// the degree-7 smoothstep s(τ) = 35τ⁴ − 84τ⁵ + 70τ⁶ − 20τ⁷ (continuous jerk), a dwell of
-/// `dwell_time_s`, a → 0 in `move_time_s`, a dwell; period 2 (move + dwell), repeated from t = 0.
+/// Case 2 (Fig. 7), read as in our reading in docs/paper-reproduction.md: rest-to-rest moves 0 → a
+/// in `move_time_s` with the degree-7 smoothstep s(τ) = 35τ⁴ − 84τ⁵ + 70τ⁶ − 20τ⁷ (continuous
+/// jerk), a dwell of `dwell_time_s`, a → 0 in `move_time_s`, a dwell; period 2 (move + dwell),
+/// repeated from t = 0.
 struct PointToPointTrajectory {
   double amplitude_m = 0.020;
   double move_time_s = 2.0;
