@@ -175,26 +175,27 @@ void Registry::load_plugin(const std::filesystem::path& path) {
   plugins_.push_back(key);  // never dlclose'd: its specs and code live as long as the process
 }
 
-const ControllerSpec& controller_spec(std::string_view name) {
-  if (const ControllerSpec* c = Registry::instance().controller(name)) return *c;
-  const std::vector<std::string> known = Registry::instance().controller_names();
+namespace {
+// "unknown <what> 'x'; did you mean 'y'? (registered: a, b)"
+[[noreturn]] void throw_unknown(const char* what, std::string_view name,
+                                const std::vector<std::string>& known) {
   std::string list;
   for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
   const std::string near = nearest_name(name, known);
-  throw std::invalid_argument("unknown controller '" + std::string(name) + "'" +
+  throw std::invalid_argument("unknown " + std::string(what) + " '" + std::string(name) + "'" +
                               (near.empty() ? "" : "; did you mean '" + near + "'?") +
                               " (registered: " + list + ")");
+}
+}  // namespace
+
+const ControllerSpec& controller_spec(std::string_view name) {
+  if (const ControllerSpec* c = Registry::instance().controller(name)) return *c;
+  throw_unknown("controller", name, Registry::instance().controller_names());
 }
 
 const PlantSpec& plant_spec(std::string_view name) {
   if (const PlantSpec* p = Registry::instance().plant(name)) return *p;
-  const std::vector<std::string> known = Registry::instance().plant_names();
-  std::string list;
-  for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
-  const std::string near = nearest_name(name, known);
-  throw std::invalid_argument("unknown plant model '" + std::string(name) + "'" +
-                              (near.empty() ? "" : "; did you mean '" + near + "'?") +
-                              " (registered: " + list + ")");
+  throw_unknown("plant model", name, Registry::instance().plant_names());
 }
 
 nlohmann::json field_json(const FieldInfo& f) {
