@@ -54,6 +54,8 @@ configure_file(cmake/version.hpp.in "${PROJECT_BINARY_DIR}/generated/include/hys
 # controllers and plants, and every registration in it runs when it is loaded.
 add_library(
   hyservo SHARED
+  src/adrc.cpp
+  src/arc.cpp
   src/batch.cpp
   src/bound.cpp
   src/claims.cpp
@@ -69,6 +71,7 @@ add_library(
   src/registry.cpp
   src/run.cpp
   src/rise.cpp
+  src/rise_aw.cpp
   src/scenario.cpp
   src/scenario_tables.cpp
   src/simulator.cpp

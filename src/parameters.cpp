@@ -1,5 +1,6 @@
 #include "hyservo/parameters.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -32,6 +33,18 @@ Theta theta_from(const PlantParameters& p) noexcept {
           p.leakage_m5_per_N_s * p.viscous_friction_N_s_per_m / a_kg,
       p.leakage_m5_per_N_s * p.mass_kg / a_kg + p.viscous_friction_N_s_per_m * compliance / a_kg,
   };
+}
+
+void ThetaBox::include(const Theta& t) noexcept {
+  low = {std::min(low.theta1, t.theta1), std::min(low.theta2, t.theta2),
+         std::min(low.theta3, t.theta3)};
+  high = {std::max(high.theta1, t.theta1), std::max(high.theta2, t.theta2),
+          std::max(high.theta3, t.theta3)};
+}
+
+bool ThetaBox::contains(const Theta& t) const noexcept {
+  return low.theta1 <= t.theta1 && t.theta1 <= high.theta1 && low.theta2 <= t.theta2 &&
+         t.theta2 <= high.theta2 && low.theta3 <= t.theta3 && t.theta3 <= high.theta3;
 }
 
 double hydraulic_natural_frequency_rad_per_s(const PlantParameters& p) noexcept {

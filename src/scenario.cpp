@@ -303,6 +303,7 @@ ControllerContext controller_context(const Scenario& s) {
   c.u_sat_V = s.simulation.u_sat_V;
   c.horizon_s = s.simulation.horizon_s;
   c.trajectory = &s.trajectory;
+  c.theta_box = uncertainty_theta_box(s);
   return c;
 }
 

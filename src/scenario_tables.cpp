@@ -193,3 +193,27 @@ ControllerSetup read_controller(Reader& g, const ControllerSpec& spec,
 }
 
 }  // namespace hyservo::detail
+
+namespace hyservo {
+
+std::optional<ThetaBox> uncertainty_theta_box(const Scenario& s) {
+  if (!s.uncertainty || s.uncertainty->plant.empty()) return std::nullopt;
+  const std::vector<ParameterSpread>& spreads = s.uncertainty->plant;
+  const Theta nominal = nominal_theta(s);
+  ThetaBox box{nominal, nominal};
+  // Every corner of the parameter box (at most 2^9 of them).
+  const std::size_t corners = std::size_t{1} << spreads.size();
+  for (std::size_t c = 0; c < corners; ++c) {
+    PlantParameters p = s.true_parameters;
+    for (std::size_t i = 0; i < spreads.size(); ++i) {
+      const ParameterSpread& sp = spreads[i];
+      const double e = ((c >> i) & 1U) != 0U ? sp.high : sp.low;
+      double PlantParameters::*member = plant_parameter(sp.key);
+      p.*member = sp.relative ? s.true_parameters.*member * e : e;
+    }
+    box.include(theta_from(p));
+  }
+  return box;
+}
+
+}  // namespace hyservo

@@ -26,6 +26,7 @@ set(HYSERVO_TESTS
     test_montecarlo
     test_tune
     test_registration
+    test_literature_controllers
     test_contracts
     test_docs)
 foreach(t IN LISTS HYSERVO_TESTS)

@@ -121,7 +121,7 @@ check "short robust scenario written" grep -q "^horizon_s = 3.0 # shortened" "$t
 expect_exit 0 "montecarlo" "$bin" montecarlo "$tmp/robust.toml" --samples 6 --seed 3 --threads 2 --out "$tmp/mc"
 check "montecarlo prints the table" grep -q "^srise  *6  *0" "$tmp/out"
 check "montecarlo writes montecarlo.json" grep -q '"replay_worst"' "$tmp/mc/montecarlo.json"
-check "samples.csv: header and 6 x 3 rows" test "$(wc -l <"$tmp/mc/samples.csv")" -eq 19
+check "samples.csv: header and 6 samples x 6 controllers" test "$(wc -l <"$tmp/mc/samples.csv")" -eq 37
 for i in 1 2 3; do
   expect_exit 0 "montecarlo shard $i/3" "$bin" montecarlo "$tmp/robust.toml" --samples 6 --seed 3 --threads 1 --shard $i/3 --out "$tmp/parts"
 done
@@ -138,7 +138,7 @@ check "replayed metrics equal the sample's row" /usr/bin/python3 -c "
 import csv, json, sys
 s = json.load(open('$tmp/replay/summary.json'))['controllers']
 rows = [r for r in csv.DictReader(open('$tmp/mc/samples.csv')) if r['sample'] == '4']
-sys.exit(0 if len(rows) == 3 and all(float(r['max_abs_error_m']) == s[r['controller']]['max_abs_error_m'] and float(r['max_abs_u_cmd_V']) == s[r['controller']]['max_abs_u_cmd_V'] for r in rows) else 1)"
+sys.exit(0 if len(rows) == 6 and all(float(r['max_abs_error_m']) == s[r['controller']]['max_abs_error_m'] and float(r['max_abs_u_cmd_V']) == s[r['controller']]['max_abs_u_cmd_V'] for r in rows) else 1)"
 expect_exit 2 "montecarlo without [uncertainty]" "$bin" montecarlo "$src/scenarios/consistent-case1.toml" --out "$tmp/mc-none"
 check "montecarlo says what is missing" grep -q "no \[uncertainty\] table" "$tmp/out"
 expect_exit 2 "montecarlo with a bad shard" "$bin" montecarlo "$tmp/robust.toml" --shard 4/3 --out "$tmp/mc-bad"

@@ -78,7 +78,8 @@ with tempfile.TemporaryDirectory() as tmp:
     check("report inlines images", page.count("data:image/png;base64,") == len(figures))
     for name, c in summary["controllers"].items():
         for key in c:
-            if key in ("gains", "bound13", "failure", "completed"):
+            # gains and the controller's own facts (SRISE's bound13, ARC's box) are not metrics
+            if key in ("failure", "completed") or isinstance(c[key], (dict, list)):
                 continue
             check("report names metric %s" % key, key in page)
     for c in summary["claims"]:

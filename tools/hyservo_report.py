@@ -122,6 +122,32 @@ def finish_axes(ax, ylabel, xlabel=None):
     ax.grid(True, alpha=0.3)
 
 
+def panel_grid(n, top_panel=False):
+    """One panel per controller, in one column up to three and in two beyond (the figure stays
+    at most ~9 in tall); with top_panel, one more panel across the top. In two columns a thin
+    row above the panels holds their one legend (returned as legend_ax, else None)."""
+    cols = 1 if n <= 3 else 2
+    rows = (n + cols - 1) // cols
+    ratios = ([1.1] if top_panel else []) + ([0.12] if cols == 2 else []) + [1.0] * rows
+    height = (2.6 if cols == 1 else 2.1) * rows + (2.4 if top_panel else 0.0) + \
+        (0.3 if cols == 2 else 0.0)
+    fig = plt.figure(figsize=(FIG_WIDTH_IN, height), constrained_layout=True)
+    grid = fig.add_gridspec(len(ratios), cols, height_ratios=ratios)
+    axes = [fig.add_subplot(grid[0, :])] if top_panel else []
+    legend_ax = None
+    if cols == 2:
+        legend_ax = fig.add_subplot(grid[len(axes), :])
+        legend_ax.axis("off")
+    first = len(ratios) - rows
+    for i in range(n):
+        r, c = divmod(i, cols)
+        ax = fig.add_subplot(grid[first + r, c])
+        if r == rows - 1 or i + cols >= n:
+            ax.set_xlabel("time [s]")
+        axes.append(ax)
+    return fig, axes, legend_ax
+
+
 def plot_run(run_dir):
     summary, series, _ = load_run(run_dir)
     if not series:
@@ -159,7 +185,7 @@ def plot_run(run_dir):
     save(fig, out_dir, "disturbance")
 
     # Fig. 5 / Fig. 8: control input, one panel per controller, with the limits on top.
-    def input_panel(ax, name, s, t0=None, t1=None):
+    def input_panel(ax, name, s, t0=None, t1=None, legend=True):
         tt = s["time_s"]
         mask = slice(None) if t0 is None else (tt >= t0) & (tt <= t1)
         tt = tt[mask]
@@ -184,14 +210,21 @@ def plot_run(run_dir):
             ax.yaxis.set_minor_locator(matplotlib.ticker.NullLocator())
         finish_axes(ax, "u [V]" + (" (symlog)" if big else ""))
         ax.set_title(style(name)["label"], loc="left")
-        ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3, frameon=False,
-                  borderaxespad=0.2)
+        if legend:
+            ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3, frameon=False,
+                      borderaxespad=0.2)
 
-    fig, axes = plt.subplots(len(names), 1, figsize=(FIG_WIDTH_IN, 2.6 * len(names)),
-                             sharex=True, constrained_layout=True, squeeze=False)
-    for ax, name in zip(axes[:, 0], names):
-        input_panel(ax, name, series[name])
-    axes[-1, 0].set_xlabel("time [s]")
+    def input_panels(axes, legend_ax, t0=None, t1=None):
+        # Two columns: one legend for all panels (the command in each controller's colour).
+        for ax, name in zip(axes, names):
+            input_panel(ax, name, series[name], t0, t1, legend=legend_ax is None)
+        if legend_ax is not None:
+            handles, labels = axes[0].get_legend_handles_labels()
+            labels[0] = "commanded $u_{cmd}$ (in the controller's colour)"
+            legend_ax.legend(handles, labels, loc="center", ncol=3, frameon=False)
+
+    fig, axes, legend_ax = panel_grid(len(names))
+    input_panels(axes, legend_ax)
     fig.suptitle(title + ": control input")
     save(fig, out_dir, "input")
 
@@ -217,9 +250,8 @@ def plot_run(run_dir):
     # Zoom on the disturbance window, where the paper's claims are made.
     if window:
         t0, t1 = window[0] - 0.5, window[1] + 1.0
-        fig, axes = plt.subplots(1 + len(names), 1, figsize=(FIG_WIDTH_IN, 2.4 * (1 + len(names))),
-                                 sharex=True, constrained_layout=True, squeeze=False)
-        ax = axes[0, 0]
+        fig, axes, legend_ax = panel_grid(len(names), top_panel=True)
+        ax = axes[0]
         for name in names:
             s = series[name]
             m = (s["time_s"] >= t0) & (s["time_s"] <= t1)
@@ -229,11 +261,10 @@ def plot_run(run_dir):
         ax.axvspan(window[0], window[1], color="#999999", alpha=0.15, lw=0, label="disturbance")
         finish_axes(ax, "error $z_1$ [mm]")
         ax.legend(loc="upper left", ncol=3)
-        for ax, name in zip(axes[1:, 0], names):
-            input_panel(ax, name, series[name], t0, t1)
+        input_panels(axes[1:], legend_ax, t0, t1)
+        for ax in axes[1:]:
             ax.axvspan(window[0], window[1], color="#999999", alpha=0.15, lw=0)
-        axes[-1, 0].set_xlabel("time [s]")
-        axes[-1, 0].set_xlim(t0, t1)
+            ax.set_xlim(t0, t1)
         fig.suptitle(title + ": zoom on the disturbance window %g-%g s" % tuple(window))
         save(fig, out_dir, "zoom")
     print("wrote figures of %s to %s" % (title, out_dir))

@@ -1,6 +1,8 @@
 // Everything a user of the library may call.
 #pragma once
 
+#include "hyservo/adrc.hpp"
+#include "hyservo/arc.hpp"
 #include "hyservo/batch.hpp"
 #include "hyservo/bound.hpp"
 #include "hyservo/claims.hpp"

@@ -78,6 +78,15 @@ struct Theta {
 /// θ of (5) from physical parameters. Every θi is proportional to 1/k_g.
 Theta theta_from(const PlantParameters& p) noexcept;
 
+/// A box Ω_θ = {θ : low ≤ θ ≤ high} of Assumption 2, componentwise.
+struct ThetaBox {
+  Theta low;
+  Theta high;
+  /// The smallest box holding both this one and θ.
+  void include(const Theta& t) noexcept;
+  bool contains(const Theta& t) const noexcept;
+};
+
 /// Hydraulic natural frequency ω_h = sqrt(4 β_e A² / (V_t m)) [rad/s] (≈ 975 rad/s for the table).
 double hydraulic_natural_frequency_rad_per_s(const PlantParameters& p) noexcept;
 

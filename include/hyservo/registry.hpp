@@ -44,6 +44,10 @@ struct ControllerContext {
   double u_sat_V = 0.0;                ///< the actuator limit |u| ≤ u_sat
   double horizon_s = 0.0;
   const Trajectory* trajectory = nullptr;  ///< the reference (outlives the context's use)
+  /// Ω_θ of Assumption 2 where the scenario states one: θ over the corners of its
+  /// [uncertainty.plant] box, and θn (uncertainty_theta_box in scenario.hpp); adaptive
+  /// controllers project onto it.
+  std::optional<ThetaBox> theta_box;
 };
 
 /// A value that breaks a rule across fields or settings: which field, and what is wrong (the

@@ -41,10 +41,17 @@ inline constexpr Field<RiseGains> kRiseGainFields[] = {
 /// Discretisation: the integral by the explicit (left-rectangle) rule, I_{k+1} = I_k +
 /// T_s [kr1 k3 z3_k + β sign z3_k]; u_k uses I_k. There is no anti-windup: the paper's RISE
 /// "does not consider the effect from input saturation".
+///
+/// With `hold_limit_V` (registered as "rise_aw", src/rise_aw.cpp): the same law with
+/// conditional integration (clamping) as anti-windup: the increment is skipped when
+/// |u_k| > u_sat and it would push u further out (u_k > u_sat and I grows more negative, or
+/// u_k < −u_sat and I grows), so I_{k+1} = I_k there. Where |u| never exceeds u_sat the two
+/// are the same bit for bit.
 class RiseController final : public Controller {
  public:
-  RiseController(const Theta& nominal, const RiseGains& gains, double period_s);
-  const char* name() const noexcept override { return "rise"; }
+  RiseController(const Theta& nominal, const RiseGains& gains, double period_s,
+                 std::optional<double> hold_limit_V = std::nullopt);
+  const char* name() const noexcept override { return hold_limit_V_ ? "rise_aw" : "rise"; }
   void reset() noexcept override;
   double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
@@ -53,12 +60,16 @@ class RiseController final : public Controller {
   const RiseGains& gains() const noexcept { return gains_; }
   /// ∫0^t [kr1 k3 z3 + β sign z3] dτ as used by the last output [V].
   double integral_V() const noexcept { return integral_out_; }
+  /// Whether the last step held the integral (anti-windup active); always false for "rise".
+  bool held() const noexcept { return held_; }
 
  private:
   Theta nominal_;
   RiseGains gains_;
   double period_s_;
+  std::optional<double> hold_limit_V_;
   double integral_ = 0.0, integral_out_ = 0.0;
+  bool held_ = false;
   double z3_initial_ = 0.0;
   bool first_ = true;
 };

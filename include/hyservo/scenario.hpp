@@ -154,6 +154,10 @@ int run_substeps(const Scenario& s);
 int run_substeps(const Scenario& s, const PlantParameters& truth);
 /// Theta of the nominal parameters.
 Theta nominal_theta(const Scenario& s) noexcept;
+/// Ω_θ of Assumption 2 from [uncertainty.plant]: the box of θ over every corner of the
+/// parameter box (each θi is monotone in each parameter over its physical range), widened to
+/// hold θn; nullopt without [uncertainty.plant].
+std::optional<ThetaBox> uncertainty_theta_box(const Scenario& s);
 /// What the scenario's controllers are designed from (its trajectory is referenced, not copied).
 ControllerContext controller_context(const Scenario& s);
 /// Throws ScenarioError if the scenario does not define `name`.
