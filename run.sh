@@ -22,12 +22,16 @@ for s in "${scenarios[@]}"; do
 done
 echo "== robustness: Monte Carlo over Omega_theta with sensor noise, tuned gains (docs/robustness.md)"
 scripts/robustness-study.sh "$bin" results/robustness || status=$?
+echo "== every controller on every scenario and study (results/controllers.md, docs/controllers.md)"
+python3 tools/hyservo_compare.py results --markdown results/controllers.md --json results/controllers.json
 echo "== hyservo plot; hyservo report"
 "$bin" plot "${scenarios[@]/#/results/}"
 "$bin" report results
 echo
 echo "== comparison (errors in mm; results/<scenario>/summary.json has every number)"
 "$bin" table "${scenarios[@]/#/results/}"
+echo
+cat results/controllers.md
 echo
 echo "open results/report.html for the figures and the verdict on each of the paper's claims,"
 echo "and results/robustness/comparison.png for the robustness study"

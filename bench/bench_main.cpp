@@ -253,4 +253,36 @@ BENCHMARK(BM_BatchMonteCarlo)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Us
 
 }  // namespace
 
-BENCHMARK_MAIN();
+namespace {
+
+// Every registered controller's step, made by its spec from consistent Case 1's gains and
+// called through the Controller interface (one virtual call included): BM_Step/<name>.
+void register_controller_steps() {
+  for (const ControllerSpec* spec : Registry::instance().controllers()) {
+    const ControllerSetup* setup = case1().find_controller(spec->name);
+    if (setup == nullptr) continue;
+    benchmark::RegisterBenchmark(("BM_Step/" + spec->name).c_str(),
+                                 [spec, gains = setup->gains](benchmark::State& state) {
+                                   auto c = spec->make(controller_context(case1()), gains);
+                                   c->reset();
+                                   const Inputs& in = inputs();
+                                   std::size_t i = 0;
+                                   for (auto _ : state) {
+                                     benchmark::DoNotOptimize(c->step(in.y[i], in.r[i]));
+                                     i = (i + 1) & 1023;
+                                   }
+                                   state.SetItemsProcessed(state.iterations());
+                                 });
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  register_controller_steps();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

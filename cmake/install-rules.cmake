@@ -12,7 +12,7 @@ install(
   RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 install(TARGETS hyservo_cli RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 install(DIRECTORY scenarios/ DESTINATION "${CMAKE_INSTALL_DATADIR}/hyservo/scenarios")
-install(PROGRAMS tools/hyservo_report.py DESTINATION "${CMAKE_INSTALL_DATADIR}/hyservo/tools")
+install(PROGRAMS tools/hyservo_report.py tools/hyservo_compare.py DESTINATION "${CMAKE_INSTALL_DATADIR}/hyservo/tools")
 
 set(HYSERVO_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/hyservo")
 install(

@@ -124,6 +124,31 @@ with tempfile.TemporaryDirectory() as tmp:
     code, out = run("plot", "--compare", os.path.join(tmp, "c"), run_dir)
     check("--compare without a study exits 2: %d %s" % (code, out), code == 2)
 
+    # Every controller on every run and study: the table ./run.sh writes and the report shows,
+    # its numbers those of summary.json and montecarlo.json.
+    check("report has the controllers table", "Every controller on every run and study" in page)
+    compare = [sys.executable, os.path.join(src, "tools", "hyservo_compare.py")]
+    md = os.path.join(tmp, "controllers.md")
+    p = subprocess.run(compare + [root, "--markdown", md, "--json", md + ".json"],
+                       capture_output=True, text=True)
+    check("hyservo_compare exit 0: " + p.stderr, p.returncode == 0)
+    table = json.load(open(md + ".json"))
+    labels = [r[0] for r in table["rows"]]
+    check("one row per controller, in the registry's order",
+          labels == [summary["schema"]["controllers"][n]["label"] for n in
+                     sorted(summary["controllers"],
+                            key=lambda n: summary["schema"]["controllers"][n]["order"])])
+    col = table["header"].index("small max\\|z1\\| mm")
+    row = labels.index("SRISE")
+    check("run column is summary.json's max |z1| in mm",
+          table["rows"][row][col] == "%.4g" % (summary["controllers"]["srise"]["max_abs_error_m"] * 1e3))
+    col = table["header"].index("robustness/mc mean")
+    mean = mc["controllers"]["srise"]["metrics"]["max_abs_error_m"]["mean"]
+    check("study column is montecarlo.json's mean", table["rows"][row][col] == "%.4g" % (mean * 1e3))
+    check("markdown written", open(md).read().startswith("| controller |"))
+    p = subprocess.run(compare + [tmp + "/nothing-here"], capture_output=True, text=True)
+    check("hyservo_compare on a missing folder exits 2", p.returncode == 2)
+
 # The decimation keeps every bin's extremes.
 spec = importlib.util.spec_from_file_location("hr", os.path.join(src, "tools", "hyservo_report.py"))
 hr = importlib.util.module_from_spec(spec)

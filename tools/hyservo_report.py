@@ -20,6 +20,9 @@ import math
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import hyservo_compare  # noqa: E402  (installed beside this script)
+
 FIG_WIDTH_IN = 8.0
 FIG_DPI = 120
 FIGURES = ["trajectory", "disturbance", "input", "error", "zoom"]
@@ -509,6 +512,13 @@ def report(root, out_path):
              metrics_section(summary), theory_section(check), parameters_section(summary),
              figs or "<p>No figures (run <code>hyservo plot</code>).</p>"))
     sections += studies_section(root, out_path)
+    compared = hyservo_compare.collect(root)
+    if len(compared["controllers"]) > 0:
+        sections += ("<h2 id='controllers'>Every controller on every run and study</h2>"
+                     "<p>max |z1| in mm; for each Monte Carlo study the mean, p95 and worst over "
+                     "its samples and the share of samples whose command went beyond "
+                     "u<sub>sat</sub> (<code>tools/hyservo_compare.py</code>, "
+                     "docs/controllers.md).</p>" + hyservo_compare.html_table(compared, html.escape))
     head = "".join("<th>claim %s</th>" % html.escape(i) for i in (claim_ids or []))
     page = (
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>hyservo report</title>"
