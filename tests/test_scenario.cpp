@@ -50,9 +50,10 @@ TEST(Scenario, ShippedScenariosParse) {
     const Scenario s = load_scenario(kDir + name + ".toml");
     EXPECT_EQ(s.name, name);
     EXPECT_TRUE(s.find_controller("srise") && s.find_controller("rise")) << name;
-    const std::vector<std::string> expected = name.rfind("consistent", 0) == 0
-                                                  ? std::vector<std::string>{"srise", "rise", "rise_aw", "pid", "arc", "adrc"}
-                                                  : std::vector<std::string>{"srise", "rise"};
+    const std::vector<std::string> expected =
+        name.rfind("consistent", 0) == 0
+            ? std::vector<std::string>{"srise", "rise", "rise_aw", "pid", "arc", "adrc"}
+            : std::vector<std::string>{"srise", "rise"};
     EXPECT_EQ(s.controllers, expected) << name;
     EXPECT_DOUBLE_EQ(s.simulation.period_s, 2e-4);
     EXPECT_DOUBLE_EQ(s.simulation.horizon_s, 20.0);

@@ -614,13 +614,14 @@ def plot_study(study_dir):
 
 def plot_comparison(stem, study_dirs):
     """Box plots of max |z1| and max |u_cmd| for every (study, controller)."""
-    labels, errors, inputs, colors = [], [], [], []
+    labels, errors, inputs, colors, groups = [], [], [], [], []
     u_sat = None
     for d in study_dirs:
         study, rows = load_study(d)
         u_sat = study["study"]["u_sat_V"]
+        groups.append((len(labels) + 1, len(labels) + len(rows), study["study"]["scenario"]))
         for name, r in rows.items():
-            labels.append("%s\n%s" % (style(name)["label"], study["study"]["scenario"]))
+            labels.append(style(name)["label"])
             errors.append(column(r, "max_abs_error_m", 1e3))
             inputs.append(column(r, "max_abs_u_cmd_V"))
             colors.append(style(name)["color"])
@@ -637,7 +638,15 @@ def plot_comparison(stem, study_dirs):
     axes[1].text(0.6, u_sat, " u_sat", va="bottom", fontsize=8)
     finish_axes(axes[1], "max |u_cmd| [V]")
     axes[1].set_xticks(range(1, len(labels) + 1))
-    axes[1].set_xticklabels(labels, fontsize=7)
+    axes[1].set_xticklabels(labels, fontsize=7, rotation=90 if len(labels) > 12 else 0)
+    # Each study's name once, under its group of boxes, and a line between groups.
+    for first, last, name in groups:
+        axes[1].annotate(name, xy=((first + last) / 2.0, 0), xycoords=("data", "axes fraction"),
+                         xytext=(0, -24), textcoords="offset points", ha="center", va="top",
+                         fontsize=8)
+        if first > 1:
+            for ax in axes:
+                ax.axvline(first - 0.5, color="#999999", lw=0.8)
     fig.suptitle("Monte Carlo comparison (box: quartiles, whiskers: 5th-95th percentile)",
                  fontsize=10)
     fig.tight_layout()
