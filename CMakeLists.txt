@@ -27,6 +27,9 @@ find_package(CLI11 2 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # NLopt: the gain tuner's optimiser (COBYLA); Debian libnlopt-dev + libnlopt-cxx-dev (nlopt.hpp).
 find_package(NLopt 2.7 REQUIRED CONFIG)
+# libmatio: MATLAB .mat output (`run --format mat`); Debian libmatio-dev ships a pkg-config file.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio>=1.5)
 
 # Warnings for our own targets only (not exported to consumers).
 add_library(hyservo_warnings INTERFACE)
@@ -61,6 +64,7 @@ add_library(
   src/claims.cpp
   src/disturbance.cpp
   src/fields.cpp
+  src/mat_output.cpp
   src/metrics.cpp
   src/montecarlo.cpp
   src/montecarlo_merge.cpp
@@ -92,7 +96,8 @@ target_compile_features(hyservo PUBLIC cxx_std_20)
 target_link_libraries(
   hyservo
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS}
-  PRIVATE tomlplusplus::tomlplusplus Eigen3::Eigen NLopt::nlopt "$<BUILD_INTERFACE:hyservo_warnings>")
+  PRIVATE tomlplusplus::tomlplusplus Eigen3::Eigen NLopt::nlopt PkgConfig::MATIO
+          "$<BUILD_INTERFACE:hyservo_warnings>")
 # -fno-semantic-interposition: calls inside the library bind locally, as in a static one.
 target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS} -fno-semantic-interposition)
 set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION}

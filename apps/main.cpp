@@ -31,6 +31,7 @@ struct RunOptions {
   int every = 1;
   bool quiet = false;
   bool no_series = false;
+  std::string format = "csv";
   bool force = false;
   std::optional<std::uint64_t> sample;  ///< replay this Monte Carlo sample
   std::optional<std::uint64_t> seed;    ///< its seed (default: [uncertainty] seed)
@@ -79,8 +80,8 @@ int run_command(const RunOptions& o) {
     for (const auto& e : fs::directory_iterator(out, ec)) {
       const fs::path& p = e.path();
       const std::string name = p.filename().string();
-      if (p.extension() == ".csv" || name == "summary.json" || name == "check.json" ||
-          name == "figures") {
+      if (p.extension() == ".csv" || p.extension() == ".mat" || name == "summary.json" ||
+          name == "check.json" || name == "figures") {
         earlier.push_back(p);
       }
     }
@@ -106,6 +107,7 @@ int run_command(const RunOptions& o) {
   settings.controllers = names;
   settings.series = !o.no_series;
   settings.record_every = o.every;
+  settings.format = *hyservo::series_format(o.format);  // CLI11 checked the choice
   hyservo::ScenarioRun result;
   try {
     result = hyservo::run_scenario(scenario, settings, out);
@@ -135,7 +137,11 @@ int run_command(const RunOptions& o) {
                 << " -- " << c.evidence << "\n";
     }
     std::cout << "wrote " << (out / "summary.json").string() << " and "
-              << (settings.series ? result.results.size() : 0) << " CSV file(s)\n";
+              << (settings.series ? result.results.size() : 0) << " "
+              << (o.format == "both"  ? "CSV and .mat"
+                  : o.format == "mat" ? ".mat"
+                                      : "CSV")
+              << " file(s)\n";
   }
   return result.all_completed() ? kExitOk : kExitRunFailed;
 }
@@ -254,6 +260,10 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", ro.quiet, "Print no table");
   run->add_flag("--force", ro.force,
                 "Replace an earlier run in the output folder (otherwise such a folder is refused)");
+  run->add_option("--format", ro.format,
+                  "Time-series files: csv (streamed), mat (MATLAB, one N x 1 double per column and "
+                  "the summary as a struct), or both")
+      ->check(CLI::IsMember({"csv", "mat", "both"}));
   run->add_flag("--no-series", ro.no_series,
                 "Store no time series and write no CSV (metrics and summary.json only)");
   run->add_option("--sample", ro.sample,

@@ -4,8 +4,8 @@
 HYSERVO_PACKAGES=(
   cmake g++ make pkg-config
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libeigen3-dev libnlopt-dev libnlopt-cxx-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-matplotlib
+  libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev
+  python3 python3-matplotlib python3-scipy
 )
 # The fuzzing and static-check steps of test.sh (libFuzzer comes with clang's runtime).
 HYSERVO_FUZZ_PACKAGES=(clang libclang-rt-14-dev clang-tidy clang-format cppcheck)

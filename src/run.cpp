@@ -5,11 +5,31 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "hyservo/mat_output.hpp"
 #include "hyservo/output.hpp"
 #include "hyservo/srise.hpp"
 #include "hyservo/theory.hpp"
 
 namespace hyservo {
+
+std::optional<SeriesFormat> series_format(std::string_view name) noexcept {
+  if (name == "csv") return SeriesFormat::csv;
+  if (name == "mat") return SeriesFormat::mat;
+  if (name == "both") return SeriesFormat::both;
+  return std::nullopt;
+}
+
+namespace {
+
+// One controller's entry of summary.json, with the scenario's name: the .mat file's `summary`.
+nlohmann::json mat_summary(const Scenario& s, const SimulationResult& r) {
+  nlohmann::json j = summary_json(s, {r})["controllers"][r.controller];
+  j["scenario"] = s.name;
+  j["controller"] = r.controller;
+  return j;
+}
+
+}  // namespace
 
 bool ScenarioRun::all_completed() const noexcept {
   return std::all_of(results.begin(), results.end(),
@@ -35,15 +55,36 @@ ScenarioRun run_scenario(const Scenario& s, const RunSettings& settings,
     if (b.u_bar_V > cfg.u_sat_V) run.failed_bound13 = b;
   }
   const PlantModel plant = make_plant(s);
+  const bool csv_out = cfg.record && settings.format != SeriesFormat::mat;
+  const bool mat_out = cfg.record && settings.format != SeriesFormat::csv;
   for (auto& c : controllers) {
     std::optional<CsvFileSink> csv;
-    if (cfg.record) csv.emplace(dir / (std::string(c->name()) + ".csv"));
-    run.results.push_back(simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance,
-                                   cfg, nullptr, csv ? &*csv : nullptr));
+    std::optional<MatSeriesBuffer> mat;
+    std::optional<TeeSink> both;
+    if (csv_out) csv.emplace(dir / (std::string(c->name()) + ".csv"));
+    if (mat_out) mat.emplace();
+    SeriesSink* sink = nullptr;
+    if (csv && mat) {
+      both.emplace(*csv, *mat);
+      sink = &*both;
+    } else if (csv) {
+      sink = &*csv;
+    } else if (mat) {
+      sink = &*mat;
+    }
+    run.results.push_back(
+        simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg, nullptr, sink));
+    if (mat) {
+      write_mat_file(dir / (std::string(c->name()) + ".mat"), *mat,
+                     mat_summary(s, run.results.back()));
+    }
   }
-  std::optional<TheoryReport> theory;
-  if (srise_gains(s)) theory = check_theory(s, /*with_identity=*/false);
-  run.claims = evaluate_claims(s, run.results, theory);
+  // The paper's claims are judged only where the scenario says it reproduces the paper.
+  if (s.reproduces_paper) {
+    std::optional<TheoryReport> theory;
+    if (srise_gains(s)) theory = check_theory(s, /*with_identity=*/false);
+    run.claims = evaluate_claims(s, run.results, theory);
+  }
   write_summary(dir / "summary.json", s, run.results, run.claims);
   return run;
 }

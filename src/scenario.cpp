@@ -21,6 +21,7 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
   Reader top(root, "", file);
   s.name = top.string("name", std::nullopt);
   s.description = top.string("description", std::string());
+  s.reproduces_paper = top.boolean("reproduces_paper", false);
 
   // [plant]
   const toml::table* plant_t = top.table("plant", true);

@@ -50,6 +50,12 @@ add_test(NAME plot_and_report
                  "$<TARGET_FILE:hyservo_cli>" "${PROJECT_SOURCE_DIR}")
 set_tests_properties(plot_and_report PROPERTIES TIMEOUT 600)
 
+# MATLAB .mat output read back with scipy.io.loadmat (Debian python3-scipy; test.sh installs it).
+add_test(NAME mat_output
+         COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_mat.py"
+                 "$<TARGET_FILE:hyservo_cli>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(mat_output PROPERTIES TIMEOUT 600)
+
 # find_package(hyservo) works after cmake --install: install into a scratch prefix and build a
 # small consumer against it.
 if(NOT HYSERVO_SANITIZED)

@@ -50,6 +50,12 @@ check "table printed" grep -q "consistent-case1 .*srise" "$tmp/out"
 for f in srise.csv rise.csv summary.json; do
   check "default run wrote $f" test -s "$tmp/default/$f"
 done
+check "a reproduction of the paper gets its claims judged" grep -q "^claim 3 " "$tmp/out"
+# A scenario that does not declare reproduces_paper = true gets metrics only: no claims.
+grep -v "^reproduces_paper" "$src/scenarios/consistent-case1.toml" | sed 's/^horizon_s = 20.0  *# "0-20 s"/horizon_s = 2.0 # shortened/' >"$tmp/own.toml"
+expect_exit 0 "run of a user's own scenario" "$bin" run "$tmp/own.toml" --controller pid --no-series --out "$tmp/own"
+check "no claims printed for it" sh -c "! grep -q '^claim ' '$tmp/out'"
+check "no claims in its summary.json" grep -q '"claims": \[\]' "$tmp/own/summary.json"
 check "CSV header" grep -q "^time_s,x1d_m,x1_m,x2_m_per_s,x3_m_per_s2,z1_m,u_cmd_V,u_V,f_N,pL_Pa,tanh_zf,tanh_v$" "$tmp/default/srise.csv"
 check "RISE CSV has its integral" grep -q "rise_integral_V$" "$tmp/default/rise.csv"
 check "CSV has every period" test "$(wc -l <"$tmp/default/srise.csv")" -eq 100002
@@ -158,7 +164,7 @@ check "tune names the controller" grep -q "'pid' is not defined" "$tmp/out"
 # Bad input: exit 2 and a message that names the problem.
 sed 's/^mass_kg = 30.0/mass_kgs = 30.0/' "$src/scenarios/consistent-case1.toml" >"$tmp/bad-key.toml"
 expect_exit 2 "unknown key" "$bin" run "$tmp/bad-key.toml" --out "$tmp/bad"
-check "message names file, line, key" grep -q "bad-key.toml:13:1: plant.mass_kgs: unknown key; did you mean 'mass_kg'" "$tmp/out"
+check "message names file, line, key" grep -q "bad-key.toml:14:1: plant.mass_kgs: unknown key; did you mean 'mass_kg'" "$tmp/out"
 sed 's/^u_sat_V = 0.8  *# saturation limit/u_sat_V = -1 # saturation limit/' "$src/scenarios/consistent-case1.toml" >"$tmp/bad-range.toml"
 expect_exit 2 "out of range" "$bin" run "$tmp/bad-range.toml" --out "$tmp/bad"
 check "message names key, value, range" grep -q "simulation.u_sat_V = -1: out of range, expected > 0 V" "$tmp/out"

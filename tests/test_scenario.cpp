@@ -109,7 +109,7 @@ TEST(Scenario, BuiltInDefaultIsConsistentCase1) {
 
 TEST(Scenario, UnknownKeyNamesFileLineKeyAndSuggestion) {
   const std::string msg = error_of(variant("mass_kg = 30.0", "mass_kgs = 30.0"));
-  EXPECT_NE(msg.find("bad.toml:13:1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("bad.toml:14:1"), std::string::npos) << msg;
   EXPECT_NE(msg.find("plant.mass_kgs"), std::string::npos) << msg;
   EXPECT_NE(msg.find("unknown key"), std::string::npos) << msg;
   EXPECT_NE(msg.find("did you mean 'mass_kg'"), std::string::npos) << msg;
@@ -119,7 +119,7 @@ TEST(Scenario, OutOfRangeValueNamesKeyValueAndRange) {
   const std::string msg = error_of(variant("bulk_modulus_Pa = 700e6", "bulk_modulus_Pa = -5"));
   EXPECT_NE(msg.find("plant.bulk_modulus_Pa = -5"), std::string::npos) << msg;
   EXPECT_NE(msg.find("> 0 Pa"), std::string::npos) << msg;
-  EXPECT_EQ(msg.rfind("bad.toml:17:19: ", 0), 0u) << msg;  // file:line:column of the value
+  EXPECT_EQ(msg.rfind("bad.toml:18:19: ", 0), 0u) << msg;  // file:line:column of the value
 }
 
 TEST(Scenario, WrongTypeMissingKeyAndBadChoice) {

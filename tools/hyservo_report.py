@@ -401,7 +401,8 @@ def metrics_section(summary):
 def claims_section(summary):
     claims = summary.get("claims", [])
     if not claims:
-        return "<p>No claims evaluated.</p>"
+        return ("<p>Not judged: the scenario does not declare that it reproduces the paper "
+                "(<code>reproduces_paper</code>, docs/scenarios.md).</p>")
     rows = "".join("<tr><td>%s</td><td>%s</td>%s<td>%s</td><td class='small'>%s</td></tr>" %
                    (html.escape(c["id"]), html.escape(c["claim"]), verdict_cell(c["verdict"]),
                     html.escape(c["evidence"]), html.escape(c["criterion"])) for c in claims)
@@ -481,17 +482,22 @@ def report(root, out_path):
     if not runs:
         die("%s: no results folders (each holds a summary.json)" % root, 2)
     overview_rows, sections = "", ""
-    claim_ids = None
+    claim_ids = []
+    for d in runs:
+        with open(os.path.join(d, "summary.json")) as f:
+            for c in json.load(f).get("claims", []):
+                if c["id"] not in claim_ids:
+                    claim_ids.append(c["id"])
     for d in runs:
         summary, _, check = load_run(d)
         name = summary["scenario"]
         anchor = html.escape(name)
         claims = summary.get("claims", [])
-        if claim_ids is None:
-            claim_ids = [c["id"] for c in claims]
         by_id = {c["id"]: c["verdict"] for c in claims}
-        overview_rows += "<tr><th><a href='#%s'>%s</a></th>%s</tr>" % (
-            anchor, anchor, "".join(verdict_cell(by_id.get(i, "not evaluated")) for i in claim_ids))
+        cells = ("".join(verdict_cell(by_id.get(i, "not evaluated")) for i in claim_ids) if claims
+                 else "<td class='na' colspan='%d'>not a reproduction of the paper: metrics only"
+                      "</td>" % max(1, len(claim_ids)))
+        overview_rows += "<tr><th><a href='#%s'>%s</a></th>%s</tr>" % (anchor, anchor, cells)
         figs = ""
         for stem in FIGURES:
             png = os.path.join(d, "figures", stem + ".png")

@@ -20,10 +20,16 @@
 
 namespace hyservo {
 
+/// The time-series files of a run: CSV (streamed), MATLAB .mat (mat_output.hpp), or both.
+enum class SeriesFormat { csv, mat, both };
+/// "csv", "mat", "both"; nullopt for anything else.
+std::optional<SeriesFormat> series_format(std::string_view name) noexcept;
+
 struct RunSettings {
   std::vector<std::string> controllers;  ///< empty: every controller the scenario defines
-  bool series = true;                    ///< write DIR/<controller>.csv
-  int record_every = 1;                  ///< keep every n-th period in the CSV
+  bool series = true;                    ///< write DIR/<controller>.csv (and/or .mat)
+  int record_every = 1;                  ///< keep every n-th period in the series
+  SeriesFormat format = SeriesFormat::csv;
 };
 
 struct ScenarioRun {
@@ -34,7 +40,8 @@ struct ScenarioRun {
   bool all_completed() const noexcept;
 };
 
-/// Runs and writes DIR/<controller>.csv (if series) and DIR/summary.json; DIR must exist.
+/// Runs and writes DIR/<controller>.csv and/or .mat (if series; the .mat with the controller's
+/// summary.json entry as the struct `summary`) and DIR/summary.json; DIR must exist.
 /// Throws ScenarioError for a controller the scenario does not define (before anything runs),
 /// std::invalid_argument for settings out of range, std::runtime_error for a write error.
 ScenarioRun run_scenario(const Scenario& s, const RunSettings& settings,

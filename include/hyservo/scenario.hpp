@@ -102,6 +102,9 @@ inline constexpr Field<UncertaintySet> kUncertaintyFields[] = {
 struct Scenario {
   std::string name;
   std::string description;
+  /// Whether the scenario reproduces the paper (its Case 1 or Case 2, as printed or in the
+  /// consistent reading): only then are the paper's claims judged on its run (claims.hpp).
+  bool reproduces_paper = false;
   std::string source;  ///< file the scenario came from (or "<built-in>")
   std::string plant_model = "linear";
   PlantParameters true_parameters;
