@@ -150,7 +150,8 @@ with tempfile.TemporaryDirectory() as tmp:
     check("hyservo_compare on a missing folder exits 2", p.returncode == 2)
 
 # The decimation keeps every bin's extremes.
-spec = importlib.util.spec_from_file_location("hr", os.path.join(src, "tools", "hyservo_report.py"))
+sys.path.insert(0, os.path.join(src, "tools"))
+spec = importlib.util.spec_from_file_location("hr", os.path.join(src, "tools", "hyservo_results.py"))
 hr = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(hr)
 np = hr.np

@@ -5,6 +5,12 @@ execute_process(COMMAND "${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${
 if(rc)
   message(FATAL_ERROR "install failed")
 endif()
+foreach(f share/doc/hyservo/LICENSE share/doc/hyservo/CITATION.cff share/hyservo/tools/hyservo_compare.py
+          share/hyservo/scenarios/consistent-case1.toml)
+  if(NOT EXISTS "${WORK_DIR}/prefix/${f}")
+    message(FATAL_ERROR "the install lacks ${f}")
+  endif()
+endforeach()
 execute_process(COMMAND "${CMAKE_COMMAND}" -S "${SOURCE_DIR}" -B "${WORK_DIR}/build"
                         "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" -DCMAKE_BUILD_TYPE=Release
                 RESULT_VARIABLE rc)

@@ -1,0 +1,288 @@
+#!/usr/bin/env python3
+"""The figures of hyservo runs and Monte Carlo studies, drawn from the files the simulator wrote
+(nothing is recomputed: every curve is a column of a CSV file). Each figure is written as PNG,
+SVG and PDF. Long series are decimated for drawing by keeping the minimum and the maximum of each
+bin, so every spike stays visible. Needs matplotlib (Debian: python3-matplotlib).
+"""
+
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from hyservo_results import (column, die, load_run, load_study, minmax_decimate,  # noqa: E402
+                             ordered, style)
+
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker
+    import numpy as np
+except ImportError as e:  # the CLI checks first; this is for direct use
+    die("matplotlib is missing (%s): install it with 'apt-get install python3-matplotlib'" % e)
+
+
+
+FIG_WIDTH_IN = 8.0
+FIG_DPI = 120
+
+
+def save(fig, out_dir, stem):
+    fig.savefig(os.path.join(out_dir, stem + ".png"), dpi=FIG_DPI)
+    fig.savefig(os.path.join(out_dir, stem + ".svg"))
+    plt.close(fig)
+
+
+def finish_axes(ax, ylabel, xlabel=None):
+    ax.set_ylabel(ylabel)
+    if xlabel:
+        ax.set_xlabel(xlabel)
+    ax.grid(True, alpha=0.3)
+
+
+def panel_grid(n, top_panel=False):
+    """One panel per controller, in one column up to three and in two beyond (the figure stays
+    at most ~9 in tall); with top_panel, one more panel across the top. In two columns a thin
+    row above the panels holds their one legend (returned as legend_ax, else None)."""
+    cols = 1 if n <= 3 else 2
+    rows = (n + cols - 1) // cols
+    ratios = ([1.1] if top_panel else []) + ([0.12] if cols == 2 else []) + [1.0] * rows
+    height = (2.6 if cols == 1 else 2.1) * rows + (2.4 if top_panel else 0.0) + \
+        (0.3 if cols == 2 else 0.0)
+    fig = plt.figure(figsize=(FIG_WIDTH_IN, height), constrained_layout=True)
+    grid = fig.add_gridspec(len(ratios), cols, height_ratios=ratios)
+    axes = [fig.add_subplot(grid[0, :])] if top_panel else []
+    legend_ax = None
+    if cols == 2:
+        legend_ax = fig.add_subplot(grid[len(axes), :])
+        legend_ax.axis("off")
+    first = len(ratios) - rows
+    for i in range(n):
+        r, c = divmod(i, cols)
+        ax = fig.add_subplot(grid[first + r, c])
+        if r == rows - 1 or i + cols >= n:
+            ax.set_xlabel("time [s]")
+        axes.append(ax)
+    return fig, axes, legend_ax
+
+
+def plot_run(run_dir):
+    summary, series, _ = load_run(run_dir)
+    if not series:
+        die("%s: no CSV files to plot" % run_dir, 2)
+    out_dir = os.path.join(run_dir, "figures")
+    os.makedirs(out_dir, exist_ok=True)
+    title = summary.get("scenario", os.path.basename(run_dir))
+    usat = summary["simulation"]["u_sat_V"]
+    window = summary.get("disturbance_window_s")
+    names = ordered(series)
+    any_run = series[names[0]]
+    t_all = any_run["time_s"]
+    plt.rcParams.update({"font.size": 10, "axes.titlesize": 11, "legend.fontsize": 9})
+
+    # Fig. 3 / Fig. 7: desired trajectory (and the positions reached).
+    fig, ax = plt.subplots(figsize=(FIG_WIDTH_IN, 3.2), constrained_layout=True)
+    t, y = minmax_decimate(t_all, any_run["x1d_m"] * 1e3)
+    ax.plot(t, y, color="black", lw=2.0, label="desired $x_{1d}$")
+    for name in names:
+        s = series[name]
+        t, y = minmax_decimate(s["time_s"], s["x1_m"] * 1e3)
+        ax.plot(t, y, color=style(name)["color"], lw=1.0, ls="--",
+                label="$x_1$, " + style(name)["label"])
+    finish_axes(ax, "position [mm]", "time [s]")
+    ax.set_title(title + ": desired trajectory and positions reached")
+    ax.legend(loc="upper left")
+    save(fig, out_dir, "trajectory")
+
+    # Fig. 4: disturbance.
+    fig, ax = plt.subplots(figsize=(FIG_WIDTH_IN, 2.6), constrained_layout=True)
+    t, y = minmax_decimate(t_all, any_run["f_N"])
+    ax.plot(t, y, color="black", lw=1.5)
+    finish_axes(ax, "force f [N]", "time [s]")
+    ax.set_title(title + ": disturbance f(t)")
+    save(fig, out_dir, "disturbance")
+
+    # Fig. 5 / Fig. 8: control input, one panel per controller, with the limits on top.
+    def input_panel(ax, name, s, t0=None, t1=None, legend=True):
+        tt = s["time_s"]
+        mask = slice(None) if t0 is None else (tt >= t0) & (tt <= t1)
+        tt = tt[mask]
+        ucmd, uapp = s["u_cmd_V"][mask], s["u_V"][mask]
+        big = len(ucmd) and np.max(np.abs(ucmd)) > 20 * usat
+        tc, yc = minmax_decimate(tt, ucmd)
+        ta, ya = minmax_decimate(tt, uapp)
+        ax.plot(tc, yc, color=style(name)["color"], lw=0.8, label="commanded $u_{cmd}$")
+        ax.plot(ta, ya, color="black", lw=1.2, ls=(0, (4, 2)), label="applied $u$")
+        for sign in (1, -1):
+            ax.axhline(sign * usat, color="#2ca02c", lw=1.4, ls="-.", zorder=5,
+                       label="$\\pm u_{sat}$ = %.3g V" % usat if sign > 0 else None)
+        if big:
+            # Linear inside ±u_sat, logarithmic beyond: the limits and the command's size both show.
+            ax.set_yscale("symlog", linthresh=usat, linscale=2.0)
+            top = math.ceil(math.log10(max(np.max(np.abs(ucmd)), usat)))
+            ticks = [10.0 ** k for k in range(-3, top + 1) if 10.0 ** k >= 5 * usat]
+            ax.set_yticks([-t for t in reversed(ticks)] + [-usat, 0.0, usat] + ticks)
+            ax.set_yticklabels(["$-10^{%d}$" % round(math.log10(t)) for t in reversed(ticks)] +
+                               ["%.3g" % -usat, "0", "%.3g" % usat] +
+                               ["$10^{%d}$" % round(math.log10(t)) for t in ticks])
+            ax.yaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+        finish_axes(ax, "u [V]" + (" (symlog)" if big else ""))
+        ax.set_title(style(name)["label"], loc="left")
+        if legend:
+            ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3, frameon=False,
+                      borderaxespad=0.2)
+
+    def input_panels(axes, legend_ax, t0=None, t1=None):
+        # Two columns: one legend for all panels (the command in each controller's colour).
+        for ax, name in zip(axes, names):
+            input_panel(ax, name, series[name], t0, t1, legend=legend_ax is None)
+        if legend_ax is not None:
+            handles, labels = axes[0].get_legend_handles_labels()
+            labels[0] = "commanded $u_{cmd}$ (in the controller's colour)"
+            legend_ax.legend(handles, labels, loc="center", ncol=3, frameon=False)
+
+    fig, axes, legend_ax = panel_grid(len(names))
+    input_panels(axes, legend_ax)
+    fig.suptitle(title + ": control input")
+    save(fig, out_dir, "input")
+
+    # Fig. 6 / Fig. 9: tracking error, linear and logarithmic.
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(FIG_WIDTH_IN, 5.2), sharex=True,
+                                   constrained_layout=True)
+    for name in names:
+        s = series[name]
+        t, y = minmax_decimate(s["time_s"], s["z1_m"] * 1e3)
+        ax1.plot(t, y, color=style(name)["color"], ls=style(name)["ls"], lw=1.0,
+                 label=style(name)["label"])
+        e = np.abs(s["z1_m"]) * 1e3
+        t, y = minmax_decimate(s["time_s"], e)
+        ax2.plot(t, np.maximum(y, 1e-9), color=style(name)["color"], ls=style(name)["ls"], lw=0.8,
+                 label=style(name)["label"])
+    finish_axes(ax1, "error $z_1$ [mm]")
+    ax1.legend(loc="upper left")
+    ax2.set_yscale("log")
+    finish_axes(ax2, "$|z_1|$ [mm] (log)", "time [s]")
+    fig.suptitle(title + ": tracking error")
+    save(fig, out_dir, "error")
+
+    # Zoom on the disturbance window, where the paper's claims are made.
+    if window:
+        t0, t1 = window[0] - 0.5, window[1] + 1.0
+        fig, axes, legend_ax = panel_grid(len(names), top_panel=True)
+        ax = axes[0]
+        for name in names:
+            s = series[name]
+            m = (s["time_s"] >= t0) & (s["time_s"] <= t1)
+            t, y = minmax_decimate(s["time_s"][m], s["z1_m"][m] * 1e3)
+            ax.plot(t, y, color=style(name)["color"], ls=style(name)["ls"], lw=1.0,
+                    label=style(name)["label"])
+        ax.axvspan(window[0], window[1], color="#999999", alpha=0.15, lw=0, label="disturbance")
+        finish_axes(ax, "error $z_1$ [mm]")
+        ax.legend(loc="upper left", ncol=3)
+        input_panels(axes[1:], legend_ax, t0, t1)
+        for ax in axes[1:]:
+            ax.axvspan(window[0], window[1], color="#999999", alpha=0.15, lw=0)
+            ax.set_xlim(t0, t1)
+        fig.suptitle(title + ": zoom on the disturbance window %g-%g s" % tuple(window))
+        save(fig, out_dir, "zoom")
+    print("wrote figures of %s to %s" % (title, out_dir))
+
+
+def ecdf(ax, values, **kw):
+    v = np.sort(values)
+    ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post", **kw)
+
+
+def plot_study(study_dir):
+    study, rows = load_study(study_dir)
+    out_dir = os.path.join(study_dir, "figures")
+    os.makedirs(out_dir, exist_ok=True)
+    head = study["study"]
+    u_sat = head["u_sat_V"]
+    n = head["samples"]
+    title = "%s: %d samples, seed %d" % (head["scenario"], n, head["seed"])
+
+    fig, axes = plt.subplots(1, 2, figsize=(FIG_WIDTH_IN, 3.4))
+    for name, r in rows.items():
+        st = style(name)
+        ecdf(axes[0], column(r, "max_abs_error_m", 1e3), color=st["color"], ls=st["ls"],
+             label=st["label"])
+        ecdf(axes[1], column(r, "max_abs_u_cmd_V"), color=st["color"], ls=st["ls"], label=st["label"])
+    axes[0].set_xscale("log")
+    finish_axes(axes[0], "share of samples", "max |z1| over the run [mm] (log)")
+    axes[1].axvline(u_sat, color="k", lw=1.2, label="u_sat")
+    finish_axes(axes[1], "share of samples", "max |u_cmd| over the run [V]")
+    axes[0].legend(loc="lower right", fontsize=8)
+    axes[1].legend(loc="lower right", fontsize=8)
+    fig.suptitle(title + ": distributions (empirical CDF)", fontsize=10)
+    fig.tight_layout()
+    save(fig, out_dir, "mc_distributions")
+
+    # Where each controller loses: the error against the disturbance's peak rate, which scales as
+    # amplitude x frequency, and against the true/nominal valve gain.
+    fig, axes = plt.subplots(1, 2, figsize=(FIG_WIDTH_IN, 3.4), sharey=True)
+    nominal_kg = head["nominal"]["flow_gain_m3_per_s_V"]
+    for name, r in rows.items():
+        st = style(name)
+        done = [x for x in r if x["completed"] == "1"]
+        e = np.array([float(x["max_abs_error_m"]) * 1e3 for x in done])
+        rate = np.array([float(x["amplitude_scale"]) * float(x["frequency_scale"]) for x in done])
+        axes[0].scatter(rate, e, s=8, color=st["color"], label=st["label"], alpha=0.7)
+        if done and "flow_gain_m3_per_s_V" in done[0]:
+            kg = np.array([float(x["flow_gain_m3_per_s_V"]) / nominal_kg for x in done])
+            axes[1].scatter(kg, e, s=8, color=st["color"], label=st["label"], alpha=0.7)
+    axes[0].set_yscale("log")
+    finish_axes(axes[0], "max |z1| [mm] (log)", "disturbance amplitude x frequency factor")
+    finish_axes(axes[1], "", "true k_g / nominal k_g")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title + ": error against the drawn disturbance and valve gain", fontsize=10)
+    fig.tight_layout()
+    save(fig, out_dir, "mc_sensitivity")
+    print("wrote figures of %s to %s" % (title, out_dir))
+
+
+def plot_comparison(stem, study_dirs):
+    """Box plots of max |z1| and max |u_cmd| for every (study, controller)."""
+    labels, errors, inputs, colors, groups = [], [], [], [], []
+    u_sat = None
+    for d in study_dirs:
+        study, rows = load_study(d)
+        u_sat = study["study"]["u_sat_V"]
+        groups.append((len(labels) + 1, len(labels) + len(rows), study["study"]["scenario"]))
+        for name, r in rows.items():
+            labels.append(style(name)["label"])
+            errors.append(column(r, "max_abs_error_m", 1e3))
+            inputs.append(column(r, "max_abs_u_cmd_V"))
+            colors.append(style(name)["color"])
+    fig, axes = plt.subplots(2, 1, figsize=(FIG_WIDTH_IN, 6.0), sharex=True)
+    for ax, data in ((axes[0], errors), (axes[1], inputs)):
+        b = ax.boxplot(data, whis=(5, 95), showfliers=True, patch_artist=True,
+                       flierprops={"markersize": 3})
+        for patch, c in zip(b["boxes"], colors):
+            patch.set_facecolor(c)
+            patch.set_alpha(0.35)
+    axes[0].set_yscale("log")
+    finish_axes(axes[0], "max |z1| [mm] (log)")
+    axes[1].axhline(u_sat, color="k", lw=1.2)
+    axes[1].text(0.6, u_sat, " u_sat", va="bottom", fontsize=8)
+    finish_axes(axes[1], "max |u_cmd| [V]")
+    axes[1].set_xticks(range(1, len(labels) + 1))
+    axes[1].set_xticklabels(labels, fontsize=7, rotation=90 if len(labels) > 12 else 0)
+    # Each study's name once, under its group of boxes, and a line between groups.
+    for first, last, name in groups:
+        axes[1].annotate(name, xy=((first + last) / 2.0, 0), xycoords=("data", "axes fraction"),
+                         xytext=(0, -24), textcoords="offset points", ha="center", va="top",
+                         fontsize=8)
+        if first > 1:
+            for ax in axes:
+                ax.axvline(first - 0.5, color="#999999", lw=0.8)
+    fig.suptitle("Monte Carlo comparison (box: quartiles, whiskers: 5th-95th percentile)",
+                 fontsize=10)
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(os.path.abspath(stem)), exist_ok=True)
+    fig.savefig(stem + ".png", dpi=FIG_DPI)
+    fig.savefig(stem + ".svg")
+    plt.close(fig)
+    print("wrote %s.png and %s.svg" % (stem, stem))

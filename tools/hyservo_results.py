@@ -1,0 +1,109 @@
+#!/usr/bin/env python3
+"""Reading hyservo's result files for the figures and the report: summary.json and the CSVs of a
+run, montecarlo.json and samples.csv of a study, and the controllers' labels, colours and line
+styles and the metrics' labels from the files' own `schema` block (written from the registry and
+the metric table: a controller of a plugin gets its own label and style with no edit here).
+Needs numpy (a dependency of python3-matplotlib).
+"""
+
+import csv
+import json
+import os
+import sys
+
+import numpy as np
+
+# The figures of a run, in the report's order.
+FIGURES = ["trajectory", "disturbance", "input", "error", "zoom"]
+STYLES = {}
+METRICS = []
+# matplotlib dash patterns of the registry's line styles ("-..": dash-dot-dot).
+DASHES = {"-": "-", "--": (0, (5, 2)), ":": (0, (1, 1)), "-.": (0, (6, 2, 1.5, 2)),
+          "-..": (0, (6, 2, 1.5, 2, 1.5, 2))}
+
+
+def learn_schema(doc):
+    schema = doc.get("schema", {})
+    for name, st in schema.get("controllers", {}).items():
+        STYLES[name] = {"label": st["label"], "color": st["color"],
+                        "ls": DASHES.get(st["line_style"], st["line_style"]),
+                        "order": st.get("order", 1000)}
+    if schema.get("metrics") and not METRICS:
+        METRICS.extend(schema["metrics"])
+
+
+def die(message, code=1):
+    sys.stderr.write("hyservo: " + message + "\n")
+    sys.exit(code)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        data = np.array([[float(x) for x in row] for row in reader if row])
+    if data.size == 0:
+        data = np.zeros((0, len(header)))
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def minmax_decimate(t, y, bins=1500):
+    """At most 2*bins points: per bin of samples, the min and the max, in time order."""
+    n = len(t)
+    if n <= 2 * bins:
+        return t, y
+    edges = np.linspace(0, n, bins + 1).astype(int)
+    tt, yy = [], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        if b <= a:
+            continue
+        seg = y[a:b]
+        i_min, i_max = a + int(np.argmin(seg)), a + int(np.argmax(seg))
+        for i in sorted((i_min, i_max)):
+            tt.append(t[i])
+            yy.append(y[i])
+    return np.array(tt), np.array(yy)
+
+
+def load_run(run_dir):
+    summary_path = os.path.join(run_dir, "summary.json")
+    if not os.path.isfile(summary_path):
+        die("%s: no summary.json (not a hyservo results folder)" % run_dir, 2)
+    with open(summary_path) as f:
+        summary = json.load(f)
+    learn_schema(summary)
+    series = {}
+    for name in summary.get("controllers", {}):
+        path = os.path.join(run_dir, name + ".csv")
+        if os.path.isfile(path):
+            series[name] = read_csv(path)
+    check = None
+    check_path = os.path.join(run_dir, "check.json")
+    if os.path.isfile(check_path):
+        with open(check_path) as f:
+            check = json.load(f)
+    return summary, series, check
+
+
+def style(name):
+    return STYLES.get(name, {"label": name, "color": "#555555", "ls": ":", "order": 1000})
+
+
+def ordered(names):
+    """SRISE first, then RISE, then any other controller."""
+    return sorted(names, key=lambda n: (style(n)["order"], n))
+
+
+def load_study(study_dir):
+    with open(os.path.join(study_dir, "montecarlo.json")) as f:
+        study = json.load(f)
+    learn_schema(study)
+    rows = {}
+    with open(os.path.join(study_dir, "samples.csv"), newline="") as f:
+        for r in csv.DictReader(f):
+            rows.setdefault(r["controller"], []).append(r)
+    return study, rows
+
+
+def column(rows, name, scale=1.0):
+    return np.array([float(r[name]) * scale for r in rows if r[name] != "" and r["completed"] == "1"])
