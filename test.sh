@@ -11,7 +11,7 @@ source scripts/common.sh
 
 fast=0
 if [ "${1:-}" = "--fast" ]; then fast=1; fi
-ensure_packages "${HYSERVO_PACKAGES[@]}"
+ensure_packages "${HYSERVO_PACKAGES[@]}" "${HYSERVO_TEST_PACKAGES[@]}"
 presets=(release)
 if [ "$fast" -eq 0 ]; then
   presets+=(sanitize)

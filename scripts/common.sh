@@ -7,6 +7,8 @@ HYSERVO_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev
   python3 python3-matplotlib python3-scipy
 )
+# The tests' own tools: a headless browser renders the report (tests/test_report.py).
+HYSERVO_TEST_PACKAGES=(chromium)
 # The fuzzing and static-check steps of test.sh (libFuzzer comes with clang's runtime).
 HYSERVO_FUZZ_PACKAGES=(clang libclang-rt-14-dev clang-tidy clang-format cppcheck)
 

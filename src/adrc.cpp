@@ -128,8 +128,8 @@ ControllerSpec adrc_spec() {
         c.nominal, from_field_values<AdrcGains>(v, kAdrcGainFields), c.period_s);
   };
   spec.order = 50;
-  spec.color = std::string("#ff7f0e");
-  spec.line_style = std::string("-");
+  spec.color = std::string("#56B4E9");  // Okabe-Ito sky blue
+  spec.line_style = std::string("-..");
   return spec;
 }
 

@@ -127,8 +127,8 @@ ControllerSpec arc_spec() {
                           {"adaptation_gains", d.adaptation_gain}};
   };
   spec.order = 40;
-  spec.color = std::string("#17becf");
-  spec.line_style = std::string("-.");
+  spec.color = std::string("#E69F00");  // Okabe-Ito orange
+  spec.line_style = std::string("-");
   return spec;
 }
 

@@ -84,8 +84,8 @@ ControllerSpec pid_spec() {
     return nlohmann::json{{"gains", {{"u_limit_V", c.u_sat_V}}}};  // the limit it tracks
   };
   spec.order = 30;
-  spec.color = std::string("#9467bd");
-  spec.line_style = std::string(":");
+  spec.color = std::string("#009E73");  // Okabe-Ito bluish green
+  spec.line_style = std::string("-.");
   return spec;
 }
 

@@ -74,7 +74,7 @@ ControllerSpec rise_spec() {
         c.nominal, from_field_values<RiseGains>(v, kRiseGainFields), c.period_s);
   };
   spec.order = 20;
-  spec.color = std::string("#d62728");
+  spec.color = std::string("#D55E00");  // Okabe-Ito vermillion
   spec.line_style = "--";  // dashed: SRISE shows through where they coincide
   return spec;
 }

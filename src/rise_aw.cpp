@@ -18,7 +18,7 @@ ControllerSpec rise_aw_spec() {
         c.nominal, from_field_values<RiseGains>(v, kRiseGainFields), c.period_s, c.u_sat_V);
   };
   spec.order = 25;
-  spec.color = std::string("#8c564b");
+  spec.color = std::string("#CC79A7");  // Okabe-Ito reddish purple
   spec.line_style = std::string(":");
   return spec;
 }

@@ -92,7 +92,7 @@ ControllerSpec srise_spec() {
                             {"holds", b.u_bar_V <= c.u_sat_V}}}};
   };
   spec.order = 10;
-  spec.color = std::string("#1f77b4");
+  spec.color = std::string("#0072B2");  // Okabe-Ito blue
   spec.line_style = std::string("-");
   return spec;
 }

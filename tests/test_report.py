@@ -10,6 +10,8 @@ summary.json and every claim verdict. Uses only the standard library (and the to
 import importlib.util
 import json
 import os
+import re
+import shutil
 import struct
 import subprocess
 import sys
@@ -61,13 +63,15 @@ with tempfile.TemporaryDirectory() as tmp:
             head = open(png, "rb").read(24)
             check(stem + ".png signature", head[:8] == b"\x89PNG\r\n\x1a\n")
             width, height = struct.unpack(">II", head[16:24])
-            check(stem + ".png is 960 px wide (8 in at 120 dpi), got %d" % width, width == 960)
-            check(stem + ".png has a sane height, got %d" % height, 250 <= height <= 1200)
+            check(stem + ".png is 1400 px wide (7 in at 200 dpi), got %d" % width, width == 1400)
+            check(stem + ".png has a sane height, got %d" % height, 400 <= height <= 2 * width)
+        pdf = os.path.join(run_dir, "figures", stem + ".pdf")
+        check(stem + ".pdf beside it", os.path.isfile(pdf) and open(pdf, "rb").read(5) == b"%PDF-")
         if os.path.isfile(svg):
             tree = ET.parse(svg).getroot()
             check(stem + ".svg is SVG", tree.tag.endswith("svg"))
-            check(stem + ".svg is 576 pt wide, got " + tree.get("width", ""),
-                  tree.get("width", "").startswith("576"))
+            check(stem + ".svg is 504 pt wide, got " + tree.get("width", ""),
+                  tree.get("width", "").startswith("504"))
 
     code, out = run("report", root)
     check("report exit 0: " + out, code == 0)
@@ -86,6 +90,48 @@ with tempfile.TemporaryDirectory() as tmp:
         check("report states claim %s" % c["id"], c["evidence"].replace("&", "&amp;") in page)
     check("report shows the theory checks", "eigenvalues of &Lambda;" in page)
     check("report has no network references", "http://" not in page and "https://" not in page)
+    check("report says nothing of the machine's paths", tmp not in page and src not in page)
+    check("report links nothing outside itself (images inlined)",
+          all(h.startswith("#") for h in re.findall(r"href='([^']*)'", page)))
+    check("report has a table of contents", "<nav><h2>Contents</h2>" in page and
+          "href='#run-%s'" % summary["scenario"] in page)
+    check("report's parameters are collapsible", "<details><summary>Parameters as run" in page)
+    check("report is small: %d bytes" % len(page), len(page) < 1.5e6)
+
+    # Every pair of controllers can be told apart in greyscale: another line style, or a
+    # luminance at least 0.2 apart (Rec. 601 luma of the registry's colours).
+    def luma(colour):
+        r, g, b = (int(colour[i:i + 2], 16) / 255.0 for i in (1, 3, 5))
+        return 0.299 * r + 0.587 * g + 0.114 * b
+    styles = summary["schema"]["controllers"]
+    names = sorted(styles)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            sa, sb = styles[a], styles[b]
+            check("%s and %s differ in style or in grey" % (a, b),
+                  sa["line_style"] != sb["line_style"] or
+                  abs(luma(sa["color"]) - luma(sb["color"])) >= 0.2)
+
+    # A real browser renders the page: the screenshot is not blank and every image loaded.
+    browser = shutil.which("chromium")
+    check("chromium is installed (test.sh installs it)", browser is not None)
+    if browser:
+        shot = os.path.join(tmp, "shot.png")
+        url = "file://" + os.path.join(root, "report.html")
+        flags = ["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars"]
+        subprocess.run([browser] + flags + ["--screenshot=" + shot, "--window-size=1280,1600",
+                                            url], capture_output=True, timeout=120)
+        check("browser screenshot written", os.path.isfile(shot))
+        if os.path.isfile(shot):
+            from PIL import Image
+            with Image.open(shot) as im:
+                lo, hi = im.convert("L").getextrema()
+                check("screenshot is not blank (grey levels %d..%d)" % (lo, hi), hi - lo > 100)
+        # The DOM after the browser loaded the page: one image per figure.
+        dom = subprocess.run([browser] + flags + ["--dump-dom", url], capture_output=True,
+                             text=True, timeout=120).stdout
+        check("browser sees every figure: %d images" % dom.count("<img"),
+              dom.count("<img") == len(figures))
 
     # Bad input: not a results folder.
     code, out = run("plot", tmp)
@@ -106,7 +152,7 @@ with tempfile.TemporaryDirectory() as tmp:
         check(stem + ".png exists", os.path.isfile(png))
         if os.path.isfile(png):
             width = struct.unpack(">I", open(png, "rb").read(24)[16:20])[0]
-            check(stem + ".png is 960 px wide, got %d" % width, width == 960)
+            check(stem + ".png is 1400 px wide, got %d" % width, width == 1400)
         check(stem + ".svg exists", os.path.isfile(os.path.join(study, "figures", stem + ".svg")))
     check("comparison figure written",
           os.path.isfile(os.path.join(root, "robustness", "comparison.png")) and

@@ -25,14 +25,32 @@ except ImportError as e:  # the CLI checks first; this is for direct use
 
 
 
-FIG_WIDTH_IN = 8.0
-FIG_DPI = 120
+# Drawn at a page's full width (7 in) with 14 pt text, so that scaled into a 3.5 in column the
+# text is still 7 pt (6.5 pt for ticks and legends); PNG at 200 dpi, SVG and PDF beside it.
+FIG_WIDTH_IN = 7.0
+FIG_DPI = 200
+plt.rcParams.update({"font.size": 14, "axes.titlesize": 14, "axes.labelsize": 14,
+                     "legend.fontsize": 13, "xtick.labelsize": 13, "ytick.labelsize": 13,
+                     "figure.titlesize": 14, "lines.linewidth": 1.6, "legend.frameon": False})
 
 
 def save(fig, out_dir, stem):
-    fig.savefig(os.path.join(out_dir, stem + ".png"), dpi=FIG_DPI)
-    fig.savefig(os.path.join(out_dir, stem + ".svg"))
+    for ext in ("png", "svg", "pdf"):
+        fig.savefig(os.path.join(out_dir, stem + "." + ext), dpi=FIG_DPI)
     plt.close(fig)
+
+
+def legend_row_figure(height, cols=1, sharey=False):
+    """A figure of `cols` panels side by side under a thin row that holds their legend (where
+    it covers no data): (fig, axes, legend_ax)."""
+    fig = plt.figure(figsize=(FIG_WIDTH_IN, height), constrained_layout=True)
+    grid = fig.add_gridspec(2, cols, height_ratios=[0.3, 1.0])
+    legend_ax = fig.add_subplot(grid[0, :])
+    legend_ax.axis("off")
+    axes = [fig.add_subplot(grid[1, 0])]
+    for c in range(1, cols):
+        axes.append(fig.add_subplot(grid[1, c], sharey=axes[0] if sharey else None))
+    return fig, axes, legend_ax
 
 
 def finish_axes(ax, ylabel, xlabel=None):
@@ -49,8 +67,8 @@ def panel_grid(n, top_panel=False):
     cols = 1 if n <= 3 else 2
     rows = (n + cols - 1) // cols
     ratios = ([1.1] if top_panel else []) + ([0.12] if cols == 2 else []) + [1.0] * rows
-    height = (2.6 if cols == 1 else 2.1) * rows + (2.4 if top_panel else 0.0) + \
-        (0.3 if cols == 2 else 0.0)
+    height = (3.2 if cols == 1 else 2.8) * rows + (3.4 if top_panel else 0.0) + \
+        (0.45 if cols == 2 else 0.0)
     fig = plt.figure(figsize=(FIG_WIDTH_IN, height), constrained_layout=True)
     grid = fig.add_gridspec(len(ratios), cols, height_ratios=ratios)
     axes = [fig.add_subplot(grid[0, :])] if top_panel else []
@@ -80,10 +98,9 @@ def plot_run(run_dir):
     names = ordered(series)
     any_run = series[names[0]]
     t_all = any_run["time_s"]
-    plt.rcParams.update({"font.size": 10, "axes.titlesize": 11, "legend.fontsize": 9})
 
     # Fig. 3 / Fig. 7: desired trajectory (and the positions reached).
-    fig, ax = plt.subplots(figsize=(FIG_WIDTH_IN, 3.2), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(FIG_WIDTH_IN, 4.6), constrained_layout=True)
     t, y = minmax_decimate(t_all, any_run["x1d_m"] * 1e3)
     ax.plot(t, y, color="black", lw=2.0, label="desired $x_{1d}$")
     for name in names:
@@ -93,11 +110,11 @@ def plot_run(run_dir):
                 label="$x_1$, " + style(name)["label"])
     finish_axes(ax, "position [mm]", "time [s]")
     ax.set_title(title + ": desired trajectory and positions reached")
-    ax.legend(loc="upper left")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=3)  # below: covers nothing
     save(fig, out_dir, "trajectory")
 
     # Fig. 4: disturbance.
-    fig, ax = plt.subplots(figsize=(FIG_WIDTH_IN, 2.6), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(FIG_WIDTH_IN, 3.2), constrained_layout=True)
     t, y = minmax_decimate(t_all, any_run["f_N"])
     ax.plot(t, y, color="black", lw=1.5)
     finish_axes(ax, "force f [N]", "time [s]")
@@ -116,7 +133,7 @@ def plot_run(run_dir):
         ax.plot(tc, yc, color=style(name)["color"], lw=0.8, label="commanded $u_{cmd}$")
         ax.plot(ta, ya, color="black", lw=1.2, ls=(0, (4, 2)), label="applied $u$")
         for sign in (1, -1):
-            ax.axhline(sign * usat, color="#2ca02c", lw=1.4, ls="-.", zorder=5,
+            ax.axhline(sign * usat, color="#444444", lw=1.4, ls="-.", zorder=5,
                        label="$\\pm u_{sat}$ = %.3g V" % usat if sign > 0 else None)
         if big:
             # Linear inside ±u_sat, logarithmic beyond: the limits and the command's size both show.
@@ -140,16 +157,15 @@ def plot_run(run_dir):
             input_panel(ax, name, series[name], t0, t1, legend=legend_ax is None)
         if legend_ax is not None:
             handles, labels = axes[0].get_legend_handles_labels()
-            labels[0] = "commanded $u_{cmd}$ (in the controller's colour)"
             legend_ax.legend(handles, labels, loc="center", ncol=3, frameon=False)
 
     fig, axes, legend_ax = panel_grid(len(names))
     input_panels(axes, legend_ax)
-    fig.suptitle(title + ": control input")
+    fig.suptitle(title + ": control input (the command in the controller's colour)")
     save(fig, out_dir, "input")
 
     # Fig. 6 / Fig. 9: tracking error, linear and logarithmic.
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(FIG_WIDTH_IN, 5.2), sharex=True,
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(FIG_WIDTH_IN, 7.0), sharex=True,
                                    constrained_layout=True)
     for name in names:
         s = series[name]
@@ -161,7 +177,7 @@ def plot_run(run_dir):
         ax2.plot(t, np.maximum(y, 1e-9), color=style(name)["color"], ls=style(name)["ls"], lw=0.8,
                  label=style(name)["label"])
     finish_axes(ax1, "error $z_1$ [mm]")
-    ax1.legend(loc="upper left")
+    ax1.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3)  # above: covers nothing
     ax2.set_yscale("log")
     finish_axes(ax2, "$|z_1|$ [mm] (log)", "time [s]")
     fig.suptitle(title + ": tracking error")
@@ -180,7 +196,7 @@ def plot_run(run_dir):
                     label=style(name)["label"])
         ax.axvspan(window[0], window[1], color="#999999", alpha=0.15, lw=0, label="disturbance")
         finish_axes(ax, "error $z_1$ [mm]")
-        ax.legend(loc="upper left", ncol=3)
+        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=4)
         input_panels(axes[1:], legend_ax, t0, t1)
         for ax in axes[1:]:
             ax.axvspan(window[0], window[1], color="#999999", alpha=0.15, lw=0)
@@ -204,25 +220,24 @@ def plot_study(study_dir):
     n = head["samples"]
     title = "%s: %d samples, seed %d" % (head["scenario"], n, head["seed"])
 
-    fig, axes = plt.subplots(1, 2, figsize=(FIG_WIDTH_IN, 3.4))
+    fig, axes, legend_ax = legend_row_figure(5.4, cols=2)
     for name, r in rows.items():
         st = style(name)
         ecdf(axes[0], column(r, "max_abs_error_m", 1e3), color=st["color"], ls=st["ls"],
              label=st["label"])
         ecdf(axes[1], column(r, "max_abs_u_cmd_V"), color=st["color"], ls=st["ls"], label=st["label"])
     axes[0].set_xscale("log")
-    finish_axes(axes[0], "share of samples", "max |z1| over the run [mm] (log)")
+    finish_axes(axes[0], "share of samples", "max |z1| [mm] (log)")
     axes[1].axvline(u_sat, color="k", lw=1.2, label="u_sat")
-    finish_axes(axes[1], "share of samples", "max |u_cmd| over the run [V]")
-    axes[0].legend(loc="lower right", fontsize=8)
-    axes[1].legend(loc="lower right", fontsize=8)
-    fig.suptitle(title + ": distributions (empirical CDF)", fontsize=10)
-    fig.tight_layout()
+    finish_axes(axes[1], "", "max |u_cmd| [V]")
+    handles, labels = axes[1].get_legend_handles_labels()
+    legend_ax.legend(handles, labels, loc="center", ncol=3)
+    fig.suptitle(title + ": distributions (empirical CDF)")
     save(fig, out_dir, "mc_distributions")
 
     # Where each controller loses: the error against the disturbance's peak rate, which scales as
     # amplitude x frequency, and against the true/nominal valve gain.
-    fig, axes = plt.subplots(1, 2, figsize=(FIG_WIDTH_IN, 3.4), sharey=True)
+    fig, axes, legend_ax = legend_row_figure(5.4, cols=2, sharey=True)
     nominal_kg = head["nominal"]["flow_gain_m3_per_s_V"]
     for name, r in rows.items():
         st = style(name)
@@ -234,11 +249,11 @@ def plot_study(study_dir):
             kg = np.array([float(x["flow_gain_m3_per_s_V"]) / nominal_kg for x in done])
             axes[1].scatter(kg, e, s=8, color=st["color"], label=st["label"], alpha=0.7)
     axes[0].set_yscale("log")
-    finish_axes(axes[0], "max |z1| [mm] (log)", "disturbance amplitude x frequency factor")
-    finish_axes(axes[1], "", "true k_g / nominal k_g")
-    axes[0].legend(fontsize=8)
-    fig.suptitle(title + ": error against the drawn disturbance and valve gain", fontsize=10)
-    fig.tight_layout()
+    finish_axes(axes[0], "max |z1| [mm] (log)", "amplitude × frequency factor")
+    finish_axes(axes[1], "", "true / nominal $k_g$")
+    handles, labels = axes[0].get_legend_handles_labels()
+    legend_ax.legend(handles, labels, loc="center", ncol=3, markerscale=2.0)
+    fig.suptitle(title + ":\nerror against the drawn disturbance and valve gain")
     save(fig, out_dir, "mc_sensitivity")
     print("wrote figures of %s to %s" % (title, out_dir))
 
@@ -256,7 +271,8 @@ def plot_comparison(stem, study_dirs):
             errors.append(column(r, "max_abs_error_m", 1e3))
             inputs.append(column(r, "max_abs_u_cmd_V"))
             colors.append(style(name)["color"])
-    fig, axes = plt.subplots(2, 1, figsize=(FIG_WIDTH_IN, 6.0), sharex=True)
+    fig, axes = plt.subplots(2, 1, figsize=(FIG_WIDTH_IN, 8.0), sharex=True,
+                             constrained_layout=True)
     for ax, data in ((axes[0], errors), (axes[1], inputs)):
         b = ax.boxplot(data, whis=(5, 95), showfliers=True, patch_artist=True,
                        flierprops={"markersize": 3})
@@ -266,23 +282,20 @@ def plot_comparison(stem, study_dirs):
     axes[0].set_yscale("log")
     finish_axes(axes[0], "max |z1| [mm] (log)")
     axes[1].axhline(u_sat, color="k", lw=1.2)
-    axes[1].text(0.6, u_sat, " u_sat", va="bottom", fontsize=8)
+    axes[1].text(0.6, u_sat, " u_sat", va="bottom")
     finish_axes(axes[1], "max |u_cmd| [V]")
     axes[1].set_xticks(range(1, len(labels) + 1))
-    axes[1].set_xticklabels(labels, fontsize=7, rotation=90 if len(labels) > 12 else 0)
-    # Each study's name once, under its group of boxes, and a line between groups.
+    axes[1].set_xticklabels(labels, rotation=90 if len(labels) > 6 else 0)
+    # Each study's name once, above its group of boxes, and a line between groups.
     for first, last, name in groups:
-        axes[1].annotate(name, xy=((first + last) / 2.0, 0), xycoords=("data", "axes fraction"),
-                         xytext=(0, -24), textcoords="offset points", ha="center", va="top",
-                         fontsize=8)
+        axes[0].annotate(name, xy=((first + last) / 2.0, 1.0), xycoords=("data", "axes fraction"),
+                         xytext=(0, 4), textcoords="offset points", ha="center", va="bottom")
         if first > 1:
             for ax in axes:
                 ax.axvline(first - 0.5, color="#999999", lw=0.8)
-    fig.suptitle("Monte Carlo comparison (box: quartiles, whiskers: 5th-95th percentile)",
-                 fontsize=10)
-    fig.tight_layout()
+    fig.suptitle("Monte Carlo comparison (box: quartiles, whiskers: 5th-95th percentile)")
     os.makedirs(os.path.dirname(os.path.abspath(stem)), exist_ok=True)
-    fig.savefig(stem + ".png", dpi=FIG_DPI)
-    fig.savefig(stem + ".svg")
+    for ext in ("png", "svg", "pdf"):
+        fig.savefig(stem + "." + ext, dpi=FIG_DPI)
     plt.close(fig)
-    print("wrote %s.png and %s.svg" % (stem, stem))
+    print("wrote %s.png, .svg and .pdf" % stem)

@@ -47,9 +47,36 @@ def verdict_cell(v):
     return '<td class="%s">%s</td>' % (cls, html.escape(v))
 
 
+# Embedded figures are the PNGs scaled to this width and reduced to a palette of this many colours
+# (line plots need few), so that the page stays small; the full-size PNG, SVG and PDF stay in the
+# run's figures/ folder.
+EMBED_WIDTH_PX = 900
+EMBED_COLOURS = 32
+
+
+def embedded_png(path):
+    """The PNG at `path`, made smaller for the page with Pillow (a dependency of matplotlib); as it
+    is when Pillow is missing."""
+    try:
+        import io
+
+        from PIL import Image
+    except ImportError:
+        with open(path, "rb") as f:
+            return f.read()
+    with Image.open(path) as im:
+        im = im.convert("RGB")
+        if im.width > EMBED_WIDTH_PX:
+            height = round(im.height * EMBED_WIDTH_PX / im.width)
+            im = im.resize((EMBED_WIDTH_PX, height), Image.LANCZOS)
+        im = im.quantize(colors=EMBED_COLOURS, method=Image.FASTOCTREE)
+        buf = io.BytesIO()
+        im.save(buf, format="PNG", optimize=True)
+        return buf.getvalue()
+
+
 def image_tag(path, alt):
-    with open(path, "rb") as f:
-        data = base64.b64encode(f.read()).decode("ascii")
+    data = base64.b64encode(embedded_png(path)).decode("ascii")
     return '<img alt="%s" src="data:image/png;base64,%s">' % (html.escape(alt), data)
 
 
@@ -165,6 +192,9 @@ td.na { background: #eeeeee; }
 .small { font-size: 85%; color: #555; }
 img { max-width: 100%; display: block; margin: 0.5em 0; border: 1px solid #eee; }
 code { font-size: 90%; }
+details { margin: 0.5em 0 1em; }
+summary { cursor: pointer; font-weight: bold; }
+nav ul { columns: 2; }
 """
 
 
@@ -216,6 +246,38 @@ def studies_section(root, out_path):
     return out
 
 
+def run_section(d, claim_ids):
+    """(overview row, section, (anchor, name)) of the run in folder d."""
+    summary, _, check = load_run(d, with_series=False)
+    name = summary["scenario"]
+    anchor = "run-" + html.escape(name)
+    claims = summary.get("claims", [])
+    by_id = {c["id"]: c["verdict"] for c in claims}
+    cells = ("".join(verdict_cell(by_id.get(i, "not evaluated")) for i in claim_ids) if claims
+             else "<td class='na' colspan='%d'>not a reproduction of the paper: metrics only"
+                  "</td>" % max(1, len(claim_ids)))
+    row = "<tr><th><a href='#%s'>%s</a></th>%s</tr>" % (anchor, html.escape(name), cells)
+    figs = ""
+    for stem in FIGURES:
+        png = os.path.join(d, "figures", stem + ".png")
+        if os.path.isfile(png):
+            figs += ("<h4>%s <span class='small'>(<code>figures/%s.png</code>, "
+                     "<code>.svg</code>, <code>.pdf</code> in the run's folder)</span></h4>%s" %
+                     (stem, stem, image_tag(png, name + " " + stem)))
+    section = (
+        "<h2 id='%s'>%s</h2><p>%s</p>"
+        "<h3>The paper's claims</h3>%s"
+        "<h3>Metrics</h3>%s"
+        "<h3>Theory checks (<code>hyservo check</code>)</h3>%s"
+        "<details><summary>Parameters as run</summary>%s</details>"
+        "<h3>Figures</h3>%s" %
+        (anchor, html.escape(name), html.escape(summary.get("description", "")),
+         claims_section(summary), metrics_section(summary), theory_section(check),
+         parameters_section(summary),
+         figs or "<p>No figures (run <code>hyservo plot</code>).</p>"))
+    return row, section, (anchor, name)
+
+
 def report(root, out_path):
     runs = []
     # The paper as printed first, then the rest, each alphabetically.
@@ -225,70 +287,56 @@ def report(root, out_path):
             runs.append(d)
     if not runs:
         die("%s: no results folders (each holds a summary.json)" % root, 2)
-    overview_rows, sections = "", ""
     claim_ids = []
     for d in runs:
         with open(os.path.join(d, "summary.json")) as f:
             for c in json.load(f).get("claims", []):
                 if c["id"] not in claim_ids:
                     claim_ids.append(c["id"])
+    overview_rows, sections, toc = "", "", [("overview", "Overview: the paper's claims")]
     for d in runs:
-        summary, _, check = load_run(d)
-        name = summary["scenario"]
-        anchor = html.escape(name)
-        claims = summary.get("claims", [])
-        by_id = {c["id"]: c["verdict"] for c in claims}
-        cells = ("".join(verdict_cell(by_id.get(i, "not evaluated")) for i in claim_ids) if claims
-                 else "<td class='na' colspan='%d'>not a reproduction of the paper: metrics only"
-                      "</td>" % max(1, len(claim_ids)))
-        overview_rows += "<tr><th><a href='#%s'>%s</a></th>%s</tr>" % (anchor, anchor, cells)
-        figs = ""
-        for stem in FIGURES:
-            png = os.path.join(d, "figures", stem + ".png")
-            if os.path.isfile(png):
-                rel = os.path.relpath(os.path.join(d, "figures", stem + ".svg"),
-                                      os.path.dirname(os.path.abspath(out_path)))
-                figs += ("<h4>%s <span class='small'>(<code>figures/%s.png</code>; "
-                         "<a href='%s'>SVG</a>)</span></h4>%s" %
-                         (stem, stem, html.escape(rel), image_tag(png, name + " " + stem)))
-        sections += (
-            "<h2 id='%s'>%s</h2><p>%s</p>"
-            "<h3>The paper's claims</h3>%s"
-            "<h3>Metrics</h3>%s"
-            "<h3>Theory checks (<code>hyservo check</code>)</h3>%s"
-            "<h3>Parameters as run</h3>%s"
-            "<h3>Figures</h3>%s" %
-            (anchor, anchor, html.escape(summary.get("description", "")), claims_section(summary),
-             metrics_section(summary), theory_section(check), parameters_section(summary),
-             figs or "<p>No figures (run <code>hyservo plot</code>).</p>"))
-    sections += studies_section(root, out_path)
+        row, section, entry = run_section(d, claim_ids)
+        overview_rows += row
+        sections += section
+        toc.append(entry)
+    studies = studies_section(root, out_path)
+    if studies:
+        sections += studies
+        toc.append(("montecarlo", "Monte Carlo studies"))
     compared = hyservo_compare.collect(root)
-    if len(compared["controllers"]) > 0:
+    if compared["controllers"]:
         sections += ("<h2 id='controllers'>Every controller on every run and study</h2>"
                      "<p>max |z1| in mm; for each Monte Carlo study the mean, p95 and worst over "
                      "its samples and the share of samples whose command went beyond "
                      "u<sub>sat</sub> (<code>tools/hyservo_compare.py</code>, "
                      "docs/controllers.md).</p>" + hyservo_compare.html_table(compared, html.escape))
-    head = "".join("<th>claim %s</th>" % html.escape(i) for i in (claim_ids or []))
+        toc.append(("controllers", "Every controller on every run and study"))
+    head = "".join("<th>claim %s</th>" % html.escape(i) for i in claim_ids)
+    contents = "".join("<li><a href='#%s'>%s</a></li>" % (a, html.escape(t)) for a, t in toc)
+    # The folder by its own name only: the page says nothing about the machine it was made on.
+    folder = os.path.basename(os.path.normpath(os.path.abspath(root)))
     page = (
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>hyservo report</title>"
         "<style>%s</style></head><body>"
         "<h1>hyservo: the paper's claims, run by run</h1>"
-        "<p>Saturated RISE (SRISE) against RISE on the hydraulic servo of Bai et al. Every number "
-        "and curve comes from the files <code>hyservo run</code> and <code>hyservo check</code> "
-        "wrote in <code>%s</code>; the criteria behind each verdict are listed with it. See "
+        "<p>Saturated RISE (SRISE) against RISE and the other controllers on the hydraulic servo "
+        "of Bai et al. Every number and curve comes from the files <code>hyservo run</code>, "
+        "<code>hyservo check</code> and <code>hyservo montecarlo</code> wrote in the results "
+        "folder <code>%s</code>; the criteria behind each verdict are listed with it. See "
         "docs/paper-reproduction.md for the discussion.</p>"
+        "<nav><h2>Contents</h2><ul>%s</ul></nav>"
+        "<h2 id='overview'>Overview: the paper's claims</h2>"
         "<table><tr><th>scenario</th>%s</tr>%s</table>"
         "<p class='small'>Claims: 1 SRISE keeps |u| &le; u<sub>sat</sub>; 2 RISE saturates when the "
         "disturbance acts; 3 SRISE error significantly smaller; 4 SRISE error shows no "
         "fluctuations under the disturbance, RISE's does; 5a the error decays; 5b Theorem 1's "
         "conditions hold.</p>%s</body></html>" %
-        (CSS, html.escape(os.path.abspath(root)), head, overview_rows, sections))
+        (CSS, html.escape(folder), contents, head, overview_rows, sections))
     tmp = out_path + ".tmp%d" % os.getpid()
     with open(tmp, "w") as f:
         f.write(page)
     os.replace(tmp, out_path)
-    print("wrote %s (%d scenarios)" % (out_path, len(runs)))
+    print("wrote %s (%d scenarios, %.2f MB)" % (out_path, len(runs), len(page) / 1e6))
 
 
 def main(argv):

@@ -65,7 +65,8 @@ def minmax_decimate(t, y, bins=1500):
     return np.array(tt), np.array(yy)
 
 
-def load_run(run_dir):
+def load_run(run_dir, with_series=True):
+    """(summary, {controller: columns of its CSV} (empty unless with_series), check or None)."""
     summary_path = os.path.join(run_dir, "summary.json")
     if not os.path.isfile(summary_path):
         die("%s: no summary.json (not a hyservo results folder)" % run_dir, 2)
@@ -73,7 +74,7 @@ def load_run(run_dir):
         summary = json.load(f)
     learn_schema(summary)
     series = {}
-    for name in summary.get("controllers", {}):
+    for name in summary.get("controllers", {}) if with_series else []:
         path = os.path.join(run_dir, name + ".csv")
         if os.path.isfile(path):
             series[name] = read_csv(path)

@@ -78,7 +78,9 @@ struct ControllerSpec {
   /// Listing order (smaller first); ties by name. The built-ins: SRISE 10, RISE 20, PID 30.
   int order = 1000;
   std::string color = "#555555";  ///< figure colour (report)
-  std::string line_style = ":";   ///< matplotlib dash: "-", "--", ":", "-."
+  /// Line style: "-", "--", ":", "-." or "-.." (dash-dot-dot). The built-ins use the Okabe-Ito
+  /// colours and styles chosen so that every pair differs in style or in greyscale luminance.
+  std::string line_style = ":";
 };
 
 /// A plant model: a name, its own fields beyond the shared [plant] parameters, and a factory.
