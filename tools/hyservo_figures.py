@@ -106,7 +106,7 @@ def plot_run(run_dir):
     for name in names:
         s = series[name]
         t, y = minmax_decimate(s["time_s"], s["x1_m"] * 1e3)
-        ax.plot(t, y, color=style(name)["color"], lw=1.0, ls="--",
+        ax.plot(t, y, color=style(name)["color"], lw=1.0, ls=style(name)["ls"],
                 label="$x_1$, " + style(name)["label"])
     finish_axes(ax, "position [mm]", "time [s]")
     ax.set_title(title + ": desired trajectory and positions reached")
