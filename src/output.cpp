@@ -261,6 +261,7 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
   const SimulationConfig& c = s.simulation;
   j["metric_windows"] = fields_json(c.windows, kMetricWindowFields);
   j["simulation"] = fields_json(c, kSimulationFields);
+  j["simulation"]["initial"] = fields_json(c.initial, kInitialStateFields);
   j["simulation"]["acceleration"] =
       c.acceleration == AccelerationMeasurement::true_state ? "true" : "from_pressure";
   json controllers = json::object();

@@ -222,6 +222,7 @@ std::vector<std::pair<std::string, std::string>> scenario_key_tables() {
   std::vector<std::pair<std::string, std::string>> out;
   out.emplace_back("plant", fields_markdown(plant_parameter_fields()));
   out.emplace_back("simulation", fields_markdown(field_infos(kSimulationFields)));
+  out.emplace_back("simulation.initial", fields_markdown(field_infos(kInitialStateFields)));
   out.emplace_back("sensors", fields_markdown(field_infos(kSensorFields)));
   out.emplace_back("metrics", fields_markdown(field_infos(kMetricWindowFields)));
   out.emplace_back("uncertainty", fields_markdown(field_infos(kUncertaintyFields)));

@@ -96,6 +96,18 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
         r.string("acceleration", std::string("true"), {"true", "from_pressure"});
     c.acceleration = acc == "true" ? AccelerationMeasurement::true_state
                                    : AccelerationMeasurement::from_pressure;
+    if (const toml::table* it = r.table("initial", false)) {
+      Reader ri(*it, "simulation.initial", file);
+      read_struct(ri, c.initial, kInitialStateFields, false);
+      const double span =
+          s.true_parameters.supply_pressure_Pa - s.true_parameters.return_pressure_Pa;
+      if (!(std::abs(c.initial.pL_Pa) < span)) {
+        ri.fail_at(ri.node("load_pressure_Pa")->source(), "load_pressure_Pa",
+                   " = " + fmt_number(c.initial.pL_Pa) + ": expected |P_L| < P_s - P_r = " +
+                       fmt_number(span) + " Pa (plant.supply_pressure_Pa - return_pressure_Pa)");
+      }
+      ri.finish();
+    }
     r.finish();
   }
 

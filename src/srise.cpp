@@ -81,6 +81,10 @@ ControllerSpec srise_spec() {
     return lambda_20(c.nominal, from_field_values<SriseGains>(v, kSriseGainFields)).lambda_min;
   };
   spec.design_margin_name = std::string("lambda_min of Lambda (20)");
+  spec.command_bound = [](const ControllerContext& c, GainValues v) -> std::optional<double> {
+    const SriseGains g = from_field_values<SriseGains>(v, kSriseGainFields);
+    return feedforward_bound(c.nominal, *c.trajectory, c.horizon_s, c.period_s, g.gamma1).u_bar_V;
+  };
   spec.summary = [](const ControllerContext& c, GainValues v) {
     const SriseGains g = from_field_values<SriseGains>(v, kSriseGainFields);
     const FeedforwardBound b =

@@ -85,11 +85,18 @@ TuneEvaluation evaluate_on(const std::vector<Member>& set, const Scenario& base,
   e.within_u_sat = e.max_abs_u_cmd_V <= base.simulation.u_sat_V;
   e.no_chattering = e.max_u_cmd_variation_V_per_s <= settings.max_variation_V_per_s;
   const ControllerSpec& spec = controller_spec(settings.controller);
-  if (spec.design_margin) {
+  if (spec.design_margin || spec.command_bound) {
     const Scenario x = with_gains(base, settings.controller, gains);
-    e.lambda_min =
-        spec.design_margin(controller_context(x), x.find_controller(settings.controller)->gains);
-    e.lambda_ok = !settings.require_lambda_pd || !e.lambda_min || *e.lambda_min > 0.0;
+    const ControllerContext context = controller_context(x);
+    const std::vector<double>& g = x.find_controller(settings.controller)->gains;
+    if (spec.design_margin) {
+      e.lambda_min = spec.design_margin(context, g);
+      e.lambda_ok = !settings.require_lambda_pd || !e.lambda_min || *e.lambda_min > 0.0;
+    }
+    if (spec.command_bound) {
+      e.command_bound_V = spec.command_bound(context, g);
+      e.bound_ok = !e.command_bound_V || *e.command_bound_V <= base.simulation.u_sat_V;
+    }
   }
   return e;
 }
@@ -209,8 +216,12 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   auto not_pd = [](const TuneEvaluation& e) {
     return e.lambda_min ? -std::asinh(*e.lambda_min) : -1.0;
   };
+  auto bound_over_u_sat = [u_sat](const TuneEvaluation& e) {
+    return e.command_bound_V ? (*e.command_bound_V - u_sat) / u_sat : -1.0;
+  };
   auto violation = [&](const TuneEvaluation& e) {
-    double v = std::max(0.0, over_u_sat(e)) + std::max(0.0, chattering(e));
+    double v = std::max(0.0, over_u_sat(e)) + std::max(0.0, chattering(e)) +
+               std::max(0.0, bound_over_u_sat(e));
     if (settings.require_lambda_pd) v += std::max(0.0, not_pd(e));
     if (!e.all_completed) v += 10.0;
     return v;
@@ -251,6 +262,7 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   Context no_chattering{
       &evaluate, [&](const TuneEvaluation& e) { return e.all_completed ? chattering(e) : 1.0; }};
   Context lambda_pd{&evaluate, not_pd};
+  Context bound_within_u_sat{&evaluate, bound_over_u_sat};
   Context completed{&evaluate,
                     [](const TuneEvaluation& e) { return e.all_completed ? -1.0 : 1.0; }};
   nlopt::opt opt(nlopt::LN_COBYLA, static_cast<unsigned>(n));
@@ -263,6 +275,7 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   if (spec.design_margin && settings.require_lambda_pd) {
     opt.add_inequality_constraint(callback, &lambda_pd, 1e-9);
   }
+  if (spec.command_bound) opt.add_inequality_constraint(callback, &bound_within_u_sat, 1e-9);
   opt.add_inequality_constraint(callback, &completed, 0.0);
   opt.set_maxeval(settings.max_evaluations);
   opt.set_xtol_abs(1e-3);

@@ -19,6 +19,8 @@ nlohmann::json evaluation_json(const TuneEvaluation& e) {
               {"within_u_sat", e.within_u_sat},
               {"no_chattering", e.no_chattering},
               {"lambda_ok", e.lambda_ok},
+              {"command_bound_V", e.command_bound_V ? json(*e.command_bound_V) : json(nullptr)},
+              {"bound_ok", e.bound_ok},
               {"feasible", e.feasible()}};
 }
 }  // namespace
@@ -80,6 +82,9 @@ std::string tune_table(const Scenario& s, const TuneSettings& settings, const Tu
        a.max_u_cmd_variation_V_per_s);
   if (b.lambda_min && a.lambda_min) {
     line("%-16s %14.6g %14.6g\n", "lambda_min", *b.lambda_min, *a.lambda_min);
+  }
+  if (b.command_bound_V && a.command_bound_V) {
+    line("%-16s %14.6g %14.6g\n", "bound (13) V", *b.command_bound_V, *a.command_bound_V);
   }
   line("%-16s %14s %14s\n", "feasible", b.feasible() ? "yes" : "no", a.feasible() ? "yes" : "no");
   return table;

@@ -105,3 +105,30 @@ TEST(Tune, SriseEvaluationCarriesLambdaMin) {
   t.require_lambda_pd = false;
   EXPECT_TRUE(evaluate_gains(s, t, tunable_gains(s, "srise")).lambda_ok);
 }
+
+// SRISE's bound (13) is what SRISE is: the tuner holds ū <= u_sat as a hard constraint, so a
+// start with γ1 = u_sat (ū = u_sat + the feedforward's suprema) is infeasible and the result
+// brings γ1 down until the bound holds.
+TEST(Tune, SriseKeepsTheBound13WithinUSat) {
+  Scenario s = short_case1(2.0);
+  set_gain_as_written(s, "srise", "gamma1", s.simulation.u_sat_V);
+  TuneSettings t;
+  t.controller = "srise";
+  t.require_lambda_pd = false;
+  t.max_evaluations = 60;
+  const TuneEvaluation start = evaluate_gains(s, t, tunable_gains(s, "srise"));
+  ASSERT_TRUE(start.command_bound_V);
+  EXPECT_GT(*start.command_bound_V, s.simulation.u_sat_V);
+  EXPECT_FALSE(start.bound_ok);
+  EXPECT_FALSE(start.feasible());
+  EXPECT_LE(start.max_abs_u_cmd_V, s.simulation.u_sat_V);  // the runs alone would have passed
+  const TuneResult r = tune(s, t);
+  ASSERT_TRUE(r.found_feasible) << r.stop_reason;
+  ASSERT_TRUE(r.after_evaluation.command_bound_V);
+  EXPECT_LE(*r.after_evaluation.command_bound_V, s.simulation.u_sat_V);
+  const Scenario tuned = with_gains(s, "srise", r.after);
+  const FeedforwardBound b =
+      feedforward_bound(nominal_theta(tuned), tuned.trajectory, tuned.simulation.horizon_s,
+                        tuned.simulation.period_s, srise_gains(tuned)->gamma1);
+  EXPECT_LE(b.u_bar_V, tuned.simulation.u_sat_V);
+}

@@ -73,6 +73,10 @@ struct ControllerSpec {
   /// tuner keeps it positive when asked to.
   std::function<std::optional<double>(const ControllerContext&, GainValues)> design_margin;
   std::string design_margin_name;  ///< what design_margin is, e.g. "lambda_min_20"
+  /// Optional: the bound on |u_cmd| the design guarantees (SRISE: ū of (13)). The tuner holds
+  /// it <= u_sat as a hard constraint: a controller that bounds its command by design keeps the
+  /// bound on every plant, not only on the ones it was tuned on.
+  std::function<std::optional<double>(const ControllerContext&, GainValues)> command_bound;
   /// Optional: more of the controller's own facts for summary.json (SRISE: the bound (13)).
   std::function<nlohmann::json(const ControllerContext&, GainValues)> summary;
   /// Listing order (smaller first); ties by name. The built-ins: SRISE 10, RISE 20, PID 30.

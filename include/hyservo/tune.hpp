@@ -54,13 +54,15 @@ struct TuneEvaluation {
   double mean_rms_error_mm = 0.0;
   double max_abs_u_cmd_V = 0.0;  ///< max over the set
   double max_u_cmd_variation_V_per_s = 0.0;
-  std::optional<double> lambda_min;  ///< SRISE: λ_min(Λ) of (20), nominal θ
+  std::optional<double> lambda_min;       ///< SRISE: λ_min(Λ) of (20), nominal θ
+  std::optional<double> command_bound_V;  ///< SRISE: ū of (13), held <= u_sat
   bool all_completed = true;
   bool within_u_sat = false;
   bool no_chattering = false;
   bool lambda_ok = true;  ///< true when not required
+  bool bound_ok = true;   ///< the design's command bound (if any) is within u_sat
   bool feasible() const noexcept {
-    return all_completed && within_u_sat && no_chattering && lambda_ok;
+    return all_completed && within_u_sat && no_chattering && lambda_ok && bound_ok;
   }
 };
 
