@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "hyservo/bound.hpp"
 #include "hyservo/hyservo.hpp"
@@ -17,6 +19,17 @@ namespace {
 
 Scenario shipped(const std::string& name) {
   return load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/" + name + ".toml");
+}
+
+// consistent-case1.toml with the first `from` replaced by `to`.
+std::string test_scenario_with(const std::string& from, const std::string& to) {
+  std::ifstream in(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  std::string text = buf.str();
+  const auto at = text.find("\n" + from + "\n");
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at + 1, from.size(), to);
 }
 
 SimulationResult run(const Scenario& s, const std::string& controller, SimulationConfig cfg) {
@@ -123,9 +136,10 @@ TEST(Simulator, MetricsAgreeWithTheSeries) {
   const auto& u = r.series.signal("u_cmd_V");
   double mx = 0, sq = 0, fin = 0, dist = 0, before = 0, umax = 0;
   long sat = 0, sat_during = 0, during = 0, sat_before = 0;
-  double first = -1;
+  double first = -1, last = -1, outside = -1;
   for (std::size_t k = 0; k < t.size(); ++k) {
     mx = std::max(mx, std::fabs(z[k]));
+    if (std::fabs(z[k]) > 1e-4) outside = t[k];  // [metrics] error_band_m's default
     sq += z[k] * z[k];
     if (t[k] >= 15.0) fin = std::max(fin, std::fabs(z[k]));
     if (t[k] >= 10.0 && t[k] <= 12.5) dist = std::max(dist, std::fabs(z[k]));
@@ -134,6 +148,7 @@ TEST(Simulator, MetricsAgreeWithTheSeries) {
     if (std::fabs(u[k]) > 0.8) {
       ++sat;
       if (first < 0) first = t[k];
+      last = t[k];
       if (t[k] < 10.0) ++sat_before;
       if (t[k] >= 10.0 && t[k] <= 12.5) ++sat_during;
     }
@@ -153,6 +168,9 @@ TEST(Simulator, MetricsAgreeWithTheSeries) {
                    static_cast<double>(sat_before) / 50000);
   ASSERT_TRUE(m.first_saturation_s.has_value());
   EXPECT_DOUBLE_EQ(*m.first_saturation_s, first);
+  ASSERT_TRUE(m.last_saturation_s && m.last_outside_band_s);
+  EXPECT_DOUBLE_EQ(*m.last_saturation_s, last);
+  EXPECT_DOUBLE_EQ(*m.last_outside_band_s, outside);
   // The applied input is the clipped command.
   const auto& ua = r.series.signal("u_V");
   for (std::size_t k = 0; k < t.size(); ++k) ASSERT_EQ(ua[k], std::clamp(u[k], -0.8, 0.8));
@@ -355,4 +373,32 @@ TEST(Simulator, ClosedLoopPeriodAllocatesNothing) {
     if (const auto* ori = plant.as<OrificeValvePlant>()) check(*ori);
     EXPECT_TRUE(plant.as<LinearValvePlant>() || plant.as<OrificeValvePlant>());
   }
+}
+
+// [simulation.initial]: a plant that starts 5 mm off the reference; the PID brings the error
+// into the band, and last_outside_band_s says when it did for good.
+TEST(Simulator, InitialPositionErrorAndRecoveryTime) {
+  const Scenario s =
+      parse_scenario(test_scenario_with("[simulation]",
+                                        "[simulation.initial]\nposition_m = 0.005\n\n[simulation]"),
+                     "initial");
+  EXPECT_EQ(s.simulation.initial.y_m, 0.005);
+  const SimulationResult r = run(s, "pid", s.simulation);
+  const auto& t = r.series.signal("time_s");
+  const auto& z = r.series.signal("z1_m");
+  EXPECT_DOUBLE_EQ(z.front(), 0.005);
+  ASSERT_TRUE(r.metrics.last_outside_band_s);
+  const double settled = *r.metrics.last_outside_band_s;
+  EXPECT_GT(settled, 0.0);
+  EXPECT_LT(settled, 1.0);
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] > settled && t[k] < 10.0) {
+      ASSERT_LE(std::fabs(z[k]), 1e-4) << "t = " << t[k];
+    }
+  }
+  EXPECT_THROW(parse_scenario(test_scenario_with("[simulation]",
+                                                 "[simulation.initial]\nload_pressure_Pa = 3e7\n\n"
+                                                 "[simulation]"),
+                              "bad"),
+               ScenarioError);
 }

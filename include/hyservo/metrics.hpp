@@ -20,6 +20,7 @@ namespace hyservo {
 struct MetricWindows {
   double final_window_s = 5.0;      ///< max_abs_error_final_m: the last this many seconds
   double disturbance_tail_s = 0.5;  ///< the disturbance window is extended by this after its end
+  double error_band_m = 1e-4;       ///< last_outside_band_s: the band |z1| <= this
 };
 
 /// [metrics]: every key optional.
@@ -29,7 +30,10 @@ inline constexpr Field<MetricWindows> kMetricWindowFields[] = {
      &MetricWindows::final_window_s},
     {{"disturbance_tail_s", "s", Range::non_negative(), 0.5,
       "time after the disturbance window's end still counted as 'during' it"},
-     &MetricWindows::disturbance_tail_s}};
+     &MetricWindows::disturbance_tail_s},
+    {{"error_band_m", "m", Range::positive(), 1e-4,
+      "the band |z1| <= error_band_m of last_outside_band_s (recovery after a transient)"},
+     &MetricWindows::error_band_m}};
 
 /// Metrics over every controller period (not only the stored ones). Error z1 = x1 − x1d.
 struct Metrics {
@@ -52,6 +56,9 @@ struct Metrics {
   std::optional<double> saturated_fraction_disturbance;
   std::optional<double> saturated_fraction_before_disturbance;
   std::optional<double> first_saturation_s;
+  std::optional<double> last_saturation_s;  ///< the end of the last saturated phase
+  /// the last period with |z1| > [metrics] error_band_m: the error stays in the band after it
+  std::optional<double> last_outside_band_s;
   long periods = 0;  ///< controller periods evaluated
 };
 
@@ -99,6 +106,13 @@ inline constexpr MetricInfo kMetrics[] = {
     {"first_saturation_s", "s", "first saturation",
      "time of the first period whose command exceeds the limit (null if none)", 1.0, "s", false,
      &Metrics::first_saturation_s},
+    {"last_saturation_s", "s", "last saturation",
+     "time of the last period whose command exceeds the limit (null if none)", 1.0, "s", false,
+     &Metrics::last_saturation_s},
+    {"last_outside_band_s", "s", "last |z1| beyond the band",
+     "time of the last period with |z1| > [metrics] error_band_m (null if none): from the next "
+     "period on the error stays in the band",
+     1.0, "s", false, &Metrics::last_outside_band_s},
     {"periods", "", "controller periods", "controller periods evaluated", 1.0, "", false,
      &Metrics::periods}};
 

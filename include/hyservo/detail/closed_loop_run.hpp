@@ -32,6 +32,7 @@ class MetricsAccumulator {
                      std::optional<std::pair<double, double>> w)
       : final_from_s_(horizon_s - windows.final_window_s),
         tail_s_(windows.disturbance_tail_s),
+        band_m_(windows.error_band_m),
         u_sat_V_(u_sat_V),
         window_(w) {
     if (window_) {
@@ -42,6 +43,7 @@ class MetricsAccumulator {
   void add(double t, double z1, double u_cmd, double u) noexcept {
     const double e = std::fabs(z1);
     m_.max_abs_error_m = std::max(m_.max_abs_error_m, e);
+    if (e > band_m_) m_.last_outside_band_s = t;
     sum_sq_ += z1 * z1;
     if (t >= final_from_s_) m_.max_abs_error_final_m = std::max(m_.max_abs_error_final_m, e);
     if (window_ && t >= window_->first && t <= window_->second + tail_s_) {
@@ -59,6 +61,7 @@ class MetricsAccumulator {
     if (saturated) {
       ++saturated_;
       if (!m_.first_saturation_s) m_.first_saturation_s = t;
+      m_.last_saturation_s = t;
     }
     if (window_) {
       if (t < window_->first) {
@@ -91,6 +94,7 @@ class MetricsAccumulator {
  private:
   double final_from_s_;
   double tail_s_;
+  double band_m_;
   double u_sat_V_;
   std::optional<std::pair<double, double>> window_;
   Metrics m_;
