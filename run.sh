@@ -12,7 +12,8 @@ ensure_packages "${HYSERVO_PACKAGES[@]}"
 build_preset release
 
 bin=build/release/hyservo
-scenarios=(paper-case1 paper-case2 consistent-case1 consistent-case2 consistent-case1-orifice)
+scenarios=(paper-case1 paper-case2 consistent-case1 consistent-case2 consistent-case1-orifice
+           saturation-initial-error saturation-low-usat)
 status=0
 for s in "${scenarios[@]}"; do
   echo "== hyservo run scenarios/$s.toml --out results/$s"
@@ -22,6 +23,8 @@ for s in "${scenarios[@]}"; do
 done
 echo "== robustness: Monte Carlo over Omega_theta with sensor noise, tuned gains (docs/robustness.md)"
 scripts/robustness-study.sh "$bin" results/robustness || status=$?
+echo "== saturation: a sweep of the initial error on the saturation scenarios (docs/saturation.md)"
+scripts/saturation-study.sh "$bin" results/saturation || status=$?
 echo "== every controller on every scenario and study (results/controllers.md, docs/controllers.md)"
 python3 tools/hyservo_compare.py results --markdown results/controllers.md --json results/controllers.json
 echo "== hyservo plot; hyservo report"

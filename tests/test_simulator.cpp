@@ -402,3 +402,28 @@ TEST(Simulator, InitialPositionErrorAndRecoveryTime) {
                               "bad"),
                ScenarioError);
 }
+
+// The shipped saturation scenarios do what docs/saturation.md says: SRISE's bound (13) holds and
+// its command stays inside u_sat, every controller that does not bound its command by design
+// goes beyond it, and every run completes.
+TEST(Simulator, SaturationScenariosSaturateEveryDesignButSrise) {
+  for (const char* name : {"saturation-initial-error", "saturation-low-usat"}) {
+    const Scenario s = shipped(name);
+    EXPECT_FALSE(s.reproduces_paper) << name;
+    const FeedforwardBound b =
+        feedforward_bound(nominal_theta(s), s.trajectory, s.simulation.horizon_s,
+                          s.simulation.period_s, srise_gains(s)->gamma1);
+    EXPECT_LE(b.u_bar_V, s.simulation.u_sat_V) << name;
+    SimulationConfig cfg = s.simulation;
+    cfg.record = false;
+    for (const std::string& c : s.controllers) {
+      const SimulationResult r = run(s, c, cfg);
+      EXPECT_TRUE(r.completed) << name << " " << c << ": " << r.failure;
+      if (c == "srise") {
+        EXPECT_LE(r.metrics.max_abs_u_cmd_V, s.simulation.u_sat_V) << name;
+      } else {
+        EXPECT_GT(r.metrics.max_abs_u_cmd_V, s.simulation.u_sat_V) << name << " " << c;
+      }
+    }
+  }
+}
