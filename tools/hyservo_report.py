@@ -50,7 +50,7 @@ def verdict_cell(v):
 # Embedded figures are the PNGs scaled to this width and reduced to a palette of this many colours
 # (line plots need few), so that the page stays small; the full-size PNG, SVG and PDF stay in the
 # run's figures/ folder.
-EMBED_WIDTH_PX = 900
+EMBED_WIDTH_PX = 840
 EMBED_COLOURS = 32
 
 
