@@ -344,7 +344,11 @@ json theory_json(const TheoryReport& r) {
                                  {"used_fraction", r.identity->used_fraction},
                                  {"initial_position_error_m", r.identity->initial_position_error_m},
                                  {"applicable", r.identity->applicable},
-                                 {"converges", r.identity->converges}};
+                                 // No verdict where the check does not apply (a reader would
+                                 // take "converges": true for a pass).
+                                 {"converges", r.identity->applicable
+                                                   ? nlohmann::json(r.identity->converges)
+                                                   : nlohmann::json(nullptr)}};
   }
   if (r.search) {
     const auto& g = *r.search;

@@ -90,6 +90,13 @@ expect_exit 0 "check --json" "$bin" check "$src/scenarios/consistent-case1.toml"
 check "check JSON has lambda_min" grep -q '"lambda_min"' "$tmp/out"
 check "check JSON has the identity" grep -q '"lyapunov_identity_22"' "$tmp/out"
 check "check: (13) holds for consistent Case 1" grep -q '"holds": true' "$tmp/out"
+check "check: the identity converges where it applies" /usr/bin/python3 -c "
+import json, sys; d = json.load(open('$tmp/out'))['lyapunov_identity_22']
+sys.exit(0 if d['applicable'] and d['converges'] is True else 1)"
+expect_exit 0 "check --json of the printed Case 1" "$bin" check "$src/scenarios/paper-case1.toml" --json
+check "check: no convergence verdict where the identity does not apply" /usr/bin/python3 -c "
+import json, sys; d = json.load(open('$tmp/out'))['lyapunov_identity_22']
+sys.exit(0 if not d['applicable'] and d['converges'] is None else 1)"
 expect_exit 2 "check of a bad scenario" "$bin" check "$tmp/nope.toml"
 
 expect_exit 0 "run --no-series" "$bin" run --no-series --out "$tmp/noseries"
