@@ -339,16 +339,16 @@ json theory_json(const TheoryReport& r) {
                               {"run_completed", be.run_completed}};
   }
   if (r.identity) {
-    j["lyapunov_identity_22"] = {{"periods_s", r.identity->periods_s},
-                                 {"relative_residual", r.identity->relative_residual},
-                                 {"used_fraction", r.identity->used_fraction},
-                                 {"initial_position_error_m", r.identity->initial_position_error_m},
-                                 {"applicable", r.identity->applicable},
-                                 // No verdict where the check does not apply (a reader would
-                                 // take "converges": true for a pass).
-                                 {"converges", r.identity->applicable
-                                                   ? nlohmann::json(r.identity->converges)
-                                                   : nlohmann::json(nullptr)}};
+    j["lyapunov_identity_22"] = {
+        {"periods_s", r.identity->periods_s},
+        {"relative_residual", r.identity->relative_residual},
+        {"used_fraction", r.identity->used_fraction},
+        {"initial_position_error_m", r.identity->initial_position_error_m},
+        {"applicable", r.identity->applicable},
+        // No verdict where the check does not apply (a reader would
+        // take "converges": true for a pass).
+        {"converges",
+         r.identity->applicable ? nlohmann::json(r.identity->converges) : nlohmann::json(nullptr)}};
   }
   if (r.search) {
     const auto& g = *r.search;

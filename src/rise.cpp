@@ -75,7 +75,7 @@ ControllerSpec rise_spec() {
   };
   spec.order = 20;
   spec.color = std::string("#D55E00");  // Okabe-Ito vermillion
-  spec.line_style = "--";  // dashed: SRISE shows through where they coincide
+  spec.line_style = "--";               // dashed: SRISE shows through where they coincide
   return spec;
 }
 
