@@ -102,9 +102,13 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
       const double span =
           s.true_parameters.supply_pressure_Pa - s.true_parameters.return_pressure_Pa;
       if (!(std::abs(c.initial.pL_Pa) < span)) {
-        ri.fail_at(ri.node("load_pressure_Pa")->source(), "load_pressure_Pa",
-                   " = " + fmt_number(c.initial.pL_Pa) + ": expected |P_L| < P_s - P_r = " +
-                       fmt_number(span) + " Pa (plant.supply_pressure_Pa - return_pressure_Pa)");
+        const std::string what = " = " + fmt_number(c.initial.pL_Pa) +
+                                 ": expected |P_L| < P_s - P_r = " + fmt_number(span) +
+                                 " Pa (plant.supply_pressure_Pa - return_pressure_Pa)";
+        if (const toml::node* n = ri.node("load_pressure_Pa")) {
+          ri.fail_at(n->source(), "load_pressure_Pa", what);
+        }
+        ri.fail_table(": load_pressure_Pa" + what);
       }
       ri.finish();
     }
