@@ -79,11 +79,18 @@ ScenarioRun run_scenario(const Scenario& s, const RunSettings& settings,
                      mat_summary(s, run.results.back()));
     }
   }
-  // The paper's claims are judged only where the scenario says it reproduces the paper.
-  if (s.reproduces_paper) {
+  // The paper's claims are judged only where the scenario says it reproduces the paper, or
+  // names the claims to judge.
+  if (s.reproduces_paper || !s.judged_claims.empty()) {
     std::optional<TheoryReport> theory;
     if (srise_gains(s)) theory = check_theory(s, /*with_identity=*/false);
     run.claims = evaluate_claims(s, run.results, theory);
+    if (!s.judged_claims.empty()) {
+      std::erase_if(run.claims, [&](const ClaimVerdict& c) {
+        return std::find(s.judged_claims.begin(), s.judged_claims.end(), c.id) ==
+               s.judged_claims.end();
+      });
+    }
   }
   write_summary(dir / "summary.json", s, run.results, run.claims);
   return run;

@@ -22,6 +22,7 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
   s.name = top.string("name", std::nullopt);
   s.description = top.string("description", std::string());
   s.reproduces_paper = top.boolean("reproduces_paper", false);
+  s.judged_claims = top.strings("judged_claims", {"1", "2", "3", "4", "5a", "5b"});
 
   // [plant]
   const toml::table* plant_t = top.table("plant", true);

@@ -185,6 +185,27 @@ class Reader {
     return *v;
   }
 
+  /// An array of strings, each one of `allowed`, without repeats; empty when the key is absent.
+  std::vector<std::string> strings(std::string_view key, const std::vector<std::string>& allowed) {
+    const toml::node* n = node(key);
+    if (!n) return {};
+    const toml::array* a = n->as_array();
+    std::string list;
+    for (const auto& s : allowed) list += (list.empty() ? "" : ", ") + ("\"" + s + "\"");
+    if (!a) fail_at(n->source(), key, " = " + describe(*n) + ": expected an array of " + list);
+    std::vector<std::string> out;
+    for (const toml::node& e : *a) {
+      const auto v = e.value_exact<std::string>();
+      if (!v || std::find(allowed.begin(), allowed.end(), *v) == allowed.end() ||
+          std::find(out.begin(), out.end(), *v) != out.end()) {
+        fail_at(e.source(), key,
+                ": element " + describe(e) + ": expected each of " + list + " at most once");
+      }
+      out.push_back(*v);
+    }
+    return out;
+  }
+
   const toml::table* table(std::string_view key, bool required) {
     const toml::node* n = node(key);
     if (!n) {

@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -425,5 +428,29 @@ TEST(Simulator, SaturationScenariosSaturateEveryDesignButSrise) {
         EXPECT_GT(r.metrics.max_abs_u_cmd_V, s.simulation.u_sat_V) << name << " " << c;
       }
     }
+  }
+}
+
+// judged_claims: the saturation scenarios judge the paper's claims 1 and 2, and only those; an
+// unknown claim id is bad input with the key named.
+TEST(Simulator, SaturationScenariosJudgeClaimsOneAndTwo) {
+  const Scenario s = shipped("saturation-initial-error");
+  EXPECT_EQ(s.judged_claims, (std::vector<std::string>{"1", "2"}));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("hyservo-claims-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  RunSettings settings;
+  settings.series = false;
+  const ScenarioRun r = run_scenario(s, settings, dir);
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(r.claims.size(), 2u);
+  EXPECT_EQ(r.claims[0].id, "1");
+  EXPECT_EQ(r.claims[1].id, "2");
+  EXPECT_EQ(r.claims[0].verdict, Verdict::holds);  // SRISE stays inside u_sat
+  try {
+    parse_scenario(test_scenario_with("[plant]", "judged_claims = [\"7\"]\n\n[plant]"), "bad");
+    ADD_FAILURE() << "judged_claims = [\"7\"] accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("judged_claims"), std::string::npos) << e.what();
   }
 }

@@ -105,6 +105,10 @@ struct Scenario {
   /// Whether the scenario reproduces the paper (its Case 1 or Case 2, as printed or in the
   /// consistent reading): only then are the paper's claims judged on its run (claims.hpp).
   bool reproduces_paper = false;
+  /// `judged_claims`: the claims judged on its run ("1" … "5b"); empty: all of them when
+  /// reproduces_paper, none otherwise. Set, it judges those claims on any scenario (the
+  /// saturation scenarios judge claims 1 and 2).
+  std::vector<std::string> judged_claims;
   std::string source;  ///< file the scenario came from (or "<built-in>")
   std::string plant_model = "linear";
   PlantParameters true_parameters;
