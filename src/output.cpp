@@ -228,6 +228,24 @@ void write_csv(const std::filesystem::path& path, const TimeSeries& series) {
   write_file_atomically(path, to_csv(series));
 }
 
+json controller_summary_json(const Scenario& s, const SimulationResult& r) {
+  json cj;
+  if (const ControllerSetup* setup = s.find_controller(r.controller)) {
+    const ControllerSpec& spec = controller_spec(r.controller);
+    json gains = json::object();
+    for (std::size_t i = 0; i < spec.fields.size(); ++i) {
+      gains[std::string(spec.fields[i].name)] = setup->gains[i];
+    }
+    cj["gains"] = gains;
+    if (spec.summary) cj.merge_patch(spec.summary(controller_context(s), setup->gains));
+  }
+  cj["substeps"] = r.substeps;
+  cj["completed"] = r.completed;
+  cj["failure"] = r.completed ? json(nullptr) : json(r.failure);
+  cj.update(metrics_json(r.metrics));
+  return cj;
+}
+
 json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
                   const std::vector<ClaimVerdict>& claims) {
   json j;
@@ -265,23 +283,7 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
   j["simulation"]["acceleration"] =
       c.acceleration == AccelerationMeasurement::true_state ? "true" : "from_pressure";
   json controllers = json::object();
-  for (const SimulationResult& r : runs) {
-    json cj;
-    if (const ControllerSetup* setup = s.find_controller(r.controller)) {
-      const ControllerSpec& spec = controller_spec(r.controller);
-      json gains = json::object();
-      for (std::size_t i = 0; i < spec.fields.size(); ++i) {
-        gains[std::string(spec.fields[i].name)] = setup->gains[i];
-      }
-      cj["gains"] = gains;
-      if (spec.summary) cj.merge_patch(spec.summary(controller_context(s), setup->gains));
-    }
-    cj["substeps"] = r.substeps;
-    cj["completed"] = r.completed;
-    cj["failure"] = r.completed ? json(nullptr) : json(r.failure);
-    cj.update(metrics_json(r.metrics));
-    controllers[r.controller] = cj;
-  }
+  for (const SimulationResult& r : runs) controllers[r.controller] = controller_summary_json(s, r);
   j["controllers"] = controllers;
   // What the numbers are: the report reads labels, units and styles from here.
   std::vector<std::string> names;

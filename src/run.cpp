@@ -23,7 +23,7 @@ namespace {
 
 // One controller's entry of summary.json, with the scenario's name: the .mat file's `summary`.
 nlohmann::json mat_summary(const Scenario& s, const SimulationResult& r) {
-  nlohmann::json j = summary_json(s, {r})["controllers"][r.controller];
+  nlohmann::json j = controller_summary_json(s, r);
   j["scenario"] = s.name;
   j["controller"] = r.controller;
   return j;

@@ -17,6 +17,7 @@ set(HYSERVO_TESTS
     test_disturbance
     test_controller
     test_simulator
+    test_saturation
     test_scenario
     test_reference_traces
     test_theory

@@ -30,6 +30,9 @@ std::string to_csv(const TimeSeries& series);
 /// θ of each), the valve sizing and gain scale if any, the simulation settings, and under
 /// `controllers.<name>` the gains and metrics of each run.
 /// `claims`, when given, go under `claims` as {number, claim, criterion, verdict, evidence}.
+/// One run's entry under summary.json's `controllers`: gains as run, the controller's own facts,
+/// substeps, completion and metrics.
+nlohmann::json controller_summary_json(const Scenario& scenario, const SimulationResult& run);
 nlohmann::json summary_json(const Scenario& scenario, const std::vector<SimulationResult>& runs,
                             const std::vector<ClaimVerdict>& claims = {});
 void write_summary(const std::filesystem::path& path, const Scenario& scenario,
