@@ -352,6 +352,18 @@ json theory_json(const TheoryReport& r) {
         {"converges",
          r.identity->applicable ? nlohmann::json(r.identity->converges) : nlohmann::json(nullptr)}};
   }
+  if (r.bounds) {
+    const auto& lb = *r.bounds;
+    j["lambda_20_bounds"] = {{"g_is", "gamma1 * kr1"},
+                             {"g_lower_15_minor", lb.g_lower},
+                             {"g_upper_34_45_minors", lb.upper_applies ? nlohmann::json(lb.g_upper)
+                                                                       : nlohmann::json(nullptr)},
+                             {"a", lb.a},
+                             {"b", lb.b},
+                             {"q", lb.q},
+                             {"upper_applies", lb.upper_applies},
+                             {"no_positive_definite_gains", lb.no_positive_definite}};
+  }
   if (r.search) {
     const auto& g = *r.search;
     j["lambda_search"] = {{"found_positive_definite", g.found},

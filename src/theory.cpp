@@ -261,6 +261,24 @@ IdentityCheck check_lyapunov_identity(const Scenario& s, Coefficients which, dou
   return out;
 }
 
+LambdaBounds lambda_20_bounds(const Theta& n, double k1, double k2, double k3) noexcept {
+  const double t1 = n.theta1, t2 = n.theta2, t3 = n.theta3;
+  LambdaBounds out;
+  const double c4 = t3 * k1 * k1 * k1 - t1 * k1 * k1 * k1 * k1 - t2 * k1 * k1;
+  out.g_lower = c4 * c4 / (4.0 * k1 * t1) + (k1 + k2 + k3) - t3 / t1;
+  out.b = t1 * (k1 + k2) - t3;
+  out.a = t1 * (k1 * k2 + k1 * k1 + k2 * k2) + t2 - t3 * (k1 + k2);
+  out.q = out.b < 0.0 ? 2 : 1;
+  out.upper_applies = out.a >= 0.0;
+  if (out.upper_applies) {
+    const double q2 = static_cast<double>(out.q * out.q);
+    out.g_upper = std::max({t3 / t1, std::sqrt(8.0 * k3 * std::max(0.0, -out.b) / t1),
+                            std::pow(512.0 * q2 * k3 * k3 * k3 / t1, 0.2)});
+  }
+  out.no_positive_definite = out.upper_applies && out.g_lower >= out.g_upper;
+  return out;
+}
+
 GainSearch search_positive_definite_lambda(const Theta& nominal, const SriseGains& base,
                                            const std::vector<double>& gamma1_candidates,
                                            int points_per_decade) {
@@ -321,6 +339,7 @@ TheoryReport check_theory(const Scenario& s, bool with_identity) {
     r.lambda = lambda_20(*r.coefficients, *g);
     r.beta = check_beta_condition(s);
     if (with_identity) r.identity = check_lyapunov_identity(s);
+    r.bounds = lambda_20_bounds(r.theta_nominal, g->k1, g->k2, g->k3);
     r.search = search_positive_definite_lambda(s);
     r.theorem1_conditions_hold = r.lambda->positive_definite && r.beta->holds;
   }

@@ -68,16 +68,30 @@ std::string theory_text(const TheoryReport& r) {
                                    : ": DOES NOT converge\n");
     }
   }
+  if (r.bounds) {
+    const auto& lb = *r.bounds;
+    line("6. Lambda (20) needs g = gamma1*kr1 > %.4g (minor (1,5))", lb.g_lower);
+    if (!lb.upper_applies) {
+      os << "; no upper cap proven (a < 0): undecided analytically\n";
+    } else {
+      line(" and g < %.4g (minors (3,4), (4,5)): %s\n", lb.g_upper,
+           lb.no_positive_definite
+               ? "NO gamma1, kr1, kr2 > 0 makes Lambda positive definite for this k1,k2,k3"
+               : "the interval is open (necessary only: the search decides)");
+    }
+  }
   if (r.search) {
     const auto& g = *r.search;
     if (g.found) {
       line(
-          "6. Lambda positive definite for this k1,k2,k3: e.g. kr1 = %.4g, kr2 = %.4g, gamma1 = "
+          "   search: Lambda positive definite for this k1,k2,k3: e.g. kr1 = %.4g, kr2 = %.4g, "
+          "gamma1 = "
           "%.4g (lambda_min %.4g)\n",
           g.kr1, g.kr2, g.gamma1, g.lambda_min);
     } else {
       line(
-          "6. no kr1 in [%.0e, %.0e], kr2 in [%.0e, %.0e], gamma1 within (13) makes Lambda "
+          "   search (cross-check): no kr1 in [%.0e, %.0e], kr2 in [%.0e, %.0e], gamma1 within "
+          "(13) makes Lambda "
           "positive definite for this k1,k2,k3 (best lambda_min %.4g at kr1 = %.4g, kr2 = %.4g)\n",
           g.kr1_min, g.kr1_max, g.kr2_min, g.kr2_max, g.lambda_min, g.kr1, g.kr2);
     }

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 #include "hyservo/hyservo.hpp"
 #include "hyservo/scenario.hpp"
@@ -159,6 +160,72 @@ TEST(GainSearch, FindsPositiveDefiniteWhereOneExistsAndReportsNoneOtherwise) {
   const GainSearch none = search_positive_definite_lambda(shipped("consistent-case1"), 2);
   EXPECT_FALSE(none.found);
   EXPECT_LT(none.lambda_min, 0.0);
+}
+
+// The analytic bounds of docs/theory.md §4 on g = γ1 kr1, with the paper's k1, k2, k3 = 50,
+// 100, 50.
+TEST(LambdaBounds, PaperGainsAdmitNoPositiveDefiniteLambdaOnEitherPlant) {
+  for (const auto& [name, lower, upper] :
+       {std::tuple{"paper-case1", 2.4e15, 450.0}, std::tuple{"consistent-case1", 4.8e10, 690.0}}) {
+    const Scenario s = shipped(name);
+    const SriseGains g = *srise_gains(s);
+    const LambdaBounds b = lambda_20_bounds(nominal_theta(s), g.k1, g.k2, g.k3);
+    EXPECT_TRUE(b.upper_applies) << name;
+    EXPECT_NEAR(b.g_lower / lower, 1.0, 0.05) << name;
+    EXPECT_NEAR(b.g_upper / upper, 1.0, 0.01) << name;
+    EXPECT_EQ(b.q, 2) << name;  // b < 0 on both plants
+    EXPECT_TRUE(b.no_positive_definite) << name;
+    // The search is the cross-check: it finds nothing either.
+    EXPECT_FALSE(check_theory(s, false).search->found) << name;
+  }
+}
+
+// The bounds are necessary conditions: no (g, kr2) outside (g_lower, g_upper) makes Λ positive
+// definite, and where Λ is positive definite g lies inside. Plants with an open interval.
+TEST(LambdaBounds, NoPositiveDefinitePointOutsideTheInterval) {
+  struct Case {
+    Theta theta;
+    double k;
+  };
+  for (const Case& c : {Case{{1e-6, 0.1, 0.01}, 1.0}, Case{{1e-3, 0.01, 0.001}, 1.0},
+                        Case{{0.01, 0.01, 0.0}, 2.0}, Case{{1e-3, 0.01, 0.001}, 5.0}}) {
+    const LambdaBounds b = lambda_20_bounds(c.theta, c.k, c.k, c.k);
+    ASSERT_TRUE(b.upper_applies);
+    SriseGains g;
+    g.k1 = g.k2 = g.k3 = c.k;
+    g.gamma1 = 1.0;
+    int pd = 0, outside = 0;
+    for (int i = 0; i <= 100; ++i) {
+      g.kr1 = std::pow(10.0, -4.0 + 0.1 * i);  // g = kr1 from 1e-4 to 1e6
+      for (int j = 0; j <= 120; ++j) {
+        g.kr2 = std::pow(10.0, -4.0 + 0.1 * j);
+        const bool is_pd = lambda_20(c.theta, g).positive_definite;
+        const bool inside = g.kr1 > b.g_lower && g.kr1 < b.g_upper;
+        pd += is_pd;
+        if (!inside) {
+          ++outside;
+          EXPECT_FALSE(is_pd) << "g " << g.kr1 << " kr2 " << g.kr2 << " outside (" << b.g_lower
+                              << ", " << b.g_upper << ")";
+        }
+      }
+    }
+    EXPECT_GT(outside, 1000);
+    if (b.no_positive_definite) {
+      EXPECT_EQ(pd, 0);
+    }
+  }
+  // A plant where Λ is positive definite somewhere: the point lies inside the interval.
+  const Theta th{1e-6, 0.1, 0.01};
+  SriseGains g;
+  g.k1 = g.k2 = g.k3 = 1.0;
+  g.gamma1 = 1.0;
+  g.kr1 = 1.0;
+  g.kr2 = 1e4;
+  ASSERT_TRUE(lambda_20(th, g).positive_definite);
+  const LambdaBounds b = lambda_20_bounds(th, 1.0, 1.0, 1.0);
+  EXPECT_FALSE(b.no_positive_definite);
+  EXPECT_LT(b.g_lower, 1.0);
+  EXPECT_GT(b.g_upper, 1.0);
 }
 
 TEST(CheckTheory, EveryShippedScenarioRuns) {

@@ -115,9 +115,18 @@ def theory_section(check):
         verdict = ("not applicable" if not li["applicable"]
                    else ("converges" if li["converges"] else "does not converge"))
         rows.append(("identity (22): rms residual / rms rhs", res + ": <b>%s</b>" % verdict))
+    if "lambda_20_bounds" in check:
+        lb = check["lambda_20_bounds"]
+        upper = lb["g_upper_34_45_minors"]
+        rows.append(("&Lambda; (20) analytically: g = &gamma;1&middot;kr1",
+                     "needs g &gt; %.4g (minor (1,5))" % lb["g_lower_15_minor"] +
+                     (" and g &lt; %.4g (minors (3,4), (4,5)): <b>%s</b>" %
+                      (upper, "no gains make &Lambda; PD" if lb["no_positive_definite_gains"]
+                       else "interval open (necessary only)") if upper is not None
+                      else ": no upper cap proven")))
     if "lambda_search" in check:
         s = check["lambda_search"]
-        rows.append(("gains making &Lambda; PD (search)",
+        rows.append(("gains making &Lambda; PD (search, cross-check)",
                      ("found: kr1 = %.4g, kr2 = %.4g, &gamma;1 = %.4g" % (s["kr1"], s["kr2"], s["gamma1"]))
                      if s["found_positive_definite"] else
                      "none in kr1 &isin; [%.0e, %.0e], kr2 &isin; [%.0e, %.0e] (best &lambda;<sub>min</sub> %.4g)"

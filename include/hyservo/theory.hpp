@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -124,6 +125,25 @@ GainSearch search_positive_definite_lambda(const Theta& nominal, const SriseGain
                                            const std::vector<double>& gamma1_candidates,
                                            int points_per_decade = 6);
 
+/// The analytic verdict on Λ of (20) (docs/theory.md §4). γ1 and kr1 enter Λ and c1…c5 only as
+/// g = γ1 kr1. With Σk = k1 + k2 + k3, b = θ1n(k1 + k2) − θ3n, a = θ1n(k1k2 + k1² + k2²) + θ2n −
+/// θ3n(k1 + k2), three 2×2 principal minors must be positive:
+///   (1,5): g > g_lower = c4²/(4 k1 θ1n) + Σk − θ3n/θ1n
+///   (3,4) and (4,5), when a ≥ 0: g < g_upper = max(θ3n/θ1n, √(8 k3 max(0, −b)/θ1n),
+///                                                 (512 q² k3³/θ1n)^(1/5)),  q = 1 (b ≥ 0), 2 (b <
+///                                                 0).
+/// Both are necessary conditions: g_lower ≥ g_upper proves that no γ1, kr1, kr2 > 0 makes Λ
+/// positive definite for these k1, k2, k3; g_lower < g_upper proves nothing either way.
+struct LambdaBounds {
+  double g_lower = 0;                                        ///< from the (1,5) minor
+  double g_upper = std::numeric_limits<double>::infinity();  ///< from (3,4) and (4,5); ∞ if a < 0
+  double a = 0, b = 0;
+  int q = 1;
+  bool upper_applies = false;         ///< a ≥ 0, so g_upper is a proven cap
+  bool no_positive_definite = false;  ///< upper_applies and g_lower ≥ g_upper
+};
+LambdaBounds lambda_20_bounds(const Theta& nominal, double k1, double k2, double k3) noexcept;
+
 /// Everything `hyservo check` reports.
 struct TheoryReport {
   std::string scenario;
@@ -135,7 +155,8 @@ struct TheoryReport {
   std::optional<LambdaAnalysis> lambda;
   std::optional<BetaCondition> beta;
   std::optional<IdentityCheck> identity;
-  std::optional<GainSearch> search;
+  std::optional<LambdaBounds> bounds;     ///< the analytic verdict on Λ (when SRISE is there)
+  std::optional<GainSearch> search;       ///< the numerical cross-check of `bounds`
   bool theorem1_conditions_hold = false;  ///< Λ PD and (17)
 };
 TheoryReport check_theory(const Scenario& s, bool with_identity = true);
