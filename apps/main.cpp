@@ -35,13 +35,18 @@ struct RunOptions {
   bool force = false;
   std::optional<std::uint64_t> sample;  ///< replay this Monte Carlo sample
   std::optional<std::uint64_t> seed;    ///< its seed (default: [uncertainty] seed)
+  std::vector<std::string> set;         ///< KEY=VALUE overrides
 };
 
 int run_command(const RunOptions& o) {
   hyservo::Scenario scenario;
   try {
-    scenario =
-        o.scenario.empty() ? hyservo::default_scenario() : hyservo::load_scenario(o.scenario);
+    std::vector<hyservo::ScenarioOverride> overrides;
+    for (const auto& t : o.set) overrides.push_back(hyservo::parse_override(t));
+    scenario = o.scenario.empty()
+                   ? hyservo::parse_scenario(hyservo::default_scenario_text(),
+                                             "<built-in consistent-case1>", overrides)
+                   : hyservo::load_scenario(o.scenario, overrides);
   } catch (const hyservo::ScenarioError& e) {
     std::cerr << "hyservo run: " << e.what() << "\n";
     return kExitBadInput;
@@ -270,6 +275,9 @@ int main(int argc, char** argv) {
                   "Replay Monte Carlo sample K of the scenario's [uncertainty] exactly (as "
                   "hyservo montecarlo ran it)");
   run->add_option("--seed", ro.seed, "Seed of --sample (default: [uncertainty] seed)");
+  run->add_option("--set", ro.set,
+                  "KEY=VALUE: change one scenario value before it is checked (repeatable; keys "
+                  "as in the file: simulation.initial.position_m=0.005)");
 
   std::vector<std::string> table_paths;
   CLI::App* table = app.add_subcommand(

@@ -18,4 +18,18 @@ for s in saturation-initial-error saturation-low-usat; do
   "$bin" batch "scenarios/$s.toml" --grid "$errors" --grid simulation.horizon_s=5 \
     --grid simulation.u_sat_V=1000 --out "$out/demand-$s.csv"
 done
+# RISE's integral, with the limit as shipped and lifted: its windup (docs/saturation.md).
+rm -rf "$out/windup"
+for s in saturation-initial-error saturation-low-usat; do
+  for e in 1 5 10; do
+    for lim in shipped free; do
+      set_lim=()
+      [ "$lim" = free ] && set_lim=(--set simulation.u_sat_V=1000)
+      "$bin" run "scenarios/$s.toml" --controller rise,rise_aw --quiet --every 5 \
+        --set simulation.horizon_s=5 --set "simulation.initial.position_m=$(awk "BEGIN{print $e/1000}")" \
+        "${set_lim[@]}" --out "$out/windup/$s-${e}mm-$lim"
+    done
+  done
+done
 /usr/bin/python3 scripts/saturation-figures.py "$out" "$(dirname "$out")"
+/usr/bin/python3 scripts/saturation-windup.py "$out"

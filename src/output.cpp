@@ -253,6 +253,8 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
   j["scenario"] = s.name;
   j["description"] = s.description;
   j["source"] = s.source;
+  j["overrides"] = json::array();
+  for (const ScenarioOverride& o : s.overrides) j["overrides"].push_back(o.key + "=" + o.value);
   j["plant_model"] = s.plant_model;
   j["parameters"] = {{"true", plant_json(s.true_parameters)},
                      {"nominal", plant_json(s.nominal_parameters)},

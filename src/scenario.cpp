@@ -274,6 +274,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source_name,
   }
   Scenario s = detail::parse_table(root, source_name);
   s.digest = digest;
+  s.overrides = overrides;
   return s;
 }
 
@@ -281,12 +282,25 @@ Scenario parse_scenario(std::string_view text, const std::string& source_name) {
   return parse_scenario(text, source_name, {});
 }
 
-Scenario load_scenario(const std::filesystem::path& path) {
+Scenario load_scenario(const std::filesystem::path& path,
+                       const std::vector<ScenarioOverride>& overrides) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path.string() + ": cannot open scenario file");
   std::ostringstream buf;
   buf << in.rdbuf();
-  return parse_scenario(buf.str(), path.string());
+  return parse_scenario(buf.str(), path.string(), overrides);
+}
+
+Scenario load_scenario(const std::filesystem::path& path) {
+  return load_scenario(path, {});
+}
+
+ScenarioOverride parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) {
+    throw ScenarioError("override '" + text + "': expected KEY=VALUE (e.g. plant.mass_kg=36.0)");
+  }
+  return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
 std::string_view default_scenario_text() noexcept {

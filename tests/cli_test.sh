@@ -56,6 +56,15 @@ grep -v "^reproduces_paper" "$src/scenarios/consistent-case1.toml" | sed 's/^hor
 expect_exit 0 "run of a user's own scenario" "$bin" run "$tmp/own.toml" --controller pid --no-series --out "$tmp/own"
 check "no claims printed for it" sh -c "! grep -q '^claim ' '$tmp/out'"
 check "no claims in its summary.json" grep -q '"claims": \[\]' "$tmp/own/summary.json"
+# run --set: a value changed before validation, recorded in summary.json; bad ones refused.
+expect_exit 0 "run --set" "$bin" run --controller pid --no-series --quiet --out "$tmp/set" --set simulation.horizon_s=1 --set simulation.initial.position_m=0.002
+check "summary.json lists the overrides" grep -q '"simulation.initial.position_m=0.002"' "$tmp/set/summary.json"
+check "the override took effect (max |z1| = the 2 mm start)" grep -q '"max_abs_error_m": 0.002,' "$tmp/set/summary.json"
+expect_exit 2 "run --set out of range" "$bin" run --out "$tmp/set2" --set plant.mass_kg=-1
+check "--set out of range: key, value, range" grep -q "plant.mass_kg = -1: out of range, expected > 0 kg" "$tmp/out"
+expect_exit 2 "run --set without =" "$bin" run --out "$tmp/set2" --set plant.mass_kg
+check "--set without =: says what it expects" grep -q "expected KEY=VALUE" "$tmp/out"
+check "nothing written for a refused --set" test ! -e "$tmp/set2"
 check "CSV header" grep -q "^time_s,x1d_m,x1_m,x2_m_per_s,x3_m_per_s2,z1_m,u_cmd_V,u_V,f_N,pL_Pa,tanh_zf,tanh_v$" "$tmp/default/srise.csv"
 check "RISE CSV has its integral" grep -q "rise_integral_V$" "$tmp/default/rise.csv"
 check "CSV has every period" test "$(wc -l <"$tmp/default/srise.csv")" -eq 100002

@@ -99,6 +99,13 @@ inline constexpr Field<UncertaintySet> kUncertaintyFields[] = {
       TuneScale::none, false, FieldKind::integer},
      &UncertaintySet::samples}};
 
+/// One changed value: a dotted key of the scenario file ("plant.mass_kg",
+/// "controllers.srise.kr1") and a TOML value as text ("36.0", "\"orifice\"", "true").
+struct ScenarioOverride {
+  std::string key;
+  std::string value;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -132,23 +139,25 @@ struct Scenario {
   /// FNV-1a hash of the scenario text and overrides: tells partial results of different
   /// scenarios apart.
   std::uint64_t digest = 0;
+  /// The overrides applied to the file's text (`run --set`, a batch grid point), in order.
+  std::vector<ScenarioOverride> overrides;
 };
 
 /// Parses a scenario from TOML text; `source_name` is used in error messages.
 Scenario parse_scenario(std::string_view toml_text, const std::string& source_name);
 
-/// One changed value: a dotted key of the scenario file ("plant.mass_kg",
-/// "controllers.srise.kr1") and a TOML value as text ("36.0", "\"orifice\"", "true").
-struct ScenarioOverride {
-  std::string key;
-  std::string value;
-};
 /// The same, with values changed before validation: an overridden value is checked exactly as
 /// one written in the file (a key that does not exist there is added, and rejected if unknown).
 Scenario parse_scenario(std::string_view toml_text, const std::string& source_name,
                         const std::vector<ScenarioOverride>& overrides);
 /// Reads and parses a scenario file. Throws ScenarioError (including for an unreadable file).
 Scenario load_scenario(const std::filesystem::path& path);
+/// The same with overrides applied before validation (as parse_scenario above).
+Scenario load_scenario(const std::filesystem::path& path,
+                       const std::vector<ScenarioOverride>& overrides);
+/// Parses "KEY=VALUE" (a dotted key, a TOML value as text: 0.005, "orifice", true). Throws
+/// ScenarioError naming the text when there is no '=' or either side is empty.
+ScenarioOverride parse_override(const std::string& text);
 /// The built-in default: scenarios/consistent-case1.toml, compiled in.
 Scenario default_scenario();
 std::string_view default_scenario_text() noexcept;
