@@ -10,6 +10,7 @@ option(HYSERVO_BUILD_TESTS "Build the test suite" ON)
 option(HYSERVO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(HYSERVO_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
 option(HYSERVO_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+option(HYSERVO_BUILD_PYTHON "Build the Python module when pybind11 and numpy are found" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -64,6 +65,7 @@ add_library(
   src/claims.cpp
   src/disturbance.cpp
   src/fields.cpp
+  src/interrupt.cpp
   src/mat_output.cpp
   src/metrics.cpp
   src/montecarlo.cpp
@@ -77,6 +79,7 @@ add_library(
   src/rise.cpp
   src/rise_aw.cpp
   src/scenario.cpp
+  src/scenario_document.cpp
   src/scenario_tables.cpp
   src/simulator.cpp
   src/srise.cpp
@@ -118,6 +121,23 @@ if(HYSERVO_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The Python module (python/), whenever pybind11 and numpy are there (Debian: pybind11-dev,
+# python3-numpy, python3-dev).
+set(HYSERVO_HAVE_PYTHON OFF)
+if(HYSERVO_BUILD_PYTHON)
+  find_package(Python3 3.9 COMPONENTS Interpreter Development.Module NumPy)
+  if(Python3_FOUND)
+    find_package(pybind11 2.6 CONFIG)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(HYSERVO_HAVE_PYTHON ON)
+    add_subdirectory(python)
+  else()
+    message(STATUS "hyservo: no Python module (pybind11 or numpy not found)")
+  endif()
+endif()
+
 if(HYSERVO_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -6,9 +6,11 @@ HYSERVO_PACKAGES=(
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libeigen3-dev libnlopt-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev
   python3 python3-matplotlib python3-scipy
+  python3-dev python3-numpy pybind11-dev
 )
-# The tests' own tools: a headless browser renders the report (tests/test_report.py).
-HYSERVO_TEST_PACKAGES=(chromium)
+# The tests' own tools: a headless browser renders the report (tests/test_report.py); pytest runs
+# the Python module's tests, nbconvert and ipykernel execute the example notebook.
+HYSERVO_TEST_PACKAGES=(chromium python3-pytest python3-nbconvert python3-ipykernel)
 # The fuzzing and static-check steps of test.sh (libFuzzer comes with clang's runtime).
 HYSERVO_FUZZ_PACKAGES=(clang libclang-rt-14-dev clang-tidy clang-format cppcheck)
 

@@ -1,4 +1,5 @@
 #include "hyservo/batch.hpp"
+#include "hyservo/interrupt.hpp"
 
 #include "hyservo/output.hpp"
 
@@ -124,6 +125,10 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
   }
   std::vector<BatchRun> results(jobs.size());
   parallel_for_each_index(jobs.size(), threads, [&](std::size_t j) {
+    if (stop_requested()) {
+      results[j] = BatchRun{jobs[j].scenario, *jobs[j].controller, {}, false, kInterruptedFailure};
+      return;
+    }
     const Scenario& s = scenarios[jobs[j].scenario];
     SimulationConfig cfg = s.simulation;
     cfg.record = false;

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "hyservo/batch.hpp"
+#include "hyservo/interrupt.hpp"
 #include "hyservo/output.hpp"
 
 namespace hyservo {
@@ -223,6 +224,11 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
       SampleRun& out = rows.runs[i * controllers.size() + c];
       out.sample = rows.draws[i].index;
       out.controller = controllers[c];
+      if (stop_requested()) {
+        out.completed = false;
+        out.failure = kInterruptedFailure;
+        continue;
+      }
       try {
         const PlantModel plant = make_plant(sample);
         const std::unique_ptr<Controller> ctrl = make_controller(sample, controllers[c]);

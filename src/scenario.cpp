@@ -211,54 +211,9 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
 }  // namespace
 }  // namespace detail
 
-namespace {
-
-toml::table parse_document(std::string_view text, const std::string& source_name) {
-  try {
-    return toml::parse(text, source_name);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream os;
-    os << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column
-       << ": TOML syntax error: " << e.description();
-    throw ScenarioError(os.str());
-  }
-}
-
-// Sets the dotted key `o.key` to the TOML value `o.value`, creating tables on the way.
-void apply_override(toml::table& root, const ScenarioOverride& o, const std::string& source) {
-  const std::string where = source + ": override " + o.key + "=" + o.value;
-  toml::table value_doc;
-  try {
-    value_doc = toml::parse("v = " + o.value);
-  } catch (const toml::parse_error& e) {
-    throw ScenarioError(where + ": the value is not a TOML value (" + std::string(e.description()) +
-                        "); strings need quotes");
-  }
-  std::vector<std::string> parts;
-  std::stringstream ks(o.key);
-  for (std::string part; std::getline(ks, part, '.');) {
-    if (part.empty()) throw ScenarioError(where + ": empty part in the key");
-    parts.push_back(part);
-  }
-  if (parts.empty()) throw ScenarioError(where + ": no key");
-  toml::table* t = &root;
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    toml::node* n = t->get(parts[i]);
-    if (!n) {
-      t->insert(parts[i], toml::table{});
-      n = t->get(parts[i]);
-    }
-    if (!n->is_table()) throw ScenarioError(where + ": '" + parts[i] + "' is not a table");
-    t = n->as_table();
-  }
-  t->insert_or_assign(parts.back(), *value_doc.get("v"));
-}
-
-}  // namespace
-
 Scenario parse_scenario(std::string_view text, const std::string& source_name,
                         const std::vector<ScenarioOverride>& overrides) {
-  toml::table root = parse_document(text, source_name);
+  toml::table root = detail::parse_document(text, source_name);
   std::uint64_t digest = 14695981039346656037ULL;  // FNV-1a, 64 bit
   auto hash = [&](std::string_view part) {
     for (const char c : part) {
@@ -268,7 +223,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source_name,
   };
   hash(text);
   for (const ScenarioOverride& o : overrides) {
-    apply_override(root, o, source_name);
+    detail::apply_override(root, o, source_name);
     hash(o.key);
     hash(o.value);
   }

@@ -29,6 +29,12 @@ inline std::string fmt_number(double v) {
   return format_number(v);
 }
 
+/// Parses a scenario file's text; a syntax error becomes a ScenarioError naming file, line and
+/// column.
+toml::table parse_document(std::string_view text, const std::string& source_name);
+/// Sets the dotted key `o.key` to the TOML value `o.value`, creating tables on the way.
+void apply_override(toml::table& root, const ScenarioOverride& o, const std::string& source);
+
 /// The value of a node as written, with its TOML type, for messages.
 std::string describe(const toml::node& n);
 

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "hyservo/interrupt.hpp"
+
 namespace hyservo::detail {
 
 // Fixed signals, in this order, before the controller's internals.
@@ -164,6 +166,12 @@ SimulationResult run_closed_loop(const Plant& plant, const PlantParameters& nomi
 
   MetricsAccumulator metrics(cfg.horizon_s, cfg.u_sat_V, cfg.windows, disturbance.window());
   for (long k = 0; k <= periods; ++k) {
+    if (k % kStopCheckPeriods == 0 && stop_requested()) {
+      result.completed = false;
+      result.failure = "t = " + format_value(static_cast<double>(k) * cfg.period_s) +
+                       " s: " + kInterruptedFailure;
+      break;
+    }
     const PeriodRecord r = loop.step();
     if (r.fault == Fault::command_not_finite) {
       result.completed = false;

@@ -1,0 +1,43 @@
+# The Python module: pybind11, the C++ half `hyservo._hyservo` beside the package's Python half,
+# built into <build dir>/python/hyservo/ (PYTHONPATH=<build dir>/python) and installed into the
+# interpreter's platlib path under the install prefix.
+pybind11_add_module(_hyservo MODULE NO_EXTRAS src/module.cpp src/py_controller.cpp)
+target_link_libraries(_hyservo PRIVATE hyservo::hyservo hyservo_warnings)
+set(HYSERVO_PYTHON_BUILD_DIR "${PROJECT_BINARY_DIR}/python/hyservo")
+set_target_properties(_hyservo PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${HYSERVO_PYTHON_BUILD_DIR}")
+add_custom_command(
+  TARGET _hyservo
+  POST_BUILD
+  COMMAND "${CMAKE_COMMAND}" -E copy_if_different "${CMAKE_CURRENT_SOURCE_DIR}/hyservo/__init__.py"
+          "${HYSERVO_PYTHON_BUILD_DIR}/__init__.py"
+  COMMENT "hyservo Python package in ${HYSERVO_PYTHON_BUILD_DIR}")
+
+# The interpreter's platlib under the prefix: its default scheme's path when that lies under the
+# prefix (Debian: /usr/local/lib/python3.11/dist-packages for /usr/local), else the posix_prefix
+# scheme's (lib/python3.11/site-packages).
+execute_process(
+  COMMAND
+    "${Python3_EXECUTABLE}" -c
+    "import sys, sysconfig; p = sys.argv[1].rstrip('/'); d = sysconfig.get_path('platlib'); print(d[len(p) + 1:] if d.startswith(p + '/') else sysconfig.get_path('platlib', 'posix_prefix', vars={'base': p, 'platbase': p})[len(p) + 1:])"
+    "${CMAKE_INSTALL_PREFIX}"
+  OUTPUT_VARIABLE HYSERVO_PYTHON_DEFAULT_INSTALL_DIR
+  OUTPUT_STRIP_TRAILING_WHITESPACE)
+set(HYSERVO_PYTHON_INSTALL_DIR "${HYSERVO_PYTHON_DEFAULT_INSTALL_DIR}"
+    CACHE STRING "Where the hyservo Python package is installed, relative to the prefix")
+file(RELATIVE_PATH _hyservo_rpath "/prefix/${HYSERVO_PYTHON_INSTALL_DIR}/hyservo"
+     "/prefix/${CMAKE_INSTALL_LIBDIR}")
+set_target_properties(_hyservo PROPERTIES INSTALL_RPATH "$ORIGIN/${_hyservo_rpath}")
+install(TARGETS _hyservo LIBRARY DESTINATION "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo")
+install(FILES hyservo/__init__.py DESTINATION "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo")
+
+if(HYSERVO_BUILD_TESTS)
+  # The module against the CLI (python3-pytest).
+  add_test(NAME python_module
+           COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider
+                   "${CMAKE_CURRENT_SOURCE_DIR}/tests")
+  set_tests_properties(
+    python_module
+    PROPERTIES TIMEOUT 600
+               ENVIRONMENT
+               "PYTHONPATH=${PROJECT_BINARY_DIR}/python;HYSERVO_BIN=$<TARGET_FILE:hyservo_cli>;HYSERVO_SOURCE_DIR=${PROJECT_SOURCE_DIR};HYSERVO_EXAMPLE_PLUGIN=$<TARGET_FILE:example_pd_plugin>")
+endif()

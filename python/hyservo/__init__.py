@@ -1,0 +1,321 @@
+"""hyservo from Python: scenarios, runs, batches, Monte Carlo studies and the theory checks of the
+C++ library, with results as numpy arrays, and controllers written in Python run by the same
+simulator. Names are the C++ library's and summary.json's; every quantity is in SI units with the
+unit in its name (z1_m, u_cmd_V, time_s). docs/python.md has the guide.
+
+    import hyservo
+    s = hyservo.load_scenario("scenarios/consistent-case1.toml")
+    r = hyservo.simulate(s, "srise")
+    r.time_s, r["z1_m"], r.metrics["max_abs_error_m"]
+"""
+import csv
+import io
+import json
+import math
+import os
+
+import numpy as np
+
+from . import _hyservo
+from ._hyservo import Measurement, Reference, ScenarioError, load_plugin  # noqa: F401
+
+__version__ = _hyservo.__version__
+__all__ = ["Scenario", "Result", "Table", "MonteCarloResult", "Controller", "Measurement",
+           "Reference", "ScenarioError", "load_scenario", "default_scenario", "simulate", "batch",
+           "montecarlo", "check", "controllers", "plants", "metric_names", "load_plugin"]
+
+
+def _toml_value(v):
+    """A Python value as TOML text (what `hyservo run --set KEY=VALUE` takes after the =)."""
+    if isinstance(v, bool) or isinstance(v, np.bool_):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        if math.isnan(f):
+            return "nan"
+        if math.isinf(f):
+            return "inf" if f > 0 else "-inf"
+        return repr(f)
+    if isinstance(v, str):
+        return json.dumps(v)  # a TOML basic string: JSON's escapes are TOML's
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join("%s = %s" % (k, _toml_value(x)) for k, x in v.items()) + "}"
+    raise TypeError("cannot write %r (%s) as a TOML value" % (v, type(v).__name__))
+
+
+class Scenario:
+    """A scenario file's text, the overrides applied to it, and the scenario they parse to.
+
+    Values are read and set by the file's dotted keys: s["plant.mass_kg"],
+    s["controllers.srise.k1"] = 60.0. Setting re-parses and re-validates the whole scenario, as if
+    the value were written in the file (`hyservo run --set`); a bad value raises ScenarioError
+    with the key, value and expected range, and leaves the scenario as it was.
+    """
+
+    def __init__(self, text, source, overrides=None):
+        self._text = text
+        self._source = source
+        self._overrides = []
+        self._parsed = None
+        self._doc = None
+        pairs = [(k, _toml_value(v)) for k, v in (overrides or {}).items()]
+        self._adopt(pairs)
+
+    def _adopt(self, pairs):
+        parsed = _hyservo.parse(self._text, self._source, pairs)
+        self._overrides, self._parsed, self._doc = pairs, parsed, None
+
+    @property
+    def name(self):
+        return self._parsed.name
+
+    @property
+    def description(self):
+        return self._parsed.description
+
+    @property
+    def source(self):
+        """The file it came from (or <built-in consistent-case1>)."""
+        return self._parsed.source
+
+    @property
+    def text(self):
+        """The file's text, without the overrides."""
+        return self._text
+
+    @property
+    def overrides(self):
+        """The overrides as {dotted key: TOML text}, in the order applied."""
+        return dict(self._overrides)
+
+    @property
+    def controllers(self):
+        """The controllers the scenario defines, in the registry's order."""
+        return list(self._parsed.controllers)
+
+    @property
+    def plant_model(self):
+        return self._parsed.plant_model
+
+    @property
+    def theta_nominal(self):
+        """(theta1n, theta2n, theta3n) of the design model (7): V s^3/m, V s/m, V s^2/m."""
+        return self._parsed.theta_nominal
+
+    def _document(self):
+        if self._doc is None:
+            self._doc = json.loads(_hyservo.document(self._text, self._source, self._overrides))
+        return self._doc
+
+    def __getitem__(self, key):
+        node = self._document()
+        for part in key.split("."):
+            if not isinstance(node, dict) or part not in node:
+                node = None
+                break
+            node = node[part]
+        if node is not None:
+            return node
+        field = _hyservo.key_field(key)
+        if field is None:
+            raise KeyError("%s: the scenario does not set '%s' and no table declares it "
+                           "(`hyservo keys` lists them)" % (self.source, key))
+        field = json.loads(field)
+        if field["default"] is None:
+            raise KeyError("%s: '%s' is not set (it has no default)" % (self.source, key))
+        return int(field["default"]) if field["kind"] == "integer" else field["default"]
+
+    def __setitem__(self, key, value):
+        pairs = [(k, v) for k, v in self._overrides if k != key] + [(key, _toml_value(value))]
+        self._adopt(pairs)
+
+    def with_overrides(self, overrides):
+        """A copy with more values changed ({dotted key: value})."""
+        s = Scenario(self._text, self._source)
+        pairs = dict(self._overrides)
+        pairs.update({k: _toml_value(v) for k, v in overrides.items()})
+        s._adopt(list(pairs.items()))
+        return s
+
+    def __repr__(self):
+        return "<hyservo.Scenario %s from %s, %d override(s), controllers %s>" % (
+            self.name, self.source, len(self._overrides), ",".join(self.controllers))
+
+
+def load_scenario(path, overrides=None):
+    """Reads a scenario file; `overrides` {dotted key: value} are applied before validation.
+    Raises ScenarioError (file, line, key, value, expected range) for a bad file, OSError when it
+    cannot be read."""
+    with open(path, "rb") as f:
+        text = f.read().decode("utf-8")
+    return Scenario(text, os.fspath(path), overrides)
+
+
+def default_scenario(overrides=None):
+    """The built-in consistent Case 1 (what `hyservo run` runs with no file)."""
+    return Scenario(_hyservo.default_scenario_text(), "<built-in consistent-case1>", overrides)
+
+
+class Result:
+    """One closed-loop run: r.time_s and r[signal] are numpy arrays (r.signals the names, as the
+    CSV's columns), r.metrics the metrics under summary.json's names, r.summary the controller's
+    whole summary.json entry (gains, bounds, metrics), r.completed and r.failure."""
+
+    def __init__(self, raw):
+        self.controller = raw["controller"]
+        self.plant_model = raw["plant_model"]
+        self.signals = list(raw["names"])
+        self._data = raw["data"]
+        self._data.setflags(write=False)
+        self._index = {n: i for i, n in enumerate(self.signals)}
+        self.summary = json.loads(raw["summary"])
+        self.metrics = {m: self.summary[m] for m in _hyservo.metric_names()}
+        self.completed = raw["completed"]
+        self.failure = raw["failure"] or None
+
+    @property
+    def time_s(self):
+        return self["time_s"]
+
+    def __getitem__(self, signal):
+        if signal not in self._index:
+            raise KeyError("no signal '%s' in this run (signals: %s)" %
+                           (signal, ", ".join(self.signals)))
+        return self._data[:, self._index[signal]]
+
+    def __contains__(self, signal):
+        return signal in self._index
+
+    def __repr__(self):
+        return "<hyservo.Result %s: %d samples, max|z1| = %.4g m%s>" % (
+            self.controller, self._data.shape[0], self.metrics["max_abs_error_m"],
+            "" if self.completed else ", FAILED: " + self.failure)
+
+
+class Controller:
+    """A controller written in Python, run by the C++ simulator once a period.
+
+    Subclass it and define step(self, y, ref) -> float, the command u_cmd [V] (before the
+    actuator limit), from y (a Measurement: x1_m, x2_m_per_s, x3_m_per_s2, pL_Pa, p1_Pa, p2_Pa,
+    u_applied_V) and ref (a Reference: x_m, v_m_per_s, a_m_per_s2, j_m_per_s3); reset(self) is
+    called before every run. To record internal signals, list their names in `internal_names`
+    and return their values from internals(self) (called after each step). `name` names the
+    run's result (it must not be a registered C++ controller's name).
+    """
+
+    name = "python"
+    internal_names = ()
+
+    def reset(self):
+        pass
+
+    def step(self, y, ref):
+        raise NotImplementedError("hyservo.Controller subclasses define step(self, y, ref)")
+
+    def internals(self):
+        return ()
+
+
+def simulate(scenario, controller, record_every=1):
+    """Runs one controller (a registered name such as "srise", or a Controller instance) on the
+    scenario's true plant, as `hyservo run` does, and returns a Result. Ctrl-C interrupts it
+    (KeyboardInterrupt)."""
+    return Result(_hyservo.simulate(scenario._parsed, controller, int(record_every)))
+
+
+class Table(dict):
+    """Columns by name (numpy float arrays; text columns as lists of str), in the order of the
+    CSV the CLI writes; t.columns lists them."""
+
+    @classmethod
+    def from_csv(cls, text):
+        rows = list(csv.reader(io.StringIO(text)))
+        t = cls()
+        if not rows:
+            return t
+        header, body = rows[0], rows[1:]
+        for i, name in enumerate(header):
+            cells = [r[i] if i < len(r) else "" for r in body]
+            try:
+                t[name] = np.array([float(c) if c != "" else math.nan for c in cells])
+            except ValueError:
+                t[name] = cells
+        return t
+
+    @property
+    def columns(self):
+        return list(self.keys())
+
+    def __len__(self):
+        return len(next(iter(self.values()))) if dict.__len__(self) else 0
+
+    def __repr__(self):
+        return "<hyservo.Table %d rows: %s>" % (len(self), ", ".join(self.columns))
+
+
+def _grid_axis(key, values):
+    if isinstance(values, str):  # "V1,V2,..." or "START:STOP:COUNT", as `batch --grid`
+        return key, list(_hyservo.parse_grid_axis(key + "=" + values))
+    return key, [_toml_value(v) for v in values]
+
+
+def batch(scenario, grid, controllers=None, threads=0):
+    """Every combination of the grid's values ({dotted key: list of values, or the CLI's
+    "START:STOP:COUNT" / "V1,V2" text}), each controller on each: what `hyservo batch --grid`
+    computes, as a Table with the batch CSV's columns (the grid's keys, controller, every metric,
+    completed, failure)."""
+    axes = [_grid_axis(k, v) for k, v in grid.items()]
+    text = _hyservo.batch(scenario._text, scenario._source, scenario._overrides, axes,
+                          list(controllers or []), int(threads))
+    return Table.from_csv(text)
+
+
+class MonteCarloResult:
+    """A Monte Carlo study: .samples (a Table with samples.csv's columns), .summary
+    (montecarlo.json as a dict; None for a shard) and .partial (the shard's partial result, what
+    `hyservo merge` combines)."""
+
+    def __init__(self, summary, samples, partial):
+        self.summary = json.loads(summary) if summary else None
+        self.samples = Table.from_csv(samples)
+        self.partial = json.loads(partial)
+
+    def __repr__(self):
+        return "<hyservo.MonteCarloResult %d rows%s>" % (
+            len(self.samples), "" if self.summary else " (a shard)")
+
+
+def montecarlo(scenario, samples=None, seed=None, threads=0, shard=None, controllers=None):
+    """The Monte Carlo study of `hyservo montecarlo`: `samples` draws (default: [uncertainty]
+    samples) from the scenario's [uncertainty] with `seed` (default: its seed), every controller
+    on each; shard "I/N" runs one part. Bitwise what the CLI computes for the same arguments,
+    whatever `threads`."""
+    return MonteCarloResult(*_hyservo.montecarlo(
+        scenario._parsed, None if samples is None else int(samples),
+        None if seed is None else int(seed), list(controllers or []), int(threads), shard or ""))
+
+
+def check(scenario, identity=True):
+    """The paper's conditions on the scenario, as `hyservo check --json` reports them: (13),
+    c1..c5 (15), Lambda (20) and its analytic bounds, (17), the identity (22) (skipped with
+    identity=False: it runs the loop at three periods), the PD search."""
+    return json.loads(_hyservo.check(scenario._parsed, bool(identity)))
+
+
+def controllers():
+    """The registered controllers with their fields (`hyservo controllers --json`)."""
+    return json.loads(_hyservo.controllers())
+
+
+def plants():
+    """The registered plant models with their fields (`hyservo plants --json`)."""
+    return json.loads(_hyservo.plants())
+
+
+def metric_names():
+    """The metrics of a run, in summary.json's order."""
+    return list(_hyservo.metric_names())

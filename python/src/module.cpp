@@ -1,0 +1,249 @@
+// hyservo's Python module, the C++ half (`hyservo._hyservo`): the library's calls on parsed
+// scenarios, with the GIL released while C++ runs and Ctrl-C turned into a stop request
+// (interrupt.hpp). The Python half (hyservo/__init__.py) gives them their objects: Scenario,
+// Result, Table, Controller. Everything that crosses as JSON or CSV text is what the CLI writes,
+// produced by the same library functions.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <csignal>
+
+#include "hyservo/hyservo.hpp"
+#include "hyservo/interrupt.hpp"
+#include "hyservo/output.hpp"
+#include "hyservo/registry.hpp"
+#include "hyservo/scenario_document.hpp"
+#include "hyservo/theory.hpp"
+#include "py_controller.hpp"
+
+namespace py = pybind11;
+using namespace hyservo;
+
+namespace {
+
+using Overrides = std::vector<std::pair<std::string, std::string>>;
+
+std::vector<ScenarioOverride> to_overrides(const Overrides& o) {
+  std::vector<ScenarioOverride> out;
+  for (const auto& [k, v] : o) out.push_back({k, v});
+  return out;
+}
+
+// While a C++ call runs: SIGINT requests a stop (the run ends at the next check) instead of
+// waiting for Python's handler, which cannot run without the GIL. Installed only on Python's
+// main thread, where Python's own handler lives; restored afterwards, and a stop that was
+// requested raises KeyboardInterrupt.
+class InterruptScope {
+ public:
+  InterruptScope() {
+    const py::module_ threading = py::module_::import("threading");
+    active_ = threading.attr("current_thread")().is(threading.attr("main_thread")());
+    if (!active_) return;
+    clear_stop_request();
+    struct sigaction sa {};
+    sa.sa_handler = [](int) { request_stop(); };
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &previous_);
+  }
+  InterruptScope(const InterruptScope&) = delete;
+  InterruptScope& operator=(const InterruptScope&) = delete;
+  ~InterruptScope() {
+    if (active_) sigaction(SIGINT, &previous_, nullptr);
+  }
+  /// After the call: KeyboardInterrupt if Ctrl-C came.
+  void raise_if_interrupted() {
+    if (!active_ || !stop_requested()) return;
+    clear_stop_request();
+    sigaction(SIGINT, &previous_, nullptr);
+    active_ = false;
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
+
+ private:
+  bool active_ = false;
+  struct sigaction previous_ {};
+};
+
+std::string json_text(const nlohmann::json& j) {
+  return j.dump();
+}
+
+// A run's series as a (rows, columns) float64 array, its column names, and the rest as JSON.
+py::dict result_dict(const Scenario& s, const SimulationResult& r) {
+  const TimeSeries& ts = r.series;
+  py::array_t<double> data(
+      {static_cast<py::ssize_t>(ts.rows()), static_cast<py::ssize_t>(ts.names.size())});
+  auto view = data.mutable_unchecked<2>();
+  for (std::size_t c = 0; c < ts.columns.size(); ++c) {
+    for (std::size_t i = 0; i < ts.rows(); ++i) {
+      view(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(c)) = ts.columns[c][i];
+    }
+  }
+  py::dict d;
+  d["controller"] = r.controller;
+  d["plant_model"] = r.plant_model;
+  d["names"] = ts.names;
+  d["data"] = data;
+  d["summary"] = json_text(controller_summary_json(s, r));
+  d["completed"] = r.completed;
+  d["failure"] = r.failure;
+  return d;
+}
+
+py::dict simulate_py(const Scenario& s, const py::object& controller, int record_every) {
+  SimulationConfig cfg = s.simulation;
+  cfg.record = true;
+  cfg.record_every = record_every;
+  cfg.validate();
+  const PlantModel plant = make_plant(s);
+  InterruptScope interrupt;
+  SimulationResult r;
+  if (py::isinstance<py::str>(controller)) {
+    const std::unique_ptr<Controller> c = make_controller(s, controller.cast<std::string>());
+    py::gil_scoped_release release;
+    r = simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
+  } else {
+    python::PythonController c(controller);  // the GIL stays held: step calls Python
+    r = simulate(plant, s.nominal_parameters, c, s.trajectory, s.disturbance, cfg);
+    interrupt.raise_if_interrupted();
+    c.rethrow_if_failed();
+  }
+  interrupt.raise_if_interrupted();
+  return result_dict(s, r);
+}
+
+std::string batch_py(const std::string& text, const std::string& source, const Overrides& base,
+                     const std::vector<std::pair<std::string, std::vector<std::string>>>& grid,
+                     std::vector<std::string> controllers, int threads) {
+  std::vector<GridAxis> axes;
+  for (const auto& [k, v] : grid) axes.push_back({k, v});
+  const auto variants = grid_variants(axes);
+  std::vector<Scenario> scenarios;
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    std::vector<ScenarioOverride> o = to_overrides(base);
+    o.insert(o.end(), variants[v].begin(), variants[v].end());
+    try {
+      scenarios.push_back(parse_scenario(text, source, o));
+    } catch (const ScenarioError& e) {
+      throw ScenarioError("variant " + std::to_string(v) + ": " + e.what());
+    }
+  }
+  if (controllers.empty()) controllers = scenarios.front().controllers;
+  InterruptScope interrupt;
+  std::vector<BatchRun> runs;
+  {
+    py::gil_scoped_release release;
+    runs = run_batch(scenarios, controllers, threads);
+  }
+  interrupt.raise_if_interrupted();
+  return batch_csv(axes, variants, runs);
+}
+
+// (montecarlo.json or "" for a shard, samples.csv, the partial result for `merge`).
+std::tuple<std::string, std::string, std::string> montecarlo_py(const Scenario& s,
+                                                                MonteCarloSettings settings) {
+  InterruptScope interrupt;
+  MonteCarloRows rows;
+  {
+    py::gil_scoped_release release;
+    rows = run_montecarlo(s, settings);
+  }
+  interrupt.raise_if_interrupted();
+  const bool whole = settings.shard.count == 1;
+  return {whole ? json_text(montecarlo_json(rows, summarize(rows))) : std::string(),
+          samples_csv(rows), json_text(partial_json(rows))};
+}
+
+void bind_signals(py::module_& m) {
+  py::class_<Measurement>(m, "Measurement", "What the controller measures (SI units)")
+      .def_readonly("x1_m", &Measurement::x1_m, "x1 = y, position [m]")
+      .def_readonly("x2_m_per_s", &Measurement::x2_m_per_s, "x2 = y', velocity [m/s]")
+      .def_readonly("x3_m_per_s2", &Measurement::x3_m_per_s2, "x3 = y'', acceleration [m/s^2]")
+      .def_readonly("pL_Pa", &Measurement::pL_Pa, "load pressure P_L = P_1 - P_2 [Pa]")
+      .def_readonly("p1_Pa", &Measurement::p1_Pa, "P_1 [Pa] (NaN where not modelled)")
+      .def_readonly("p2_Pa", &Measurement::p2_Pa, "P_2 [Pa] (NaN where not modelled)")
+      .def_readonly("u_applied_V", &Measurement::u_applied_V,
+                    "the previous period's input after the limit [V]");
+  py::class_<ReferenceSample>(m, "Reference", "The desired trajectory at this sample")
+      .def_readonly("x_m", &ReferenceSample::x_m, "x1d [m]")
+      .def_readonly("v_m_per_s", &ReferenceSample::v_m_per_s, "x1d' [m/s]")
+      .def_readonly("a_m_per_s2", &ReferenceSample::a_m_per_s2, "x1d'' [m/s^2]")
+      .def_readonly("j_m_per_s3", &ReferenceSample::j_m_per_s3, "x1d''' [m/s^3]");
+}
+
+void bind_scenario(py::module_& m) {
+  py::class_<Scenario, std::shared_ptr<Scenario>>(m, "ParsedScenario")
+      .def_readonly("name", &Scenario::name)
+      .def_readonly("description", &Scenario::description)
+      .def_readonly("source", &Scenario::source)
+      .def_readonly("plant_model", &Scenario::plant_model)
+      .def_readonly("controllers", &Scenario::controllers)
+      .def_readonly("digest", &Scenario::digest)
+      .def_property_readonly("theta_nominal", [](const Scenario& s) {
+        const Theta t = nominal_theta(s);
+        return std::make_tuple(t.theta1, t.theta2, t.theta3);
+      });
+  m.def(
+      "parse",
+      [](const std::string& text, const std::string& source, const Overrides& o) {
+        return std::make_shared<Scenario>(parse_scenario(text, source, to_overrides(o)));
+      },
+      py::arg("text"), py::arg("source"), py::arg("overrides"));
+  m.def("document", [](const std::string& text, const std::string& source, const Overrides& o) {
+    return json_text(scenario_document(text, source, to_overrides(o)));
+  });
+  m.def("key_field", [](const std::string& key) -> std::optional<std::string> {
+    const std::optional<FieldInfo> f = scenario_key_field(key);
+    if (!f) return std::nullopt;
+    return json_text(field_json(*f));
+  });
+  m.def("default_scenario_text", [] { return std::string(default_scenario_text()); });
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_hyservo, m) {
+  m.doc() = "hyservo's C++ half; use the hyservo package";
+  m.attr("__version__") = kVersion;
+  py::register_exception<ScenarioError>(m, "ScenarioError", PyExc_ValueError);
+  bind_signals(m);
+  bind_scenario(m);
+  m.def("simulate", &simulate_py, py::arg("scenario"), py::arg("controller"),
+        py::arg("record_every"));
+  m.def("batch", &batch_py);
+  m.def("montecarlo", [](const Scenario& s, std::optional<long> samples,
+                         std::optional<std::uint64_t> seed, std::vector<std::string> controllers,
+                         int threads, const std::string& shard) {
+    if (!s.uncertainty) {
+      throw ScenarioError(s.source +
+                          ": the scenario has no [uncertainty] table (the set to draw the true "
+                          "plant from; docs/robustness.md shows one)");
+    }
+    MonteCarloSettings settings;
+    settings.samples = samples.value_or(s.uncertainty->samples);
+    settings.seed = seed.value_or(s.uncertainty->seed);
+    settings.controllers = std::move(controllers);
+    settings.threads = threads;
+    if (!shard.empty()) settings.shard = parse_shard(shard);
+    return montecarlo_py(s, settings);
+  });
+  m.def("parse_grid_axis", [](const std::string& text) { return parse_grid_axis(text).values; });
+  m.def("check", [](const Scenario& s, bool with_identity) {
+    TheoryReport r;
+    {
+      py::gil_scoped_release release;
+      r = check_theory(s, with_identity);
+    }
+    return json_text(theory_json(r));
+  });
+  m.def("controllers", [] { return json_text(controllers_json()); });
+  m.def("plants", [] { return json_text(plants_json()); });
+  m.def("load_plugin", [](const std::string& path) { Registry::instance().load_plugin(path); });
+  m.def("metric_names", [] {
+    std::vector<std::string> names;
+    for (const MetricInfo& mi : kMetrics) names.emplace_back(mi.name);
+    return names;
+  });
+}

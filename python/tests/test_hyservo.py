@@ -1,0 +1,217 @@
+"""The Python module against the CLI: the same runs give the same numbers, bitwise (run, batch,
+montecarlo, check); a Python controller equals the same law in C++; bad input raises with the
+CLI's messages; Ctrl-C interrupts a long run. Run by ctest (python_module) with HYSERVO_BIN,
+HYSERVO_SOURCE_DIR, HYSERVO_EXAMPLE_PLUGIN and PYTHONPATH=<build>/python set."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import hyservo
+
+BIN = os.environ["HYSERVO_BIN"]
+SRC = os.environ["HYSERVO_SOURCE_DIR"]
+PLUGIN = os.environ["HYSERVO_EXAMPLE_PLUGIN"]
+CASE1 = os.path.join(SRC, "scenarios", "consistent-case1.toml")
+ROBUST = os.path.join(SRC, "scenarios", "robust-case1.toml")
+
+
+def cli(*args):
+    p = subprocess.run([BIN, *args], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    return p
+
+
+def read_csv(path):
+    with open(path) as f:
+        return hyservo.Table.from_csv(f.read())
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    cli("run", CASE1, "--controller", "srise,rise", "--set", "simulation.horizon_s=2",
+        "--out", str(out / "r"), "--quiet")
+    return out / "r"
+
+
+def test_arrays_equal_the_cli_csv_bitwise(short_run):
+    s = hyservo.load_scenario(CASE1, {"simulation.horizon_s": 2})
+    for name in ("srise", "rise"):
+        r = hyservo.simulate(s, name)
+        csv = read_csv(short_run / (name + ".csv"))
+        assert r.signals == csv.columns
+        for sig in r.signals:
+            assert np.array_equal(r[sig], csv[sig]), sig
+        assert r.completed and r.failure is None
+
+
+def test_metrics_equal_summary_json(short_run):
+    summary = json.load(open(short_run / "summary.json"))
+    s = hyservo.load_scenario(CASE1, {"simulation.horizon_s": 2})
+    for name in ("srise", "rise"):
+        r = hyservo.simulate(s, name)
+        assert r.summary == summary["controllers"][name]
+        assert set(r.metrics) == set(hyservo.metric_names())
+        assert r.metrics["max_abs_error_m"] == summary["controllers"][name]["max_abs_error_m"]
+
+
+def test_scenario_keys_read_and_set_through_the_declarations():
+    s = hyservo.load_scenario(CASE1)
+    assert s["plant.mass_kg"] == 30.0
+    assert s["simulation.substeps"] == 0  # not in the file: the declared default
+    assert isinstance(s["simulation.substeps"], int)
+    s["controllers.srise.k1"] = 60.0
+    assert s["controllers.srise.k1"] == 60.0
+    assert s.overrides == {"controllers.srise.k1": "60.0"}
+    with pytest.raises(hyservo.ScenarioError, match=r"plant.mass_kg = -1: out of range, "
+                                                     r"expected > 0 kg"):
+        s["plant.mass_kg"] = -1
+    assert s["plant.mass_kg"] == 30.0  # unchanged after the refused value
+    with pytest.raises(KeyError, match="no table declares it"):
+        s["plant.mass_kgs"]
+    with pytest.raises(hyservo.ScenarioError, match="mass_kgs"):
+        s["plant.mass_kgs"] = 1.0
+
+
+def test_a_bad_file_raises_with_file_line_and_key(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(open(CASE1).read().replace("mass_kg = 30.0", "mass_kg = [30.0"))
+    with pytest.raises(hyservo.ScenarioError, match=r"bad.toml:\d+:\d+: TOML syntax error"):
+        hyservo.load_scenario(bad)
+    bad.write_text(open(CASE1).read().replace("mass_kg = 30.0", "mass_kg = -30.0"))
+    p = subprocess.run([BIN, "run", str(bad)], capture_output=True, text=True)
+    with pytest.raises(hyservo.ScenarioError) as e:
+        hyservo.load_scenario(str(bad))
+    assert str(e.value) in p.stderr  # the CLI's message, word for word
+
+
+def test_batch_equals_the_cli_batch_csv(tmp_path):
+    out = tmp_path / "batch.csv"
+    cli("batch", CASE1, "--grid", "plant.mass_kg=24,36", "--grid", "simulation.horizon_s=1",
+        "--controller", "srise,pid", "--threads", "2", "--out", str(out))
+    want = read_csv(out)
+    got = hyservo.batch(hyservo.load_scenario(CASE1), {"plant.mass_kg": "24,36",
+                                                        "simulation.horizon_s": [1]},
+                        controllers=["srise", "pid"], threads=1)
+    assert got.columns == want.columns and len(got) == 4
+    for c in want.columns:
+        if isinstance(want[c], list):
+            assert got[c] == want[c], c
+        else:
+            assert np.array_equal(got[c], want[c], equal_nan=True), c
+
+
+def test_montecarlo_equals_the_cli_files(tmp_path):
+    cli("montecarlo", ROBUST, "--samples", "3", "--seed", "7", "--controller", "srise,arc",
+        "--threads", "2", "--out", str(tmp_path / "mc"))
+    mc = hyservo.montecarlo(hyservo.load_scenario(ROBUST), samples=3, seed=7,
+                            controllers=["srise", "arc"], threads=1)
+    assert mc.summary == json.load(open(tmp_path / "mc" / "montecarlo.json"))
+    want = read_csv(tmp_path / "mc" / "samples.csv")
+    for c in want.columns:
+        if isinstance(want[c], list):
+            assert mc.samples[c] == want[c], c
+        else:
+            assert np.array_equal(mc.samples[c], want[c], equal_nan=True), c
+    shard = hyservo.montecarlo(hyservo.load_scenario(ROBUST), samples=3, seed=7,
+                               controllers=["srise"], shard="2/3")
+    assert shard.summary is None and len(shard.samples) == 1
+    with pytest.raises(hyservo.ScenarioError, match="no \\[uncertainty\\] table"):
+        hyservo.montecarlo(hyservo.load_scenario(CASE1), samples=2)
+
+
+def test_check_and_listings_equal_the_cli():
+    s = hyservo.load_scenario(CASE1)
+    want = json.loads(cli("check", CASE1, "--json", "--no-identity").stdout)
+    assert hyservo.check(s, identity=False) == want
+    assert hyservo.controllers() == json.loads(cli("controllers", "--json").stdout)
+    assert hyservo.plants() == json.loads(cli("plants", "--json").stdout)
+
+
+class PythonPd(hyservo.Controller):
+    """The plugin example's law (examples/custom-controller/example_pd.cpp) in Python."""
+    name = "python_pd"
+    internal_names = ("python_pd_error_m",)
+
+    def __init__(self, theta2, kp, kd):
+        self.theta2, self.kp, self.kd = theta2, kp, kd
+        self.error = 0.0
+
+    def reset(self):
+        self.error = 0.0
+
+    def step(self, y, ref):
+        self.error = ref.x_m - y.x1_m
+        return self.theta2 * ref.v_m_per_s + self.kp * self.error + self.kd * (
+            ref.v_m_per_s - y.x2_m_per_s)
+
+    def internals(self):
+        return (self.error,)
+
+
+def test_a_python_controller_equals_the_same_law_in_cpp():
+    hyservo.load_plugin(PLUGIN)
+    s = hyservo.load_scenario(os.path.join(SRC, "examples", "custom-controller", "example.toml"),
+                              {"simulation.horizon_s": 2})
+    cpp = hyservo.simulate(s, "example_pd")
+    py = hyservo.simulate(s, PythonPd(s.theta_nominal[1], s["controllers.example_pd.kp"],
+                                      s["controllers.example_pd.kd"]))
+    assert py.controller == "python_pd" and py.completed
+    for sig in ("u_cmd_V", "z1_m", "x1_m"):
+        scale = np.max(np.abs(cpp[sig]))
+        assert np.max(np.abs(py[sig] - cpp[sig])) <= 1e-12 * scale, sig
+    assert np.max(np.abs(py["python_pd_error_m"] - cpp["example_pd_error_m"])) <= 1e-15
+
+
+def test_python_controller_errors_are_raised():
+    s = hyservo.load_scenario(CASE1, {"simulation.horizon_s": 0.1})
+
+    class Raises(hyservo.Controller):
+        def step(self, y, ref):
+            if y.x1_m != 0.0 or ref.x_m > 1e-9:
+                raise ZeroDivisionError("from the controller")
+            return 0.0
+
+    with pytest.raises(ZeroDivisionError, match="from the controller"):
+        hyservo.simulate(s, Raises())
+
+    class NotANumber(hyservo.Controller):
+        def step(self, y, ref):
+            return "one volt"
+
+    with pytest.raises(ValueError, match="must return numbers"):
+        hyservo.simulate(s, NotANumber())
+
+    class Clash(hyservo.Controller):
+        name = "srise"
+
+    with pytest.raises(ValueError, match="registered C\\+\\+ controller"):
+        hyservo.simulate(s, Clash())
+    with pytest.raises(hyservo.ScenarioError, match="'sirse' is not defined in this scenario; did you mean 'srise'"):
+        hyservo.simulate(s, "sirse")
+
+
+def test_ctrl_c_interrupts_a_long_run():
+    code = textwrap.dedent("""
+        import sys, hyservo
+        s = hyservo.load_scenario(sys.argv[1], {"simulation.horizon_s": 5000})
+        print("ready", flush=True)
+        hyservo.simulate(s, "srise", record_every=1000)
+        print("finished", flush=True)
+    """)
+    p = subprocess.Popen([sys.executable, "-c", code, CASE1], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    start = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert time.monotonic() - start < 10  # the whole run takes minutes
+    assert p.returncode != 0 and "KeyboardInterrupt" in err and "finished" not in out
