@@ -119,7 +119,6 @@ include(cmake/install-rules.cmake)
 
 if(HYSERVO_BUILD_TESTS)
   enable_testing()
-  add_subdirectory(tests)
 endif()
 
 # The Python module (python/), whenever pybind11 and numpy are there (Debian: pybind11-dev,
@@ -136,6 +135,10 @@ if(HYSERVO_BUILD_PYTHON)
   else()
     message(STATUS "hyservo: no Python module (pybind11 or numpy not found)")
   endif()
+endif()
+
+if(HYSERVO_BUILD_TESTS)
+  add_subdirectory(tests)
 endif()
 
 if(HYSERVO_BUILD_BENCHMARKS)

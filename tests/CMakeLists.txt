@@ -64,7 +64,9 @@ if(NOT HYSERVO_SANITIZED)
            COMMAND "${CMAKE_COMMAND}" -DBUILD_DIR=${PROJECT_BINARY_DIR}
                    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package
                    -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/examples/custom-controller
-                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test -P
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test
+                   "-DPYTHON=$<$<BOOL:${HYSERVO_HAVE_PYTHON}>:${Python3_EXECUTABLE}>"
+                   -DPYTHON_INSTALL_DIR=${HYSERVO_PYTHON_INSTALL_DIR} -P
                    "${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake")
   set_tests_properties(package_consumer PROPERTIES TIMEOUT 600)
 endif()

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "hyservo/batch.hpp"
+#include "hyservo/interrupt.hpp"
 
 using namespace hyservo;
 
@@ -95,4 +96,34 @@ TEST(Batch, ThreadCountDoesNotChangeResults) {
   EXPECT_EQ(one[7].controller, "rise");
   EXPECT_EQ(one[7].metrics.max_abs_error_m, r.metrics.max_abs_error_m);
   EXPECT_EQ(one[7].metrics.rms_error_m, r.metrics.rms_error_m);
+}
+
+// A stop request (interrupt.hpp: the Python module's Ctrl-C) ends a run at its next check as
+// failed, skips batch jobs not started, and leaves later runs untouched once cleared.
+TEST(StopRequest, EndsARunAndSkipsBatchJobsThenClears) {
+  const Scenario s = parse_scenario(case1_text(), "case1", {{"simulation.horizon_s", "1.0"}});
+  const auto run = [&] {
+    const auto c = make_controller(s, "srise");
+    return simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance,
+                    s.simulation);
+  };
+  const SimulationResult before = run();
+  ASSERT_TRUE(before.completed);
+  request_stop();
+  EXPECT_TRUE(stop_requested());
+  const SimulationResult stopped = run();
+  EXPECT_FALSE(stopped.completed);
+  EXPECT_NE(stopped.failure.find("interrupted"), std::string::npos) << stopped.failure;
+  EXPECT_EQ(stopped.metrics.periods, 0);
+  const std::vector<BatchRun> skipped = run_batch({s, s}, {"srise", "pid"}, 2);
+  ASSERT_EQ(skipped.size(), 4u);
+  for (const BatchRun& b : skipped) {
+    EXPECT_FALSE(b.completed);
+    EXPECT_EQ(b.failure, kInterruptedFailure);
+  }
+  EXPECT_EQ(skipped[1].controller, "pid");  // still in (scenario, controller) order
+  clear_stop_request();
+  const SimulationResult after = run();
+  ASSERT_TRUE(after.completed);
+  EXPECT_EQ(after.series.columns, before.series.columns);  // bitwise the same run
 }

@@ -11,6 +11,20 @@ foreach(f share/doc/hyservo/LICENSE share/doc/hyservo/CITATION.cff share/hyservo
     message(FATAL_ERROR "the install lacks ${f}")
   endif()
 endforeach()
+# The Python module, when built: importable from the install alone (its RPATH finds the
+# installed library), and it runs.
+if(PYTHON)
+  set(ENV{PYTHONPATH} "${WORK_DIR}/prefix/${PYTHON_INSTALL_DIR}")
+  execute_process(
+    COMMAND "${PYTHON}" -c
+            "import hyservo, sys; r = hyservo.simulate(hyservo.default_scenario({'simulation.horizon_s': 1.0}), 'srise'); assert hyservo.__file__.startswith(sys.argv[1]), hyservo.__file__; assert r.completed and r.metrics['max_abs_error_m'] < 1e-3; print('installed Python module', hyservo.__version__, 'from', hyservo.__file__)"
+            "${WORK_DIR}/prefix"
+    RESULT_VARIABLE rc)
+  if(rc)
+    message(FATAL_ERROR "the installed Python module does not import and run")
+  endif()
+  unset(ENV{PYTHONPATH})
+endif()
 execute_process(COMMAND "${CMAKE_COMMAND}" -S "${SOURCE_DIR}" -B "${WORK_DIR}/build"
                         "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" -DCMAKE_BUILD_TYPE=Release
                 RESULT_VARIABLE rc)
