@@ -41,3 +41,14 @@ if(HYSERVO_BUILD_TESTS)
                ENVIRONMENT
                "PYTHONPATH=${PROJECT_BINARY_DIR}/python;HYSERVO_BIN=$<TARGET_FILE:hyservo_cli>;HYSERVO_SOURCE_DIR=${PROJECT_SOURCE_DIR};HYSERVO_EXAMPLE_PLUGIN=$<TARGET_FILE:example_pd_plugin>")
 endif()
+
+if(HYSERVO_BUILD_TESTS)
+  # The example notebook, executed (python3-nbconvert, python3-ipykernel).
+  add_test(NAME python_notebook
+           COMMAND "${Python3_EXECUTABLE}" -m nbconvert --to notebook --execute
+                   "${PROJECT_SOURCE_DIR}/examples/python/quickstart.ipynb" --output-dir
+                   "${PROJECT_BINARY_DIR}/python/executed")
+  set_tests_properties(
+    python_notebook PROPERTIES TIMEOUT 600 ENVIRONMENT
+                               "PYTHONPATH=${PROJECT_BINARY_DIR}/python;HYSERVO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
