@@ -18,6 +18,7 @@ set(HYSERVO_TESTS
     test_controller
     test_simulator
     test_saturation
+    test_open_loop
     test_scenario
     test_reference_traces
     test_theory

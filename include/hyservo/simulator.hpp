@@ -215,6 +215,7 @@ class SeriesSink {
 }  // namespace hyservo
 
 #include "hyservo/detail/closed_loop_run.hpp"
+#include "hyservo/detail/open_loop_run.hpp"
 
 namespace hyservo {
 
@@ -236,6 +237,8 @@ class PlantRunner {
   /// nothing: the theory checks reconstruct Δ of (7) from it.
   virtual std::optional<PlantDerivative> design_derivative(const PlantState& x, double u_V,
                                                            double f_N) const noexcept = 0;
+  virtual std::unique_ptr<OpenLoopPlant> open_loop(const Disturbance& disturbance,
+                                                   const SimulationConfig& config) const = 0;
 };
 
 template <PlantConcept P>
@@ -266,6 +269,10 @@ class PlantRunnerOf final : public PlantRunner {
       return std::nullopt;
     }
   }
+  std::unique_ptr<OpenLoopPlant> open_loop(const Disturbance& disturbance,
+                                           const SimulationConfig& config) const override {
+    return std::make_unique<OpenLoopOf<P>>(plant_, disturbance, config);
+  }
 
  private:
   P plant_;
@@ -290,6 +297,12 @@ class PlantModel {
     return r ? &r->plant() : nullptr;
   }
   const detail::PlantRunner& runner() const noexcept { return *impl_; }
+  /// The plant alone, advanced period by period (open_loop.hpp), with `disturbance` as the
+  /// scenario's force and config's period, substeps and initial state.
+  std::unique_ptr<OpenLoopPlant> open_loop(const Disturbance& disturbance,
+                                           const SimulationConfig& config) const {
+    return impl_->open_loop(disturbance, config);
+  }
 
  private:
   std::shared_ptr<const detail::PlantRunner> impl_;
