@@ -62,6 +62,7 @@ add_library(
   src/arc.cpp
   src/batch.cpp
   src/bound.cpp
+  src/c_api.cpp
   src/claims.cpp
   src/disturbance.cpp
   src/fields.cpp

@@ -84,3 +84,13 @@ target_compile_definitions(
 add_dependencies(test_contracts example_pd_plugin mismatched_plugin)
 set_property(TEST cli_end_to_end PROPERTY ENVIRONMENT
              "HYSERVO_EXAMPLE_PLUGIN=$<TARGET_FILE:example_pd_plugin>;HYSERVO_MISMATCHED_PLUGIN=$<TARGET_FILE:mismatched_plugin>")
+
+# The C interface from C: the CLI writes the reference run, the C program replays it.
+enable_language(C)
+add_executable(c_api_test c_api_test.c)
+set_target_properties(c_api_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(c_api_test PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(c_api_test PRIVATE hyservo::hyservo m)
+add_test(NAME c_api
+         COMMAND sh -c "\"$1\" run --controller srise --set simulation.horizon_s=1 --quiet --out \"$3\" --force && \"$2\" \"$3/srise.csv\""
+                 sh "$<TARGET_FILE:hyservo_cli>" "$<TARGET_FILE:c_api_test>" "${CMAKE_CURRENT_BINARY_DIR}/c_api_run")
