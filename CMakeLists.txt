@@ -31,6 +31,8 @@ find_package(NLopt 2.7 REQUIRED CONFIG)
 # libmatio: MATLAB .mat output (`run --format mat`); Debian libmatio-dev ships a pkg-config file.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio>=1.5)
+# libzip: the .fmu archives of `hyservo export-fmu`; Debian libzip-dev.
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip>=1.7)
 
 # Warnings for our own targets only (not exported to consumers).
 add_library(hyservo_warnings INTERFACE)
@@ -66,6 +68,7 @@ add_library(
   src/claims.cpp
   src/disturbance.cpp
   src/fields.cpp
+  src/fmu_export.cpp
   src/interrupt.cpp
   src/mat_output.cpp
   src/metrics.cpp
@@ -100,7 +103,7 @@ target_compile_features(hyservo PUBLIC cxx_std_20)
 target_link_libraries(
   hyservo
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS}
-  PRIVATE tomlplusplus::tomlplusplus Eigen3::Eigen NLopt::nlopt PkgConfig::MATIO
+  PRIVATE tomlplusplus::tomlplusplus Eigen3::Eigen NLopt::nlopt PkgConfig::MATIO PkgConfig::LIBZIP
           "$<BUILD_INTERFACE:hyservo_warnings>")
 # -fno-semantic-interposition: calls inside the library bind locally, as in a static one.
 target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS} -fno-semantic-interposition)
@@ -110,11 +113,27 @@ set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/list_commands.cpp
-                           apps/tool_commands.cpp)
+                           apps/tool_commands.cpp apps/fmu_command.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
 target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
 target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})
 target_compile_definitions(hyservo_cli PRIVATE HYSERVO_SOURCE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+
+# The FMU binary (src/fmu/): what `hyservo export-fmu` puts into an FMU's binaries/linux64/, with
+# the library beside it (hence the RPATH $ORIGIN, in the build tree too: it is only ever loaded
+# from inside an FMU). Installed into <libdir>/hyservo/, where export-fmu finds it.
+add_library(hyservo_fmu MODULE src/fmu/fmi2_functions.cpp src/fmu/instance.cpp)
+target_link_libraries(hyservo_fmu PRIVATE hyservo::hyservo hyservo_warnings)
+target_compile_options(hyservo_fmu PRIVATE ${HYSERVO_STRICT_WARNINGS})
+set_target_properties(
+  hyservo_fmu
+  PROPERTIES PREFIX ""
+             LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/fmu"
+             CXX_VISIBILITY_PRESET hidden
+             BUILD_WITH_INSTALL_RPATH ON
+             INSTALL_RPATH "$ORIGIN")
+add_dependencies(hyservo_cli hyservo_fmu)
+install(TARGETS hyservo_fmu LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}/hyservo")
 
 include(cmake/install-rules.cmake)
 

@@ -67,6 +67,16 @@ std::string controllers_help();
 /// `hyservo controllers [--json]` (plants = false) and `hyservo plants [--json]`.
 int list_command(bool plants, bool as_json);
 
+struct ExportFmuOptions {
+  std::string scenario;
+  std::string controller;
+  bool plant = false;
+  bool reference_inputs = false;
+  std::string out;
+};
+CLI::App* add_export_fmu_command(CLI::App& app, ExportFmuOptions& o);
+int export_fmu_command(const ExportFmuOptions& o);
+
 /// Adds the three subcommands to `app`; returns them in order (montecarlo, merge, tune).
 std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, MergeOptions& merge,
                                           TuneOptions& tune);

@@ -4,7 +4,7 @@
 HYSERVO_PACKAGES=(
   cmake g++ make pkg-config
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libeigen3-dev libnlopt-dev libnlopt-cxx-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev libzip-dev
   python3 python3-matplotlib python3-scipy
   python3-dev python3-numpy pybind11-dev
 )

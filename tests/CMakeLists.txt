@@ -94,3 +94,14 @@ target_link_libraries(c_api_test PRIVATE hyservo::hyservo m)
 add_test(NAME c_api
          COMMAND sh -c "\"$1\" run --controller srise --set simulation.horizon_s=1 --quiet --out \"$3\" --force && \"$2\" \"$3/srise.csv\""
                  sh "$<TARGET_FILE:hyservo_cli>" "$<TARGET_FILE:c_api_test>" "${CMAKE_CURRENT_BINARY_DIR}/c_api_run")
+
+# The FMUs of `hyservo export-fmu`, run and validated by fmusim (../shared/tools/fmusim, built by
+# the test; skipped with a message where it is not there). Not under the sanitizers: an
+# instrumented FMU binary cannot be loaded into the uninstrumented fmusim.
+if(NOT HYSERVO_SANITIZED)
+  add_test(NAME fmu_export
+           COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_fmu.py"
+                   "$<TARGET_FILE:hyservo_cli>" "${PROJECT_SOURCE_DIR}"
+                   "${CMAKE_CURRENT_BINARY_DIR}/fmu_test")
+  set_tests_properties(fmu_export PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+endif()
