@@ -11,6 +11,13 @@ foreach(f share/doc/hyservo/LICENSE share/doc/hyservo/CITATION.cff share/hyservo
     message(FATAL_ERROR "the install lacks ${f}")
   endif()
 endforeach()
+# The installed tool exports an FMU (it finds the FMU binary in <libdir>/hyservo/).
+execute_process(COMMAND "${WORK_DIR}/prefix/bin/hyservo" export-fmu --controller srise --out
+                        "${WORK_DIR}/fmu" RESULT_VARIABLE rc)
+if(rc OR NOT EXISTS "${WORK_DIR}/fmu/hyservo_srise.fmu")
+  message(FATAL_ERROR "the installed hyservo export-fmu failed")
+endif()
+
 # The Python module, when built: importable from the install alone (its RPATH finds the
 # installed library), and it runs.
 if(PYTHON)
