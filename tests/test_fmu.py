@@ -229,6 +229,13 @@ def two_instances(fmu):
         lib.fmi2GetReal(c, (ctypes.c_uint * 1)(vr_u), 1, out)
         return out[0]
 
+    raw = ctypes.c_void_p(lib.fmi2Instantiate(b"raw", 1, guid.encode(), uri, ctypes.byref(cb),
+                                              0, 0))
+    check(lib.fmi2DoStep(raw, 0.0, 2e-4, 1) == 3 and b"not initialized" in messages[-1],
+          "a step before initialization is refused with a message")
+    lib.fmi2FreeInstance(raw)
+    check(lib.fmi2Instantiate(b"x", 1, b"{not-the-guid}", uri, ctypes.byref(cb), 0, 0) is None
+          and b"GUID" in messages[-1], "a wrong GUID is refused")
     a, b, alone = make(b"a"), make(b"b"), make(b"alone")
     ua = [step(a, k, 1e-4 * k) for k in range(50) if step(b, k, -1e-3) is not None]
     ul = [step(alone, k, 1e-4 * k) for k in range(50)]
