@@ -18,7 +18,9 @@ cppcheck --enable=warning,performance,portability --std=c++20 -I include --libra
   src apps tests bench || status=1
 
 echo "== clang-tidy (src, apps)"
-out=$(for f in src/*.cpp apps/*.cpp; do clang-tidy -p build/release --quiet "$f" 2>/dev/null; done)
+# One file per clang-tidy process, on every core (the slowest step of ./test.sh otherwise).
+out=$(printf '%s\n' src/*.cpp src/fmu/*.cpp apps/*.cpp |
+  xargs -P "$(nproc)" -I{} sh -c 'clang-tidy -p build/release --quiet "$1" 2>/dev/null' sh {})
 if echo "$out" | grep -qE "(warning|error):"; then
   echo "$out" | grep -E "(warning|error):"
   status=1
