@@ -40,12 +40,12 @@ int export_fmu_command(const ExportFmuOptions& o) {
     std::cerr << "hyservo export-fmu: --reference-inputs is for a controller FMU\n";
     return kExitBadInput;
   }
-  std::string text, source;
+  std::string text, source, why;
   if (o.scenario.empty()) {
     text = std::string(default_scenario_text());
     source = "<built-in consistent-case1>";
-  } else if (!read_text(o.scenario, text)) {
-    std::cerr << "hyservo export-fmu: " << o.scenario << ": cannot open scenario file\n";
+  } else if (!read_text(o.scenario, text, why)) {
+    std::cerr << "hyservo export-fmu: " << o.scenario << ": " << why << "\n";
     return kExitBadInput;
   } else {
     source = o.scenario;

@@ -174,6 +174,7 @@ struct BatchOptions {
   std::string controllers;
   int threads = 0;
   std::string out;
+  bool force = false;
 };
 
 int batch_command(const BatchOptions& o) {
@@ -182,8 +183,9 @@ int batch_command(const BatchOptions& o) {
     text = std::string(hyservo::default_scenario_text());
     source = "<built-in consistent-case1>";
   } else {
-    if (!hyservo::cli::read_text(o.scenario, text)) {
-      std::cerr << "hyservo batch: " << o.scenario << ": cannot open scenario file\n";
+    std::string why;
+    if (!hyservo::cli::read_text(o.scenario, text, why)) {
+      std::cerr << "hyservo batch: " << o.scenario << ": " << why << "\n";
       return kExitBadInput;
     }
     source = o.scenario;
@@ -191,10 +193,12 @@ int batch_command(const BatchOptions& o) {
   std::vector<hyservo::GridAxis> axes;
   try {
     for (const auto& g : o.grids) axes.push_back(hyservo::parse_grid_axis(g));
+    hyservo::check_grid(axes);
   } catch (const std::invalid_argument& e) {
     std::cerr << "hyservo batch: --grid " << e.what() << "\n";
     return kExitBadInput;
   }
+
   const auto variants = hyservo::grid_variants(axes);
   std::vector<hyservo::Scenario> scenarios;
   scenarios.reserve(variants.size());
@@ -216,6 +220,14 @@ int batch_command(const BatchOptions& o) {
       return kExitBadInput;
     }
   }
+  const fs::path out = o.out.empty()
+                           ? fs::path("results") / ("batch-" + scenarios.front().name + ".csv")
+                           : fs::path(o.out);
+  if (!o.force && fs::exists(out)) {
+    std::cerr << "hyservo batch: " << out.string()
+              << " exists; give --force to replace it (nothing was run)\n";
+    return kExitBadInput;
+  }
   const auto start = std::chrono::steady_clock::now();
   const std::vector<hyservo::BatchRun> runs = hyservo::run_batch(scenarios, names, o.threads);
   const double wall =
@@ -223,9 +235,6 @@ int batch_command(const BatchOptions& o) {
 
   int failed = 0;
   for (const auto& r : runs) failed += r.completed ? 0 : 1;
-  const fs::path out = o.out.empty()
-                           ? fs::path("results") / ("batch-" + scenarios.front().name + ".csv")
-                           : fs::path(o.out);
   try {
     if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
     hyservo::write_file_atomically(out, hyservo::batch_csv(axes, variants, runs));
@@ -273,8 +282,10 @@ int main(int argc, char** argv) {
                 "Store no time series and write no CSV (metrics and summary.json only)");
   run->add_option("--sample", ro.sample,
                   "Replay Monte Carlo sample K of the scenario's [uncertainty] exactly (as "
-                  "hyservo montecarlo ran it)");
-  run->add_option("--seed", ro.seed, "Seed of --sample (default: [uncertainty] seed)");
+                  "hyservo montecarlo ran it)")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--seed", ro.seed, "Seed of --sample (default: [uncertainty] seed)")
+      ->check(CLI::NonNegativeNumber);
   run->add_option("--set", ro.set,
                   "KEY=VALUE: change one scenario value before it is checked (repeatable; keys "
                   "as in the file: simulation.initial.position_m=0.005)");
@@ -317,6 +328,7 @@ int main(int argc, char** argv) {
   batch->add_option("--threads", bo.threads, "Threads (default 0: all cores)")
       ->check(CLI::Range(0, 1024));
   batch->add_option("--out", bo.out, "Output CSV (default results/batch-<scenario>.csv)");
+  batch->add_flag("--force", bo.force, "Replace an existing --out file");
 
   std::vector<std::string> plot_dirs;
   std::string plot_compare;

@@ -21,12 +21,25 @@ std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
-bool read_text(const std::string& path, std::string& text) {
+bool read_text(const std::string& path, std::string& text, std::string& why, std::size_t limit) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    why = "is a folder, not a scenario file";
+    return false;
+  }
   std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  text = buf.str();
+  if (!in) {
+    why = "cannot open scenario file";
+    return false;
+  }
+  text.assign(limit + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > limit) {
+    why = "larger than " + std::to_string(limit >> 20) + " MiB; not a file hyservo reads";
+    text.clear();
+    return false;
+  }
   return true;
 }
 
@@ -199,9 +212,9 @@ int montecarlo_command(const MonteCarloOptions& o) {
 int merge_command(const MergeOptions& o) {
   std::vector<MonteCarloRows> parts;
   for (const std::string& p : o.partials) {
-    std::string text;
-    if (!read_text(p, text)) {
-      std::cerr << "hyservo merge: " << p << ": cannot open\n";
+    std::string text, why;
+    if (!read_text(p, text, why, std::size_t{1} << 32)) {
+      std::cerr << "hyservo merge: " << p << ": " << why << "\n";
       return kExitBadInput;
     }
     try {
@@ -232,9 +245,9 @@ int merge_command(const MergeOptions& o) {
 }
 
 int tune_command(const TuneOptions& o) {
-  std::string text;
-  if (!read_text(o.scenario, text)) {
-    std::cerr << "hyservo tune: " << o.scenario << ": cannot open scenario file\n";
+  std::string text, why;
+  if (!read_text(o.scenario, text, why)) {
+    std::cerr << "hyservo tune: " << o.scenario << ": " << why << "\n";
     return kExitBadInput;
   }
   Scenario s;
@@ -325,7 +338,8 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
       ->required();
   m->add_option("--samples", mc.samples, "Samples N (default: [uncertainty] samples)")
       ->check(CLI::Range(1L, 100000000L));
-  m->add_option("--seed", mc.seed, "Seed (default: [uncertainty] seed)");
+  m->add_option("--seed", mc.seed, "Seed (default: [uncertainty] seed)")
+      ->check(CLI::NonNegativeNumber);
   m->add_option("--controller", mc.controllers,
                 "Comma-separated controllers (default: all); " + controllers_help());
   m->add_option("--shard", mc.shard,
@@ -357,7 +371,8 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
                 "Monte Carlo samples of [uncertainty] in the tuning set besides the scenario's "
                 "plant (default 0)")
       ->check(CLI::Range(0L, 100000L));
-  t->add_option("--seed", to.seed, "Seed of the tuning samples (default 1001)");
+  t->add_option("--seed", to.seed, "Seed of the tuning samples (default 1001)")
+      ->check(CLI::NonNegativeNumber);
   t->add_option("--max-evals", to.max_evaluations, "Evaluation budget (default 300)")
       ->check(CLI::Range(1, 100000));
   t->add_option("--max-variation", to.max_variation_per_u_sat,

@@ -91,6 +91,11 @@ int report_tool(const char* command, const std::vector<std::string>& args) {
 
 /// max |signal| over [from, to) of every CSV in a results folder, read from the files.
 int stats_command(const std::string& dir, const std::string& signal, double from, double to) {
+  if (!(from < to) || std::isnan(from) || std::isnan(to)) {
+    std::cerr << "hyservo stats: --from " << from << " --to " << to
+              << ": an empty window (expected from < to)\n";
+    return kExitBadInput;
+  }
   std::vector<fs::path> files;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
@@ -152,6 +157,10 @@ int table_command(const std::vector<std::string>& paths) {
     try {
       summaries.push_back(nlohmann::json::parse(in));
       (void)summaries.back().at("controllers");
+    } catch (const nlohmann::json::parse_error& e) {
+      std::cerr << "hyservo table: " << file.string() << ": not a hyservo summary (not JSON at "
+                << "byte " << e.byte << ")\n";
+      return kExitBadInput;
     } catch (const std::exception& e) {
       std::cerr << "hyservo table: " << file.string() << ": not a hyservo summary: " << e.what()
                 << "\n";

@@ -75,6 +75,24 @@ GridAxis parse_grid_axis(const std::string& text) {
   return axis;
 }
 
+void check_grid(const std::vector<GridAxis>& axes) {
+  std::size_t variants = 1;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (axes[j].key == axes[i].key) {
+        throw std::invalid_argument("grid key '" + axes[i].key +
+                                    "' is given twice: one axis per key");
+      }
+    }
+    const std::size_t n = std::max<std::size_t>(axes[i].values.size(), 1);
+    if (variants > kMaxGridVariants / n) {
+      throw std::invalid_argument("the grid has more than " + std::to_string(kMaxGridVariants) +
+                                  " combinations; split it into several batches");
+    }
+    variants *= n;
+  }
+}
+
 std::vector<std::vector<ScenarioOverride>> grid_variants(const std::vector<GridAxis>& axes) {
   std::vector<std::vector<ScenarioOverride>> out(1);
   for (const GridAxis& a : axes) {
@@ -132,12 +150,22 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
     const Scenario& s = scenarios[jobs[j].scenario];
     SimulationConfig cfg = s.simulation;
     cfg.record = false;
-    // Made by the thread that runs it: controllers of concurrent runs must not share cache
-    // lines (their states change every period).
-    const std::unique_ptr<Controller> controller = make_controller(s, *jobs[j].controller);
-    const SimulationResult r = simulate(plants[jobs[j].scenario], s.nominal_parameters, *controller,
-                                        s.trajectory, s.disturbance, cfg, jobs[j].inputs);
-    results[j] = BatchRun{jobs[j].scenario, r.controller, r.metrics, r.completed, r.failure};
+    try {
+      // Made by the thread that runs it: controllers of concurrent runs must not share cache
+      // lines (their states change every period).
+      const std::unique_ptr<Controller> controller = make_controller(s, *jobs[j].controller);
+      const SimulationResult r =
+          simulate(plants[jobs[j].scenario], s.nominal_parameters, *controller, s.trajectory,
+                   s.disturbance, cfg, jobs[j].inputs);
+      results[j] = BatchRun{jobs[j].scenario, r.controller, r.metrics, r.completed, r.failure};
+    } catch (const std::exception& e) {
+      // The variant is recorded as failed with the reason; the others still run.
+      results[j] = BatchRun{jobs[j].scenario,
+                            *jobs[j].controller,
+                            {},
+                            false,
+                            std::string("the run could not be made: ") + e.what()};
+    }
   });
   return results;
 }

@@ -20,6 +20,19 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
   s.source = file;
   Reader top(root, "", file);
   s.name = top.string("name", std::nullopt);
+  // The name becomes results/<name>, montecarlo-<name>, <name>-tuned.toml: a plain file-name
+  // component, so that no path from a (shared, downloaded) file leaves the chosen output folder.
+  const bool plain = !s.name.empty() && s.name.size() <= 100 && s.name.front() != '.' &&
+                     std::all_of(s.name.begin(), s.name.end(), [](char c) {
+                       return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                              (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-';
+                     });
+  if (!plain) {
+    top.fail_at(top.node("name")->source(), "name",
+                " = \"" + s.name +
+                    "\": expected a plain file-name component (1 to 100 of the letters, digits, "
+                    "'.', '_', '-', not starting with '.'): it names the results folder");
+  }
   s.description = top.string("description", std::string());
   s.reproduces_paper = top.boolean("reproduces_paper", false);
   s.judged_claims = top.strings("judged_claims", {"1", "2", "3", "4", "5a", "5b"});
@@ -239,11 +252,21 @@ Scenario parse_scenario(std::string_view text, const std::string& source_name) {
 
 Scenario load_scenario(const std::filesystem::path& path,
                        const std::vector<ScenarioOverride>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ScenarioError(path.string() + ": is a folder, not a scenario file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path.string() + ": cannot open scenario file");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return parse_scenario(buf.str(), path.string(), overrides);
+  // Read at most the limit and one byte more: /dev/zero or a huge file is refused, not read.
+  std::string text(kMaxScenarioBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxScenarioBytes) {
+    throw ScenarioError(path.string() + ": larger than " + std::to_string(kMaxScenarioBytes >> 20) +
+                        " MiB; not a scenario file");
+  }
+  return parse_scenario(text, path.string(), overrides);
 }
 
 Scenario load_scenario(const std::filesystem::path& path) {

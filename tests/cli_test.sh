@@ -137,6 +137,35 @@ expect_exit 2 "batch with a bad grid value" "$bin" batch --grid plant.mass_kg=-3
 check "batch names the variant and key" grep -q "variant 0: .*plant.mass_kg = -3: out of range" "$tmp/out"
 expect_exit 2 "batch with a malformed grid" "$bin" batch --grid plant.mass_kg --out "$tmp/b3.csv"
 
+cp "$tmp/b1.csv" "$tmp/b1.keep"
+expect_exit 2 "batch --out onto an existing file" "$bin" batch --grid plant.mass_kg=25 --grid simulation.horizon_s=1.0 --out "$tmp/b1.csv"
+check "batch refuses to replace it without --force" grep -q "exists; give --force" "$tmp/out"
+check "the existing batch file is untouched" cmp -s "$tmp/b1.csv" "$tmp/b1.keep"
+expect_exit 0 "batch --out --force replaces it" "$bin" batch --grid plant.mass_kg=25 --grid simulation.horizon_s=1.0 --controller pid --out "$tmp/b1.csv" --force
+expect_exit 2 "batch with a key given twice" "$bin" batch --grid plant.mass_kg=25 --grid plant.mass_kg=35 --out "$tmp/b4.csv"
+check "batch says the key is given twice" grep -q "'plant.mass_kg' is given twice" "$tmp/out"
+expect_exit 2 "batch with a grid too large" "$bin" batch --grid plant.mass_kg=1:2:10000 --grid plant.area_m2=1e-4:1e-3:10000 --out "$tmp/b4.csv"
+check "batch names the grid limit" grep -q "more than 10000000 combinations" "$tmp/out"
+
+# Small holes: negative seeds and samples, empty windows, folders and endless files as input.
+expect_exit 2 "run --sample -1" "$bin" run "$src/scenarios/robust-case1.toml" --sample -1 --out "$tmp/neg"
+expect_exit 2 "montecarlo --seed -1" "$bin" montecarlo "$src/scenarios/robust-case1.toml" --samples 2 --seed -1 --out "$tmp/neg"
+check "nothing written for a negative seed" test ! -e "$tmp/neg"
+expect_exit 2 "stats with an empty window" "$bin" stats "$tmp/default" --from 5 --to 5
+check "stats says the window is empty" grep -q "an empty window" "$tmp/out"
+expect_exit 2 "run of a folder" "$bin" run "$src/scenarios" --out "$tmp/dir"
+check "a folder is named as such" grep -q "is a folder, not a scenario file" "$tmp/out"
+expect_exit 2 "run of /dev/zero" "$bin" run /dev/zero --out "$tmp/zero"
+check "an endless file is refused by size" grep -q "larger than 16 MiB" "$tmp/out"
+expect_exit 2 "batch of /dev/zero" "$bin" batch /dev/zero --out "$tmp/zero.csv"
+check "batch refuses it too" grep -q "larger than 16 MiB" "$tmp/out"
+printf 'not json' >"$tmp/notjson.json"
+expect_exit 2 "table of a file that is not JSON" "$bin" table "$tmp/notjson.json"
+check "table says so without a raw library message" sh -c "grep -q 'not JSON at byte' '$tmp/out' && ! grep -q 'json.exception' '$tmp/out'"
+sed 's/^name = "consistent-case1"/name = "..\/..\/escape"/' "$src/scenarios/consistent-case1.toml" >"$tmp/escape.toml"
+expect_exit 2 "a scenario name that is a path" "$bin" run "$tmp/escape.toml" --out "$tmp/esc"
+check "the name is refused as not a plain file name" grep -q "plain file-name component" "$tmp/out"
+
 # hyservo montecarlo / merge / run --sample: a short version of the robustness scenario.
 sed 's/^horizon_s = 20.0  *# "0-20 s"/horizon_s = 3.0 # shortened/' "$src/scenarios/robust-case1.toml" >"$tmp/robust.toml"
 check "short robust scenario written" grep -q "^horizon_s = 3.0 # shortened" "$tmp/robust.toml"

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <fstream>
 #include <sstream>
 
 #include "hyservo/batch.hpp"
 #include "hyservo/interrupt.hpp"
+#include "hyservo/registry.hpp"
 
 using namespace hyservo;
 
@@ -126,4 +128,64 @@ TEST(StopRequest, EndsARunAndSkipsBatchJobsThenClears) {
   const SimulationResult after = run();
   ASSERT_TRUE(after.completed);
   EXPECT_EQ(after.series.columns, before.series.columns);  // bitwise the same run
+}
+
+// An exception in a job reaches the caller (never std::terminate), after every thread is done.
+TEST(ParallelForEachIndex, AnExceptionInAJobIsRethrownHere) {
+  std::vector<int> done(100, 0);
+  EXPECT_THROW(parallel_for_each_index(done.size(), 2,
+                                       [&](std::size_t i) {
+                                         if (i == 3) throw std::runtime_error("job 3");
+                                         done[i] = 1;
+                                       }),
+               std::runtime_error);
+  EXPECT_EQ(done[3], 0);
+}
+
+TEST(Grid, KeyGivenTwiceAndTooLargeGridsAreRefused) {
+  EXPECT_THROW(check_grid({parse_grid_axis("plant.mass_kg=1,2"), parse_grid_axis("a=1"),
+                           parse_grid_axis("plant.mass_kg=3")}),
+               std::invalid_argument);
+  EXPECT_THROW(check_grid({parse_grid_axis("a=0:1:10000"), parse_grid_axis("b=0:1:10000")}),
+               std::invalid_argument);  // 1e8 > the 1e7 limit, refused before anything is built
+  EXPECT_NO_THROW(check_grid({parse_grid_axis("a=0:1:1000"), parse_grid_axis("b=0:1:1000")}));
+}
+
+namespace {
+
+// A controller the recorder cannot hold (more internal signals than it has columns): simulate
+// throws inside the batch's worker thread.
+class TooManyInternals final : public Controller {
+ public:
+  const char* name() const noexcept override { return "too_many_internals"; }
+  void reset() noexcept override {}
+  double step(const Measurement&, const ReferenceSample&) noexcept override { return 0.0; }
+  std::span<const char* const> internal_names() const noexcept override { return kNames; }
+  double internal(std::size_t) const noexcept override { return 0.0; }
+
+ private:
+  static constexpr std::array<const char*, 20> kNames{"a", "b", "c", "d", "e", "f", "g",
+                                                      "h", "i", "j", "k", "l", "m", "n",
+                                                      "o", "p", "q", "r", "s", "t"};
+};
+
+}  // namespace
+
+TEST(Batch, AnExceptionInAWorkerIsRecordedAsThatRunsFailure) {
+  ControllerSpec spec;
+  spec.name = std::string("too_many_internals");
+  spec.label = std::string("too many internals");
+  spec.description = std::string("a controller simulate refuses (batch test)");
+  spec.make = [](const ControllerContext&, GainValues) -> std::unique_ptr<Controller> {
+    return std::make_unique<TooManyInternals>();
+  };
+  Registry::instance().add_controller(spec);
+  const Scenario s = parse_scenario(case1_text() + "\n[controllers.too_many_internals]\n", "case1",
+                                    {{"simulation.horizon_s", "0.5"}});
+  const std::vector<BatchRun> runs = run_batch({s}, {"pid", "too_many_internals"}, 2);
+  Registry::instance().remove_controller("too_many_internals");
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_TRUE(runs[0].completed);  // the other run is unaffected
+  EXPECT_FALSE(runs[1].completed);
+  EXPECT_NE(runs[1].failure.find("more internal signals"), std::string::npos) << runs[1].failure;
 }

@@ -206,3 +206,38 @@ TEST(Scenario, FuzzRegressions) {
   }
   EXPECT_GE(files, 5);
 }
+
+// The name becomes results/<name>: a path in it (a shared file's "../../x" or "/tmp/x") is
+// refused like any bad value; plain names pass.
+TEST(Scenario, NameMustBeAPlainFileNameComponent) {
+  for (const char* bad :
+       {"../../../tmp/x", "/tmp/x", ".hidden", "a b", "", "x/y", "..", "tab\there"}) {
+    const std::string msg =
+        error_of(variant("name = \"consistent-case1\"", std::string("name = \"") + bad + "\""));
+    EXPECT_NE(msg.find("plain file-name component"), std::string::npos) << bad << ": " << msg;
+    EXPECT_EQ(msg.rfind("bad.toml:", 0), 0u) << msg;  // file:line:column
+  }
+  for (const char* good : {"case-1", "my_case.v2", "A1"}) {
+    EXPECT_EQ(parse_scenario(
+                  variant("name = \"consistent-case1\"", std::string("name = \"") + good + "\""),
+                  "good.toml")
+                  .name,
+              good);
+  }
+}
+
+// A folder, or a file without end (/dev/zero), is refused with a message, not read.
+TEST(Scenario, FolderAndEndlessFileAreRefused) {
+  try {
+    (void)load_scenario(kDir);
+    ADD_FAILURE() << "a folder was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a folder"), std::string::npos) << e.what();
+  }
+  try {
+    (void)load_scenario("/dev/zero");
+    ADD_FAILURE() << "/dev/zero was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("larger than 16 MiB"), std::string::npos) << e.what();
+  }
+}

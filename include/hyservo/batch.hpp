@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <exception>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -19,12 +21,24 @@ int thread_count(int requested) noexcept;
 
 /// Calls job(i) once for every i in [0, count), on up to thread_count(threads) threads (the
 /// calling one among them), handing the indices out in order from one atomic counter. Jobs must
-/// write only their own slots; then the result does not depend on the thread count.
+/// write only their own slots; then the result does not depend on the thread count. An exception
+/// from a job stops the handing out, and the first one is rethrown here once every thread has
+/// finished (never std::terminate).
 template <class Job>
 void parallel_for_each_index(std::size_t count, int threads, Job job) {
   std::atomic<std::size_t> next{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;
   auto worker = [&] {
-    for (std::size_t i = next.fetch_add(1); i < count; i = next.fetch_add(1)) job(i);
+    for (std::size_t i = next.fetch_add(1); i < count; i = next.fetch_add(1)) {
+      try {
+        job(i);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next.store(count);
+      }
+    }
   };
   const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(thread_count(threads)),
                                               std::max<std::size_t>(count, 1));
@@ -32,6 +46,7 @@ void parallel_for_each_index(std::size_t count, int threads, Job job) {
   for (std::size_t t = 1; t < n; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
 }
 
 /// One axis of a grid: a dotted scenario key and the TOML values it takes.
@@ -43,6 +58,12 @@ struct GridAxis {
 /// Parses "KEY=V1,V2,…" or "KEY=START:STOP:COUNT" (COUNT values evenly spaced, ends included).
 /// Throws std::invalid_argument with the text and what is wrong.
 GridAxis parse_grid_axis(const std::string& text);
+
+/// The most variants a grid may have (a larger one is refused before anything is allocated).
+inline constexpr std::size_t kMaxGridVariants = 10'000'000;
+/// Throws std::invalid_argument for a key given on two axes ("--grid plant.mass_kg given twice")
+/// or a grid of more than kMaxGridVariants combinations.
+void check_grid(const std::vector<GridAxis>& axes);
 
 /// Every combination of the axes' values (the last axis varies fastest); one empty variant when
 /// there are no axes.

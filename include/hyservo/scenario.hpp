@@ -150,6 +150,9 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
 /// one written in the file (a key that does not exist there is added, and rejected if unknown).
 Scenario parse_scenario(std::string_view toml_text, const std::string& source_name,
                         const std::vector<ScenarioOverride>& overrides);
+/// The largest scenario file read (a larger one, or an endless one such as /dev/zero, is
+/// refused with a message).
+inline constexpr std::size_t kMaxScenarioBytes = std::size_t{16} << 20;
 /// Reads and parses a scenario file. Throws ScenarioError (including for an unreadable file).
 Scenario load_scenario(const std::filesystem::path& path);
 /// The same with overrides applied before validation (as parse_scenario above).
