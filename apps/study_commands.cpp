@@ -32,10 +32,7 @@ bool read_text(const std::string& path, std::string& text, std::string& why, std
     why = "cannot open scenario file";
     return false;
   }
-  text.assign(limit + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  if (text.size() > limit) {
+  if (!read_bounded(in, limit, text)) {
     why = "larger than " + std::to_string(limit >> 20) + " MiB; not a file hyservo reads";
     text.clear();
     return false;

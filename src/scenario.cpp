@@ -250,6 +250,17 @@ Scenario parse_scenario(std::string_view text, const std::string& source_name) {
   return parse_scenario(text, source_name, {});
 }
 
+bool read_bounded(std::istream& in, std::size_t limit, std::string& out) {
+  out.clear();
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    const auto n = static_cast<std::size_t>(in.gcount());
+    if (out.size() + n > limit) return false;
+    out.append(chunk, n);
+  }
+  return true;
+}
+
 Scenario load_scenario(const std::filesystem::path& path,
                        const std::vector<ScenarioOverride>& overrides) {
   std::error_code ec;
@@ -258,11 +269,9 @@ Scenario load_scenario(const std::filesystem::path& path,
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path.string() + ": cannot open scenario file");
-  // Read at most the limit and one byte more: /dev/zero or a huge file is refused, not read.
-  std::string text(kMaxScenarioBytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  if (text.size() > kMaxScenarioBytes) {
+  // At most the limit: /dev/zero or a huge file is refused, not read.
+  std::string text;
+  if (!read_bounded(in, kMaxScenarioBytes, text)) {
     throw ScenarioError(path.string() + ": larger than " + std::to_string(kMaxScenarioBytes >> 20) +
                         " MiB; not a scenario file");
   }

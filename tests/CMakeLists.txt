@@ -105,3 +105,8 @@ if(NOT HYSERVO_SANITIZED)
                    "${CMAKE_CURRENT_BINARY_DIR}/fmu_test")
   set_tests_properties(fmu_export PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()
+
+# The README's GNU parallel recipe, run for real (Debian's parallel; skipped where absent).
+add_test(NAME parallel_recipe COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/parallel_recipe.sh"
+                                      "$<TARGET_FILE:hyservo_cli>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(parallel_recipe PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <iosfwd>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -153,6 +154,9 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
 /// The largest scenario file read (a larger one, or an endless one such as /dev/zero, is
 /// refused with a message).
 inline constexpr std::size_t kMaxScenarioBytes = std::size_t{16} << 20;
+/// Reads `in` to its end into `out`, in chunks, keeping at most `limit` bytes; false when there
+/// was more (then it stops reading: an endless stream is not read to the end).
+bool read_bounded(std::istream& in, std::size_t limit, std::string& out);
 /// Reads and parses a scenario file. Throws ScenarioError (including for an unreadable file).
 Scenario load_scenario(const std::filesystem::path& path);
 /// The same with overrides applied before validation (as parse_scenario above).
