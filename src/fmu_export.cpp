@@ -341,7 +341,7 @@ std::filesystem::path export_fmu(const std::string& text, const std::string& sou
   std::string soname =
       "libhyservo.so." + std::to_string(kVersionMajor) + "." + std::to_string(kVersionMinor);
 
-  const std::filesystem::path target = dir / (id + ".fmu");
+  std::filesystem::path target = dir / (id + ".fmu");
   const std::filesystem::path partial = dir / ("." + id + ".fmu.partial");
   int err = 0;
   std::unique_ptr<zip_t, ZipCloser> z(zip_open(partial.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &err));

@@ -24,7 +24,10 @@ static long read_x1(const char* path, double* x1, long max_rows) {
   char line[4096];
   long n = 0;
   if (!f) return -1;
-  if (!fgets(line, sizeof line, f)) return -1; /* header */
+  if (!fgets(line, sizeof line, f)) { /* the header */
+    fclose(f);
+    return -1;
+  }
   while (n < max_rows && fgets(line, sizeof line, f)) {
     char* p = line;
     int col;

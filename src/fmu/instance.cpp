@@ -32,10 +32,12 @@ std::string toml_number(double v) {
 
 Instance::Instance(std::string name, const std::string& resource_dir, const std::string& guid,
                    const fmi2CallbackFunctions* callbacks, bool logging)
-    : name_(std::move(name)), callbacks_(callbacks), logging_(logging) {
-  source_ = resource_dir + "/scenario.toml";
-  text_ = read(source_);
-  options_ = fmu_options_from_text(read(resource_dir + "/hyservo_fmu.txt"));
+    : name_(std::move(name)),
+      callbacks_(callbacks),
+      logging_(logging),
+      source_(resource_dir + "/scenario.toml"),
+      text_(read(source_)),
+      options_(fmu_options_from_text(read(resource_dir + "/hyservo_fmu.txt"))) {
   if (guid != fmu_guid(text_, options_)) {
     throw std::runtime_error("the GUID " + guid + " is not this FMU's (" +
                              fmu_guid(text_, options_) + ")");

@@ -49,7 +49,7 @@ class Instance {
   std::string name_;
   const fmi2CallbackFunctions* callbacks_;
   bool logging_;
-  std::string text_, source_;
+  std::string source_, text_;
   FmuOptions options_;
   std::vector<FmuVariable> vars_;
   std::vector<double> values_;  // by value reference
