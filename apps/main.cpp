@@ -2,7 +2,6 @@
 //
 // Exit codes: 0 success, 2 bad usage or bad input, 1 a run that failed.
 #include <CLI/CLI.hpp>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -168,88 +167,6 @@ int check_command(const std::string& path, bool as_json, bool no_identity) {
   return kExitOk;
 }
 
-struct BatchOptions {
-  std::string scenario;
-  std::vector<std::string> grids;
-  std::string controllers;
-  int threads = 0;
-  std::string out;
-  bool force = false;
-};
-
-int batch_command(const BatchOptions& o) {
-  std::string text, source;
-  if (o.scenario.empty()) {
-    text = std::string(hyservo::default_scenario_text());
-    source = "<built-in consistent-case1>";
-  } else {
-    std::string why;
-    if (!hyservo::cli::read_text(o.scenario, text, why)) {
-      std::cerr << "hyservo batch: " << o.scenario << ": " << why << "\n";
-      return kExitBadInput;
-    }
-    source = o.scenario;
-  }
-  std::vector<hyservo::GridAxis> axes;
-  try {
-    for (const auto& g : o.grids) axes.push_back(hyservo::parse_grid_axis(g));
-    hyservo::check_grid(axes);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "hyservo batch: --grid " << e.what() << "\n";
-    return kExitBadInput;
-  }
-
-  const auto variants = hyservo::grid_variants(axes);
-  std::vector<hyservo::Scenario> scenarios;
-  scenarios.reserve(variants.size());
-  for (std::size_t v = 0; v < variants.size(); ++v) {
-    try {
-      scenarios.push_back(hyservo::parse_scenario(text, source, variants[v]));
-    } catch (const hyservo::ScenarioError& e) {
-      std::cerr << "hyservo batch: variant " << v << ": " << e.what() << "\n";
-      return kExitBadInput;
-    }
-  }
-  const std::vector<std::string> names =
-      o.controllers.empty() ? scenarios.front().controllers : split_list(o.controllers);
-  for (const auto& n : names) {
-    try {
-      (void)hyservo::make_controller(scenarios.front(), n);
-    } catch (const std::exception& e) {
-      std::cerr << "hyservo batch: --controller " << n << ": " << e.what() << "\n";
-      return kExitBadInput;
-    }
-  }
-  const fs::path out = o.out.empty()
-                           ? fs::path("results") / ("batch-" + scenarios.front().name + ".csv")
-                           : fs::path(o.out);
-  if (!o.force && fs::exists(out)) {
-    std::cerr << "hyservo batch: " << out.string()
-              << " exists; give --force to replace it (nothing was run)\n";
-    return kExitBadInput;
-  }
-  const auto start = std::chrono::steady_clock::now();
-  const std::vector<hyservo::BatchRun> runs = hyservo::run_batch(scenarios, names, o.threads);
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  int failed = 0;
-  for (const auto& r : runs) failed += r.completed ? 0 : 1;
-  try {
-    if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
-    hyservo::write_file_atomically(out, hyservo::batch_csv(axes, variants, runs));
-  } catch (const std::exception& e) {
-    std::cerr << "hyservo batch: " << e.what() << "\n";
-    return kExitRunFailed;
-  }
-  std::printf(
-      "%zu variants x %zu controllers = %zu runs in %.3f s (%.1f runs/s); %d failed; "
-      "wrote %s\n",
-      variants.size(), names.size(), runs.size(), wall, static_cast<double>(runs.size()) / wall,
-      failed, out.string().c_str());
-  return failed ? kExitRunFailed : kExitOk;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -314,7 +231,7 @@ int main(int argc, char** argv) {
   check->add_flag("--json", check_json, "Print JSON");
   check->add_flag("--no-identity", check_no_identity, "Skip the (slower) identity check (22)");
 
-  BatchOptions bo;
+  hyservo::cli::BatchOptions bo;
   CLI::App* batch = app.add_subcommand(
       "batch",
       "Run a grid of scenario variants on all cores; write one CSV row of metrics per run");
@@ -403,7 +320,7 @@ int main(int argc, char** argv) {
       return kExitOk;
     }
     if (*run) return run_command(ro);
-    if (*batch) return batch_command(bo);
+    if (*batch) return hyservo::cli::batch_command(bo);
     if (*study[0]) return hyservo::cli::montecarlo_command(mco);
     if (*study[1]) return hyservo::cli::merge_command(mgo);
     if (*study[2]) return hyservo::cli::tune_command(tno);

@@ -72,6 +72,17 @@ std::string controllers_help();
 /// `hyservo controllers [--json]` (plants = false) and `hyservo plants [--json]`.
 int list_command(bool plants, bool as_json);
 
+struct BatchOptions {
+  std::string scenario;
+  std::vector<std::string> grids;
+  std::string controllers;
+  int threads = 0;
+  std::string out;
+  bool force = false;
+};
+/// `hyservo batch`.
+int batch_command(const BatchOptions& o);
+
 struct ExportFmuOptions {
   std::string scenario;
   std::string controller;
