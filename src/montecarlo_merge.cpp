@@ -1,5 +1,6 @@
 // A Monte Carlo shard's partial result (partial-I-of-N.json), read back, and the merge of
 // partials into the rows one whole run gives.
+#include <cmath>
 #include <map>
 #include <stdexcept>
 
@@ -38,6 +39,66 @@ json partial_json(const MonteCarloRows& rows) {
   return j;
 }
 
+namespace {
+
+// A field of the partial's JSON, present and of the type expected, or a message naming it.
+const json& field(const json& j, const char* key, const char* name, json::value_t type) {
+  if (!j.is_object() || !j.contains(key)) {
+    throw std::invalid_argument(std::string(name) + ": missing");
+  }
+  const json& v = j.at(key);
+  if (v.type() != type) throw std::invalid_argument(std::string(name) + ": of the wrong type");
+  return v;
+}
+
+long integer(const json& j, const char* key, const char* name, long min) {
+  if (!j.is_object() || !j.contains(key)) {
+    throw std::invalid_argument(std::string(name) + ": missing");
+  }
+  const json& v = j.at(key);
+  if (!v.is_number_integer() || v.get<long long>() < min) {
+    throw std::invalid_argument(std::string(name) + " = " + v.dump() +
+                                ": expected an integer >= " + std::to_string(min));
+  }
+  return v.get<long>();
+}
+
+// What a run can have measured: finite, non-negative, max >= rms, shares in [0, 1].
+void check_metrics(const SampleRun& r) {
+  const std::string where = "the run of " + r.controller + " on sample " + std::to_string(r.sample);
+  const Metrics& m = r.metrics;
+  for (const MetricInfo& info : kMetrics) {
+    const std::optional<double> v = metric_value(m, info);
+    if (v && (!std::isfinite(*v) || *v < 0.0)) {
+      throw std::invalid_argument(where + ": " + std::string(info.name) + " = " +
+                                  std::to_string(*v) + ": not a value a run gives");
+    }
+  }
+  auto share = [&](const char* name, std::optional<double> v) {
+    if (v && *v > 1.0) {
+      throw std::invalid_argument(where + ": " + name + " = " + std::to_string(*v) +
+                                  " is beyond 1");
+    }
+  };
+  share("saturated_fraction", m.saturated_fraction);
+  share("saturated_fraction_disturbance", m.saturated_fraction_disturbance);
+  share("saturated_fraction_before_disturbance", m.saturated_fraction_before_disturbance);
+  if (m.rms_error_m > m.max_abs_error_m || m.max_abs_u_V > m.max_abs_u_cmd_V) {
+    throw std::invalid_argument(where +
+                                ": inconsistent metrics (rms above max, or the applied "
+                                "input above the command)");
+  }
+}
+
+// The study's identity: the header without the scenario's path (the digest identifies the
+// scenario text and its overrides, however the path was spelled).
+json identity(json header) {
+  header.erase("source");
+  return header;
+}
+
+}  // namespace
+
 MonteCarloRows rows_from_partial(const json& j, const std::string& source) {
   try {
     if (j.value("format", std::string()) != "hyservo-montecarlo-partial-1") {
@@ -46,9 +107,22 @@ MonteCarloRows rows_from_partial(const json& j, const std::string& source) {
           "hyservo-montecarlo-partial-1)");
     }
     MonteCarloRows rows;
-    rows.header = j.at("study");
+    rows.header = field(j, "study", "study", json::value_t::object);
+    const long samples = integer(rows.header, "samples", "study.samples", 1);
+    (void)integer(rows.header, "seed", "study.seed", 0);
+    for (const json& c :
+         field(rows.header, "controllers", "study.controllers", json::value_t::array)) {
+      if (!c.is_string()) throw std::invalid_argument("study.controllers: not a list of names");
+    }
+    const json& shard = field(j, "shard", "shard", json::value_t::object);
     rows.shard =
-        Shard{j.at("shard").at("index").get<long>(), j.at("shard").at("count").get<long>()};
+        Shard{integer(shard, "index", "shard.index", 1), integer(shard, "count", "shard.count", 1)};
+    if (rows.shard.index > rows.shard.count || rows.shard.count > samples) {
+      throw std::invalid_argument("shard " + std::to_string(rows.shard.index) + "/" +
+                                  std::to_string(rows.shard.count) + " of a study of " +
+                                  std::to_string(samples) +
+                                  " samples: expected 1 <= index <= count <= samples");
+    }
     for (const json& d : j.at("draws")) {
       SampleDraw x;
       x.index = d.at("index").get<std::uint64_t>();
@@ -70,6 +144,7 @@ MonteCarloRows rows_from_partial(const json& j, const std::string& source) {
       x.completed = r.at("completed").get<bool>();
       x.failure = r.at("failure").get<std::string>();
       x.metrics = metrics_from_json(r.at("metrics"));
+      check_metrics(x);
       rows.runs.push_back(std::move(x));
     }
     return rows;
@@ -91,11 +166,15 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
   out.shard = Shard{1, 1};
   std::vector<std::pair<std::uint64_t, std::size_t>> order;  // (first sample, part)
   for (std::size_t p = 0; p < parts.size(); ++p) {
-    if (parts[p].header != first.header) {
+    const json expected = identity(first.header);
+    if (identity(parts[p].header) != expected) {
+      std::string differ;
+      for (const auto& [k, v] : expected.items()) {
+        if (parts[p].header.value(k, json()) != v) differ += (differ.empty() ? "" : ", ") + k;
+      }
       throw std::invalid_argument("merge: " + sources[p] + " belongs to another study than " +
-                                  sources[0] +
-                                  " (scenario, digest, seed, samples, controllers or uncertainty "
-                                  "differ)");
+                                  sources[0] + " (" + (differ.empty() ? "fields" : differ) +
+                                  " differ)");
     }
     for (const SampleDraw& d : parts[p].draws) {
       if (d.index >= static_cast<std::uint64_t>(samples)) {
@@ -133,8 +212,17 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
   }
   const auto controllers = first.header.at("controllers").get<std::vector<std::string>>();
   std::map<std::pair<std::uint64_t, std::string>, const SampleRun*> runs;
-  for (const auto& part : parts) {
-    for (const SampleRun& r : part.runs) runs[{r.sample, r.controller}] = &r;
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    for (const SampleRun& r : parts[p].runs) {
+      if (r.sample >= seen.size() || seen[r.sample] != static_cast<int>(p)) {
+        throw std::invalid_argument("merge: " + sources[p] + " has a run on sample " +
+                                    std::to_string(r.sample) + ", which it does not draw");
+      }
+      if (!runs.emplace(std::make_pair(r.sample, r.controller), &r).second) {
+        throw std::invalid_argument("merge: " + sources[p] + " has the run of " + r.controller +
+                                    " on sample " + std::to_string(r.sample) + " twice");
+      }
+    }
   }
   for (const SampleDraw* d : draws) {
     out.draws.push_back(*d);
