@@ -205,7 +205,7 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   if (!disturbance_varies) {
     for (const SampleDraw& d : rows.draws) {
       const int n = run_substeps(s, d.truth);
-      if (!shared_force.count(n)) {
+      if (n <= kMaxSubsteps && !shared_force.count(n)) {  // a stiffer sample fails alone
         shared_force.emplace(n, precompute_force(reference, s.disturbance, n, threads));
       }
     }
@@ -215,6 +215,22 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   parallel_for_each_index(rows.draws.size(), threads, [&](std::size_t i) {
     const Scenario sample = apply_draw(s, rows.draws[i]);
     const int n = run_substeps(sample);
+    if (n > kMaxSubsteps) {  // a drawn plant too stiff for the period: its runs fail, with why
+      std::string why;
+      try {
+        check_substeps(make_plant(sample), sample.simulation);
+      } catch (const std::invalid_argument& e) {
+        why = e.what();
+      }
+      for (std::size_t c = 0; c < controllers.size(); ++c) {
+        SampleRun& out = rows.runs[i * controllers.size() + c];
+        out.sample = rows.draws[i].index;
+        out.controller = controllers[c];
+        out.completed = false;
+        out.failure = why;
+      }
+      return;
+    }
     std::optional<PrecomputedInputs> own;
     if (disturbance_varies) own = precompute_force(reference, sample.disturbance, n);
     const PrecomputedInputs& inputs = own ? *own : shared_force.at(n);

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "hyservo/bound.hpp"
+#include "hyservo/simulator.hpp"
 #include "toml_reader.hpp"
 
 namespace hyservo {
@@ -241,6 +242,11 @@ Scenario parse_scenario(std::string_view text, const std::string& source_name,
     hash(o.value);
   }
   Scenario s = detail::parse_table(root, source_name);
+  try {
+    check_substeps(make_plant(s), s.simulation);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(source_name + ": " + e.what());
+  }
   s.digest = digest;
   s.overrides = overrides;
   return s;

@@ -200,12 +200,28 @@ PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturba
   return precompute_force(base, disturbance, substeps, threads);
 }
 
+void check_substeps(const PlantModel& plant, const SimulationConfig& config) {
+  const int n = plant.substeps(config);
+  if (n <= kMaxSubsteps) return;
+  const PlantParameters& p = plant.parameters();
+  throw std::invalid_argument(
+      "the plant needs " + std::to_string(n) + " RK4 substeps per period T_s = " +
+      format_number(config.period_s) + " s (at most " + std::to_string(kMaxSubsteps) +
+      "): its fastest mode is too fast for the period (the hydraulic one, omega_h = sqrt(4 "
+      "beta_e A^2 / (V_t m)) = " +
+      format_number(hydraulic_natural_frequency_rad_per_s(p)) + " rad/s, from bulk_modulus_Pa = " +
+      format_number(p.bulk_modulus_Pa) + ", area_m2 = " + format_number(p.area_m2) +
+      ", total_volume_m3 = " + format_number(p.total_volume_m3) +
+      ", mass_kg = " + format_number(p.mass_kg) + "); a shorter period_s or a less stiff plant");
+}
+
 SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,
                           Controller& controller, const Trajectory& trajectory,
                           const Disturbance& disturbance, const SimulationConfig& config,
                           const PrecomputedInputs* pre, SeriesSink* sink) {
   config.validate();
   nominal.validate();
+  check_substeps(true_plant, config);
   const int n = true_plant.substeps(config);
   const long periods = std::lround(config.horizon_s / config.period_s);
   if (pre && !pre->matches(config.period_s, periods, n)) {

@@ -313,6 +313,14 @@ inline const char* plant_model_name(const PlantModel& m) noexcept {
   return m.name();
 }
 
+/// The most RK4 substeps a period may take, chosen or automatic (a stiffer plant is refused
+/// with a message instead of hanging or exhausting memory).
+inline constexpr int kMaxSubsteps = 10000;
+/// Throws std::invalid_argument when `plant` needs more than kMaxSubsteps substeps per period
+/// with `config`: the message gives the count, the period and the parameters that set the
+/// hydraulic mode (β_e, A, V_t, m).
+void check_substeps(const PlantModel& plant, const SimulationConfig& config);
+
 /// Runs one closed loop from t = 0 to the horizon. `true_plant` is what the plant runs,
 /// `nominal` what the controller (and the from-pressure acceleration) believe. The controller is
 /// reset first. A state that goes non-finite, or a plant that leaves its envelope (the orifice
