@@ -26,6 +26,7 @@ set(HYSERVO_TESTS
     test_batch
     test_output
     test_montecarlo
+    test_montecarlo_merge
     test_tune
     test_registration
     test_literature_controllers

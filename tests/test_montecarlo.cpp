@@ -1,5 +1,5 @@
 // Monte Carlo over Ω_θ: draws, reproducibility across threads and shards, replay, statistics,
-// merge checks, the sensor model and the [uncertainty] / [sensors] tables.
+// the sensor model and the [uncertainty] / [sensors] tables.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -352,79 +352,6 @@ TEST(Sensors, QuantisationNoiseAndSeed) {
   n.seed = 43;
   run(n, again);
   EXPECT_NE(noisy[10].measured.x3_m_per_s2, again[10].measured.x3_m_per_s2);
-}
-
-// merge checks what it merges: the identity by digest (not the path's spelling), each run once
-// and on a sample its partial draws, metrics a run can give, the header's fields and types.
-TEST(MonteCarloMerge, VerifiesIdentityRunsMetricsAndHeader) {
-  const Scenario s = robust(1.0);
-  MonteCarloSettings m;
-  m.seed = 3;
-  m.samples = 4;
-  m.controllers = {"srise", "pid"};
-  std::vector<nlohmann::json> files;
-  for (long i = 1; i <= 2; ++i) {
-    m.shard = Shard{i, 2};
-    files.push_back(partial_json(run_montecarlo(s, m)));
-  }
-  auto parts_of = [](const std::vector<nlohmann::json>& f) {
-    std::vector<MonteCarloRows> p;
-    for (const auto& j : f) p.push_back(rows_from_partial(j, "p.json"));
-    return p;
-  };
-  auto error_of = [&](const std::vector<nlohmann::json>& f) {
-    try {
-      (void)merge_partials(parts_of(f), {"a.json", "b.json"});
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  };
-  // The same study with the scenario's path spelled differently ("./robust-case1.toml").
-  std::vector<nlohmann::json> spelled = files;
-  spelled[1]["study"]["source"] = "./" + spelled[1]["study"]["source"].get<std::string>();
-  EXPECT_EQ(error_of(spelled), "(no error)");
-  // A run given twice, and a run on a sample the partial does not draw.
-  std::vector<nlohmann::json> twice = files;
-  twice[1]["runs"].push_back(twice[1]["runs"][0]);
-  EXPECT_NE(error_of(twice).find("twice"), std::string::npos) << error_of(twice);
-  std::vector<nlohmann::json> foreign = files;
-  foreign[1]["runs"].push_back(files[0]["runs"][0]);
-  EXPECT_NE(error_of(foreign).find("which it does not draw"), std::string::npos);
-  // Edited metrics: a negative error, rms above max, a share above 1.
-  for (const auto& [key, value] : std::vector<std::pair<std::string, double>>{
-           {"max_abs_error_m", -1.0}, {"rms_error_m", 1.0}, {"saturated_fraction", 1.5}}) {
-    nlohmann::json edited = files[0];
-    edited["runs"][0]["metrics"][key] = value;
-    try {
-      (void)rows_from_partial(edited, "edited.json");
-      ADD_FAILURE() << key << " = " << value << " was accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_EQ(std::string(e.what()).rfind("edited.json: the run of srise on sample 0", 0), 0u)
-          << e.what();
-    }
-  }
-  // An impossible shard, and a header without its sample count: the field is named.
-  auto header_error = [](nlohmann::json j) {
-    try {
-      (void)rows_from_partial(j, "h.json");
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  };
-  nlohmann::json bad_shard = files[0];
-  bad_shard["shard"]["index"] = 3;
-  EXPECT_NE(header_error(bad_shard).find("expected 1 <= index <= count"), std::string::npos)
-      << header_error(bad_shard);
-  nlohmann::json no_samples = files[0];
-  no_samples["study"].erase("samples");
-  EXPECT_EQ(header_error(no_samples), "h.json: study.samples: missing");
-  nlohmann::json wrong_type = files[0];
-  wrong_type["study"]["samples"] = "four";
-  EXPECT_NE(header_error(wrong_type).find("study.samples = \"four\": expected an integer"),
-            std::string::npos)
-      << header_error(wrong_type);
 }
 
 // A drawn plant too stiff for the period fails alone, with the reason (no hang, no bad_alloc);
