@@ -22,7 +22,7 @@ int batch_command(const BatchOptions& o) {
     source = "<built-in consistent-case1>";
   } else {
     std::string why;
-    if (!hyservo::cli::read_text(o.scenario, text, why)) {
+    if (!hyservo::read_input_file(o.scenario, text, why)) {
       std::cerr << "hyservo batch: " << o.scenario << ": " << why << "\n";
       return kExitBadInput;
     }

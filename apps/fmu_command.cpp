@@ -44,7 +44,7 @@ int export_fmu_command(const ExportFmuOptions& o) {
   if (o.scenario.empty()) {
     text = std::string(default_scenario_text());
     source = "<built-in consistent-case1>";
-  } else if (!read_text(o.scenario, text, why)) {
+  } else if (!read_input_file(o.scenario, text, why)) {
     std::cerr << "hyservo export-fmu: " << o.scenario << ": " << why << "\n";
     return kExitBadInput;
   } else {

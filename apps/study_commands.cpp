@@ -21,25 +21,6 @@ std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
-bool read_text(const std::string& path, std::string& text, std::string& why, std::size_t limit) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    why = "is a folder, not a scenario file";
-    return false;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    why = "cannot open scenario file";
-    return false;
-  }
-  if (!read_bounded(in, limit, text)) {
-    why = "larger than " + std::to_string(limit >> 20) + " MiB; not a file hyservo reads";
-    text.clear();
-    return false;
-  }
-  return true;
-}
-
 namespace {
 
 namespace fs = std::filesystem;
@@ -210,7 +191,7 @@ int merge_command(const MergeOptions& o) {
   std::vector<MonteCarloRows> parts;
   for (const std::string& p : o.partials) {
     std::string text, why;
-    if (!read_text(p, text, why, std::size_t{1} << 32)) {
+    if (!read_input_file(p, text, why, std::size_t{1} << 32)) {
       std::cerr << "hyservo merge: " << p << ": " << why << "\n";
       return kExitBadInput;
     }
@@ -243,7 +224,7 @@ int merge_command(const MergeOptions& o) {
 
 int tune_command(const TuneOptions& o) {
   std::string text, why;
-  if (!read_text(o.scenario, text, why)) {
+  if (!read_input_file(o.scenario, text, why)) {
     std::cerr << "hyservo tune: " << o.scenario << ": " << why << "\n";
     return kExitBadInput;
   }

@@ -17,11 +17,6 @@ constexpr int kExitBadInput = 2;
 
 /// "a,b,,c" → {"a", "b", "c"}: a comma-separated option, empty items dropped.
 std::vector<std::string> split_list(const std::string& s);
-/// The whole file at `path` into `text`; false, with the reason in `why` ("cannot open scenario
-/// file", "is a folder, not a scenario file", "larger than 16 MiB; ..."), when it cannot be read
-/// or is larger than `limit` bytes (an endless file such as /dev/zero is refused, not read).
-bool read_text(const std::string& path, std::string& text, std::string& why,
-               std::size_t limit = kMaxScenarioBytes);
 
 struct MonteCarloOptions {
   std::string scenario;

@@ -2,7 +2,6 @@
 // per-thread message.
 #include "hyservo/c_api.h"
 
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <memory>
@@ -60,16 +59,6 @@ hyservo_status guarded(Body body) noexcept {
   }
 }
 
-std::string number_text(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, r.ptr);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // a TOML float
-  return s;
-}
-
 // The scenario again, with `prefix.<names[i]> = values[i]` written into it: checked by the same
 // field tables as a file's values.
 hyservo::Scenario with_values(const hyservo_scenario& s, const std::string& prefix,
@@ -77,7 +66,7 @@ hyservo::Scenario with_values(const hyservo_scenario& s, const std::string& pref
   std::vector<hyservo::ScenarioOverride> o = s.scenario.overrides;
   for (size_t i = 0; i < n; ++i) {
     if (!names[i]) throw std::invalid_argument("parameter name " + std::to_string(i) + " is null");
-    o.push_back({prefix + names[i], number_text(values[i])});
+    o.push_back({prefix + names[i], hyservo::toml_number(values[i])});
   }
   return hyservo::parse_scenario(s.text, s.source, o);
 }
@@ -265,8 +254,9 @@ hyservo_status hyservo_plant_reset(hyservo_plant* p) {
 hyservo_status hyservo_plant_set_input(hyservo_plant* p, double u_V, double f_N) {
   if (!p) return fail(HYSERVO_ERROR_ARGUMENT, "hyservo_plant_set_input: null");
   if (!std::isfinite(u_V) || !std::isfinite(f_N)) {
-    return fail(HYSERVO_ERROR_ARGUMENT, "hyservo_plant_set_input: u_V = " + number_text(u_V) +
-                                            ", f_N = " + number_text(f_N) + ": not finite");
+    return fail(HYSERVO_ERROR_ARGUMENT,
+                "hyservo_plant_set_input: u_V = " + hyservo::toml_number(u_V) +
+                    ", f_N = " + hyservo::toml_number(f_N) + ": not finite");
   }
   p->u_V = u_V;
   p->f_N = f_N;

@@ -1,6 +1,7 @@
 #include "hyservo/scenario.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -256,36 +257,50 @@ Scenario parse_scenario(std::string_view text, const std::string& source_name) {
   return parse_scenario(text, source_name, {});
 }
 
-bool read_bounded(std::istream& in, std::size_t limit, std::string& out) {
-  out.clear();
+bool read_input_file(const std::filesystem::path& path, std::string& text, std::string& why,
+                     std::size_t limit) {
+  text.clear();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    why = "is a folder, not a scenario file";
+    return false;
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    why = "cannot open scenario file";
+    return false;
+  }
   char chunk[1 << 16];
   while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
     const auto n = static_cast<std::size_t>(in.gcount());
-    if (out.size() + n > limit) return false;
-    out.append(chunk, n);
+    if (text.size() + n > limit) {
+      why = "larger than " + std::to_string(limit >> 20) + " MiB; not a file hyservo reads";
+      text.clear();
+      return false;
+    }
+    text.append(chunk, n);
   }
   return true;
 }
 
 Scenario load_scenario(const std::filesystem::path& path,
                        const std::vector<ScenarioOverride>& overrides) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw ScenarioError(path.string() + ": is a folder, not a scenario file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path.string() + ": cannot open scenario file");
-  // At most the limit: /dev/zero or a huge file is refused, not read.
-  std::string text;
-  if (!read_bounded(in, kMaxScenarioBytes, text)) {
-    throw ScenarioError(path.string() + ": larger than " + std::to_string(kMaxScenarioBytes >> 20) +
-                        " MiB; not a scenario file");
-  }
+  std::string text, why;
+  if (!read_input_file(path, text, why)) throw ScenarioError(path.string() + ": " + why);
   return parse_scenario(text, path.string(), overrides);
 }
 
 Scenario load_scenario(const std::filesystem::path& path) {
   return load_scenario(path, {});
+}
+
+std::string toml_number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string(std::llround(v));
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 ScenarioOverride parse_override(const std::string& text) {

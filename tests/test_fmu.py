@@ -103,10 +103,6 @@ def main():
         err = relative(got[1:], want[:-1])
         print("%s FMU: u_cmd_V against the run, max relative difference %.3g" % (name, err))
         check(err <= 1e-12, "%s FMU u_cmd_V differs from the run by %.3g" % (name, err))
-        if name == "srise":
-            ref = [column(r, "x1d_m")]
-            # The derivatives of x1d are not in the CSV: the scenario's reference, from the
-            # FMU that computes it, is checked through the same command.
     # The same controller with the reference as inputs: the sine ramp's derivatives, computed here.
     r = rows(os.path.join(out, "srise.csv"))
     t = column(r, "time_s")

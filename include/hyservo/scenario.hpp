@@ -5,7 +5,6 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <iosfwd>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -154,14 +153,20 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
 /// The largest scenario file read (a larger one, or an endless one such as /dev/zero, is
 /// refused with a message).
 inline constexpr std::size_t kMaxScenarioBytes = std::size_t{16} << 20;
-/// Reads `in` to its end into `out`, in chunks, keeping at most `limit` bytes; false when there
-/// was more (then it stops reading: an endless stream is not read to the end).
-bool read_bounded(std::istream& in, std::size_t limit, std::string& out);
+/// Reads the whole file at `path` into `text`, in chunks of at most `limit` bytes in all; false,
+/// with the reason in `why` ("cannot open scenario file", "is a folder, not a scenario file",
+/// "larger than 16 MiB; ..."), when it cannot be read or is larger (an endless file such as
+/// /dev/zero is refused, not read to its end).
+bool read_input_file(const std::filesystem::path& path, std::string& text, std::string& why,
+                     std::size_t limit = kMaxScenarioBytes);
 /// Reads and parses a scenario file. Throws ScenarioError (including for an unreadable file).
 Scenario load_scenario(const std::filesystem::path& path);
 /// The same with overrides applied before validation (as parse_scenario above).
 Scenario load_scenario(const std::filesystem::path& path,
                        const std::vector<ScenarioOverride>& overrides);
+/// A number as the VALUE of an override: integral values as TOML integers (accepted for real
+/// fields too), others in shortest round-trip form, and nan, inf, -inf by name.
+std::string toml_number(double v);
 /// Parses "KEY=VALUE" (a dotted key, a TOML value as text: 0.005, "orifice", true). Throws
 /// ScenarioError naming the text when there is no '=' or either side is empty.
 ScenarioOverride parse_override(const std::string& text);

@@ -1,6 +1,5 @@
 #include "instance.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -18,14 +17,6 @@ std::string read(const std::string& path) {
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();
-}
-
-// A TOML number for an override: integral values as integers (accepted for real fields too).
-std::string toml_number(double v) {
-  if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string(std::llround(v));
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
 }
 
 }  // namespace
