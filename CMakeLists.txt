@@ -79,6 +79,7 @@ add_library(
   src/pid.cpp
   src/plant.cpp
   src/registry.cpp
+  src/results_folder.cpp
   src/run.cpp
   src/rise.cpp
   src/rise_aw.cpp
@@ -113,7 +114,8 @@ set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/list_commands.cpp
-                           apps/tool_commands.cpp apps/fmu_command.cpp apps/batch_command.cpp)
+                           apps/tool_commands.cpp apps/fmu_command.cpp apps/batch_command.cpp
+                           apps/signals.cpp apps/run_command.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
 target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
 target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})

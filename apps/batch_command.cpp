@@ -3,12 +3,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "hyservo/batch.hpp"
 #include "hyservo/output.hpp"
+#include "hyservo/results_folder.hpp"
 #include "hyservo/scenario.hpp"
+#include "signals.hpp"
 #include "study_commands.hpp"
 
 namespace fs = std::filesystem;
@@ -61,21 +64,29 @@ int batch_command(const BatchOptions& o) {
   const fs::path out = o.out.empty()
                            ? fs::path("results") / ("batch-" + scenarios.front().name + ".csv")
                            : fs::path(o.out);
-  if (!o.force && fs::exists(out)) {
-    std::cerr << "hyservo batch: " << out.string()
-              << " exists; give --force to replace it (nothing was run)\n";
+  // The file's own lock, staging and manifest beside it (results_folder.hpp): a second batch
+  // writing the same file is refused, an existing file is kept without --force.
+  const std::string file = out.filename().string();
+  std::optional<hyservo::ResultsFolder> folder;
+  try {
+    folder.emplace(out.parent_path().empty() ? fs::path(".") : out.parent_path(),
+                   hyservo::ResultsFolderOptions{o.force, "batch", "-batch-" + file, {file}});
+  } catch (const hyservo::ResultsFolderError& e) {
+    std::cerr << "hyservo batch: --out " << out.string() << ": " << e.what() << "\n";
     return kExitBadInput;
   }
   const auto start = std::chrono::steady_clock::now();
   const std::vector<hyservo::BatchRun> runs = hyservo::run_batch(scenarios, names, o.threads);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (stop_signal()) return interrupted_exit("batch");
 
   int failed = 0;
   for (const auto& r : runs) failed += r.completed ? 0 : 1;
   try {
-    if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
-    hyservo::write_file_atomically(out, hyservo::batch_csv(axes, variants, runs));
+    hyservo::write_file_atomically(folder->staging() / file,
+                                   hyservo::batch_csv(axes, variants, runs));
+    folder->commit();
   } catch (const std::exception& e) {
     std::cerr << "hyservo batch: " << e.what() << "\n";
     return kExitRunFailed;

@@ -1,6 +1,7 @@
 // hyservo: a thin command-line front end over the library.
 //
-// Exit codes: 0 success, 2 bad usage or bad input, 1 a run that failed.
+// Exit codes: 0 success, 2 bad usage or bad input, 1 a run that failed, 128 + N stopped by
+// signal N (130 SIGINT, 143 SIGTERM; nothing written).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -11,144 +12,14 @@
 #include <vector>
 
 #include "hyservo/hyservo.hpp"
+#include "signals.hpp"
 #include "study_commands.hpp"
-
-namespace fs = std::filesystem;
-using nlohmann::json;
 
 namespace {
 
 using hyservo::cli::kExitBadInput;
 using hyservo::cli::kExitOk;
 using hyservo::cli::kExitRunFailed;
-using hyservo::cli::split_list;
-
-struct RunOptions {
-  std::string scenario;
-  std::string controllers;
-  std::string out;
-  int every = 1;
-  bool quiet = false;
-  bool no_series = false;
-  std::string format = "csv";
-  bool force = false;
-  std::optional<std::uint64_t> sample;  ///< replay this Monte Carlo sample
-  std::optional<std::uint64_t> seed;    ///< its seed (default: [uncertainty] seed)
-  std::vector<std::string> set;         ///< KEY=VALUE overrides
-};
-
-int run_command(const RunOptions& o) {
-  hyservo::Scenario scenario;
-  try {
-    std::vector<hyservo::ScenarioOverride> overrides;
-    for (const auto& t : o.set) overrides.push_back(hyservo::parse_override(t));
-    scenario = o.scenario.empty()
-                   ? hyservo::parse_scenario(hyservo::default_scenario_text(),
-                                             "<built-in consistent-case1>", overrides)
-                   : hyservo::load_scenario(o.scenario, overrides);
-  } catch (const hyservo::ScenarioError& e) {
-    std::cerr << "hyservo run: " << e.what() << "\n";
-    return kExitBadInput;
-  }
-  if (o.seed && !o.sample) {
-    std::cerr << "hyservo run: --seed needs --sample (it is the seed of the Monte Carlo sample)\n";
-    return kExitBadInput;
-  }
-  if (o.sample) {
-    try {
-      const std::uint64_t seed =
-          o.seed.value_or(scenario.uncertainty ? scenario.uncertainty->seed : std::uint64_t{1});
-      scenario = hyservo::apply_draw(scenario, hyservo::draw_sample(scenario, seed, *o.sample));
-    } catch (const hyservo::ScenarioError& e) {
-      std::cerr << "hyservo run: --sample " << *o.sample << ": " << e.what() << "\n";
-      return kExitBadInput;
-    }
-  }
-  std::vector<std::string> names =
-      o.controllers.empty() ? scenario.controllers : split_list(o.controllers);
-  std::vector<std::unique_ptr<hyservo::Controller>> controllers;
-  for (const auto& n : names) {
-    try {
-      controllers.push_back(hyservo::make_controller(scenario, n));
-    } catch (const std::exception& e) {
-      std::cerr << "hyservo run: --controller " << n << ": " << e.what() << "\n";
-      return kExitBadInput;
-    }
-  }
-  const fs::path out = o.out.empty() ? fs::path("results") / scenario.name : fs::path(o.out);
-  // A folder that holds an earlier run is refused, or (--force) cleared of that run as a whole
-  // first: never a mix of two runs' files.
-  std::vector<fs::path> earlier;
-  std::error_code ec;
-  if (fs::is_directory(out, ec)) {
-    for (const auto& e : fs::directory_iterator(out, ec)) {
-      const fs::path& p = e.path();
-      const std::string name = p.filename().string();
-      if (p.extension() == ".csv" || p.extension() == ".mat" || name == "summary.json" ||
-          name == "check.json" || name == "figures") {
-        earlier.push_back(p);
-      }
-    }
-  }
-  if (!earlier.empty() && !o.force) {
-    std::cerr << "hyservo run: --out " << out.string() << " holds an earlier run ("
-              << earlier.front().filename().string() << (earlier.size() > 1 ? " and more" : "")
-              << "); nothing was written. Use --force to replace it, or another --out\n";
-    return kExitBadInput;
-  }
-  fs::create_directories(out, ec);
-  if (ec) {
-    std::cerr << "hyservo run: --out " << out.string() << ": cannot create folder: " << ec.message()
-              << "\n";
-    return kExitBadInput;
-  }
-  if (!earlier.empty()) {
-    for (const auto& p : earlier) fs::remove_all(p, ec);
-    if (!o.quiet) std::cout << "replacing the earlier run in " << out.string() << "\n";
-  }
-
-  hyservo::RunSettings settings;
-  settings.controllers = names;
-  settings.series = !o.no_series;
-  settings.record_every = o.every;
-  settings.format = *hyservo::series_format(o.format);  // CLI11 checked the choice
-  hyservo::ScenarioRun result;
-  try {
-    result = hyservo::run_scenario(scenario, settings, out);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "hyservo run: " << scenario.source << ": " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "hyservo run: " << e.what() << "\n";
-    return kExitRunFailed;
-  }
-  if (const auto& b = result.failed_bound13) {
-    std::cerr << "hyservo run: warning: " << scenario.name
-              << ": the bound (13) fails: u_bar = " << b->u_bar_V
-              << " V > u_sat = " << scenario.simulation.u_sat_V
-              << " V, so SRISE's command is not guaranteed within the limit\n";
-  }
-  for (const auto& r : result.results) {
-    if (!r.completed) {
-      std::cerr << "hyservo run: " << scenario.name << " / " << r.controller << ": " << r.failure
-                << "\n";
-    }
-  }
-  if (!o.quiet) {
-    std::cout << hyservo::metrics_table({hyservo::summary_json(scenario, result.results)});
-    for (const auto& c : result.claims) {
-      std::cout << "claim " << c.id << " (" << c.claim << "): " << hyservo::verdict_name(c.verdict)
-                << " -- " << c.evidence << "\n";
-    }
-    std::cout << "wrote " << (out / "summary.json").string() << " and "
-              << (settings.series ? result.results.size() : 0) << " "
-              << (o.format == "both"  ? "CSV and .mat"
-                  : o.format == "mat" ? ".mat"
-                                      : "CSV")
-              << " file(s)\n";
-  }
-  return result.all_completed() ? kExitOk : kExitRunFailed;
-}
 
 int check_command(const std::string& path, bool as_json, bool no_identity) {
   hyservo::Scenario scenario;
@@ -176,7 +47,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("hyservo ") + hyservo::kVersion);
   app.require_subcommand(1);
 
-  RunOptions ro;
+  hyservo::cli::RunOptions ro;
   CLI::App* run = app.add_subcommand(
       "run",
       "Run a scenario with its controllers; write DIR/<controller>.csv and DIR/summary.json");
@@ -310,6 +181,7 @@ int main(int argc, char** argv) {
       return kExitBadInput;
     }
   }
+  hyservo::cli::install_stop_signals();
   try {
     if (*list_controllers) return hyservo::cli::list_command(false, list_json);
     if (*list_plants) return hyservo::cli::list_command(true, list_json);
@@ -319,7 +191,7 @@ int main(int argc, char** argv) {
       }
       return kExitOk;
     }
-    if (*run) return run_command(ro);
+    if (*run) return hyservo::cli::run_command(ro);
     if (*batch) return hyservo::cli::batch_command(bo);
     if (*study[0]) return hyservo::cli::montecarlo_command(mco);
     if (*study[1]) return hyservo::cli::merge_command(mgo);

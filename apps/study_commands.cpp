@@ -6,10 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "hyservo/hyservo.hpp"
+#include "signals.hpp"
 
 namespace hyservo::cli {
 std::vector<std::string> split_list(const std::string& s) {
@@ -26,27 +28,29 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// Refuses to replace an existing result file unless --force; creates the folder.
-bool prepare_output(const char* command, const fs::path& dir, const std::vector<fs::path>& files,
-                    bool force) {
-  std::error_code ec;
-  if (!force) {
-    for (const fs::path& f : files) {
-      if (fs::exists(dir / f, ec)) {
-        std::cerr << "hyservo " << command << ": " << (dir / f).string()
-                  << " exists (an earlier result); nothing was written. Use --force to replace "
-                     "it, or another --out\n";
-        return false;
-      }
-    }
+// Opens the output folder for a new result (results_folder.hpp): refused when another process
+// writes to it, or when it holds an earlier result and not --force. `set` names a shard's own
+// output; `legacy` the files that count as an earlier result in a folder without a manifest.
+std::unique_ptr<ResultsFolder> open_output(const char* command, const fs::path& dir, bool force,
+                                           std::vector<std::string> legacy, std::string set = "") {
+  try {
+    return std::make_unique<ResultsFolder>(
+        dir, ResultsFolderOptions{force, command, std::move(set), std::move(legacy)});
+  } catch (const ResultsFolderError& e) {
+    std::cerr << "hyservo " << command << ": --out " << e.what() << "\n";
+    return nullptr;
   }
-  fs::create_directories(dir, ec);
-  if (ec) {
-    std::cerr << "hyservo " << command << ": --out " << dir.string()
-              << ": cannot create folder: " << ec.message() << "\n";
+}
+
+// Moves the staged result into place; false (with the message) when that fails.
+bool commit_output(const char* command, ResultsFolder& folder) {
+  try {
+    folder.commit();
+    return true;
+  } catch (const ResultsFolderError& e) {
+    std::cerr << "hyservo " << command << ": " << e.what() << "\n";
     return false;
   }
-  return true;
 }
 
 void print_summary(const std::vector<ControllerSummary>& summary, const json& study,
@@ -90,15 +94,20 @@ void print_summary(const std::vector<ControllerSummary>& summary, const json& st
      << study.at("seed").get<std::uint64_t>() << ")\n";
 }
 
-int write_study(const char* command, const fs::path& dir, const MonteCarloRows& rows, bool quiet) {
+int write_study(const char* command, ResultsFolder& folder, const MonteCarloRows& rows,
+                bool quiet) {
+  if (stop_signal()) return interrupted_exit(command);
   const auto summary = summarize(rows);
+  const fs::path& dir = folder.dir();
   try {
-    write_file_atomically(dir / "samples.csv", samples_csv(rows));
-    write_file_atomically(dir / "montecarlo.json", montecarlo_json(rows, summary).dump(2) + "\n");
+    write_file_atomically(folder.staging() / "samples.csv", samples_csv(rows));
+    write_file_atomically(folder.staging() / "montecarlo.json",
+                          montecarlo_json(rows, summary).dump(2) + "\n");
   } catch (const std::exception& e) {
-    std::cerr << "hyservo " << command << ": " << e.what() << "\n";
+    std::cerr << "hyservo " << command << ": " << e.what() << "; the output folder is as it was\n";
     return kExitRunFailed;
   }
+  if (!commit_output(command, folder)) return kExitRunFailed;
   if (!quiet) {
     print_summary(summary, rows.header, std::cout);
     std::cout << "wrote " << (dir / "montecarlo.json").string() << " and "
@@ -142,9 +151,7 @@ int montecarlo_command(const MonteCarloOptions& o) {
   const bool partial = settings.shard.count > 1;
   const std::string partial_name = "partial-" + std::to_string(settings.shard.index) + "-of-" +
                                    std::to_string(settings.shard.count) + ".json";
-  const std::vector<fs::path> files = partial
-                                          ? std::vector<fs::path>{partial_name}
-                                          : std::vector<fs::path>{"montecarlo.json", "samples.csv"};
+  std::unique_ptr<ResultsFolder> folder;
   MonteCarloRows rows;
   const auto start = std::chrono::steady_clock::now();
   try {
@@ -154,7 +161,10 @@ int montecarlo_command(const MonteCarloOptions& o) {
       throw std::invalid_argument("--shard " + o.shard + ": more shards than the " +
                                   std::to_string(settings.samples) + " samples");
     }
-    if (!prepare_output("montecarlo", dir, files, o.force)) return kExitBadInput;
+    folder = partial ? open_output("montecarlo", dir, o.force, {partial_name},
+                                   "-" + partial_name.substr(0, partial_name.size() - 5))
+                     : open_output("montecarlo", dir, o.force, {"montecarlo.json", "samples.csv"});
+    if (!folder) return kExitBadInput;
     rows = run_montecarlo(s, settings);
   } catch (const std::invalid_argument& e) {
     std::cerr << "hyservo montecarlo: " << e.what() << "\n";
@@ -171,12 +181,14 @@ int montecarlo_command(const MonteCarloOptions& o) {
                 static_cast<double>(rows.runs.size()) / wall);
   }
   if (partial) {
+    if (stop_signal()) return interrupted_exit("montecarlo");
     try {
-      write_file_atomically(dir / partial_name, partial_json(rows).dump() + "\n");
+      write_file_atomically(folder->staging() / partial_name, partial_json(rows).dump() + "\n");
     } catch (const std::exception& e) {
-      std::cerr << "hyservo montecarlo: " << e.what() << "\n";
+      std::cerr << "hyservo montecarlo: " << e.what() << "; the output folder is as it was\n";
       return kExitRunFailed;
     }
+    if (!commit_output("montecarlo", *folder)) return kExitRunFailed;
     if (!o.quiet) {
       std::cout << "wrote " << (dir / partial_name).string() << " (shard " << o.shard
                 << "); combine all shards with: hyservo merge " << dir.string() << "/partial-*-of-"
@@ -184,7 +196,7 @@ int montecarlo_command(const MonteCarloOptions& o) {
     }
     return kExitOk;
   }
-  return write_study("montecarlo", dir, rows, o.quiet);
+  return write_study("montecarlo", *folder, rows, o.quiet);
 }
 
 int merge_command(const MergeOptions& o) {
@@ -216,10 +228,10 @@ int merge_command(const MergeOptions& o) {
       o.out.empty()
           ? fs::path("results") / ("montecarlo-" + rows.header.at("scenario").get<std::string>())
           : fs::path(o.out);
-  if (!prepare_output("merge", dir, {"montecarlo.json", "samples.csv"}, o.force)) {
-    return kExitBadInput;
-  }
-  return write_study("merge", dir, rows, false);
+  std::unique_ptr<ResultsFolder> folder =
+      open_output("merge", dir, o.force, {"montecarlo.json", "samples.csv"});
+  if (!folder) return kExitBadInput;
+  return write_study("merge", *folder, rows, false);
 }
 
 int tune_command(const TuneOptions& o) {
@@ -253,9 +265,9 @@ int tune_command(const TuneOptions& o) {
   const fs::path dir = o.out.empty() ? fs::path("results") / ("tune-" + s.name + "-" + o.controller)
                                      : fs::path(o.out);
   const fs::path tuned_file = tuned_scenario_name(s.name) + ".toml";
-  if (!prepare_output("tune", dir, {tuned_file, "tune.json", "tune.txt"}, o.force)) {
-    return kExitBadInput;
-  }
+  std::unique_ptr<ResultsFolder> folder =
+      open_output("tune", dir, o.force, {tuned_file.string(), "tune.json", "tune.txt"});
+  if (!folder) return kExitBadInput;
 
   const auto start = std::chrono::steady_clock::now();
   TuneResult r;
@@ -265,6 +277,7 @@ int tune_command(const TuneOptions& o) {
     std::cerr << "hyservo tune: " << e.what() << "\n";
     return kExitBadInput;
   }
+  if (stop_signal()) return interrupted_exit("tune");
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -275,8 +288,8 @@ int tune_command(const TuneOptions& o) {
   std::cout << table;
 
   try {
-    write_file_atomically(dir / "tune.json", j.dump(2) + "\n");
-    write_file_atomically(dir / "tune.txt", table);
+    write_file_atomically(folder->staging() / "tune.json", j.dump(2) + "\n");
+    write_file_atomically(folder->staging() / "tune.txt", table);
     if (r.found_feasible) {
       std::ostringstream comment;
       comment << "Tuned by `hyservo tune " << o.scenario << " --controller " << o.controller
@@ -291,8 +304,12 @@ int tune_command(const TuneOptions& o) {
                       ? ", " + hyservo::controller_spec(o.controller).design_margin_name + " > 0"
                       : std::string())
               << ". Only [controllers." << o.controller << "] and the name differ from the source.";
-      write_file_atomically(dir / tuned_file, tuned_scenario_text(text, o.scenario, s, o.controller,
-                                                                  r.after, comment.str()));
+      write_file_atomically(
+          folder->staging() / tuned_file,
+          tuned_scenario_text(text, o.scenario, s, o.controller, r.after, comment.str()));
+    }
+    folder->commit();
+    if (r.found_feasible) {
       std::cout << "wrote " << (dir / tuned_file).string() << ", " << (dir / "tune.json").string()
                 << " and tune.txt\n";
     } else {

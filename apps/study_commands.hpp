@@ -18,6 +18,22 @@ constexpr int kExitBadInput = 2;
 /// "a,b,,c" → {"a", "b", "c"}: a comma-separated option, empty items dropped.
 std::vector<std::string> split_list(const std::string& s);
 
+struct RunOptions {
+  std::string scenario;
+  std::string controllers;
+  std::string out;
+  int every = 1;
+  bool quiet = false;
+  bool no_series = false;
+  std::string format = "csv";
+  bool force = false;
+  std::optional<std::uint64_t> sample;  ///< replay this Monte Carlo sample
+  std::optional<std::uint64_t> seed;    ///< its seed (default: [uncertainty] seed)
+  std::vector<std::string> set;         ///< KEY=VALUE overrides
+};
+/// `hyservo run` (apps/run_command.cpp).
+int run_command(const RunOptions& o);
+
 struct MonteCarloOptions {
   std::string scenario;
   std::optional<long> samples;

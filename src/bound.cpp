@@ -6,6 +6,7 @@
 #include <string>
 
 #include "hyservo/controller.hpp"
+#include "hyservo/interrupt.hpp"
 
 namespace hyservo {
 
@@ -17,6 +18,7 @@ FeedforwardBound feedforward_bound(const Theta& n, const Trajectory& trajectory,
   double sup_j = 0.0, sup_v = 0.0, sup_a = 0.0, sup_ua = 0.0;
   const long samples = std::lround(horizon_s / sample_period_s);
   for (long k = 0; k <= samples; ++k) {
+    if (k % (kStopCheckPeriods * 64) == 0 && k > 0 && stop_requested()) break;  // long horizons
     const ReferenceSample r = evaluate(trajectory, static_cast<double>(k) * sample_period_s);
     sup_j = std::max(sup_j, std::fabs(r.j_m_per_s3));
     sup_v = std::max(sup_v, std::fabs(r.v_m_per_s));

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "hyservo/batch.hpp"
+#include "hyservo/interrupt.hpp"
 #include "hyservo/montecarlo.hpp"
 #include "hyservo/theory.hpp"
 
@@ -253,6 +254,7 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
     std::function<double(const TuneEvaluation&)> value;
   };
   auto callback = [](unsigned, const double* x, double*, void* data) -> double {
+    if (stop_requested()) throw nlopt::forced_stop();  // NLopt returns from optimize()
     auto* c = static_cast<Context*>(data);
     return c->value((*c->eval)(x));
   };
@@ -283,6 +285,8 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   double fmin = 0;
   try {
     result.stop_reason = result_name(opt.optimize(x, fmin));
+  } catch (const nlopt::forced_stop&) {
+    result.stop_reason = "interrupted";
   } catch (const nlopt::roundoff_limited&) {
     result.stop_reason = "roundoff limited";
   } catch (const std::runtime_error& e) {

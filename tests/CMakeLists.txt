@@ -27,6 +27,7 @@ set(HYSERVO_TESTS
     test_output
     test_montecarlo
     test_montecarlo_merge
+    test_results_folder
     test_tune
     test_registration
     test_literature_controllers
@@ -111,3 +112,9 @@ endif()
 add_test(NAME parallel_recipe COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/parallel_recipe.sh"
                                       "$<TARGET_FILE:hyservo_cli>" "${PROJECT_SOURCE_DIR}")
 set_tests_properties(parallel_recipe PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+
+# Nothing written is lost to --force, a second writer or a signal (SIGINT, SIGTERM, SIGKILL).
+add_test(NAME results_folder_cli
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/results_folder_cli.sh"
+                 "$<TARGET_FILE:hyservo_cli>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(results_folder_cli PROPERTIES TIMEOUT 300)

@@ -120,11 +120,11 @@ check "earlier run untouched" cmp -s "$tmp/default/summary.json" "$tmp/summary.b
 check "earlier CSV untouched" test "$(wc -l <"$tmp/default/srise.csv")" -eq 100002
 mkdir -p "$tmp/default/figures" && touch "$tmp/default/figures/old.png" "$tmp/default/notes.txt"
 expect_exit 0 "run --force replaces it" "$bin" run --out "$tmp/default" --every 1000 --force
-check "says it replaced" grep -q "replacing the earlier run" "$tmp/out"
+check "says it replaced" grep -q "replaced the earlier run" "$tmp/out"
 check "new CSV" test "$(wc -l <"$tmp/default/srise.csv")" -eq 102
-check "old figures gone" test ! -e "$tmp/default/figures"
+check "figures the run did not write kept" test -e "$tmp/default/figures/old.png"
 check "unrelated files kept" test -e "$tmp/default/notes.txt"
-check "no temporary files left" test -z "$(ls -A "$tmp/default" | grep '^\.')"
+check "no temporary files left" test -z "$(ls -A "$tmp/default" | grep -E '\.tmp[0-9]+$|staging')"
 
 # hyservo batch: a grid, bitwise the same whatever the thread count.
 expect_exit 0 "batch, 1 thread" "$bin" batch --grid plant.mass_kg=25,35 --grid simulation.horizon_s=11.0 --controller srise,rise --threads 1 --out "$tmp/b1.csv"
@@ -139,7 +139,7 @@ expect_exit 2 "batch with a malformed grid" "$bin" batch --grid plant.mass_kg --
 
 cp "$tmp/b1.csv" "$tmp/b1.keep"
 expect_exit 2 "batch --out onto an existing file" "$bin" batch --grid plant.mass_kg=25 --grid simulation.horizon_s=1.0 --out "$tmp/b1.csv"
-check "batch refuses to replace it without --force" grep -q "exists; give --force" "$tmp/out"
+check "batch refuses to replace it without --force" grep -q "holds an earlier run (b1.csv).*--force" "$tmp/out"
 check "the existing batch file is untouched" cmp -s "$tmp/b1.csv" "$tmp/b1.keep"
 expect_exit 0 "batch --out --force replaces it" "$bin" batch --grid plant.mass_kg=25 --grid simulation.horizon_s=1.0 --controller pid --out "$tmp/b1.csv" --force
 expect_exit 2 "batch with a key given twice" "$bin" batch --grid plant.mass_kg=25 --grid plant.mass_kg=35 --out "$tmp/b4.csv"
@@ -183,7 +183,7 @@ check "merged samples.csv = one run's, bitwise" cmp -s "$tmp/mc/samples.csv" "$t
 expect_exit 2 "merge with a shard missing" "$bin" merge "$tmp/parts/partial-1-of-3.json" --out "$tmp/merged2"
 check "merge says a shard is missing" grep -q "a shard is missing" "$tmp/out"
 expect_exit 2 "merge refuses to overwrite" "$bin" merge "$tmp/parts/partial-1-of-3.json" "$tmp/parts/partial-2-of-3.json" "$tmp/parts/partial-3-of-3.json" --out "$tmp/merged"
-check "merge names the existing file" grep -q "montecarlo.json exists" "$tmp/out"
+check "merge names the existing file" grep -q "holds an earlier run (montecarlo.json" "$tmp/out"
 expect_exit 0 "run --sample replays a sample" "$bin" run "$tmp/robust.toml" --sample 4 --seed 3 --no-series --quiet --out "$tmp/replay"
 check "replayed metrics equal the sample's row" /usr/bin/python3 -c "
 import csv, json, sys

@@ -82,14 +82,16 @@ with tempfile.TemporaryDirectory() as tmp:
         gains = s.gains[0, 0]
         for g, value in entry["gains"].items():
             check("%s: summary.gains.%s" % (name, g), float(gains.__dict__[g][0, 0]) == value)
-    check("no temporary file left", not any(f.startswith(".") for f in os.listdir(out)))
+    check("no temporary file left",
+          not any(f.startswith(".") and not f.startswith(".hyservo.") for f in os.listdir(out)))
 
     # mat only: no CSV; the files say so in the last line.
     out2 = os.path.join(tmp, "mat")
     code, msg = run("run", scen, "--format", "mat", "--controller", "pid", "--every", "50",
                     "--out", out2)
     check("run --format mat exit 0: " + msg, code == 0)
-    check("only the .mat", sorted(os.listdir(out2)) == ["pid.mat", "summary.json"])
+    check("only the .mat", sorted(f for f in os.listdir(out2) if not f.startswith(".hyservo."))
+          == ["pid.mat", "summary.json"])
     check("says it wrote .mat files", "1 .mat file(s)" in msg)
     # A format the tool does not know: exit 2, nothing written.
     code, msg = run("run", scen, "--format", "xlsx", "--out", os.path.join(tmp, "bad"))

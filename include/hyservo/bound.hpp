@@ -19,6 +19,9 @@ struct FeedforwardBound {
   double u_bar_V = 0.0;  ///< sum_of_suprema_V + γ1
 };
 
+/// The suprema are taken over the samples k·T_s, k = 0 … horizon/T_s. A stop request
+/// (interrupt.hpp) ends a long scan early with the suprema of the samples so far (the caller's
+/// runs are then interrupted too and their results not used).
 FeedforwardBound feedforward_bound(const Theta& nominal, const Trajectory& trajectory,
                                    double horizon_s, double sample_period_s, double gamma1_V);
 

@@ -16,6 +16,7 @@
 #include "hyservo/pid.hpp"
 #include "hyservo/plant.hpp"
 #include "hyservo/registry.hpp"
+#include "hyservo/results_folder.hpp"
 #include "hyservo/rise.hpp"
 #include "hyservo/run.hpp"
 #include "hyservo/scenario.hpp"

@@ -1,0 +1,130 @@
+// hyservo run: a scenario's controllers into a results folder (results_folder.hpp owns it).
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hyservo/hyservo.hpp"
+#include "signals.hpp"
+#include "study_commands.hpp"
+
+namespace hyservo::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The scenario as asked for: file or built-in, overrides, a Monte Carlo sample's plant.
+std::optional<Scenario> scenario_to_run(const RunOptions& o) {
+  Scenario scenario;
+  try {
+    std::vector<ScenarioOverride> overrides;
+    for (const auto& t : o.set) overrides.push_back(parse_override(t));
+    scenario = o.scenario.empty() ? parse_scenario(default_scenario_text(),
+                                                   "<built-in consistent-case1>", overrides)
+                                  : load_scenario(o.scenario, overrides);
+  } catch (const ScenarioError& e) {
+    std::cerr << "hyservo run: " << e.what() << "\n";
+    return std::nullopt;
+  }
+  if (o.seed && !o.sample) {
+    std::cerr << "hyservo run: --seed needs --sample (it is the seed of the Monte Carlo sample)\n";
+    return std::nullopt;
+  }
+  if (o.sample) {
+    try {
+      const std::uint64_t seed =
+          o.seed.value_or(scenario.uncertainty ? scenario.uncertainty->seed : std::uint64_t{1});
+      scenario = apply_draw(scenario, draw_sample(scenario, seed, *o.sample));
+    } catch (const ScenarioError& e) {
+      std::cerr << "hyservo run: --sample " << *o.sample << ": " << e.what() << "\n";
+      return std::nullopt;
+    }
+  }
+  return scenario;
+}
+
+void print_outcome(const Scenario& scenario, const ScenarioRun& result, const fs::path& out,
+                   const RunSettings& settings, const std::string& format) {
+  std::cout << metrics_table({summary_json(scenario, result.results)});
+  for (const auto& c : result.claims) {
+    std::cout << "claim " << c.id << " (" << c.claim << "): " << verdict_name(c.verdict) << " -- "
+              << c.evidence << "\n";
+  }
+  std::cout << "wrote " << (out / "summary.json").string() << " and "
+            << (settings.series ? result.results.size() : 0) << " "
+            << (format == "both"  ? "CSV and .mat"
+                : format == "mat" ? ".mat"
+                                  : "CSV")
+            << " file(s)\n";
+}
+
+}  // namespace
+
+int run_command(const RunOptions& o) {
+  const std::optional<Scenario> loaded = scenario_to_run(o);
+  if (!loaded) return kExitBadInput;
+  const Scenario& scenario = *loaded;
+  std::vector<std::string> names =
+      o.controllers.empty() ? scenario.controllers : split_list(o.controllers);
+  for (const auto& n : names) {
+    try {
+      (void)make_controller(scenario, n);
+    } catch (const std::exception& e) {
+      std::cerr << "hyservo run: --controller " << n << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
+  }
+  const fs::path out = o.out.empty() ? fs::path("results") / scenario.name : fs::path(o.out);
+  // The new run goes to a staging folder; the earlier one (if --force) is replaced only once
+  // this one has finished, and only by what hyservo wrote.
+  std::optional<ResultsFolder> folder;
+  try {
+    folder.emplace(out, ResultsFolderOptions{
+                            o.force, "run", "", {"*.csv", "*.mat", "summary.json", "check.json"}});
+  } catch (const ResultsFolderError& e) {
+    std::cerr << "hyservo run: --out " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  RunSettings settings;
+  settings.controllers = names;
+  settings.series = !o.no_series;
+  settings.record_every = o.every;
+  settings.format = *series_format(o.format);  // CLI11 checked the choice
+  ScenarioRun result;
+  try {
+    result = run_scenario(scenario, settings, folder->staging());
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hyservo run: " << scenario.source << ": " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "hyservo run: " << e.what() << "; the output folder is as it was\n";
+    return kExitRunFailed;
+  }
+  if (stop_signal()) return interrupted_exit("run");
+  try {
+    const bool replaced = !folder->earlier_files().empty();
+    folder->commit();
+    if (replaced && !o.quiet) std::cout << "replaced the earlier run in " << out.string() << "\n";
+  } catch (const ResultsFolderError& e) {
+    std::cerr << "hyservo run: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
+  if (const auto& b = result.failed_bound13) {
+    std::cerr << "hyservo run: warning: " << scenario.name
+              << ": the bound (13) fails: u_bar = " << b->u_bar_V
+              << " V > u_sat = " << scenario.simulation.u_sat_V
+              << " V, so SRISE's command is not guaranteed within the limit\n";
+  }
+  for (const auto& r : result.results) {
+    if (!r.completed) {
+      std::cerr << "hyservo run: " << scenario.name << " / " << r.controller << ": " << r.failure
+                << "\n";
+    }
+  }
+  if (!o.quiet) print_outcome(scenario, result, out, settings, o.format);
+  return result.all_completed() ? kExitOk : kExitRunFailed;
+}
+
+}  // namespace hyservo::cli

@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# Nothing already written is lost: --force with files hyservo did not write, a second writer,
+# SIGINT, SIGTERM and SIGKILL during a run, a second batch and a second shard writer.
+#   results_folder_cli.sh PATH/TO/hyservo SOURCE_DIR
+set -u
+bin="$1"
+src="$2"
+tmp=$(mktemp -d)
+trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
+failures=0
+passes=0
+check() {  # check DESCRIPTION COMMAND...
+  local what="$1"
+  shift
+  if "$@"; then passes=$((passes + 1)); else
+    echo "FAIL: $what"
+    failures=$((failures + 1))
+  fi
+}
+scenario="$src/scenarios/consistent-case1.toml"
+quick=(--controller pid --every 1000 --quiet)
+long=(--no-series --quiet --set simulation.horizon_s=100000)  # minutes: stopped by the test
+# Waits until a writer's staging folder appears in $1 (the run is under way).
+wait_staging() {
+  for _ in $(seq 600); do
+    if ls -A "$1" 2>/dev/null | grep -q 'staging-'; then return 0; fi
+    sleep 0.05
+  done
+  return 1
+}
+leftovers() { ls -A "$1" | grep -E '\.tmp[0-9]+$|staging-' || true; }
+
+# The issue's case: --force keeps what hyservo did not write.
+mkdir -p "$tmp/o/figures" && echo a >"$tmp/o/mine.csv" && echo x >"$tmp/o/figures/p.png"
+"$bin" run "$scenario" "${quick[@]}" --out "$tmp/o" --force >/dev/null 2>&1
+check "--force: exit 0" test $? -eq 0
+check "--force keeps the user's CSV" test "$(cat "$tmp/o/mine.csv")" = a
+check "--force keeps the user's figures" test "$(cat "$tmp/o/figures/p.png")" = x
+check "the run is in place" test -s "$tmp/o/pid.csv" -a -s "$tmp/o/summary.json"
+cp "$tmp/o/summary.json" "$tmp/summary.before"
+
+# A second writer is refused at once, naming the first; a signal stops the first with 130/143
+# and leaves the earlier run as it was, with no temporaries.
+for sig in INT TERM; do
+  "$bin" run "$scenario" "${long[@]}" --out "$tmp/o" --force >"$tmp/first.out" 2>&1 &
+  first=$!
+  check "SIG$sig: the long run started" wait_staging "$tmp/o"
+  "$bin" run "$scenario" "${quick[@]}" --out "$tmp/o" --force >"$tmp/second.out" 2>&1
+  check "SIG$sig: second writer exit 2" test $? -eq 2
+  check "SIG$sig: second writer names the holder" grep -q "being written by another hyservo (PID $first, hyservo run)" "$tmp/second.out"
+  kill -"$sig" "$first"
+  wait "$first"
+  code=$?
+  expected=$([ "$sig" = INT ] && echo 130 || echo 143)
+  check "SIG$sig: exit $expected (got $code)" test "$code" -eq "$expected"
+  check "SIG$sig: says so" grep -q "interrupted by SIG$sig" "$tmp/first.out"
+  check "SIG$sig: the earlier run untouched" cmp -s "$tmp/o/summary.json" "$tmp/summary.before"
+  check "SIG$sig: no temporaries or staging left" test -z "$(leftovers "$tmp/o")"
+done
+
+# SIGKILL leaves the staging folder; the next writer removes it (its PID is dead).
+"$bin" run "$scenario" "${long[@]}" --out "$tmp/o" --force >/dev/null 2>&1 &
+first=$!
+check "SIGKILL: the long run started" wait_staging "$tmp/o"
+kill -KILL "$first"
+wait "$first" 2>/dev/null
+check "SIGKILL: its staging folder is left" test -n "$(leftovers "$tmp/o")"
+check "SIGKILL: the earlier run untouched" cmp -s "$tmp/o/summary.json" "$tmp/summary.before"
+"$bin" run "$scenario" "${quick[@]}" --out "$tmp/o" --force >/dev/null 2>&1
+check "after SIGKILL: the next run succeeds" test $? -eq 0
+check "after SIGKILL: the leftover is removed" test -z "$(leftovers "$tmp/o")"
+
+# A rerun refused for bad input changes nothing.
+cp "$tmp/o/pid.csv" "$tmp/pid.before"
+"$bin" run "$scenario" "${quick[@]}" --out "$tmp/o" --force --set plant.mass_kg=-1 >/dev/null 2>&1
+check "refused rerun: exit 2" test $? -eq 2
+check "refused rerun: the earlier run untouched" cmp -s "$tmp/o/pid.csv" "$tmp/pid.before"
+
+# batch: a second writer of the same file is refused; SIGINT leaves the earlier file.
+"$bin" batch "$scenario" --grid plant.mass_kg=20,30 --controller pid --out "$tmp/b.csv" >/dev/null 2>&1
+cp "$tmp/b.csv" "$tmp/b.before"
+"$bin" batch "$scenario" --grid plant.mass_kg=20,22,24,26,28,30,32,34 --grid simulation.horizon_s=400 \
+  --controller pid --out "$tmp/b.csv" --force >/dev/null 2>&1 &
+first=$!
+check "batch: the long batch started" wait_staging "$tmp"
+"$bin" batch "$scenario" --grid plant.mass_kg=20 --controller pid --out "$tmp/b.csv" --force >"$tmp/second.out" 2>&1
+check "batch: second writer exit 2" test $? -eq 2
+check "batch: second writer names the holder" grep -q "PID $first, hyservo batch" "$tmp/second.out"
+kill -INT "$first"
+wait "$first"
+check "batch: SIGINT exit 130" test $? -eq 130
+check "batch: the earlier file untouched" cmp -s "$tmp/b.csv" "$tmp/b.before"
+
+echo "$passes passed, $failures failed"
+[ "$failures" -eq 0 ]

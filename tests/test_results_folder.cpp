@@ -1,0 +1,182 @@
+// The results folder: an earlier run survives a refused, failed or second writer; --force removes
+// only what hyservo's manifest lists; leftovers of dead processes are removed.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "hyservo/results_folder.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using hyservo::ResultsFolder;
+using hyservo::ResultsFolderError;
+using hyservo::ResultsFolderOptions;
+
+fs::path fresh_folder(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("hyservo-rf-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+void put(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+std::string get(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+ResultsFolderOptions run_options(bool replace) {
+  return {replace, "run", "", {"*.csv", "summary.json"}};
+}
+
+// A run of hyservo into `dir` that writes `files` with `text`.
+void committed_run(const fs::path& dir, const std::vector<std::string>& files,
+                   const std::string& text, bool replace = true) {
+  ResultsFolder f(dir, run_options(replace));
+  for (const auto& name : files) put(f.staging() / name, text);
+  f.commit();
+}
+
+// A PID that was running a moment ago and is not now.
+long dead_pid() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return child;
+}
+
+TEST(ResultsFolder, ReplaceRemovesOnlyWhatTheManifestListsAndKeepsUsersFiles) {
+  const fs::path d = fresh_folder("replace");
+  put(d / "mine.csv", "user");
+  put(d / "figures" / "p.png", "figure");
+  committed_run(d, {"srise.csv", "rise.csv", "summary.json"}, "one");
+  committed_run(d, {"srise.csv", "summary.json"}, "two");
+  EXPECT_EQ(get(d / "mine.csv"), "user");
+  EXPECT_EQ(get(d / "figures" / "p.png"), "figure");
+  EXPECT_EQ(get(d / "srise.csv"), "two");
+  EXPECT_EQ(get(d / "summary.json"), "two");
+  EXPECT_FALSE(fs::exists(d / "rise.csv")) << "the earlier run's file not written again";
+  const auto manifest = nlohmann::json::parse(get(d / ".hyservo.manifest.json"));
+  EXPECT_EQ(manifest.at("files"), nlohmann::json::array({"srise.csv", "summary.json"}));
+  fs::remove_all(d);
+}
+
+TEST(ResultsFolder, AnEarlierRunIsRefusedWithoutReplaceAndNothingChanges) {
+  const fs::path d = fresh_folder("refuse");
+  committed_run(d, {"srise.csv", "summary.json"}, "one");
+  try {
+    ResultsFolder f(d, run_options(false));
+    FAIL() << "an earlier run was not refused";
+  } catch (const ResultsFolderError& e) {
+    EXPECT_EQ(e.kind(), ResultsFolderError::Kind::earlier_run);
+    EXPECT_NE(std::string(e.what()).find("holds an earlier run (srise.csv and 1 more)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(get(d / "srise.csv"), "one");
+  fs::remove_all(d);
+}
+
+TEST(ResultsFolder, AnUncommittedRunLeavesTheEarlierOneUntouched) {
+  const fs::path d = fresh_folder("uncommitted");
+  committed_run(d, {"srise.csv", "summary.json"}, "one");
+  fs::path staging;
+  {
+    ResultsFolder f(d, run_options(true));
+    staging = f.staging();
+    put(f.staging() / "srise.csv", "half of a failed run");
+    // destroyed without commit(): a refused value, an exception, a signal
+  }
+  EXPECT_FALSE(fs::exists(staging));
+  EXPECT_EQ(get(d / "srise.csv"), "one");
+  EXPECT_EQ(get(d / "summary.json"), "one");
+  fs::remove_all(d);
+}
+
+TEST(ResultsFolder, ASecondWriterIsRefusedAtOnceNamingTheHolder) {
+  const fs::path d = fresh_folder("busy");
+  ResultsFolder first(d, run_options(true));
+  try {
+    ResultsFolder second(d, run_options(true));
+    FAIL() << "a second writer was let in";
+  } catch (const ResultsFolderError& e) {
+    EXPECT_EQ(e.kind(), ResultsFolderError::Kind::busy);
+    EXPECT_NE(std::string(e.what()).find("PID " + std::to_string(::getpid()) + ", hyservo run"),
+              std::string::npos)
+        << e.what();
+  }
+  // A shard's own output is a different set: shards of one study share the folder.
+  ResultsFolder shard(d, {false, "montecarlo", "-partial-1-of-2", {"partial-1-of-2.json"}});
+  EXPECT_TRUE(fs::is_directory(shard.staging()));
+  fs::remove_all(d);
+}
+
+TEST(ResultsFolder, LeftoversOfDeadProcessesAreRemovedThoseOfLiveOnesKept) {
+  const fs::path d = fresh_folder("leftovers");
+  const std::string dead = std::to_string(dead_pid());
+  const std::string live = std::to_string(::getppid());
+  put(d / (".srise.csv.tmp" + dead), "x");
+  put(d / (".hyservo.staging-" + dead) / "srise.csv", "x");
+  put(d / (".partial-1-of-4.json.tmp" + live), "a shard being written");
+  put(d / ".notes.tmpfile", "not a temporary of ours");
+  ResultsFolder f(d, run_options(false));
+  EXPECT_EQ(f.removed_leftovers(),
+            (std::vector<std::string>{".hyservo.staging-" + dead, ".srise.csv.tmp" + dead}));
+  EXPECT_FALSE(fs::exists(d / (".srise.csv.tmp" + dead)));
+  EXPECT_TRUE(fs::exists(d / (".partial-1-of-4.json.tmp" + live)));
+  EXPECT_TRUE(fs::exists(d / ".notes.tmpfile"));
+  fs::remove_all(d);
+}
+
+TEST(ResultsFolder, AnEditedManifestCannotMakeItRemoveAnythingOutsideTheFolder) {
+  const fs::path d = fresh_folder("manifest");
+  const fs::path outside = fresh_folder("outside");
+  put(outside / "keep.csv", "keep");
+  put(d / ".hyservo.manifest.json", R"({"files": ["../)" + outside.filename().string() +
+                                        R"(/keep.csv", ")" + (outside / "keep.csv").string() +
+                                        R"(", 7]})");
+  committed_run(d, {"summary.json"}, "new");
+  EXPECT_EQ(get(outside / "keep.csv"), "keep");
+  fs::remove_all(d);
+  fs::remove_all(outside);
+}
+
+TEST(ResultsFolder, AFolderWithoutManifestCountsTheLegacyNamesAndOnlyOverwritesThem) {
+  const fs::path d = fresh_folder("legacy");
+  put(d / "summary.json", "old");
+  put(d / "pid.csv", "old");
+  EXPECT_THROW(ResultsFolder(d, run_options(false)), ResultsFolderError);
+  committed_run(d, {"summary.json"}, "new");
+  EXPECT_EQ(get(d / "summary.json"), "new");
+  EXPECT_EQ(get(d / "pid.csv"), "old") << "nothing says hyservo wrote it";
+  fs::remove_all(d);
+}
+
+TEST(ResultsFolder, AnUnwritableFolderIsAnErrorThatNamesIt) {
+  const fs::path d = fresh_folder("unwritable");
+  put(d, "a file where the folder should be");
+  try {
+    ResultsFolder f(d / "sub", run_options(false));
+    FAIL();
+  } catch (const ResultsFolderError& e) {
+    EXPECT_EQ(e.kind(), ResultsFolderError::Kind::cannot_write);
+    EXPECT_NE(std::string(e.what()).find((d / "sub").string()), std::string::npos) << e.what();
+  }
+  fs::remove(d);
+}
+
+}  // namespace
