@@ -111,7 +111,8 @@ std::vector<std::vector<ScenarioOverride>> grid_variants(const std::vector<GridA
 }
 
 std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
-                                const std::vector<std::string>& controllers, int threads) {
+                                const std::vector<std::string>& controllers, int threads,
+                                std::size_t table_budget_bytes) {
   // What every run needs, prepared before any thread starts: controllers (one per run: they
   // hold state), plants, and the shared input tables.
   struct Job {
@@ -120,6 +121,7 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
     const PrecomputedInputs* inputs;
   };
   std::vector<std::pair<std::size_t, std::unique_ptr<PrecomputedInputs>>> tables;  // (owner, table)
+  std::size_t table_bytes = 0;
   std::vector<PlantModel> plants;
   plants.reserve(scenarios.size());
   std::vector<Job> jobs;
@@ -131,10 +133,16 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
       if (same_inputs(scenarios[owner], s)) table = t.get();
     }
     if (!table) {
-      tables.emplace_back(i, std::make_unique<PrecomputedInputs>(
-                                 precompute_inputs(s.trajectory, s.disturbance, s.simulation,
-                                                   substeps_for(s), thread_count(threads))));
-      table = tables.back().second.get();
+      // Within the budget only: beyond it the runs evaluate their inputs in the loop.
+      const std::size_t bytes =
+          precomputed_inputs_bytes(s.disturbance, s.simulation, substeps_for(s));
+      if (bytes <= table_budget_bytes - std::min(table_bytes, table_budget_bytes)) {
+        tables.emplace_back(i, std::make_unique<PrecomputedInputs>(
+                                   precompute_inputs(s.trajectory, s.disturbance, s.simulation,
+                                                     substeps_for(s), thread_count(threads))));
+        table = tables.back().second.get();
+        table_bytes += bytes;
+      }
     }
     for (const std::string& c : controllers) {
       (void)make_controller(s, c);  // throws here, before any thread starts, if undefined

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -198,15 +200,35 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   // Shared by every sample: the reference table; force tables by substep count when the
   // disturbance does not vary (otherwise each sample builds its own force table).
   const int threads = thread_count(settings.threads);
-  const PrecomputedInputs reference =
-      precompute_inputs(s.trajectory, Disturbance{}, s.simulation, run_substeps(s), threads);
   const bool disturbance_varies = !fam.empty() && !s.disturbance.components().empty();
+  std::set<int> substep_counts;
+  for (const SampleDraw& d : rows.draws) {
+    const int n = run_substeps(s, d.truth);
+    if (n <= kMaxSubsteps) substep_counts.insert(n);
+  }
+  // The tables only within the budget (otherwise every run evaluates its inputs in the loop,
+  // bitwise the same): the reference, and a force table per substep count or per thread.
+  std::size_t force_bytes = 0;
+  for (const int n : substep_counts) {
+    force_bytes = std::max(force_bytes, precomputed_inputs_bytes(s.disturbance, s.simulation, n) -
+                                            precomputed_inputs_bytes({}, s.simulation, n));
+  }
+  const double table_bytes =
+      static_cast<double>(precomputed_inputs_bytes({}, s.simulation, 1)) +
+      static_cast<double>(force_bytes) *
+          static_cast<double>(disturbance_varies ? threads : substep_counts.size());
+  const bool tables = table_bytes <= static_cast<double>(settings.table_budget_bytes);
+  std::optional<PrecomputedInputs> reference;
+  if (tables) {
+    reference =
+        precompute_inputs(s.trajectory, Disturbance{}, s.simulation, run_substeps(s), threads);
+  }
   std::map<int, PrecomputedInputs> shared_force;
-  if (!disturbance_varies) {
+  if (tables && !disturbance_varies) {
     for (const SampleDraw& d : rows.draws) {
       const int n = run_substeps(s, d.truth);
       if (n <= kMaxSubsteps && !shared_force.count(n)) {  // a stiffer sample fails alone
-        shared_force.emplace(n, precompute_force(reference, s.disturbance, n, threads));
+        shared_force.emplace(n, precompute_force(*reference, s.disturbance, n, threads));
       }
     }
   }
@@ -232,8 +254,8 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
       return;
     }
     std::optional<PrecomputedInputs> own;
-    if (disturbance_varies) own = precompute_force(reference, sample.disturbance, n);
-    const PrecomputedInputs& inputs = own ? *own : shared_force.at(n);
+    if (tables && disturbance_varies) own = precompute_force(*reference, sample.disturbance, n);
+    const PrecomputedInputs* inputs = !tables ? nullptr : own ? &*own : &shared_force.at(n);
     SimulationConfig cfg = sample.simulation;
     cfg.record = false;
     for (std::size_t c = 0; c < controllers.size(); ++c) {
@@ -249,7 +271,7 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
         const PlantModel plant = make_plant(sample);
         const std::unique_ptr<Controller> ctrl = make_controller(sample, controllers[c]);
         const SimulationResult r = simulate(plant, sample.nominal_parameters, *ctrl,
-                                            sample.trajectory, sample.disturbance, cfg, &inputs);
+                                            sample.trajectory, sample.disturbance, cfg, inputs);
         out.metrics = r.metrics;
         out.completed = r.completed;
         out.failure = r.failure;

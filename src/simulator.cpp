@@ -180,6 +180,16 @@ PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturba
   return p;
 }
 
+std::size_t precomputed_inputs_bytes(const Disturbance& disturbance, const SimulationConfig& config,
+                                     int substeps) {
+  const double periods = std::round(config.horizon_s / config.period_s) + 1.0;
+  double bytes = periods * static_cast<double>(sizeof(ReferenceSample));
+  if (!disturbance.components().empty()) {
+    bytes += (periods * 2.0 * std::max(substeps, 1) + 1.0) * static_cast<double>(sizeof(double));
+  }
+  return bytes >= 1e18 ? std::size_t{1} << 60 : static_cast<std::size_t>(bytes);
+}
+
 PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturbance& disturbance,
                                     const SimulationConfig& config, int substeps, int threads) {
   config.validate();

@@ -145,7 +145,7 @@ expect_exit 0 "batch --out --force replaces it" "$bin" batch --grid plant.mass_k
 expect_exit 2 "batch with a key given twice" "$bin" batch --grid plant.mass_kg=25 --grid plant.mass_kg=35 --out "$tmp/b4.csv"
 check "batch says the key is given twice" grep -q "'plant.mass_kg' is given twice" "$tmp/out"
 expect_exit 2 "batch with a grid too large" "$bin" batch --grid plant.mass_kg=1:2:10000 --grid plant.area_m2=1e-4:1e-3:10000 --out "$tmp/b4.csv"
-check "batch names the grid limit" grep -q "more than 10000000 combinations" "$tmp/out"
+check "batch names the grid limit" grep -q "more than 1000000 combinations" "$tmp/out"
 
 # Small holes: negative seeds and samples, empty windows, folders and endless files as input.
 expect_exit 2 "run --sample -1" "$bin" run "$src/scenarios/robust-case1.toml" --sample -1 --out "$tmp/neg"

@@ -80,9 +80,11 @@ TEST(Batch, ThreadCountDoesNotChangeResults) {
   const auto one = run_batch(scenarios, ctrls, 1);
   const auto two = run_batch(scenarios, ctrls, 2);
   const auto three = run_batch(scenarios, ctrls, 3);
+  // With no memory for tables, every run evaluates its inputs in the loop: the same numbers.
+  const auto no_tables = run_batch(scenarios, ctrls, 2, 0);
   ASSERT_EQ(one.size(), 10u);
   for (std::size_t i = 0; i < one.size(); ++i) {
-    for (const auto* other : {&two, &three}) {
+    for (const auto* other : {&two, &three, &no_tables}) {
       EXPECT_EQ(one[i].variant, (*other)[i].variant);
       EXPECT_EQ(one[i].controller, (*other)[i].controller);
       EXPECT_EQ(one[i].metrics.max_abs_error_m, (*other)[i].metrics.max_abs_error_m);

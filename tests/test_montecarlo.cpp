@@ -92,6 +92,9 @@ TEST(MonteCarlo, SameSeedSameNumbersWhateverThreadsOrShards) {
   m.threads = 2;
   const MonteCarloRows two = run_montecarlo(s, m);
   EXPECT_EQ(partial_json(one).dump(), partial_json(two).dump());
+  m.table_budget_bytes = 0;  // no tables: inputs evaluated in the loop, the same numbers
+  EXPECT_EQ(partial_json(run_montecarlo(s, m)).dump(), partial_json(one).dump());
+  m.table_budget_bytes = kPrecomputeBudgetBytes;
   ASSERT_EQ(one.runs.size(), 9u * s.controllers.size());
 
   // Three shards, each through its JSON file's text, merged: the same files as one run.

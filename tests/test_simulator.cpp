@@ -319,6 +319,16 @@ TEST(Simulator, PrecomputedInputsGiveTheSameRunBitwise) {
     const int n = plant.substeps(s.simulation);
     EXPECT_EQ(n, default_substeps(plant.parameters(), 2e-4));
     const PrecomputedInputs pre = precompute_inputs(s.trajectory, s.disturbance, s.simulation, n);
+    // The estimate read before tables are built bounds what they hold.
+    const std::size_t held =
+        pre.reference.size() * sizeof(ReferenceSample) + pre.force_N.size() * sizeof(double);
+    EXPECT_GE(precomputed_inputs_bytes(s.disturbance, s.simulation, n), held) << name;
+    const std::size_t periods = pre.reference.size() - 1;  // a force at every stage of k = 0 … P
+    EXPECT_EQ(
+        precomputed_inputs_bytes(s.disturbance, s.simulation, n),
+        (periods + 1) * sizeof(ReferenceSample) +
+            (s.disturbance.components().empty() ? 0 : ((periods + 1) * 2 * n + 1) * sizeof(double)))
+        << name;
     // Built on three threads, the tables are the same bit for bit.
     const PrecomputedInputs split =
         precompute_inputs(s.trajectory, s.disturbance, s.simulation, n, 3);

@@ -59,8 +59,10 @@ struct GridAxis {
 /// Throws std::invalid_argument with the text and what is wrong.
 GridAxis parse_grid_axis(const std::string& text);
 
-/// The most variants a grid may have (a larger one is refused before anything is allocated).
-inline constexpr std::size_t kMaxGridVariants = 10'000'000;
+/// The most variants a grid may have (a larger one is refused before anything is allocated):
+/// every variant is a whole parsed scenario while the batch runs, about 3.4 kB each (a 10^5
+/// grid peaks at 340 MB), so 10^6 variants stay near 3.5 GB.
+inline constexpr std::size_t kMaxGridVariants = 1'000'000;
 /// Throws std::invalid_argument for a key given on two axes ("--grid plant.mass_kg given twice")
 /// or a grid of more than kMaxGridVariants combinations.
 void check_grid(const std::vector<GridAxis>& axes);
@@ -78,10 +80,12 @@ struct BatchRun {
 };
 
 /// Runs every controller of `controllers` on every scenario, on `threads` threads (0: all
-/// cores). Inputs that runs share (reference and force tables) are computed once. Results are
-/// ordered by (scenario, controller) whatever the thread count. Time series are not stored.
+/// cores). Inputs that runs share (reference and force tables) are computed once, as long as
+/// the tables fit `table_budget_bytes` (beyond: evaluated in the loop, the same results). Results
+/// are ordered by (scenario, controller) whatever the thread count. Time series are not stored.
 std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
-                                const std::vector<std::string>& controllers, int threads);
+                                const std::vector<std::string>& controllers, int threads,
+                                std::size_t table_budget_bytes = kPrecomputeBudgetBytes);
 
 /// The batch CSV: one row per run, the grid's values, then every metric of kMetrics (empty
 /// where a metric is empty) and the failure, if any. Numbers in shortest round-trip form.

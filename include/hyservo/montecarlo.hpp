@@ -53,6 +53,8 @@ struct MonteCarloSettings {
   std::vector<std::string> controllers;  ///< empty: every controller of the scenario
   Shard shard;
   int threads = 0;  ///< 0: every core
+  /// Shared input tables only within this; beyond, inputs evaluated in the loop (same results)
+  std::size_t table_budget_bytes = kPrecomputeBudgetBytes;
 };
 
 /// One controller on one sample.

@@ -190,6 +190,16 @@ struct PrecomputedInputs {
 /// `threads` > 1 splits the reference table over that many threads (same table, bit for bit).
 PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturbance& disturbance,
                                     const SimulationConfig& config, int substeps, int threads = 1);
+/// An upper bound of what precompute_inputs() allocates for these settings [bytes]: the
+/// reference samples, and (if the disturbance is not zero) a force per RK4 stage over the whole
+/// horizon. Read before a batch or study builds its tables.
+std::size_t precomputed_inputs_bytes(const Disturbance& disturbance, const SimulationConfig& config,
+                                     int substeps);
+/// Batch and Monte Carlo build shared input tables only while their total stays within this
+/// (1 GiB): runs beyond it evaluate the reference and the force in the loop — bitwise the same
+/// results (test Simulator.PrecomputedInputsGiveTheSameRunBitwise), a little slower, and memory
+/// that does not grow with the horizon.
+inline constexpr std::size_t kPrecomputeBudgetBytes = std::size_t{1} << 30;
 /// A table for another disturbance or substep count that shares `base`'s reference samples
 /// (same trajectory, period and horizon): only the force is computed.
 PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturbance& disturbance,
