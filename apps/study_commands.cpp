@@ -224,6 +224,19 @@ int merge_command(const MergeOptions& o) {
     std::cerr << "hyservo " << e.what() << "\n";
     return kExitBadInput;
   }
+  // Every draw re-derived from the study's scenario (given, or the path the shards ran).
+  const std::string scenario =
+      o.scenario.empty() ? rows.header.at("source").get<std::string>() : o.scenario;
+  try {
+    verify_draws(rows, load_scenario(scenario), scenario);
+  } catch (const ScenarioError& e) {
+    std::cerr << "hyservo merge: cannot re-derive the draws to check them: " << e.what()
+              << "; give the study's scenario with --scenario FILE\n";
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hyservo " << e.what() << "\n";
+    return kExitBadInput;
+  }
   const fs::path dir =
       o.out.empty()
           ? fs::path("results") / ("montecarlo-" + rows.header.at("scenario").get<std::string>())
@@ -349,6 +362,9 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
   CLI::App* g = app.add_subcommand(
       "merge", "Combine the partial results of montecarlo --shard into the whole study's files");
   g->add_option("partials", mo.partials, "partial-I-of-N.json files, one per shard")->required();
+  g->add_option("--scenario", mo.scenario,
+                "The study's scenario, to re-derive and check every draw (default: the path "
+                "the shards were run with)");
   g->add_option("--out", mo.out, "Output folder (default results/montecarlo-<scenario>)");
   g->add_flag("--force", mo.force, "Replace earlier results in the output folder");
 

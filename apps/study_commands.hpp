@@ -49,6 +49,7 @@ int montecarlo_command(const MonteCarloOptions& o);
 
 struct MergeOptions {
   std::vector<std::string> partials;
+  std::string scenario;  ///< to re-derive the draws (default: the study's source path)
   std::string out;
   bool force = false;
 };

@@ -11,21 +11,27 @@ namespace hyservo {
 
 using nlohmann::json;
 
+namespace {
+
+json draw_json(const SampleDraw& d) {
+  return json{{"index", d.index},
+              {"truth", plant_json(d.truth)},
+              {"theta", theta_json(d.theta)},
+              {"amplitude_scale", d.amplitude_scale},
+              {"frequency_scale", d.frequency_scale},
+              {"start_shift_s", d.start_shift_s},
+              {"noise_seed", d.noise_seed}};
+}
+
+}  // namespace
+
 json partial_json(const MonteCarloRows& rows) {
   json j;
   j["format"] = "hyservo-montecarlo-partial-1";
   j["study"] = rows.header;
   j["shard"] = shard_json(rows.shard);
   json draws = json::array();
-  for (const SampleDraw& d : rows.draws) {
-    draws.push_back(json{{"index", d.index},
-                         {"truth", plant_json(d.truth)},
-                         {"theta", theta_json(d.theta)},
-                         {"amplitude_scale", d.amplitude_scale},
-                         {"frequency_scale", d.frequency_scale},
-                         {"start_shift_s", d.start_shift_s},
-                         {"noise_seed", d.noise_seed}});
-  }
+  for (const SampleDraw& d : rows.draws) draws.push_back(draw_json(d));
   j["draws"] = draws;
   json runs = json::array();
   for (const SampleRun& r : rows.runs) {
@@ -236,6 +242,39 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
     }
   }
   return out;
+}
+
+void verify_draws(const MonteCarloRows& rows, const Scenario& scenario, const std::string& source) {
+  const std::uint64_t digest = rows.header.at("digest").get<std::uint64_t>();
+  if (scenario.digest != digest) {
+    throw std::invalid_argument("merge: " + source +
+                                " is not the study's scenario (its digest differs from the "
+                                "partials'); give the file the study was run on");
+  }
+  const std::uint64_t seed = rows.header.at("seed").get<std::uint64_t>();
+  for (const SampleDraw& d : rows.draws) {
+    const json recorded = draw_json(d);
+    const json derived = draw_json(draw_sample(scenario, seed, d.index));
+    if (recorded == derived) continue;
+    // Name the first field that differs (a plant parameter by its key).
+    std::string field;
+    for (const auto& [k, v] : derived.items()) {
+      if (recorded.at(k) == v) continue;
+      field = k;
+      for (const auto& [kk, vv] : v.items()) {
+        if (v.is_object() && recorded.at(k).value(kk, json()) != vv) {
+          field = k + "." + kk;
+          break;
+        }
+      }
+      break;
+    }
+    throw std::invalid_argument("merge: sample " + std::to_string(d.index) +
+                                ": the recorded draw differs from the one (" + source + ", seed " +
+                                std::to_string(seed) + ", index) gives, in " +
+                                (field.empty() ? std::string("its fields") : field) +
+                                ": a partial was edited or made by another build");
+  }
 }
 
 }  // namespace hyservo

@@ -180,6 +180,15 @@ check "shards write partials" test -s "$tmp/parts/partial-2-of-3.json"
 expect_exit 0 "merge" "$bin" merge "$tmp/parts/partial-3-of-3.json" "$tmp/parts/partial-1-of-3.json" "$tmp/parts/partial-2-of-3.json" --out "$tmp/merged"
 check "merged montecarlo.json = one run's, bitwise" cmp -s "$tmp/mc/montecarlo.json" "$tmp/merged/montecarlo.json"
 check "merged samples.csv = one run's, bitwise" cmp -s "$tmp/mc/samples.csv" "$tmp/merged/samples.csv"
+/usr/bin/python3 -c "
+import json
+j = json.load(open('$tmp/parts/partial-2-of-3.json'))
+j['draws'][0]['truth']['mass_kg'] *= 1.01
+json.dump(j, open('$tmp/edited-2-of-3.json', 'w'))"
+expect_exit 2 "merge with an edited draw" "$bin" merge "$tmp/parts/partial-1-of-3.json" "$tmp/edited-2-of-3.json" "$tmp/parts/partial-3-of-3.json" --out "$tmp/merged3"
+check "merge names the edited draw" grep -q "sample 2: the recorded draw differs .* in truth.mass_kg" "$tmp/out"
+expect_exit 2 "merge against another scenario" "$bin" merge "$tmp/parts/partial-1-of-3.json" "$tmp/parts/partial-2-of-3.json" "$tmp/parts/partial-3-of-3.json" --scenario "$src/scenarios/robust-case1.toml" --out "$tmp/merged3"
+check "merge says it is not the study's scenario" grep -q "is not the study's scenario" "$tmp/out"
 expect_exit 2 "merge with a shard missing" "$bin" merge "$tmp/parts/partial-1-of-3.json" --out "$tmp/merged2"
 check "merge says a shard is missing" grep -q "a shard is missing" "$tmp/out"
 expect_exit 2 "merge refuses to overwrite" "$bin" merge "$tmp/parts/partial-1-of-3.json" "$tmp/parts/partial-2-of-3.json" "$tmp/parts/partial-3-of-3.json" --out "$tmp/merged"

@@ -93,3 +93,33 @@ TEST(MonteCarloMerge, VerifiesIdentityRunsMetricsAndHeader) {
             std::string::npos)
       << header_error(wrong_type);
 }
+
+// merge re-derives every draw from (scenario, seed, index): an edited draw is refused, naming
+// the sample and the field, and so is a scenario that is not the study's.
+TEST(MonteCarloMerge, ReDerivesEveryDrawFromTheScenario) {
+  const Scenario s = robust(1.0);
+  MonteCarloSettings m;
+  m.seed = 3;
+  m.samples = 3;
+  m.controllers = {"pid"};
+  const nlohmann::json file = partial_json(run_montecarlo(s, m));
+  EXPECT_NO_THROW(verify_draws(rows_from_partial(file, "p.json"), s, "robust-case1.toml"));
+  auto error_of = [&](const nlohmann::json& j, const Scenario& with) {
+    try {
+      verify_draws(rows_from_partial(j, "p.json"), with, "robust-case1.toml");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  nlohmann::json edited = file;
+  edited["draws"][1]["truth"]["mass_kg"] = edited["draws"][1]["truth"]["mass_kg"].get<double>() + 1;
+  EXPECT_NE(error_of(edited, s).find("sample 1: the recorded draw differs"), std::string::npos)
+      << error_of(edited, s);
+  EXPECT_NE(error_of(edited, s).find("in truth.mass_kg"), std::string::npos) << error_of(edited, s);
+  nlohmann::json seeded = file;
+  seeded["draws"][2]["noise_seed"] = 7;
+  EXPECT_NE(error_of(seeded, s).find("sample 2: the recorded draw differs"), std::string::npos);
+  EXPECT_NE(error_of(seeded, s).find("in noise_seed"), std::string::npos) << error_of(seeded, s);
+  EXPECT_NE(error_of(file, robust(2.0)).find("is not the study's scenario"), std::string::npos);
+}

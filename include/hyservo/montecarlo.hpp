@@ -124,5 +124,10 @@ MonteCarloRows rows_from_partial(const nlohmann::json& j, const std::string& sou
 /// when they belong to different studies, overlap or leave samples out (naming which).
 MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
                               const std::vector<std::string>& sources);
+/// Re-derives every draw of `rows` from (scenario, the study's seed, the sample's index) and
+/// compares it with the recorded one, bit for bit. Throws std::invalid_argument when the
+/// scenario is not the study's (digest) or a draw differs (naming the sample and the field);
+/// `source` names the scenario file in the message.
+void verify_draws(const MonteCarloRows& rows, const Scenario& scenario, const std::string& source);
 
 }  // namespace hyservo
