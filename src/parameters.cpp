@@ -52,6 +52,12 @@ double hydraulic_natural_frequency_rad_per_s(const PlantParameters& p) noexcept 
                    (p.total_volume_m3 * p.mass_kg));
 }
 
+double fastest_mode_rad_per_s(const PlantParameters& p) noexcept {
+  const double leakage_pole = 4.0 * p.bulk_modulus_Pa * p.leakage_m5_per_N_s / p.total_volume_m3;
+  const double mechanical_pole = p.viscous_friction_N_s_per_m / p.mass_kg;
+  return std::max({hydraulic_natural_frequency_rad_per_s(p), leakage_pole, mechanical_pole});
+}
+
 DesignModelModes design_model_modes(const Theta& t) noexcept {
   return DesignModelModes{std::sqrt(t.theta2 / t.theta1),
                           t.theta3 / (2.0 * std::sqrt(t.theta1 * t.theta2))};

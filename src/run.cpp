@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "hyservo/mat_output.hpp"
 #include "hyservo/output.hpp"
@@ -74,6 +75,13 @@ ScenarioRun run_scenario(const Scenario& s, const RunSettings& settings,
     }
     run.results.push_back(
         simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg, nullptr, sink));
+    if (run.results.back().not_finite_from_start) {
+      throw std::invalid_argument(
+          std::string(c->name()) + ": " + run.results.back().failure +
+          " in the first period, from the initial state: the scenario's values cannot be "
+          "simulated (the plant's " +
+          plant_stiffness_text(s.true_parameters) + "; or the controller's gains)");
+    }
     if (mat) {
       write_mat_file(dir / (std::string(c->name()) + ".mat"), *mat,
                      mat_summary(s, run.results.back()));

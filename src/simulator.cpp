@@ -28,11 +28,12 @@ void parallel_ranges(long count, int threads, Work work) {
 
 int substeps_for_mode(double omega_rad_per_s, double period_s) noexcept {
   const double n = std::ceil(period_s * omega_rad_per_s / 0.05);
+  if (!(n < 1e9)) return 1'000'000'000;  // an absurdly stiff (or NaN) mode: refused by the cap
   return n < 1.0 ? 1 : static_cast<int>(n);
 }
 
 int default_substeps(const PlantParameters& p, double period_s) noexcept {
-  return substeps_for_mode(hydraulic_natural_frequency_rad_per_s(p), period_s);
+  return substeps_for_mode(fastest_mode_rad_per_s(p), period_s);
 }
 
 void SimulationConfig::validate() const {
@@ -210,19 +211,27 @@ PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturba
   return precompute_force(base, disturbance, substeps, threads);
 }
 
+std::string plant_stiffness_text(const PlantParameters& p) {
+  return "omega_h = sqrt(4 beta_e A^2 / (V_t m)) = " +
+         format_number(hydraulic_natural_frequency_rad_per_s(p)) + " rad/s, 4 beta_e C_l / V_t = " +
+         format_number(4.0 * p.bulk_modulus_Pa * p.leakage_m5_per_N_s / p.total_volume_m3) +
+         " 1/s, B/m = " + format_number(p.viscous_friction_N_s_per_m / p.mass_kg) +
+         " 1/s; from bulk_modulus_Pa = " + format_number(p.bulk_modulus_Pa) +
+         ", area_m2 = " + format_number(p.area_m2) +
+         ", total_volume_m3 = " + format_number(p.total_volume_m3) +
+         ", mass_kg = " + format_number(p.mass_kg) +
+         ", leakage_m5_per_N_s = " + format_number(p.leakage_m5_per_N_s) +
+         ", viscous_friction_N_s_per_m = " + format_number(p.viscous_friction_N_s_per_m);
+}
+
 void check_substeps(const PlantModel& plant, const SimulationConfig& config) {
   const int n = plant.substeps(config);
   if (n <= kMaxSubsteps) return;
-  const PlantParameters& p = plant.parameters();
   throw std::invalid_argument(
-      "the plant needs " + std::to_string(n) + " RK4 substeps per period T_s = " +
-      format_number(config.period_s) + " s (at most " + std::to_string(kMaxSubsteps) +
-      "): its fastest mode is too fast for the period (the hydraulic one, omega_h = sqrt(4 "
-      "beta_e A^2 / (V_t m)) = " +
-      format_number(hydraulic_natural_frequency_rad_per_s(p)) + " rad/s, from bulk_modulus_Pa = " +
-      format_number(p.bulk_modulus_Pa) + ", area_m2 = " + format_number(p.area_m2) +
-      ", total_volume_m3 = " + format_number(p.total_volume_m3) +
-      ", mass_kg = " + format_number(p.mass_kg) + "); a shorter period_s or a less stiff plant");
+      "the plant needs " + (n >= 1'000'000'000 ? std::string("more than 1e9") : std::to_string(n)) +
+      " RK4 substeps per period T_s = " + format_number(config.period_s) + " s (at most " +
+      std::to_string(kMaxSubsteps) + "): its fastest mode is too fast for the period (" +
+      plant_stiffness_text(plant.parameters()) + "); a shorter period_s or a less stiff plant");
 }
 
 SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,

@@ -147,6 +147,11 @@ check "batch says the key is given twice" grep -q "'plant.mass_kg' is given twic
 expect_exit 2 "batch with a grid too large" "$bin" batch --grid plant.mass_kg=1:2:10000 --grid plant.area_m2=1e-4:1e-3:10000 --out "$tmp/b4.csv"
 check "batch names the grid limit" grep -q "more than 1000000 combinations" "$tmp/out"
 
+# An extreme bulk modulus: refused when read, naming it (was bad_alloc, or "flow_gain = inf").
+expect_exit 2 "run with bulk_modulus_Pa = 1e30" "$bin" run --set plant.bulk_modulus_Pa=1e30 --controller pid --no-series --out "$tmp/stiff"
+check "the stiffness message names bulk_modulus_Pa" grep -q "more than 1e9 RK4 substeps.*bulk_modulus_Pa = 1e+30" "$tmp/out"
+check "and not the flow gain" sh -c "! grep -q 'flow_gain_m3_per_s_V = inf' '$tmp/out'"
+
 # Small holes: negative seeds and samples, empty windows, folders and endless files as input.
 expect_exit 2 "run --sample -1" "$bin" run "$src/scenarios/robust-case1.toml" --sample -1 --out "$tmp/neg"
 expect_exit 2 "montecarlo --seed -1" "$bin" montecarlo "$src/scenarios/robust-case1.toml" --samples 2 --seed -1 --out "$tmp/neg"

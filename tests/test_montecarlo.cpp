@@ -360,29 +360,29 @@ TEST(Sensors, QuantisationNoiseAndSeed) {
 // A drawn plant too stiff for the period fails alone, with the reason (no hang, no bad_alloc);
 // the scenario's own plant that stiff is refused when read.
 TEST(MonteCarlo, ADrawnPlantTooStiffForThePeriodFailsWithTheReason) {
-  // beta_e = 4e15 Pa needs ~9300 substeps; drawn within +-20 %, some samples need > 10000.
+  // beta_e = 5.4e12 Pa: its leakage pole 4 beta_e C_l / V_t = 2.4e6 1/s, the fastest mode, needs
+  // 9770 substeps; beta_e and C_l drawn within +-20 % each, some samples need > 10000.
   const Scenario s =
       parse_scenario(scenario_text("robust-case1"), "robust-case1.toml",
-                     {{"simulation.horizon_s", "0.2"}, {"plant.bulk_modulus_Pa", "4e15"}});
+                     {{"simulation.horizon_s", "0.02"}, {"plant.bulk_modulus_Pa", "5.4e12"}});
   MonteCarloSettings m;
-  m.samples = 8;
+  m.samples = 12;
   m.controllers = {"pid"};
   const MonteCarloRows rows = run_montecarlo(s, m);
-  // Those within the limit fail too, as non-finite at the first period: at this beta_e the
-  // leakage pole 4 beta_e k_t / V_t (1.8e9 rad/s) is faster than omega_h, which sets the
-  // substeps (a known gap, docs/input-and-faults.md). Either way: a failure with its reason.
-  int too_stiff = 0;
+  // Those within the limit run (the substeps resolve the leakage pole too).
+  int too_stiff = 0, completed = 0;
   for (const SampleRun& r : rows.runs) {
-    EXPECT_FALSE(r.completed);
     if (r.failure.find("RK4 substeps per period") != std::string::npos) {
       ++too_stiff;
       EXPECT_NE(r.failure.find("bulk_modulus_Pa"), std::string::npos) << r.failure;
     } else {
-      EXPECT_NE(r.failure.find("not finite"), std::string::npos) << r.failure;
+      EXPECT_TRUE(r.completed) << r.failure;
+      completed += r.completed ? 1 : 0;
     }
   }
   EXPECT_GT(too_stiff, 0);
+  EXPECT_GT(completed, 0);
   const std::string msg =
-      parse_error_with(scenario_text("robust-case1"), {{"plant.bulk_modulus_Pa", "7e18"}});
-  EXPECT_NE(msg.find("needs 389821 RK4 substeps"), std::string::npos) << msg;
+      parse_error_with(scenario_text("robust-case1"), {{"plant.bulk_modulus_Pa", "1e14"}});
+  EXPECT_NE(msg.find("needs 180905 RK4 substeps"), std::string::npos) << msg;
 }

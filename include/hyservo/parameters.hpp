@@ -89,6 +89,11 @@ struct ThetaBox {
 
 /// Hydraulic natural frequency ω_h = sqrt(4 β_e A² / (V_t m)) [rad/s] (≈ 975 rad/s for the table).
 double hydraulic_natural_frequency_rad_per_s(const PlantParameters& p) noexcept;
+/// The fastest time scale of the three-state plants [1/s], what their default RK4 substeps
+/// resolve: the largest of ω_h, the pressure's leakage pole 4 β_e C_l / V_t and the mechanical
+/// pole B/m (the table: 975, 317 and 133 1/s, so ω_h). Bounds the Jacobian's eigenvalues'
+/// moduli to within the coupling a plant this stiff has.
+double fastest_mode_rad_per_s(const PlantParameters& p) noexcept;
 
 /// Natural frequency and damping of the design model's second-order part θ1 s² + θ3 s + θ2:
 /// ω_n = sqrt(θ2/θ1), ζ = θ3 / (2 sqrt(θ1 θ2)). Independent of k_g.

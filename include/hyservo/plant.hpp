@@ -126,9 +126,7 @@ class LinearValvePlant : public ThreeStatePlant {
   double acceleration(const State& x, double f_N) const noexcept {
     return three_state_acceleration(p_, x, f_N);
   }
-  double fastest_mode_rad_per_s() const noexcept {
-    return hydraulic_natural_frequency_rad_per_s(p_);
-  }
+  double fastest_mode_rad_per_s() const noexcept { return hyservo::fastest_mode_rad_per_s(p_); }
   /// Load flow Q_L [m³/s] of the valve at command u and load pressure P_L (leakage excluded).
   double load_flow_m3_per_s(double u_V, double pL_Pa) const noexcept;
 
@@ -168,9 +166,7 @@ class OrificeValvePlant : public ThreeStatePlant {
   double acceleration(const State& x, double f_N) const noexcept {
     return three_state_acceleration(p_, x, f_N);
   }
-  double fastest_mode_rad_per_s() const noexcept {
-    return hydraulic_natural_frequency_rad_per_s(p_);
-  }
+  double fastest_mode_rad_per_s() const noexcept { return hyservo::fastest_mode_rad_per_s(p_); }
   bool within_envelope(const State& x) const noexcept { return within_envelope(as_plant_state(x)); }
   double load_flow_m3_per_s(double u_V, double pL_Pa) const noexcept;
   double chamber1_pressure_Pa(double pL_Pa) const noexcept;

@@ -43,7 +43,8 @@ struct ScenarioRun {
 /// Runs and writes DIR/<controller>.csv and/or .mat (if series; the .mat with the controller's
 /// summary.json entry as the struct `summary`) and DIR/summary.json; DIR must exist.
 /// Throws ScenarioError for a controller the scenario does not define (before anything runs),
-/// std::invalid_argument for settings out of range, std::runtime_error for a write error.
+/// std::invalid_argument for settings out of range or values that make a run non-finite in its
+/// first period (SimulationResult::not_finite_from_start), std::runtime_error for a write error.
 ScenarioRun run_scenario(const Scenario& s, const RunSettings& settings,
                          const std::filesystem::path& dir);
 

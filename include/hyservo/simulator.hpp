@@ -30,12 +30,13 @@ enum class AccelerationMeasurement {
   from_pressure,  ///< ÿ ≈ (P_L A − B ẏ)/m with nominal parameters: what a rig's sensors give
 };
 
-/// RK4 substeps per controller period when none is given: n = ceil(T_s ω_h / 0.05), the
-/// smallest n with h ω_h ≤ 0.05, h = T_s/n, ω_h the hydraulic natural frequency (the plant's
-/// fastest mode). For that step RK4's relative amplitude error on the mode, (hω)⁶/144 per step,
-/// is below 2·10⁻¹⁰ and its phase error, (hω)⁵/120, below 3·10⁻⁹ rad per step. For the paper's
-/// table (ω_h ≈ 975 rad/s, T_s = 0.2 ms) n = 4. tests/test_simulator.cpp shows the default is
-/// converged: the error trace differs from a run with 16× the substeps by < 1e-10 m.
+/// RK4 substeps per controller period when none is given: n = ceil(T_s ω / 0.05), the
+/// smallest n with h ω ≤ 0.05, h = T_s/n, ω the plant's fastest mode (fastest_mode_rad_per_s:
+/// the hydraulic natural frequency ω_h for every shipped plant). For that step RK4's relative
+/// amplitude error on the mode, (hω)⁶/144 per step, is below 2·10⁻¹⁰ and its phase error,
+/// (hω)⁵/120, below 3·10⁻⁹ rad per step. For the paper's table (ω_h ≈ 975 rad/s, T_s = 0.2 ms) n
+/// = 4. tests/test_simulator.cpp shows the default is converged: the error trace differs from a run
+/// with 16× the substeps by < 1e-10 m.
 int default_substeps(const PlantParameters& p, double period_s) noexcept;
 /// The same rule for a plant's fastest mode ω: n = ceil(T_s ω / 0.05), at least 1.
 int substeps_for_mode(double omega_rad_per_s, double period_s) noexcept;
@@ -139,6 +140,9 @@ struct SimulationResult {
   Metrics metrics;
   bool completed = true;  ///< false when the run was stopped by a numerical or physical fault
   std::string failure;    ///< what stopped it: time, signal, value
+  /// The command or the state was not finite in the very first period, from the initial state:
+  /// the values given cannot be simulated (hyservo run treats that as bad input, exit 2).
+  bool not_finite_from_start = false;
 };
 
 }  // namespace hyservo
@@ -330,6 +334,9 @@ inline constexpr int kMaxSubsteps = 10000;
 /// with `config`: the message gives the count, the period and the parameters that set the
 /// hydraulic mode (β_e, A, V_t, m).
 void check_substeps(const PlantModel& plant, const SimulationConfig& config);
+/// "omega_h = … rad/s, 4 beta_e C_l / V_t = … 1/s, B/m = … 1/s; from bulk_modulus_Pa = …, …":
+/// the plant's time scales and the parameters that set them, for messages.
+std::string plant_stiffness_text(const PlantParameters& p);
 
 /// Runs one closed loop from t = 0 to the horizon. `true_plant` is what the plant runs,
 /// `nominal` what the controller (and the from-pressure acceleration) believe. The controller is

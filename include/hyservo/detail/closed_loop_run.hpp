@@ -173,6 +173,8 @@ SimulationResult run_closed_loop(const Plant& plant, const PlantParameters& nomi
       break;
     }
     const PeriodRecord r = loop.step();
+    result.not_finite_from_start =
+        k == 0 && (r.fault == Fault::command_not_finite || r.fault == Fault::state_not_finite);
     if (r.fault == Fault::command_not_finite) {
       result.completed = false;
       result.failure = fault_message(r.fault, r, plant.parameters(), cfg.period_s);

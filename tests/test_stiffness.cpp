@@ -1,0 +1,93 @@
+// Values a plant cannot be simulated with are refused with the parameters that cause it: the
+// substep rule saturates instead of overflowing, sees the leakage and mechanical poles as well
+// as omega_h, and a run that is non-finite in its first period is flagged as bad input.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+#include "hyservo/hyservo.hpp"
+#include "scenario_files.hpp"
+
+using namespace hyservo;
+
+namespace {
+
+Scenario case1(const std::vector<ScenarioOverride>& overrides = {}) {
+  return parse_scenario(test::scenario_text("consistent-case1"), "consistent-case1.toml",
+                        overrides);
+}
+
+// Commands NaN from the period `from` on.
+class NanFrom final : public Controller {
+ public:
+  explicit NanFrom(long from) : from_(from) {}
+  const char* name() const noexcept override { return "nan_from"; }
+  void reset() noexcept override { k_ = 0; }
+  double step(const Measurement&, const ReferenceSample&) noexcept override {
+    return k_++ >= from_ ? std::numeric_limits<double>::quiet_NaN() : 0.0;
+  }
+  std::span<const char* const> internal_names() const noexcept override { return {}; }
+  double internal(std::size_t) const noexcept override { return 0.0; }
+
+ private:
+  long from_;
+  long k_ = 0;
+};
+
+}  // namespace
+
+TEST(Stiffness, SubstepRuleSaturatesForAbsurdModesInsteadOfOverflowing) {
+  EXPECT_EQ(substeps_for_mode(975.0, 2e-4), 4);
+  EXPECT_EQ(substeps_for_mode(1e300, 2e-4), 1'000'000'000);
+  EXPECT_EQ(substeps_for_mode(std::numeric_limits<double>::infinity(), 2e-4), 1'000'000'000);
+  EXPECT_EQ(substeps_for_mode(std::numeric_limits<double>::quiet_NaN(), 2e-4), 1'000'000'000);
+}
+
+TEST(Stiffness, TheFastestModeIsTheLargestOfOmegaHLeakageAndMechanicalPoles) {
+  PlantParameters p;  // the table: omega_h is the fastest
+  EXPECT_DOUBLE_EQ(fastest_mode_rad_per_s(p), hydraulic_natural_frequency_rad_per_s(p));
+  p.bulk_modulus_Pa =
+      1e13;  // the leakage pole 4 beta C_l / V_t grows with beta, omega_h with its root
+  EXPECT_DOUBLE_EQ(fastest_mode_rad_per_s(p),
+                   4.0 * p.bulk_modulus_Pa * p.leakage_m5_per_N_s / p.total_volume_m3);
+  PlantParameters q;
+  q.viscous_friction_N_s_per_m = 1e8;
+  EXPECT_DOUBLE_EQ(fastest_mode_rad_per_s(q), 1e8 / q.mass_kg);
+}
+
+// An extreme bulk modulus was once reported as "flow_gain_m3_per_s_V = inf" or ended in
+// bad_alloc; it is refused naming the parameter and the mode it makes too fast.
+TEST(Stiffness, AnExtremeBulkModulusIsRefusedNamingIt) {
+  for (const char* beta : {"1e13", "1e30", "1e300"}) {
+    try {
+      (void)case1({{"plant.bulk_modulus_Pa", beta}});
+      ADD_FAILURE() << beta << " was accepted";
+    } catch (const ScenarioError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("RK4 substeps per period"), std::string::npos) << what;
+      EXPECT_NE(what.find("bulk_modulus_Pa = " + std::string(beta).replace(1, 1, "e+")),
+                std::string::npos)
+          << what;
+      EXPECT_EQ(what.find("flow_gain_m3_per_s_V = inf"), std::string::npos) << what;
+    }
+  }
+}
+
+TEST(Stiffness, ARunNonFiniteInItsFirstPeriodIsFlaggedALaterOneIsNot) {
+  Scenario s = case1({{"simulation.horizon_s", "0.1"}});
+  const PlantModel plant = make_plant(s);
+  NanFrom at_start(0), later(5);
+  const SimulationResult a =
+      simulate(plant, s.nominal_parameters, at_start, s.trajectory, s.disturbance, s.simulation);
+  EXPECT_FALSE(a.completed);
+  EXPECT_TRUE(a.not_finite_from_start) << a.failure;
+  const SimulationResult b =
+      simulate(plant, s.nominal_parameters, later, s.trajectory, s.disturbance, s.simulation);
+  EXPECT_FALSE(b.completed);
+  EXPECT_FALSE(b.not_finite_from_start) << b.failure;
+}
