@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every test: install what is missing, build, run the suite (optimised build), then the same
 # suite under the address and undefined-behaviour sanitizers, the static checks
-# (scripts/lint.sh: clang-format, cppcheck, clang-tidy), then fuzz the scenario parser for a
-# minute (libFuzzer, clang) from the corpus in tests/fuzz/corpus.
+# (scripts/lint.sh: clang-format, cppcheck, clang-tidy), then fuzz for a minute each (libFuzzer,
+# clang, from the corpus in tests/fuzz/corpus) the scenario parser and the run of an accepted one.
 #   ./test.sh            all three
 #   ./test.sh --fast     the optimised build only
 set -euo pipefail
@@ -30,16 +30,20 @@ if [ "$fast" -eq 0 ]; then
 fi
 
 if [ "$fast" -eq 0 ]; then
-  echo "== fuzz the scenario parser and validator for ${HYSERVO_FUZZ_SECONDS:-60} s"
   build_preset fuzz
-  work=$(mktemp -d)
-  trap 'rm -rf "$work"' EXIT
-  cp tests/fuzz/corpus/* "$work/"
-  # Any crash, sanitizer report or hang fails the run; the input is left as crash-*/timeout-*
-  # in build/fuzz/artifacts/ and belongs in tests/fuzz/regressions/ once fixed.
   mkdir -p build/fuzz/artifacts
-  build/fuzz/fuzz_scenario "$work" -dict=tests/fuzz/scenario.dict \
-    -max_total_time="${HYSERVO_FUZZ_SECONDS:-60}" -timeout=10 -rss_limit_mb=2048 \
-    -artifact_prefix=build/fuzz/artifacts/ -print_final_stats=1 2>&1 | tail -n 12
-  echo "fuzzing: no crash"
+  # fuzz_scenario: the parser and validator; fuzz_run: an accepted scenario run for a bounded
+  # number of substeps (a hang past -timeout or memory past -rss_limit_mb is a finding).
+  for target in fuzz_scenario fuzz_run; do
+    echo "== fuzz $target for ${HYSERVO_FUZZ_SECONDS:-60} s"
+    work=$(mktemp -d)
+    cp tests/fuzz/corpus/* "$work/"
+    # Any crash, sanitizer report or hang fails the run; the input is left as crash-*/timeout-*
+    # in build/fuzz/artifacts/ and belongs in tests/fuzz/regressions/ once fixed.
+    build/fuzz/$target "$work" -dict=tests/fuzz/scenario.dict \
+      -max_total_time="${HYSERVO_FUZZ_SECONDS:-60}" -timeout=10 -rss_limit_mb=2048 \
+      -artifact_prefix=build/fuzz/artifacts/ -print_final_stats=1 2>&1 | tail -n 12
+    rm -rf "$work"
+    echo "$target: no crash"
+  done
 fi

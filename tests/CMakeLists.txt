@@ -119,3 +119,11 @@ add_test(NAME results_folder_cli
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/results_folder_cli.sh"
                  "$<TARGET_FILE:hyservo_cli>" "${PROJECT_SOURCE_DIR}")
 set_tests_properties(results_folder_cli PROPERTIES TIMEOUT 300)
+
+# The README's Slurm job array and dependent merge on a single-node Slurm started for the test
+# (scripts/slurm-local.sh; skipped, exit 77, without root or Debian's slurm-wlm and munge).
+if(NOT HYSERVO_SANITIZED)
+  add_test(NAME slurm_recipe COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh" --test
+                                     "$<TARGET_FILE:hyservo_cli>")
+  set_tests_properties(slurm_recipe PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+endif()
