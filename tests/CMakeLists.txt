@@ -125,5 +125,5 @@ set_tests_properties(results_folder_cli PROPERTIES TIMEOUT 300)
 if(NOT HYSERVO_SANITIZED)
   add_test(NAME slurm_recipe COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh" --test
                                      "$<TARGET_FILE:hyservo_cli>")
-  set_tests_properties(slurm_recipe PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  set_tests_properties(slurm_recipe PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
