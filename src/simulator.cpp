@@ -114,21 +114,47 @@ LinearRk4Propagator::LinearRk4Propagator(
     }
     return y;
   };
-  // Compose n substeps: each earlier contribution is carried through the later substeps by T.
   const std::size_t n = static_cast<std::size_t>(substeps);
   std::array<V, 3> phi = {V{1, 0, 0}, V{0, 1, 0}, V{0, 0, 1}};  // columns
   V gamma = zero;
   std::vector<V> D(2 * n + 1, zero);
-  for (std::size_t st = 0; st < n; ++st) {
-    for (auto& col : phi) col = apply_T(col);
-    gamma = apply_T(gamma);
-    for (auto& dj : D) dj = apply_T(dj);
-    for (std::size_t r = 0; r < 3; ++r) {
-      gamma[r] += cu[r];
-      D[2 * st][r] += c0[r];
-      D[2 * st + 1][r] += cm[r];
-      D[2 * st + 2][r] += c1[r];
+  if (n <= kForwardCompositionSubsteps) {
+    // Compose n substeps: each earlier contribution is carried through the later substeps by T
+    // (O(n²) vector products; the arithmetic every shipped plant's results were pinned with).
+    for (std::size_t st = 0; st < n; ++st) {
+      for (auto& col : phi) col = apply_T(col);
+      gamma = apply_T(gamma);
+      for (auto& dj : D) dj = apply_T(dj);
+      for (std::size_t r = 0; r < 3; ++r) {
+        gamma[r] += cu[r];
+        D[2 * st][r] += c0[r];
+        D[2 * st + 1][r] += cm[r];
+        D[2 * st + 2][r] += c1[r];
+      }
     }
+  } else {
+    // O(n): what substep st adds is carried by P = T^(n-1-st); walk st down from n - 1 with
+    // P ← P T. D_2st = P (c0 + T c1) for st > 0 (substep st − 1's end is substep st's start),
+    // D_0 = P c0, D_2st+1 = P cm, D_2n = c1; Γ = Σ P c_u; Φ = T^n.
+    std::array<V, 3> P = phi;  // columns of T^(n-1-st), st = n − 1 first
+    auto apply = [](const std::array<V, 3>& M, const V& x) {
+      V y{0, 0, 0};
+      for (std::size_t i = 0; i < 3; ++i) {
+        for (std::size_t r = 0; r < 3; ++r) y[r] += M[i][r] * x[i];
+      }
+      return y;
+    };
+    V c0_after_c1 = apply_T(c1);
+    for (std::size_t r = 0; r < 3; ++r) c0_after_c1[r] += c0[r];
+    D[2 * n] = c1;
+    for (std::size_t st = n; st-- > 0;) {
+      D[2 * st] = apply(P, st > 0 ? c0_after_c1 : c0);
+      D[2 * st + 1] = apply(P, cm);
+      const V g = apply(P, cu);
+      for (std::size_t r = 0; r < 3; ++r) gamma[r] += g[r];
+      for (auto& col : P) col = apply_T(col);  // P ← T P (T commutes with its powers)
+    }
+    phi = P;  // T^n
   }
   for (std::size_t r = 0; r < 3; ++r) {
     for (std::size_t c = 0; c < 3; ++c) phi_[3 * r + c] = phi[c][r];

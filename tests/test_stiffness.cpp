@@ -91,3 +91,27 @@ TEST(Stiffness, ARunNonFiniteInItsFirstPeriodIsFlaggedALaterOneIsNot) {
   EXPECT_FALSE(b.completed);
   EXPECT_FALSE(b.not_finite_from_start) << b.failure;
 }
+
+// Above kForwardCompositionSubsteps the period map is built by powers of T in O(n); it is still
+// RK4 exactly, up to rounding: n stage-by-stage substeps give the same state.
+TEST(Rk4, PropagatorAboveTheForwardLimitMatchesStageByStageRk4) {
+  const LinearValvePlant plant{PlantParameters{}};
+  for (const int n : {33, 200, 10000}) {
+    const double h = 2e-4 / n;
+    const LinearRk4Propagator prop(plant, h, n);
+    const PlantState x{0.003, -0.02, 2.5e5};
+    std::vector<double> f(static_cast<std::size_t>(2 * n + 1));
+    for (std::size_t j = 0; j < f.size(); ++j) {
+      f[j] = 300.0 * std::sin(0.7e-2 * static_cast<double>(j));
+    }
+    PlantState y = x;
+    for (int st = 0; st < n; ++st) {
+      const auto j = static_cast<std::size_t>(2 * st);
+      y = rk4_step(plant, y, 0.3, f[j], f[j + 1], f[j + 2], 0.0, h);
+    }
+    const PlantState z = prop.advance(x, 0.3, f);
+    EXPECT_NEAR(z.y_m, y.y_m, 1e-15) << n;
+    EXPECT_NEAR(z.v_m_per_s, y.v_m_per_s, 1e-12) << n;
+    EXPECT_NEAR(z.pL_Pa, y.pL_Pa, 1e-6 * std::max(1.0, std::fabs(y.pL_Pa) * 1e-9)) << n;
+  }
+}

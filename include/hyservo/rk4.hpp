@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <functional>
 #include <span>
 #include <vector>
@@ -64,6 +65,12 @@ noexcept {
 /// exactly, only with the arithmetic regrouped (tests/test_simulator.cpp: a whole run agrees
 /// with stage-by-stage RK4 to 1e-12 relative). It costs ~3n+12 multiply-adds a period instead
 /// of 16n derivative evaluations.
+/// Up to this many substeps Φ, Γ, D_j are composed forward, substep by substep (O(n²), the
+/// arithmetic the shipped results are pinned with); above it by powers of T walked backwards
+/// (O(n): a plant at the 10 000-substep cap builds in microseconds instead of seconds). The two
+/// agree to rounding (Rk4.PropagatorAboveTheForwardLimitMatchesStageByStageRk4).
+inline constexpr std::size_t kForwardCompositionSubsteps = 32;
+
 class LinearRk4Propagator {
  public:
   using State = std::array<double, 3>;
