@@ -35,6 +35,8 @@ if [ "$fast" -eq 0 ]; then
   # fuzz_scenario: the parser and validator; fuzz_run: an accepted scenario run for a bounded
   # number of substeps (a hang past -timeout or memory past -rss_limit_mb is a finding).
   for target in fuzz_scenario fuzz_run; do
+    echo "== $target on every input a campaign ever stopped on (tests/fuzz/regressions)"
+    build/fuzz/$target -timeout=10 -rss_limit_mb=2048 tests/fuzz/regressions/* 2>&1 | tail -n 2
     echo "== fuzz $target for ${HYSERVO_FUZZ_SECONDS:-60} s"
     work=$(mktemp -d)
     cp tests/fuzz/corpus/* "$work/"
