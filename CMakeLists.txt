@@ -115,7 +115,8 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/list_commands.cpp
                            apps/tool_commands.cpp apps/fmu_command.cpp apps/batch_command.cpp
-                           apps/signals.cpp apps/run_command.cpp)
+                           apps/signals.cpp apps/run_command.cpp
+                           apps/progress_reporter.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
 target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
 target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})

@@ -11,6 +11,7 @@
 #include "hyservo/output.hpp"
 #include "hyservo/results_folder.hpp"
 #include "hyservo/scenario.hpp"
+#include "progress_reporter.hpp"
 #include "signals.hpp"
 #include "study_commands.hpp"
 
@@ -76,7 +77,10 @@ int batch_command(const BatchOptions& o) {
     return kExitBadInput;
   }
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<hyservo::BatchRun> runs = hyservo::run_batch(scenarios, names, o.threads);
+  ProgressReporter progress("batch", "runs", ProgressReporter::mode_for(o.quiet, o.progress));
+  const std::vector<hyservo::BatchRun> runs = hyservo::run_batch(
+      scenarios, names, o.threads, hyservo::kPrecomputeBudgetBytes, progress.callback());
+  progress.finish();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (stop_signal()) return interrupted_exit("batch");

@@ -117,6 +117,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1024));
   batch->add_option("--out", bo.out, "Output CSV (default results/batch-<scenario>.csv)");
   batch->add_flag("--force", bo.force, "Replace an existing --out file");
+  batch->add_flag("--quiet", bo.quiet, "No progress on stderr");
+  batch->add_flag("--progress", bo.progress,
+                  "Show the progress line even when stderr is not a terminal (otherwise one line "
+                  "at the end)");
 
   std::vector<std::string> plot_dirs;
   std::string plot_compare;

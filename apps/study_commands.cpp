@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "hyservo/hyservo.hpp"
+#include "progress_reporter.hpp"
 #include "signals.hpp"
 
 namespace hyservo::cli {
@@ -165,7 +166,11 @@ int montecarlo_command(const MonteCarloOptions& o) {
                                    "-" + partial_name.substr(0, partial_name.size() - 5))
                      : open_output("montecarlo", dir, o.force, {"montecarlo.json", "samples.csv"});
     if (!folder) return kExitBadInput;
+    ProgressReporter progress(partial ? "montecarlo shard " + o.shard : std::string("montecarlo"),
+                              "runs", ProgressReporter::mode_for(o.quiet, o.progress));
+    settings.progress = progress.callback();
     rows = run_montecarlo(s, settings);
+    progress.finish();
   } catch (const std::invalid_argument& e) {
     std::cerr << "hyservo montecarlo: " << e.what() << "\n";
     return kExitBadInput;
@@ -285,7 +290,11 @@ int tune_command(const TuneOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   TuneResult r;
   try {
+    ProgressReporter progress("tune", "evaluations",
+                              ProgressReporter::mode_for(o.quiet, o.progress));
+    settings.progress = progress.callback();
     r = tune(s, settings);
+    progress.finish();
   } catch (const std::exception& e) {
     std::cerr << "hyservo tune: " << e.what() << "\n";
     return kExitBadInput;
@@ -357,7 +366,10 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
       ->check(CLI::Range(0, 1024));
   m->add_option("--out", mc.out, "Output folder (default results/montecarlo-<scenario>)");
   m->add_flag("--force", mc.force, "Replace earlier results in the output folder");
-  m->add_flag("--quiet", mc.quiet, "Print nothing on success");
+  m->add_flag("--quiet", mc.quiet, "Print nothing on success (no progress either)");
+  m->add_flag("--progress", mc.progress,
+              "Show the progress line even when stderr is not a terminal (otherwise one line at "
+              "the end)");
 
   CLI::App* g = app.add_subcommand(
       "merge", "Combine the partial results of montecarlo --shard into the whole study's files");
@@ -396,6 +408,10 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
       ->check(CLI::Range(0, 1024));
   t->add_option("--out", to.out, "Output folder (default results/tune-<scenario>-<controller>)");
   t->add_flag("--force", to.force, "Replace earlier results in the output folder");
+  t->add_flag("--quiet", to.quiet, "No progress on stderr");
+  t->add_flag("--progress", to.progress,
+              "Show the progress line even when stderr is not a terminal (otherwise one line at "
+              "the end)");
   return {m, g, t};
 }
 

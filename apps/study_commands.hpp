@@ -44,6 +44,7 @@ struct MonteCarloOptions {
   std::string out;
   bool force = false;
   bool quiet = false;
+  bool progress = false;  ///< progress line even when stderr is not a terminal
 };
 int montecarlo_command(const MonteCarloOptions& o);
 
@@ -67,6 +68,8 @@ struct TuneOptions {
   int threads = 0;
   std::string out;
   bool force = false;
+  bool quiet = false;     ///< no progress on stderr
+  bool progress = false;  ///< progress line even when stderr is not a terminal
 };
 int tune_command(const TuneOptions& o);
 
@@ -91,6 +94,8 @@ struct BatchOptions {
   int threads = 0;
   std::string out;
   bool force = false;
+  bool quiet = false;     ///< no progress on stderr
+  bool progress = false;  ///< progress line even when stderr is not a terminal
 };
 /// `hyservo batch`.
 int batch_command(const BatchOptions& o);

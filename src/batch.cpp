@@ -112,7 +112,7 @@ std::vector<std::vector<ScenarioOverride>> grid_variants(const std::vector<GridA
 
 std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
                                 const std::vector<std::string>& controllers, int threads,
-                                std::size_t table_budget_bytes) {
+                                std::size_t table_budget_bytes, const ProgressFn& progress) {
   // What every run needs, prepared before any thread starts: controllers (one per run: they
   // hold state), plants, and the shared input tables.
   struct Job {
@@ -150,7 +150,8 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
     }
   }
   std::vector<BatchRun> results(jobs.size());
-  parallel_for_each_index(jobs.size(), threads, [&](std::size_t j) {
+  std::atomic<std::size_t> done{0};
+  auto job = [&](std::size_t j) {
     if (stop_requested()) {
       results[j] = BatchRun{jobs[j].scenario, *jobs[j].controller, {}, false, kInterruptedFailure};
       return;
@@ -174,6 +175,11 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
                             false,
                             std::string("the run could not be made: ") + e.what()};
     }
+  };
+  parallel_for_each_index(jobs.size(), threads, [&](std::size_t j) {
+    job(j);
+    const std::size_t d = done.fetch_add(1) + 1;
+    if (progress) progress(d, jobs.size());
   });
   return results;
 }

@@ -1,6 +1,7 @@
 #include "hyservo/montecarlo.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -234,7 +235,9 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   }
 
   rows.runs.resize(rows.draws.size() * controllers.size());
-  parallel_for_each_index(rows.draws.size(), threads, [&](std::size_t i) {
+  std::atomic<std::size_t> done{0};
+  const std::size_t total_runs = rows.runs.size();
+  auto job = [&](std::size_t i) {
     const Scenario sample = apply_draw(s, rows.draws[i]);
     const int n = run_substeps(sample);
     if (n > kMaxSubsteps) {  // a drawn plant too stiff for the period: its runs fail, with why
@@ -280,6 +283,11 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
         out.failure = e.what();
       }
     }
+  };
+  parallel_for_each_index(rows.draws.size(), threads, [&](std::size_t i) {
+    job(i);
+    const std::size_t d = done.fetch_add(controllers.size()) + controllers.size();
+    if (settings.progress) settings.progress(d, total_runs);
   });
   return rows;
 }

@@ -263,7 +263,7 @@ void verify_draws(const MonteCarloRows& rows, const Scenario& scenario, const st
       field = k;
       for (const auto& [kk, vv] : v.items()) {
         if (v.is_object() && recorded.at(k).value(kk, json()) != vv) {
-          field = k + "." + kk;
+          field.append(".").append(kk);
           break;
         }
       }

@@ -233,6 +233,10 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
     const GainSet g = gains_at(x);
     search.last = evaluate_on(set, s, settings, g);
     ++search.evaluations;
+    if (settings.progress) {
+      settings.progress(static_cast<std::size_t>(search.evaluations),
+                        static_cast<std::size_t>(settings.max_evaluations));
+    }
     const TuneEvaluation& e = search.last;
     if (e.feasible() && e.objective_mm < search.best_objective) {
       search.have_feasible = true;

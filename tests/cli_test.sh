@@ -177,6 +177,11 @@ check "short robust scenario written" grep -q "^horizon_s = 3.0 # shortened" "$t
 expect_exit 0 "montecarlo" "$bin" montecarlo "$tmp/robust.toml" --samples 6 --seed 3 --threads 2 --out "$tmp/mc"
 check "montecarlo prints the table" grep -q "^srise  *6  *0" "$tmp/out"
 check "montecarlo writes montecarlo.json" grep -q '"replay_worst"' "$tmp/mc/montecarlo.json"
+check "montecarlo off a terminal: one progress line at the end" grep -q "^montecarlo: 36 runs in .* runs/s)" "$tmp/out"
+expect_exit 0 "montecarlo --progress" "$bin" montecarlo "$tmp/robust.toml" --samples 6 --seed 3 --threads 2 --out "$tmp/mc-p" --progress
+check "--progress shows runs, rate and time left" grep -q "montecarlo: 36/36 runs, [0-9]* runs/s, [0-9]* s left" "$tmp/out"
+expect_exit 0 "montecarlo --quiet" "$bin" montecarlo "$tmp/robust.toml" --samples 6 --seed 3 --out "$tmp/mc-q" --quiet
+check "--quiet prints nothing" test ! -s "$tmp/out"
 check "samples.csv: header and 6 samples x 6 controllers" test "$(wc -l <"$tmp/mc/samples.csv")" -eq 37
 for i in 1 2 3; do
   expect_exit 0 "montecarlo shard $i/3" "$bin" montecarlo "$tmp/robust.toml" --samples 6 --seed 3 --threads 1 --shard $i/3 --out "$tmp/parts"

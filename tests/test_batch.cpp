@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
 #include "hyservo/batch.hpp"
 #include "hyservo/interrupt.hpp"
+#include "hyservo/montecarlo.hpp"
 #include "hyservo/registry.hpp"
 
 using namespace hyservo;
@@ -190,4 +193,45 @@ TEST(Batch, AnExceptionInAWorkerIsRecordedAsThatRunsFailure) {
   EXPECT_TRUE(runs[0].completed);  // the other run is unaffected
   EXPECT_FALSE(runs[1].completed);
   EXPECT_NE(runs[1].failure.find("more internal signals"), std::string::npos) << runs[1].failure;
+}
+
+// Progress reaches the total once every run is done, from whatever thread, and results do not
+// depend on it.
+TEST(Progress, BatchAndMonteCarloReportEveryRunAndTheTotal) {
+  std::vector<Scenario> scenarios;
+  for (const auto& v : grid_variants({parse_grid_axis("plant.mass_kg=20:40:3"),
+                                      parse_grid_axis("simulation.horizon_s=0.5")})) {
+    scenarios.push_back(parse_scenario(case1_text(), "x.toml", v));
+  }
+  std::mutex m;
+  std::size_t calls = 0, most = 0, total_seen = 0;
+  const ProgressFn count = [&](std::size_t done, std::size_t total) {
+    const std::lock_guard<std::mutex> lock(m);
+    ++calls;
+    most = std::max(most, done);
+    total_seen = total;
+  };
+  const auto with = run_batch(scenarios, {"srise", "pid"}, 2, kPrecomputeBudgetBytes, count);
+  EXPECT_EQ(calls, 6u);
+  EXPECT_EQ(most, 6u);
+  EXPECT_EQ(total_seen, 6u);
+  const auto without = run_batch(scenarios, {"srise", "pid"}, 2);
+  for (std::size_t i = 0; i < with.size(); ++i) {
+    EXPECT_EQ(with[i].metrics.max_abs_error_m, without[i].metrics.max_abs_error_m);
+  }
+  std::ifstream in(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/robust-case1.toml");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const Scenario robust =
+      parse_scenario(text.str(), "robust-case1.toml", {{"simulation.horizon_s", "0.5"}});
+  MonteCarloSettings mc;
+  mc.samples = 5;
+  mc.threads = 2;
+  mc.controllers = {"pid", "srise"};
+  calls = most = 0;
+  mc.progress = count;
+  (void)run_montecarlo(robust, mc);
+  EXPECT_EQ(calls, 5u);  // one call per sample, with its two runs
+  EXPECT_EQ(most, 10u);
+  EXPECT_EQ(total_seen, 10u);
 }

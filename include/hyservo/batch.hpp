@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "hyservo/progress.hpp"
 #include "hyservo/scenario.hpp"
 #include "hyservo/simulator.hpp"
 
@@ -85,7 +86,8 @@ struct BatchRun {
 /// are ordered by (scenario, controller) whatever the thread count. Time series are not stored.
 std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
                                 const std::vector<std::string>& controllers, int threads,
-                                std::size_t table_budget_bytes = kPrecomputeBudgetBytes);
+                                std::size_t table_budget_bytes = kPrecomputeBudgetBytes,
+                                const ProgressFn& progress = {});
 
 /// The batch CSV: one row per run, the grid's values, then every metric of kMetrics (empty
 /// where a metric is empty) and the failure, if any. Numbers in shortest round-trip form.

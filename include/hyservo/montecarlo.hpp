@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hyservo/progress.hpp"
 #include "hyservo/scenario.hpp"
 
 namespace hyservo {
@@ -55,6 +56,7 @@ struct MonteCarloSettings {
   int threads = 0;  ///< 0: every core
   /// Shared input tables only within this; beyond, inputs evaluated in the loop (same results)
   std::size_t table_budget_bytes = kPrecomputeBudgetBytes;
+  ProgressFn progress = {};  ///< (runs done, runs of this shard) as samples finish
 };
 
 /// One controller on one sample.

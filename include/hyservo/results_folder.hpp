@@ -38,9 +38,9 @@ class ResultsFolderError : public std::runtime_error {
 };
 
 struct ResultsFolderOptions {
-  bool replace = false;      ///< --force: an earlier run is replaced (on commit) instead of refused
-  std::string command = "";  ///< for the lock holder's message ("run", "montecarlo", ...)
-  std::string set = "";      ///< "" the whole folder; a shard's own output otherwise
+  bool replace = false;   ///< --force: an earlier run is replaced (on commit) instead of refused
+  std::string command{};  ///< for the lock holder's message ("run", "montecarlo", ...)
+  std::string set{};      ///< "" the whole folder; a shard's own output otherwise
   /// Without a manifest (a folder of hyservo ≤ 0.4, or a user's), files that count as an earlier
   /// run: exact names, or "*.ext". They are refused without `replace`, and only overwritten by
   /// name with it (never removed: nothing says hyservo wrote them).

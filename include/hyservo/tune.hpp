@@ -21,6 +21,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "hyservo/progress.hpp"
 #include "hyservo/scenario.hpp"
 
 namespace hyservo {
@@ -36,6 +37,7 @@ struct TuneSettings {
   double max_variation_V_per_s = 16.0;  ///< V_max, the chattering bound
   bool require_lambda_pd = true;        ///< SRISE only
   int threads = 0;                      ///< 0: every core
+  ProgressFn progress = {};             ///< (evaluations done, max_evaluations)
 };
 
 /// A controller's tunable gains by their file names, with the values as written in the file.
