@@ -8,7 +8,7 @@
 #                                                  root or Slurm is not installed)
 # Installs slurm-wlm and munge (Debian) if missing; needs root (the daemons run as root here).
 # Exit 0: the recipe ran and matched; 1: it ran and did not match, or a daemon failed (the logs
-# are printed).
+# are printed; with --test a daemon that cannot start is exit 77, a skip).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/common.sh
@@ -37,11 +37,15 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
+up=0  # the daemons are running: from then on a failure is the recipe's, not the sandbox's
 fail() {
   echo "FAIL: $*"
   for log in "$work"/*.log; do
     [ -f "$log" ] && { echo "--- $log"; tail -n 20 "$log"; }
   done
+  # Under ctest, Slurm that cannot start here (a sandbox without the privileges or the network
+  # the daemons need) is a skip, with the logs above saying what failed.
+  if [ "$testing" -eq 1 ] && [ "$up" -eq 0 ]; then exit 77; fi
   exit 1
 }
 
@@ -98,6 +102,7 @@ for _ in $(seq 30); do
 done
 sinfo -h -o %T | grep -qE "^idle" || fail "the node never became idle ($(sinfo -h -o %T 2>&1))"
 echo "== single-node Slurm up: $(sinfo -h -o '%P %D %T %c')"
+up=1
 
 # The README's job array, as written there, scaled down.
 cd "$work/job"
