@@ -74,6 +74,7 @@ add_library(
   src/metrics.cpp
   src/montecarlo.cpp
   src/montecarlo_merge.cpp
+  src/montecarlo_summary.cpp
   src/output.cpp
   src/parameters.cpp
   src/pid.cpp
