@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <optional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -68,14 +68,10 @@ int batch_command(const BatchOptions& o) {
   // The file's own lock, staging and manifest beside it (results_folder.hpp): a second batch
   // writing the same file is refused, an existing file is kept without --force.
   const std::string file = out.filename().string();
-  std::optional<hyservo::ResultsFolder> folder;
-  try {
-    folder.emplace(out.parent_path().empty() ? fs::path(".") : out.parent_path(),
-                   hyservo::ResultsFolderOptions{o.force, "batch", "-batch-" + file, {file}});
-  } catch (const hyservo::ResultsFolderError& e) {
-    std::cerr << "hyservo batch: --out " << out.string() << ": " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  const std::unique_ptr<hyservo::ResultsFolder> folder =
+      open_output("batch", out.parent_path().empty() ? fs::path(".") : out.parent_path(), o.force,
+                  {file}, "-batch-" + file);
+  if (!folder) return kExitBadInput;
   const auto start = std::chrono::steady_clock::now();
   ProgressReporter progress("batch", "runs", ProgressReporter::mode_for(o.quiet, o.progress));
   const std::vector<hyservo::BatchRun> runs = hyservo::run_batch(
@@ -90,11 +86,11 @@ int batch_command(const BatchOptions& o) {
   try {
     hyservo::write_file_atomically(folder->staging() / file,
                                    hyservo::batch_csv(axes, variants, runs));
-    folder->commit();
   } catch (const std::exception& e) {
     std::cerr << "hyservo batch: " << e.what() << "\n";
     return kExitRunFailed;
   }
+  if (!commit_output("batch", *folder)) return kExitRunFailed;
   std::printf(
       "%zu variants x %zu controllers = %zu runs in %.3f s (%.1f runs/s); %d failed; "
       "wrote %s\n",

@@ -79,14 +79,9 @@ int run_command(const RunOptions& o) {
   const fs::path out = o.out.empty() ? fs::path("results") / scenario.name : fs::path(o.out);
   // The new run goes to a staging folder; the earlier one (if --force) is replaced only once
   // this one has finished, and only by what hyservo wrote.
-  std::optional<ResultsFolder> folder;
-  try {
-    folder.emplace(out, ResultsFolderOptions{
-                            o.force, "run", "", {"*.csv", "*.mat", "summary.json", "check.json"}});
-  } catch (const ResultsFolderError& e) {
-    std::cerr << "hyservo run: --out " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  const std::unique_ptr<ResultsFolder> folder =
+      open_output("run", out, o.force, {"*.csv", "*.mat", "summary.json", "check.json"});
+  if (!folder) return kExitBadInput;
   RunSettings settings;
   settings.controllers = names;
   settings.series = !o.no_series;
@@ -103,14 +98,9 @@ int run_command(const RunOptions& o) {
     return kExitRunFailed;
   }
   if (stop_signal()) return interrupted_exit("run");
-  try {
-    const bool replaced = !folder->earlier_files().empty();
-    folder->commit();
-    if (replaced && !o.quiet) std::cout << "replaced the earlier run in " << out.string() << "\n";
-  } catch (const ResultsFolderError& e) {
-    std::cerr << "hyservo run: " << e.what() << "\n";
-    return kExitRunFailed;
-  }
+  const bool replaced = !folder->earlier_files().empty();
+  if (!commit_output("run", *folder)) return kExitRunFailed;
+  if (replaced && !o.quiet) std::cout << "replaced the earlier run in " << out.string() << "\n";
   if (const auto& b = result.failed_bound13) {
     std::cerr << "hyservo run: warning: " << scenario.name
               << ": the bound (13) fails: u_bar = " << b->u_bar_V

@@ -24,16 +24,12 @@ std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
-namespace {
-
-namespace fs = std::filesystem;
-using nlohmann::json;
-
 // Opens the output folder for a new result (results_folder.hpp): refused when another process
 // writes to it, or when it holds an earlier result and not --force. `set` names a shard's own
 // output; `legacy` the files that count as an earlier result in a folder without a manifest.
-std::unique_ptr<ResultsFolder> open_output(const char* command, const fs::path& dir, bool force,
-                                           std::vector<std::string> legacy, std::string set = "") {
+std::unique_ptr<ResultsFolder> open_output(const char* command, const std::filesystem::path& dir,
+                                           bool force, std::vector<std::string> legacy,
+                                           std::string set) {
   try {
     return std::make_unique<ResultsFolder>(
         dir, ResultsFolderOptions{force, command, std::move(set), std::move(legacy)});
@@ -53,6 +49,11 @@ bool commit_output(const char* command, ResultsFolder& folder) {
     return false;
   }
 }
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
 
 void print_summary(const std::vector<ControllerSummary>& summary, const json& study,
                    std::ostream& os) {

@@ -3,10 +3,13 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "hyservo/results_folder.hpp"
 #include "hyservo/scenario.hpp"
 
 namespace hyservo::cli {
@@ -17,6 +20,16 @@ constexpr int kExitBadInput = 2;
 
 /// "a,b,,c" → {"a", "b", "c"}: a comma-separated option, empty items dropped.
 std::vector<std::string> split_list(const std::string& s);
+
+/// Opens the output folder for a new result (results_folder.hpp), printing "hyservo COMMAND:
+/// --out ..." and returning null when it is refused (another writer, an earlier result without
+/// --force, not writable). `set` names a shard's or a batch file's own output; `legacy` the
+/// files that count as an earlier result in a folder without a manifest.
+std::unique_ptr<ResultsFolder> open_output(const char* command, const std::filesystem::path& dir,
+                                           bool force, std::vector<std::string> legacy,
+                                           std::string set = "");
+/// Moves the staged result into place; false (with the message) when that fails.
+bool commit_output(const char* command, ResultsFolder& folder);
 
 struct RunOptions {
   std::string scenario;

@@ -201,11 +201,8 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   }
   std::map<int, PrecomputedInputs> shared_force;
   if (tables && !disturbance_varies) {
-    for (const SampleDraw& d : rows.draws) {
-      const int n = run_substeps(s, d.truth);
-      if (n <= kMaxSubsteps && !shared_force.count(n)) {  // a stiffer sample fails alone
-        shared_force.emplace(n, precompute_force(*reference, s.disturbance, n, threads));
-      }
+    for (const int n : substep_counts) {  // those within kMaxSubsteps: a stiffer sample fails alone
+      shared_force.emplace(n, precompute_force(*reference, s.disturbance, n, threads));
     }
   }
 
