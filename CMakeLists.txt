@@ -11,6 +11,9 @@ option(HYSERVO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(HYSERVO_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
 option(HYSERVO_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(HYSERVO_BUILD_PYTHON "Build the Python module when pybind11 and numpy are found" ON)
+option(HYSERVO_TOML_HEADER_ONLY
+       "Use toml++ as headers only (for a standard library other than the one Debian's libtomlplusplus.so was built with: the libcxx preset)"
+       OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -23,6 +26,14 @@ endif()
 include(GNUInstallDirs)
 
 find_package(tomlplusplus 3 REQUIRED)
+add_library(hyservo_toml INTERFACE)
+if(HYSERVO_TOML_HEADER_ONLY)
+  get_target_property(hyservo_toml_includes tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+  target_include_directories(hyservo_toml SYSTEM INTERFACE ${hyservo_toml_includes})
+  target_compile_definitions(hyservo_toml INTERFACE TOML_HEADER_ONLY=1)
+else()
+  target_link_libraries(hyservo_toml INTERFACE tomlplusplus::tomlplusplus)
+endif()
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -80,6 +91,7 @@ add_library(
   src/pid.cpp
   src/plant.cpp
   src/registry.cpp
+  src/random.cpp
   src/results_folder.cpp
   src/run.cpp
   src/rise.cpp
@@ -105,7 +117,7 @@ target_compile_features(hyservo PUBLIC cxx_std_20)
 target_link_libraries(
   hyservo
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS}
-  PRIVATE tomlplusplus::tomlplusplus Eigen3::Eigen NLopt::nlopt PkgConfig::MATIO PkgConfig::LIBZIP
+  PRIVATE hyservo_toml Eigen3::Eigen NLopt::nlopt PkgConfig::MATIO PkgConfig::LIBZIP
           "$<BUILD_INTERFACE:hyservo_warnings>")
 # -fno-semantic-interposition: calls inside the library bind locally, as in a static one.
 target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS} -fno-semantic-interposition)

@@ -6,7 +6,6 @@
 #include <limits>
 #include <map>
 #include <optional>
-#include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -15,21 +14,21 @@
 #include "hyservo/batch.hpp"
 #include "hyservo/interrupt.hpp"
 #include "hyservo/output.hpp"
+#include "hyservo/random.hpp"
 
 namespace hyservo {
 namespace {
 
 using nlohmann::json;
 
-std::mt19937_64 sample_engine(std::uint64_t seed, std::uint64_t index) {
-  std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
-                    static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(index >> 32)};
-  return std::mt19937_64(seq);
+// Sample k's words: the Philox stream (seed, sample_draw) at counter k.
+CounterStream sample_engine(std::uint64_t seed, std::uint64_t index) {
+  return CounterStream(seed, RandomStream::sample_draw, index);
 }
 
-double uniform(std::mt19937_64& rng, const Interval& i) {
+double uniform(CounterStream& rng, const Interval& i) {
   if (i.low == i.high) return i.low;
-  return std::uniform_real_distribution<double>(i.low, i.high)(rng);
+  return i.low + (i.high - i.low) * rng.uniform();
 }
 
 Disturbance disturbance_of(const Disturbance& base, const SampleDraw& d) {
@@ -80,7 +79,7 @@ const UncertaintySet& uncertainty_of(const Scenario& s) {
 
 SampleDraw draw_sample(const Scenario& s, std::uint64_t seed, std::uint64_t index) {
   const UncertaintySet& u = uncertainty_of(s);
-  std::mt19937_64 rng = sample_engine(seed, index);
+  CounterStream rng = sample_engine(seed, index);
   SampleDraw d;
   d.index = index;
   d.truth = s.true_parameters;
@@ -95,7 +94,7 @@ SampleDraw draw_sample(const Scenario& s, std::uint64_t seed, std::uint64_t inde
   if (u.disturbance.frequency_scale)
     d.frequency_scale = uniform(rng, *u.disturbance.frequency_scale);
   if (u.disturbance.start_shift_s) d.start_shift_s = uniform(rng, *u.disturbance.start_shift_s);
-  d.noise_seed = rng();
+  d.noise_seed = rng.next();
   return d;
 }
 

@@ -29,6 +29,7 @@ set(HYSERVO_TESTS
     test_montecarlo_merge
     test_results_folder
     test_stiffness
+    test_random
     test_tune
     test_registration
     test_literature_controllers

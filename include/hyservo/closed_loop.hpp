@@ -4,13 +4,28 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
-#include <random>
 #include <span>
 #include <vector>
 
 namespace hyservo {
+
+namespace detail {
+/// std::round(x), inline (the sensors round three times a period): truncation by conversion to
+/// an integer (exact below 2^52, and so is the fraction), one step away from zero from a half
+/// on, the sign of x kept (-0.3 gives -0.0 as std::round does). From 2^52 on every double is
+/// an integer; NaN and infinities pass through.
+inline double round_half_away(double x) noexcept {
+  if (!(std::fabs(x) < 0x1.0p52)) return x;
+  double t = static_cast<double>(static_cast<long long>(x));
+  const double fraction = x - t;
+  if (fraction >= 0.5) t += 1.0;
+  if (fraction <= -0.5) t -= 1.0;
+  return std::copysign(t, x);
+}
+}  // namespace detail
 
 /// One closed loop, configured once; `step()` advances one controller period. `step()` is
 /// real-time safe: noexcept, no allocation, no I/O (tested with a malloc-counting guard). The
@@ -43,8 +58,6 @@ class ClosedLoop {
   }
 
   void reset() noexcept {
-    rng_.seed(config_.sensors.seed);
-    normal_.reset();
     controller_.reset();
     x_ = plant_.state_from(config_.initial);
     k_ = 0;
@@ -146,12 +159,18 @@ class ClosedLoop {
   static constexpr bool kFoldPeriods = is_affine_plant<Plant>() && Plant::kStates == 3;
 
   // Out of line: the noise generator's code kept out of the period's hot path.
+  // Period k's three Gaussians come from the counters (k, 0), (k, 1), … of the noise stream: a
+  // pure function of (seed, k), whatever came before. (Drawing them 64 periods at a time into a
+  // buffer was measured no faster: BM_MonteCarloRun.)
   [[gnu::noinline]] void apply_sensors(Measurement& m) noexcept {
     const SensorModel& s = config_.sensors;
-    const double n1 = s.position_noise_m * normal_(rng_);
-    const double n2 = s.velocity_noise_m_per_s * normal_(rng_);
-    const double n3 = s.acceleration_noise_m_per_s2 * normal_(rng_);
-    auto quantise = [](double v, double q) { return q > 0.0 ? q * std::round(v / q) : v; };
+    CounterStream words(s.seed, RandomStream::sensor_noise, static_cast<std::uint64_t>(k_));
+    const double n1 = s.position_noise_m * standard_normal(ziggurat_, words);
+    const double n2 = s.velocity_noise_m_per_s * standard_normal(ziggurat_, words);
+    const double n3 = s.acceleration_noise_m_per_s2 * standard_normal(ziggurat_, words);
+    auto quantise = [](double v, double q) {
+      return q > 0.0 ? q * detail::round_half_away(v / q) : v;
+    };
     m.x1_m = quantise(m.x1_m + n1, s.position_resolution_m);
     m.x2_m_per_s = quantise(m.x2_m_per_s + n2, s.velocity_resolution_m_per_s);
     m.x3_m_per_s2 = quantise(m.x3_m_per_s2 + n3, s.acceleration_resolution_m_per_s2);
@@ -171,8 +190,7 @@ class ClosedLoop {
   std::vector<double> forces_;  // sized once; reused every period
   std::optional<LinearRk4Propagator> propagator_;
   bool ideal_sensors_ = config_.sensors.ideal();
-  std::mt19937_64 rng_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
+  const ZigguratTable& ziggurat_ = ziggurat_table();
   State x_{};
   long k_ = 0;
   double u_applied_ = 0.0;  // the limited input of the previous period

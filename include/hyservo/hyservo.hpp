@@ -14,6 +14,7 @@
 #include "hyservo/output.hpp"
 #include "hyservo/parameters.hpp"
 #include "hyservo/pid.hpp"
+#include "hyservo/random.hpp"
 #include "hyservo/plant.hpp"
 #include "hyservo/registry.hpp"
 #include "hyservo/results_folder.hpp"

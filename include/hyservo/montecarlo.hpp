@@ -3,13 +3,15 @@
 // [sensors], every chosen controller run on every sample. The paper tests only a disturbance with
 // exact parameters; this is the study its title promises.
 //
-// Reproducibility: sample k is a pure function of (scenario, seed, k). Its random numbers come
-// from std::mt19937_64 seeded by std::seed_seq{seed, k} (each as two 32-bit words): first one
-// uniform per uncertain parameter (in the order of the [plant] keys), then one per disturbance
-// interval given (amplitude, frequency, start), then the 64-bit seed of its sensor noise. So the
-// same seed gives the same samples whatever the thread count or shard, and `hyservo run --sample
-// K` replays sample K exactly. (std::mt19937_64 is specified bit for bit; the uniform and normal
-// distributions are libstdc++'s, so another standard library may draw other numbers.)
+// Reproducibility: sample k is a pure function of (scenario, seed, k). Its random numbers are
+// the words of the Philox4x64-10 stream (seed, sample_draw) at counter k (random.hpp): first one
+// uniform per uncertain parameter (in the order of the [plant] keys), low + (high − low) u with u
+// the word's top 53 bits over 2⁵³, then one per disturbance interval given (amplitude,
+// frequency, start), then the 64-bit seed of its sensor noise (whose period-k Gaussians are
+// again a pure function of that seed and k). So the same seed gives the same samples whatever
+// the thread count, shard or order, `hyservo run --sample K` replays sample K exactly, and the
+// numbers are bit for bit the same with libstdc++ and libc++ (the generator and the Gaussian
+// transform are ours; CI compares the two builds' samples.csv).
 #pragma once
 
 #include <cstdint>

@@ -10,7 +10,6 @@
 #include <functional>
 #include <memory>
 #include <optional>
-#include <random>
 #include <span>
 #include <string>
 #include <vector>
@@ -20,6 +19,7 @@
 #include "hyservo/fields.hpp"
 #include "hyservo/metrics.hpp"
 #include "hyservo/plant.hpp"
+#include "hyservo/random.hpp"
 #include "hyservo/trajectory.hpp"
 
 namespace hyservo {
@@ -46,9 +46,11 @@ int substeps_for_mode(double omega_rad_per_s, double period_s) noexcept;
 /// resolution q reading the position with white noise n1; q = 0 means no quantisation),
 /// x2 = Q2(ẏ + n2), x3 = Q3((acceleration as configured) + n3) with Q2, Q3 the same rounding to
 /// their resolutions (none by default), and n1, n2, n3 independent zero-mean
-/// Gaussians of the given standard deviations, drawn from std::mt19937_64 seeded with `seed` at
-/// the start of a run (so a run is reproducible, and the same seed gives every controller the
-/// same noise). The metrics use the true position.
+/// Gaussians of the given standard deviations: period k's are the first three ziggurat
+/// Gaussians of the Philox stream (seed, sensor_noise, counter k) (random.hpp), so a run is
+/// reproducible bit for bit on any standard library, the same seed gives every controller the
+/// same noise, and period k's noise does not depend on the periods before it. The metrics use
+/// the true position.
 struct SensorModel {
   double position_resolution_m = 0.0;        ///< q, encoder resolution [m]; 0: exact
   double position_noise_m = 0.0;             ///< std of n1 [m]
