@@ -71,6 +71,7 @@ configure_file(cmake/version.hpp.in "${PROJECT_BINARY_DIR}/generated/include/hys
 # controllers and plants, and every registration in it runs when it is loaded.
 add_library(
   hyservo SHARED
+  src/actuation.cpp
   src/adrc.cpp
   src/arc.cpp
   src/batch.cpp

@@ -71,6 +71,10 @@ PlantSpec linear_plant_spec() {
   spec.make = [](const PlantParameters& p, GainValues) -> PlantModel {
     return LinearValvePlant(p);
   };
+  spec.make_actuated = [](const PlantParameters& p, GainValues,
+                          const ActuatorOptions& o) -> PlantModel {
+    return ActuatedPlant<LinearValvePlant>(LinearValvePlant(p), o);
+  };
   spec.order = 10;
   return spec;
 }
@@ -82,6 +86,10 @@ PlantSpec orifice_plant_spec() {
       "square-root orifice flow of a critically centred 4-way valve; stops outside (P_r, P_s)";
   spec.make = [](const PlantParameters& p, GainValues) -> PlantModel {
     return OrificeValvePlant(p);
+  };
+  spec.make_actuated = [](const PlantParameters& p, GainValues,
+                          const ActuatorOptions& o) -> PlantModel {
+    return ActuatedPlant<OrificeValvePlant>(OrificeValvePlant(p), o);
   };
   spec.order = 20;
   return spec;

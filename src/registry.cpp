@@ -221,6 +221,9 @@ nlohmann::json field_json(const FieldInfo& f) {
 std::vector<std::pair<std::string, std::string>> scenario_key_tables() {
   std::vector<std::pair<std::string, std::string>> out;
   out.emplace_back("plant", fields_markdown(plant_parameter_fields()));
+  out.emplace_back("plant.spool", fields_markdown(field_infos(kSpoolFields)));
+  out.emplace_back("plant.friction", fields_markdown(field_infos(kFrictionFields)));
+  out.emplace_back("plant.end_stops", fields_markdown(field_infos(kEndStopFields)));
   out.emplace_back("simulation", fields_markdown(field_infos(kSimulationFields)));
   out.emplace_back("simulation.initial", fields_markdown(field_infos(kInitialStateFields)));
   out.emplace_back("sensors", fields_markdown(field_infos(kSensorFields)));

@@ -56,6 +56,7 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
   }
   read_plant_values(plant, s.true_parameters, false);
   read_fields(plant, model->fields, s.plant_fields, false);
+  read_actuator_options(plant, file, *model, s.actuator);
   if (const toml::table* sz = plant.table("size_flow_gain", false)) {
     Reader r(*sz, "plant.size_flow_gain", file);
     FlowGainSizing g;
@@ -319,8 +320,16 @@ Scenario default_scenario() {
   return parse_scenario(default_scenario_text(), "<built-in consistent-case1>");
 }
 
+namespace {
+PlantModel make_plant(const Scenario& s, const PlantParameters& truth) {
+  const PlantSpec& spec = plant_spec(s.plant_model);
+  if (s.actuator.any()) return spec.make_actuated(truth, s.plant_fields, s.actuator);
+  return spec.make(truth, s.plant_fields);
+}
+}  // namespace
+
 PlantModel make_plant(const Scenario& s) {
-  return plant_spec(s.plant_model).make(s.true_parameters, s.plant_fields);
+  return make_plant(s, s.true_parameters);
 }
 
 int run_substeps(const Scenario& s) {
@@ -328,7 +337,7 @@ int run_substeps(const Scenario& s) {
 }
 
 int run_substeps(const Scenario& s, const PlantParameters& truth) {
-  return plant_spec(s.plant_model).make(truth, s.plant_fields).substeps(s.simulation);
+  return make_plant(s, truth).substeps(s.simulation);
 }
 
 Theta nominal_theta(const Scenario& s) noexcept {

@@ -54,6 +54,9 @@ std::optional<FieldInfo> scenario_key_field(std::string_view key) {
     }
     return std::nullopt;
   }
+  if (table == "plant.spool") return find_in(field_infos(kSpoolFields), name);
+  if (table == "plant.friction") return find_in(field_infos(kFrictionFields), name);
+  if (table == "plant.end_stops") return find_in(field_infos(kEndStopFields), name);
   if (table == "simulation") return find_in(field_infos(kSimulationFields), name);
   if (table == "simulation.initial") return find_in(field_infos(kInitialStateFields), name);
   if (table == "sensors") return find_in(field_infos(kSensorFields), name);

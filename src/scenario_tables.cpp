@@ -5,6 +5,8 @@
 
 #include "toml_reader.hpp"
 
+#include "hyservo/registry.hpp"
+
 namespace hyservo::detail {
 
 Trajectory read_trajectory(Reader& r) {
@@ -167,6 +169,39 @@ void read_plant_values(Reader& r, PlantParameters& p, bool keep_current) {
     r.fail_at(where, "return_pressure_Pa",
               " = " + fmt_number(p.return_pressure_Pa) +
                   ": expected < supply_pressure_Pa = " + fmt_number(p.supply_pressure_Pa) + " Pa");
+  }
+}
+
+void read_actuator_options(Reader& plant, const std::string& file, const PlantSpec& model,
+                           ActuatorOptions& o) {
+  const char* given = nullptr;
+  if (const toml::table* t = plant.table("spool", false)) {
+    Reader r(*t, "plant.spool", file);
+    read_struct(r, o.spool, kSpoolFields, false);
+    r.finish();
+    given = "[plant.spool]";
+  }
+  if (const toml::table* t = plant.table("friction", false)) {
+    Reader r(*t, "plant.friction", file);
+    read_struct(r, o.friction, kFrictionFields, false);
+    r.finish();
+    given = "[plant.friction]";
+  }
+  if (const toml::table* t = plant.table("end_stops", false)) {
+    Reader r(*t, "plant.end_stops", file);
+    read_struct(r, o.end_stops, kEndStopFields, false);
+    if (!(o.end_stops.min_position_m < o.end_stops.max_position_m)) {
+      const toml::node* n = r.node("max_position_m");
+      r.fail_at(n ? n->source() : toml::source_region{}, "max_position_m",
+                " = " + fmt_number(o.end_stops.max_position_m) + ": expected > min_position_m = " +
+                    fmt_number(o.end_stops.min_position_m) + " m");
+    }
+    r.finish();
+    given = "[plant.end_stops]";
+  }
+  if (given != nullptr && !model.make_actuated) {
+    plant.fail_table(std::string(": ") + given + " is not supported by plant model '" + model.name +
+                     "' (the valve options need a model that takes them: linear, orifice)");
   }
 }
 

@@ -31,10 +31,12 @@ SimulationResult run_srise(const PlantModel& plant, const PlantParameters& nomin
 double jerk(const PlantModel& plant, const PlantState& x, double u, double f, double df) {
   const std::optional<PlantDerivative> d = plant.runner().design_derivative(x, u, f);
   if (!d) {
-    throw std::invalid_argument(std::string("the theory checks need a plant whose state is (y, "
-                                            "y', P_L); plant model '") +
-                                plant.name() + "' has " + std::to_string(plant.state_size()) +
-                                " states");
+    throw std::invalid_argument(
+        std::string("the theory checks need a plant whose state is (y, y', P_L), for the Delta of "
+                    "(5) along a run; plant model '") +
+        plant.name() + "' has " + std::to_string(plant.state_size()) +
+        " states (with [plant.spool], [plant.friction] or [plant.end_stops] the true plant has "
+        "dynamics (5) does not: check the scenario without them)");
   }
   const PlantParameters& q = plant.parameters();
   return (q.area_m2 * d->dpL - q.viscous_friction_N_s_per_m * d->dv - df) / q.mass_kg;

@@ -287,6 +287,9 @@ void read_struct(Reader& r, S& s, const Field<S> (&table)[N], bool keep_current)
 
 }  // namespace hyservo::detail
 
+namespace hyservo {
+struct PlantSpec;
+}
 namespace hyservo::detail {
 // The tables that are not a flat field list (scenario_tables.cpp).
 Trajectory read_trajectory(Reader& r);
@@ -295,6 +298,10 @@ Interval read_interval(Reader& r, std::string_view key, const Bounds& range);
 UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const std::string& file);
 /// [plant] or [nominal]: the shared plant keys (keep_current: missing keys keep their values).
 void read_plant_values(Reader& r, PlantParameters& p, bool keep_current);
+/// [plant.spool], [plant.friction], [plant.end_stops] (each optional) into `o`; refused for a
+/// model without make_actuated.
+void read_actuator_options(Reader& plant, const std::string& file, const PlantSpec& model,
+                           ActuatorOptions& o);
 /// [controllers.<name>]: the spec's fields, the volt gains scaled, then the spec's own rules.
 ControllerSetup read_controller(Reader& g, const ControllerSpec& spec,
                                 const ControllerContext& context, double volt_gain_scale);

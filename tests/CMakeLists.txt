@@ -30,6 +30,7 @@ set(HYSERVO_TESTS
     test_results_folder
     test_stiffness
     test_random
+    test_actuation
     test_tune
     test_registration
     test_literature_controllers

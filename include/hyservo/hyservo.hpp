@@ -1,6 +1,7 @@
 // Everything a user of the library may call.
 #pragma once
 
+#include "hyservo/actuation.hpp"
 #include "hyservo/adrc.hpp"
 #include "hyservo/arc.hpp"
 #include "hyservo/batch.hpp"

@@ -25,6 +25,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "hyservo/actuation.hpp"
 #include "hyservo/controller.hpp"
 #include "hyservo/fields.hpp"
 #include "hyservo/parameters.hpp"
@@ -95,6 +96,11 @@ struct PlantSpec {
   std::vector<FieldInfo> fields;
   /// Builds the true plant from the shared parameters and this model's field values.
   std::function<PlantModel(const PlantParameters&, GainValues)> make;
+  /// The same with the options the design model leaves out ([plant.spool], [plant.friction],
+  /// [plant.end_stops]; actuation.hpp); empty: the model does not take them (the scenario is
+  /// refused when it gives them).
+  std::function<PlantModel(const PlantParameters&, GainValues, const ActuatorOptions&)>
+      make_actuated;
   int order = 1000;
 };
 

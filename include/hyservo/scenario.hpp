@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hyservo/actuation.hpp"
 #include "hyservo/controller.hpp"
 #include "hyservo/disturbance.hpp"
 #include "hyservo/parameters.hpp"
@@ -129,6 +130,9 @@ struct Scenario {
   Disturbance disturbance;
   /// The values of the plant model's own fields (PlantSpec::fields), in table order.
   std::vector<double> plant_fields;
+  /// [plant.spool], [plant.friction], [plant.end_stops]: what the true plant has beyond the
+  /// design model (actuation.hpp); none by default.
+  ActuatorOptions actuator;
   /// The controllers the scenario defines, in the registry's listing order.
   std::vector<ControllerSetup> controller_setups;
   /// Their names, in the same order.
