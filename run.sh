@@ -23,6 +23,8 @@ for s in "${scenarios[@]}"; do
 done
 echo "== robustness: Monte Carlo over Omega_theta with sensor noise, tuned gains (docs/robustness.md)"
 scripts/robustness-study.sh "$bin" results/robustness || status=$?
+echo "== unmodeled dynamics: the spool's bandwidth and Coulomb friction under every controller (docs/unmodeled-dynamics.md)"
+scripts/unmodeled-dynamics-study.sh "$bin" results/unmodeled-dynamics || status=$?
 echo "== saturation: a sweep of the initial error on the saturation scenarios (docs/saturation.md)"
 scripts/saturation-study.sh "$bin" results/saturation || status=$?
 echo "== every controller on every scenario and study (results/controllers.md, docs/controllers.md)"

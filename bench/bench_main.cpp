@@ -18,6 +18,13 @@ using namespace hyservo;
 
 namespace {
 
+std::string load_text(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 const Scenario& case1() {
   static const Scenario s =
       load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
@@ -259,6 +266,51 @@ void BM_BatchMonteCarlo(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchMonteCarlo)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// A whole consistent Case 1 run (SRISE, 20 s, inputs evaluated in the run) per true plant: the
+// linear valve (the affine one-map-per-period path), the orifice valve, and the valve options of
+// actuation.hpp (five states, stage-by-stage RK4, their own substep counts): what each costs.
+Scenario case1_plant(const std::string& model, const std::string& options) {
+  std::string t = load_text(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
+  const std::string at = "\n[plant.size_flow_gain]";
+  t.insert(t.find(at) + 1, options + "\n");
+  const std::string from = "model = \"linear\"";
+  t.replace(t.find(from), from.size(), "model = \"" + model + "\"");
+  return parse_scenario(t, "case1-" + model + ".toml");
+}
+void plant_run(benchmark::State& state, const Scenario& s) {
+  const PlantModel plant = make_plant(s);
+  auto c = make_controller(s, "srise");
+  SimulationConfig cfg = s.simulation;
+  cfg.record = false;
+  int substeps = 0;
+  for (auto _ : state) {
+    const SimulationResult r =
+        simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
+    substeps = r.substeps;
+    benchmark::DoNotOptimize(r.metrics.max_abs_error_m);
+  }
+  state.counters["substeps"] = substeps;
+}
+void register_plant_runs() {
+  const std::pair<const char*, const char*> options[] = {
+      {"", ""},
+      {"+spool100Hz", "[plant.spool]\nbandwidth_hz = 100.0"},
+      {"+spool500Hz", "[plant.spool]\nbandwidth_hz = 500.0"},
+      {"+friction", "[plant.friction]\ncoulomb_N = 100.0\nregularization_velocity_m_per_s = 1e-3"},
+      {"+spool100Hz+friction",
+       "[plant.spool]\nbandwidth_hz = 100.0\n[plant.friction]\ncoulomb_N = 100.0\n"
+       "regularization_velocity_m_per_s = 1e-3"},
+      {"+end_stops", "[plant.end_stops]\nmax_position_m = 0.05\nmin_position_m = -0.05"}};
+  for (const char* model : {"linear", "orifice"}) {
+    for (const auto& [suffix, text] : options) {
+      const Scenario s = case1_plant(model, text);
+      benchmark::RegisterBenchmark(("BM_Case1Run_Plant/" + std::string(model) + suffix).c_str(),
+                                   [s](benchmark::State& st) { plant_run(st, s); })
+          ->Unit(benchmark::kMillisecond);
+    }
+  }
+}
+
 // One run of the robustness study, as run_montecarlo does it: sample 0's plant, disturbance and
 // sensor noise, SRISE, the reference table shared (as in a study) and the sample's own force
 // table; to compare with BM_Case1Run_Srise (the same loop without the uncertainty and sensors).
@@ -347,6 +399,7 @@ void register_controller_steps() {
 
 int main(int argc, char** argv) {
   register_controller_steps();
+  register_plant_runs();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -256,6 +256,15 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
   j["overrides"] = json::array();
   for (const ScenarioOverride& o : s.overrides) j["overrides"].push_back(o.key + "=" + o.value);
   j["plant_model"] = s.plant_model;
+  // What the true plant has beyond the design model, when anything (actuation.hpp).
+  if (s.actuator.spool.active())
+    j["plant_options"]["spool"] = fields_json(s.actuator.spool, kSpoolFields);
+  if (s.actuator.friction.active()) {
+    j["plant_options"]["friction"] = fields_json(s.actuator.friction, kFrictionFields);
+  }
+  if (s.actuator.end_stops.active()) {
+    j["plant_options"]["end_stops"] = fields_json(s.actuator.end_stops, kEndStopFields);
+  }
   j["parameters"] = {{"true", plant_json(s.true_parameters)},
                      {"nominal", plant_json(s.nominal_parameters)},
                      {"theta_true", theta_json(theta_from(s.true_parameters))},

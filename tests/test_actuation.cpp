@@ -244,3 +244,15 @@ TEST(Actuation, BadOptionsAreRefusedWithTheKey) {
                 .actuator.spool.bandwidth_hz,
             250.0);
 }
+
+TEST(Actuation, SummaryNamesThePlantAndItsOptions) {
+  const Scenario s = parse_scenario(test::scenario_text("unmodeled-valve-case1"),
+                                    "unmodeled-valve-case1.toml");
+  EXPECT_EQ(s.actuator.spool.bandwidth_hz, 100.0);
+  EXPECT_EQ(s.actuator.spool.damping_ratio, 0.7);
+  const nlohmann::json j = summary_json(s, {}, {});
+  EXPECT_EQ(j.at("plant_model"), "linear");
+  EXPECT_EQ(j.at("plant_options").at("spool").at("bandwidth_hz"), 100.0);
+  EXPECT_FALSE(j.at("plant_options").contains("friction"));
+  EXPECT_FALSE(summary_json(case1(), {}, {}).contains("plant_options"));
+}

@@ -100,9 +100,10 @@ struct ActuatorOptions {
 /// F_f(ẏ) of the friction model [N] (0 when inactive).
 inline double friction_force_N(const Friction& f, double v) noexcept {
   if (!f.active()) return 0.0;
+  const double sign = std::tanh(v / f.regularization_velocity_m_per_s);
+  if (f.stribeck_N == 0.0) return f.coulomb_N * sign;  // no exp for Coulomb alone
   const double s = v / f.stribeck_velocity_m_per_s;
-  return (f.coulomb_N + f.stribeck_N * std::exp(-s * s)) *
-         std::tanh(v / f.regularization_velocity_m_per_s);
+  return (f.coulomb_N + f.stribeck_N * std::exp(-s * s)) * sign;
 }
 
 /// F_e(y, ẏ) of the end stops [N]: 0 inside the stroke; beyond an end the spring pushes back and
