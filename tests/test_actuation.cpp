@@ -246,8 +246,8 @@ TEST(Actuation, BadOptionsAreRefusedWithTheKey) {
 }
 
 TEST(Actuation, SummaryNamesThePlantAndItsOptions) {
-  const Scenario s = parse_scenario(test::scenario_text("unmodeled-valve-case1"),
-                                    "unmodeled-valve-case1.toml");
+  const Scenario s =
+      parse_scenario(test::scenario_text("unmodeled-valve-case1"), "unmodeled-valve-case1.toml");
   EXPECT_EQ(s.actuator.spool.bandwidth_hz, 100.0);
   EXPECT_EQ(s.actuator.spool.damping_ratio, 0.7);
   const nlohmann::json j = summary_json(s, {}, {});
