@@ -101,6 +101,7 @@ add_library(
   src/scenario_document.cpp
   src/scenario_tables.cpp
   src/simulator.cpp
+  src/single_rod.cpp
   src/srise.cpp
   src/theory.cpp
   src/theory_text.cpp

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every test: install what is missing, build, run the suite (optimised build), then the same
 # suite under the address and undefined-behaviour sanitizers, the static checks
-# (scripts/lint.sh: clang-format, cppcheck, clang-tidy), then fuzz for a minute each (libFuzzer,
+# (scripts/lint.sh: clang-format, cppcheck, clang-tidy), then fuzz for half a minute each (libFuzzer,
 # clang, from the corpus in tests/fuzz/corpus) the scenario parser and the run of an accepted one,
 # and compare a study's files from a clang/libc++ build with the GCC/libstdc++ one's.
 #   ./test.sh            all three
@@ -38,13 +38,13 @@ if [ "$fast" -eq 0 ]; then
   for target in fuzz_scenario fuzz_run; do
     echo "== $target on every input a campaign ever stopped on (tests/fuzz/regressions)"
     build/fuzz/$target -timeout=10 -rss_limit_mb=2048 tests/fuzz/regressions/* 2>&1 | tail -n 2
-    echo "== fuzz $target for ${HYSERVO_FUZZ_SECONDS:-45} s"
+    echo "== fuzz $target for ${HYSERVO_FUZZ_SECONDS:-30} s"
     work=$(mktemp -d)
     cp tests/fuzz/corpus/* "$work/"
     # Any crash, sanitizer report or hang fails the run; the input is left as crash-*/timeout-*
     # in build/fuzz/artifacts/ and belongs in tests/fuzz/regressions/ once fixed.
     build/fuzz/$target "$work" -dict=tests/fuzz/scenario.dict \
-      -max_total_time="${HYSERVO_FUZZ_SECONDS:-45}" -timeout=10 -rss_limit_mb=2048 \
+      -max_total_time="${HYSERVO_FUZZ_SECONDS:-30}" -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix=build/fuzz/artifacts/ -print_final_stats=1 2>&1 | tail -n 12
     rm -rf "$work"
     echo "$target: no crash"

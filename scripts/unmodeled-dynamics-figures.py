@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Figures of docs/unmodeled-dynamics.md from the sweeps of scripts/unmodeled-dynamics-study.sh.
 
-    scripts/unmodeled-dynamics-figures.py OUT     (reads OUT/spool-sweep.csv, OUT/coulomb-sweep.csv)
+    scripts/unmodeled-dynamics-figures.py OUT     (reads OUT/{spool,coulomb,area-ratio}-sweep.csv)
 
-Writes OUT/spool_sweep.png and OUT/coulomb_sweep.png (and .svg): per controller, max |z1| and
+Writes OUT/spool_sweep.png, OUT/coulomb_sweep.png and OUT/area_ratio_sweep.png (and .svg): per controller, max |z1| and
 max |u_cmd| against the swept parameter, u_sat drawn; and prints, per controller, the lowest
 bandwidth at which it stays inside u_sat with max |z1| below 1 mm.
 """
@@ -41,6 +41,9 @@ def figure(data, xlabel, title, path, logx):
         xs = [p[0] for p in pts]
         a.plot(xs, [p[1] for p in pts], style, color=color, marker="o", ms=3, label=LABEL.get(c, c))
         b.plot(xs, [p[2] for p in pts], style, color=color, marker="o", ms=3, label=LABEL.get(c, c))
+        failed = [p for p in pts if not p[3]]  # stopped early: metrics up to the stop
+        a.plot([p[0] for p in failed], [p[1] for p in failed], "x", color="k", ms=8)
+        b.plot([p[0] for p in failed], [p[2] for p in failed], "x", color="k", ms=8)
     b.axhline(U_SAT, color="k", lw=0.8)
     b.text(b.get_xlim()[0], U_SAT, " u_sat = 0.8 V", va="bottom", fontsize=8)
     for ax in (a, b):
@@ -49,7 +52,7 @@ def figure(data, xlabel, title, path, logx):
         ax.set_xlabel(xlabel)
         ax.grid(alpha=0.3)
     a.set_yscale("log")
-    a.set_ylabel("max |z1| [mm] (log)")
+    a.set_ylabel("max |z1| [mm] (log); x: run stopped (envelope)")
     b.set_ylabel("max |u_cmd| [V]")
     a.legend(fontsize=8, ncol=2)
     fig.suptitle(title)
@@ -69,6 +72,11 @@ def main():
     figure(coulomb, "Coulomb friction F_C [N]",
            "Consistent Case 1, 100 Hz spool, Coulomb friction (v_eps = 1 mm/s)",
            os.path.join(out, "coulomb_sweep.png"), False)
+    ratio = read(os.path.join(out, "area-ratio-sweep.csv"), "plant.rod_side_area_m2")
+    ratio = {c: [(a / 9e-4, e, u, ok) for a, e, u, ok in pts] for c, pts in ratio.items()}
+    figure(ratio, "area ratio alpha = A_B / A_A",
+           "Single-rod cylinder with friction and end stops, controllers on the symmetric model",
+           os.path.join(out, "area_ratio_sweep.png"), False)
     print("per controller: the swept bandwidths [Hz] at which |u_cmd| exceeded u_sat, and the largest "
           "max|z1| [mm] and max|u_cmd| [V] over the sweep")
     for c, pts in spool.items():

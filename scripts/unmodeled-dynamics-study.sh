@@ -5,6 +5,8 @@
 #   2. a sweep of the spool's bandwidth, 10 to 500 Hz (hyservo batch);
 #   3. a sweep of Coulomb friction, 0 to 800 N (no Stribeck part: one axis), on the
 #      100 Hz spool, friction regularised at v_eps = 1 mm/s (docs/plants.md);
+#   4. scenarios/single-rod-case1.toml (a single-rod cylinder, A_B = A_A/2, with Coulomb/Stribeck
+#      friction and end stops) and a sweep of its rod-side area, alpha = A_B/A_A from 0.3 to 1;
 # then the figures.
 #   scripts/unmodeled-dynamics-study.sh [BIN] [OUT]   (defaults: build/release/hyservo,
 #                                                      results/unmodeled-dynamics)
@@ -24,4 +26,11 @@ echo "== Coulomb friction sweep (100 Hz spool)"
 "$bin" batch "$scenario" --quiet --force --out "$out/coulomb-sweep.csv" \
   --grid plant.friction.coulomb_N=0,50,100,200,400,800 \
   --grid plant.friction.regularization_velocity_m_per_s=1e-3
+echo "== hyservo run scenarios/single-rod-case1.toml"
+# Exit 1 means some runs failed (a chamber pressure left (P_r, P_s)): results, kept and reported.
+"$bin" run scenarios/single-rod-case1.toml --out "$out/single-rod-case1" --every 10 --quiet --force ||
+  [ $? -eq 1 ]
+echo "== area ratio sweep (single-rod cylinder)"
+"$bin" batch scenarios/single-rod-case1.toml --quiet --force --out "$out/area-ratio-sweep.csv" \
+  --grid plant.rod_side_area_m2=2.7e-4,4.5e-4,6.3e-4,8.1e-4,9e-4 || [ $? -eq 1 ]
 /usr/bin/python3 scripts/unmodeled-dynamics-figures.py "$out"

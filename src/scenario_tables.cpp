@@ -200,8 +200,9 @@ void read_actuator_options(Reader& plant, const std::string& file, const PlantSp
     given = "[plant.end_stops]";
   }
   if (given != nullptr && !model.make_actuated) {
-    plant.fail_table(std::string(": ") + given + " is not supported by plant model '" + model.name +
-                     "' (the valve options need a model that takes them: linear, orifice)");
+    plant.fail_table(
+        std::string(": ") + given + " is not supported by plant model '" + model.name +
+        "' (the valve options need a model that takes them: linear, orifice, single_rod)");
   }
 }
 

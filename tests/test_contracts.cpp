@@ -151,11 +151,15 @@ INSTANTIATE_TEST_SUITE_P(Registered, ControllerContract,
 TEST(Contracts, EveryPlantModelBuildsAndRuns) {
   ASSERT_GE(Registry::instance().plants().size(), 2u);
   for (const PlantSpec* p : Registry::instance().plants()) {
-    std::vector<double> extra;
-    for (const FieldInfo& f : p->fields) {
-      ASSERT_TRUE(f.default_value) << p->name << "." << f.name;
-      extra.push_back(*f.default_value);
+    std::vector<double> extra = p->example_fields;
+    if (extra.empty()) {
+      for (const FieldInfo& f : p->fields) {
+        ASSERT_TRUE(f.default_value)
+            << p->name << "." << f.name << ": required, and no example_fields";
+        extra.push_back(*f.default_value);
+      }
     }
+    ASSERT_EQ(extra.size(), p->fields.size()) << p->name;
     Scenario s = case1();
     s.plant_model = p->name;
     s.plant_fields = extra;

@@ -123,15 +123,18 @@ inline double end_stop_force_N(const EndStops& e, double y, double v) noexcept {
 /// friction's slope at rest over the mass, (F_C + F_S)/(v_ε m), and the stops' √(k/m) and c/m.
 double actuator_fastest_mode_rad_per_s(const ActuatorOptions& o, double mass_kg) noexcept;
 
-/// A three-state valve-controlled cylinder (LinearValvePlant, OrificeValvePlant) with the
-/// options: state (y, ẏ, P_L, x_v, ẋ_v). The base model's own equations give (y, ẏ, P_L), with
-/// the spool position in place of u and f + F_f − F_e in place of f, so with every option
-/// inactive the first three states follow the base model exactly (the spool states stay 0).
+/// A valve-controlled cylinder (LinearValvePlant, OrificeValvePlant, SingleRodPlant: any plant
+/// whose first two states are y and ẏ) with the options: its state followed by (x_v, ẋ_v). The
+/// base model's own equations give its states, with the spool's opening in place of u and
+/// f + F_f − F_e in place of f, so with every option inactive they follow the base model exactly
+/// (the spool states stay 0).
 template <class Base>
 class ActuatedPlant {
  public:
-  static constexpr std::size_t kStates = 5;
-  using State = std::array<double, 5>;
+  static constexpr std::size_t kBaseStates = Base::kStates;
+  static constexpr std::size_t kStates = kBaseStates + 2;
+  using State = std::array<double, kStates>;
+  using BaseState = typename Base::State;
   static constexpr const char* kModelName = Base::kModelName;
 
   ActuatedPlant(Base base, const ActuatorOptions& options)
@@ -145,7 +148,8 @@ class ActuatedPlant {
   double valve_opening_V(const State& x, double u_V) const noexcept {
     if (!o_.spool.active()) return u_V;
     const double s = o_.spool.stroke_V;
-    return s > 0.0 ? std::clamp(x[3], -s, s) : x[3];
+    const double xv = x[kBaseStates];
+    return s > 0.0 ? std::clamp(xv, -s, s) : xv;
   }
   /// The force the base model's f stands for: the disturbance, friction, minus the stops.
   double effective_force_N(const State& x, double f_N) const noexcept {
@@ -153,35 +157,46 @@ class ActuatedPlant {
   }
 
   State derivative(const State& x, double u_V, double f_N, double t_s) const noexcept {
-    const PlantDerivative d = base_.derivative(
-        PlantState{x[0], x[1], x[2]}, valve_opening_V(x, u_V), effective_force_N(x, f_N), t_s);
-    double dxv = 0.0, dvv = 0.0;
+    const BaseState d =
+        base_.derivative(head(x), valve_opening_V(x, u_V), effective_force_N(x, f_N), t_s);
+    State out{};
+    std::copy(d.begin(), d.end(), out.begin());
     if (o_.spool.active()) {
-      dxv = x[4];
-      dvv = omega_v_ * omega_v_ * (u_V - x[3]) - 2.0 * o_.spool.damping_ratio * omega_v_ * x[4];
+      const double xv = x[kBaseStates], vv = x[kBaseStates + 1];
+      out[kBaseStates] = vv;
+      out[kBaseStates + 1] =
+          omega_v_ * omega_v_ * (u_V - xv) - 2.0 * o_.spool.damping_ratio * omega_v_ * vv;
     }
-    return {d.dy, d.dv, d.dpL, dxv, dvv};
+    return out;
   }
-  PlantOutputs outputs(const State& x) const noexcept { return base_.outputs({x[0], x[1], x[2]}); }
+  PlantOutputs outputs(const State& x) const noexcept { return base_.outputs(head(x)); }
   double acceleration(const State& x, double f_N) const noexcept {
-    return base_.acceleration({x[0], x[1], x[2]}, effective_force_N(x, f_N));
+    return base_.acceleration(head(x), effective_force_N(x, f_N));
   }
-  static State state_from(const PlantState& s) noexcept {
-    return {s.y_m, s.v_m_per_s, s.pL_Pa, 0.0, 0.0};
+  State state_from(const PlantState& s) const noexcept {
+    const BaseState b = base_.state_from(s);
+    State out{};
+    std::copy(b.begin(), b.end(), out.begin());
+    return out;
   }
   double fastest_mode_rad_per_s() const noexcept {
     return std::max(base_.fastest_mode_rad_per_s(),
                     actuator_fastest_mode_rad_per_s(o_, base_.parameters().mass_kg));
   }
   bool within_envelope(const State& x) const noexcept {
-    if constexpr (requires { base_.within_envelope(typename Base::State{}); }) {
-      return base_.within_envelope(typename Base::State{x[0], x[1], x[2]});
+    if constexpr (requires { base_.within_envelope(BaseState{}); }) {
+      return base_.within_envelope(head(x));
     } else {
       return true;
     }
   }
 
  private:
+  static BaseState head(const State& x) noexcept {
+    BaseState b{};
+    std::copy(x.begin(), x.begin() + kBaseStates, b.begin());
+    return b;
+  }
   Base base_;
   ActuatorOptions o_;
   double omega_v_;

@@ -24,6 +24,7 @@
 #include "hyservo/scenario.hpp"
 #include "hyservo/scenario_document.hpp"
 #include "hyservo/simulator.hpp"
+#include "hyservo/single_rod.hpp"
 #include "hyservo/srise.hpp"
 #include "hyservo/theory.hpp"
 #include "hyservo/trajectory.hpp"

@@ -101,6 +101,9 @@ struct PlantSpec {
   /// refused when it gives them).
   std::function<PlantModel(const PlantParameters&, GainValues, const ActuatorOptions&)>
       make_actuated;
+  /// Values of `fields` for the consistent Case 1's parameters, where a field is required (has
+  /// no default): what the registry's contract suite builds the model with.
+  std::vector<double> example_fields;
   int order = 1000;
 };
 

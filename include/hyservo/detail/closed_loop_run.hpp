@@ -123,7 +123,7 @@ inline std::string fault_message(Fault fault, const PeriodRecord& r, const Plant
              " puts a chamber pressure outside (P_r, P_s) = (" +
              format_value(truth.return_pressure_Pa) + ", " +
              format_value(truth.supply_pressure_Pa) +
-             ") Pa (Assumption 1: |P_L| < P_s - P_r); run stopped";
+             ") Pa (Assumption 1: P_r < P_1, P_2 < P_s); run stopped";
     default:
       return {};
   }
