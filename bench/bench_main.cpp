@@ -274,7 +274,11 @@ Scenario case1_plant(const std::string& model, const std::string& options) {
   const std::string at = "\n[plant.size_flow_gain]";
   t.insert(t.find(at) + 1, options + "\n");
   const std::string from = "model = \"linear\"";
-  t.replace(t.find(from), from.size(), "model = \"" + model + "\"");
+  const std::string geometry = model == "single_rod"  // scenarios/single-rod-case1.toml's
+                                   ? "\nrod_side_area_m2 = 4.5e-4\nvolume_a_m3 = 3.7e-5\n"
+                                     "volume_b_m3 = 2.35e-5"
+                                   : "";
+  t.replace(t.find(from), from.size(), "model = \"" + model + "\"" + geometry);
   return parse_scenario(t, "case1-" + model + ".toml");
 }
 void plant_run(benchmark::State& state, const Scenario& s) {
@@ -301,7 +305,7 @@ void register_plant_runs() {
        "[plant.spool]\nbandwidth_hz = 100.0\n[plant.friction]\ncoulomb_N = 100.0\n"
        "regularization_velocity_m_per_s = 1e-3"},
       {"+end_stops", "[plant.end_stops]\nmax_position_m = 0.05\nmin_position_m = -0.05"}};
-  for (const char* model : {"linear", "orifice"}) {
+  for (const char* model : {"linear", "orifice", "single_rod"}) {
     for (const auto& [suffix, text] : options) {
       const Scenario s = case1_plant(model, text);
       benchmark::RegisterBenchmark(("BM_Case1Run_Plant/" + std::string(model) + suffix).c_str(),
