@@ -8,6 +8,7 @@
 #include "hyservo/bound.hpp"
 #include "hyservo/hyservo.hpp"
 #include "hyservo/scenario.hpp"
+#include "scenario_files.hpp"
 
 using namespace hyservo;
 
@@ -240,4 +241,29 @@ TEST(Scenario, FolderAndEndlessFileAreRefused) {
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("larger than 16 MiB"), std::string::npos) << e.what();
   }
+}
+
+// toml++ 3.3 has undefined behaviour on some characters beyond ASCII outside strings and
+// comments (found by fuzz_run); TOML allows them only there, so they are refused first.
+TEST(Scenario, NonAsciiOutsideStringsIsRefusedInsideIsKept) {
+  std::string t = hyservo::test::scenario_text("consistent-case1");
+  const std::string mass = "mass_kg = 30.0";
+  std::string bad = t;
+  bad.replace(bad.find(mass), mass.size(), mass + "\xCB\x99");  // U+02D9 after the number
+  try {
+    (void)parse_scenario(bad, "bad.toml");
+    FAIL() << "accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.toml:14:15: TOML syntax error: a character beyond "
+                                         "ASCII (byte 0xCB) outside a string or comment"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW((void)parse_scenario(t, "s.toml", {{"plant.mass_kg", "30\xCB\x99"}}), ScenarioError);
+  // In a comment and in a string (with an escaped quote before it): allowed.
+  std::string good = t;
+  good.replace(good.find(mass), mass.size(), mass + "  # \xC2\xB1 20 %");
+  good.insert(good.find("description = \"") + 15, "\xCE\xB6 = 0.7, \\\" ");
+  const Scenario s = parse_scenario(good, "good.toml");
+  EXPECT_NE(s.description.find("\xCE\xB6 = 0.7"), std::string::npos);
 }
