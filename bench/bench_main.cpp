@@ -171,13 +171,11 @@ BENCHMARK(BM_Case1Csv)->Unit(benchmark::kMillisecond);
 // Consistent Case 1 with `count` masses evenly spread over 25–35 kg.
 std::vector<Scenario> mass_grid(int count) {
   const std::string path = std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml";
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::string text = load_text(path);
   std::vector<Scenario> scenarios;
   const std::string axis = "plant.mass_kg=25:35:" + std::to_string(count);
   for (const auto& v : grid_variants({parse_grid_axis(axis)})) {
-    scenarios.push_back(parse_scenario(text.str(), path, v));
+    scenarios.push_back(parse_scenario(text, path, v));
   }
   return scenarios;
 }

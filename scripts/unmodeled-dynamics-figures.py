@@ -3,9 +3,10 @@
 
     scripts/unmodeled-dynamics-figures.py OUT     (reads OUT/{spool,coulomb,area-ratio}-sweep.csv)
 
-Writes OUT/spool_sweep.png, OUT/coulomb_sweep.png and OUT/area_ratio_sweep.png (and .svg): per controller, max |z1| and
-max |u_cmd| against the swept parameter, u_sat drawn; and prints, per controller, the lowest
-bandwidth at which it stays inside u_sat with max |z1| below 1 mm.
+Writes OUT/spool_sweep.png, OUT/coulomb_sweep.png and OUT/area_ratio_sweep.png (and .svg): per
+controller, max |z1| and max |u_cmd| against the swept parameter, u_sat drawn, runs stopped early
+marked x; and prints, per controller, the bandwidths at which the command exceeded u_sat and the
+largest max |z1| and max |u_cmd| over the spool sweep.
 """
 import csv
 import os

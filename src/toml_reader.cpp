@@ -105,9 +105,10 @@ toml::table parse_document(std::string_view text, const std::string& source_name
 void apply_override(toml::table& root, const ScenarioOverride& o, const std::string& source) {
   const std::string where = source + ": override " + o.key + "=" + o.value;
   toml::table value_doc;
-  refuse_non_ascii_outside_strings("v = " + o.value, where);
+  const std::string document = "v = " + o.value;
+  refuse_non_ascii_outside_strings(document, where);
   try {
-    value_doc = toml::parse("v = " + o.value);
+    value_doc = toml::parse(document);
   } catch (const toml::parse_error& e) {
     throw ScenarioError(where + ": the value is not a TOML value (" + std::string(e.description()) +
                         "); strings need quotes");

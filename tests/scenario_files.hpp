@@ -5,6 +5,9 @@
 #include <sstream>
 #include <string>
 
+#include "hyservo/scenario.hpp"
+#include "hyservo/simulator.hpp"
+
 namespace hyservo::test {
 
 /// scenarios/<name>.toml of the source tree (HYSERVO_SOURCE_DIR is set per test target).
@@ -13,6 +16,15 @@ inline std::string scenario_text(const std::string& name) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+/// One run of `s`'s controller `controller` on its true plant, as the scenario configures it;
+/// `record`: keep the time series.
+inline SimulationResult run_controller(const Scenario& s, const char* controller, bool record) {
+  const auto c = make_controller(s, controller);
+  SimulationConfig cfg = s.simulation;
+  cfg.record = record;
+  return simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
 }
 
 }  // namespace hyservo::test

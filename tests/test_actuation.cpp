@@ -30,10 +30,7 @@ Scenario case1_with(const std::string& extra, const std::vector<ScenarioOverride
 }
 
 SimulationResult run(const Scenario& s, const char* controller, bool record = false) {
-  const auto c = make_controller(s, controller);
-  SimulationConfig cfg = s.simulation;
-  cfg.record = record;
-  return simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
+  return test::run_controller(s, controller, record);
 }
 
 }  // namespace

@@ -28,10 +28,7 @@ const char* kSymmetric =
     "volumes_follow_position = 0";
 
 SimulationResult run(const Scenario& s, const char* controller) {
-  const auto c = make_controller(s, controller);
-  SimulationConfig cfg = s.simulation;
-  cfg.record = true;
-  return simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
+  return test::run_controller(s, controller, true);
 }
 
 }  // namespace
