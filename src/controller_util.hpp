@@ -17,8 +17,9 @@ inline void require_period(double period_s) {
   }
 }
 
+// Without branches: under sensor noise the sign of an error is a coin toss for the predictor.
 constexpr double sign(double x) noexcept {
-  return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
+  return static_cast<double>(x > 0.0) - static_cast<double>(x < 0.0);
 }
 
 // Projection of a tanh coordinate onto [−1, 1]; returns true when it was active.

@@ -153,7 +153,18 @@ TEST(Sensors, InlineRoundingIsStdRoundBitwise) {
                          std::numeric_limits<double>::infinity(),
                          -std::numeric_limits<double>::infinity(),
                          4.9e-324,
-                         -4.9e-324};
+                         -4.9e-324,
+                         0x1.fffffffffffffp-2,  // 0.5 - 2^-54: the largest below a half
+                         -0x1.fffffffffffffp-2,
+                         0x1.0000000000001p-1,  // 0.5 + 2^-53
+                         1.5 - 0x1p-52,
+                         2.5 - 0x1p-51,
+                         0x1.0p51 + 0.5,  // ulp 0.5: ties at the top of the range
+                         0x1.0p52 - 0.5,
+                         -(0x1.0p52 - 0.5),
+                         0x1.0p52 - 1.0,
+                         0x1.0p50 + 0.25,
+                         0x1.0p50 + 0.75};
   CounterStream words(3, RandomStream::sensor_noise, 0);
   for (int i = 0; i < 100000; ++i) {
     const double scale = std::ldexp(1.0, static_cast<int>(words.next() % 120) - 60);

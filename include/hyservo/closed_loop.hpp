@@ -13,17 +13,16 @@
 namespace hyservo {
 
 namespace detail {
-/// std::round(x), inline (the sensors round three times a period): truncation by conversion to
-/// an integer (exact below 2^52, and so is the fraction), one step away from zero from a half
-/// on, the sign of x kept (-0.3 gives -0.0 as std::round does). From 2^52 on every double is
-/// an integer; NaN and infinities pass through.
+/// std::round(x), inline and without branches on the value (the sensors round three times a
+/// period, and the fraction of a noisy value is a coin toss for a branch predictor): x plus
+/// (½ − 2⁻⁵⁴) with the sign of x, truncated by conversion to an integer, the sign of x kept
+/// (−0.3 gives −0.0 as std::round does). The sum reaches the next integer exactly when the
+/// fraction is at least ½ (at 0.5 itself by the tie to even of 1 − 2⁻⁵⁴), and stays below it
+/// otherwise. From 2⁵² on every double is an integer; NaN and infinities pass through.
 inline double round_half_away(double x) noexcept {
   if (!(std::fabs(x) < 0x1.0p52)) return x;
-  double t = static_cast<double>(static_cast<long long>(x));
-  const double fraction = x - t;
-  if (fraction >= 0.5) t += 1.0;
-  if (fraction <= -0.5) t -= 1.0;
-  return std::copysign(t, x);
+  const double shifted = x + std::copysign(0x1.fffffffffffffp-2, x);
+  return std::copysign(static_cast<double>(static_cast<long long>(shifted)), x);
 }
 }  // namespace detail
 
@@ -59,6 +58,8 @@ class ClosedLoop {
 
   void reset() noexcept {
     controller_.reset();
+    if (!ideal_sensors_) noise_ = draw_noise(0);
+    noise_period_ = 0;
     x_ = plant_.state_from(config_.initial);
     k_ = 0;
     u_applied_ = 0.0;
@@ -158,22 +159,32 @@ class ClosedLoop {
   // An affine plant of three states: each period's substeps folded into one affine map.
   static constexpr bool kFoldPeriods = is_affine_plant<Plant>() && Plant::kStates == 3;
 
-  // Out of line: the noise generator's code kept out of the period's hot path.
   // Period k's three Gaussians come from the counters (k, 0), (k, 1), … of the noise stream: a
-  // pure function of (seed, k), whatever came before. (Drawing them 64 periods at a time into a
-  // buffer was measured no faster: BM_MonteCarloRun.)
-  [[gnu::noinline]] void apply_sensors(Measurement& m) noexcept {
+  // pure function of (seed, k), whatever came before. Drawn one period ahead: the generator's
+  // ten dependent multiplications then run beside the period's plant and controller work
+  // instead of in front of the measurement (BM_MonteCarloRun). Out of line: the generator's
+  // code kept out of the period's hot path.
+  [[gnu::noinline]] std::array<double, 3> draw_noise(long k) const noexcept {
     const SensorModel& s = config_.sensors;
-    CounterStream words(s.seed, RandomStream::sensor_noise, static_cast<std::uint64_t>(k_));
+    CounterStream words(s.seed, RandomStream::sensor_noise, static_cast<std::uint64_t>(k));
     const double n1 = s.position_noise_m * standard_normal(ziggurat_, words);
     const double n2 = s.velocity_noise_m_per_s * standard_normal(ziggurat_, words);
     const double n3 = s.acceleration_noise_m_per_s2 * standard_normal(ziggurat_, words);
+    return {n1, n2, n3};
+  }
+
+  void apply_sensors(Measurement& m) noexcept {
+    const SensorModel& s = config_.sensors;
+    // (A period stepped again after a fault draws its own noise again.)
+    const std::array<double, 3> n = noise_period_ == k_ ? noise_ : draw_noise(k_);
+    noise_ = draw_noise(k_ + 1);
+    noise_period_ = k_ + 1;
     auto quantise = [](double v, double q) {
       return q > 0.0 ? q * detail::round_half_away(v / q) : v;
     };
-    m.x1_m = quantise(m.x1_m + n1, s.position_resolution_m);
-    m.x2_m_per_s = quantise(m.x2_m_per_s + n2, s.velocity_resolution_m_per_s);
-    m.x3_m_per_s2 = quantise(m.x3_m_per_s2 + n3, s.acceleration_resolution_m_per_s2);
+    m.x1_m = quantise(m.x1_m + n[0], s.position_resolution_m);
+    m.x2_m_per_s = quantise(m.x2_m_per_s + n[1], s.velocity_resolution_m_per_s);
+    m.x3_m_per_s2 = quantise(m.x3_m_per_s2 + n[2], s.acceleration_resolution_m_per_s2);
   }
 
   const Plant& plant_;
@@ -191,6 +202,9 @@ class ClosedLoop {
   std::optional<LinearRk4Propagator> propagator_;
   bool ideal_sensors_ = config_.sensors.ideal();
   const ZigguratTable& ziggurat_ = ziggurat_table();
+  std::array<double, 3>
+      noise_{};  // period noise_period_'s noise (position, velocity, acceleration)
+  long noise_period_ = 0;
   State x_{};
   long k_ = 0;
   double u_applied_ = 0.0;  // the limited input of the previous period

@@ -25,6 +25,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cstdint>
 
 namespace hyservo {
@@ -114,7 +115,11 @@ inline double standard_normal(const ZigguratTable& t, CounterStream& words) noex
   const std::uint64_t w = words.next();
   const auto i = static_cast<std::size_t>(w & 0xFF);
   const double x = CounterStream::to_unit(w) * t.x[i];
-  if (x < t.x[i + 1]) return (w & 0x100) != 0 ? -x : x;
+  // The sign by bit 8 flipped into the sign bit, x ≥ 0 (bitwise −x when set): no branch on a
+  // coin toss.
+  if (x < t.x[i + 1]) [[likely]] {
+    return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) ^ ((w & 0x100) << 55));
+  }
   return detail::ziggurat_slow(t, words, w);
 }
 
