@@ -188,10 +188,13 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
     force_bytes = std::max(force_bytes, precomputed_inputs_bytes(s.disturbance, s.simulation, n) -
                                             precomputed_inputs_bytes({}, s.simulation, n));
   }
+  // A sample's controllers share its sensor noise, drawn once into a table per thread.
+  const bool share_noise = controllers.size() > 1 && !s.simulation.sensors.ideal();
   const double table_bytes =
       static_cast<double>(precomputed_inputs_bytes({}, s.simulation, 1)) +
       static_cast<double>(force_bytes) *
-          static_cast<double>(disturbance_varies ? threads : substep_counts.size());
+          static_cast<double>(disturbance_varies ? threads : substep_counts.size()) +
+      (share_noise ? static_cast<double>(sensor_noise_bytes(s.simulation)) * threads : 0.0);
   const bool tables = table_bytes <= static_cast<double>(settings.table_budget_bytes);
   std::optional<PrecomputedInputs> reference;
   if (tables) {
@@ -229,6 +232,10 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
     }
     std::optional<PrecomputedInputs> own;
     if (tables && disturbance_varies) own = precompute_force(*reference, sample.disturbance, n);
+    if (tables && share_noise) {
+      own =
+          with_sensor_noise(own ? std::move(*own) : shared_force.at(n), sample.simulation.sensors);
+    }
     const PrecomputedInputs* inputs = !tables ? nullptr : own ? &*own : &shared_force.at(n);
     SimulationConfig cfg = sample.simulation;
     cfg.record = false;

@@ -207,6 +207,30 @@ PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturba
   return p;
 }
 
+PrecomputedInputs with_sensor_noise(PrecomputedInputs base, const SensorModel& sensors,
+                                    int threads) {
+  const ZigguratTable& table = ziggurat_table();
+  auto storage =
+      std::make_shared<std::vector<double>>(3 * static_cast<std::size_t>(base.periods + 1));
+  std::vector<double>& noise = *storage;
+  parallel_ranges(base.periods + 1, threads, [&](long from, long to) {
+    for (long k = from; k < to; ++k) {
+      const std::array<double, 3> n = sensors.noise(table, k);
+      std::copy(n.begin(), n.end(), noise.begin() + 3 * k);
+    }
+  });
+  base.sensor_noise = std::span<const double>(noise);
+  base.sensor_noise_storage = std::move(storage);
+  base.noise_sensors = sensors;
+  return base;
+}
+
+std::size_t sensor_noise_bytes(const SimulationConfig& config) {
+  const double periods = std::round(config.horizon_s / config.period_s) + 1.0;
+  const double bytes = 3.0 * periods * static_cast<double>(sizeof(double));
+  return bytes >= 1e18 ? std::size_t{1} << 60 : static_cast<std::size_t>(bytes);
+}
+
 std::size_t precomputed_inputs_bytes(const Disturbance& disturbance, const SimulationConfig& config,
                                      int substeps) {
   const double periods = std::round(config.horizon_s / config.period_s) + 1.0;
@@ -273,6 +297,11 @@ SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& n
     throw std::invalid_argument(
         "simulate: the precomputed inputs were built for other settings (period, horizon or "
         "substeps)");
+  }
+  if (pre && !pre->sensor_noise.empty() && !pre->noise_sensors.same_noise(config.sensors)) {
+    throw std::invalid_argument(
+        "simulate: the precomputed sensor noise was drawn for another seed or other standard "
+        "deviations than simulation.sensors");
   }
   return true_plant.runner().run(nominal, controller, trajectory, disturbance, config, pre, sink);
 }

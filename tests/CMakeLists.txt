@@ -30,6 +30,7 @@ set(HYSERVO_TESTS
     test_results_folder
     test_stiffness
     test_random
+    test_sensor_noise
     test_actuation
     test_single_rod
     test_tune

@@ -58,7 +58,7 @@ class ClosedLoop {
 
   void reset() noexcept {
     controller_.reset();
-    if (!ideal_sensors_) noise_ = draw_noise(0);
+    if (!ideal_sensors_ && noise_table_ == nullptr) noise_ = draw_noise(0);
     noise_period_ = 0;
     x_ = plant_.state_from(config_.initial);
     k_ = 0;
@@ -159,26 +159,26 @@ class ClosedLoop {
   // An affine plant of three states: each period's substeps folded into one affine map.
   static constexpr bool kFoldPeriods = is_affine_plant<Plant>() && Plant::kStates == 3;
 
-  // Period k's three Gaussians come from the counters (k, 0), (k, 1), … of the noise stream: a
-  // pure function of (seed, k), whatever came before. Drawn one period ahead: the generator's
-  // ten dependent multiplications then run beside the period's plant and controller work
-  // instead of in front of the measurement (BM_MonteCarloRun). Out of line: the generator's
-  // code kept out of the period's hot path.
+  // Period k's noise (SensorModel::noise: a pure function of (seed, k), whatever came before),
+  // out of line: the generator's code kept out of the period's hot path.
   [[gnu::noinline]] std::array<double, 3> draw_noise(long k) const noexcept {
-    const SensorModel& s = config_.sensors;
-    CounterStream words(s.seed, RandomStream::sensor_noise, static_cast<std::uint64_t>(k));
-    const double n1 = s.position_noise_m * standard_normal(ziggurat_, words);
-    const double n2 = s.velocity_noise_m_per_s * standard_normal(ziggurat_, words);
-    const double n3 = s.acceleration_noise_m_per_s2 * standard_normal(ziggurat_, words);
-    return {n1, n2, n3};
+    return config_.sensors.noise(ziggurat_, k);
   }
 
   void apply_sensors(Measurement& m) noexcept {
     const SensorModel& s = config_.sensors;
-    // (A period stepped again after a fault draws its own noise again.)
-    const std::array<double, 3> n = noise_period_ == k_ ? noise_ : draw_noise(k_);
-    noise_ = draw_noise(k_ + 1);
-    noise_period_ = k_ + 1;
+    std::array<double, 3> n;
+    if (noise_table_ != nullptr) {
+      const double* row = noise_table_ + 3 * static_cast<std::size_t>(k_);
+      n = {row[0], row[1], row[2]};
+    } else {
+      // Drawn one period ahead: the generator's ten dependent multiplications then run beside
+      // the period's plant and controller work instead of in front of the measurement. (A period
+      // stepped again after a fault draws its own noise again.)
+      n = noise_period_ == k_ ? noise_ : draw_noise(k_);
+      noise_ = draw_noise(k_ + 1);
+      noise_period_ = k_ + 1;
+    }
     auto quantise = [](double v, double q) {
       return q > 0.0 ? q * detail::round_half_away(v / q) : v;
     };
@@ -202,8 +202,10 @@ class ClosedLoop {
   std::optional<LinearRk4Propagator> propagator_;
   bool ideal_sensors_ = config_.sensors.ideal();
   const ZigguratTable& ziggurat_ = ziggurat_table();
-  std::array<double, 3>
-      noise_{};  // period noise_period_'s noise (position, velocity, acceleration)
+  // The precomputed noise (simulate() checked it was drawn for these sensors), if any.
+  const double* noise_table_ =
+      pre_ != nullptr && !pre_->sensor_noise.empty() ? pre_->sensor_noise.data() : nullptr;
+  std::array<double, 3> noise_{};  // period noise_period_'s (position, velocity, acceleration)
   long noise_period_ = 0;
   State x_{};
   long k_ = 0;

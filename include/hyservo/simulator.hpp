@@ -61,6 +61,21 @@ struct SensorModel {
   double velocity_resolution_m_per_s = 0.0;
   double acceleration_resolution_m_per_s2 = 0.0;
   std::uint64_t seed = 1;
+  /// Period k's noise (n1, n2, n3): the first three ziggurat Gaussians of the Philox stream
+  /// (seed, sensor_noise, counter k), times the standard deviations.
+  std::array<double, 3> noise(const ZigguratTable& table, long k) const noexcept {
+    CounterStream words(seed, RandomStream::sensor_noise, static_cast<std::uint64_t>(k));
+    const double n1 = position_noise_m * standard_normal(table, words);
+    const double n2 = velocity_noise_m_per_s * standard_normal(table, words);
+    const double n3 = acceleration_noise_m_per_s2 * standard_normal(table, words);
+    return {n1, n2, n3};
+  }
+  /// The same noise (seed and the three standard deviations).
+  bool same_noise(const SensorModel& o) const noexcept {
+    return seed == o.seed && position_noise_m == o.position_noise_m &&
+           velocity_noise_m_per_s == o.velocity_noise_m_per_s &&
+           acceleration_noise_m_per_s2 == o.acceleration_noise_m_per_s2;
+  }
   bool ideal() const noexcept {
     return position_resolution_m == 0.0 && position_noise_m == 0.0 &&
            velocity_noise_m_per_s == 0.0 && acceleration_noise_m_per_s2 == 0.0 &&
@@ -187,6 +202,12 @@ struct PrecomputedInputs {
   std::vector<double> force_N;
   long first_forced_period = 0;
   long last_forced_period = -1;
+  /// The sensor noise (n1, n2, n3) of periods 0 … periods, three per period, as drawn for
+  /// `noise_sensors` (with_sensor_noise()); empty: the loop draws it. A Monte Carlo sample's
+  /// controllers share one: the noise is drawn once, not once per controller.
+  std::span<const double> sensor_noise;
+  std::shared_ptr<const std::vector<double>> sensor_noise_storage;
+  SensorModel noise_sensors;
   /// true when this table was built for these settings (period, horizon, substeps)
   bool matches(double period_s_, long periods_, int substeps_) const noexcept {
     return period_s == period_s_ && periods == periods_ && substeps == substeps_;
@@ -206,6 +227,12 @@ std::size_t precomputed_inputs_bytes(const Disturbance& disturbance, const Simul
 /// results (test Simulator.PrecomputedInputsGiveTheSameRunBitwise), a little slower, and memory
 /// that does not grow with the horizon.
 inline constexpr std::size_t kPrecomputeBudgetBytes = std::size_t{1} << 30;
+/// `base` with the sensor noise of every period drawn for `sensors` (bitwise what the loop
+/// draws); base's tables are kept (the force copied, the reference shared).
+PrecomputedInputs with_sensor_noise(PrecomputedInputs base, const SensorModel& sensors,
+                                    int threads = 1);
+/// What with_sensor_noise() adds for these settings [bytes].
+std::size_t sensor_noise_bytes(const SimulationConfig& config);
 /// A table for another disturbance or substep count that shares `base`'s reference samples
 /// (same trajectory, period and horizon): only the force is computed.
 PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturbance& disturbance,
