@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 
-add_executable(hyservo_bench bench_main.cpp)
+add_executable(hyservo_bench bench_main.cpp bench_montecarlo.cpp)
 target_link_libraries(hyservo_bench PRIVATE hyservo::hyservo benchmark::benchmark hyservo_warnings)
 target_compile_definitions(hyservo_bench PRIVATE HYSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

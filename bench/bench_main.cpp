@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
-#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -243,27 +242,6 @@ void BM_BatchSpeedup(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchSpeedup)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
-const Scenario& robust_case1() {
-  static const Scenario s =
-      load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/robust-case1.toml");
-  return s;
-}
-
-// A Monte Carlo study as `hyservo montecarlo` runs it: robust-case1 (uncertain plant, disturbance
-// family, sensor noise), 100 samples x every controller the scenario defines (6) = 600 full 20 s
-// runs, on 1 and 2 threads: the study's throughput.
-void BM_BatchMonteCarlo(benchmark::State& state) {
-  const Scenario& s = robust_case1();
-  MonteCarloSettings m;
-  m.samples = 100;
-  m.threads = static_cast<int>(state.range(0));
-  for (auto _ : state) benchmark::DoNotOptimize(run_montecarlo(s, m).runs.data());
-  const double runs = 100.0 * static_cast<double>(s.controllers.size());
-  state.counters["runs_per_s"] = benchmark::Counter(runs * static_cast<double>(state.iterations()),
-                                                    benchmark::Counter::kIsRate);
-}
-BENCHMARK(BM_BatchMonteCarlo)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-
 // A whole consistent Case 1 run (SRISE, 20 s, inputs evaluated in the run) per true plant: the
 // linear valve (the affine one-map-per-period path), the orifice valve, and the valve options of
 // actuation.hpp (five states, stage-by-stage RK4, their own substep counts): what each costs.
@@ -312,65 +290,6 @@ void register_plant_runs() {
     }
   }
 }
-
-// One run of the robustness study, as run_montecarlo does it: sample 0's plant, disturbance and
-// sensor noise, SRISE, the reference table shared (as in a study) and the sample's own force
-// table; to compare with BM_Case1Run_Srise (the same loop without the uncertainty and sensors).
-// Arg: 1 the study's sensors, 0 none, 2 the noise without the encoder's quantisation, 3 the
-// quantisation without noise.
-void BM_MonteCarloRun(benchmark::State& state) {
-  const Scenario sample = apply_draw(robust_case1(), draw_sample(robust_case1(), 1, 0));
-  const PlantModel plant = make_plant(sample);
-  auto c = make_controller(sample, "srise");
-  SimulationConfig cfg = sample.simulation;
-  cfg.record = false;
-  if (state.range(0) == 0) cfg.sensors = SensorModel{};
-  if (state.range(0) == 2) cfg.sensors.position_resolution_m = 0;
-  if (state.range(0) == 3) {
-    cfg.sensors.position_noise_m = 0;
-    cfg.sensors.velocity_noise_m_per_s = 0;
-    cfg.sensors.acceleration_noise_m_per_s2 = 0;
-  }
-  const int n = cfg.substeps_for(sample.true_parameters);
-  const PrecomputedInputs pre = precompute_inputs(sample.trajectory, sample.disturbance, cfg, n);
-  for (auto _ : state) {
-    const SimulationResult r = simulate(plant, sample.nominal_parameters, *c, sample.trajectory,
-                                        sample.disturbance, cfg, &pre);
-    benchmark::DoNotOptimize(r.metrics.max_abs_error_m);
-  }
-  state.counters["per_period"] =
-      benchmark::Counter(100001.0 * static_cast<double>(state.iterations()),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-BENCHMARK(BM_MonteCarloRun)->Arg(1)->Arg(0)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
-
-// The sensor noise of one period: three Gaussians from the Philox stream of that period, as the
-// closed loop draws them (counter-based: a fresh stream per period).
-void BM_SensorNoisePeriod(benchmark::State& state) {
-  const ZigguratTable& t = ziggurat_table();
-  std::uint64_t k = 0;
-  for (auto _ : state) {
-    CounterStream words(12345, RandomStream::sensor_noise, k++);
-    benchmark::DoNotOptimize(standard_normal(t, words));
-    benchmark::DoNotOptimize(standard_normal(t, words));
-    benchmark::DoNotOptimize(standard_normal(t, words));
-  }
-  state.SetItemsProcessed(3 * state.iterations());
-}
-BENCHMARK(BM_SensorNoisePeriod);
-
-// What they replaced: three std::normal_distribution draws on std::mt19937_64 (libstdc++).
-void BM_SensorNoisePeriodStd(benchmark::State& state) {
-  std::mt19937_64 rng(12345);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(normal(rng));
-    benchmark::DoNotOptimize(normal(rng));
-    benchmark::DoNotOptimize(normal(rng));
-  }
-  state.SetItemsProcessed(3 * state.iterations());
-}
-BENCHMARK(BM_SensorNoisePeriodStd);
 
 }  // namespace
 
