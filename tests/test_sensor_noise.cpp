@@ -97,3 +97,27 @@ TEST(SensorNoise, ATableDrawnForOtherSensorsIsRefused) {
   EXPECT_NO_THROW(
       simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, coarser, &noisy));
 }
+
+// A ClosedLoop built directly (not through simulate()) with a table for other sensors does not
+// use it: it draws its own noise, so its periods are those of a loop without the table.
+TEST(SensorNoise, ALoopGivenAnotherSensorsTableDrawsItsOwn) {
+  const Scenario s = sample_of_robust_case1();
+  const PlantModel plant = make_plant(s);
+  const auto& lin = *plant.as<LinearValvePlant>();
+  const PrecomputedInputs pre =
+      precompute_inputs(s.trajectory, s.disturbance, s.simulation, plant.substeps(s.simulation));
+  SensorModel other = s.simulation.sensors;
+  other.seed += 1;
+  const PrecomputedInputs foreign = with_sensor_noise(pre, other);
+  auto a = make_controller(s, "srise");
+  auto b = make_controller(s, "srise");
+  ClosedLoop<LinearValvePlant> own(lin, s.nominal_parameters, *a, s.trajectory, s.disturbance,
+                                   s.simulation, &pre);
+  ClosedLoop<LinearValvePlant> given(lin, s.nominal_parameters, *b, s.trajectory, s.disturbance,
+                                     s.simulation, &foreign);
+  for (long k = 0; k <= own.periods(); ++k) {
+    const PeriodRecord x = own.step(), y = given.step();
+    ASSERT_EQ(x.x3_m_per_s2, y.x3_m_per_s2) << "k = " << k;
+    ASSERT_EQ(x.u_cmd_V, y.u_cmd_V) << "k = " << k;
+  }
+}

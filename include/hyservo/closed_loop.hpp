@@ -202,9 +202,12 @@ class ClosedLoop {
   std::optional<LinearRk4Propagator> propagator_;
   bool ideal_sensors_ = config_.sensors.ideal();
   const ZigguratTable& ziggurat_ = ziggurat_table();
-  // The precomputed noise (simulate() checked it was drawn for these sensors), if any.
-  const double* noise_table_ =
-      pre_ != nullptr && !pre_->sensor_noise.empty() ? pre_->sensor_noise.data() : nullptr;
+  // The precomputed noise, if any and drawn for these sensors (simulate() refuses another's; a
+  // loop built directly draws its own instead).
+  const double* noise_table_ = pre_ != nullptr && !pre_->sensor_noise.empty() &&
+                                       pre_->noise_sensors.same_noise(config_.sensors)
+                                   ? pre_->sensor_noise.data()
+                                   : nullptr;
   std::array<double, 3> noise_{};  // period noise_period_'s (position, velocity, acceleration)
   long noise_period_ = 0;
   State x_{};
