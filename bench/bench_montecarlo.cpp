@@ -12,6 +12,11 @@ using namespace hyservo;
 
 namespace {
 
+// A counter that reads as the time per one of `items` (period, run) over the timed loop.
+benchmark::Counter time_per(double items) {
+  return benchmark::Counter(items, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 const Scenario& robust_case1() {
   static const Scenario s =
       load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/robust-case1.toml");
@@ -58,9 +63,7 @@ void BM_MonteCarloRun(benchmark::State& state) {
                                         sample.disturbance, cfg, &pre);
     benchmark::DoNotOptimize(r.metrics.max_abs_error_m);
   }
-  state.counters["per_period"] =
-      benchmark::Counter(100001.0 * static_cast<double>(state.iterations()),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["per_period"] = time_per(100001.0 * static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_MonteCarloRun)->Arg(1)->Arg(0)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 
@@ -119,9 +122,7 @@ void BM_MonteCarloSample(benchmark::State& state) {
       benchmark::DoNotOptimize(r.metrics.max_abs_error_m);
     }
   }
-  state.counters["per_run"] =
-      benchmark::Counter(3.0 * static_cast<double>(state.iterations()),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["per_run"] = time_per(3.0 * static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_MonteCarloSample)->Unit(benchmark::kMillisecond);
 
