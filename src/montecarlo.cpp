@@ -188,12 +188,14 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
     force_bytes = std::max(force_bytes, precomputed_inputs_bytes(s.disturbance, s.simulation, n) -
                                             precomputed_inputs_bytes({}, s.simulation, n));
   }
-  // A sample's controllers share its sensor noise, drawn once into a table per thread.
+  // A sample's controllers share its sensor noise, drawn once into a table per thread (beside a
+  // copy of the shared force table when the disturbance does not vary).
   const bool share_noise = controllers.size() > 1 && !s.simulation.sensors.ideal();
+  const double per_thread = disturbance_varies || share_noise ? threads : 0.0;
   const double table_bytes =
       static_cast<double>(precomputed_inputs_bytes({}, s.simulation, 1)) +
       static_cast<double>(force_bytes) *
-          static_cast<double>(disturbance_varies ? threads : substep_counts.size()) +
+          (per_thread + (disturbance_varies ? 0.0 : static_cast<double>(substep_counts.size()))) +
       (share_noise ? static_cast<double>(sensor_noise_bytes(s.simulation)) * threads : 0.0);
   const bool tables = table_bytes <= static_cast<double>(settings.table_budget_bytes);
   std::optional<PrecomputedInputs> reference;
