@@ -13,8 +13,10 @@
 //       -Wl,-rpath,$PWD/build/release && /tmp/srise_lanes --benchmark_repetitions=3
 //
 // (-ffp-contract=off: with FMA enabled GCC would fuse a·b + c and the lanes would no longer be
-// the scalar path's arithmetic.) Left out against the real loop: the full metrics, the fault
-// checks, the stop flag, other controllers.
+// the scalar path's arithmetic.) With -DLANE_CONTROLLER='"rise"' (or any registered controller)
+// each lane calls its own Controller object's step() instead of the inlined SRISE arithmetic:
+// the plant, noise and quantiser stay in lanes, the controller stays generic. Left out against the
+// real loop: the full metrics, the fault checks, the stop flag, other controllers.
 #include <benchmark/benchmark.h>
 #include <cstring>
 #include "hyservo/hyservo.hpp"
@@ -27,6 +29,11 @@ static const Scenario& rc1() {
   return s;
 }
 constexpr int L = LANES;
+#ifdef LANE_CONTROLLER
+constexpr const char* kController = LANE_CONTROLLER;
+#else
+constexpr const char* kController = "srise";
+#endif
 struct Lanes {
   std::vector<Scenario> samples;
   std::vector<PrecomputedInputs> inputs;
@@ -103,6 +110,13 @@ static Out run_lanes() {
     first[l] = z.inputs[l].first_forced_period;
     last[l] = z.inputs[l].last_forced_period;
   }
+#ifdef LANE_CONTROLLER
+  std::vector<std::unique_ptr<Controller>> ctrl;
+  for (int l = 0; l < L; ++l) {
+    ctrl.push_back(make_controller(z.samples[l], LANE_CONTROLLER));
+    ctrl.back()->reset();
+  }
+#endif
   Out o{};
   const long P = z.ref.periods;
   for (long k = 0; k <= P; ++k) {
@@ -122,6 +136,12 @@ static Out run_lanes() {
       x1 = qres[l] * detail::round_half_away(x1 / qres[l]);
       const double x2 = v[l] + nz[1];
       const double x3 = acc + nz[2];
+#ifdef LANE_CONTROLLER
+      Measurement meas{x1, x2, x3};
+      meas.pL_Pa = pl[l];
+      meas.u_applied_V = u[l];
+      const double uc = ctrl[l]->step(meas, r);
+#else
       const double z1 = x1 - r.x_m, dz1 = x2 - r.v_m_per_s, ddz1 = x3 - r.a_m_per_s2;
       const double z2 = dz1 + g.k1 * z1, dz2 = ddz1 + g.k1 * dz1;
       const double z3 = dz2 + g.k2 * z2 + q[l];
@@ -131,6 +151,7 @@ static Out run_lanes() {
       w[l] += T * (-g.kr1 * g.k3 * z3 - g.beta * sg);
       q[l] = q[l] > 1.0 ? 1.0 : (q[l] < -1.0 ? -1.0 : q[l]);
       w[l] = w[l] > 1.0 ? 1.0 : (w[l] < -1.0 ? -1.0 : w[l]);
+#endif
       u[l] = uc > usat ? usat : (uc < -usat ? -usat : uc);
       const double e = y[l] - r.x_m;
       o.maxe[l] = std::max(o.maxe[l], std::fabs(e));
@@ -175,7 +196,7 @@ static void BM_Scalar(benchmark::State& st) {
   for (auto _ : st) {
     for (int l = 0; l < L; ++l) {
       const Scenario& x = z.samples[l];
-      auto c = make_controller(x, "srise");
+      auto c = make_controller(x, kController);
       SimulationConfig cfg = x.simulation;
       cfg.record = false;
       auto r = simulate(z.plants[l], x.nominal_parameters, *c, x.trajectory, x.disturbance, cfg,
@@ -194,7 +215,7 @@ int main(int argc, char** argv) {
   int bad = 0;
   for (int l = 0; l < L; ++l) {
     const Scenario& x = z.samples[l];
-    auto c = make_controller(x, "srise");
+    auto c = make_controller(x, kController);
     SimulationConfig cfg = x.simulation;
     cfg.record = true;
     auto r = simulate(z.plants[l], x.nominal_parameters, *c, x.trajectory, x.disturbance, cfg,
