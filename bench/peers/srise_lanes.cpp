@@ -18,7 +18,6 @@
 // the plant, noise and quantiser stay in lanes, the controller stays generic. Left out against the
 // real loop: the full metrics, the fault checks, the stop flag, other controllers.
 #include <benchmark/benchmark.h>
-#include <cstring>
 #include "hyservo/hyservo.hpp"
 #include "hyservo/montecarlo.hpp"
 #include "hyservo/srise.hpp"
@@ -29,6 +28,10 @@ static const Scenario& rc1() {
   return s;
 }
 constexpr int L = LANES;
+// The samples taken are those whose true plant needs this many RK4 substeps (robust-case1's
+// default): a period's forces are then 2n + 1 stage values, 2n apart in a force table.
+constexpr int kSubsteps = 4;
+constexpr int kStages = 2 * kSubsteps + 1;
 #ifdef LANE_CONTROLLER
 constexpr const char* kController = LANE_CONTROLLER;
 #else
@@ -41,7 +44,6 @@ struct Lanes {
   alignas(64) double phi[9][L], gam[3][L];
   std::vector<std::array<double, L>> d;  // 3 (2n+1) rows
   PrecomputedInputs ref;
-  int n = 0;
 };
 static Lanes& lanes() {
   static Lanes z = [] {
@@ -51,18 +53,17 @@ static Lanes& lanes() {
     z.ref = precompute_inputs(s.trajectory, Disturbance{}, cfg, run_substeps(s));
     for (std::uint64_t i = 0; z.samples.size() < L; ++i) {
       Scenario x = apply_draw(s, draw_sample(s, 1, i));
-      if (run_substeps(x) != 4) continue;
+      if (run_substeps(x) != kSubsteps) continue;
       z.samples.push_back(x);
     }
-    z.n = 4;
-    z.d.resize(3 * 9);
+    z.d.resize(3 * kStages);
     for (int l = 0; l < L; ++l) {
       const Scenario& x = z.samples[l];
       z.plants.push_back(make_plant(x));
-      z.inputs.push_back(
-          with_sensor_noise(precompute_force(z.ref, x.disturbance, 4), x.simulation.sensors));
+      z.inputs.push_back(with_sensor_noise(precompute_force(z.ref, x.disturbance, kSubsteps),
+                                           x.simulation.sensors));
       const LinearValvePlant& p = *z.plants.back().as<LinearValvePlant>();
-      LinearRk4Propagator P(p, x.simulation.period_s / 4, 4);
+      LinearRk4Propagator P(p, x.simulation.period_s / kSubsteps, kSubsteps);
       for (int c = 0; c < 3; ++c) {
         std::array<double, 3> e{0, 0, 0};
         e[c] = 1;
@@ -71,11 +72,10 @@ static Lanes& lanes() {
       }
       auto g = P.advance(std::array<double, 3>{0, 0, 0}, 1.0, {});
       for (int r = 0; r < 3; ++r) z.gam[r][l] = g[r];
-      for (int j = 0; j < 9; ++j) {
-        std::array<double, 9> f{};
+      for (int j = 0; j < kStages; ++j) {
+        std::array<double, kStages> f{};
         f[j] = 1;
-        auto dj =
-            P.advance(std::array<double, 3>{0, 0, 0}, 0.0, std::span<const double>(f.data(), 9));
+        auto dj = P.advance(std::array<double, 3>{0, 0, 0}, 0.0, std::span<const double>(f));
         for (int r = 0; r < 3; ++r) z.d[3 * j + r][l] = dj[r];
       }
     }
@@ -127,7 +127,7 @@ static Out run_lanes() {
     for (int l = 0; l < L; ++l) {
       const bool fo = k >= first[l] && k <= last[l];
       anyforced |= fo;
-      f0[l] = fo ? force[l][(k - first[l]) * 8] : 0.0;
+      f0[l] = fo ? force[l][(k - first[l]) * (kStages - 1)] : 0.0;
     }
     for (int l = 0; l < L; ++l) {
       const double acc = (pl[l] * A[l] - Bv[l] * v[l] - f0[l]) / m[l];
@@ -167,8 +167,8 @@ static Out run_lanes() {
     if (anyforced) {
       for (int l = 0; l < L; ++l) {
         if (!(k >= first[l] && k <= last[l])) continue;
-        const double* f = force[l] + (k - first[l]) * 8;
-        for (int j = 0; j < 9; ++j) {
+        const double* f = force[l] + (k - first[l]) * (kStages - 1);
+        for (int j = 0; j < kStages; ++j) {
           y[l] += z.d[3 * j][l] * f[j];
           v[l] += z.d[3 * j + 1][l] * f[j];
           pl[l] += z.d[3 * j + 2][l] * f[j];
@@ -183,48 +183,46 @@ static Out run_lanes() {
   }
   return o;
 }
+// Lane l's sample run by simulate(), as a Monte Carlo study runs it.
+static SimulationResult scalar_run(int l, bool record) {
+  const Lanes& z = lanes();
+  const Scenario& x = z.samples[l];
+  auto c = make_controller(x, kController);
+  SimulationConfig cfg = x.simulation;
+  cfg.record = record;
+  return simulate(z.plants[l], x.nominal_parameters, *c, x.trajectory, x.disturbance, cfg,
+                  &z.inputs[l]);
+}
+static benchmark::Counter per_sample(const benchmark::State& st) {
+  return benchmark::Counter(L * static_cast<double>(st.iterations()),
+                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
 static void BM_Lanes(benchmark::State& st) {
   for (auto _ : st) {
     Out o = run_lanes();
     benchmark::DoNotOptimize(o);
   }
-  st.counters["per_run"] = benchmark::Counter(
-      L * (double)st.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  st.counters["per_run"] = per_sample(st);
 }
 static void BM_Scalar(benchmark::State& st) {
-  Lanes& z = lanes();
   for (auto _ : st) {
-    for (int l = 0; l < L; ++l) {
-      const Scenario& x = z.samples[l];
-      auto c = make_controller(x, kController);
-      SimulationConfig cfg = x.simulation;
-      cfg.record = false;
-      auto r = simulate(z.plants[l], x.nominal_parameters, *c, x.trajectory, x.disturbance, cfg,
-                        &z.inputs[l]);
-      benchmark::DoNotOptimize(r.metrics.max_abs_error_m);
-    }
+    for (int l = 0; l < L; ++l)
+      benchmark::DoNotOptimize(scalar_run(l, false).metrics.max_abs_error_m);
   }
-  st.counters["per_run"] = benchmark::Counter(
-      L * (double)st.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  st.counters["per_run"] = per_sample(st);
 }
 BENCHMARK(BM_Lanes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Scalar)->Unit(benchmark::kMillisecond);
 int main(int argc, char** argv) {
-  Lanes& z = lanes();
-  Out o = run_lanes();
+  const Out o = run_lanes();
   int bad = 0;
   for (int l = 0; l < L; ++l) {
-    const Scenario& x = z.samples[l];
-    auto c = make_controller(x, kController);
-    SimulationConfig cfg = x.simulation;
-    cfg.record = true;
-    auto r = simulate(z.plants[l], x.nominal_parameters, *c, x.trajectory, x.disturbance, cfg,
-                      &z.inputs[l]);
-    const double ye = r.series.columns[2].back();
+    const SimulationResult r = scalar_run(l, true);
+    const double ye = r.series.columns[2].back();  // x1_m at the horizon
+    const bool same = o.maxe[l] == r.metrics.max_abs_error_m && o.x[0][l] == ye;
     std::printf("lane %d: max|z1| lanes %.17g scalar %.17g  y_end %.17g vs %.17g %s\n", l,
-                o.maxe[l], r.metrics.max_abs_error_m, o.x[0][l], ye,
-                (o.maxe[l] == r.metrics.max_abs_error_m) ? "same" : "DIFF");
-    bad += o.maxe[l] != r.metrics.max_abs_error_m;
+                o.maxe[l], r.metrics.max_abs_error_m, o.x[0][l], ye, same ? "same" : "DIFF");
+    bad += same ? 0 : 1;
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
