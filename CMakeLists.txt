@@ -86,6 +86,7 @@ add_library(
   src/metrics.cpp
   src/montecarlo.cpp
   src/montecarlo_merge.cpp
+  src/montecarlo_run.cpp
   src/montecarlo_summary.cpp
   src/output.cpp
   src/parameters.cpp
@@ -104,6 +105,7 @@ add_library(
   src/single_rod.cpp
   src/srise.cpp
   src/theory.cpp
+  src/together.cpp
   src/theory_text.cpp
   src/toml_reader.cpp
   src/trajectory.cpp

@@ -3,8 +3,10 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "hyservo/hyservo.hpp"
 
@@ -125,5 +127,45 @@ void BM_MonteCarloSample(benchmark::State& state) {
   state.counters["per_run"] = time_per(3.0 * static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_MonteCarloSample)->Unit(benchmark::kMillisecond);
+
+// Arg samples of the robustness study advanced together (simulate_together), each under SRISE,
+// RISE and PID, as run_montecarlo runs a group: the draws applied, the plants and controllers
+// built, the reference table the study's. per_run = the group's time / (3 samples).
+void BM_MonteCarloTogether(benchmark::State& state) {
+  const Scenario& s = robust_case1();
+  SimulationConfig cfg = s.simulation;
+  cfg.record = false;
+  const PrecomputedInputs reference =
+      precompute_inputs(s.trajectory, Disturbance{}, cfg, run_substeps(s));
+  const auto samples = static_cast<std::size_t>(state.range(0));
+  std::uint64_t index = 0;
+  for (auto _ : state) {
+    std::vector<Scenario> drawn;
+    std::vector<PlantModel> plants;
+    std::vector<std::unique_ptr<Controller>> owned;
+    std::vector<Controller*> controllers;
+    std::vector<TogetherSample> group;
+    for (std::size_t i = 0; i < samples; ++i) {
+      drawn.push_back(apply_draw(s, draw_sample(s, 1, index++ % 16)));
+      drawn.back().simulation.record = false;
+    }
+    for (const Scenario& x : drawn) {
+      plants.push_back(make_plant(x));
+      for (const char* controller : {"srise", "rise", "pid"}) {
+        owned.push_back(make_controller(x, controller));
+        controllers.push_back(owned.back().get());
+      }
+    }
+    for (std::size_t i = 0; i < samples; ++i) {
+      group.push_back(TogetherSample{&plants[i], &drawn[i].nominal_parameters,
+                                     &drawn[i].disturbance, drawn[i].simulation,
+                                     std::span<Controller* const>(controllers).subspan(3 * i, 3)});
+    }
+    benchmark::DoNotOptimize(simulate_together(group, s.trajectory, &reference).data());
+  }
+  state.counters["per_run"] =
+      time_per(3.0 * static_cast<double>(samples) * static_cast<double>(state.iterations()));
+}
+BENCHMARK(BM_MonteCarloTogether)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
 
 }  // namespace

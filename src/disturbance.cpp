@@ -13,6 +13,11 @@ DisturbanceSample WindowSineDisturbance::evaluate(double t) const noexcept {
           -amplitude_N * w * w * std::sin(ph)};
 }
 
+double WindowSineDisturbance::force_N(double t) const noexcept {
+  if (t < start_s || t > end_s) return 0.0;
+  return amplitude_N * std::sin(angular_frequency_rad_per_s * (t - start_s));
+}
+
 DisturbanceSample ConstantDisturbance::evaluate(double t) const noexcept {
   return t >= start_s ? DisturbanceSample{value_N, 0.0, 0.0} : DisturbanceSample{};
 }
@@ -42,6 +47,14 @@ DisturbanceSample Disturbance::evaluate_components(double t_s) const noexcept {
     sum.d2f_N_per_s2 += s.d2f_N_per_s2;
   }
   return sum;
+}
+
+double Disturbance::force_components_N(double t_s) const noexcept {
+  double f = 0.0;  // the sum in evaluate_components' order
+  for (const auto& c : components_) {
+    f += std::visit([t_s](const auto& d) { return d.force_N(t_s); }, c);
+  }
+  return f;
 }
 
 std::optional<std::pair<double, double>> Disturbance::window() const noexcept {

@@ -15,6 +15,7 @@
 #include "hyservo/interrupt.hpp"
 #include "hyservo/output.hpp"
 #include "hyservo/random.hpp"
+#include "montecarlo_run.hpp"
 
 namespace hyservo {
 namespace {
@@ -172,102 +173,40 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   for (std::uint64_t k = first; k < last; ++k)
     rows.draws.push_back(draw_sample(s, settings.seed, k));
 
-  // Shared by every sample: the reference table; force tables by substep count when the
-  // disturbance does not vary (otherwise each sample builds its own force table).
   const int threads = thread_count(settings.threads);
-  const bool disturbance_varies = !fam.empty() && !s.disturbance.components().empty();
-  std::set<int> substep_counts;
-  for (const SampleDraw& d : rows.draws) {
-    const int n = run_substeps(s, d.truth);
-    if (n <= kMaxSubsteps) substep_counts.insert(n);
-  }
-  // The tables only within the budget (otherwise every run evaluates its inputs in the loop,
-  // bitwise the same): the reference, and a force table per substep count or per thread.
-  std::size_t force_bytes = 0;
-  for (const int n : substep_counts) {
-    force_bytes = std::max(force_bytes, precomputed_inputs_bytes(s.disturbance, s.simulation, n) -
-                                            precomputed_inputs_bytes({}, s.simulation, n));
-  }
-  // A sample's controllers share its sensor noise, drawn once into a table per thread (beside a
-  // copy of the shared force table when the disturbance does not vary).
-  const bool share_noise = controllers.size() > 1 && !s.simulation.sensors.ideal();
-  const double per_thread = disturbance_varies || share_noise ? threads : 0.0;
-  const double table_bytes =
-      static_cast<double>(precomputed_inputs_bytes({}, s.simulation, 1)) +
-      static_cast<double>(force_bytes) *
-          (per_thread + (disturbance_varies ? 0.0 : static_cast<double>(substep_counts.size()))) +
-      (share_noise ? static_cast<double>(sensor_noise_bytes(s.simulation)) * threads : 0.0);
-  const bool tables = table_bytes <= static_cast<double>(settings.table_budget_bytes);
-  std::optional<PrecomputedInputs> reference;
-  if (tables) {
-    reference =
-        precompute_inputs(s.trajectory, Disturbance{}, s.simulation, run_substeps(s), threads);
-  }
-  std::map<int, PrecomputedInputs> shared_force;
-  if (tables && !disturbance_varies) {
-    for (const int n : substep_counts) {  // those within kMaxSubsteps: a stiffer sample fails alone
-      shared_force.emplace(n, precompute_force(*reference, s.disturbance, n, threads));
-    }
-  }
-
-  rows.runs.resize(rows.draws.size() * controllers.size());
+  const std::size_t total_runs = rows.draws.size() * controllers.size();
+  rows.runs.resize(total_runs);
   std::atomic<std::size_t> done{0};
-  const std::size_t total_runs = rows.runs.size();
-  auto job = [&](std::size_t i) {
-    const Scenario sample = apply_draw(s, rows.draws[i]);
-    const int n = run_substeps(sample);
-    if (n > kMaxSubsteps) {  // a drawn plant too stiff for the period: its runs fail, with why
-      std::string why;
-      try {
-        check_substeps(make_plant(sample), sample.simulation);
-      } catch (const std::invalid_argument& e) {
-        why = e.what();
-      }
-      for (std::size_t c = 0; c < controllers.size(); ++c) {
-        SampleRun& out = rows.runs[i * controllers.size() + c];
-        out.sample = rows.draws[i].index;
-        out.controller = controllers[c];
-        out.completed = false;
-        out.failure = why;
-      }
-      return;
-    }
-    std::optional<PrecomputedInputs> own;
-    if (tables && disturbance_varies) own = precompute_force(*reference, sample.disturbance, n);
-    if (tables && share_noise) {
-      own =
-          with_sensor_noise(own ? std::move(*own) : shared_force.at(n), sample.simulation.sensors);
-    }
-    const PrecomputedInputs* inputs = !tables ? nullptr : own ? &*own : &shared_force.at(n);
-    SimulationConfig cfg = sample.simulation;
-    cfg.record = false;
-    for (std::size_t c = 0; c < controllers.size(); ++c) {
-      SampleRun& out = rows.runs[i * controllers.size() + c];
-      out.sample = rows.draws[i].index;
-      out.controller = controllers[c];
-      if (stop_requested()) {
-        out.completed = false;
-        out.failure = kInterruptedFailure;
-        continue;
-      }
-      try {
-        const PlantModel plant = make_plant(sample);
-        const std::unique_ptr<Controller> ctrl = make_controller(sample, controllers[c]);
-        const SimulationResult r = simulate(plant, sample.nominal_parameters, *ctrl,
-                                            sample.trajectory, sample.disturbance, cfg, inputs);
-        out.metrics = r.metrics;
-        out.completed = r.completed;
-        out.failure = r.failure;
-      } catch (const std::exception& e) {  // a drawn plant that is not physical
-        out.completed = false;
-        out.failure = e.what();
-      }
-    }
-  };
-  parallel_for_each_index(rows.draws.size(), threads, [&](std::size_t i) {
-    job(i);
-    const std::size_t d = done.fetch_add(controllers.size()) + controllers.size();
+  auto report = [&](std::size_t samples) {
+    const std::size_t d =
+        done.fetch_add(samples * controllers.size()) + samples * controllers.size();
     if (settings.progress) settings.progress(d, total_runs);
+  };
+  if (detail::runs_together(s)) {
+    // The samples advance in groups through simulate_together(): only the reference table is
+    // shared (each group evaluates its samples' force and noise once a period for all their
+    // controllers).
+    std::optional<PrecomputedInputs> reference;
+    if (precomputed_inputs_bytes({}, s.simulation, 1) <= settings.table_budget_bytes) {
+      reference =
+          precompute_inputs(s.trajectory, Disturbance{}, s.simulation, run_substeps(s), threads);
+    }
+    const std::size_t groups =
+        (rows.draws.size() + detail::kSamplesTogether - 1) / detail::kSamplesTogether;
+    parallel_for_each_index(groups, threads, [&](std::size_t g) {
+      const std::size_t begin = g * detail::kSamplesTogether;
+      const std::size_t end = std::min(begin + detail::kSamplesTogether, rows.draws.size());
+      detail::run_group(s, controllers, rows, begin, end, reference ? &*reference : nullptr);
+      report(end - begin);
+    });
+    return rows;
+  }
+  const bool disturbance_varies = !fam.empty() && !s.disturbance.components().empty();
+  const detail::SampleTables tables = detail::sample_tables(
+      s, rows.draws, disturbance_varies, controllers.size(), threads, settings.table_budget_bytes);
+  parallel_for_each_index(rows.draws.size(), threads, [&](std::size_t i) {
+    detail::run_sample_alone(s, controllers, rows, i, &tables);
+    report(1);
   });
   return rows;
 }

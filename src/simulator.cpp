@@ -199,11 +199,11 @@ PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturba
       const double t = static_cast<double>(k) * T;
       for (std::size_t j = 0; j < per; ++j) {
         const double tj = j == 0 ? t : t + 0.5 * h * static_cast<double>(j);
-        p.force_N[static_cast<std::size_t>(k - first) * per + j] = disturbance.evaluate(tj).f_N;
+        p.force_N[static_cast<std::size_t>(k - first) * per + j] = disturbance.force_N(tj);
       }
     }
   });
-  p.force_N.back() = disturbance.evaluate(static_cast<double>(last + 1) * T).f_N;
+  p.force_N.back() = disturbance.force_N(static_cast<double>(last + 1) * T);
   return p;
 }
 

@@ -31,6 +31,7 @@ set(HYSERVO_TESTS
     test_stiffness
     test_random
     test_sensor_noise
+    test_together
     test_actuation
     test_single_rod
     test_tune

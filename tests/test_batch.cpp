@@ -231,7 +231,7 @@ TEST(Progress, BatchAndMonteCarloReportEveryRunAndTheTotal) {
   calls = most = 0;
   mc.progress = count;
   (void)run_montecarlo(robust, mc);
-  EXPECT_EQ(calls, 5u);  // one call per sample, with its two runs
+  EXPECT_EQ(calls, 2u);  // one call per group of samples run together (4 + 1), with their runs
   EXPECT_EQ(most, 10u);
   EXPECT_EQ(total_seen, 10u);
 }

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "hyservo/disturbance.hpp"
 
@@ -32,4 +34,32 @@ TEST(Disturbance, SumOfComponentsAndWindow) {
   ASSERT_TRUE(d.window().has_value());
   EXPECT_EQ(d.window()->first, 10.0);
   EXPECT_EQ(d.window()->second, 15.0);
+}
+
+TEST(Disturbance, TheForceAloneIsTheSampleForceBitwise) {
+  // force_N (one sine) is what the simulator evaluates at every stage time; evaluate().f_N (a
+  // sine beside a cosine, which the compiler may fuse into sincos) what the pinned results were
+  // made with. Over a million stage times of drawn windows and a step.
+  std::uint64_t state = 12345;
+  auto uniform = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  long differing = 0;
+  for (int w = 0; w < 100; ++w) {
+    WindowSineDisturbance s;
+    s.amplitude_N = 500.0 + 1000.0 * uniform();
+    s.angular_frequency_rad_per_s = 3.14159265358979323846 * (0.5 + uniform());
+    s.start_s = 1.0 + 18.0 * uniform();
+    s.end_s = s.start_s + 2.0 / (0.5 + uniform());
+    const Disturbance d({s, ConstantDisturbance{-200.0 * uniform(), 15.0}});
+    const double h = 2e-4 / 4;
+    for (int j = 0; j < 10000; ++j) {
+      const double t = s.start_s - 0.01 + 0.5 * h * j + 1e-7 * uniform();
+      const double a = d.force_N(t), b = d.evaluate(t).f_N;
+      if (std::memcmp(&a, &b, sizeof a) != 0) ++differing;
+    }
+  }
+  EXPECT_EQ(differing, 0);
+  EXPECT_EQ(Disturbance{}.force_N(3.0), 0.0);
 }

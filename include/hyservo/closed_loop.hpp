@@ -24,6 +24,37 @@ inline double round_half_away(double x) noexcept {
   const double shifted = x + std::copysign(0x1.fffffffffffffp-2, x);
   return std::copysign(static_cast<double>(static_cast<long long>(shifted)), x);
 }
+
+/// What the controller measures at a state, before the sensor model: y, ẏ, the acceleration
+/// x3 as configured, the pressures, and the previous period's limited input.
+inline Measurement measurement_of(const PlantOutputs& out, double x3, double u_applied) noexcept {
+  Measurement m{out.state.y_m, out.state.v_m_per_s, x3};
+  m.pL_Pa = out.state.pL_Pa;
+  m.p1_Pa = out.p1_Pa;
+  m.p2_Pa = out.p2_Pa;
+  m.u_applied_V = u_applied;
+  return m;
+}
+
+/// The sensor model of simulator.hpp on a measurement: the period's noise n added to x1, x2, x3,
+/// each then quantised to its resolution (none where it is 0).
+inline void apply_sensors(const SensorModel& s, const std::array<double, 3>& n,
+                          Measurement& m) noexcept {
+  auto quantise = [](double v, double q) { return q > 0.0 ? q * round_half_away(v / q) : v; };
+  m.x1_m = quantise(m.x1_m + n[0], s.position_resolution_m);
+  m.x2_m_per_s = quantise(m.x2_m_per_s + n[1], s.velocity_resolution_m_per_s);
+  m.x3_m_per_s2 = quantise(m.x3_m_per_s2 + n[2], s.acceleration_resolution_m_per_s2);
+}
+
+/// The stage times of period k at which a period's force is taken: t_k + j h/2, j = 0 … 2n, with
+/// j = 2n exactly t_{k+1} = (k + 1) T_s (as precompute_inputs() has them).
+inline double stage_time(long k, std::size_t j, std::size_t last, double period_s,
+                         double h) noexcept {
+  const double t = static_cast<double>(k) * period_s;
+  return j == 0      ? t
+         : j == last ? static_cast<double>(k + 1) * period_s
+                     : t + 0.5 * h * static_cast<double>(j);
+}
 }  // namespace detail
 
 /// One closed loop, configured once; `step()` advances one controller period. `step()` is
@@ -84,19 +115,15 @@ class ClosedLoop {
     const std::size_t per = forces_.empty() ? 0 : forces_.size() - 1;
     const std::size_t offset =
         pre_ && forced ? static_cast<std::size_t>(k_ - pre_->first_forced_period) * per : 0;
-    rec.f_N = !forced ? 0.0 : (pre_ ? pre_->force_N[offset] : disturbance_.evaluate(t).f_N);
+    rec.f_N = !forced ? 0.0 : (pre_ ? pre_->force_N[offset] : disturbance_.force_N(t));
     const PlantOutputs out = plant_.outputs(x_);
     rec.state = out.state;
     rec.x3_m_per_s2 = config_.acceleration == AccelerationMeasurement::true_state
                           ? plant_.acceleration(x_, rec.f_N)
                           : load_acceleration(nominal_, out.state, 0.0);
-    Measurement measured{out.state.y_m, out.state.v_m_per_s, rec.x3_m_per_s2};
-    measured.pL_Pa = out.state.pL_Pa;
-    measured.p1_Pa = out.p1_Pa;
-    measured.p2_Pa = out.p2_Pa;
-    measured.u_applied_V = u_applied_;
+    Measurement measured = detail::measurement_of(out, rec.x3_m_per_s2, u_applied_);
     if (!ideal_sensors_) {
-      apply_sensors(measured);
+      detail::apply_sensors(config_.sensors, period_noise(), measured);
       rec.x3_m_per_s2 = measured.x3_m_per_s2;
     }
     rec.u_cmd_V = controller_.step(measured, rec.reference);
@@ -117,13 +144,10 @@ class ClosedLoop {
       forces = std::span<const double>(pre_->force_N).subspan(offset, forces_.size());
     } else if (forced) {
       forces = forces_;
-      // j = 0 is t_k and j = 2n is t_{k+1} = (k + 1) T_s, exactly as precompute_inputs() has them.
       const std::size_t last = forces_.size() - 1;
-      for (std::size_t j = 0; j <= last; ++j) {
-        const double tj = j == 0      ? t
-                          : j == last ? static_cast<double>(k_ + 1) * config_.period_s
-                                      : t + 0.5 * h_ * static_cast<double>(j);
-        forces_[j] = j == 0 ? rec.f_N : disturbance_.evaluate(tj).f_N;
+      forces_[0] = rec.f_N;
+      for (std::size_t j = 1; j <= last; ++j) {
+        forces_[j] = disturbance_.force_N(detail::stage_time(k_, j, last, config_.period_s, h_));
       }
     }
     State x = x_;
@@ -165,26 +189,19 @@ class ClosedLoop {
     return config_.sensors.noise(ziggurat_, k);
   }
 
-  void apply_sensors(Measurement& m) noexcept {
-    const SensorModel& s = config_.sensors;
-    std::array<double, 3> n;
+  // Period k's noise, from the table or drawn.
+  std::array<double, 3> period_noise() noexcept {
     if (noise_table_ != nullptr) {
       const double* row = noise_table_ + 3 * static_cast<std::size_t>(k_);
-      n = {row[0], row[1], row[2]};
-    } else {
-      // Drawn one period ahead: the generator's ten dependent multiplications then run beside
-      // the period's plant and controller work instead of in front of the measurement. (A period
-      // stepped again after a fault draws its own noise again.)
-      n = noise_period_ == k_ ? noise_ : draw_noise(k_);
-      noise_ = draw_noise(k_ + 1);
-      noise_period_ = k_ + 1;
+      return {row[0], row[1], row[2]};
     }
-    auto quantise = [](double v, double q) {
-      return q > 0.0 ? q * detail::round_half_away(v / q) : v;
-    };
-    m.x1_m = quantise(m.x1_m + n[0], s.position_resolution_m);
-    m.x2_m_per_s = quantise(m.x2_m_per_s + n[1], s.velocity_resolution_m_per_s);
-    m.x3_m_per_s2 = quantise(m.x3_m_per_s2 + n[2], s.acceleration_resolution_m_per_s2);
+    // Drawn one period ahead: the generator's ten dependent multiplications then run beside the
+    // period's plant and controller work instead of in front of the measurement. (A period
+    // stepped again after a fault draws its own noise again.)
+    const std::array<double, 3> n = noise_period_ == k_ ? noise_ : draw_noise(k_);
+    noise_ = draw_noise(k_ + 1);
+    noise_period_ = k_ + 1;
+    return n;
   }
 
   const Plant& plant_;

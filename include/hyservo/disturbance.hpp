@@ -24,6 +24,8 @@ struct WindowSineDisturbance {
   double start_s = 10.0;
   double end_s = 12.0;
   DisturbanceSample evaluate(double t_s) const noexcept;
+  /// f alone: evaluate(t).f_N bit for bit, one sine instead of a sine and a cosine.
+  double force_N(double t_s) const noexcept;
   bool operator==(const WindowSineDisturbance&) const = default;
 };
 
@@ -32,6 +34,7 @@ struct ConstantDisturbance {
   double value_N = 0.0;
   double start_s = 0.0;
   DisturbanceSample evaluate(double t_s) const noexcept;
+  double force_N(double t_s) const noexcept { return t_s >= start_s ? value_N : 0.0; }
   bool operator==(const ConstantDisturbance&) const = default;
 };
 
@@ -47,6 +50,12 @@ class Disturbance {
     if (t_s < support_begin_s_ || t_s > support_end_s_) return {};
     return evaluate_components(t_s);
   }
+  /// f alone, evaluate(t).f_N bit for bit (the closed loop needs no derivative): what the
+  /// simulator evaluates at every RK4 stage time.
+  double force_N(double t_s) const noexcept {
+    if (t_s < support_begin_s_ || t_s > support_end_s_) return 0.0;
+    return force_components_N(t_s);
+  }
   const std::vector<DisturbanceComponent>& components() const noexcept { return components_; }
   bool operator==(const Disturbance& o) const noexcept { return components_ == o.components_; }
   /// [begin, end] outside which f = 0 (begin > end when there is no component).
@@ -57,6 +66,7 @@ class Disturbance {
 
  private:
   DisturbanceSample evaluate_components(double t_s) const noexcept;
+  double force_components_N(double t_s) const noexcept;
 
   std::vector<DisturbanceComponent> components_;
   double support_begin_s_ = 1.0;  // empty support [1, 0] when there is no component

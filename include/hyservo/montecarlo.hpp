@@ -58,7 +58,9 @@ struct MonteCarloSettings {
   int threads = 0;  ///< 0: every core
   /// Shared input tables only within this; beyond, inputs evaluated in the loop (same results)
   std::size_t table_budget_bytes = kPrecomputeBudgetBytes;
-  ProgressFn progress = {};  ///< (runs done, runs of this shard) as samples finish
+  /// (runs done, runs of this shard) as samples finish (a group of samples run together, four
+  /// for the linear plant, reports once)
+  ProgressFn progress = {};
 };
 
 /// One controller on one sample.

@@ -241,6 +241,7 @@ PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturba
 }  // namespace hyservo
 
 #include "hyservo/closed_loop.hpp"
+#include "hyservo/together.hpp"
 
 namespace hyservo {
 
@@ -282,6 +283,12 @@ class PlantRunner {
                                                            double f_N) const noexcept = 0;
   virtual std::unique_ptr<OpenLoopPlant> open_loop(const Disturbance& disturbance,
                                                    const SimulationConfig& config) const = 0;
+  /// simulate_together()'s lanes for samples of this model (lane_loop.hpp); false when the model
+  /// does not run in lanes or a sample's plant is another model.
+  virtual bool run_together(std::span<const TogetherSample> samples, const Trajectory& trajectory,
+                            std::span<const ReferenceSample> reference,
+                            std::span<SimulationResult> results, RerunList& rerun) const = 0;
+  virtual bool runs_together() const noexcept = 0;
 };
 
 template <PlantConcept P>
@@ -316,6 +323,10 @@ class PlantRunnerOf final : public PlantRunner {
                                            const SimulationConfig& config) const override {
     return std::make_unique<OpenLoopOf<P>>(plant_, disturbance, config);
   }
+  bool run_together(std::span<const TogetherSample> samples, const Trajectory& trajectory,
+                    std::span<const ReferenceSample> reference, std::span<SimulationResult> results,
+                    RerunList& rerun) const override;
+  bool runs_together() const noexcept override { return kRunsTogether<P>; }
 
  private:
   P plant_;
@@ -340,6 +351,9 @@ class PlantModel {
     return r ? &r->plant() : nullptr;
   }
   const detail::PlantRunner& runner() const noexcept { return *impl_; }
+  /// Whether simulate_together() advances samples of this model together (an affine model of
+  /// three states: the linear one) rather than one by one.
+  bool runs_together() const noexcept { return impl_->runs_together(); }
   /// The plant alone, advanced period by period (open_loop.hpp), with `disturbance` as the
   /// scenario's force and config's period, substeps and initial state.
   std::unique_ptr<OpenLoopPlant> open_loop(const Disturbance& disturbance,
@@ -350,6 +364,25 @@ class PlantModel {
  private:
   std::shared_ptr<const detail::PlantRunner> impl_;
 };
+
+}  // namespace hyservo
+
+#include "hyservo/detail/lane_loop.hpp"
+
+namespace hyservo {
+
+template <PlantConcept P>
+bool detail::PlantRunnerOf<P>::run_together(std::span<const TogetherSample> samples,
+                                            const Trajectory& trajectory,
+                                            std::span<const ReferenceSample> reference,
+                                            std::span<SimulationResult> results,
+                                            RerunList& rerun) const {
+  if constexpr (kRunsTogether<P>) {
+    return run_lanes<P>(samples, trajectory, reference, results, rerun);
+  } else {
+    return false;
+  }
+}
 
 /// The model's registered name ("linear", "orifice", ...).
 inline const char* plant_model_name(const PlantModel& m) noexcept {

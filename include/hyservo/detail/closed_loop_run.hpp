@@ -76,6 +76,12 @@ class MetricsAccumulator {
     }
     ++m_.periods;
   }
+// GCC 12 warns that copying a disengaged std::optional<double> reads its payload (GCC bug 80635,
+// a false positive: the payload is never read unless engaged).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
   Metrics finish() const {
     Metrics m = m_;
     if (m.periods > 0) {
@@ -92,6 +98,9 @@ class MetricsAccumulator {
     }
     return m;
   }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
  private:
   double final_from_s_;

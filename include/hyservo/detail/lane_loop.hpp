@@ -1,0 +1,187 @@
+// simulate_together()'s engine (together.hpp): the runs of several samples of one affine
+// three-state plant type advanced period by period, each phase done for every run before the
+// next: the sample's force and noise, then every run's measurement, controller and limit, then
+// every run's folded RK4 map. The runs are independent, so the processor overlaps their chains
+// of dependent arithmetic (a single run waits on each period's chain: sensors → controller →
+// plant). Each run does ClosedLoop::step's arithmetic through the same functions
+// (measurement_of, apply_sensors, stage_time, SensorModel::noise,
+// LinearRk4Propagator::advance, MetricsAccumulator) in the same order, hence simulate()'s
+// result bit for bit; a run that faults stops here and is run again alone.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hyservo/interrupt.hpp"
+
+namespace hyservo::detail {
+
+// What a sample's runs share: its plant, folded map, force and noise of the current period.
+template <PlantConcept P>
+struct SampleLane {
+  SampleLane(const P& p, const TogetherSample& spec, int n)
+      : plant(&p),
+        nominal(spec.nominal),
+        disturbance(spec.disturbance),
+        config(&spec.config),
+        substeps(n),
+        h(spec.config.period_s / n),
+        propagator(p, h, n),
+        support(spec.disturbance->support()),
+        has_force(!spec.disturbance->components().empty()),
+        ideal(spec.config.sensors.ideal()),
+        forces(has_force ? static_cast<std::size_t>(2 * n + 1) : 0) {}
+  const P* plant;
+  const PlantParameters* nominal;
+  const Disturbance* disturbance;
+  const SimulationConfig* config;
+  int substeps;
+  double h;
+  LinearRk4Propagator propagator;
+  std::pair<double, double> support;
+  bool has_force;
+  bool ideal;
+  std::vector<double> forces;  // this period's force at its 2n + 1 stage times
+  bool forced = false;
+  std::array<double, 3> noise{};
+};
+
+// One run: its state, controller and metrics.
+template <PlantConcept P>
+struct RunLane {
+  typename P::State x;
+  double u_applied = 0.0;
+  double u = 0.0;
+  Controller* controller;
+  std::size_t sample;
+  MetricsAccumulator metrics;
+  bool active = true;
+};
+
+// The measurement, controller and limit of period k for every active run (ClosedLoop::step up to
+// the integration); false for a run whose command is not finite.
+template <PlantConcept P>
+void control_lanes(std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
+                   const ReferenceSample& ref, double t, RerunList& rerun) noexcept {
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    RunLane<P>& r = runs[i];
+    if (!r.active) continue;
+    const SampleLane<P>& s = samples[r.sample];
+    const SimulationConfig& cfg = *s.config;
+    const double f = s.forced ? s.forces[0] : 0.0;
+    const PlantOutputs out = s.plant->outputs(r.x);
+    const double x3 = cfg.acceleration == AccelerationMeasurement::true_state
+                          ? s.plant->acceleration(r.x, f)
+                          : load_acceleration(*s.nominal, out.state, 0.0);
+    Measurement measured = measurement_of(out, x3, r.u_applied);
+    if (!s.ideal) apply_sensors(cfg.sensors, s.noise, measured);
+    const double u_cmd = r.controller->step(measured, ref);
+    if (!std::isfinite(u_cmd)) {
+      r.active = false;
+      rerun.push_back(i);
+      continue;
+    }
+    r.u = std::clamp(u_cmd, -cfg.u_sat_V, cfg.u_sat_V);
+    r.u_applied = r.u;
+    r.metrics.add(t, out.state.y_m - ref.x_m, u_cmd, r.u);
+  }
+}
+
+// Every active run integrated to t_{k+1}; a state not finite or out of the envelope: run again.
+template <PlantConcept P>
+void integrate_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
+                     RerunList& rerun) noexcept {
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    RunLane<P>& r = runs[i];
+    if (!r.active) continue;
+    const SampleLane<P>& s = samples[r.sample];
+    const std::span<const double> f =
+        s.forced ? std::span<const double>(s.forces) : std::span<const double>();
+    const typename P::State x = s.propagator.advance(r.x, r.u, f);
+    bool ok = std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]);
+    if constexpr (requires { s.plant->within_envelope(x); }) {
+      ok = ok && s.plant->within_envelope(x);
+    }
+    if (!ok) {
+      r.active = false;
+      rerun.push_back(i);
+      continue;
+    }
+    // Element by element: a whole-array copy goes through the stack as two 8-byte stores read
+    // back by one 16-byte load, which the processor cannot forward (a stall of every period).
+    for (std::size_t j = 0; j < x.size(); ++j) r.x[j] = x[j];
+  }
+}
+
+// simulate_together() for samples whose plants are all P; false if one is not.
+template <PlantConcept P>
+bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajectory,
+               std::span<const ReferenceSample> reference, std::span<SimulationResult> results,
+               RerunList& rerun) {
+  std::vector<SampleLane<P>> samples;
+  samples.reserve(specs.size());
+  for (const TogetherSample& spec : specs) {
+    const P* p = spec.plant->template as<P>();
+    if (p == nullptr) return false;
+    samples.emplace_back(*p, spec, spec.plant->substeps(spec.config));
+  }
+  std::vector<RunLane<P>> runs;
+  for (std::size_t s = 0; s < specs.size(); ++s) {
+    const SimulationConfig& c = specs[s].config;
+    for (Controller* ctrl : specs[s].controllers) {
+      ctrl->reset();
+      runs.push_back(RunLane<P>{
+          samples[s].plant->state_from(c.initial), 0.0, 0.0, ctrl, s,
+          MetricsAccumulator(c.horizon_s, c.u_sat_V, c.windows, specs[s].disturbance->window())});
+    }
+  }
+  const double T = specs[0].config.period_s;
+  const long periods = std::lround(specs[0].config.horizon_s / T);
+  const ZigguratTable& ziggurat = ziggurat_table();
+  std::size_t active = runs.size();
+  for (long k = 0; k <= periods && active > 0; ++k) {
+    const double t = static_cast<double>(k) * T;
+    if (k % kStopCheckPeriods == 0 && stop_requested()) {
+      for (std::size_t i = 0; i < runs.size(); ++i) {
+        if (!runs[i].active) continue;
+        runs[i].active = false;
+        results[i].completed = false;
+        results[i].failure = "t = " + format_value(t) + " s: " + kInterruptedFailure;
+      }
+      break;
+    }
+    const ReferenceSample ref =
+        reference.empty() ? evaluate(trajectory, t) : reference[static_cast<std::size_t>(k)];
+    for (SampleLane<P>& s : samples) {
+      s.forced = s.has_force && t + T >= s.support.first && t <= s.support.second;
+      if (s.forced) s.forces[0] = s.disturbance->force_N(t);
+      if (!s.ideal) s.noise = s.config->sensors.noise(ziggurat, k);
+    }
+    const std::size_t faults = rerun.size();
+    control_lanes(samples, runs, ref, t, rerun);
+    if (k < periods) {
+      for (SampleLane<P>& s : samples) {
+        if (!s.forced) continue;
+        const std::size_t last = s.forces.size() - 1;
+        for (std::size_t j = 1; j <= last; ++j)
+          s.forces[j] = s.disturbance->force_N(stage_time(k, j, last, T, s.h));
+      }
+      integrate_lanes(samples, runs, rerun);
+    }
+    active -= rerun.size() - faults;
+  }
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    SimulationResult& out = results[i];
+    out.controller = runs[i].controller->name();
+    out.plant_model = P::kModelName;
+    out.substeps = samples[runs[i].sample].substeps;
+    out.metrics = runs[i].metrics.finish();
+  }
+  return true;
+}
+
+}  // namespace hyservo::detail

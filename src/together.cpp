@@ -1,0 +1,70 @@
+#include <stdexcept>
+
+#include "hyservo/simulator.hpp"
+
+namespace hyservo {
+namespace {
+
+// Whether the samples can advance together: one model that runs in lanes, no series recorded,
+// one period and horizon (one period loop), and a reference table for them if one is given.
+bool lanes_apply(std::span<const TogetherSample> samples, const PrecomputedInputs* reference) {
+  const SimulationConfig& first = samples.front().config;
+  const long periods = std::lround(first.horizon_s / first.period_s);
+  if (reference && (reference->period_s != first.period_s || reference->periods != periods)) {
+    return false;
+  }
+  for (const TogetherSample& s : samples) {
+    if (s.config.record || s.config.period_s != first.period_s ||
+        s.config.horizon_s != first.horizon_s || !s.plant->runs_together()) {
+      return false;
+    }
+  }
+  return true;
+}
+
+SimulationResult run_alone(const TogetherSample& s, Controller& c, const Trajectory& trajectory) {
+  return simulate(*s.plant, *s.nominal, c, trajectory, *s.disturbance, s.config);
+}
+
+}  // namespace
+
+std::vector<SimulationResult> simulate_together(std::span<const TogetherSample> samples,
+                                                const Trajectory& trajectory,
+                                                const PrecomputedInputs* reference) {
+  std::size_t runs = 0;
+  for (const TogetherSample& s : samples) {
+    if (!s.plant || !s.nominal || !s.disturbance) {
+      throw std::invalid_argument("simulate_together: a sample without a plant, nominal or force");
+    }
+    // What simulate() checks first, so that the same input throws the same error.
+    s.config.validate();
+    s.nominal->validate();
+    check_substeps(*s.plant, s.config);
+    runs += s.controllers.size();
+  }
+  std::vector<SimulationResult> results(runs);
+  if (samples.empty()) return results;
+  detail::RerunList rerun;
+  const std::span<const ReferenceSample> ref =
+      reference ? reference->reference : std::span<const ReferenceSample>();
+  if (lanes_apply(samples, reference) &&
+      samples.front().plant->runner().run_together(samples, trajectory, ref, results, rerun)) {
+    std::size_t i = 0;
+    for (const TogetherSample& s : samples) {
+      for (Controller* c : s.controllers) {
+        if (std::find(rerun.begin(), rerun.end(), i) != rerun.end()) {
+          results[i] = run_alone(s, *c, trajectory);
+        }
+        ++i;
+      }
+    }
+    return results;
+  }
+  std::size_t i = 0;
+  for (const TogetherSample& s : samples) {
+    for (Controller* c : s.controllers) results[i++] = run_alone(s, *c, trajectory);
+  }
+  return results;
+}
+
+}  // namespace hyservo

@@ -1,0 +1,207 @@
+// simulate_together() (together.hpp): several samples' runs advanced together give each run
+// exactly what simulate() gives alone — metrics, completion and failure bit for bit — with
+// sensors, forces, faults, the fallback for other plant models and bad input.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hyservo/hyservo.hpp"
+#include "hyservo/montecarlo.hpp"
+#include "hyservo/scenario.hpp"
+#include "hyservo/simulator.hpp"
+#include "scenario_files.hpp"
+
+using namespace hyservo;
+
+namespace {
+
+// Commands 0 V, then NaN from the period `from` on.
+class NanFrom final : public Controller {
+ public:
+  explicit NanFrom(long from) : from_(from) {}
+  const char* name() const noexcept override { return "nan_from"; }
+  void reset() noexcept override { k_ = 0; }
+  double step(const Measurement&, const ReferenceSample&) noexcept override {
+    return k_++ >= from_ ? std::numeric_limits<double>::quiet_NaN() : 0.0;
+  }
+  std::span<const char* const> internal_names() const noexcept override { return {}; }
+  double internal(std::size_t) const noexcept override { return 0.0; }
+
+ private:
+  long from_;
+  long k_ = 0;
+};
+
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+// Every metric, the completion, failure, controller, model and substeps equal, bit for bit.
+void expect_same(const SimulationResult& a, const SimulationResult& b, const std::string& what) {
+  EXPECT_EQ(a.completed, b.completed) << what;
+  EXPECT_EQ(a.failure, b.failure) << what;
+  EXPECT_EQ(a.controller, b.controller) << what;
+  EXPECT_EQ(a.plant_model, b.plant_model) << what;
+  EXPECT_EQ(a.substeps, b.substeps) << what;
+  EXPECT_EQ(a.not_finite_from_start, b.not_finite_from_start) << what;
+  for (const MetricInfo& m : kMetrics) {
+    const std::optional<double> x = metric_value(a.metrics, m), y = metric_value(b.metrics, m);
+    ASSERT_EQ(x.has_value(), y.has_value()) << what << ": " << m.name;
+    if (x) {
+      EXPECT_TRUE(same_bits(*x, *y)) << what << ": " << m.name << " " << *x << " vs " << *y;
+    }
+  }
+}
+
+// Samples of robust-case1 over `horizon` s (its drawn plants, windows and noise seeds), with
+// what it owns for simulate_together().
+struct Group {
+  std::vector<Scenario> scenarios;
+  std::vector<PlantModel> plants;
+  std::vector<std::vector<std::unique_ptr<Controller>>> owned;
+  std::vector<std::vector<Controller*>> controllers;
+  std::vector<TogetherSample> samples;
+
+  Group(const std::vector<std::uint64_t>& indices, const std::vector<std::string>& names,
+        const std::vector<ScenarioOverride>& overrides, const char* scenario = "robust-case1",
+        const std::function<void(Scenario&)>& edit = {}) {
+    const Scenario s =
+        parse_scenario(test::scenario_text(scenario), std::string(scenario) + ".toml", overrides);
+    for (const std::uint64_t i : indices) {
+      scenarios.push_back(s.uncertainty ? apply_draw(s, draw_sample(s, 1, i)) : s);
+      scenarios.back().simulation.record = false;
+      if (edit) edit(scenarios.back());
+    }
+    for (const Scenario& x : scenarios) {
+      plants.push_back(make_plant(x));
+      owned.emplace_back();
+      controllers.emplace_back();
+      for (const std::string& n : names) {
+        owned.back().push_back(make_controller(x, n));
+        controllers.back().push_back(owned.back().back().get());
+      }
+    }
+    for (std::size_t i = 0; i < scenarios.size(); ++i) {
+      samples.push_back(TogetherSample{&plants[i], &scenarios[i].nominal_parameters,
+                                       &scenarios[i].disturbance, scenarios[i].simulation,
+                                       controllers[i]});
+    }
+  }
+  // simulate() on each sample and controller, in simulate_together()'s order.
+  std::vector<SimulationResult> alone() const {
+    std::vector<SimulationResult> out;
+    for (const TogetherSample& s : samples) {
+      for (Controller* c : s.controllers) {
+        out.push_back(simulate(*s.plant, *s.nominal, *c, scenarios.front().trajectory,
+                               *s.disturbance, s.config));
+      }
+    }
+    return out;
+  }
+  std::vector<SimulationResult> together(const PrecomputedInputs* reference = nullptr) const {
+    return simulate_together(samples, scenarios.front().trajectory, reference);
+  }
+};
+
+void expect_all_same(const Group& g, const PrecomputedInputs* reference = nullptr) {
+  const std::vector<SimulationResult> a = g.together(reference), b = g.alone();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) expect_same(a[i], b[i], "run " + std::to_string(i));
+}
+
+const std::vector<std::string> kThree = {"srise", "rise", "pid"};
+
+}  // namespace
+
+TEST(Together, RobustSamplesUnderEveryControllerAreSimulateBitwise) {
+  // 3.5 s: the drawn windows (starting near 2 s) and the noise both act; every controller of the
+  // scenario, six samples.
+  const Group g({0, 1, 2, 3, 4, 5}, {"srise", "rise", "pid", "rise_aw", "arc", "adrc"},
+                {{"simulation.horizon_s", "3.5"}});
+  ASSERT_TRUE(g.plants.front().runs_together());
+  expect_all_same(g);
+  const PrecomputedInputs reference = precompute_inputs(
+      g.scenarios.front().trajectory, Disturbance{}, g.scenarios.front().simulation, 4);
+  expect_all_same(g, &reference);
+}
+
+TEST(Together, IdealSensorsPressureAccelerationInitialStateAndSubsteps) {
+  expect_all_same(Group({7, 8}, kThree,
+                        {{"simulation.horizon_s", "2.5"},
+                         {"sensors.position_noise_m", "0"},
+                         {"sensors.velocity_noise_m_per_s", "0"},
+                         {"sensors.acceleration_noise_m_per_s2", "0"},
+                         {"sensors.position_resolution_m", "0"}}));
+  expect_all_same(Group({9}, kThree,
+                        {{"simulation.horizon_s", "2.5"},
+                         {"simulation.acceleration", "\"from_pressure\""},
+                         {"simulation.initial.position_m", "0.01"},
+                         {"simulation.initial.velocity_m_per_s", "-0.02"}}));
+  // Samples of different substep counts in one group: each keeps its own stage times.
+  Group mixed({10, 11}, kThree, {{"simulation.horizon_s", "2.5"}});
+  mixed.samples[1].config.substeps = 7;
+  expect_all_same(mixed);
+}
+
+TEST(Together, AFaultingRunIsRunAgainAloneForItsExactFailure) {
+  Group g({0, 1}, kThree, {{"simulation.horizon_s", "1.0"}});
+  NanFrom nan(1234);
+  std::vector<Controller*> with_nan = {g.controllers[1][0], &nan, g.controllers[1][2]};
+  g.samples[1].controllers = with_nan;
+  const std::vector<SimulationResult> a = g.together(), b = g.alone();
+  ASSERT_EQ(a.size(), 6u);
+  EXPECT_FALSE(a[4].completed);
+  EXPECT_NE(a[4].failure.find("u_cmd_V = nan is not finite"), std::string::npos) << a[4].failure;
+  for (std::size_t i = 0; i < a.size(); ++i) expect_same(a[i], b[i], "run " + std::to_string(i));
+  // A state that leaves the finite numbers: a plant with an absurd flow gain.
+  Group wild({2}, {"pid"}, {{"simulation.horizon_s", "1.0"}}, "robust-case1",
+             [](Scenario& x) { x.true_parameters.flow_gain_m3_per_s_V = 1e300; });
+  const std::vector<SimulationResult> c = wild.together(), d = wild.alone();
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_FALSE(c[0].completed);
+  EXPECT_NE(c[0].failure.find("plant state is not finite"), std::string::npos) << c[0].failure;
+  expect_same(c[0], d[0], "wild plant");
+}
+
+TEST(Together, OtherPlantModelsAndRecordedRunsRunAloneWithTheSameResults) {
+  const Group orifice({0}, {"srise", "pid"}, {{"simulation.horizon_s", "1.0"}},
+                      "consistent-case1-orifice");
+  EXPECT_FALSE(orifice.plants.front().runs_together());
+  expect_all_same(orifice);
+  Group recorded({0}, {"srise"}, {{"simulation.horizon_s", "0.5"}});
+  recorded.samples[0].config.record = true;
+  const std::vector<SimulationResult> a = recorded.together(), b = recorded.alone();
+  ASSERT_EQ(a.size(), 1u);
+  expect_same(a[0], b[0], "recorded");
+  EXPECT_EQ(a[0].series.rows(), b[0].series.rows());
+  EXPECT_GT(a[0].series.rows(), 0u);
+}
+
+TEST(Together, BadInputIsRefusedAsSimulateRefusesIt) {
+  Group g({0}, {"srise"}, {{"simulation.horizon_s", "0.5"}});
+  g.samples[0].config.u_sat_V = -1.0;
+  std::string together, alone;
+  try {
+    (void)g.together();
+  } catch (const std::invalid_argument& e) {
+    together = e.what();
+  }
+  try {
+    (void)g.alone();
+  } catch (const std::invalid_argument& e) {
+    alone = e.what();
+  }
+  EXPECT_FALSE(together.empty());
+  EXPECT_EQ(together, alone);
+  TogetherSample empty;
+  EXPECT_THROW((void)simulate_together(std::span<const TogetherSample>(&empty, 1),
+                                       g.scenarios[0].trajectory),
+               std::invalid_argument);
+  EXPECT_TRUE(simulate_together({}, g.scenarios[0].trajectory).empty());
+}
