@@ -42,7 +42,8 @@ class MetricsAccumulator {
       m_.max_abs_error_before_disturbance_m = 0.0;
     }
   }
-  void add(double t, double z1, double u_cmd, double u) noexcept {
+  // Inline in the period loops (out of line it is a call through the PLT every period).
+  [[gnu::always_inline]] void add(double t, double z1, double u_cmd, double u) noexcept {
     const double e = std::fabs(z1);
     m_.max_abs_error_m = std::max(m_.max_abs_error_m, e);
     if (e > band_m_) m_.last_outside_band_s = t;
