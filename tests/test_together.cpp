@@ -205,3 +205,16 @@ TEST(Together, BadInputIsRefusedAsSimulateRefusesIt) {
                std::invalid_argument);
   EXPECT_TRUE(simulate_together({}, g.scenarios[0].trajectory).empty());
 }
+
+TEST(Together, AStopRequestEndsEveryRunAsSimulateEndsIt) {
+  const Group g({0, 1}, kThree, {{"simulation.horizon_s", "0.5"}});
+  request_stop();
+  const std::vector<SimulationResult> a = g.together(), b = g.alone();
+  clear_stop_request();
+  ASSERT_EQ(a.size(), 6u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_FALSE(a[i].completed);
+    EXPECT_EQ(a[i].failure, std::string("t = 0 s: ") + kInterruptedFailure);
+    expect_same(a[i], b[i], "run " + std::to_string(i));
+  }
+}
