@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "hyservo/simulator.hpp"
@@ -40,6 +42,10 @@ std::vector<SimulationResult> simulate_together(std::span<const TogetherSample> 
     s.config.validate();
     s.nominal->validate();
     check_substeps(*s.plant, s.config);
+    for (const Controller* c : s.controllers) {
+      if (c == nullptr) throw std::invalid_argument("simulate_together: a controller is null");
+      detail::check_recorder_capacity(*c);
+    }
     runs += s.controllers.size();
   }
   std::vector<SimulationResult> results(runs);

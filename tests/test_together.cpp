@@ -3,6 +3,7 @@
 // sensors, forces, faults, the fallback for other plant models and bad input.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -36,6 +37,20 @@ class NanFrom final : public Controller {
  private:
   long from_;
   long k_ = 0;
+};
+
+// More internal signals than a recorded row holds: simulate() refuses it, recording or not.
+class TooManyInternals final : public Controller {
+ public:
+  const char* name() const noexcept override { return "too_many_internals"; }
+  void reset() noexcept override {}
+  double step(const Measurement&, const ReferenceSample&) noexcept override { return 0.0; }
+  std::span<const char* const> internal_names() const noexcept override { return kNames; }
+  double internal(std::size_t) const noexcept override { return 0.0; }
+
+ private:
+  static constexpr std::array<const char*, 15> kNames{"a", "b", "c", "d", "e", "f", "g", "h",
+                                                      "i", "j", "k", "l", "m", "n", "o"};
 };
 
 bool same_bits(double a, double b) {
@@ -198,6 +213,25 @@ TEST(Together, BadInputIsRefusedAsSimulateRefusesIt) {
     alone = e.what();
   }
   EXPECT_FALSE(together.empty());
+  EXPECT_EQ(together, alone);
+  // A controller the recorder cannot hold: the same refusal as simulate()'s.
+  Group wide({0}, {"srise"}, {{"simulation.horizon_s", "0.5"}});
+  TooManyInternals too_many;
+  const std::vector<Controller*> one = {&too_many};
+  wide.samples[0].controllers = one;
+  together.clear();
+  alone.clear();
+  try {
+    (void)wide.together();
+  } catch (const std::invalid_argument& e) {
+    together = e.what();
+  }
+  try {
+    (void)wide.alone();
+  } catch (const std::invalid_argument& e) {
+    alone = e.what();
+  }
+  EXPECT_NE(together.find("more internal signals"), std::string::npos) << together;
   EXPECT_EQ(together, alone);
   TogetherSample empty;
   EXPECT_THROW((void)simulate_together(std::span<const TogetherSample>(&empty, 1),

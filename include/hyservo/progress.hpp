@@ -6,9 +6,10 @@
 
 namespace hyservo {
 
-/// Called as work completes with (done, total): runs for batch and Monte Carlo (a sample's runs
-/// at once), evaluations for the tuner (total = the evaluation budget). Called from worker
-/// threads, possibly concurrently: it must be thread-safe and cheap. Results never depend on it.
+/// Called as work completes with (done, total): runs for batch and Monte Carlo (a Monte Carlo
+/// group of samples advanced together reports its runs at once), evaluations for the tuner (total =
+/// the evaluation budget). Called from worker threads, possibly concurrently: it must be
+/// thread-safe and cheap. Results never depend on it.
 using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 
 }  // namespace hyservo

@@ -139,6 +139,17 @@ inline std::string fault_message(Fault fault, const PeriodRecord& r, const Plant
   }
 }
 
+inline constexpr std::size_t kRowCapacity = 24;  // the fixed signals and up to 14 internals
+
+/// Throws std::invalid_argument when the controller has more internal signals than a recorded
+/// row holds (simulate() refuses such a controller whether or not it records).
+inline void check_recorder_capacity(const Controller& controller) {
+  if (kFixedColumns + controller.internal_names().size() > kRowCapacity) {
+    throw std::invalid_argument(std::string("simulate: controller '") + controller.name() +
+                                "' has more internal signals than the recorder holds");
+  }
+}
+
 template <PlantConcept Plant>
 SimulationResult run_closed_loop(const Plant& plant, const PlantParameters& nominal,
                                  Controller& controller, const Trajectory& trajectory,
@@ -166,11 +177,7 @@ SimulationResult run_closed_loop(const Plant& plant, const PlantParameters& nomi
     const std::size_t rows = static_cast<std::size_t>(periods / cfg.record_every + 2);
     for (auto& c : ts.columns) c.reserve(rows);
   }
-  constexpr std::size_t kRowCapacity = 24;  // the fixed signals and up to 14 internals
-  if (names.size() > kRowCapacity) {
-    throw std::invalid_argument(std::string("simulate: controller '") + controller.name() +
-                                "' has more internal signals than the recorder holds");
-  }
+  check_recorder_capacity(controller);
   std::array<double, kRowCapacity> row{};
   const std::size_t width = names.size();
 

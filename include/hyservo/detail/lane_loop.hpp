@@ -62,8 +62,8 @@ struct RunLane {
   bool active = true;
 };
 
-// The measurement, controller and limit of period k for every active run (ClosedLoop::step up to
-// the integration); false for a run whose command is not finite.
+// The measurement, controller, limit and metrics of period k for every active run (ClosedLoop::step
+// up to the integration); a run whose command is not finite stops and is listed in `rerun`.
 template <PlantConcept P>
 void control_lanes(std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
                    const ReferenceSample& ref, double t, RerunList& rerun) noexcept {
