@@ -10,6 +10,7 @@
 #include "hyservo/interrupt.hpp"
 #include "hyservo/montecarlo.hpp"
 #include "hyservo/registry.hpp"
+#include "test_controllers.hpp"
 
 using namespace hyservo;
 
@@ -156,33 +157,14 @@ TEST(Grid, KeyGivenTwiceAndTooLargeGridsAreRefused) {
   EXPECT_NO_THROW(check_grid({parse_grid_axis("a=0:1:1000"), parse_grid_axis("b=0:1:1000")}));
 }
 
-namespace {
-
-// A controller the recorder cannot hold (more internal signals than it has columns): simulate
-// throws inside the batch's worker thread.
-class TooManyInternals final : public Controller {
- public:
-  const char* name() const noexcept override { return "too_many_internals"; }
-  void reset() noexcept override {}
-  double step(const Measurement&, const ReferenceSample&) noexcept override { return 0.0; }
-  std::span<const char* const> internal_names() const noexcept override { return kNames; }
-  double internal(std::size_t) const noexcept override { return 0.0; }
-
- private:
-  static constexpr std::array<const char*, 20> kNames{"a", "b", "c", "d", "e", "f", "g",
-                                                      "h", "i", "j", "k", "l", "m", "n",
-                                                      "o", "p", "q", "r", "s", "t"};
-};
-
-}  // namespace
-
+// A controller the recorder cannot hold: simulate throws inside the batch's worker thread.
 TEST(Batch, AnExceptionInAWorkerIsRecordedAsThatRunsFailure) {
   ControllerSpec spec;
   spec.name = std::string("too_many_internals");
   spec.label = std::string("too many internals");
   spec.description = std::string("a controller simulate refuses (batch test)");
   spec.make = [](const ControllerContext&, GainValues) -> std::unique_ptr<Controller> {
-    return std::make_unique<TooManyInternals>();
+    return std::make_unique<test::TooManyInternals>();
   };
   Registry::instance().add_controller(spec);
   const Scenario s = parse_scenario(case1_text() + "\n[controllers.too_many_internals]\n", "case1",

@@ -12,6 +12,7 @@
 
 #include "hyservo/hyservo.hpp"
 #include "scenario_files.hpp"
+#include "test_controllers.hpp"
 
 using namespace hyservo;
 
@@ -21,23 +22,6 @@ Scenario case1(const std::vector<ScenarioOverride>& overrides = {}) {
   return parse_scenario(test::scenario_text("consistent-case1"), "consistent-case1.toml",
                         overrides);
 }
-
-// Commands NaN from the period `from` on.
-class NanFrom final : public Controller {
- public:
-  explicit NanFrom(long from) : from_(from) {}
-  const char* name() const noexcept override { return "nan_from"; }
-  void reset() noexcept override { k_ = 0; }
-  double step(const Measurement&, const ReferenceSample&) noexcept override {
-    return k_++ >= from_ ? std::numeric_limits<double>::quiet_NaN() : 0.0;
-  }
-  std::span<const char* const> internal_names() const noexcept override { return {}; }
-  double internal(std::size_t) const noexcept override { return 0.0; }
-
- private:
-  long from_;
-  long k_ = 0;
-};
 
 }  // namespace
 
@@ -81,7 +65,7 @@ TEST(Stiffness, AnExtremeBulkModulusIsRefusedNamingIt) {
 TEST(Stiffness, ARunNonFiniteInItsFirstPeriodIsFlaggedALaterOneIsNot) {
   Scenario s = case1({{"simulation.horizon_s", "0.1"}});
   const PlantModel plant = make_plant(s);
-  NanFrom at_start(0), later(5);
+  test::NanFrom at_start(0), later(5);
   const SimulationResult a =
       simulate(plant, s.nominal_parameters, at_start, s.trajectory, s.disturbance, s.simulation);
   EXPECT_FALSE(a.completed);

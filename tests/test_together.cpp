@@ -17,41 +17,11 @@
 #include "hyservo/scenario.hpp"
 #include "hyservo/simulator.hpp"
 #include "scenario_files.hpp"
+#include "test_controllers.hpp"
 
 using namespace hyservo;
 
 namespace {
-
-// Commands 0 V, then NaN from the period `from` on.
-class NanFrom final : public Controller {
- public:
-  explicit NanFrom(long from) : from_(from) {}
-  const char* name() const noexcept override { return "nan_from"; }
-  void reset() noexcept override { k_ = 0; }
-  double step(const Measurement&, const ReferenceSample&) noexcept override {
-    return k_++ >= from_ ? std::numeric_limits<double>::quiet_NaN() : 0.0;
-  }
-  std::span<const char* const> internal_names() const noexcept override { return {}; }
-  double internal(std::size_t) const noexcept override { return 0.0; }
-
- private:
-  long from_;
-  long k_ = 0;
-};
-
-// More internal signals than a recorded row holds: simulate() refuses it, recording or not.
-class TooManyInternals final : public Controller {
- public:
-  const char* name() const noexcept override { return "too_many_internals"; }
-  void reset() noexcept override {}
-  double step(const Measurement&, const ReferenceSample&) noexcept override { return 0.0; }
-  std::span<const char* const> internal_names() const noexcept override { return kNames; }
-  double internal(std::size_t) const noexcept override { return 0.0; }
-
- private:
-  static constexpr std::array<const char*, 15> kNames{"a", "b", "c", "d", "e", "f", "g", "h",
-                                                      "i", "j", "k", "l", "m", "n", "o"};
-};
 
 bool same_bits(double a, double b) {
   return std::memcmp(&a, &b, sizeof a) == 0;
@@ -132,6 +102,16 @@ void expect_all_same(const Group& g, const PrecomputedInputs* reference = nullpt
 
 const std::vector<std::string> kThree = {"srise", "rise", "pid"};
 
+// The message of the std::invalid_argument `f` throws ("" if none).
+std::string refusal(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return {};
+}
+
 }  // namespace
 
 TEST(Together, RobustSamplesUnderEveryControllerAreSimulateBitwise) {
@@ -166,7 +146,7 @@ TEST(Together, IdealSensorsPressureAccelerationInitialStateAndSubsteps) {
 
 TEST(Together, AFaultingRunIsRunAgainAloneForItsExactFailure) {
   Group g({0, 1}, kThree, {{"simulation.horizon_s", "1.0"}});
-  NanFrom nan(1234);
+  test::NanFrom nan(1234);
   std::vector<Controller*> with_nan = {g.controllers[1][0], &nan, g.controllers[1][2]};
   g.samples[1].controllers = with_nan;
   const std::vector<SimulationResult> a = g.together(), b = g.alone();
@@ -201,38 +181,16 @@ TEST(Together, OtherPlantModelsAndRecordedRunsRunAloneWithTheSameResults) {
 TEST(Together, BadInputIsRefusedAsSimulateRefusesIt) {
   Group g({0}, {"srise"}, {{"simulation.horizon_s", "0.5"}});
   g.samples[0].config.u_sat_V = -1.0;
-  std::string together, alone;
-  try {
-    (void)g.together();
-  } catch (const std::invalid_argument& e) {
-    together = e.what();
-  }
-  try {
-    (void)g.alone();
-  } catch (const std::invalid_argument& e) {
-    alone = e.what();
-  }
-  EXPECT_FALSE(together.empty());
-  EXPECT_EQ(together, alone);
+  EXPECT_FALSE(refusal([&] { (void)g.together(); }).empty());
+  EXPECT_EQ(refusal([&] { (void)g.together(); }), refusal([&] { (void)g.alone(); }));
   // A controller the recorder cannot hold: the same refusal as simulate()'s.
   Group wide({0}, {"srise"}, {{"simulation.horizon_s", "0.5"}});
-  TooManyInternals too_many;
+  test::TooManyInternals too_many;
   const std::vector<Controller*> one = {&too_many};
   wide.samples[0].controllers = one;
-  together.clear();
-  alone.clear();
-  try {
-    (void)wide.together();
-  } catch (const std::invalid_argument& e) {
-    together = e.what();
-  }
-  try {
-    (void)wide.alone();
-  } catch (const std::invalid_argument& e) {
-    alone = e.what();
-  }
+  const std::string together = refusal([&] { (void)wide.together(); });
   EXPECT_NE(together.find("more internal signals"), std::string::npos) << together;
-  EXPECT_EQ(together, alone);
+  EXPECT_EQ(together, refusal([&] { (void)wide.alone(); }));
   TogetherSample empty;
   EXPECT_THROW((void)simulate_together(std::span<const TogetherSample>(&empty, 1),
                                        g.scenarios[0].trajectory),
