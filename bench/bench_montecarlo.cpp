@@ -97,17 +97,22 @@ void BM_SensorNoisePeriodStd(benchmark::State& state) {
 }
 BENCHMARK(BM_SensorNoisePeriodStd);
 
-// One sample of the robustness study as run_montecarlo runs it with three controllers: the
-// sample's draw applied, its force table (its own window) and its sensor noise table (shared by
-// its controllers), then SRISE, RISE and PID over 20 s; the reference table is the study's,
-// built once outside the timing. per_run = the sample's time / 3: what a run of the study
-// costs, to compare with BM_Case1Run_Srise.
+// The study's reference table, as run_montecarlo builds it once for all samples.
+const PrecomputedInputs& study_reference() {
+  static const PrecomputedInputs reference =
+      precompute_inputs(robust_case1().trajectory, Disturbance{}, robust_case1().simulation,
+                        run_substeps(robust_case1()));
+  return reference;
+}
+
+// One sample of the robustness study run sample by sample with three controllers, as
+// run_montecarlo runs a plant model that does not run together: the sample's draw applied, its
+// force table (its own window) and its sensor noise table (shared by its controllers), then
+// SRISE, RISE and PID over 20 s; the reference table is the study's, built once outside the
+// timing. per_run = the sample's time / 3, to compare with BM_MonteCarloTogether.
 void BM_MonteCarloSample(benchmark::State& state) {
   const Scenario& s = robust_case1();
-  SimulationConfig cfg = s.simulation;
-  cfg.record = false;
-  const PrecomputedInputs reference =
-      precompute_inputs(s.trajectory, Disturbance{}, cfg, run_substeps(s));
+  const PrecomputedInputs& reference = study_reference();
   std::uint64_t index = 0;
   for (auto _ : state) {
     const Scenario sample = apply_draw(s, draw_sample(s, 1, index++ % 16));
@@ -133,10 +138,7 @@ BENCHMARK(BM_MonteCarloSample)->Unit(benchmark::kMillisecond);
 // built, the reference table the study's. per_run = the group's time / (3 samples).
 void BM_MonteCarloTogether(benchmark::State& state) {
   const Scenario& s = robust_case1();
-  SimulationConfig cfg = s.simulation;
-  cfg.record = false;
-  const PrecomputedInputs reference =
-      precompute_inputs(s.trajectory, Disturbance{}, cfg, run_substeps(s));
+  const PrecomputedInputs& reference = study_reference();
   const auto samples = static_cast<std::size_t>(state.range(0));
   std::uint64_t index = 0;
   for (auto _ : state) {
