@@ -94,8 +94,9 @@ void run_sample_alone(const Scenario& s, const std::vector<std::string>& control
     own = precompute_force(*tables->reference, sample.disturbance, n);
   }
   if (use && tables->share_noise) {
-    own = with_sensor_noise(own ? std::move(*own) : tables->shared_force.at(n),
-                            sample.simulation.sensors);
+    // The sample's own force table moved in, or a copy of the shared one.
+    own = own ? with_sensor_noise(std::move(*own), sample.simulation.sensors)
+              : with_sensor_noise(tables->shared_force.at(n), sample.simulation.sensors);
   }
   const PrecomputedInputs* inputs = !use ? nullptr : own ? &*own : &tables->shared_force.at(n);
   SimulationConfig cfg = sample.simulation;
