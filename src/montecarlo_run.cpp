@@ -58,13 +58,27 @@ SampleTables sample_tables(const Scenario& s, const std::vector<SampleDraw>& dra
 
 namespace {
 
+// The row of sample i under controller c, named.
+SampleRun& run_row(const std::vector<std::string>& controllers, MonteCarloRows& rows, std::size_t i,
+                   std::size_t c) {
+  SampleRun& out = rows.runs[i * controllers.size() + c];
+  out.sample = rows.draws[i].index;
+  out.controller = controllers[c];
+  return out;
+}
+
+// What a run gave, into its row.
+void set_result(SampleRun& out, const SimulationResult& r) {
+  out.metrics = r.metrics;
+  out.completed = r.completed;
+  out.failure = r.failure;
+}
+
 // Sample i's runs marked failed with `why`.
 void fail_sample(const std::vector<std::string>& controllers, MonteCarloRows& rows, std::size_t i,
                  const std::string& why) {
   for (std::size_t c = 0; c < controllers.size(); ++c) {
-    SampleRun& out = rows.runs[i * controllers.size() + c];
-    out.sample = rows.draws[i].index;
-    out.controller = controllers[c];
+    SampleRun& out = run_row(controllers, rows, i, c);
     out.completed = false;
     out.failure = why;
   }
@@ -102,9 +116,7 @@ void run_sample_alone(const Scenario& s, const std::vector<std::string>& control
   SimulationConfig cfg = sample.simulation;
   cfg.record = false;
   for (std::size_t c = 0; c < controllers.size(); ++c) {
-    SampleRun& out = rows.runs[i * controllers.size() + c];
-    out.sample = rows.draws[i].index;
-    out.controller = controllers[c];
+    SampleRun& out = run_row(controllers, rows, i, c);
     if (stop_requested()) {
       out.completed = false;
       out.failure = kInterruptedFailure;
@@ -113,11 +125,8 @@ void run_sample_alone(const Scenario& s, const std::vector<std::string>& control
     try {
       const PlantModel plant = make_plant(sample);
       const std::unique_ptr<Controller> ctrl = make_controller(sample, controllers[c]);
-      const SimulationResult r = simulate(plant, sample.nominal_parameters, *ctrl,
-                                          sample.trajectory, sample.disturbance, cfg, inputs);
-      out.metrics = r.metrics;
-      out.completed = r.completed;
-      out.failure = r.failure;
+      set_result(out, simulate(plant, sample.nominal_parameters, *ctrl, sample.trajectory,
+                               sample.disturbance, cfg, inputs));
     } catch (const std::exception& e) {  // a drawn plant that is not physical
       out.completed = false;
       out.failure = e.what();
@@ -149,17 +158,18 @@ void run_group(const Scenario& s, const std::vector<std::string>& controllers, M
       fail_sample(controllers, rows, i, too_stiff(sample));
       continue;
     }
+    std::vector<std::unique_ptr<Controller>> made;
     try {
       PlantModel plant = make_plant(sample);
-      for (const std::string& c : controllers) owned.push_back(make_controller(sample, c));
+      for (const std::string& c : controllers) made.push_back(make_controller(sample, c));
       plants.push_back(std::move(plant));
     } catch (const std::exception&) {
-      owned.resize(ctrl.size());
       run_sample_alone(s, controllers, rows, i, nullptr);
       continue;
     }
-    for (std::size_t c = 0; c < controllers.size(); ++c) {
-      ctrl.push_back(owned[ctrl.size()].get());
+    for (std::unique_ptr<Controller>& c : made) {
+      ctrl.push_back(c.get());
+      owned.push_back(std::move(c));
     }
     sample.simulation.record = false;
     samples.push_back(std::move(sample));
@@ -180,13 +190,7 @@ void run_group(const Scenario& s, const std::vector<std::string>& controllers, M
   }
   for (std::size_t m = 0; m < members.size(); ++m) {
     for (std::size_t c = 0; c < controllers.size(); ++c) {
-      const SimulationResult& r = results[m * controllers.size() + c];
-      SampleRun& out = rows.runs[members[m] * controllers.size() + c];
-      out.sample = rows.draws[members[m]].index;
-      out.controller = controllers[c];
-      out.metrics = r.metrics;
-      out.completed = r.completed;
-      out.failure = r.failure;
+      set_result(run_row(controllers, rows, members[m], c), results[m * controllers.size() + c]);
     }
   }
 }

@@ -181,7 +181,7 @@ PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturba
   long first = -1, last = -2;
   for (long k = 0; k <= p.periods; ++k) {
     const double t = static_cast<double>(k) * T;
-    if (t + T >= begin && t <= end) {
+    if (detail::period_meets_support(t, T, {begin, end})) {
       if (first < 0) first = k;
       last = k;
     }
@@ -196,14 +196,13 @@ PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturba
   // time (k + 1) T, so only the last period's end is written separately.
   parallel_ranges(last - first + 1, threads, [&](long from, long to) {
     for (long k = first + from; k < first + to; ++k) {
-      const double t = static_cast<double>(k) * T;
       for (std::size_t j = 0; j < per; ++j) {
-        const double tj = j == 0 ? t : t + 0.5 * h * static_cast<double>(j);
-        p.force_N[static_cast<std::size_t>(k - first) * per + j] = disturbance.force_N(tj);
+        p.force_N[static_cast<std::size_t>(k - first) * per + j] =
+            disturbance.force_N(detail::stage_time(k, j, per, T, h));
       }
     }
   });
-  p.force_N.back() = disturbance.force_N(static_cast<double>(last + 1) * T);
+  p.force_N.back() = disturbance.force_N(detail::stage_time(last, per, per, T, h));
   return p;
 }
 

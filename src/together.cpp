@@ -1,6 +1,7 @@
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "hyservo/simulator.hpp"
 
@@ -33,7 +34,7 @@ SimulationResult run_alone(const TogetherSample& s, Controller& c, const Traject
 std::vector<SimulationResult> simulate_together(std::span<const TogetherSample> samples,
                                                 const Trajectory& trajectory,
                                                 const PrecomputedInputs* reference) {
-  std::size_t runs = 0;
+  std::vector<std::pair<const TogetherSample*, Controller*>> runs;  // in the results' order
   for (const TogetherSample& s : samples) {
     if (!s.plant || !s.nominal || !s.disturbance) {
       throw std::invalid_argument("simulate_together: a sample without a plant, nominal or force");
@@ -42,33 +43,25 @@ std::vector<SimulationResult> simulate_together(std::span<const TogetherSample> 
     s.config.validate();
     s.nominal->validate();
     check_substeps(*s.plant, s.config);
-    for (const Controller* c : s.controllers) {
+    for (Controller* c : s.controllers) {
       if (c == nullptr) throw std::invalid_argument("simulate_together: a controller is null");
       detail::check_recorder_capacity(*c);
+      runs.emplace_back(&s, c);
     }
-    runs += s.controllers.size();
   }
-  std::vector<SimulationResult> results(runs);
+  std::vector<SimulationResult> results(runs.size());
   if (samples.empty()) return results;
   detail::RerunList rerun;
   const std::span<const ReferenceSample> ref =
       reference ? reference->reference : std::span<const ReferenceSample>();
   if (lanes_apply(samples, reference) &&
       samples.front().plant->runner().run_together(samples, trajectory, ref, results, rerun)) {
-    std::size_t i = 0;
-    for (const TogetherSample& s : samples) {
-      for (Controller* c : s.controllers) {
-        if (std::find(rerun.begin(), rerun.end(), i) != rerun.end()) {
-          results[i] = run_alone(s, *c, trajectory);
-        }
-        ++i;
-      }
-    }
+    for (const std::size_t i : rerun)
+      results[i] = run_alone(*runs[i].first, *runs[i].second, trajectory);
     return results;
   }
-  std::size_t i = 0;
-  for (const TogetherSample& s : samples) {
-    for (Controller* c : s.controllers) results[i++] = run_alone(s, *c, trajectory);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    results[i] = run_alone(*runs[i].first, *runs[i].second, trajectory);
   }
   return results;
 }

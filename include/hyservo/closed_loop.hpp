@@ -46,6 +46,13 @@ inline void apply_sensors(const SensorModel& s, const std::array<double, 3>& n,
   m.x3_m_per_s2 = quantise(m.x3_m_per_s2 + n[2], s.acceleration_resolution_m_per_s2);
 }
 
+/// Whether period [t, t + T_s] meets the force's support [first, second] (else f = 0 at all its
+/// stage times and the period skips the force terms).
+inline bool period_meets_support(double t, double period_s,
+                                 const std::pair<double, double>& support) noexcept {
+  return t + period_s >= support.first && t <= support.second;
+}
+
 /// The stage times of period k at which a period's force is taken: t_k + j h/2, j = 0 … 2n, with
 /// j = 2n exactly t_{k+1} = (k + 1) T_s (as precompute_inputs() has them).
 inline double stage_time(long k, std::size_t j, std::size_t last, double period_s,
@@ -111,7 +118,7 @@ class ClosedLoop {
     // Periods entirely outside the force's support skip the force terms (f = 0 there).
     const bool forced = !forces_.empty() &&
                         (pre_ ? (k_ >= pre_->first_forced_period && k_ <= pre_->last_forced_period)
-                              : (t + config_.period_s >= support_.first && t <= support_.second));
+                              : detail::period_meets_support(t, config_.period_s, support_));
     const std::size_t per = forces_.empty() ? 0 : forces_.size() - 1;
     const std::size_t offset =
         pre_ && forced ? static_cast<std::size_t>(k_ - pre_->first_forced_period) * per : 0;

@@ -32,9 +32,8 @@ struct SampleLane {
         h(spec.config.period_s / n),
         propagator(p, h, n),
         support(spec.disturbance->support()),
-        has_force(!spec.disturbance->components().empty()),
         ideal(spec.config.sensors.ideal()),
-        forces(has_force ? static_cast<std::size_t>(2 * n + 1) : 0) {}
+        forces(spec.disturbance->components().empty() ? 0 : static_cast<std::size_t>(2 * n + 1)) {}
   const P* plant;
   const PlantParameters* nominal;
   const Disturbance* disturbance;
@@ -43,9 +42,8 @@ struct SampleLane {
   double h;
   LinearRk4Propagator propagator;
   std::pair<double, double> support;
-  bool has_force;
   bool ideal;
-  std::vector<double> forces;  // this period's force at its 2n + 1 stage times
+  std::vector<double> forces;  // this period's force at its 2n + 1 stage times; empty: f ≡ 0
   bool forced = false;
   std::array<double, 3> noise{};
 };
@@ -54,8 +52,7 @@ struct SampleLane {
 template <PlantConcept P>
 struct RunLane {
   typename P::State x;
-  double u_applied = 0.0;
-  double u = 0.0;
+  double u_applied = 0.0;  // the limited input: this period's once the controller stepped
   Controller* controller;
   std::size_t sample;
   MetricsAccumulator metrics;
@@ -85,9 +82,8 @@ void control_lanes(std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>&
       rerun.push_back(i);
       continue;
     }
-    r.u = std::clamp(u_cmd, -cfg.u_sat_V, cfg.u_sat_V);
-    r.u_applied = r.u;
-    r.metrics.add(t, out.state.y_m - ref.x_m, u_cmd, r.u);
+    r.u_applied = std::clamp(u_cmd, -cfg.u_sat_V, cfg.u_sat_V);
+    r.metrics.add(t, out.state.y_m - ref.x_m, u_cmd, r.u_applied);
   }
 }
 
@@ -101,7 +97,7 @@ void integrate_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunL
     const SampleLane<P>& s = samples[r.sample];
     const std::span<const double> f =
         s.forced ? std::span<const double>(s.forces) : std::span<const double>();
-    const typename P::State x = s.propagator.advance(r.x, r.u, f);
+    const typename P::State x = s.propagator.advance(r.x, r.u_applied, f);
     bool ok = std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]);
     if constexpr (requires { s.plant->within_envelope(x); }) {
       ok = ok && s.plant->within_envelope(x);
@@ -135,7 +131,7 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
     for (Controller* ctrl : specs[s].controllers) {
       ctrl->reset();
       runs.push_back(RunLane<P>{
-          samples[s].plant->state_from(c.initial), 0.0, 0.0, ctrl, s,
+          samples[s].plant->state_from(c.initial), 0.0, ctrl, s,
           MetricsAccumulator(c.horizon_s, c.u_sat_V, c.windows, specs[s].disturbance->window())});
     }
   }
@@ -157,7 +153,7 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
     const ReferenceSample ref =
         reference.empty() ? evaluate(trajectory, t) : reference[static_cast<std::size_t>(k)];
     for (SampleLane<P>& s : samples) {
-      s.forced = s.has_force && t + T >= s.support.first && t <= s.support.second;
+      s.forced = !s.forces.empty() && period_meets_support(t, T, s.support);
       if (s.forced) s.forces[0] = s.disturbance->force_N(t);
       if (!s.ideal) s.noise = s.config->sensors.noise(ziggurat, k);
     }

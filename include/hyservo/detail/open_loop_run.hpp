@@ -38,16 +38,14 @@ class OpenLoopOf final : public OpenLoopPlant {
   bool advance(double u_V, double external_force_N) noexcept override {
     const double t = static_cast<double>(k_) * config_.period_s;
     // As ClosedLoop::step: a period outside the scenario force's support has none.
-    const bool scenario_forced = !disturbance_.components().empty() &&
-                                 t + config_.period_s >= support_.first && t <= support_.second;
+    const bool scenario_forced =
+        !disturbance_.components().empty() && period_meets_support(t, config_.period_s, support_);
     const bool forced = scenario_forced || external_force_N != 0.0;
     if (forced) {
       const std::size_t last = forces_.size() - 1;
       for (std::size_t j = 0; j <= last; ++j) {
-        const double tj = j == 0      ? t
-                          : j == last ? static_cast<double>(k_ + 1) * config_.period_s
-                                      : t + 0.5 * h_ * static_cast<double>(j);
-        forces_[j] = (scenario_forced ? disturbance_.evaluate(tj).f_N : 0.0) + external_force_N;
+        const double tj = stage_time(k_, j, last, config_.period_s, h_);
+        forces_[j] = (scenario_forced ? disturbance_.force_N(tj) : 0.0) + external_force_N;
       }
     }
     const std::span<const double> forces =
@@ -81,17 +79,11 @@ class OpenLoopOf final : public OpenLoopPlant {
   }
 
   Measurement measure(double external_force_N) const noexcept override {
-    const PlantOutputs out = plant_.outputs(x_);
-    Measurement m{out.state.y_m, out.state.v_m_per_s,
-                  plant_.acceleration(x_, scenario_force_N() + external_force_N)};
-    m.pL_Pa = out.state.pL_Pa;
-    m.p1_Pa = out.p1_Pa;
-    m.p2_Pa = out.p2_Pa;
-    m.u_applied_V = u_;
-    return m;
+    return measurement_of(plant_.outputs(x_),
+                          plant_.acceleration(x_, scenario_force_N() + external_force_N), u_);
   }
   double scenario_force_N() const noexcept override {
-    return disturbance_.evaluate(static_cast<double>(k_) * config_.period_s).f_N;
+    return disturbance_.force_N(static_cast<double>(k_) * config_.period_s);
   }
   long period_index() const noexcept override { return k_; }
   double period_s() const noexcept override { return config_.period_s; }
