@@ -33,46 +33,40 @@ class MetricsAccumulator {
   MetricsAccumulator(double horizon_s, double u_sat_V, const MetricWindows& windows,
                      std::optional<std::pair<double, double>> w)
       : final_from_s_(horizon_s - windows.final_window_s),
-        tail_s_(windows.disturbance_tail_s),
         band_m_(windows.error_band_m),
         u_sat_V_(u_sat_V),
-        window_(w) {
-    if (window_) {
-      m_.max_abs_error_disturbance_m = 0.0;
-      m_.max_abs_error_before_disturbance_m = 0.0;
-    }
-  }
-  // Inline in the period loops (out of line it is a call through the PLT every period).
+        has_window_(w.has_value()),
+        window_first_s_(w ? w->first : 0.0),
+        window_last_s_(w ? w->second + windows.disturbance_tail_s : 0.0) {}
+  // Inline in the period loops (out of line it is a call through the PLT every period). The
+  // window's periods: before it t < first; during it first <= t <= second + tail.
   [[gnu::always_inline]] void add(double t, double z1, double u_cmd, double u) noexcept {
     const double e = std::fabs(z1);
     m_.max_abs_error_m = std::max(m_.max_abs_error_m, e);
     if (e > band_m_) m_.last_outside_band_s = t;
     sum_sq_ += z1 * z1;
     if (t >= final_from_s_) m_.max_abs_error_final_m = std::max(m_.max_abs_error_final_m, e);
-    if (window_ && t >= window_->first && t <= window_->second + tail_s_) {
-      *m_.max_abs_error_disturbance_m = std::max(*m_.max_abs_error_disturbance_m, e);
-    }
-    if (window_ && t < window_->first) {
-      *m_.max_abs_error_before_disturbance_m = std::max(*m_.max_abs_error_before_disturbance_m, e);
-    }
-    m_.max_abs_u_cmd_V = std::max(m_.max_abs_u_cmd_V, std::fabs(u_cmd));
+    const double abs_u_cmd = std::fabs(u_cmd);
+    m_.max_abs_u_cmd_V = std::max(m_.max_abs_u_cmd_V, abs_u_cmd);
     if (m_.periods > 0) variation_V_ += std::fabs(u_cmd - last_u_cmd_);
     last_u_cmd_ = u_cmd;
     last_t_ = t;
     m_.max_abs_u_V = std::max(m_.max_abs_u_V, std::fabs(u));
-    const bool saturated = std::fabs(u_cmd) > u_sat_V_;
+    const bool saturated = abs_u_cmd > u_sat_V_;
     if (saturated) {
       ++saturated_;
       if (!m_.first_saturation_s) m_.first_saturation_s = t;
       m_.last_saturation_s = t;
     }
-    if (window_) {
-      if (t < window_->first) {
+    if (has_window_) {
+      if (t < window_first_s_) {
+        max_before_m_ = std::max(max_before_m_, e);
         ++before_;
-        if (saturated) ++saturated_before_;
-      } else if (t <= window_->second + tail_s_) {
+        saturated_before_ += saturated ? 1 : 0;
+      } else if (t <= window_last_s_) {
+        max_during_m_ = std::max(max_during_m_, e);
         ++during_;
-        if (saturated) ++saturated_during_;
+        saturated_during_ += saturated ? 1 : 0;
       }
     }
     ++m_.periods;
@@ -90,10 +84,12 @@ class MetricsAccumulator {
       m.saturated_fraction = static_cast<double>(saturated_) / static_cast<double>(m.periods);
     }
     if (last_t_ > 0.0) m.u_cmd_variation_V_per_s = variation_V_ / last_t_;
-    if (window_) {
+    if (has_window_) {
       auto share = [](long n, long of) {
         return of > 0 ? static_cast<double>(n) / static_cast<double>(of) : 0.0;
       };
+      m.max_abs_error_disturbance_m = max_during_m_;
+      m.max_abs_error_before_disturbance_m = max_before_m_;
       m.saturated_fraction_disturbance = share(saturated_during_, during_);
       m.saturated_fraction_before_disturbance = share(saturated_before_, before_);
     }
@@ -105,13 +101,14 @@ class MetricsAccumulator {
 
  private:
   double final_from_s_;
-  double tail_s_;
   double band_m_;
   double u_sat_V_;
-  std::optional<std::pair<double, double>> window_;
+  bool has_window_;
+  double window_first_s_, window_last_s_;  // the disturbance window and its tail, if any
   Metrics m_;
   double sum_sq_ = 0.0;
   double variation_V_ = 0.0, last_u_cmd_ = 0.0, last_t_ = 0.0;
+  double max_before_m_ = 0.0, max_during_m_ = 0.0;  // max |z1| before and during the window
   long saturated_ = 0;
   long before_ = 0, saturated_before_ = 0, during_ = 0, saturated_during_ = 0;
 };

@@ -20,7 +20,8 @@
 
 namespace hyservo::detail {
 
-// What a sample's runs share: its plant, folded map, force and noise of the current period.
+// What a sample's runs share: its plant, folded map, force and noise of the current period, and
+// where its runs are (runs[first_run, end_run): a sample's runs are consecutive).
 template <PlantConcept P>
 struct SampleLane {
   SampleLane(const P& p, const TogetherSample& spec, int n)
@@ -45,7 +46,10 @@ struct SampleLane {
   bool ideal;
   std::vector<double> forces;  // this period's force at its 2n + 1 stage times; empty: f ≡ 0
   bool forced = false;
+  // forces.back() holds f(t_{k+1}), period k + 1's first stage (the same time, the same double)
+  bool next_force_known = false;
   std::array<double, 3> noise{};
+  std::size_t first_run = 0, end_run = 0;
 };
 
 // One run: its state, controller and metrics.
@@ -62,28 +66,31 @@ struct RunLane {
 // The measurement, controller, limit and metrics of period k for every active run (ClosedLoop::step
 // up to the integration); a run whose command is not finite stops and is listed in `rerun`.
 template <PlantConcept P>
-void control_lanes(std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
+void control_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
                    const ReferenceSample& ref, double t, RerunList& rerun) noexcept {
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    RunLane<P>& r = runs[i];
-    if (!r.active) continue;
-    const SampleLane<P>& s = samples[r.sample];
+  for (const SampleLane<P>& s : samples) {
+    const P& plant = *s.plant;
     const SimulationConfig& cfg = *s.config;
     const double f = s.forced ? s.forces[0] : 0.0;
-    const PlantOutputs out = s.plant->outputs(r.x);
-    const double x3 = cfg.acceleration == AccelerationMeasurement::true_state
-                          ? s.plant->acceleration(r.x, f)
-                          : load_acceleration(*s.nominal, out.state, 0.0);
-    Measurement measured = measurement_of(out, x3, r.u_applied);
-    if (!s.ideal) apply_sensors(cfg.sensors, s.noise, measured);
-    const double u_cmd = r.controller->step(measured, ref);
-    if (!std::isfinite(u_cmd)) {
-      r.active = false;
-      rerun.push_back(i);
-      continue;
+    const bool true_acceleration = cfg.acceleration == AccelerationMeasurement::true_state;
+    const double u_sat = cfg.u_sat_V;
+    for (std::size_t i = s.first_run; i < s.end_run; ++i) {
+      RunLane<P>& r = runs[i];
+      if (!r.active) continue;
+      const PlantOutputs out = plant.outputs(r.x);
+      const double x3 = true_acceleration ? plant.acceleration(r.x, f)
+                                          : load_acceleration(*s.nominal, out.state, 0.0);
+      Measurement measured = measurement_of(out, x3, r.u_applied);
+      if (!s.ideal) apply_sensors(cfg.sensors, s.noise, measured);
+      const double u_cmd = r.controller->step(measured, ref);
+      if (!std::isfinite(u_cmd)) {
+        r.active = false;
+        rerun.push_back(i);
+        continue;
+      }
+      r.u_applied = std::clamp(u_cmd, -u_sat, u_sat);
+      r.metrics.add(t, out.state.y_m - ref.x_m, u_cmd, r.u_applied);
     }
-    r.u_applied = std::clamp(u_cmd, -cfg.u_sat_V, cfg.u_sat_V);
-    r.metrics.add(t, out.state.y_m - ref.x_m, u_cmd, r.u_applied);
   }
 }
 
@@ -91,26 +98,46 @@ void control_lanes(std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>&
 template <PlantConcept P>
 void integrate_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
                      RerunList& rerun) noexcept {
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    RunLane<P>& r = runs[i];
-    if (!r.active) continue;
-    const SampleLane<P>& s = samples[r.sample];
+  for (const SampleLane<P>& s : samples) {
     const std::span<const double> f =
         s.forced ? std::span<const double>(s.forces) : std::span<const double>();
-    const typename P::State x = s.propagator.advance(r.x, r.u_applied, f);
-    bool ok = std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]);
-    if constexpr (requires { s.plant->within_envelope(x); }) {
-      ok = ok && s.plant->within_envelope(x);
+    for (std::size_t i = s.first_run; i < s.end_run; ++i) {
+      RunLane<P>& r = runs[i];
+      if (!r.active) continue;
+      const typename P::State x = s.propagator.advance(r.x, r.u_applied, f);
+      bool ok = std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]);
+      if constexpr (requires { s.plant->within_envelope(x); }) {
+        ok = ok && s.plant->within_envelope(x);
+      }
+      if (!ok) {
+        r.active = false;
+        rerun.push_back(i);
+        continue;
+      }
+      // Element by element: a whole-array copy goes through the stack as two 8-byte stores read
+      // back by one 16-byte load, which the processor cannot forward (a stall of every period).
+      for (std::size_t j = 0; j < x.size(); ++j) r.x[j] = x[j];
     }
-    if (!ok) {
-      r.active = false;
-      rerun.push_back(i);
-      continue;
-    }
-    // Element by element: a whole-array copy goes through the stack as two 8-byte stores read
-    // back by one 16-byte load, which the processor cannot forward (a stall of every period).
-    for (std::size_t j = 0; j < x.size(); ++j) r.x[j] = x[j];
   }
+}
+
+// The force of period k at its first stage, t_k (reused from the previous period's last stage
+// when that was evaluated), and whether the period meets the force's support.
+template <PlantConcept P>
+void force_at_start(SampleLane<P>& s, double t, double period_s) noexcept {
+  s.forced = !s.forces.empty() && period_meets_support(t, period_s, s.support);
+  if (s.forced) s.forces[0] = s.next_force_known ? s.forces.back() : s.disturbance->force_N(t);
+  s.next_force_known = false;
+}
+
+// The force at the other stage times of period k (those of the RK4 substeps).
+template <PlantConcept P>
+void forces_of_stages(SampleLane<P>& s, long k, double period_s) noexcept {
+  if (!s.forced) return;
+  const std::size_t last = s.forces.size() - 1;
+  for (std::size_t j = 1; j <= last; ++j)
+    s.forces[j] = s.disturbance->force_N(stage_time(k, j, last, period_s, s.h));
+  s.next_force_known = true;
 }
 
 // simulate_together() for samples whose plants are all P; false if one is not.
@@ -128,6 +155,8 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
   std::vector<RunLane<P>> runs;
   for (std::size_t s = 0; s < specs.size(); ++s) {
     const SimulationConfig& c = specs[s].config;
+    samples[s].first_run = runs.size();
+    samples[s].end_run = runs.size() + specs[s].controllers.size();
     for (Controller* ctrl : specs[s].controllers) {
       ctrl->reset();
       runs.push_back(RunLane<P>{
@@ -153,19 +182,13 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
     const ReferenceSample ref =
         reference.empty() ? evaluate(trajectory, t) : reference[static_cast<std::size_t>(k)];
     for (SampleLane<P>& s : samples) {
-      s.forced = !s.forces.empty() && period_meets_support(t, T, s.support);
-      if (s.forced) s.forces[0] = s.disturbance->force_N(t);
+      force_at_start(s, t, T);
       if (!s.ideal) s.noise = s.config->sensors.noise(ziggurat, k);
     }
     const std::size_t faults = rerun.size();
     control_lanes(samples, runs, ref, t, rerun);
     if (k < periods) {
-      for (SampleLane<P>& s : samples) {
-        if (!s.forced) continue;
-        const std::size_t last = s.forces.size() - 1;
-        for (std::size_t j = 1; j <= last; ++j)
-          s.forces[j] = s.disturbance->force_N(stage_time(k, j, last, T, s.h));
-      }
+      for (SampleLane<P>& s : samples) forces_of_stages(s, k, T);
       integrate_lanes(samples, runs, rerun);
     }
     active -= rerun.size() - faults;
