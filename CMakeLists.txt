@@ -125,6 +125,12 @@ target_link_libraries(
           "$<BUILD_INTERFACE:hyservo_warnings>")
 # -fno-semantic-interposition: calls inside the library bind locally, as in a static one.
 target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS} -fno-semantic-interposition)
+# No fused multiply-add contraction, for the library and for every target that compiles its
+# headers (the closed loop, the lanes and a plugin's plant are templates): a · b + c is then two
+# roundings on every processor and compiler, so that simulate(), the lanes of simulate_together()
+# and a build for a processor with FMA (-march=native, clang's default -ffp-contract=on) give the
+# same numbers bit for bit. On the x86-64 baseline, which has no FMA, nothing changes.
+target_compile_options(hyservo PUBLIC -ffp-contract=off)
 set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION}
                                          SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 # The installed tool finds the installed library beside it.

@@ -48,6 +48,27 @@ foreach(t IN LISTS HYSERVO_TESTS)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# The closed loop and the lanes compiled once more for a processor with FMA (x86-64-v3), in a
+# library of their own as a plugin would be (hidden symbols, so that its inline functions are
+# not merged with the baseline ones), called by test_together: their results must be the baseline
+# library's bit for bit (no contraction: -ffp-contract=off, CMakeLists.txt). Only where the
+# building processor runs such code.
+include(CheckCXXSourceRuns)
+set(CMAKE_REQUIRED_FLAGS -march=x86-64-v3)
+check_cxx_source_runs(
+  "int main() { return __builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\") ? 0 : 1; }"
+  HYSERVO_RUNS_X86_64_V3)
+unset(CMAKE_REQUIRED_FLAGS)
+if(HYSERVO_RUNS_X86_64_V3)
+  add_library(fp_contract_here SHARED fp_contract_here.cpp)
+  target_link_libraries(fp_contract_here PRIVATE hyservo::hyservo hyservo_warnings)
+  target_compile_options(fp_contract_here PRIVATE -march=x86-64-v3)
+  set_target_properties(fp_contract_here PROPERTIES CXX_VISIBILITY_PRESET hidden
+                                                    VISIBILITY_INLINES_HIDDEN ON)
+  target_link_libraries(test_together PRIVATE fp_contract_here)
+  target_compile_definitions(test_together PRIVATE HYSERVO_TEST_FMA_BUILD=1)
+endif()
+
 # The command-line tool end to end: exit codes, files written, messages.
 add_test(NAME cli_end_to_end
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" "$<TARGET_FILE:hyservo_cli>"

@@ -18,6 +18,9 @@
 #include "hyservo/simulator.hpp"
 #include "scenario_files.hpp"
 #include "test_controllers.hpp"
+#ifdef HYSERVO_TEST_FMA_BUILD
+#include "fp_contract_here.hpp"
+#endif
 
 using namespace hyservo;
 
@@ -210,3 +213,33 @@ TEST(Together, AStopRequestEndsEveryRunAsSimulateEndsIt) {
     expect_same(a[i], b[i], "run " + std::to_string(i));
   }
 }
+
+#ifdef HYSERVO_TEST_FMA_BUILD
+// The closed loop and the lanes are templates, compiled in whichever file instantiates them (a
+// plugin's, a user's program): compiled for a processor with FMA they give the baseline
+// library's results bit for bit, because no a · b + c is fused (-ffp-contract=off travels with
+// the library's target). Without that flag this test fails: GCC fuses the plant map's and the
+// metrics' products.
+TEST(Together, LoopsCompiledForAProcessorWithFmaGiveTheSameBits) {
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) {
+    GTEST_SKIP() << "this processor has no AVX2 and FMA";
+  }
+  const Group g({0, 1}, kThree, {});
+  const std::vector<SimulationResult> alone = g.alone();
+  const Trajectory& trajectory = g.scenarios.front().trajectory;
+  std::size_t i = 0;
+  for (const TogetherSample& s : g.samples) {
+    for (Controller* c : s.controllers) {
+      const SimulationResult here = test::closed_loop_here(
+          *s.plant->as<LinearValvePlant>(), *s.nominal, *c, trajectory, *s.disturbance, s.config);
+      expect_same(here, alone[i], "closed loop, run " + std::to_string(i));
+      ++i;
+    }
+  }
+  const std::vector<SimulationResult> lanes = test::lanes_here(g.samples, trajectory);
+  ASSERT_EQ(lanes.size(), alone.size());
+  for (std::size_t j = 0; j < lanes.size(); ++j) {
+    expect_same(lanes[j], alone[j], "lanes, run " + std::to_string(j));
+  }
+}
+#endif

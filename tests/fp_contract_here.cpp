@@ -1,0 +1,22 @@
+#include "fp_contract_here.hpp"
+
+namespace hyservo::test {
+
+SimulationResult closed_loop_here(const LinearValvePlant& plant, const PlantParameters& nominal,
+                                  Controller& controller, const Trajectory& trajectory,
+                                  const Disturbance& disturbance, const SimulationConfig& config) {
+  return detail::run_closed_loop(plant, nominal, controller, trajectory, disturbance, config,
+                                 LinearValvePlant::kModelName, nullptr, nullptr);
+}
+
+std::vector<SimulationResult> lanes_here(std::span<const TogetherSample> samples,
+                                         const Trajectory& trajectory) {
+  std::size_t runs = 0;
+  for (const TogetherSample& s : samples) runs += s.controllers.size();
+  std::vector<SimulationResult> results(runs);
+  detail::RerunList rerun;
+  detail::run_lanes<LinearValvePlant>(samples, trajectory, {}, results, rerun);
+  return results;
+}
+
+}  // namespace hyservo::test
