@@ -100,6 +100,7 @@ add_library(
   src/rise_aw.cpp
   src/scenario.cpp
   src/scenario_document.cpp
+  src/scenario_setup.cpp
   src/scenario_tables.cpp
   src/simulator.cpp
   src/single_rod.cpp
@@ -111,6 +112,7 @@ add_library(
   src/trajectory.cpp
   src/tune.cpp
   src/tune_report.cpp
+  src/tune_scenario.cpp
   "${PROJECT_BINARY_DIR}/generated/default_scenario.cpp")
 add_library(hyservo::hyservo ALIAS hyservo)
 target_include_directories(
@@ -136,8 +138,9 @@ set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${
 # The installed tool finds the installed library beside it.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
-add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/list_commands.cpp
-                           apps/tool_commands.cpp apps/fmu_command.cpp apps/batch_command.cpp
+add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/tune_command.cpp
+                           apps/list_commands.cpp apps/tool_commands.cpp apps/fmu_command.cpp
+                           apps/batch_command.cpp
                            apps/signals.cpp apps/run_command.cpp
                            apps/progress_reporter.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)

@@ -1,4 +1,5 @@
-// The CLI's study commands: montecarlo, merge and tune (apps/study_commands.cpp).
+// The CLI's study commands: montecarlo, merge (apps/study_commands.cpp) and tune
+// (apps/tune_command.cpp).
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -17,13 +17,10 @@ std::string_view default_scenario_text_impl() noexcept;  // generated at build t
 namespace detail {
 namespace {
 
-Scenario parse_table(const toml::table& root, const std::string& file) {
-  Scenario s;
-  s.source = file;
-  Reader top(root, "", file);
+// `name`: a plain file-name component, since it names results/<name>, montecarlo-<name> and
+// <name>-tuned.toml, so that no path from a (shared, downloaded) file leaves the output folder.
+void read_name(Reader& top, Scenario& s) {
   s.name = top.string("name", std::nullopt);
-  // The name becomes results/<name>, montecarlo-<name>, <name>-tuned.toml: a plain file-name
-  // component, so that no path from a (shared, downloaded) file leaves the chosen output folder.
   const bool plain = !s.name.empty() && s.name.size() <= 100 && s.name.front() != '.' &&
                      std::all_of(s.name.begin(), s.name.end(), [](char c) {
                        return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
@@ -35,11 +32,46 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
                     "\": expected a plain file-name component (1 to 100 of the letters, digits, "
                     "'.', '_', '-', not starting with '.'): it names the results folder");
   }
-  s.description = top.string("description", std::string());
-  s.reproduces_paper = top.boolean("reproduces_paper", false);
-  s.judged_claims = top.strings("judged_claims", {"1", "2", "3", "4", "5a", "5b"});
+}
 
-  // [plant]
+// [plant.size_flow_gain]: k_g sized so that the bound (13) holds with equality.
+void read_flow_gain_sizing(Reader& plant, Scenario& s, const std::string& file) {
+  const toml::table* sz = plant.table("size_flow_gain", false);
+  if (!sz) return;
+  Reader r(*sz, "plant.size_flow_gain", file);
+  FlowGainSizing g;
+  g.table_flow_gain_m3_per_s_V = s.true_parameters.flow_gain_m3_per_s_V;
+  g.u_sat_V = r.number("u_sat_V", positive("V"));
+  g.gamma1_V = r.number("gamma1_V", Bounds{0.0, g.u_sat_V, true, "V (below u_sat_V)"});
+  if (!(g.gamma1_V < g.u_sat_V)) {
+    r.fail_at(r.node("gamma1_V")->source(), "gamma1_V",
+              " = " + fmt_number(g.gamma1_V) + ": expected < u_sat_V = " + fmt_number(g.u_sat_V) +
+                  " V, else (13) cannot hold for any k_g");
+  }
+  g.horizon_s = r.number("horizon_s", positive("s"));
+  g.sample_period_s = r.number("sample_period_s", positive("s"));
+  if (g.horizon_s / g.sample_period_s > 1e7) {
+    r.fail_at(r.node("sample_period_s")->source(), "sample_period_s",
+              " = " + fmt_number(g.sample_period_s) +
+                  ": too fine for horizon_s = " + fmt_number(g.horizon_s) +
+                  ", expected at most 1e7 samples (horizon_s / sample_period_s)");
+  }
+  const toml::table* tt = r.table("trajectory", true);
+  Reader tr(*tt, "plant.size_flow_gain.trajectory", file);
+  g.trajectory = read_trajectory(tr);
+  r.finish();
+  try {
+    g.sized_flow_gain_m3_per_s_V = flow_gain_for_bound(s.true_parameters, g.trajectory, g.horizon_s,
+                                                       g.sample_period_s, g.u_sat_V, g.gamma1_V);
+  } catch (const std::invalid_argument& e) {
+    r.fail_table(std::string(": ") + e.what());
+  }
+  s.true_parameters.flow_gain_m3_per_s_V = g.sized_flow_gain_m3_per_s_V;
+  s.flow_gain_sizing = g;
+}
+
+// [plant] (the model and its parameters) and [nominal] (defaults to the true plant).
+void read_plant(Reader& top, Scenario& s, const std::string& file) {
   const toml::table* plant_t = top.table("plant", true);
   Reader plant(*plant_t, "plant", file);
   s.plant_model = plant.string("model", std::string("linear"));
@@ -57,38 +89,7 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
   read_plant_values(plant, s.true_parameters, false);
   read_fields(plant, model->fields, s.plant_fields, false);
   read_actuator_options(plant, file, *model, s.actuator);
-  if (const toml::table* sz = plant.table("size_flow_gain", false)) {
-    Reader r(*sz, "plant.size_flow_gain", file);
-    FlowGainSizing g;
-    g.table_flow_gain_m3_per_s_V = s.true_parameters.flow_gain_m3_per_s_V;
-    g.u_sat_V = r.number("u_sat_V", positive("V"));
-    g.gamma1_V = r.number("gamma1_V", Bounds{0.0, g.u_sat_V, true, "V (below u_sat_V)"});
-    if (!(g.gamma1_V < g.u_sat_V)) {
-      r.fail_at(r.node("gamma1_V")->source(), "gamma1_V",
-                " = " + fmt_number(g.gamma1_V) + ": expected < u_sat_V = " + fmt_number(g.u_sat_V) +
-                    " V, else (13) cannot hold for any k_g");
-    }
-    g.horizon_s = r.number("horizon_s", positive("s"));
-    g.sample_period_s = r.number("sample_period_s", positive("s"));
-    if (g.horizon_s / g.sample_period_s > 1e7) {
-      r.fail_at(r.node("sample_period_s")->source(), "sample_period_s",
-                " = " + fmt_number(g.sample_period_s) +
-                    ": too fine for horizon_s = " + fmt_number(g.horizon_s) +
-                    ", expected at most 1e7 samples (horizon_s / sample_period_s)");
-    }
-    const toml::table* tt = r.table("trajectory", true);
-    Reader tr(*tt, "plant.size_flow_gain.trajectory", file);
-    g.trajectory = read_trajectory(tr);
-    r.finish();
-    try {
-      g.sized_flow_gain_m3_per_s_V = flow_gain_for_bound(
-          s.true_parameters, g.trajectory, g.horizon_s, g.sample_period_s, g.u_sat_V, g.gamma1_V);
-    } catch (const std::invalid_argument& e) {
-      r.fail_table(std::string(": ") + e.what());
-    }
-    s.true_parameters.flow_gain_m3_per_s_V = g.sized_flow_gain_m3_per_s_V;
-    s.flow_gain_sizing = g;
-  }
+  read_flow_gain_sizing(plant, s, file);
   plant.finish();
 
   // [nominal]: defaults to the true plant; any key given overrides.
@@ -98,54 +99,107 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
     read_plant_values(r, s.nominal_parameters, true);
     r.finish();
   }
+}
 
-  // [simulation]
-  {
-    Reader r(*top.table("simulation", true), "simulation", file);
-    SimulationConfig& c = s.simulation;
-    read_struct(r, c, kSimulationFields, false);
-    if (c.horizon_s / c.period_s > 1e9) {
-      r.fail_at(r.node("horizon_s")->source(), "horizon_s",
-                " = " + fmt_number(c.horizon_s) +
-                    ": too long, expected at most 1e9 controller periods (horizon_s / period_s)");
-    }
-    const std::string acc =
-        r.string("acceleration", std::string("true"), {"true", "from_pressure"});
-    c.acceleration = acc == "true" ? AccelerationMeasurement::true_state
-                                   : AccelerationMeasurement::from_pressure;
-    if (const toml::table* it = r.table("initial", false)) {
-      Reader ri(*it, "simulation.initial", file);
-      read_struct(ri, c.initial, kInitialStateFields, false);
-      const double span =
-          s.true_parameters.supply_pressure_Pa - s.true_parameters.return_pressure_Pa;
-      if (!(std::abs(c.initial.pL_Pa) < span)) {
-        const std::string what = " = " + fmt_number(c.initial.pL_Pa) +
-                                 ": expected |P_L| < P_s - P_r = " + fmt_number(span) +
-                                 " Pa (plant.supply_pressure_Pa - return_pressure_Pa)";
-        if (const toml::node* n = ri.node("load_pressure_Pa")) {
-          ri.fail_at(n->source(), "load_pressure_Pa", what);
-        }
-        ri.fail_table(": load_pressure_Pa" + what);
-      }
-      ri.finish();
-    }
-    r.finish();
+// [simulation] with its [simulation.initial], then [metrics] and [sensors] (both optional).
+void read_simulation(Reader& top, Scenario& s, const std::string& file) {
+  Reader r(*top.table("simulation", true), "simulation", file);
+  SimulationConfig& c = s.simulation;
+  read_struct(r, c, kSimulationFields, false);
+  if (c.horizon_s / c.period_s > 1e9) {
+    r.fail_at(r.node("horizon_s")->source(), "horizon_s",
+              " = " + fmt_number(c.horizon_s) +
+                  ": too long, expected at most 1e9 controller periods (horizon_s / period_s)");
   }
+  const std::string acc = r.string("acceleration", std::string("true"), {"true", "from_pressure"});
+  c.acceleration =
+      acc == "true" ? AccelerationMeasurement::true_state : AccelerationMeasurement::from_pressure;
+  if (const toml::table* it = r.table("initial", false)) {
+    Reader ri(*it, "simulation.initial", file);
+    read_struct(ri, c.initial, kInitialStateFields, false);
+    const double span = s.true_parameters.supply_pressure_Pa - s.true_parameters.return_pressure_Pa;
+    if (!(std::abs(c.initial.pL_Pa) < span)) {
+      const std::string what = " = " + fmt_number(c.initial.pL_Pa) +
+                               ": expected |P_L| < P_s - P_r = " + fmt_number(span) +
+                               " Pa (plant.supply_pressure_Pa - return_pressure_Pa)";
+      if (const toml::node* n = ri.node("load_pressure_Pa")) {
+        ri.fail_at(n->source(), "load_pressure_Pa", what);
+      }
+      ri.fail_table(": load_pressure_Pa" + what);
+    }
+    ri.finish();
+  }
+  r.finish();
 
   // [metrics]: optional; the windows of the windowed metrics.
   if (const toml::table* mt = top.table("metrics", false)) {
-    Reader r(*mt, "metrics", file);
-    read_struct(r, s.simulation.windows, kMetricWindowFields, false);
-    r.finish();
+    Reader rm(*mt, "metrics", file);
+    read_struct(rm, s.simulation.windows, kMetricWindowFields, false);
+    rm.finish();
   }
 
   // [sensors]: optional; absent means the controller measures the state exactly.
   if (const toml::table* st = top.table("sensors", false)) {
-    Reader r(*st, "sensors", file);
-    SensorModel& m = s.simulation.sensors;
-    read_struct(r, m, kSensorFields, false);
-    r.finish();
+    Reader rs(*st, "sensors", file);
+    read_struct(rs, s.simulation.sensors, kSensorFields, false);
+    rs.finish();
   }
+}
+
+// [controllers]: every registered controller's table, in registration order; an unknown table
+// is refused with the nearest name and how plugins come in.
+void read_controllers(Reader& top, Scenario& s, const std::string& file) {
+  const toml::table* ct = top.table("controllers", true);
+  Reader r(*ct, "controllers", file);
+  const bool follow = r.boolean("volt_gains_follow_flow_gain", false);
+  if (follow) {
+    if (!s.flow_gain_sizing) {
+      r.fail_at(r.node("volt_gains_follow_flow_gain")->source(), "volt_gains_follow_flow_gain",
+                " = true: needs [plant.size_flow_gain] (the factor is k_g,table / k_g,sized)");
+    }
+    s.volt_gain_scale = s.flow_gain_sizing->table_flow_gain_m3_per_s_V /
+                        s.flow_gain_sizing->sized_flow_gain_m3_per_s_V;
+  }
+  const ControllerContext context = controller_context(s);
+  for (const ControllerSpec* spec : Registry::instance().controllers()) {
+    if (!r.has(spec->name)) continue;
+    Reader g(*r.table(spec->name, false), "controllers." + spec->name, file);
+    s.controller_setups.push_back(read_controller(g, *spec, context, s.volt_gain_scale));
+    s.controllers.push_back(spec->name);
+  }
+  // A table for a controller nobody registered: say so, and how plugins come in.
+  for (const auto& [k, v] : *ct) {
+    const std::string key(k.str());
+    if (!v.is_table() || Registry::instance().controller(key)) continue;
+    const std::string near = nearest_name(key, known_controllers());
+    std::string list;
+    for (const auto& n : known_controllers()) list += (list.empty() ? "" : ", ") + n;
+    std::string what = ": unknown controller";
+    if (!near.empty()) what.append("; did you mean '").append(near).append("'?");
+    what.append(" (registered: ").append(list);
+    what.append("; a controller from a plugin needs --plugin PATH.so on the command line)");
+    r.fail_at(k.source(), key, what);
+  }
+  r.finish(known_controllers());
+  if (s.controllers.empty()) {
+    std::string list;
+    for (const auto& n : known_controllers())
+      list += (list.empty() ? "[" : ", [") + ("controllers." + n + "]");
+    r.fail_table(": defines no controller (expected one of " + list + ")");
+  }
+}
+
+Scenario parse_table(const toml::table& root, const std::string& file) {
+  Scenario s;
+  s.source = file;
+  Reader top(root, "", file);
+  read_name(top, s);
+  s.description = top.string("description", std::string());
+  s.reproduces_paper = top.boolean("reproduces_paper", false);
+  s.judged_claims = top.strings("judged_claims", {"1", "2", "3", "4", "5a", "5b"});
+
+  read_plant(top, s, file);
+  read_simulation(top, s, file);
 
   // [trajectory]
   {
@@ -167,47 +221,7 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
     s.disturbance = Disturbance(std::move(comps));
   }
 
-  // [controllers]
-  {
-    const toml::table* ct = top.table("controllers", true);
-    Reader r(*ct, "controllers", file);
-    const bool follow = r.boolean("volt_gains_follow_flow_gain", false);
-    if (follow) {
-      if (!s.flow_gain_sizing) {
-        r.fail_at(r.node("volt_gains_follow_flow_gain")->source(), "volt_gains_follow_flow_gain",
-                  " = true: needs [plant.size_flow_gain] (the factor is k_g,table / k_g,sized)");
-      }
-      s.volt_gain_scale = s.flow_gain_sizing->table_flow_gain_m3_per_s_V /
-                          s.flow_gain_sizing->sized_flow_gain_m3_per_s_V;
-    }
-    const ControllerContext context = controller_context(s);
-    for (const ControllerSpec* spec : Registry::instance().controllers()) {
-      if (!r.has(spec->name)) continue;
-      Reader g(*r.table(spec->name, false), "controllers." + spec->name, file);
-      s.controller_setups.push_back(read_controller(g, *spec, context, s.volt_gain_scale));
-      s.controllers.push_back(spec->name);
-    }
-    // A table for a controller nobody registered: say so, and how plugins come in.
-    for (const auto& [k, v] : *ct) {
-      const std::string key(k.str());
-      if (!v.is_table() || Registry::instance().controller(key)) continue;
-      const std::string near = nearest_name(key, known_controllers());
-      std::string list;
-      for (const auto& n : known_controllers()) list += (list.empty() ? "" : ", ") + n;
-      std::string what = ": unknown controller";
-      if (!near.empty()) what.append("; did you mean '").append(near).append("'?");
-      what.append(" (registered: ").append(list);
-      what.append("; a controller from a plugin needs --plugin PATH.so on the command line)");
-      r.fail_at(k.source(), key, what);
-    }
-    r.finish(known_controllers());
-    if (s.controllers.empty()) {
-      std::string list;
-      for (const auto& n : known_controllers())
-        list += (list.empty() ? "[" : ", [") + ("controllers." + n + "]");
-      r.fail_table(": defines no controller (expected one of " + list + ")");
-    }
-  }
+  read_controllers(top, s, file);
 
   // [uncertainty]: the set Monte Carlo samples are drawn from.
   if (const toml::table* ut = top.table("uncertainty", false)) {
@@ -318,110 +332,6 @@ std::string_view default_scenario_text() noexcept {
 
 Scenario default_scenario() {
   return parse_scenario(default_scenario_text(), "<built-in consistent-case1>");
-}
-
-namespace {
-PlantModel make_plant(const Scenario& s, const PlantParameters& truth) {
-  const PlantSpec& spec = plant_spec(s.plant_model);
-  if (s.actuator.any()) return spec.make_actuated(truth, s.plant_fields, s.actuator);
-  return spec.make(truth, s.plant_fields);
-}
-}  // namespace
-
-PlantModel make_plant(const Scenario& s) {
-  return make_plant(s, s.true_parameters);
-}
-
-int run_substeps(const Scenario& s) {
-  return run_substeps(s, s.true_parameters);
-}
-
-int run_substeps(const Scenario& s, const PlantParameters& truth) {
-  return make_plant(s, truth).substeps(s.simulation);
-}
-
-Theta nominal_theta(const Scenario& s) noexcept {
-  return theta_from(s.nominal_parameters);
-}
-
-ControllerContext controller_context(const Scenario& s) {
-  ControllerContext c;
-  c.nominal = nominal_theta(s);
-  c.nominal_parameters = s.nominal_parameters;
-  c.period_s = s.simulation.period_s;
-  c.u_sat_V = s.simulation.u_sat_V;
-  c.horizon_s = s.simulation.horizon_s;
-  c.trajectory = &s.trajectory;
-  c.theta_box = uncertainty_theta_box(s);
-  return c;
-}
-
-std::vector<std::string> known_controllers() {
-  return Registry::instance().controller_names();
-}
-
-const ControllerSetup* Scenario::find_controller(std::string_view n) const noexcept {
-  for (const ControllerSetup& c : controller_setups) {
-    if (c.name == n) return &c;
-  }
-  return nullptr;
-}
-
-ControllerSetup* Scenario::find_controller(std::string_view n) noexcept {
-  for (ControllerSetup& c : controller_setups) {
-    if (c.name == n) return &c;
-  }
-  return nullptr;
-}
-
-std::unique_ptr<Controller> make_controller(const Scenario& s, std::string_view name) {
-  const ControllerSetup* setup = s.find_controller(name);
-  if (!setup) {
-    std::string defined;
-    for (const auto& c : s.controllers) defined += (defined.empty() ? "" : ", ") + c;
-    std::string hint;
-    if (!Registry::instance().controller(name)) {
-      const std::string near = nearest_name(name, known_controllers());
-      hint = near.empty() ? "; no such controller is registered" : "; did you mean '" + near + "'?";
-    }
-    throw ScenarioError(s.source + ": controller '" + std::string(name) +
-                        "' is not defined in this scenario" + hint + " (it defines: " + defined +
-                        ")");
-  }
-  return controller_spec(name).make(controller_context(s), setup->gains);
-}
-
-namespace {
-std::size_t gain_index(const Scenario& s, std::string_view controller, std::string_view gain) {
-  if (!s.find_controller(controller)) {
-    throw std::invalid_argument("controller '" + std::string(controller) +
-                                "' is not defined in this scenario");
-  }
-  const ControllerSpec& spec = controller_spec(controller);
-  const auto i = field_index(spec.fields, gain);
-  if (!i) {
-    std::vector<std::string> names;
-    for (const FieldInfo& f : spec.fields) names.emplace_back(f.name);
-    const std::string near = nearest_name(gain, names);
-    throw std::invalid_argument("controller '" + std::string(controller) + "' has no gain '" +
-                                std::string(gain) + "'" +
-                                (near.empty() ? "" : "; did you mean '" + near + "'?"));
-  }
-  return *i;
-}
-}  // namespace
-
-double gain_as_written(const Scenario& s, std::string_view controller, std::string_view gain) {
-  const std::size_t i = gain_index(s, controller, gain);
-  const double v = s.find_controller(controller)->gains[i];
-  return controller_spec(controller).fields[i].volt_gain ? v / s.volt_gain_scale : v;
-}
-
-void set_gain_as_written(Scenario& s, std::string_view controller, std::string_view gain,
-                         double value) {
-  const std::size_t i = gain_index(s, controller, gain);
-  s.find_controller(controller)->gains[i] =
-      controller_spec(controller).fields[i].volt_gain ? value * s.volt_gain_scale : value;
 }
 
 }  // namespace hyservo

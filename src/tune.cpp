@@ -21,12 +21,6 @@
 namespace hyservo {
 namespace {
 
-std::string fmt(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
 // One member of the tuning set with its input tables, built once.
 struct Member {
   Scenario scenario;
@@ -155,6 +149,115 @@ TuneEvaluation evaluate_gains(const Scenario& s, const TuneSettings& settings,
   return evaluate_on(tuning_set(s, settings), s, settings, gains);
 }
 
+namespace {
+
+// The search coordinates of each gain: log10 of the gain, ±2 decades around the start, or a
+// bound in volts (SRISE's γ1) as it is, on [0.05, 1] u_sat.
+struct SearchSpace {
+  GainSet start;
+  std::vector<bool> linear;
+  std::vector<double> x0, lo, hi, step;
+
+  SearchSpace(const GainSet& before, const ControllerSpec& spec, double u_sat)
+      : start(before), linear(before.names.size()) {
+    const std::size_t n = before.names.size();
+    x0.resize(n), lo.resize(n), hi.resize(n), step.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      linear[i] =
+          spec.fields[*field_index(spec.fields, before.names[i])].tune == TuneScale::up_to_u_sat;
+      const double v = before.values[i];
+      if (linear[i]) {
+        lo[i] = 0.05 * u_sat;
+        hi[i] = u_sat;
+        x0[i] = std::clamp(v, lo[i], hi[i]);
+        step[i] = 0.1 * u_sat;
+      } else {
+        x0[i] = std::log10(v);
+        lo[i] = x0[i] - 2.0;
+        hi[i] = x0[i] + 2.0;
+        step[i] = 0.25;
+      }
+    }
+  }
+  GainSet gains_at(const double* x) const {
+    GainSet g = start;
+    for (std::size_t i = 0; i < linear.size(); ++i) {
+      g.values[i] = linear[i] ? x[i] : std::pow(10.0, x[i]);
+    }
+    return g;
+  }
+};
+
+// The constraint terms, each <= 0 when met; λ_min enters through asinh, a scale COBYLA can step
+// on across the decades λ_min spans.
+struct Constraints {
+  double u_sat;
+  double v_max;
+  bool require_lambda_pd;
+  double over_u_sat(const TuneEvaluation& e) const { return (e.max_abs_u_cmd_V - u_sat) / u_sat; }
+  double chattering(const TuneEvaluation& e) const {
+    return (e.max_u_cmd_variation_V_per_s - v_max) / v_max;
+  }
+  static double not_pd(const TuneEvaluation& e) {
+    return e.lambda_min ? -std::asinh(*e.lambda_min) : -1.0;
+  }
+  double bound_over_u_sat(const TuneEvaluation& e) const {
+    return e.command_bound_V ? (*e.command_bound_V - u_sat) / u_sat : -1.0;
+  }
+  // How far from feasible: the sum of the violated terms (10 for a run that did not complete).
+  double violation(const TuneEvaluation& e) const {
+    double v = std::max(0.0, over_u_sat(e)) + std::max(0.0, chattering(e)) +
+               std::max(0.0, bound_over_u_sat(e));
+    if (require_lambda_pd) v += std::max(0.0, not_pd(e));
+    if (!e.all_completed) v += 10.0;
+    return v;
+  }
+};
+
+// The evaluations so far: the last (NLopt asks for the objective and each constraint at the same
+// x) and the best: the feasible one of least objective, else the least infeasible.
+struct Search {
+  std::vector<double> last_x;
+  TuneEvaluation last;
+  int evaluations = 0;
+  bool have_feasible = false;
+  double best_objective = std::numeric_limits<double>::infinity();
+  double least_violation = std::numeric_limits<double>::infinity();
+  GainSet best;
+  TuneEvaluation best_evaluation;
+
+  void record(const GainSet& g, const Constraints& c) {
+    const TuneEvaluation& e = last;
+    if (e.feasible() && e.objective_mm < best_objective) {
+      have_feasible = true;
+      best_objective = e.objective_mm;
+      best = g;
+      best_evaluation = e;
+    } else if (!have_feasible && c.violation(e) < least_violation) {
+      least_violation = c.violation(e);
+      best = g;
+      best_evaluation = e;
+    }
+  }
+};
+
+// The result from the search, or the start itself when it is the best feasible point.
+void finish_result(TuneResult& result, const Search& search) {
+  result.evaluations = search.evaluations;
+  result.found_feasible = search.have_feasible;
+  result.after = search.evaluations ? search.best : result.before;
+  result.after_evaluation = search.evaluations ? search.best_evaluation : result.before_evaluation;
+  if (result.before_evaluation.feasible() &&
+      (!search.have_feasible ||
+       result.before_evaluation.objective_mm <= result.after_evaluation.objective_mm)) {
+    result.after = result.before;
+    result.after_evaluation = result.before_evaluation;
+    result.found_feasible = true;
+  }
+}
+
+}  // namespace
+
 TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   if (settings.max_evaluations < 1)
     throw std::invalid_argument("tune: max evaluations must be >= 1");
@@ -165,89 +268,23 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   result.before = tunable_gains(s, settings.controller);
   const std::vector<Member> set = tuning_set(s, settings);
   result.tuning_runs = static_cast<long>(set.size());
-  const double u_sat = s.simulation.u_sat_V;
   const std::size_t n = result.before.names.size();
-
-  // Search coordinates: log10 of each gain, a bound in volts (SRISE's γ1) as it is.
   const ControllerSpec& spec = controller_spec(settings.controller);
-  auto is_linear = [&](std::size_t i) {
-    return spec.fields[*field_index(spec.fields, result.before.names[i])].tune ==
-           TuneScale::up_to_u_sat;
-  };
-  std::vector<double> x0(n), lo(n), hi(n), step(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v = result.before.values[i];
-    if (is_linear(i)) {
-      lo[i] = 0.05 * u_sat;
-      hi[i] = u_sat;
-      x0[i] = std::clamp(v, lo[i], hi[i]);
-      step[i] = 0.1 * u_sat;
-    } else {
-      x0[i] = std::log10(v);
-      lo[i] = x0[i] - 2.0;
-      hi[i] = x0[i] + 2.0;
-      step[i] = 0.25;
-    }
-  }
-  auto gains_at = [&](const double* x) {
-    GainSet g = result.before;
-    for (std::size_t i = 0; i < n; ++i) g.values[i] = is_linear(i) ? x[i] : std::pow(10.0, x[i]);
-    return g;
-  };
-
-  struct Search {
-    std::vector<double> last_x;
-    TuneEvaluation last;
-    int evaluations = 0;
-    bool have_feasible = false;
-    double best_objective = std::numeric_limits<double>::infinity();
-    double least_violation = std::numeric_limits<double>::infinity();
-    GainSet best;
-    TuneEvaluation best_evaluation;
-  } search;
-  // The constraint terms, each <= 0 when met; λ_min enters through asinh, a scale COBYLA can
-  // step on across the decades λ_min spans.
-  const double v_max = settings.max_variation_V_per_s;
-  auto over_u_sat = [u_sat](const TuneEvaluation& e) {
-    return (e.max_abs_u_cmd_V - u_sat) / u_sat;
-  };
-  auto chattering = [v_max](const TuneEvaluation& e) {
-    return (e.max_u_cmd_variation_V_per_s - v_max) / v_max;
-  };
-  auto not_pd = [](const TuneEvaluation& e) {
-    return e.lambda_min ? -std::asinh(*e.lambda_min) : -1.0;
-  };
-  auto bound_over_u_sat = [u_sat](const TuneEvaluation& e) {
-    return e.command_bound_V ? (*e.command_bound_V - u_sat) / u_sat : -1.0;
-  };
-  auto violation = [&](const TuneEvaluation& e) {
-    double v = std::max(0.0, over_u_sat(e)) + std::max(0.0, chattering(e)) +
-               std::max(0.0, bound_over_u_sat(e));
-    if (settings.require_lambda_pd) v += std::max(0.0, not_pd(e));
-    if (!e.all_completed) v += 10.0;
-    return v;
-  };
+  const SearchSpace space(result.before, spec, s.simulation.u_sat_V);
+  const Constraints c{s.simulation.u_sat_V, settings.max_variation_V_per_s,
+                      settings.require_lambda_pd};
+  Search search;
   auto evaluate = [&](const double* x) -> const TuneEvaluation& {
     if (search.evaluations > 0 && std::equal(x, x + n, search.last_x.begin())) return search.last;
     search.last_x.assign(x, x + n);
-    const GainSet g = gains_at(x);
+    const GainSet g = space.gains_at(x);
     search.last = evaluate_on(set, s, settings, g);
     ++search.evaluations;
     if (settings.progress) {
       settings.progress(static_cast<std::size_t>(search.evaluations),
                         static_cast<std::size_t>(settings.max_evaluations));
     }
-    const TuneEvaluation& e = search.last;
-    if (e.feasible() && e.objective_mm < search.best_objective) {
-      search.have_feasible = true;
-      search.best_objective = e.objective_mm;
-      search.best = g;
-      search.best_evaluation = e;
-    } else if (!search.have_feasible && violation(e) < search.least_violation) {
-      search.least_violation = violation(e);
-      search.best = g;
-      search.best_evaluation = e;
-    }
+    search.record(g, c);
     return search.last;
   };
 
@@ -259,22 +296,23 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   };
   auto callback = [](unsigned, const double* x, double*, void* data) -> double {
     if (stop_requested()) throw nlopt::forced_stop();  // NLopt returns from optimize()
-    auto* c = static_cast<Context*>(data);
-    return c->value((*c->eval)(x));
+    auto* ctx = static_cast<Context*>(data);
+    return ctx->value((*ctx->eval)(x));
   };
   Context objective{&evaluate, [](const TuneEvaluation& e) { return e.objective_mm; }};
   Context within_u_sat{
-      &evaluate, [&](const TuneEvaluation& e) { return e.all_completed ? over_u_sat(e) : 1.0; }};
+      &evaluate, [&](const TuneEvaluation& e) { return e.all_completed ? c.over_u_sat(e) : 1.0; }};
   Context no_chattering{
-      &evaluate, [&](const TuneEvaluation& e) { return e.all_completed ? chattering(e) : 1.0; }};
-  Context lambda_pd{&evaluate, not_pd};
-  Context bound_within_u_sat{&evaluate, bound_over_u_sat};
+      &evaluate, [&](const TuneEvaluation& e) { return e.all_completed ? c.chattering(e) : 1.0; }};
+  Context lambda_pd{&evaluate, &Constraints::not_pd};
+  Context bound_within_u_sat{&evaluate,
+                             [&](const TuneEvaluation& e) { return c.bound_over_u_sat(e); }};
   Context completed{&evaluate,
                     [](const TuneEvaluation& e) { return e.all_completed ? -1.0 : 1.0; }};
   nlopt::opt opt(nlopt::LN_COBYLA, static_cast<unsigned>(n));
-  opt.set_lower_bounds(lo);
-  opt.set_upper_bounds(hi);
-  opt.set_initial_step(step);
+  opt.set_lower_bounds(space.lo);
+  opt.set_upper_bounds(space.hi);
+  opt.set_initial_step(space.step);
   opt.set_min_objective(callback, &objective);
   opt.add_inequality_constraint(callback, &within_u_sat, 1e-9);
   opt.add_inequality_constraint(callback, &no_chattering, 1e-9);
@@ -285,7 +323,7 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   opt.add_inequality_constraint(callback, &completed, 0.0);
   opt.set_maxeval(settings.max_evaluations);
   opt.set_xtol_abs(1e-3);
-  std::vector<double> x = x0;
+  std::vector<double> x = space.x0;
   double fmin = 0;
   try {
     result.stop_reason = result_name(opt.optimize(x, fmin));
@@ -297,116 +335,8 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
     result.stop_reason = std::string("NLopt failure: ") + e.what();
   }
   result.before_evaluation = evaluate_on(set, s, settings, result.before);
-  result.evaluations = search.evaluations;
-  result.found_feasible = search.have_feasible;
-  result.after = search.evaluations ? search.best : result.before;
-  result.after_evaluation = search.evaluations ? search.best_evaluation : result.before_evaluation;
-  // The start itself may be the best feasible point.
-  if (result.before_evaluation.feasible() &&
-      (!search.have_feasible ||
-       result.before_evaluation.objective_mm <= result.after_evaluation.objective_mm)) {
-    result.after = result.before;
-    result.after_evaluation = result.before_evaluation;
-    result.found_feasible = true;
-  }
+  finish_result(result, search);
   return result;
-}
-
-std::string tuned_scenario_name(const std::string& name) {
-  const std::string suffix = "-tuned";
-  const bool already = name.size() >= suffix.size() &&
-                       name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
-  return already ? name : name + suffix;
-}
-
-std::string tuned_scenario_text(const std::string& text, const std::string& source,
-                                const Scenario& s, const std::string& controller,
-                                const GainSet& gains, const std::string& comment) {
-  std::vector<std::string> lines;
-  std::stringstream ss(text);
-  for (std::string l; std::getline(ss, l);) lines.push_back(l);
-  auto trim = [](const std::string& x) {
-    const auto b = x.find_first_not_of(" \t");
-    const auto e = x.find_last_not_of(" \t\r");
-    return b == std::string::npos ? std::string() : x.substr(b, e - b + 1);
-  };
-  auto key_of = [&](const std::string& line) {
-    const std::string t = trim(line);
-    const auto eq = t.find('=');
-    if (t.empty() || t[0] == '#' || t[0] == '[' || eq == std::string::npos) return std::string();
-    return trim(t.substr(0, eq));
-  };
-  // Replaces the value of `key = value  # comment`, keeping the comment and the alignment.
-  // With `note`, the comment says the value was tuned and what it was.
-  auto set_value = [&](std::string& line, const std::string& value, bool note) {
-    const auto eq = line.find('=');
-    const auto hash = line.find('#', eq);
-    const std::string old_value =
-        trim(line.substr(eq + 1, hash == std::string::npos ? std::string::npos : hash - eq - 1));
-    std::string remark = hash == std::string::npos ? std::string() : trim(line.substr(hash + 1));
-    if (note) remark = "tuned, was " + old_value + (remark.empty() ? "" : "; " + remark);
-    std::string head = line.substr(0, eq + 1) + " " + value;
-    if (!remark.empty()) {
-      const std::size_t width =
-          std::max<std::size_t>(hash == std::string::npos ? 40 : hash, head.size() + 1);
-      head.resize(width, ' ');
-      head += "# " + remark;
-    }
-    line = head;
-  };
-  const std::string section = "[controllers." + controller + "]";
-  std::size_t begin = lines.size(), end = lines.size();
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    const std::string t = trim(lines[i]);
-    if (begin == lines.size() && t.rfind(section, 0) == 0) {
-      begin = i;
-    } else if (begin < lines.size() && i > begin && !t.empty() && t[0] == '[') {
-      end = i;
-      break;
-    }
-  }
-  if (begin == lines.size()) {
-    throw std::runtime_error(source + ": no " + section + " table to write the tuned gains into");
-  }
-  for (std::size_t g = 0; g < gains.names.size(); ++g) {
-    const std::string value = fmt(gains.values[g]);
-    bool done = false;
-    for (std::size_t i = begin + 1; i < end && !done; ++i) {
-      if (key_of(lines[i]) == gains.names[g]) {
-        set_value(lines[i], value, true);
-        done = true;
-      }
-    }
-    if (!done) {
-      lines.insert(lines.begin() + static_cast<long>(begin) + 1,
-                   gains.names[g] + " = " + value + "  # added by hyservo tune");
-      ++end;
-    }
-  }
-  for (std::string& line : lines) {
-    if (key_of(line) == "name") {
-      set_value(line, "\"" + tuned_scenario_name(s.name) + "\"", false);
-      break;
-    }
-  }
-  std::string out;
-  std::stringstream cs(comment);
-  for (std::string l; std::getline(cs, l);) out += "# " + l + "\n";
-  for (const std::string& l : lines) out += l + "\n";
-  // Read back: the file must give exactly the tuned gains (to the 10 digits written).
-  const Scenario back = parse_scenario(out, source + " (tuned)");
-  const GainSet got = tunable_gains(back, controller);
-  for (std::size_t g = 0; g < gains.names.size(); ++g) {
-    const double want = std::stod(fmt(gains.values[g]));
-    const auto it = std::find(got.names.begin(), got.names.end(), gains.names[g]);
-    if (it == got.names.end() ||
-        std::fabs(got.values[static_cast<std::size_t>(it - got.names.begin())] - want) >
-            1e-12 * std::fabs(want)) {
-      throw std::runtime_error("tuned scenario: gain " + gains.names[g] +
-                               " did not read back as written");
-    }
-  }
-  return out;
 }
 
 }  // namespace hyservo
