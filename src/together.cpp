@@ -9,13 +9,9 @@ namespace hyservo {
 namespace {
 
 // Whether the samples can advance together: one model that runs in lanes, no series recorded,
-// one period and horizon (one period loop), and a reference table for them if one is given.
-bool lanes_apply(std::span<const TogetherSample> samples, const PrecomputedInputs* reference) {
+// one period and horizon (one period loop).
+bool lanes_apply(std::span<const TogetherSample> samples) {
   const SimulationConfig& first = samples.front().config;
-  const long periods = std::lround(first.horizon_s / first.period_s);
-  if (reference && (reference->period_s != first.period_s || reference->periods != periods)) {
-    return false;
-  }
   for (const TogetherSample& s : samples) {
     if (s.config.record || s.config.period_s != first.period_s ||
         s.config.horizon_s != first.horizon_s || !s.plant->runs_together()) {
@@ -43,6 +39,11 @@ std::vector<SimulationResult> simulate_together(std::span<const TogetherSample> 
     s.config.validate();
     s.nominal->validate();
     check_substeps(*s.plant, s.config);
+    if (reference && (reference->period_s != s.config.period_s ||
+                      reference->periods != std::lround(s.config.horizon_s / s.config.period_s))) {
+      throw std::invalid_argument(
+          "simulate_together: the reference table was built for another period or horizon");
+    }
     for (Controller* c : s.controllers) {
       if (c == nullptr) throw std::invalid_argument("simulate_together: a controller is null");
       detail::check_recorder_capacity(*c);
@@ -54,7 +55,7 @@ std::vector<SimulationResult> simulate_together(std::span<const TogetherSample> 
   detail::RerunList rerun;
   const std::span<const ReferenceSample> ref =
       reference ? reference->reference : std::span<const ReferenceSample>();
-  if (lanes_apply(samples, reference) &&
+  if (lanes_apply(samples) &&
       samples.front().plant->runner().run_together(samples, trajectory, ref, results, rerun)) {
     for (const std::size_t i : rerun)
       results[i] = run_alone(*runs[i].first, *runs[i].second, trajectory);

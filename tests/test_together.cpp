@@ -194,6 +194,17 @@ TEST(Together, BadInputIsRefusedAsSimulateRefusesIt) {
   const std::string together = refusal([&] { (void)wide.together(); });
   EXPECT_NE(together.find("more internal signals"), std::string::npos) << together;
   EXPECT_EQ(together, refusal([&] { (void)wide.alone(); }));
+  // A reference table for another horizon is refused, as simulate() refuses tables for other
+  // settings, rather than ignored.
+  const Group timed({0}, {"srise"}, {{"simulation.horizon_s", "0.5"}});
+  SimulationConfig longer = timed.scenarios[0].simulation;
+  longer.horizon_s = 1.0;
+  const PrecomputedInputs other =
+      precompute_inputs(timed.scenarios[0].trajectory, Disturbance{}, longer, 4);
+  const std::string mismatch = refusal([&] { (void)timed.together(&other); });
+  EXPECT_NE(mismatch.find("reference table was built for another period or horizon"),
+            std::string::npos)
+      << mismatch;
   TogetherSample empty;
   EXPECT_THROW((void)simulate_together(std::span<const TogetherSample>(&empty, 1),
                                        g.scenarios[0].trajectory),

@@ -31,7 +31,7 @@ struct TogetherSample {
 /// noise are then evaluated once for all its controllers. A run that meets a fault is run again
 /// alone by simulate() for its exact result; other samples run one by one through simulate().
 /// `reference`, if given, supplies the reference samples (precompute_inputs() for this
-/// trajectory, period and horizon; its force and noise are not used).
+/// trajectory, period and horizon, else std::invalid_argument; its force and noise are not used).
 std::vector<SimulationResult> simulate_together(std::span<const TogetherSample> samples,
                                                 const Trajectory& trajectory,
                                                 const PrecomputedInputs* reference = nullptr);
