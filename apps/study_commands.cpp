@@ -1,4 +1,4 @@
-// hyservo montecarlo / merge / tune: thin wrappers over montecarlo.hpp and tune.hpp.
+// hyservo montecarlo / merge: thin wrappers over montecarlo.hpp.
 #include "study_commands.hpp"
 
 #include <chrono>
@@ -102,7 +102,8 @@ int write_study(const char* command, ResultsFolder& folder, const MonteCarloRows
   const auto summary = summarize(rows);
   const fs::path& dir = folder.dir();
   try {
-    write_file_atomically(folder.staging() / "samples.csv", samples_csv(rows));
+    write_stream_atomically(folder.staging() / "samples.csv",
+                            [&rows](std::ostream& out) { write_samples_csv(out, rows); });
     write_file_atomically(folder.staging() / "montecarlo.json",
                           montecarlo_json(rows, summary).dump(2) + "\n");
   } catch (const std::exception& e) {

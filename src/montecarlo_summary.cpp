@@ -2,7 +2,10 @@
 // (summarize), montecarlo.json and samples.csv.
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <optional>
+#include <ostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -147,7 +150,7 @@ json montecarlo_json(const MonteCarloRows& rows, const std::vector<ControllerSum
   return j;
 }
 
-std::string samples_csv(const MonteCarloRows& rows) {
+void write_samples_csv(std::ostream& os, const MonteCarloRows& rows) {
   std::vector<std::string> keys;
   for (const auto& sp : rows.header.at("uncertainty").at("plant")) keys.push_back(sp.at("key"));
   std::string out = "sample,controller,completed";
@@ -159,6 +162,11 @@ std::string samples_csv(const MonteCarloRows& rows) {
   out += ",failure\n";
   std::map<std::uint64_t, const SampleDraw*> draws;
   for (const SampleDraw& d : rows.draws) draws[d.index] = &d;
+  // Written in pieces of about 1 MB: the file is never held whole.
+  auto flush = [&os, &out] {
+    os.write(out.data(), static_cast<std::streamsize>(out.size()));
+    out.clear();
+  };
   for (const SampleRun& r : rows.runs) {
     const SampleDraw& d = *draws.at(r.sample);
     out += std::to_string(r.sample) + "," + r.controller + "," + (r.completed ? "1" : "0");
@@ -177,8 +185,15 @@ std::string samples_csv(const MonteCarloRows& rows) {
     std::string failure = r.failure;
     std::replace(failure.begin(), failure.end(), '"', '\'');
     out += ",\"" + failure + "\"\n";
+    if (out.size() >= (std::size_t{1} << 20)) flush();
   }
-  return out;
+  flush();
+}
+
+std::string samples_csv(const MonteCarloRows& rows) {
+  std::ostringstream out;
+  write_samples_csv(out, rows);
+  return out.str();
 }
 
 }  // namespace hyservo

@@ -203,12 +203,19 @@ void CsvFileSink::end(bool /*completed*/) {
   }
 }
 
-void write_file_atomically(const std::filesystem::path& path, const std::string& contents) {
+void write_stream_atomically(const std::filesystem::path& path,
+                             const std::function<void(std::ostream&)>& write) {
   const std::filesystem::path tmp = temporary_beside(path);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing");
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    try {
+      write(out);
+    } catch (...) {
+      out.close();
+      std::filesystem::remove(tmp);
+      throw;
+    }
     out.flush();
     if (!out) {
       out.close();
@@ -222,6 +229,12 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
     std::filesystem::remove(tmp);
     throw std::runtime_error(path.string() + ": cannot rename into place: " + ec.message());
   }
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::string& contents) {
+  write_stream_atomically(path, [&contents](std::ostream& out) {
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+  });
 }
 
 void write_csv(const std::filesystem::path& path, const TimeSeries& series) {

@@ -78,3 +78,24 @@ TEST(WriteFileAtomically, ReplacesWholeAndLeavesNoTemporary) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator{}), 1);
   EXPECT_THROW(write_file_atomically(dir.path / "missing" / "x", "y"), std::runtime_error);
 }
+
+// Written piece by piece: the whole text once done; a writer that throws half way leaves the
+// earlier file as it was and no temporary (a study interrupted while writing samples.csv).
+TEST(WriteFileAtomically, AStreamedFileAppearsWholeOrNotAtAll) {
+  TempDir dir;
+  const fs::path file = dir.path / "samples.csv";
+  write_stream_atomically(file, [](std::ostream& out) {
+    for (int i = 0; i < 1000; ++i) out << i << '\n';
+  });
+  const std::string whole = slurp(file);
+  EXPECT_EQ(whole.substr(0, 6), "0\n1\n2\n");
+  EXPECT_EQ(whole.size(), 3890u);  // 10 × 2 + 90 × 3 + 900 × 4 characters
+  EXPECT_THROW(write_stream_atomically(file,
+                                       [](std::ostream& out) {
+                                         out << "partial\n";
+                                         throw std::runtime_error("stopped");
+                                       }),
+               std::runtime_error);
+  EXPECT_EQ(slurp(file), whole);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator{}), 1);
+}

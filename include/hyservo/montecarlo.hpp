@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,8 @@ nlohmann::json montecarlo_json(const MonteCarloRows& rows,
 /// samples.csv: one row per (sample, controller): drawn parameters, θ, disturbance factors,
 /// noise seed, metrics (numbers in round-trip form).
 std::string samples_csv(const MonteCarloRows& rows);
+/// The same text written row by row to `out` (what `hyservo montecarlo` and `merge` write).
+void write_samples_csv(std::ostream& out, const MonteCarloRows& rows);
 
 /// {"index": I, "count": N} (in partial results and montecarlo.json).
 nlohmann::json shard_json(const Shard& s);

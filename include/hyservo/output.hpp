@@ -5,6 +5,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <ostream>
 #include <span>
 #include <string>
 #include <vector>
@@ -90,5 +92,9 @@ nlohmann::json theory_json(const TheoryReport& report);
 
 /// Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents);
+/// The same for contents written piece by piece by `write` into the temporary file (a large file
+/// is then never held in memory whole); the file appears only if everything was written.
+void write_stream_atomically(const std::filesystem::path& path,
+                             const std::function<void(std::ostream&)>& write);
 
 }  // namespace hyservo
