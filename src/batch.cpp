@@ -121,7 +121,18 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
     const PrecomputedInputs* inputs;
   };
   std::vector<std::pair<std::size_t, std::unique_ptr<PrecomputedInputs>>> tables;  // (owner, table)
+  // A table with the sensor noise of every period added (with_sensor_noise), shared by the runs
+  // whose inputs share `base` and whose sensors draw the same noise: each noise drawn once.
+  struct NoiseTable {
+    const PrecomputedInputs* base;
+    SensorModel sensors;
+    std::unique_ptr<PrecomputedInputs> table;
+  };
+  std::vector<NoiseTable> noise_tables;
   std::size_t table_bytes = 0;
+  auto within_budget = [&](std::size_t bytes) {
+    return bytes <= table_budget_bytes - std::min(table_bytes, table_budget_bytes);
+  };
   std::vector<PlantModel> plants;
   plants.reserve(scenarios.size());
   std::vector<Job> jobs;
@@ -136,13 +147,31 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
       // Within the budget only: beyond it the runs evaluate their inputs in the loop.
       const std::size_t bytes =
           precomputed_inputs_bytes(s.disturbance, s.simulation, substeps_for(s));
-      if (bytes <= table_budget_bytes - std::min(table_bytes, table_budget_bytes)) {
+      if (within_budget(bytes)) {
         tables.emplace_back(i, std::make_unique<PrecomputedInputs>(
                                    precompute_inputs(s.trajectory, s.disturbance, s.simulation,
                                                      substeps_for(s), thread_count(threads))));
         table = tables.back().second.get();
         table_bytes += bytes;
       }
+    }
+    if (table && !s.simulation.sensors.ideal()) {
+      const PrecomputedInputs* noisy = nullptr;
+      for (const NoiseTable& n : noise_tables) {
+        if (n.base == table && n.sensors.same_noise(s.simulation.sensors)) noisy = n.table.get();
+      }
+      // The noise, and the force the table copies.
+      const std::size_t bytes =
+          sensor_noise_bytes(s.simulation) + table->force_N.size() * sizeof(double);
+      if (!noisy && within_budget(bytes)) {
+        noise_tables.push_back(
+            NoiseTable{table, s.simulation.sensors,
+                       std::make_unique<PrecomputedInputs>(with_sensor_noise(
+                           *table, s.simulation.sensors, thread_count(threads)))});
+        noisy = noise_tables.back().table.get();
+        table_bytes += bytes;
+      }
+      if (noisy) table = noisy;
     }
     for (const std::string& c : controllers) {
       (void)make_controller(s, c);  // throws here, before any thread starts, if undefined

@@ -36,9 +36,17 @@ std::vector<Member> tuning_set(const Scenario& s, const TuneSettings& settings) 
   auto substeps = [](const Scenario& x) { return run_substeps(x); };
   const PrecomputedInputs reference = precompute_inputs(
       s.trajectory, Disturbance{}, s.simulation, substeps(s), thread_count(settings.threads));
+  // Each member's sensor noise drawn once for all evaluations (bitwise what the loop draws), as
+  // long as the set's noise tables stay within the table budget.
+  const bool noise_tables = static_cast<double>(sensor_noise_bytes(s.simulation)) *
+                                static_cast<double>(scenarios.size()) <=
+                            static_cast<double>(kPrecomputeBudgetBytes);
   std::vector<Member> set;
   for (Scenario& x : scenarios) {
     PrecomputedInputs in = precompute_force(reference, x.disturbance, substeps(x));
+    if (noise_tables && !x.simulation.sensors.ideal()) {
+      in = with_sensor_noise(std::move(in), x.simulation.sensors, thread_count(settings.threads));
+    }
     set.push_back(Member{std::move(x), std::move(in)});
   }
   return set;

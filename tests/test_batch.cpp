@@ -106,6 +106,44 @@ TEST(Batch, ThreadCountDoesNotChangeResults) {
   EXPECT_EQ(one[7].metrics.rms_error_m, r.metrics.rms_error_m);
 }
 
+// With sensors, runs whose inputs and noise agree share one noise table (each period's noise
+// drawn once): every run is simulate()'s bit for bit, with two noise seeds, and with a budget that
+// holds the shared inputs but no noise table (the noise then drawn in each run).
+TEST(Batch, RunsWithSensorsShareTheirNoiseAndGiveSimulatesNumbers) {
+  std::ifstream in(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/robust-case1.toml");
+  std::ostringstream os;
+  os << in.rdbuf();
+  std::vector<Scenario> scenarios;
+  for (const auto& v : grid_variants({parse_grid_axis("controllers.srise.kr1=15,25"),
+                                      parse_grid_axis("sensors.seed=1,2"),
+                                      parse_grid_axis("simulation.horizon_s=2.0")})) {
+    scenarios.push_back(parse_scenario(os.str(), "robust.toml", v));
+  }
+  ASSERT_FALSE(scenarios[0].simulation.sensors.ideal());
+  const std::vector<std::string> ctrls{"srise", "pid"};
+  const auto shared = run_batch(scenarios, ctrls, 2);
+  const std::size_t inputs_only = precomputed_inputs_bytes(
+      scenarios[0].disturbance, scenarios[0].simulation, run_substeps(scenarios[0]));
+  const auto drawn = run_batch(scenarios, ctrls, 2, inputs_only);
+  ASSERT_EQ(shared.size(), 8u);
+  for (std::size_t i = 0; i < shared.size(); ++i) {
+    const Scenario& s = scenarios[shared[i].variant];
+    auto c = make_controller(s, shared[i].controller);
+    SimulationConfig cfg = s.simulation;
+    cfg.record = false;
+    const SimulationResult r =
+        simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
+    for (const auto* run : {&shared[i], &drawn[i]}) {
+      EXPECT_TRUE(run->completed) << i;
+      EXPECT_EQ(run->metrics.max_abs_error_m, r.metrics.max_abs_error_m) << i;
+      EXPECT_EQ(run->metrics.rms_error_m, r.metrics.rms_error_m) << i;
+      EXPECT_EQ(run->metrics.u_cmd_variation_V_per_s, r.metrics.u_cmd_variation_V_per_s) << i;
+    }
+  }
+  // The two seeds draw different noise.
+  EXPECT_NE(shared[0].metrics.rms_error_m, shared[2].metrics.rms_error_m);
+}
+
 // A stop request (interrupt.hpp: the Python module's Ctrl-C) ends a run at its next check as
 // failed, skips batch jobs not started, and leaves later runs untouched once cleared.
 TEST(StopRequest, EndsARunAndSkipsBatchJobsThenClears) {
