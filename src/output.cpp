@@ -119,6 +119,18 @@ std::filesystem::path temporary_beside(const std::filesystem::path& path) {
   return path.parent_path() / name;
 }
 
+// The finished temporary renamed to its final name; when that fails it is removed and the
+// error says so (a reader never sees a half-written file under the final name).
+void move_into_place(const std::filesystem::path& tmp, const std::filesystem::path& path) {
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error(path.string() + ": cannot rename into place: " + ec.message());
+  }
+}
+
 }  // namespace
 
 void append_number(std::string& out, double v) {
@@ -191,16 +203,12 @@ void CsvFileSink::end(bool /*completed*/) {
   const bool ok = std::fflush(file_) == 0;
   std::fclose(file_);
   file_ = nullptr;
-  std::error_code ec;
   if (!ok) {
+    std::error_code ec;
     std::filesystem::remove(tmp_, ec);
     throw std::runtime_error(path_.string() + ": write failed (disk full?)");
   }
-  std::filesystem::rename(tmp_, path_, ec);
-  if (ec) {
-    std::filesystem::remove(tmp_, ec);
-    throw std::runtime_error(path_.string() + ": cannot rename into place: " + ec.message());
-  }
+  move_into_place(tmp_, path_);
 }
 
 void write_stream_atomically(const std::filesystem::path& path,
@@ -223,12 +231,7 @@ void write_stream_atomically(const std::filesystem::path& path,
       throw std::runtime_error(path.string() + ": write failed (disk full?)");
     }
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    throw std::runtime_error(path.string() + ": cannot rename into place: " + ec.message());
-  }
+  move_into_place(tmp, path);
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents) {
