@@ -1,7 +1,6 @@
 #include "hyservo/fmu.hpp"
 
 #include <dlfcn.h>
-#include <unistd.h>
 #include <zip.h>
 
 #include <algorithm>
@@ -343,10 +342,9 @@ std::filesystem::path export_fmu(const std::string& text, const std::string& sou
       "libhyservo.so." + std::to_string(kVersionMajor) + "." + std::to_string(kVersionMinor);
 
   std::filesystem::path target = dir / (id + ".fmu");
-  // Per process (".ID.fmu.tmpPID"): two exports of one FMU never write the same temporary, and a
-  // killed export's is a leftover a results folder removes.
-  const std::filesystem::path partial =
-      dir / ("." + id + ".fmu.tmp" + std::to_string(static_cast<long>(::getpid())));
+  // Two exports of one FMU never write the same temporary, and a killed export's is a leftover a
+  // results folder removes (temporary_beside).
+  const std::filesystem::path partial = temporary_beside(target);
   int err = 0;
   std::unique_ptr<zip_t, ZipCloser> z(zip_open(partial.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &err));
   if (!z) throw std::runtime_error(partial.string() + ": cannot create the archive");

@@ -1,13 +1,14 @@
 #include "hyservo/mat_output.hpp"
 
 #include <matio.h>
-#include <unistd.h>
 
 #include <cctype>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <system_error>
+
+#include "hyservo/output.hpp"
 
 namespace hyservo {
 namespace {
@@ -159,9 +160,7 @@ void write_mat_file(const std::filesystem::path& path, const MatSeriesBuffer& se
                                   "' is not a MATLAB variable name");
     }
   }
-  std::string tmp_name(".");
-  tmp_name.append(path.filename().string()).append(".tmp").append(std::to_string(getpid()));
-  const std::filesystem::path tmp = path.parent_path() / tmp_name;
+  const std::filesystem::path tmp = temporary_beside(path);
   auto fail = [&](const std::string& what) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);

@@ -1,6 +1,7 @@
 #include "hyservo/output.hpp"
 
 #include <unistd.h>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -111,13 +112,18 @@ Metrics metrics_from_json(const json& j) {
   return m;
 }
 
-namespace {
-
 std::filesystem::path temporary_beside(const std::filesystem::path& path) {
+  static std::atomic<unsigned long> written{0};
   std::string name(1, '.');  // built by appending: GCC 12 warns falsely on "." + string
-  name.append(path.filename().string()).append(".tmp").append(std::to_string(::getpid()));
+  name.append(path.filename().string())
+      .append(".")
+      .append(std::to_string(written.fetch_add(1, std::memory_order_relaxed)))
+      .append(".tmp")
+      .append(std::to_string(::getpid()));
   return path.parent_path() / name;
 }
+
+namespace {
 
 // The finished temporary renamed to its final name; when that fails it is removed and the
 // error says so (a reader never sees a half-written file under the final name).

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "hyservo/output.hpp"
 #include "hyservo/scenario.hpp"
@@ -81,6 +82,28 @@ TEST(WriteFileAtomically, ReplacesWholeAndLeavesNoTemporary) {
 
 // Written piece by piece: the whole text once done; a writer that throws half way leaves the
 // earlier file as it was and no temporary (a study interrupted while writing samples.csv).
+// Two threads of one process writing the same file: each write has a temporary of its own, so
+// the file is always one writer's whole text, never one writer's text cut by the other's.
+TEST(WriteFileAtomically, ThreadsWritingOneFileNeverTearIt) {
+  TempDir dir;
+  const fs::path file = dir.path / "summary.json";
+  auto writer = [&](char letter) {
+    for (int round = 0; round < 200; ++round) {
+      write_stream_atomically(file, [letter](std::ostream& out) {
+        for (int i = 0; i < 64; ++i) out << std::string(1024, letter) << std::flush;
+      });
+    }
+  };
+  std::thread a(writer, 'a');
+  std::thread b(writer, 'b');
+  a.join();
+  b.join();
+  const std::string text = slurp(file);
+  ASSERT_EQ(text.size(), 64u * 1024u);
+  EXPECT_TRUE(text == std::string(text.size(), 'a') || text == std::string(text.size(), 'b'));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator{}), 1);
+}
+
 TEST(WriteFileAtomically, AStreamedFileAppearsWholeOrNotAtAll) {
   TempDir dir;
   const fs::path file = dir.path / "samples.csv";

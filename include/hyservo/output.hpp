@@ -90,6 +90,11 @@ Metrics metrics_from_json(const nlohmann::json& j);
 /// What `hyservo check --json` prints: every field of a TheoryReport, SI units in the names.
 nlohmann::json theory_json(const TheoryReport& report);
 
+/// A fresh temporary name beside `path` to write it under and then rename: ".NAME.N.tmpPID",
+/// N counted per process, so that no two writers of one file — threads or processes — share a
+/// temporary, and a killed process's leftover is known by its PID (ResultsFolder removes it).
+std::filesystem::path temporary_beside(const std::filesystem::path& path);
+
 /// Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents);
 /// The same for contents written piece by piece by `write` into the temporary file (a large file

@@ -16,7 +16,7 @@
 // exception, a signal — the staging folder is removed and DIR is as it was.
 //
 // Opening also removes what a killed writer left behind: staging folders and temporary files
-// (".NAME.tmpPID") whose PID is no longer running.
+// (".NAME.N.tmpPID") whose PID is no longer running.
 #pragma once
 
 #include <filesystem>
