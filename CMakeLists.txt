@@ -89,6 +89,7 @@ add_library(
   src/montecarlo_run.cpp
   src/montecarlo_summary.cpp
   src/output.cpp
+  src/output_files.cpp
   src/parameters.cpp
   src/pid.cpp
   src/plant.cpp
