@@ -86,6 +86,7 @@ add_library(
   src/metrics.cpp
   src/montecarlo.cpp
   src/montecarlo_merge.cpp
+  src/montecarlo_partial.cpp
   src/montecarlo_run.cpp
   src/montecarlo_summary.cpp
   src/output.cpp

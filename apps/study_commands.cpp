@@ -190,7 +190,10 @@ int montecarlo_command(const MonteCarloOptions& o) {
   if (partial) {
     if (stop_signal()) return interrupted_exit("montecarlo");
     try {
-      write_file_atomically(folder->staging() / partial_name, partial_json(rows).dump() + "\n");
+      write_stream_atomically(folder->staging() / partial_name, [&rows](std::ostream& out) {
+        write_partial_json(out, rows);
+        out << '\n';
+      });
     } catch (const std::exception& e) {
       std::cerr << "hyservo montecarlo: " << e.what() << "; the output folder is as it was\n";
       return kExitRunFailed;
@@ -215,7 +218,7 @@ int merge_command(const MergeOptions& o) {
       return kExitBadInput;
     }
     try {
-      parts.push_back(rows_from_partial(json::parse(text), p));
+      parts.push_back(read_partial(text, p));
     } catch (const json::parse_error& e) {
       std::cerr << "hyservo merge: " << p << ": not JSON: " << e.what() << "\n";
       return kExitBadInput;

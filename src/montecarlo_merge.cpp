@@ -1,100 +1,17 @@
-// A Monte Carlo shard's partial result (partial-I-of-N.json), read back, and the merge of
-// partials into the rows one whole run gives.
+// The merge of Monte Carlo shards' partial results (montecarlo_partial.cpp reads them) into the
+// rows one whole run gives, and the re-derivation of every draw.
 #include <cmath>
 #include <map>
 #include <stdexcept>
 
 #include "hyservo/montecarlo.hpp"
-#include "hyservo/output.hpp"
+#include "montecarlo_run.hpp"
 
 namespace hyservo {
 
 using nlohmann::json;
 
 namespace {
-
-json draw_json(const SampleDraw& d) {
-  return json{{"index", d.index},
-              {"truth", plant_json(d.truth)},
-              {"theta", theta_json(d.theta)},
-              {"amplitude_scale", d.amplitude_scale},
-              {"frequency_scale", d.frequency_scale},
-              {"start_shift_s", d.start_shift_s},
-              {"noise_seed", d.noise_seed}};
-}
-
-}  // namespace
-
-json partial_json(const MonteCarloRows& rows) {
-  json j;
-  j["format"] = "hyservo-montecarlo-partial-1";
-  j["study"] = rows.header;
-  j["shard"] = shard_json(rows.shard);
-  json draws = json::array();
-  for (const SampleDraw& d : rows.draws) draws.push_back(draw_json(d));
-  j["draws"] = draws;
-  json runs = json::array();
-  for (const SampleRun& r : rows.runs) {
-    runs.push_back(json{{"sample", r.sample},
-                        {"controller", r.controller},
-                        {"completed", r.completed},
-                        {"failure", r.failure},
-                        {"metrics", metrics_json(r.metrics)}});
-  }
-  j["runs"] = runs;
-  return j;
-}
-
-namespace {
-
-// A field of the partial's JSON, present and of the type expected, or a message naming it.
-const json& field(const json& j, const char* key, const char* name, json::value_t type) {
-  if (!j.is_object() || !j.contains(key)) {
-    throw std::invalid_argument(std::string(name) + ": missing");
-  }
-  const json& v = j.at(key);
-  if (v.type() != type) throw std::invalid_argument(std::string(name) + ": of the wrong type");
-  return v;
-}
-
-long integer(const json& j, const char* key, const char* name, long min) {
-  if (!j.is_object() || !j.contains(key)) {
-    throw std::invalid_argument(std::string(name) + ": missing");
-  }
-  const json& v = j.at(key);
-  if (!v.is_number_integer() || v.get<long long>() < min) {
-    throw std::invalid_argument(std::string(name) + " = " + v.dump() +
-                                ": expected an integer >= " + std::to_string(min));
-  }
-  return v.get<long>();
-}
-
-// What a run can have measured: finite, non-negative, max >= rms, shares in [0, 1].
-void check_metrics(const SampleRun& r) {
-  const std::string where = "the run of " + r.controller + " on sample " + std::to_string(r.sample);
-  const Metrics& m = r.metrics;
-  for (const MetricInfo& info : kMetrics) {
-    const std::optional<double> v = metric_value(m, info);
-    if (v && (!std::isfinite(*v) || *v < 0.0)) {
-      throw std::invalid_argument(where + ": " + std::string(info.name) + " = " +
-                                  std::to_string(*v) + ": not a value a run gives");
-    }
-  }
-  auto share = [&](const char* name, std::optional<double> v) {
-    if (v && *v > 1.0) {
-      throw std::invalid_argument(where + ": " + name + " = " + std::to_string(*v) +
-                                  " is beyond 1");
-    }
-  };
-  share("saturated_fraction", m.saturated_fraction);
-  share("saturated_fraction_disturbance", m.saturated_fraction_disturbance);
-  share("saturated_fraction_before_disturbance", m.saturated_fraction_before_disturbance);
-  if (m.rms_error_m > m.max_abs_error_m || m.max_abs_u_V > m.max_abs_u_cmd_V) {
-    throw std::invalid_argument(where +
-                                ": inconsistent metrics (rms above max, or the applied "
-                                "input above the command)");
-  }
-}
 
 // The study's identity: the header without the scenario's path (the digest identifies the
 // scenario text and its overrides, however the path was spelled).
@@ -104,62 +21,6 @@ json identity(json header) {
 }
 
 }  // namespace
-
-MonteCarloRows rows_from_partial(const json& j, const std::string& source) {
-  try {
-    if (j.value("format", std::string()) != "hyservo-montecarlo-partial-1") {
-      throw std::invalid_argument(
-          "not a partial result of `hyservo montecarlo --shard` (format is not "
-          "hyservo-montecarlo-partial-1)");
-    }
-    MonteCarloRows rows;
-    rows.header = field(j, "study", "study", json::value_t::object);
-    const long samples = integer(rows.header, "samples", "study.samples", 1);
-    (void)integer(rows.header, "seed", "study.seed", 0);
-    for (const json& c :
-         field(rows.header, "controllers", "study.controllers", json::value_t::array)) {
-      if (!c.is_string()) throw std::invalid_argument("study.controllers: not a list of names");
-    }
-    const json& shard = field(j, "shard", "shard", json::value_t::object);
-    rows.shard =
-        Shard{integer(shard, "index", "shard.index", 1), integer(shard, "count", "shard.count", 1)};
-    if (rows.shard.index > rows.shard.count || rows.shard.count > samples) {
-      throw std::invalid_argument("shard " + std::to_string(rows.shard.index) + "/" +
-                                  std::to_string(rows.shard.count) + " of a study of " +
-                                  std::to_string(samples) +
-                                  " samples: expected 1 <= index <= count <= samples");
-    }
-    for (const json& d : j.at("draws")) {
-      SampleDraw x;
-      x.index = d.at("index").get<std::uint64_t>();
-      x.truth = plant_from_json(d.at("truth"));
-      const json& t = d.at("theta");
-      x.theta =
-          Theta{t.at("theta1_V_s3_per_m").get<double>(), t.at("theta2_V_s_per_m").get<double>(),
-                t.at("theta3_V_s2_per_m").get<double>()};
-      x.amplitude_scale = d.at("amplitude_scale").get<double>();
-      x.frequency_scale = d.at("frequency_scale").get<double>();
-      x.start_shift_s = d.at("start_shift_s").get<double>();
-      x.noise_seed = d.at("noise_seed").get<std::uint64_t>();
-      rows.draws.push_back(x);
-    }
-    for (const json& r : j.at("runs")) {
-      SampleRun x;
-      x.sample = r.at("sample").get<std::uint64_t>();
-      x.controller = r.at("controller").get<std::string>();
-      x.completed = r.at("completed").get<bool>();
-      x.failure = r.at("failure").get<std::string>();
-      x.metrics = metrics_from_json(r.at("metrics"));
-      check_metrics(x);
-      rows.runs.push_back(std::move(x));
-    }
-    return rows;
-  } catch (const json::exception& e) {
-    throw std::invalid_argument(source + ": malformed partial result: " + e.what());
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(source + ": " + e.what());
-  }
-}
 
 MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
                               const std::vector<std::string>& sources) {
@@ -230,6 +91,8 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
       }
     }
   }
+  out.draws.reserve(draws.size());
+  out.runs.reserve(draws.size() * controllers.size());
   for (const SampleDraw* d : draws) {
     out.draws.push_back(*d);
     for (const std::string& c : controllers) {
@@ -253,8 +116,8 @@ void verify_draws(const MonteCarloRows& rows, const Scenario& scenario, const st
   }
   const std::uint64_t seed = rows.header.at("seed").get<std::uint64_t>();
   for (const SampleDraw& d : rows.draws) {
-    const json recorded = draw_json(d);
-    const json derived = draw_json(draw_sample(scenario, seed, d.index));
+    const json recorded = detail::draw_json(d);
+    const json derived = detail::draw_json(draw_sample(scenario, seed, d.index));
     if (recorded == derived) continue;
     // Name the first field that differs (a plant parameter by its key).
     std::string field;

@@ -27,6 +27,9 @@ struct SampleTables {
   std::map<int, PrecomputedInputs> shared_force;
 };
 
+/// A draw as partial results and the re-derivation of draws compare it (montecarlo_partial.cpp).
+nlohmann::json draw_json(const SampleDraw& d);
+
 /// Whether the scenario's plant model advances samples together (the linear model).
 bool runs_together(const Scenario& s);
 /// The tables for these draws within `budget` bytes (none beyond it).

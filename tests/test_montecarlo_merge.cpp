@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,7 +20,83 @@ Scenario robust(double horizon_s) {
                         {{"simulation.horizon_s", std::to_string(horizon_s)}});
 }
 
+// A partial read both ways, the whole document (rows_from_partial) and while it is parsed
+// (read_partial, what `hyservo merge` does): the same rows, or the same message.
+MonteCarloRows read_both_ways(const nlohmann::json& j, const std::string& source) {
+  std::string whole_error = "(no error)", parsed_error = "(no error)";
+  MonteCarloRows whole, parsed;
+  try {
+    whole = rows_from_partial(j, source);
+  } catch (const std::invalid_argument& e) {
+    whole_error = e.what();
+  }
+  try {
+    parsed = read_partial(j.dump(), source);
+  } catch (const std::invalid_argument& e) {
+    parsed_error = e.what();
+  }
+  EXPECT_EQ(parsed_error, whole_error) << j.dump().substr(0, 200);
+  if (whole_error != "(no error)") throw std::invalid_argument(whole_error);
+  EXPECT_EQ(partial_json(parsed).dump(), partial_json(whole).dump());
+  return whole;
+}
+
+std::string read_error(const nlohmann::json& j) {
+  try {
+    (void)read_both_ways(j, "x.json");
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
 }  // namespace
+
+// A shard's file is written draw by draw and run by run (write_partial_json): the text is the
+// whole document's dump, byte for byte; read back while parsed it gives the same rows, and a
+// broken file the same message as the whole document gives.
+TEST(MonteCarloMerge, APartialIsWrittenAndReadPieceByPieceAsTheWholeDocument) {
+  const Scenario s = robust(1.0);
+  MonteCarloSettings m;
+  m.seed = 5;
+  m.samples = 5;
+  m.controllers = {"srise", "rise", "pid"};
+  m.shard = Shard{2, 2};
+  const MonteCarloRows rows = run_montecarlo(s, m);
+  std::ostringstream text;
+  write_partial_json(text, rows);
+  const nlohmann::json whole = partial_json(rows);
+  EXPECT_EQ(text.str(), whole.dump());
+  ASSERT_EQ(read_both_ways(whole, "p.json").runs.size(), 9u);
+  EXPECT_EQ(partial_json(read_partial(text.str(), "p.json")).dump(), whole.dump());
+  // Broken in the elements (met while parsing, before the header) and in the header.
+  nlohmann::json no_mass = whole;
+  no_mass["draws"][1]["truth"].erase("mass_kg");
+  EXPECT_NE(read_error(no_mass).find("x.json: malformed partial result"), std::string::npos)
+      << read_error(no_mass);
+  nlohmann::json both = no_mass;
+  both["format"] = "something else";
+  EXPECT_NE(read_error(both).find("not a partial result"), std::string::npos) << read_error(both);
+  nlohmann::json bad_run = whole;
+  bad_run["runs"][4]["metrics"]["max_abs_error_m"] = -2.0;
+  EXPECT_NE(read_error(bad_run).find("the run of rise on sample 3"), std::string::npos)
+      << read_error(bad_run);
+  for (const nlohmann::json& odd :
+       {nlohmann::json::array({whole}), nlohmann::json(3), nlohmann::json{{"draws", 1}},
+        [&] {
+          nlohmann::json j = whole;
+          j["draws"] = nlohmann::json::array({1, 2});
+          return j;
+        }(),
+        [&] {
+          nlohmann::json j = whole;
+          j.erase("runs");
+          return j;
+        }()}) {
+    EXPECT_NE(read_error(odd), "(no error)") << odd.dump().substr(0, 100);
+  }
+  EXPECT_THROW(read_partial(text.str().substr(0, 100), "cut.json"), nlohmann::json::parse_error);
+}
 
 // merge checks what it merges: the identity by digest (not the path's spelling), each run once
 // and on a sample its partial draws, metrics a run can give, the header's fields and types.
@@ -36,7 +113,7 @@ TEST(MonteCarloMerge, VerifiesIdentityRunsMetricsAndHeader) {
   }
   auto parts_of = [](const std::vector<nlohmann::json>& f) {
     std::vector<MonteCarloRows> p;
-    for (const auto& j : f) p.push_back(rows_from_partial(j, "p.json"));
+    for (const auto& j : f) p.push_back(read_both_ways(j, "p.json"));
     return p;
   };
   auto error_of = [&](const std::vector<nlohmann::json>& f) {
@@ -64,7 +141,7 @@ TEST(MonteCarloMerge, VerifiesIdentityRunsMetricsAndHeader) {
     nlohmann::json edited = files[0];
     edited["runs"][0]["metrics"][key] = value;
     try {
-      (void)rows_from_partial(edited, "edited.json");
+      (void)read_both_ways(edited, "edited.json");
       ADD_FAILURE() << key << " = " << value << " was accepted";
     } catch (const std::invalid_argument& e) {
       EXPECT_EQ(std::string(e.what()).rfind("edited.json: the run of srise on sample 0", 0), 0u)
@@ -74,7 +151,7 @@ TEST(MonteCarloMerge, VerifiesIdentityRunsMetricsAndHeader) {
   // An impossible shard, and a header without its sample count: the field is named.
   auto header_error = [](nlohmann::json j) {
     try {
-      (void)rows_from_partial(j, "h.json");
+      (void)read_both_ways(j, "h.json");
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }
@@ -103,10 +180,10 @@ TEST(MonteCarloMerge, ReDerivesEveryDrawFromTheScenario) {
   m.samples = 3;
   m.controllers = {"pid"};
   const nlohmann::json file = partial_json(run_montecarlo(s, m));
-  EXPECT_NO_THROW(verify_draws(rows_from_partial(file, "p.json"), s, "robust-case1.toml"));
+  EXPECT_NO_THROW(verify_draws(read_both_ways(file, "p.json"), s, "robust-case1.toml"));
   auto error_of = [&](const nlohmann::json& j, const Scenario& with) {
     try {
-      verify_draws(rows_from_partial(j, "p.json"), with, "robust-case1.toml");
+      verify_draws(read_both_ways(j, "p.json"), with, "robust-case1.toml");
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }

@@ -18,6 +18,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -129,6 +130,13 @@ nlohmann::json shard_json(const Shard& s);
 /// errors.
 nlohmann::json partial_json(const MonteCarloRows& rows);
 MonteCarloRows rows_from_partial(const nlohmann::json& j, const std::string& source);
+/// partial_json(rows).dump() written draw by draw and run by run to `out` (what `hyservo
+/// montecarlo --shard` writes): a large shard's JSON is never held in memory whole.
+void write_partial_json(std::ostream& out, const MonteCarloRows& rows);
+/// rows_from_partial(nlohmann::json::parse(text), source) with each draw and run converted as it
+/// is parsed instead of kept as JSON (what `hyservo merge` reads with): the same rows, checks
+/// and messages; nlohmann::json::parse_error when the text is not JSON.
+MonteCarloRows read_partial(std::string_view text, const std::string& source);
 /// Combines partials of one study into the rows one whole run gives. Throws std::invalid_argument
 /// when they belong to different studies, overlap or leave samples out (naming which).
 MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,

@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 
 #include <csignal>
+#include <sstream>
 
 #include "hyservo/hyservo.hpp"
 #include "hyservo/interrupt.hpp"
@@ -152,8 +153,10 @@ std::tuple<std::string, std::string, std::string> montecarlo_py(const Scenario& 
   }
   interrupt.raise_if_interrupted();
   const bool whole = settings.shard.count == 1;
+  std::ostringstream partial;  // written piece by piece, as the CLI writes a shard's file
+  write_partial_json(partial, rows);
   return {whole ? json_text(montecarlo_json(rows, summarize(rows))) : std::string(),
-          samples_csv(rows), json_text(partial_json(rows))};
+          samples_csv(rows), std::move(partial).str()};
 }
 
 void bind_signals(py::module_& m) {
