@@ -153,12 +153,14 @@ SampleRun run_from_json(const json& r) {
 }
 
 // A partial's rows as its draws and runs are met (while it is parsed, or from a whole document),
-// then its header checked. The first element that does not convert is kept as the error and
-// reported after the header's checks, so both ways of reading give the same message.
+// then its header checked. The first draw and the first run that do not convert are kept and
+// reported after the header's checks, the draw's first, so both ways of reading give the same
+// message whatever order the members come in.
 class PartialRows {
  public:
   void add(bool is_draw, const json& element) {
-    if (error_) return;
+    std::optional<std::string>& error = is_draw ? draw_error_ : run_error_;
+    if (error) return;
     try {
       if (is_draw) {
         rows_.draws.push_back(draw_from_json(element));
@@ -166,9 +168,9 @@ class PartialRows {
         rows_.runs.push_back(run_from_json(element));
       }
     } catch (const json::exception& e) {
-      error_ = std::string("malformed partial result: ") + e.what();
+      error = std::string("malformed partial result: ") + e.what();
     } catch (const std::invalid_argument& e) {
-      error_ = e.what();
+      error = e.what();
     }
   }
 
@@ -197,13 +199,14 @@ class PartialRows {
     }
     for (const json& d : j.at("draws")) add(true, d);
     for (const json& r : j.at("runs")) add(false, r);
-    if (error_) throw std::invalid_argument(*error_);
+    if (draw_error_) throw std::invalid_argument(*draw_error_);
+    if (run_error_) throw std::invalid_argument(*run_error_);
     return std::move(rows_);
   }
 
  private:
   MonteCarloRows rows_;
-  std::optional<std::string> error_;
+  std::optional<std::string> draw_error_, run_error_;
 };
 
 template <class Read>
@@ -228,14 +231,21 @@ MonteCarloRows rows_from_partial(const json& j, const std::string& source) {
 MonteCarloRows read_partial(std::string_view text, const std::string& source) {
   return with_source(source, [text] {
     PartialRows rows;
-    std::string top_key;  // the key of the top-level member being parsed
-    const json::parser_callback_t take = [&](int depth, json::parse_event_t event, json& parsed) {
-      if (depth == 1 && event == json::parse_event_t::key) {
-        top_key = parsed.get<std::string>();
-      } else if (depth == 2 && event == json::parse_event_t::object_end &&
-                 (top_key == "draws" || top_key == "runs")) {
+    using Event = json::parse_event_t;
+    std::string top_key;   // the key of the top-level member being parsed
+    bool in_list = false;  // that member is an array (draws and runs are)
+    const json::parser_callback_t take = [&](int depth, Event event, json& parsed) {
+      if (depth == 1 && event == Event::key) top_key = parsed.get<std::string>();
+      if (depth == 1 && (event == Event::array_start || event == Event::object_start)) {
+        in_list = event == Event::array_start;
+      }
+      // An element of draws or runs, whole (an object, an array or a value): converted in the
+      // document's order and not kept in it.
+      const bool element_done =
+          event == Event::object_end || event == Event::array_end || event == Event::value;
+      if (depth == 2 && element_done && in_list && (top_key == "draws" || top_key == "runs")) {
         rows.add(top_key == "draws", parsed);
-        return false;  // converted: not kept in the document
+        return false;
       }
       return true;
     };

@@ -92,6 +92,16 @@ TEST(MonteCarloMerge, APartialIsWrittenAndReadPieceByPieceAsTheWholeDocument) {
           nlohmann::json j = whole;
           j.erase("runs");
           return j;
+        }(),
+        [&] {  // a number before a broken run: the number's error, as in the document
+          nlohmann::json j = bad_run;
+          j["runs"].insert(j["runs"].begin(), 7);
+          return j;
+        }(),
+        [&] {  // draws not a list, runs broken: the draws' error first, as in the document
+          nlohmann::json j = bad_run;
+          j["draws"] = 2.5;
+          return j;
         }()}) {
     EXPECT_NE(read_error(odd), "(no error)") << odd.dump().substr(0, 100);
   }
