@@ -283,6 +283,7 @@ class MonteCarloResult:
         self.summary = json.loads(summary) if summary else None
         self.samples = Table.from_csv(samples)
         self.partial = json.loads(partial)
+        self._partial_text = partial
 
     def __repr__(self):
         return "<hyservo.MonteCarloResult %d rows%s>" % (
@@ -297,6 +298,27 @@ def montecarlo(scenario, samples=None, seed=None, threads=0, shard=None, control
     return MonteCarloResult(*_hyservo.montecarlo(
         scenario._parsed, None if samples is None else int(samples),
         None if seed is None else int(seed), list(controllers or []), int(threads), shard or ""))
+
+
+def merge(partials, scenario=None):
+    """`hyservo merge`: shards' partial results combined into the study one whole run gives
+    (.summary and .samples bitwise the whole run's). Each partial is a shard's
+    MonteCarloResult, its .partial dict, or the path of a partial-I-of-N.json. Checked as the CLI
+    checks them: one study, no sample twice, none missing, and every draw re-derived from
+    `scenario` (default: the scenario file the shards ran); a problem raises ValueError with the
+    CLI's message."""
+    items = []
+    for i, p in enumerate(partials):
+        if isinstance(p, MonteCarloResult):
+            items.append((p._partial_text, "partial %d" % (i + 1)))
+        elif isinstance(p, dict):
+            items.append((json.dumps(p), "partial %d" % (i + 1)))
+        else:
+            path = os.fspath(p)
+            with open(path, encoding="utf-8") as f:
+                items.append((f.read(), path))
+    return MonteCarloResult(*_hyservo.merge(
+        items, None if scenario is None else scenario._parsed))
 
 
 def check(scenario, identity=True):

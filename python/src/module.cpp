@@ -143,6 +143,14 @@ std::string batch_py(const std::string& text, const std::string& source, const O
 }
 
 // (montecarlo.json or "" for a shard, samples.csv, the partial result for `merge`).
+std::tuple<std::string, std::string, std::string> study_texts(const MonteCarloRows& rows) {
+  const bool whole = rows.shard.count == 1;
+  std::ostringstream partial;  // written piece by piece, as the CLI writes a shard's file
+  write_partial_json(partial, rows);
+  return {whole ? json_text(montecarlo_json(rows, summarize(rows))) : std::string(),
+          samples_csv(rows), std::move(partial).str()};
+}
+
 std::tuple<std::string, std::string, std::string> montecarlo_py(const Scenario& s,
                                                                 MonteCarloSettings settings) {
   InterruptScope interrupt;
@@ -152,11 +160,35 @@ std::tuple<std::string, std::string, std::string> montecarlo_py(const Scenario& 
     rows = run_montecarlo(s, settings);
   }
   interrupt.raise_if_interrupted();
-  const bool whole = settings.shard.count == 1;
-  std::ostringstream partial;  // written piece by piece, as the CLI writes a shard's file
-  write_partial_json(partial, rows);
-  return {whole ? json_text(montecarlo_json(rows, summarize(rows))) : std::string(),
-          samples_csv(rows), std::move(partial).str()};
+  return study_texts(rows);
+}
+
+// `hyservo merge` on (text, source) pairs: read, merged, every draw re-derived from the scenario
+// (given, or loaded from the path the shards ran), the study's texts as montecarlo_py's.
+std::tuple<std::string, std::string, std::string> merge_py(
+    const std::vector<std::pair<std::string, std::string>>& partials, const Scenario* scenario) {
+  MonteCarloRows rows;
+  {
+    py::gil_scoped_release release;
+    std::vector<MonteCarloRows> parts;
+    std::vector<std::string> sources;
+    for (const auto& [text, source] : partials) {
+      try {
+        parts.push_back(read_partial(text, source));
+      } catch (const nlohmann::json::parse_error& e) {
+        throw std::invalid_argument(source + ": not JSON: " + e.what());
+      }
+      sources.push_back(source);
+    }
+    rows = merge_partials(parts, sources);
+    if (scenario) {
+      verify_draws(rows, *scenario, scenario->source);
+    } else {
+      const std::string path = rows.header.at("source").get<std::string>();
+      verify_draws(rows, load_scenario(path), path);
+    }
+  }
+  return study_texts(rows);
 }
 
 void bind_signals(py::module_& m) {
@@ -232,6 +264,7 @@ PYBIND11_MODULE(_hyservo, m) {
     if (!shard.empty()) settings.shard = parse_shard(shard);
     return montecarlo_py(s, settings);
   });
+  m.def("merge", &merge_py);
   m.def("parse_grid_axis", [](const std::string& text) { return parse_grid_axis(text).values; });
   m.def("check", [](const Scenario& s, bool with_identity) {
     TheoryReport r;

@@ -127,6 +127,45 @@ def test_montecarlo_equals_the_cli_files(tmp_path):
         hyservo.montecarlo(hyservo.load_scenario(CASE1), samples=2)
 
 
+def same_table(a, b):
+    assert a.columns == b.columns
+    for c in a.columns:
+        if isinstance(a[c], list):
+            assert a[c] == b[c], c
+        else:
+            assert np.array_equal(a[c], b[c], equal_nan=True), c
+
+
+def test_merge_of_shards_equals_the_whole_study(tmp_path):
+    s = hyservo.load_scenario(ROBUST)
+    args = dict(samples=5, seed=3, controllers=["srise", "pid"])
+    whole = hyservo.montecarlo(s, **args)
+    shards = [hyservo.montecarlo(s, shard="%d/3" % i, **args) for i in (1, 2, 3)]
+    # In any order, as results or as their .partial dicts.
+    merged = hyservo.merge([shards[2], shards[0].partial, shards[1]])
+    assert merged.summary == whole.summary
+    assert merged._partial_text == whole._partial_text
+    same_table(merged.samples, whole.samples)
+    # The CLI's shard files, merged here, give what `hyservo merge` writes.
+    for i in (1, 2):
+        cli("montecarlo", ROBUST, "--samples", "5", "--seed", "3", "--controller", "srise,pid",
+            "--shard", "%d/2" % i, "--out", str(tmp_path / "shards"))
+    cli("merge", str(tmp_path / "shards" / "partial-1-of-2.json"),
+        str(tmp_path / "shards" / "partial-2-of-2.json"), "--out", str(tmp_path / "merged"))
+    from_files = hyservo.merge(
+        [tmp_path / "shards" / ("partial-%d-of-2.json" % i) for i in (1, 2)], scenario=s)
+    assert from_files.summary == json.load(open(tmp_path / "merged" / "montecarlo.json"))
+    same_table(from_files.samples, read_csv(tmp_path / "merged" / "samples.csv"))
+    with pytest.raises(ValueError, match="a shard is missing"):
+        hyservo.merge(shards[:2])
+    with pytest.raises(ValueError, match="partial 2 belongs to another study"):
+        hyservo.merge([shards[0], hyservo.montecarlo(s, shard="2/3", samples=5, seed=4,
+                                                     controllers=["srise", "pid"]), shards[2]])
+    (tmp_path / "notes.txt").write_text("not a partial")
+    with pytest.raises(ValueError, match="notes.txt: not JSON"):
+        hyservo.merge([tmp_path / "notes.txt"])
+
+
 def test_check_and_listings_equal_the_cli():
     s = hyservo.load_scenario(CASE1)
     want = json.loads(cli("check", CASE1, "--json", "--no-identity").stdout)
