@@ -2,8 +2,8 @@
 # Every test: install what is missing, build, run the suite (optimised build), then the same
 # suite under the address and undefined-behaviour sanitizers, the static checks
 # (scripts/lint.sh: clang-format, cppcheck, clang-tidy), then fuzz for half a minute each (libFuzzer,
-# clang, from the corpus in tests/fuzz/corpus) the scenario parser and the run of an accepted one,
-# and compare a study's files from a clang/libc++ build with the GCC/libstdc++ one's.
+# clang, from the corpus in tests/fuzz/corpus and tests/fuzz/partials) the scenario parser, the
+# run of an accepted one and the reading of a shard's partial result, and compare a study's files from a clang/libc++ build with the GCC/libstdc++ one's.
 #   ./test.sh            all three
 #   ./test.sh --fast     the optimised build only
 set -euo pipefail
@@ -34,16 +34,19 @@ if [ "$fast" -eq 0 ]; then
   build_preset fuzz
   mkdir -p build/fuzz/artifacts
   # fuzz_scenario: the parser and validator; fuzz_run: an accepted scenario run for a bounded
-  # number of substeps (a hang past -timeout or memory past -rss_limit_mb is a finding).
-  for target in fuzz_scenario fuzz_run; do
+  # number of substeps (a hang past -timeout or memory past -rss_limit_mb is a finding);
+  # fuzz_partial: a shard's partial result read whole and while parsed, the same outcome.
+  for target in fuzz_scenario fuzz_run fuzz_partial; do
+    corpus=tests/fuzz/corpus dict=tests/fuzz/scenario.dict
+    if [ "$target" = fuzz_partial ]; then corpus=tests/fuzz/partials dict=tests/fuzz/partial.dict; fi
     echo "== $target on every input a campaign ever stopped on (tests/fuzz/regressions)"
     build/fuzz/$target -timeout=10 -rss_limit_mb=2048 tests/fuzz/regressions/* 2>&1 | tail -n 2
     echo "== fuzz $target for ${HYSERVO_FUZZ_SECONDS:-30} s"
     work=$(mktemp -d)
-    cp tests/fuzz/corpus/* "$work/"
+    cp "$corpus"/* "$work/"
     # Any crash, sanitizer report or hang fails the run; the input is left as crash-*/timeout-*
     # in build/fuzz/artifacts/ and belongs in tests/fuzz/regressions/ once fixed.
-    build/fuzz/$target "$work" -dict=tests/fuzz/scenario.dict \
+    build/fuzz/$target "$work" -dict="$dict" \
       -max_total_time="${HYSERVO_FUZZ_SECONDS:-30}" -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix=build/fuzz/artifacts/ -print_final_stats=1 2>&1 | tail -n 12
     rm -rf "$work"

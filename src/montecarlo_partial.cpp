@@ -100,6 +100,18 @@ long integer(const json& j, const char* key, const char* name, long min) {
   return v.get<long>();
 }
 
+// A 64-bit unsigned integer (an index, a seed, a digest) as written, or a message naming it: a
+// number that is not one (2.5, −1, 1e30) is refused, never converted.
+std::uint64_t unsigned_integer(const json& j, const char* key, const std::string& name) {
+  if (!j.is_object() || !j.contains(key)) throw std::invalid_argument(name + ": missing");
+  const json& v = j.at(key);
+  if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<long long>() >= 0)) {
+    throw std::invalid_argument(name + " = " + v.dump() +
+                                ": expected an integer in [0, 18446744073709551615]");
+  }
+  return v.get<std::uint64_t>();
+}
+
 // What a run can have measured: finite, non-negative, max >= rms, shares in [0, 1].
 void check_metrics(const SampleRun& r) {
   const std::string where = "the run of " + r.controller + " on sample " + std::to_string(r.sample);
@@ -129,7 +141,7 @@ void check_metrics(const SampleRun& r) {
 
 SampleDraw draw_from_json(const json& d) {
   SampleDraw x;
-  x.index = d.at("index").get<std::uint64_t>();
+  x.index = unsigned_integer(d, "index", "a draw's index");
   x.truth = plant_from_json(d.at("truth"));
   const json& t = d.at("theta");
   x.theta = Theta{t.at("theta1_V_s3_per_m").get<double>(), t.at("theta2_V_s_per_m").get<double>(),
@@ -137,17 +149,22 @@ SampleDraw draw_from_json(const json& d) {
   x.amplitude_scale = d.at("amplitude_scale").get<double>();
   x.frequency_scale = d.at("frequency_scale").get<double>();
   x.start_shift_s = d.at("start_shift_s").get<double>();
-  x.noise_seed = d.at("noise_seed").get<std::uint64_t>();
+  x.noise_seed = unsigned_integer(d, "noise_seed", "a draw's noise_seed");
   return x;
 }
 
 SampleRun run_from_json(const json& r) {
   SampleRun x;
-  x.sample = r.at("sample").get<std::uint64_t>();
+  x.sample = unsigned_integer(r, "sample", "a run's sample");
   x.controller = r.at("controller").get<std::string>();
   x.completed = r.at("completed").get<bool>();
   x.failure = r.at("failure").get<std::string>();
-  x.metrics = metrics_from_json(r.at("metrics"));
+  try {
+    x.metrics = metrics_from_json(r.at("metrics"));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("the run of " + x.controller + " on sample " +
+                                std::to_string(x.sample) + ": metrics." + e.what());
+  }
   check_metrics(x);
   return x;
 }
@@ -174,6 +191,18 @@ class PartialRows {
     }
   }
 
+  // draws or runs met again (a key given twice): what came before is dropped, as a document
+  // keeps the last value of a key.
+  void restart(bool is_draw) {
+    if (is_draw) {
+      rows_.draws.clear();
+      draw_error_.reset();
+    } else {
+      rows_.runs.clear();
+      run_error_.reset();
+    }
+  }
+
   // `j`: the document, with the draws and runs already added taken out of it.
   MonteCarloRows finish(const json& j) {
     if (j.value("format", std::string()) != "hyservo-montecarlo-partial-1") {
@@ -183,7 +212,8 @@ class PartialRows {
     }
     rows_.header = field(j, "study", "study", json::value_t::object);
     const long samples = integer(rows_.header, "samples", "study.samples", 1);
-    (void)integer(rows_.header, "seed", "study.seed", 0);
+    (void)unsigned_integer(rows_.header, "seed", "study.seed");
+    (void)unsigned_integer(rows_.header, "digest", "study.digest");
     for (const json& c :
          field(rows_.header, "controllers", "study.controllers", json::value_t::array)) {
       if (!c.is_string()) throw std::invalid_argument("study.controllers: not a list of names");
@@ -235,7 +265,10 @@ MonteCarloRows read_partial(std::string_view text, const std::string& source) {
     std::string top_key;   // the key of the top-level member being parsed
     bool in_list = false;  // that member is an array (draws and runs are)
     const json::parser_callback_t take = [&](int depth, Event event, json& parsed) {
-      if (depth == 1 && event == Event::key) top_key = parsed.get<std::string>();
+      if (depth == 1 && event == Event::key) {
+        top_key = parsed.get<std::string>();
+        if (top_key == "draws" || top_key == "runs") rows.restart(top_key == "draws");
+      }
       if (depth == 1 && (event == Event::array_start || event == Event::object_start)) {
         in_list = event == Event::array_start;
       }

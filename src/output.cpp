@@ -1,8 +1,11 @@
 #include "hyservo/output.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <type_traits>
 
 #include "hyservo/bound.hpp"
 #include "hyservo/theory.hpp"
@@ -98,6 +101,17 @@ Metrics metrics_from_json(const json& j) {
           using T = std::remove_cvref_t<decltype(m.*member)>;
           if constexpr (std::is_same_v<T, std::optional<double>>) {
             m.*member = optional_from(j, key.c_str());
+          } else if constexpr (std::is_integral_v<T>) {
+            // A count read from a file: an integer in range, never a number converted to one
+            // (1e30 into a long is undefined behaviour).
+            const json& v = j.at(key);
+            if (!v.is_number_integer() ||
+                (v.is_number_unsigned() &&
+                 v.get<std::uint64_t>() >
+                     static_cast<std::uint64_t>(std::numeric_limits<T>::max()))) {
+              throw std::invalid_argument(key + " = " + v.dump() + ": expected an integer");
+            }
+            m.*member = v.get<T>();
           } else {
             m.*member = j.at(key).get<T>();
           }

@@ -1,6 +1,7 @@
 // hyservo merge's checks on what it merges: the study's identity, runs, metrics and header.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -106,6 +107,43 @@ TEST(MonteCarloMerge, APartialIsWrittenAndReadPieceByPieceAsTheWholeDocument) {
     EXPECT_NE(read_error(odd), "(no error)") << odd.dump().substr(0, 100);
   }
   EXPECT_THROW(read_partial(text.str().substr(0, 100), "cut.json"), nlohmann::json::parse_error);
+  // A key given twice (found by fuzz_partial): the last one counts, as in the document.
+  const std::string twice = R"({"runs":[{"broken":1}],)" + text.str().substr(1);
+  EXPECT_EQ(partial_json(read_partial(twice, "twice.json")).dump(), whole.dump());
+  // Integers that are not (found by fuzz_partial: 1.2e34 as an index was converted to an
+  // unsigned integer, undefined behaviour): refused, naming the field.
+  for (const auto& [edit, expected] :
+       std::vector<std::pair<std::function<void(nlohmann::json&)>, std::string>>{
+           {[](nlohmann::json& j) { j["draws"][0]["index"] = 1.2e34; },
+            "a draw's index = 1.2e+34: expected an integer in [0, 18446744073709551615]"},
+           {[](nlohmann::json& j) { j["draws"][1]["noise_seed"] = -3; },
+            "a draw's noise_seed = -3"},
+           {[](nlohmann::json& j) { j["runs"][2]["sample"] = 2.5; }, "a run's sample = 2.5"},
+           {[](nlohmann::json& j) { j["runs"][2]["metrics"]["periods"] = 1e30; },
+            "the run of pid on sample 2: metrics.periods = 1e+30: expected an integer"},
+           {[](nlohmann::json& j) { j["study"]["digest"] = "abc"; }, "study.digest = \"abc\""}}) {
+    nlohmann::json j = whole;
+    edit(j);
+    EXPECT_NE(read_error(j).find(expected), std::string::npos) << read_error(j);
+  }
+  // A seed of 2^63 or more is a seed (the header's seed was read as a signed integer and such a
+  // study's shards were refused).
+  nlohmann::json big_seed = whole;
+  big_seed["study"]["seed"] = std::uint64_t{9223372036854775809u};
+  EXPECT_EQ(read_error(big_seed), "(no error)");
+  // JSON with a number a double cannot hold (found by fuzz_partial): refused, naming the file
+  // (`hyservo merge` exited 1 with nlohmann's message alone before).
+  std::string huge = text.str();
+  const std::size_t value = huge.find("\"max_abs_u_cmd_V\":") + 18;
+  huge.replace(value, huge.find_first_of(",}", value) - value, "1e400");
+  try {
+    (void)read_partial(huge, "huge.json");
+    ADD_FAILURE() << "1e400 was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("huge.json: malformed partial result: ", 0), 0u)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("number overflow"), std::string::npos) << e.what();
+  }
 }
 
 // merge checks what it merges: the identity by digest (not the path's spelling), each run once

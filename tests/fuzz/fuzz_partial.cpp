@@ -1,0 +1,48 @@
+// libFuzzer target: a Monte Carlo shard's partial result (partial-I-of-N.json) read both ways —
+// as a whole document (rows_from_partial) and while it is parsed (read_partial, what `hyservo
+// merge` does) — gives the same rows or the same message. Bytes that are not JSON are refused by
+// both; anything else (different outcomes, another exception, a crash, a sanitizer report, a
+// hang) is a bug.
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+#include <string_view>
+
+#include "hyservo/montecarlo.hpp"
+
+namespace {
+
+// The whole document parsed first: a number it cannot hold (1e400) is JSON that is not a partial,
+// which read_partial reports as it reports any other malformed partial.
+hyservo::MonteCarloRows read_whole(std::string_view text) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error&) {
+    throw;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("fuzz.json: malformed partial result: ") + e.what());
+  }
+  return hyservo::rows_from_partial(j, "fuzz.json");
+}
+
+std::string outcome(std::string_view text, bool while_parsed) {
+  try {
+    const hyservo::MonteCarloRows rows =
+        while_parsed ? hyservo::read_partial(text, "fuzz.json") : read_whole(text);
+    return "rows " + hyservo::partial_json(rows).dump();
+  } catch (const nlohmann::json::parse_error&) {
+    return "not JSON";
+  } catch (const std::invalid_argument& e) {
+    return std::string("refused: ") + e.what();
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  if (outcome(text, false) != outcome(text, true)) std::abort();
+  return 0;
+}
