@@ -33,6 +33,16 @@ def read_csv(path):
         return hyservo.Table.from_csv(f.read())
 
 
+def same_table(a, b):
+    """The same columns, in order, with the same values (numbers bitwise, NaN for empty)."""
+    assert a.columns == b.columns
+    for c in a.columns:
+        if isinstance(a[c], list):
+            assert a[c] == b[c], c
+        else:
+            assert np.array_equal(a[c], b[c], equal_nan=True), c
+
+
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("run")
@@ -100,12 +110,8 @@ def test_batch_equals_the_cli_batch_csv(tmp_path):
     got = hyservo.batch(hyservo.load_scenario(CASE1), {"plant.mass_kg": "24,36",
                                                         "simulation.horizon_s": [1]},
                         controllers=["srise", "pid"], threads=1)
-    assert got.columns == want.columns and len(got) == 4
-    for c in want.columns:
-        if isinstance(want[c], list):
-            assert got[c] == want[c], c
-        else:
-            assert np.array_equal(got[c], want[c], equal_nan=True), c
+    assert len(got) == 4
+    same_table(got, want)
 
 
 def test_montecarlo_equals_the_cli_files(tmp_path):
@@ -114,26 +120,12 @@ def test_montecarlo_equals_the_cli_files(tmp_path):
     mc = hyservo.montecarlo(hyservo.load_scenario(ROBUST), samples=3, seed=7,
                             controllers=["srise", "arc"], threads=1)
     assert mc.summary == json.load(open(tmp_path / "mc" / "montecarlo.json"))
-    want = read_csv(tmp_path / "mc" / "samples.csv")
-    for c in want.columns:
-        if isinstance(want[c], list):
-            assert mc.samples[c] == want[c], c
-        else:
-            assert np.array_equal(mc.samples[c], want[c], equal_nan=True), c
+    same_table(mc.samples, read_csv(tmp_path / "mc" / "samples.csv"))
     shard = hyservo.montecarlo(hyservo.load_scenario(ROBUST), samples=3, seed=7,
                                controllers=["srise"], shard="2/3")
     assert shard.summary is None and len(shard.samples) == 1
     with pytest.raises(hyservo.ScenarioError, match="no \\[uncertainty\\] table"):
         hyservo.montecarlo(hyservo.load_scenario(CASE1), samples=2)
-
-
-def same_table(a, b):
-    assert a.columns == b.columns
-    for c in a.columns:
-        if isinstance(a[c], list):
-            assert a[c] == b[c], c
-        else:
-            assert np.array_equal(a[c], b[c], equal_nan=True), c
 
 
 def test_merge_of_shards_equals_the_whole_study(tmp_path):
