@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "hyservo/montecarlo.hpp"
 #include "montecarlo_run.hpp"
@@ -27,7 +28,17 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
   if (parts.empty()) throw std::invalid_argument("merge: no partial results given");
   const MonteCarloRows& first = parts.front();
   const long samples = first.header.at("samples").get<long>();
-  std::vector<int> seen(static_cast<std::size_t>(samples), -1);
+  // Which part draws each sample: a table of every sample, unless the header (read from a file)
+  // claims more samples than the parts draw, when some are missing for sure and a map of the
+  // drawn ones finds which without allocating for the claim (a sample count of 10^15).
+  std::size_t drawn = 0;
+  for (const MonteCarloRows& part : parts) drawn += part.draws.size();
+  const bool sparse = static_cast<std::size_t>(samples) > drawn;
+  std::vector<int> seen(sparse ? 0 : static_cast<std::size_t>(samples), -1);
+  std::unordered_map<std::uint64_t, int> seen_sparse;
+  auto owner_of = [&](std::uint64_t k) -> int& {
+    return sparse ? seen_sparse.try_emplace(k, -1).first->second : seen[k];
+  };
   MonteCarloRows out;
   out.header = first.header;
   out.shard = Shard{1, 1};
@@ -49,7 +60,7 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
                                     std::to_string(d.index) + ", beyond the study's " +
                                     std::to_string(samples));
       }
-      int& owner = seen[d.index];
+      int& owner = owner_of(d.index);
       if (owner >= 0) {
         throw std::invalid_argument("merge: sample " + std::to_string(d.index) + " is in both " +
                                     sources[static_cast<std::size_t>(owner)] + " and " +
@@ -59,17 +70,27 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
     }
     order.emplace_back(parts[p].draws.empty() ? 0 : parts[p].draws.front().index, p);
   }
-  std::vector<std::uint64_t> missing;
-  for (std::size_t k = 0; k < seen.size(); ++k) {
-    if (seen[k] < 0) missing.push_back(k);
+  std::vector<std::uint64_t> missing;  // the first five
+  std::size_t missing_count = 0;
+  if (sparse) {
+    missing_count = static_cast<std::size_t>(samples) - seen_sparse.size();
+    for (std::uint64_t k = 0; missing.size() < std::min<std::size_t>(missing_count, 5); ++k) {
+      if (!seen_sparse.contains(k)) missing.push_back(k);
+    }
+  } else {
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      if (seen[k] >= 0) continue;
+      if (missing.size() < 5) missing.push_back(k);
+      ++missing_count;
+    }
   }
-  if (!missing.empty()) {
+  if (missing_count > 0) {
     std::string list;
-    for (std::size_t i = 0; i < std::min<std::size_t>(missing.size(), 5); ++i) {
+    for (std::size_t i = 0; i < missing.size(); ++i) {
       list += (i ? ", " : "") + std::to_string(missing[i]);
     }
     throw std::invalid_argument(
-        "merge: " + std::to_string(missing.size()) + " of " + std::to_string(samples) +
+        "merge: " + std::to_string(missing_count) + " of " + std::to_string(samples) +
         " samples are in no partial (first: " + list + "); a shard is missing");
   }
   // Rows in sample order, exactly as one whole run lays them out.

@@ -183,6 +183,13 @@ TEST(MonteCarloMerge, VerifiesIdentityRunsMetricsAndHeader) {
   std::vector<nlohmann::json> foreign = files;
   foreign[1]["runs"].push_back(files[0]["runs"][0]);
   EXPECT_NE(error_of(foreign).find("which it does not draw"), std::string::npos);
+  // A header claiming 10^15 samples: the missing ones named, no table of 10^15 allocated
+  // (std::bad_alloc, exit 1, before).
+  std::vector<nlohmann::json> claimed = files;
+  for (auto& f : claimed) f["study"]["samples"] = 1000000000000000;
+  EXPECT_EQ(error_of(claimed),
+            "merge: 999999999999996 of 1000000000000000 samples are in no partial (first: 4, 5, "
+            "6, 7, 8); a shard is missing");
   // Edited metrics: a negative error, rms above max, a share above 1.
   for (const auto& [key, value] : std::vector<std::pair<std::string, double>>{
            {"max_abs_error_m", -1.0}, {"rms_error_m", 1.0}, {"saturated_fraction", 1.5}}) {
