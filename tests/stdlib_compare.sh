@@ -20,6 +20,9 @@ for bin in "$a" "$b"; do
     --out "$side/run" --quiet
   "$bin" run "$src/scenarios/robust-case1.toml" --sample 5 --seed 3 --controller srise \
     --out "$side/replay" --quiet
+  # A shard's partial result (written draw by draw and run by run).
+  "$bin" montecarlo "$src/scenarios/robust-case1.toml" --samples 12 --seed 3 --shard 2/3 \
+    --out "$side/shard" --quiet
 done
 first=$(sed -n 1p "$work/sides")
 second=$(sed -n 2p "$work/sides")
@@ -33,7 +36,7 @@ while IFS= read -r f; do
     cmp "$f" "$second/$rel" || true
     status=1
   fi
-done < <(find "$first" -type f ! -name .hyservo.lock | sort)
-[ "$count" -ge 6 ] || { echo "FAIL: only $count files written"; exit 1; }
+done < <(find "$first" -type f ! -name '.hyservo*.lock' | sort)
+[ "$count" -ge 7 ] || { echo "FAIL: only $count files written"; exit 1; }
 [ "$status" -eq 0 ] && echo "stdlib_compare: $count files identical byte for byte ($a, $b)"
 exit "$status"
