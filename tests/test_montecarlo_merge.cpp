@@ -82,28 +82,22 @@ TEST(MonteCarloMerge, APartialIsWrittenAndReadPieceByPieceAsTheWholeDocument) {
   bad_run["runs"][4]["metrics"]["max_abs_error_m"] = -2.0;
   EXPECT_NE(read_error(bad_run).find("the run of rise on sample 3"), std::string::npos)
       << read_error(bad_run);
-  for (const nlohmann::json& odd :
-       {nlohmann::json::array({whole}), nlohmann::json(3), nlohmann::json{{"draws", 1}},
-        [&] {
-          nlohmann::json j = whole;
-          j["draws"] = nlohmann::json::array({1, 2});
-          return j;
-        }(),
-        [&] {
-          nlohmann::json j = whole;
-          j.erase("runs");
-          return j;
-        }(),
-        [&] {  // a number before a broken run: the number's error, as in the document
-          nlohmann::json j = bad_run;
-          j["runs"].insert(j["runs"].begin(), 7);
-          return j;
-        }(),
-        [&] {  // draws not a list, runs broken: the draws' error first, as in the document
-          nlohmann::json j = bad_run;
-          j["draws"] = 2.5;
-          return j;
-        }()}) {
+  auto edited = [](nlohmann::json j, const std::function<void(nlohmann::json&)>& edit) {
+    edit(j);
+    return j;
+  };
+  std::vector<nlohmann::json> odd_files{nlohmann::json::array({whole}), nlohmann::json(3),
+                                        nlohmann::json{{"draws", 1}}};
+  odd_files.push_back(edited(whole, [](nlohmann::json& j) {
+    j["draws"] = nlohmann::json::array({1, 2});
+  }));
+  odd_files.push_back(edited(whole, [](nlohmann::json& j) { j.erase("runs"); }));
+  // A number before a broken run: the number's error, as in the document.
+  odd_files.push_back(
+      edited(bad_run, [](nlohmann::json& j) { j["runs"].insert(j["runs"].begin(), 7); }));
+  // draws not a list, runs broken: the draws' error first, as in the document.
+  odd_files.push_back(edited(bad_run, [](nlohmann::json& j) { j["draws"] = 2.5; }));
+  for (const nlohmann::json& odd : odd_files) {
     EXPECT_NE(read_error(odd), "(no error)") << odd.dump().substr(0, 100);
   }
   EXPECT_THROW(read_partial(text.str().substr(0, 100), "cut.json"), nlohmann::json::parse_error);
@@ -112,20 +106,18 @@ TEST(MonteCarloMerge, APartialIsWrittenAndReadPieceByPieceAsTheWholeDocument) {
   EXPECT_EQ(partial_json(read_partial(twice, "twice.json")).dump(), whole.dump());
   // Integers that are not (found by fuzz_partial: 1.2e34 as an index was converted to an
   // unsigned integer, undefined behaviour): refused, naming the field.
-  for (const auto& [edit, expected] :
-       std::vector<std::pair<std::function<void(nlohmann::json&)>, std::string>>{
-           {[](nlohmann::json& j) { j["draws"][0]["index"] = 1.2e34; },
-            "a draw's index = 1.2e+34: expected an integer in [0, 18446744073709551615]"},
-           {[](nlohmann::json& j) { j["draws"][1]["noise_seed"] = -3; },
-            "a draw's noise_seed = -3"},
-           {[](nlohmann::json& j) { j["runs"][2]["sample"] = 2.5; }, "a run's sample = 2.5"},
-           {[](nlohmann::json& j) { j["runs"][2]["metrics"]["periods"] = 1e30; },
-            "the run of pid on sample 2: metrics.periods = 1e+30: expected an integer"},
-           {[](nlohmann::json& j) { j["study"]["digest"] = "abc"; }, "study.digest = \"abc\""}}) {
-    nlohmann::json j = whole;
-    edit(j);
-    EXPECT_NE(read_error(j).find(expected), std::string::npos) << read_error(j);
-  }
+  auto refused = [&](const std::function<void(nlohmann::json&)>& edit,
+                     const std::string& expected) {
+    const std::string error = read_error(edited(whole, edit));
+    EXPECT_NE(error.find(expected), std::string::npos) << error;
+  };
+  refused([](nlohmann::json& j) { j["draws"][0]["index"] = 1.2e34; },
+          "a draw's index = 1.2e+34: expected an integer in [0, 18446744073709551615]");
+  refused([](nlohmann::json& j) { j["draws"][1]["noise_seed"] = -3; }, "a draw's noise_seed = -3");
+  refused([](nlohmann::json& j) { j["runs"][2]["sample"] = 2.5; }, "a run's sample = 2.5");
+  refused([](nlohmann::json& j) { j["runs"][2]["metrics"]["periods"] = 1e30; },
+          "the run of pid on sample 2: metrics.periods = 1e+30: expected an integer");
+  refused([](nlohmann::json& j) { j["study"]["digest"] = "abc"; }, "study.digest = \"abc\"");
   // A seed of 2^63 or more is a seed (the header's seed was read as a signed integer and such a
   // study's shards were refused).
   nlohmann::json big_seed = whole;
