@@ -135,7 +135,9 @@ MonteCarloRows rows_from_partial(const nlohmann::json& j, const std::string& sou
 void write_partial_json(std::ostream& out, const MonteCarloRows& rows);
 /// rows_from_partial(nlohmann::json::parse(text), source) with each draw and run converted as it
 /// is parsed instead of kept as JSON (what `hyservo merge` reads with): the same rows, checks
-/// and messages; nlohmann::json::parse_error when the text is not JSON.
+/// and messages (tests/fuzz/fuzz_partial.cpp holds it to that); nlohmann::json::parse_error when
+/// the text is not JSON, std::invalid_argument naming `source` for JSON that is not a partial
+/// (a number beyond a double included).
 MonteCarloRows read_partial(std::string_view text, const std::string& source);
 /// Combines partials of one study into the rows one whole run gives. Throws std::invalid_argument
 /// when they belong to different studies, overlap or leave samples out (naming which).
