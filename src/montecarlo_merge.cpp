@@ -33,8 +33,9 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
   // drawn ones finds which without allocating for the claim (a sample count of 10^15).
   std::size_t drawn = 0;
   for (const MonteCarloRows& part : parts) drawn += part.draws.size();
-  const bool sparse = static_cast<std::size_t>(samples) > drawn;
-  std::vector<int> seen(sparse ? 0 : static_cast<std::size_t>(samples), -1);
+  const auto claimed = static_cast<std::size_t>(samples);
+  const bool sparse = claimed > drawn;
+  std::vector<int> seen(sparse ? 0 : claimed, -1);
   std::unordered_map<std::uint64_t, int> seen_sparse;
   auto owner_of = [&](std::uint64_t k) -> int& {
     return sparse ? seen_sparse.try_emplace(k, -1).first->second : seen[k];
@@ -70,27 +71,17 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
     }
     order.emplace_back(parts[p].draws.empty() ? 0 : parts[p].draws.front().index, p);
   }
-  std::vector<std::uint64_t> missing;  // the first five
-  std::size_t missing_count = 0;
+  // Every drawn index is below the claim and drawn once (checked above), so samples are missing
+  // exactly when the claim exceeds the draws: claimed − drawn of them.
   if (sparse) {
-    missing_count = static_cast<std::size_t>(samples) - seen_sparse.size();
-    for (std::uint64_t k = 0; missing.size() < std::min<std::size_t>(missing_count, 5); ++k) {
-      if (!seen_sparse.contains(k)) missing.push_back(k);
-    }
-  } else {
-    for (std::size_t k = 0; k < seen.size(); ++k) {
-      if (seen[k] >= 0) continue;
-      if (missing.size() < 5) missing.push_back(k);
-      ++missing_count;
-    }
-  }
-  if (missing_count > 0) {
-    std::string list;
-    for (std::size_t i = 0; i < missing.size(); ++i) {
-      list += (i ? ", " : "") + std::to_string(missing[i]);
+    const std::size_t missing = claimed - drawn;
+    std::string list;  // the first five
+    for (std::uint64_t k = 0, listed = 0; listed < std::min<std::size_t>(missing, 5); ++k) {
+      if (seen_sparse.contains(k)) continue;
+      list += (listed++ ? ", " : "") + std::to_string(k);
     }
     throw std::invalid_argument(
-        "merge: " + std::to_string(missing_count) + " of " + std::to_string(samples) +
+        "merge: " + std::to_string(missing) + " of " + std::to_string(samples) +
         " samples are in no partial (first: " + list + "); a shard is missing");
   }
   // Rows in sample order, exactly as one whole run lays them out.
