@@ -42,9 +42,9 @@ MonteCarloRows read_both_ways(const nlohmann::json& j, const std::string& source
   return whole;
 }
 
-std::string read_error(const nlohmann::json& j) {
+std::string read_error(const nlohmann::json& j, const std::string& source = "x.json") {
   try {
-    (void)read_both_ways(j, "x.json");
+    (void)read_both_ways(j, source);
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -196,14 +196,7 @@ TEST(MonteCarloMerge, VerifiesIdentityRunsMetricsAndHeader) {
     }
   }
   // An impossible shard, and a header without its sample count: the field is named.
-  auto header_error = [](nlohmann::json j) {
-    try {
-      (void)read_both_ways(j, "h.json");
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  };
+  auto header_error = [](const nlohmann::json& j) { return read_error(j, "h.json"); };
   nlohmann::json bad_shard = files[0];
   bad_shard["shard"]["index"] = 3;
   EXPECT_NE(header_error(bad_shard).find("expected 1 <= index <= count"), std::string::npos)
