@@ -10,6 +10,9 @@ set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/common.sh
 
+# "== [T s] step": the seconds since the start, so a CI log shows where its time goes.
+step() { echo "== [${SECONDS} s] $*"; }
+
 fast=0
 if [ "${1:-}" = "--fast" ]; then fast=1; fi
 ensure_packages "${HYSERVO_PACKAGES[@]}" "${HYSERVO_TEST_PACKAGES[@]}"
@@ -20,17 +23,19 @@ if [ "$fast" -eq 0 ]; then
 fi
 
 for p in "${presets[@]}"; do
-  echo "== build and test: preset $p"
+  step "build: preset $p"
   build_preset "$p"
+  step "test: preset $p"
   ctest --preset "$p" -j "$(nproc)"
 done
 
 if [ "$fast" -eq 0 ]; then
-  echo "== static checks: clang-format, cppcheck, clang-tidy"
+  step "static checks: clang-format, cppcheck, clang-tidy"
   scripts/lint.sh
 fi
 
 if [ "$fast" -eq 0 ]; then
+  step "build: preset fuzz (clang, libFuzzer)"
   build_preset fuzz
   mkdir -p build/fuzz/artifacts
   # fuzz_scenario: the parser and validator; fuzz_run: an accepted scenario run for a bounded
@@ -39,9 +44,9 @@ if [ "$fast" -eq 0 ]; then
   for target in fuzz_scenario fuzz_run fuzz_partial; do
     corpus=tests/fuzz/corpus dict=tests/fuzz/scenario.dict
     if [ "$target" = fuzz_partial ]; then corpus=tests/fuzz/partials dict=tests/fuzz/partial.dict; fi
-    echo "== $target on every input a campaign ever stopped on (tests/fuzz/regressions)"
+    step "$target on every input a campaign ever stopped on (tests/fuzz/regressions)"
     build/fuzz/$target -timeout=10 -rss_limit_mb=2048 tests/fuzz/regressions/* 2>&1 | tail -n 2
-    echo "== fuzz $target for ${HYSERVO_FUZZ_SECONDS:-30} s"
+    step "fuzz $target for ${HYSERVO_FUZZ_SECONDS:-30} s"
     work=$(mktemp -d)
     cp "$corpus"/* "$work/"
     # Any crash, sanitizer report or hang fails the run; the input is left as crash-*/timeout-*
@@ -54,8 +59,9 @@ if [ "$fast" -eq 0 ]; then
   done
   # The CLI built by clang with LLVM's libc++ and the release build's (GCC, libstdc++) must write
   # the same study, run and replay byte for byte.
-  echo "== build: preset libcxx (clang, libc++; library and CLI)"
+  step "build: preset libcxx (clang, libc++; library and CLI)"
   build_preset libcxx
-  echo "== the same files from clang/libc++ and GCC/libstdc++"
+  step "the same files from clang/libc++ and GCC/libstdc++"
   bash tests/stdlib_compare.sh build/release/hyservo build/libcxx/hyservo .
 fi
+step "all tests passed"
