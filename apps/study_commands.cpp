@@ -9,6 +9,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
 
 #include "hyservo/hyservo.hpp"
 #include "progress_reporter.hpp"
@@ -229,7 +230,7 @@ int merge_command(const MergeOptions& o) {
   }
   MonteCarloRows rows;
   try {
-    rows = merge_partials(parts, o.partials);
+    rows = merge_partials(std::move(parts), o.partials);
   } catch (const std::invalid_argument& e) {
     std::cerr << "hyservo " << e.what() << "\n";
     return kExitBadInput;

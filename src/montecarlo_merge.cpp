@@ -1,9 +1,11 @@
 // The merge of Monte Carlo shards' partial results (montecarlo_partial.cpp reads them) into the
 // rows one whole run gives, and the re-derivation of every draw.
+#include <algorithm>
 #include <cmath>
-#include <map>
+#include <set>
 #include <stdexcept>
 #include <unordered_map>
+#include <utility>
 
 #include "hyservo/montecarlo.hpp"
 #include "montecarlo_run.hpp"
@@ -21,16 +23,15 @@ json identity(json header) {
   return header;
 }
 
-}  // namespace
-
-MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
-                              const std::vector<std::string>& sources) {
-  if (parts.empty()) throw std::invalid_argument("merge: no partial results given");
+// Which part draws each sample (-1: none), after checking that every part is of the first's
+// study and that no sample is drawn twice or beyond the study. A table of every sample, unless
+// the header (read from a file) claims more samples than the parts draw: then some are missing
+// for sure, and a map of the drawn ones finds which without allocating for the claim (a sample
+// count of 10^15); that case throws.
+std::vector<int> owners_of_samples(const std::vector<MonteCarloRows>& parts,
+                                   const std::vector<std::string>& sources) {
   const MonteCarloRows& first = parts.front();
   const long samples = first.header.at("samples").get<long>();
-  // Which part draws each sample: a table of every sample, unless the header (read from a file)
-  // claims more samples than the parts draw, when some are missing for sure and a map of the
-  // drawn ones finds which without allocating for the claim (a sample count of 10^15).
   std::size_t drawn = 0;
   for (const MonteCarloRows& part : parts) drawn += part.draws.size();
   const auto claimed = static_cast<std::size_t>(samples);
@@ -40,12 +41,8 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
   auto owner_of = [&](std::uint64_t k) -> int& {
     return sparse ? seen_sparse.try_emplace(k, -1).first->second : seen[k];
   };
-  MonteCarloRows out;
-  out.header = first.header;
-  out.shard = Shard{1, 1};
-  std::vector<std::pair<std::uint64_t, std::size_t>> order;  // (first sample, part)
+  const json expected = identity(first.header);
   for (std::size_t p = 0; p < parts.size(); ++p) {
-    const json expected = identity(first.header);
     if (identity(parts[p].header) != expected) {
       std::string differ;
       for (const auto& [k, v] : expected.items()) {
@@ -69,7 +66,6 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
       }
       owner = static_cast<int>(p);
     }
-    order.emplace_back(parts[p].draws.empty() ? 0 : parts[p].draws.front().index, p);
   }
   // Every drawn index is below the claim and drawn once (checked above), so samples are missing
   // exactly when the claim exceeds the draws: claimed − drawn of them.
@@ -84,39 +80,84 @@ MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
         "merge: " + std::to_string(missing) + " of " + std::to_string(samples) +
         " samples are in no partial (first: " + list + "); a shard is missing");
   }
-  // Rows in sample order, exactly as one whole run lays them out.
-  std::vector<const SampleDraw*> draws(seen.size());
-  for (const auto& part : parts) {
-    for (const SampleDraw& d : part.draws) draws[d.index] = &d;
-  }
-  const auto controllers = first.header.at("controllers").get<std::vector<std::string>>();
-  std::map<std::pair<std::uint64_t, std::string>, const SampleRun*> runs;
+  return seen;
+}
+
+// Each run by (sample, controller of the header's list): slot sample · C + c, 8 bytes a run (a
+// map keyed by sample and name took ≈ 15 times that). A run on a controller the study does not
+// list is checked for duplicates and left out of the merge, as before.
+std::vector<SampleRun*> runs_by_slot(std::vector<MonteCarloRows>& parts,
+                                     const std::vector<std::string>& sources,
+                                     const std::vector<int>& owner,
+                                     const std::vector<std::string>& controllers) {
+  std::vector<SampleRun*> slots(owner.size() * controllers.size(), nullptr);
+  std::set<std::pair<std::uint64_t, std::string>> unlisted;
   for (std::size_t p = 0; p < parts.size(); ++p) {
-    for (const SampleRun& r : parts[p].runs) {
-      if (r.sample >= seen.size() || seen[r.sample] != static_cast<int>(p)) {
+    for (SampleRun& r : parts[p].runs) {
+      if (r.sample >= owner.size() || owner[r.sample] != static_cast<int>(p)) {
         throw std::invalid_argument("merge: " + sources[p] + " has a run on sample " +
                                     std::to_string(r.sample) + ", which it does not draw");
       }
-      if (!runs.emplace(std::make_pair(r.sample, r.controller), &r).second) {
+      const auto c = std::find(controllers.begin(), controllers.end(), r.controller);
+      const bool twice =
+          c == controllers.end()
+              ? !unlisted.emplace(r.sample, r.controller).second
+              : std::exchange(slots[r.sample * controllers.size() +
+                                    static_cast<std::size_t>(c - controllers.begin())],
+                              &r) != nullptr;
+      if (twice) {
         throw std::invalid_argument("merge: " + sources[p] + " has the run of " + r.controller +
                                     " on sample " + std::to_string(r.sample) + " twice");
       }
     }
   }
-  out.draws.reserve(draws.size());
-  out.runs.reserve(draws.size() * controllers.size());
-  for (const SampleDraw* d : draws) {
-    out.draws.push_back(*d);
-    for (const std::string& c : controllers) {
-      const auto it = runs.find({d->index, c});
-      if (it == runs.end()) {
-        throw std::invalid_argument("merge: no run of controller " + c + " on sample " +
-                                    std::to_string(d->index));
+  return slots;
+}
+
+}  // namespace
+
+MonteCarloRows merge_partials(std::vector<MonteCarloRows>&& parts,
+                              const std::vector<std::string>& sources) {
+  if (parts.empty()) throw std::invalid_argument("merge: no partial results given");
+  const std::vector<int> owner = owners_of_samples(parts, sources);
+  const auto controllers = parts.front().header.at("controllers").get<std::vector<std::string>>();
+  const std::vector<SampleRun*> slots = runs_by_slot(parts, sources, owner, controllers);
+  for (std::uint64_t k = 0; k < owner.size(); ++k) {
+    for (std::size_t c = 0; c < controllers.size(); ++c) {
+      if (slots[k * controllers.size() + c] == nullptr) {
+        throw std::invalid_argument("merge: no run of controller " + controllers[c] +
+                                    " on sample " + std::to_string(k));
       }
-      out.runs.push_back(*it->second);
     }
   }
+  std::vector<SampleDraw*> draws(owner.size());
+  for (auto& part : parts) {
+    for (SampleDraw& d : part.draws) draws[d.index] = &d;
+  }
+  // Rows in sample order, exactly as one whole run lays them out, moved out of the parts; a part
+  // whose rows are all moved is released (shards are consecutive ranges of samples, so the
+  // memory held is the parts' plus about one part's, not twice the study's).
+  std::vector<std::size_t> left(parts.size());
+  for (std::size_t p = 0; p < parts.size(); ++p) left[p] = parts[p].draws.size();
+  MonteCarloRows out;
+  out.header = parts.front().header;
+  out.shard = Shard{1, 1};
+  out.draws.reserve(draws.size());
+  out.runs.reserve(slots.size());
+  for (std::uint64_t k = 0; k < draws.size(); ++k) {
+    out.draws.push_back(std::move(*draws[k]));
+    for (std::size_t c = 0; c < controllers.size(); ++c)
+      out.runs.push_back(std::move(*slots[k * controllers.size() + c]));
+    const auto p = static_cast<std::size_t>(owner[k]);
+    if (--left[p] == 0) parts[p] = MonteCarloRows{};
+  }
+  parts.clear();
   return out;
+}
+
+MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
+                              const std::vector<std::string>& sources) {
+  return merge_partials(std::vector<MonteCarloRows>(parts), sources);
 }
 
 void verify_draws(const MonteCarloRows& rows, const Scenario& scenario, const std::string& source) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 
@@ -285,6 +286,13 @@ bool read_input_file(const std::filesystem::path& path, std::string& text, std::
     why = "cannot open scenario file";
     return false;
   }
+  // A regular file's size known up front: the text allocated once (appending chunks doubles the
+  // string, which holds the old and the new buffer at once: up to three times a large partial's
+  // size for merge). Endless or special files (/dev/zero, a pipe) have no size and grow.
+  const std::uintmax_t size = std::filesystem::is_regular_file(path, ec)
+                                  ? std::filesystem::file_size(path, ec)
+                                  : static_cast<std::uintmax_t>(-1);
+  if (!ec && size < limit) text.reserve(static_cast<std::size_t>(size) + 1);
   char chunk[1 << 16];
   while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
     const auto n = static_cast<std::size_t>(in.gcount());

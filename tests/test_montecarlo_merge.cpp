@@ -175,6 +175,33 @@ TEST(MonteCarloMerge, VerifiesIdentityRunsMetricsAndHeader) {
   std::vector<nlohmann::json> foreign = files;
   foreign[1]["runs"].push_back(files[0]["runs"][0]);
   EXPECT_NE(error_of(foreign).find("which it does not draw"), std::string::npos);
+  // A run left out is named by its controller and sample; a run of a controller the study does
+  // not list is left out of the merge, and refused when given twice.
+  std::vector<nlohmann::json> lacking = files;
+  lacking[1]["runs"].erase(lacking[1]["runs"].size() - 1);  // pid on sample 3
+  EXPECT_EQ(error_of(lacking), "merge: no run of controller pid on sample 3");
+  std::vector<nlohmann::json> unlisted = files;
+  unlisted[0]["runs"].push_back(files[0]["runs"][0]);
+  unlisted[0]["runs"].back()["controller"] = "rise";
+  EXPECT_EQ(error_of(unlisted), "(no error)");
+  EXPECT_EQ(merge_partials(parts_of(unlisted), {"a.json", "b.json"}).runs.size(), 8u);
+  unlisted[0]["runs"].push_back(unlisted[0]["runs"].back());
+  EXPECT_EQ(error_of(unlisted), "merge: a.json has the run of rise on sample 0 twice");
+  // Moved out of the parts or copied: the same rows; the moved-from parts are left empty, and
+  // untouched when the merge throws.
+  std::vector<MonteCarloRows> parts = parts_of(files);
+  const MonteCarloRows copied = merge_partials(parts, {"a.json", "b.json"});
+  const MonteCarloRows moved = merge_partials(parts_of(files), {"a.json", "b.json"});
+  EXPECT_EQ(partial_json(moved).dump(), partial_json(copied).dump());
+  ASSERT_EQ(copied.runs.size(), 8u);
+  std::vector<MonteCarloRows> consumed = parts;
+  (void)merge_partials(std::move(consumed), {"a.json", "b.json"});
+  EXPECT_TRUE(consumed.empty());  // NOLINT(bugprone-use-after-move): its documented state
+  std::vector<MonteCarloRows> refused = {parts[0], parts[0]};
+  EXPECT_THROW((void)merge_partials(std::move(refused), {"a.json", "b.json"}),
+               std::invalid_argument);
+  ASSERT_EQ(refused.size(), 2u);  // NOLINT(bugprone-use-after-move): untouched when it throws
+  EXPECT_EQ(partial_json(refused[1]).dump(), partial_json(parts[0]).dump());
   // A header claiming 10^15 samples: the missing ones named, no table of 10^15 allocated
   // (std::bad_alloc, exit 1, before).
   std::vector<nlohmann::json> claimed = files;

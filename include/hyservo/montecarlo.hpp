@@ -143,6 +143,11 @@ MonteCarloRows read_partial(std::string_view text, const std::string& source);
 /// when they belong to different studies, overlap or leave samples out (naming which).
 MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,
                               const std::vector<std::string>& sources);
+/// The same, with the rows moved out of `parts` and each part released once its rows are moved
+/// (`parts` is empty when it returns, untouched when it throws): what `hyservo merge` calls, so
+/// that it holds about one part more than the study's rows rather than two copies of them.
+MonteCarloRows merge_partials(std::vector<MonteCarloRows>&& parts,
+                              const std::vector<std::string>& sources);
 /// Re-derives every draw of `rows` from (scenario, the study's seed, the sample's index) and
 /// compares it with the recorded one, bit for bit. Throws std::invalid_argument when the
 /// scenario is not the study's (digest) or a draw differs (naming the sample and the field);

@@ -9,6 +9,7 @@
 
 #include <csignal>
 #include <sstream>
+#include <utility>
 
 #include "hyservo/hyservo.hpp"
 #include "hyservo/interrupt.hpp"
@@ -180,7 +181,7 @@ std::tuple<std::string, std::string, std::string> merge_py(
       }
       sources.push_back(source);
     }
-    rows = merge_partials(parts, sources);
+    rows = merge_partials(std::move(parts), sources);
     if (scenario) {
       verify_draws(rows, *scenario, scenario->source);
     } else {
