@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 
 project(
   hyservo
-  VERSION 0.5.0
+  VERSION 0.6.0
   DESCRIPTION "Simulation and saturated RISE control of valve-controlled hydraulic servo systems"
   LANGUAGES CXX)
 

@@ -113,6 +113,10 @@ double AdrcController::internal(std::size_t i) const noexcept {
   return i == 0 ? observer_.x3_hat() : nominal_.theta1 * observer_.f_hat();
 }
 
+std::unique_ptr<ControllerLanes> AdrcController::lanes(std::span<Controller* const> group) const {
+  return lanes_of<AdrcController>(group);
+}
+
 namespace {
 
 ControllerSpec adrc_spec() {

@@ -96,6 +96,10 @@ double ArcController::internal(std::size_t i) const noexcept {
   return i < estimate_out_.size() ? estimate_out_[i] : 0.0;
 }
 
+std::unique_ptr<ControllerLanes> ArcController::lanes(std::span<Controller* const> group) const {
+  return lanes_of<ArcController>(group);
+}
+
 namespace {
 
 ArcDesign design_of(const ControllerContext& c, const ArcGains& g) {

@@ -55,6 +55,10 @@ double PidController::internal(std::size_t /*i*/) const noexcept {
   return integral_out_;
 }
 
+std::unique_ptr<ControllerLanes> PidController::lanes(std::span<Controller* const> group) const {
+  return lanes_of<PidController>(group);
+}
+
 namespace {
 
 PidGains pid_gains(const ControllerContext& c, GainValues v) {

@@ -60,6 +60,10 @@ double RiseController::internal(std::size_t i) const noexcept {
   return integral_out_;
 }
 
+std::unique_ptr<ControllerLanes> RiseController::lanes(std::span<Controller* const> group) const {
+  return lanes_of<RiseController>(group);
+}
+
 namespace {
 
 ControllerSpec rise_spec() {

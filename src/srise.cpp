@@ -52,6 +52,10 @@ double SriseController::internal(std::size_t i) const noexcept {
   return i == 0 ? q_out_ : w_out_;
 }
 
+std::unique_ptr<ControllerLanes> SriseController::lanes(std::span<Controller* const> group) const {
+  return lanes_of<SriseController>(group);
+}
+
 std::optional<SriseGains> srise_gains(const Scenario& s) {
   return gains_of<SriseGains>(s, "srise", kSriseGainFields);
 }

@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -254,3 +255,67 @@ TEST(Together, LoopsCompiledForAProcessorWithFmaGiveTheSameBits) {
   }
 }
 #endif
+
+// Controller::lanes: each built-in controller stepped as lanes gives, lane by lane, what its own
+// step() gives, bit for bit, commands and internals, on measurements no closed loop would make
+// (drawn at random around the reference); a group of mixed types and a controller without lanes
+// give none (the engine then steps each).
+TEST(Together, ControllersSteppedAsLanesGiveTheirOwnStepsBitwise) {
+  const Group g({0, 1, 2}, {"srise", "rise", "pid", "rise_aw", "arc", "adrc"}, {});
+  const Trajectory& trajectory = g.scenarios.front().trajectory;
+  const double T = g.scenarios.front().simulation.period_s;
+  for (std::size_t c = 0; c < g.controllers.front().size(); ++c) {
+    std::vector<Controller*> lanes_group;
+    std::vector<std::unique_ptr<Controller>> alone;
+    for (std::size_t s = 0; s < g.scenarios.size(); ++s) {
+      lanes_group.push_back(g.controllers[s][c]);
+      lanes_group.back()->reset();
+      alone.push_back(make_controller(g.scenarios[s], g.controllers[s][c]->name()));
+      alone.back()->reset();
+    }
+    const std::string name = lanes_group.front()->name();
+    const std::unique_ptr<ControllerLanes> lanes = lanes_group.front()->lanes(lanes_group);
+    ASSERT_NE(lanes, nullptr) << name;
+    std::mt19937_64 draw(17);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    std::vector<Measurement> y(lanes_group.size());
+    std::vector<double> u(lanes_group.size());
+    for (long k = 0; k < 2000; ++k) {
+      const ReferenceSample r = evaluate(trajectory, static_cast<double>(k) * T);
+      for (Measurement& m : y) {
+        m = Measurement{r.x_m + 1e-3 * unit(draw), r.v_m_per_s + 1e-2 * unit(draw),
+                        r.a_m_per_s2 + unit(draw)};
+        m.pL_Pa = 1e6 * unit(draw);
+        m.u_applied_V = unit(draw);
+      }
+      lanes->step(y, r, u);
+      for (std::size_t i = 0; i < y.size(); ++i) {
+        const double own = alone[i]->step(y[i], r);
+        ASSERT_TRUE(same_bits(u[i], own)) << name << " lane " << i << " period " << k;
+        for (std::size_t j = 0; j < alone[i]->internal_names().size(); ++j) {
+          ASSERT_TRUE(same_bits(lanes_group[i]->internal(j), alone[i]->internal(j)))
+              << name << " lane " << i << " internal " << j << " period " << k;
+        }
+      }
+    }
+  }
+  const std::vector<Controller*> mixed = {g.controllers[0][0], g.controllers[1][1]};
+  EXPECT_EQ(mixed.front()->lanes(mixed), nullptr);
+  test::NanFrom nan(10);
+  const std::vector<Controller*> plain = {&nan};
+  EXPECT_EQ(nan.lanes(plain), nullptr);
+}
+
+// A run that faults among lanes stops alone (run again for its exact message) while the runs
+// beside it, stepped in the same lanes, go on to their own results.
+TEST(Together, ARunThatFaultsAmongLanesStopsWhileTheOthersGoOn) {
+  Group g({0, 1, 2}, kThree, {{"simulation.horizon_s", "1.0"}});
+  g.scenarios[1].true_parameters.flow_gain_m3_per_s_V = 1e300;
+  g.plants[1] = make_plant(g.scenarios[1]);
+  const std::vector<SimulationResult> a = g.together(), b = g.alone();
+  ASSERT_EQ(a.size(), 9u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].completed, i < 3 || i >= 6) << "run " << i << ": " << a[i].failure;
+    expect_same(a[i], b[i], "run " + std::to_string(i));
+  }
+}

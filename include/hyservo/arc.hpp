@@ -70,6 +70,8 @@ class ArcController final : public Controller {
   double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
+  /// Several of them stepped together (ControllerLanes), step() inlined.
+  std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
 
   /// ϑ̂ = (θ̂1, θ̂2, θ̂3, d̂) as used by the last output.
   const std::array<double, 4>& estimates() const noexcept { return estimate_out_; }

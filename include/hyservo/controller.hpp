@@ -10,8 +10,11 @@
 #pragma once
 
 #include <limits>
+#include <memory>
 #include <span>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hyservo/parameters.hpp"
 #include "hyservo/trajectory.hpp"
@@ -40,6 +43,20 @@ inline double feedforward_V(const Theta& n, const ReferenceSample& r) noexcept {
   return n.theta1 * r.j_m_per_s3 + n.theta2 * r.v_m_per_s + n.theta3 * r.a_m_per_s2;
 }
 
+class Controller;
+
+/// Several controllers of one type stepped in one call: what a Monte Carlo study does with the
+/// same controller on several samples at once (simulate_together). `step` must give, for each
+/// lane i, exactly what controller i's own step(y[i], r) gives (bit for bit) and advance that
+/// controller's state as step() does; the lanes' controllers are the objects given to
+/// Controller::lanes(), which stay valid and are not stepped otherwise meanwhile.
+class ControllerLanes {
+ public:
+  virtual ~ControllerLanes() = default;
+  virtual void step(std::span<const Measurement> y, const ReferenceSample& r,
+                    std::span<double> u_cmd) noexcept = 0;
+};
+
 class Controller {
  public:
   virtual ~Controller() = default;
@@ -53,6 +70,42 @@ class Controller {
   virtual std::span<const char* const> internal_names() const noexcept = 0;
   /// Value of internal signal i as used by the last step's output.
   virtual double internal(std::size_t i) const noexcept = 0;
+  /// The controllers of `group` (this one's type, each reset) stepped together, or nullptr
+  /// (the default): each is then stepped through step(). A controller class C whose step() is
+  /// defined where this override is overrides it with `return lanes_of<C>(group);`, so that one
+  /// call steps every lane with C::step inlined (no virtual call per lane).
+  virtual std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const {
+    (void)group;
+    return nullptr;
+  }
 };
+
+/// ControllerLanes over controllers of the final class C: C::step called directly (inlined where
+/// it is defined) for each lane in turn, so each lane's arithmetic is its step()'s.
+template <class C>
+class LanesOf final : public ControllerLanes {
+ public:
+  explicit LanesOf(std::vector<C*> lanes) : lanes_(std::move(lanes)) {}
+  void step(std::span<const Measurement> y, const ReferenceSample& r,
+            std::span<double> u_cmd) noexcept override {
+    for (std::size_t i = 0; i < lanes_.size(); ++i) u_cmd[i] = lanes_[i]->C::step(y[i], r);
+  }
+
+ private:
+  std::vector<C*> lanes_;
+};
+
+/// LanesOf<C> of `group`, or nullptr when a controller of it is not a C.
+template <class C>
+std::unique_ptr<ControllerLanes> lanes_of(std::span<Controller* const> group) {
+  std::vector<C*> lanes;
+  lanes.reserve(group.size());
+  for (Controller* c : group) {
+    auto* typed = dynamic_cast<C*>(c);
+    if (typed == nullptr) return nullptr;
+    lanes.push_back(typed);
+  }
+  return std::make_unique<LanesOf<C>>(std::move(lanes));
+}
 
 }  // namespace hyservo

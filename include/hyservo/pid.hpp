@@ -51,6 +51,8 @@ class PidController final : public Controller {
   double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
+  /// Several of them stepped together (ControllerLanes), step() inlined.
+  std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
   const PidGains& gains() const noexcept { return gains_; }
 
  private:

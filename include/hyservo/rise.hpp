@@ -56,6 +56,8 @@ class RiseController final : public Controller {
   double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
+  /// Several of them stepped together (ControllerLanes), step() inlined.
+  std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
 
   const RiseGains& gains() const noexcept { return gains_; }
   /// ∫0^t [kr1 k3 z3 + β sign z3] dτ as used by the last output [V].

@@ -74,6 +74,8 @@ class SriseController final : public Controller {
   double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
+  /// Several of them stepped together (ControllerLanes), step() inlined.
+  std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
 
   const SriseGains& gains() const noexcept { return gains_; }
   double tanh_zf() const noexcept { return q_out_; }

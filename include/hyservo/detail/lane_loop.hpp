@@ -1,10 +1,11 @@
 // simulate_together()'s engine (together.hpp): the runs of several samples of one affine
 // three-state plant type advanced period by period, each phase done for every run before the
-// next: the sample's force and noise, then every run's measurement, controller and limit, then
-// every run's folded RK4 map. The runs are independent, so the processor overlaps their chains
-// of dependent arithmetic (a single run waits on each period's chain: sensors → controller →
-// plant). Each run does ClosedLoop::step's arithmetic through the same functions
-// (measurement_of, apply_sensors, stage_time, SensorModel::noise,
+// next: the sample's force and noise, then every run's measurement, every controller (the runs of
+// one controller slot stepped as lanes where its type offers them: Controller::lanes), every
+// run's limit and metrics, then every run's folded RK4 map. The runs are independent, so the
+// processor overlaps their chains of dependent arithmetic (a single run waits on each period's
+// chain: sensors → controller → plant). Each run does ClosedLoop::step's arithmetic through the
+// same functions (measurement_of, apply_sensors, stage_time, SensorModel::noise,
 // LinearRk4Propagator::advance, MetricsAccumulator) in the same order, hence simulate()'s
 // result bit for bit; a run that faults stops here and is run again alone.
 #pragma once
@@ -12,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -60,36 +62,103 @@ struct RunLane {
   Controller* controller;
   std::size_t sample;
   MetricsAccumulator metrics;
+  std::size_t lane = 0;  // its place in its controller group's lanes
+  double error = 0.0;    // this period's y − x1d
   bool active = true;
 };
 
-// The measurement, controller, limit and metrics of period k for every active run (ClosedLoop::step
-// up to the integration); a run whose command is not finite stops and is listed in `rerun`.
+// The measurement of period k of every active run, into its place in `measured` (its group's
+// lanes are consecutive there), and the tracking error its metrics take.
 template <PlantConcept P>
-void control_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
-                   const ReferenceSample& ref, double t, RerunList& rerun) noexcept {
+void measure_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
+                   const ReferenceSample& ref, std::vector<Measurement>& measured) noexcept {
   for (const SampleLane<P>& s : samples) {
     const P& plant = *s.plant;
     const SimulationConfig& cfg = *s.config;
     const double f = s.forced ? s.forces[0] : 0.0;
     const bool true_acceleration = cfg.acceleration == AccelerationMeasurement::true_state;
-    const double u_sat = cfg.u_sat_V;
     for (std::size_t i = s.first_run; i < s.end_run; ++i) {
       RunLane<P>& r = runs[i];
       if (!r.active) continue;
       const PlantOutputs out = plant.outputs(r.x);
       const double x3 = true_acceleration ? plant.acceleration(r.x, f)
                                           : load_acceleration(*s.nominal, out.state, 0.0);
-      Measurement measured = measurement_of(out, x3, r.u_applied);
-      if (!s.ideal) apply_sensors(cfg.sensors, s.noise, measured);
-      const double u_cmd = r.controller->step(measured, ref);
-      if (!std::isfinite(u_cmd)) {
+      Measurement& m = measured[r.lane];
+      m = measurement_of(out, x3, r.u_applied);
+      if (!s.ideal) apply_sensors(cfg.sensors, s.noise, m);
+      r.error = out.state.y_m - ref.x_m;
+    }
+  }
+}
+
+// The controllers of one slot of every sample (lanes [first, first + controllers.size()) of
+// `measured`), stepped together when their type offers it (Controller::lanes).
+struct ControllerGroup {
+  std::size_t first = 0;
+  std::vector<Controller*> controllers;
+  std::unique_ptr<ControllerLanes> lanes;
+};
+
+// Every group's commands for period k into u_cmd (by lane). A group stepped together steps the
+// controllers of stopped runs too (their last measurement again): their commands are not used,
+// and a stopped run is run again alone from a reset controller. One stepped by step() skips them.
+inline void step_groups(std::vector<ControllerGroup>& groups,
+                        const std::vector<Measurement>& measured,
+                        const std::vector<unsigned char>& lane_active, const ReferenceSample& ref,
+                        std::vector<double>& u_cmd) noexcept {
+  for (ControllerGroup& g : groups) {
+    const std::size_t n = g.controllers.size();
+    if (g.lanes) {
+      g.lanes->step(std::span<const Measurement>(measured).subspan(g.first, n), ref,
+                    std::span<double>(u_cmd).subspan(g.first, n));
+      continue;
+    }
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t lane = g.first + j;
+      if (lane_active[lane]) u_cmd[lane] = g.controllers[j]->step(measured[lane], ref);
+    }
+  }
+}
+
+// The groups of every controller slot: slot c of every sample that has one, consecutive lanes.
+template <PlantConcept P>
+std::vector<ControllerGroup> controller_groups(const std::vector<SampleLane<P>>& samples,
+                                               std::vector<RunLane<P>>& runs) {
+  std::vector<ControllerGroup> groups;
+  std::size_t lane = 0;
+  for (std::size_t slot = 0;; ++slot) {
+    ControllerGroup g;
+    g.first = lane;
+    for (const SampleLane<P>& s : samples) {
+      if (s.first_run + slot >= s.end_run) continue;
+      RunLane<P>& r = runs[s.first_run + slot];
+      r.lane = lane++;
+      g.controllers.push_back(r.controller);
+    }
+    if (g.controllers.empty()) return groups;
+    g.lanes = g.controllers.front()->lanes(g.controllers);
+    groups.push_back(std::move(g));
+  }
+}
+
+// The limit and metrics of period k for every active run (ClosedLoop::step up to the
+// integration); a run whose command is not finite stops and is listed in `rerun`.
+template <PlantConcept P>
+void limit_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
+                 const std::vector<double>& u_cmd, double t, RerunList& rerun) noexcept {
+  for (const SampleLane<P>& s : samples) {
+    const double u_sat = s.config->u_sat_V;
+    for (std::size_t i = s.first_run; i < s.end_run; ++i) {
+      RunLane<P>& r = runs[i];
+      if (!r.active) continue;
+      const double u = u_cmd[r.lane];
+      if (!std::isfinite(u)) {
         r.active = false;
         rerun.push_back(i);
         continue;
       }
-      r.u_applied = std::clamp(u_cmd, -u_sat, u_sat);
-      r.metrics.add(t, out.state.y_m - ref.x_m, u_cmd, r.u_applied);
+      r.u_applied = std::clamp(u, -u_sat, u_sat);
+      r.metrics.add(t, r.error, u, r.u_applied);
     }
   }
 }
@@ -164,6 +233,10 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
           MetricsAccumulator(c.horizon_s, c.u_sat_V, c.windows, specs[s].disturbance->window())});
     }
   }
+  std::vector<ControllerGroup> groups = controller_groups(samples, runs);
+  std::vector<Measurement> measured(runs.size());
+  std::vector<double> u_cmd(runs.size());
+  std::vector<unsigned char> lane_active(runs.size(), 1);
   const double T = specs[0].config.period_s;
   const long periods = std::lround(specs[0].config.horizon_s / T);
   const ZigguratTable& ziggurat = ziggurat_table();
@@ -186,11 +259,14 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
       if (!s.ideal) s.noise = s.config->sensors.noise(ziggurat, k);
     }
     const std::size_t faults = rerun.size();
-    control_lanes(samples, runs, ref, t, rerun);
+    measure_lanes(samples, runs, ref, measured);
+    step_groups(groups, measured, lane_active, ref, u_cmd);
+    limit_lanes(samples, runs, u_cmd, t, rerun);
     if (k < periods) {
       for (SampleLane<P>& s : samples) forces_of_stages(s, k, T);
       integrate_lanes(samples, runs, rerun);
     }
+    for (std::size_t j = faults; j < rerun.size(); ++j) lane_active[runs[rerun[j]].lane] = 0;
     active -= rerun.size() - faults;
   }
   for (std::size_t i = 0; i < runs.size(); ++i) {
