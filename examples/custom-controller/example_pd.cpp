@@ -24,6 +24,12 @@ class ExamplePd final : public hyservo::Controller {
   }
   std::span<const char* const> internal_names() const noexcept override { return kInternals; }
   double internal(std::size_t) const noexcept override { return error_; }
+  // Optional: a Monte Carlo study steps its samples' ExamplePd together, step() inlined (the
+  // same results as without it, faster).
+  std::unique_ptr<hyservo::ControllerLanes> lanes(
+      std::span<hyservo::Controller* const> group) const override {
+    return hyservo::lanes_of<ExamplePd>(group);
+  }
 
  private:
   static constexpr std::array<const char*, 1> kInternals{"example_pd_error_m"};
