@@ -145,7 +145,7 @@ MonteCarloRows merge_partials(std::vector<MonteCarloRows>&& parts,
   out.draws.reserve(draws.size());
   out.runs.reserve(slots.size());
   for (std::uint64_t k = 0; k < draws.size(); ++k) {
-    out.draws.push_back(std::move(*draws[k]));
+    out.draws.push_back(*draws[k]);  // trivially copyable
     for (std::size_t c = 0; c < controllers.size(); ++c)
       out.runs.push_back(std::move(*slots[k * controllers.size() + c]));
     const auto p = static_cast<std::size_t>(owner[k]);
