@@ -255,7 +255,7 @@ int merge_command(const MergeOptions& o) {
   std::unique_ptr<ResultsFolder> folder =
       open_output("merge", dir, o.force, {"montecarlo.json", "samples.csv"});
   if (!folder) return kExitBadInput;
-  return write_study("merge", *folder, rows, false);
+  return write_study("merge", *folder, rows, o.quiet);
 }
 
 std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, MergeOptions& mo,
@@ -292,6 +292,7 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
                 "the shards were run with)");
   g->add_option("--out", mo.out, "Output folder (default results/montecarlo-<scenario>)");
   g->add_flag("--force", mo.force, "Replace earlier results in the output folder");
+  g->add_flag("--quiet", mo.quiet, "Print nothing on success (errors still go to stderr)");
 
   CLI::App* t = app.add_subcommand(
       "tune",

@@ -67,6 +67,7 @@ struct MergeOptions {
   std::string scenario;  ///< to re-derive the draws (default: the study's source path)
   std::string out;
   bool force = false;
+  bool quiet = false;  ///< print nothing on success (errors still go to stderr)
 };
 int merge_command(const MergeOptions& o);
 

@@ -190,6 +190,10 @@ check "shards write partials" test -s "$tmp/parts/partial-2-of-3.json"
 expect_exit 0 "merge" "$bin" merge "$tmp/parts/partial-3-of-3.json" "$tmp/parts/partial-1-of-3.json" "$tmp/parts/partial-2-of-3.json" --out "$tmp/merged"
 check "merged montecarlo.json = one run's, bitwise" cmp -s "$tmp/mc/montecarlo.json" "$tmp/merged/montecarlo.json"
 check "merged samples.csv = one run's, bitwise" cmp -s "$tmp/mc/samples.csv" "$tmp/merged/samples.csv"
+check "merge prints its summary" grep -q "wrote .*montecarlo.json" "$tmp/out"
+expect_exit 0 "merge --quiet" "$bin" merge "$tmp/parts/partial-1-of-3.json" "$tmp/parts/partial-2-of-3.json" "$tmp/parts/partial-3-of-3.json" --out "$tmp/merged-quiet" --quiet
+check "merge --quiet prints nothing" test ! -s "$tmp/out"
+check "merge --quiet writes the same files" cmp -s "$tmp/merged/samples.csv" "$tmp/merged-quiet/samples.csv"
 /usr/bin/python3 -c "
 import json
 j = json.load(open('$tmp/parts/partial-2-of-3.json'))
