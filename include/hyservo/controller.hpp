@@ -13,6 +13,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -98,6 +99,8 @@ class LanesOf final : public ControllerLanes {
 /// LanesOf<C> of `group`, or nullptr when a controller of it is not a C.
 template <class C>
 std::unique_ptr<ControllerLanes> lanes_of(std::span<Controller* const> group) {
+  // A class derived from C could override step(), which C::step would then skip.
+  static_assert(std::is_final_v<C>, "lanes_of<C>: C must be a final class");
   std::vector<C*> lanes;
   lanes.reserve(group.size());
   for (Controller* c : group) {
