@@ -1,8 +1,8 @@
 // simulate_together()'s engine (together.hpp): the runs of several samples of one affine
 // three-state plant type advanced period by period, each phase done for every run before the
 // next: the sample's force and noise, then every run's measurement, every controller (the runs of
-// one controller slot stepped as lanes where its type offers them: Controller::lanes), every
-// run's limit and metrics, then every run's folded RK4 map. The runs are independent, so the
+// one controller slot stepped as lanes where its type offers them: Controller::lanes), then
+// every run's limit, metrics and folded RK4 map (one loop). The runs are independent, so the
 // processor overlaps their chains of dependent arithmetic (a single run waits on each period's
 // chain: sensors → controller → plant). Each run does ClosedLoop::step's arithmetic through the
 // same functions (measurement_of, apply_sensors, stage_time, SensorModel::noise,
@@ -141,13 +141,18 @@ std::vector<ControllerGroup> controller_groups(const std::vector<SampleLane<P>>&
   }
 }
 
-// The limit and metrics of period k for every active run (ClosedLoop::step up to the
-// integration); a run whose command is not finite stops and is listed in `rerun`.
+// Period k's limit and metrics (ClosedLoop::step up to the integration) and, when `advance`,
+// the integration to t_{k+1}, for every active run, one run after the other. A run whose command
+// is not finite, or whose new state is not finite or out of the envelope, stops and is listed in
+// `rerun`. The stage forces of period k must be in place (forces_of_stages) when advancing.
 template <PlantConcept P>
-void limit_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
-                 const std::vector<double>& u_cmd, double t, RerunList& rerun) noexcept {
+void limit_and_advance(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
+                       const std::vector<double>& u_cmd, double t, bool advance,
+                       RerunList& rerun) noexcept {
   for (const SampleLane<P>& s : samples) {
     const double u_sat = s.config->u_sat_V;
+    const std::span<const double> f =
+        s.forced ? std::span<const double>(s.forces) : std::span<const double>();
     for (std::size_t i = s.first_run; i < s.end_run; ++i) {
       RunLane<P>& r = runs[i];
       if (!r.active) continue;
@@ -159,20 +164,7 @@ void limit_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<
       }
       r.u_applied = std::clamp(u, -u_sat, u_sat);
       r.metrics.add(t, r.error, u, r.u_applied);
-    }
-  }
-}
-
-// Every active run integrated to t_{k+1}; a state not finite or out of the envelope: run again.
-template <PlantConcept P>
-void integrate_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
-                     RerunList& rerun) noexcept {
-  for (const SampleLane<P>& s : samples) {
-    const std::span<const double> f =
-        s.forced ? std::span<const double>(s.forces) : std::span<const double>();
-    for (std::size_t i = s.first_run; i < s.end_run; ++i) {
-      RunLane<P>& r = runs[i];
-      if (!r.active) continue;
+      if (!advance) continue;
       const typename P::State x = s.propagator.advance(r.x, r.u_applied, f);
       bool ok = std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]);
       if constexpr (requires { s.plant->within_envelope(x); }) {
@@ -261,11 +253,11 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
     const std::size_t faults = rerun.size();
     measure_lanes(samples, runs, ref, measured);
     step_groups(groups, measured, lane_active, ref, u_cmd);
-    limit_lanes(samples, runs, u_cmd, t, rerun);
-    if (k < periods) {
+    const bool advance = k < periods;
+    if (advance) {
       for (SampleLane<P>& s : samples) forces_of_stages(s, k, T);
-      integrate_lanes(samples, runs, rerun);
     }
+    limit_and_advance(samples, runs, u_cmd, t, advance, rerun);
     for (std::size_t j = faults; j < rerun.size(); ++j) lane_active[runs[rerun[j]].lane] = 0;
     active -= rerun.size() - faults;
   }
