@@ -92,20 +92,22 @@ void measure_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLan
 }
 
 // The controllers of one slot of every sample (lanes [first, first + controllers.size()) of
-// `measured`), stepped together when their type offers it (Controller::lanes).
+// `measured`; lane first + j is run run_of[j]), stepped together when their type offers it
+// (Controller::lanes).
 struct ControllerGroup {
   std::size_t first = 0;
   std::vector<Controller*> controllers;
+  std::vector<std::size_t> run_of;
   std::unique_ptr<ControllerLanes> lanes;
 };
 
 // Every group's commands for period k into u_cmd (by lane). A group stepped together steps the
 // controllers of stopped runs too (their last measurement again): their commands are not used,
 // and a stopped run is run again alone from a reset controller. One stepped by step() skips them.
-inline void step_groups(std::vector<ControllerGroup>& groups,
-                        const std::vector<Measurement>& measured,
-                        const std::vector<unsigned char>& lane_active, const ReferenceSample& ref,
-                        std::vector<double>& u_cmd) noexcept {
+template <PlantConcept P>
+void step_groups(std::vector<ControllerGroup>& groups, const std::vector<RunLane<P>>& runs,
+                 const std::vector<Measurement>& measured, const ReferenceSample& ref,
+                 std::vector<double>& u_cmd) noexcept {
   for (ControllerGroup& g : groups) {
     const std::size_t n = g.controllers.size();
     if (g.lanes) {
@@ -115,7 +117,7 @@ inline void step_groups(std::vector<ControllerGroup>& groups,
     }
     for (std::size_t j = 0; j < n; ++j) {
       const std::size_t lane = g.first + j;
-      if (lane_active[lane]) u_cmd[lane] = g.controllers[j]->step(measured[lane], ref);
+      if (runs[g.run_of[j]].active) u_cmd[lane] = g.controllers[j]->step(measured[lane], ref);
     }
   }
 }
@@ -134,6 +136,7 @@ std::vector<ControllerGroup> controller_groups(const std::vector<SampleLane<P>>&
       RunLane<P>& r = runs[s.first_run + slot];
       r.lane = lane++;
       g.controllers.push_back(r.controller);
+      g.run_of.push_back(s.first_run + slot);
     }
     if (g.controllers.empty()) return groups;
     g.lanes = g.controllers.front()->lanes(g.controllers);
@@ -228,7 +231,6 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
   std::vector<ControllerGroup> groups = controller_groups(samples, runs);
   std::vector<Measurement> measured(runs.size());
   std::vector<double> u_cmd(runs.size());
-  std::vector<unsigned char> lane_active(runs.size(), 1);
   const double T = specs[0].config.period_s;
   const long periods = std::lround(specs[0].config.horizon_s / T);
   const ZigguratTable& ziggurat = ziggurat_table();
@@ -252,13 +254,12 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
     }
     const std::size_t faults = rerun.size();
     measure_lanes(samples, runs, ref, measured);
-    step_groups(groups, measured, lane_active, ref, u_cmd);
+    step_groups(groups, runs, measured, ref, u_cmd);
     const bool advance = k < periods;
     if (advance) {
       for (SampleLane<P>& s : samples) forces_of_stages(s, k, T);
     }
     limit_and_advance(samples, runs, u_cmd, t, advance, rerun);
-    for (std::size_t j = faults; j < rerun.size(); ++j) lane_active[runs[rerun[j]].lane] = 0;
     active -= rerun.size() - faults;
   }
   for (std::size_t i = 0; i < runs.size(); ++i) {
