@@ -84,6 +84,18 @@ void BM_SensorNoisePeriod(benchmark::State& state) {
 }
 BENCHMARK(BM_SensorNoisePeriod);
 
+// The same three Gaussians as the closed loop and the lanes draw them: the stream's round keys
+// computed once, then first_three_normals() each period (SensorModel::noise with its keys).
+void BM_SensorNoisePeriodKeys(benchmark::State& state) {
+  const ZigguratTable& t = ziggurat_table();
+  const PhiloxRoundKeys keys =
+      philox_round_keys({12345, static_cast<std::uint64_t>(RandomStream::sensor_noise)});
+  std::uint64_t k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(first_three_normals(t, keys, k++));
+  state.SetItemsProcessed(3 * state.iterations());
+}
+BENCHMARK(BM_SensorNoisePeriodKeys);
+
 // What they replaced: three std::normal_distribution draws on std::mt19937_64 (libstdc++).
 void BM_SensorNoisePeriodStd(benchmark::State& state) {
   std::mt19937_64 rng(12345);
@@ -168,6 +180,6 @@ void BM_MonteCarloTogether(benchmark::State& state) {
   state.counters["per_run"] =
       time_per(3.0 * static_cast<double>(samples) * static_cast<double>(state.iterations()));
 }
-BENCHMARK(BM_MonteCarloTogether)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MonteCarloTogether)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
 
 }  // namespace

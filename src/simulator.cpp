@@ -209,12 +209,13 @@ PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturba
 PrecomputedInputs with_sensor_noise(PrecomputedInputs base, const SensorModel& sensors,
                                     int threads) {
   const ZigguratTable& table = ziggurat_table();
+  const PhiloxRoundKeys keys = sensors.noise_keys();
   auto storage =
       std::make_shared<std::vector<double>>(3 * static_cast<std::size_t>(base.periods + 1));
   std::vector<double>& noise = *storage;
   parallel_ranges(base.periods + 1, threads, [&](long from, long to) {
     for (long k = from; k < to; ++k) {
-      const std::array<double, 3> n = sensors.noise(table, k);
+      const std::array<double, 3> n = sensors.noise(table, keys, k);
       std::copy(n.begin(), n.end(), noise.begin() + 3 * k);
     }
   });

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -70,6 +72,50 @@ TEST(Philox, StreamIsAPureFunctionOfSeedStreamAndCounter) {
   // Uniforms lie in [0, 1) and take the top 53 bits.
   EXPECT_EQ(CounterStream::to_unit(0), 0.0);
   EXPECT_EQ(CounterStream::to_unit(kOnes), 1.0 - 0x1.0p-53);
+}
+
+TEST(Philox, RoundKeysGiveTheSameBlocks) {
+  for (const Kat& k : kKats) EXPECT_EQ(philox4x64(k.counter, philox_round_keys(k.key)), k.result);
+  const PhiloxRoundKeys keys = philox_round_keys({5, 6});
+  EXPECT_EQ(keys.key(), (PhiloxKey{5, 6}));
+  EXPECT_EQ(keys.round[9][0], 5 + 9 * detail::kPhiloxW0);
+  EXPECT_EQ(keys.round[9][1], 6 + 9 * detail::kPhiloxW1);
+}
+
+// A period's noise drawn through first_three_normals is the three standard_normal draws of its
+// counter's stream, bit for bit, over enough counters that every path is taken: the wedge and
+// tail tests of the first, second and third word (each about 1 % of words).
+TEST(Ziggurat, FirstThreeNormalsAreTheStreamsFirstThree) {
+  const ZigguratTable& t = ziggurat_table();
+  const PhiloxRoundKeys keys =
+      philox_round_keys({77, static_cast<std::uint64_t>(RandomStream::sensor_noise)});
+  std::array<int, 3> slow{};
+  for (std::uint64_t k = 0; k < 60000; ++k) {
+    CounterStream words(77, RandomStream::sensor_noise, k);
+    CounterStream peek = words;
+    std::array<double, 3> expected{};
+    for (std::size_t j = 0; j < 3; ++j) {
+      double x;
+      if (!ziggurat_rectangle(t, peek.next(), x)) ++slow[j];
+      expected[j] = standard_normal(t, words);
+      peek = words;
+    }
+    const std::array<double, 3> got = first_three_normals(t, keys, k);
+    for (std::size_t j = 0; j < 3; ++j) {
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(got[j]), std::bit_cast<std::uint64_t>(expected[j]))
+          << "counter " << k << ", draw " << j;
+    }
+  }
+  for (const int n : slow) EXPECT_GT(n, 100);
+  // The sensor model's noise is these three times the standard deviations.
+  SensorModel s;
+  s.seed = 77;
+  s.position_noise_m = 2.0;
+  s.velocity_noise_m_per_s = 3.0;
+  s.acceleration_noise_m_per_s2 = 5.0;
+  const std::array<double, 3> z = first_three_normals(t, keys, 12);
+  EXPECT_EQ(s.noise(t, 12), (std::array<double, 3>{2.0 * z[0], 3.0 * z[1], 5.0 * z[2]}));
+  EXPECT_EQ(s.noise(t, s.noise_keys(), 12), s.noise(t, 12));
 }
 
 TEST(Ziggurat, TableClosesAtTheTop) {

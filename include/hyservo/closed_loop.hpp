@@ -193,7 +193,7 @@ class ClosedLoop {
   // Period k's noise (SensorModel::noise: a pure function of (seed, k), whatever came before),
   // out of line: the generator's code kept out of the period's hot path.
   [[gnu::noinline]] std::array<double, 3> draw_noise(long k) const noexcept {
-    return config_.sensors.noise(ziggurat_, k);
+    return config_.sensors.noise(ziggurat_, noise_keys_, k);
   }
 
   // Period k's noise, from the table or drawn.
@@ -226,6 +226,7 @@ class ClosedLoop {
   std::optional<LinearRk4Propagator> propagator_;
   bool ideal_sensors_ = config_.sensors.ideal();
   const ZigguratTable& ziggurat_ = ziggurat_table();
+  PhiloxRoundKeys noise_keys_ = config_.sensors.noise_keys();
   // The precomputed noise, if any and drawn for these sensors (simulate() refuses another's; a
   // loop built directly draws its own instead).
   const double* noise_table_ = pre_ != nullptr && !pre_->sensor_noise.empty() &&

@@ -41,21 +41,47 @@ inline constexpr std::uint64_t kPhiloxW0 = 0x9E3779B97F4A7C15;
 inline constexpr std::uint64_t kPhiloxW1 = 0xBB67AE8584CAA73B;
 }  // namespace detail
 
-/// Philox4x64 with `Rounds` rounds (10: the standard generator) of `c` under `k`.
-template <int Rounds = 10>
-inline PhiloxCounter philox4x64(PhiloxCounter c, PhiloxKey k) noexcept {
-  using detail::Uint128;
-  for (int round = 0; round < Rounds; ++round) {
-    if (round > 0) {
+/// Philox4x64-10's round keys of one key: round r's key is (k0 + r W0, k1 + r W1), round 0's the
+/// key itself. Computed once, they serve every counter under that key (a run's sensor noise: one
+/// block a period), which then skips the key schedule.
+struct PhiloxRoundKeys {
+  static constexpr int kRounds = 10;
+  std::array<PhiloxKey, kRounds> round{};
+  const PhiloxKey& key() const noexcept { return round[0]; }
+};
+
+constexpr PhiloxRoundKeys philox_round_keys(PhiloxKey k) noexcept {
+  PhiloxRoundKeys keys;
+  for (int r = 0; r < PhiloxRoundKeys::kRounds; ++r) {
+    if (r > 0) {
       k[0] += detail::kPhiloxW0;
       k[1] += detail::kPhiloxW1;
     }
+    keys.round[static_cast<std::size_t>(r)] = k;
+  }
+  return keys;
+}
+
+/// Philox4x64 with `Rounds` rounds (10: the standard generator) of `c` under round keys `k`.
+template <int Rounds = 10>
+inline PhiloxCounter philox4x64(PhiloxCounter c, const PhiloxRoundKeys& k) noexcept {
+  static_assert(Rounds >= 1 && Rounds <= PhiloxRoundKeys::kRounds);
+  using detail::Uint128;
+  for (std::size_t round = 0; round < static_cast<std::size_t>(Rounds); ++round) {
     const Uint128 p0 = static_cast<Uint128>(detail::kPhiloxM0) * c[0];
     const Uint128 p1 = static_cast<Uint128>(detail::kPhiloxM1) * c[2];
-    c = {static_cast<std::uint64_t>(p1 >> 64) ^ c[1] ^ k[0], static_cast<std::uint64_t>(p1),
-         static_cast<std::uint64_t>(p0 >> 64) ^ c[3] ^ k[1], static_cast<std::uint64_t>(p0)};
+    c = {static_cast<std::uint64_t>(p1 >> 64) ^ c[1] ^ k.round[round][0],
+         static_cast<std::uint64_t>(p1),
+         static_cast<std::uint64_t>(p0 >> 64) ^ c[3] ^ k.round[round][1],
+         static_cast<std::uint64_t>(p0)};
   }
   return c;
+}
+
+/// Philox4x64 with `Rounds` rounds (10: the standard generator) of `c` under `k`.
+template <int Rounds = 10>
+inline PhiloxCounter philox4x64(PhiloxCounter c, PhiloxKey k) noexcept {
+  return philox4x64<Rounds>(c, philox_round_keys(k));
 }
 
 /// The streams of one generator: the first key word is the seed, the second the use, so that
@@ -72,6 +98,8 @@ class CounterStream {
   CounterStream(std::uint64_t seed, RandomStream stream, std::uint64_t c0,
                 std::uint64_t c1 = 0) noexcept
       : key_{seed, static_cast<std::uint64_t>(stream)}, c0_(c0), c1_(c1) {}
+  CounterStream(const PhiloxKey& key, std::uint64_t c0, std::uint64_t c1 = 0) noexcept
+      : key_(key), c0_(c0), c1_(c1) {}
 
   std::uint64_t next() noexcept {
     if (used_ == 4) {
@@ -110,17 +138,35 @@ namespace detail {
 double ziggurat_slow(const ZigguratTable& t, CounterStream& words, std::uint64_t w) noexcept;
 }  // namespace detail
 
+/// The ziggurat's fast path on word w: true and x = ±u x_i when x falls inside layer i's
+/// rectangle (99 % of words); false when the wedge or tail must be tested (ziggurat_slow).
+inline bool ziggurat_rectangle(const ZigguratTable& t, std::uint64_t w, double& x) noexcept {
+  const auto i = static_cast<std::size_t>(w & 0xFF);
+  const double r = CounterStream::to_unit(w) * t.x[i];
+  if (!(r < t.x[i + 1])) [[unlikely]] {
+    return false;
+  }
+  // The sign by bit 8 flipped into the sign bit, r ≥ 0 (bitwise −r when set): no branch on a
+  // coin toss.
+  x = std::bit_cast<double>(std::bit_cast<std::uint64_t>(r) ^ ((w & 0x100) << 55));
+  return true;
+}
+
 /// A standard normal from the next words of `words`: one word 99 % of the time.
 inline double standard_normal(const ZigguratTable& t, CounterStream& words) noexcept {
   const std::uint64_t w = words.next();
-  const auto i = static_cast<std::size_t>(w & 0xFF);
-  const double x = CounterStream::to_unit(w) * t.x[i];
-  // The sign by bit 8 flipped into the sign bit, x ≥ 0 (bitwise −x when set): no branch on a
-  // coin toss.
-  if (x < t.x[i + 1]) [[likely]] {
-    return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) ^ ((w & 0x100) << 55));
+  double x;
+  if (ziggurat_rectangle(t, w, x)) [[likely]] {
+    return x;
   }
   return detail::ziggurat_slow(t, words, w);
 }
+
+/// The first three standard normals of the words of counter c0 under `keys`: what three
+/// standard_normal calls on CounterStream(keys.key(), c0) give, bit for bit (tested), with the
+/// block's round keys computed once and, when the three words fall in their rectangles, without
+/// the stream's bookkeeping.
+std::array<double, 3> first_three_normals(const ZigguratTable& t, const PhiloxRoundKeys& keys,
+                                          std::uint64_t c0) noexcept;
 
 }  // namespace hyservo

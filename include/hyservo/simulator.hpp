@@ -61,14 +61,20 @@ struct SensorModel {
   double velocity_resolution_m_per_s = 0.0;
   double acceleration_resolution_m_per_s2 = 0.0;
   std::uint64_t seed = 1;
+  /// The round keys of the Philox stream (seed, sensor_noise): computed once for a run.
+  PhiloxRoundKeys noise_keys() const noexcept {
+    return philox_round_keys({seed, static_cast<std::uint64_t>(RandomStream::sensor_noise)});
+  }
   /// Period k's noise (n1, n2, n3): the first three ziggurat Gaussians of the Philox stream
-  /// (seed, sensor_noise, counter k), times the standard deviations.
+  /// (seed, sensor_noise, counter k), times the standard deviations; `keys` = noise_keys().
+  std::array<double, 3> noise(const ZigguratTable& table, const PhiloxRoundKeys& keys,
+                              long k) const noexcept {
+    const std::array<double, 3> z = first_three_normals(table, keys, static_cast<std::uint64_t>(k));
+    return {position_noise_m * z[0], velocity_noise_m_per_s * z[1],
+            acceleration_noise_m_per_s2 * z[2]};
+  }
   std::array<double, 3> noise(const ZigguratTable& table, long k) const noexcept {
-    CounterStream words(seed, RandomStream::sensor_noise, static_cast<std::uint64_t>(k));
-    const double n1 = position_noise_m * standard_normal(table, words);
-    const double n2 = velocity_noise_m_per_s * standard_normal(table, words);
-    const double n3 = acceleration_noise_m_per_s2 * standard_normal(table, words);
-    return {n1, n2, n3};
+    return noise(table, noise_keys(), k);
   }
   /// The same noise (seed and the three standard deviations).
   bool same_noise(const SensorModel& o) const noexcept {

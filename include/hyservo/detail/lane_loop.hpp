@@ -36,6 +36,7 @@ struct SampleLane {
         propagator(p, h, n),
         support(spec.disturbance->support()),
         ideal(spec.config.sensors.ideal()),
+        noise_keys(spec.config.sensors.noise_keys()),
         forces(spec.disturbance->components().empty() ? 0 : static_cast<std::size_t>(2 * n + 1)) {}
   const P* plant;
   const PlantParameters* nominal;
@@ -46,6 +47,7 @@ struct SampleLane {
   LinearRk4Propagator propagator;
   std::pair<double, double> support;
   bool ideal;
+  PhiloxRoundKeys noise_keys;  // of its sensors' noise stream
   std::vector<double> forces;  // this period's force at its 2n + 1 stage times; empty: f ≡ 0
   bool forced = false;
   // forces.back() holds f(t_{k+1}), period k + 1's first stage (the same time, the same double)
@@ -250,7 +252,7 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
         reference.empty() ? evaluate(trajectory, t) : reference[static_cast<std::size_t>(k)];
     for (SampleLane<P>& s : samples) {
       force_at_start(s, t, T);
-      if (!s.ideal) s.noise = s.config->sensors.noise(ziggurat, k);
+      if (!s.ideal) s.noise = s.config->sensors.noise(ziggurat, s.noise_keys, k);
     }
     const std::size_t faults = rerun.size();
     measure_lanes(samples, runs, ref, measured);
