@@ -12,9 +12,9 @@
 
 namespace hyservo::detail {
 
-// Samples run together by simulate_together() (with every controller of the study: 4 x 3 runs
+// Samples run together by simulate_together() (with every controller of the study: 8 x 3 runs
 // for a study of SRISE, RISE and PID). bench/README.md measures the group sizes.
-constexpr std::size_t kSamplesTogether = 4;
+constexpr std::size_t kSamplesTogether = 8;
 
 // The input tables of a study run sample by sample: the reference; force tables by substep count
 // when the disturbance does not vary (otherwise each sample builds its own force table), and a

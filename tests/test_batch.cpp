@@ -245,13 +245,13 @@ TEST(Progress, BatchAndMonteCarloReportEveryRunAndTheTotal) {
   const Scenario robust =
       parse_scenario(text.str(), "robust-case1.toml", {{"simulation.horizon_s", "0.5"}});
   MonteCarloSettings mc;
-  mc.samples = 5;
+  mc.samples = 9;
   mc.threads = 2;
   mc.controllers = {"pid", "srise"};
   calls = most = 0;
   mc.progress = count;
   (void)run_montecarlo(robust, mc);
-  EXPECT_EQ(calls, 2u);  // one call per group of samples run together (4 + 1), with their runs
-  EXPECT_EQ(most, 10u);
-  EXPECT_EQ(total_seen, 10u);
+  EXPECT_EQ(calls, 2u);  // one call per group of samples run together (8 + 1), with their runs
+  EXPECT_EQ(most, 18u);
+  EXPECT_EQ(total_seen, 18u);
 }
