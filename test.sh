@@ -40,7 +40,7 @@ if [ "$fast" -eq 0 ]; then
   mkdir -p build/fuzz/artifacts
   # fuzz_scenario: the parser and validator; fuzz_run: an accepted scenario run for a bounded
   # number of substeps (a hang past -timeout or memory past -rss_limit_mb is a finding);
-  # fuzz_partial: a shard's partial result read whole and while parsed, the same outcome.
+  # fuzz_partial: a shard's partial result read whole, while parsed and streamed: the same outcome.
   for target in fuzz_scenario fuzz_run fuzz_partial; do
     corpus=tests/fuzz/corpus dict=tests/fuzz/scenario.dict
     if [ "$target" = fuzz_partial ]; then corpus=tests/fuzz/partials dict=tests/fuzz/partial.dict; fi

@@ -213,13 +213,8 @@ int montecarlo_command(const MonteCarloOptions& o) {
 int merge_command(const MergeOptions& o) {
   std::vector<MonteCarloRows> parts;
   for (const std::string& p : o.partials) {
-    std::string text, why;
-    if (!read_input_file(p, text, why, std::size_t{1} << 32)) {
-      std::cerr << "hyservo merge: " << p << ": " << why << "\n";
-      return kExitBadInput;
-    }
     try {
-      parts.push_back(read_partial(text, p));
+      parts.push_back(read_partial_file(p));  // streamed: the partial's text never held whole
     } catch (const json::parse_error& e) {
       std::cerr << "hyservo merge: " << p << ": not JSON: " << e.what() << "\n";
       return kExitBadInput;

@@ -1,6 +1,8 @@
 // hyservo merge's checks on what it merges: the study's identity, runs, metrics and header.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -36,9 +38,19 @@ MonteCarloRows read_both_ways(const nlohmann::json& j, const std::string& source
   } catch (const std::invalid_argument& e) {
     parsed_error = e.what();
   }
+  std::string streamed_error = "(no error)";
+  MonteCarloRows streamed;
+  try {
+    std::istringstream in(j.dump());
+    streamed = read_partial(in, source);
+  } catch (const std::invalid_argument& e) {
+    streamed_error = e.what();
+  }
   EXPECT_EQ(parsed_error, whole_error) << j.dump().substr(0, 200);
+  EXPECT_EQ(streamed_error, whole_error) << j.dump().substr(0, 200);
   if (whole_error != "(no error)") throw std::invalid_argument(whole_error);
   EXPECT_EQ(partial_json(parsed).dump(), partial_json(whole).dump());
+  EXPECT_EQ(partial_json(streamed).dump(), partial_json(whole).dump());
   return whole;
 }
 
@@ -101,6 +113,35 @@ TEST(MonteCarloMerge, APartialIsWrittenAndReadPieceByPieceAsTheWholeDocument) {
     EXPECT_NE(read_error(odd), "(no error)") << odd.dump().substr(0, 100);
   }
   EXPECT_THROW(read_partial(text.str().substr(0, 100), "cut.json"), nlohmann::json::parse_error);
+  // From a file, streamed (what `hyservo merge` reads): the same rows; a folder, a missing file
+  // and a file going on past the limit named with what is wrong; a device of zeros not JSON at
+  // its first byte (read no further).
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "hyservo-read-partial";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / "partial-2-of-2.json";
+  std::ofstream(file) << text.str();
+  EXPECT_EQ(partial_json(read_partial_file(file)).dump(), whole.dump());
+  auto file_error = [](const std::filesystem::path& f, std::uintmax_t limit) {
+    try {
+      (void)read_partial_file(f, limit);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(file_error(dir, 1 << 20), dir.string() + ": is a folder, not a partial result");
+  EXPECT_EQ(file_error(dir / "none.json", 1 << 20),
+            (dir / "none.json").string() + ": cannot open the file");
+  EXPECT_EQ(file_error(file, 1 << 20), "(no error)");            // 1 MiB: more than the file
+  EXPECT_EQ(file_error(file, text.str().size()), "(no error)");  // exactly the file
+  EXPECT_EQ(file_error(file, text.str().size() - 1), file.string() + ": larger than " +
+                                                         std::to_string(text.str().size() - 1) +
+                                                         " bytes; not a file hyservo reads");
+  if (std::filesystem::exists("/dev/zero")) {
+    EXPECT_THROW((void)read_partial_file("/dev/zero"), nlohmann::json::parse_error);
+  }
+  std::filesystem::remove_all(dir);
   // A key given twice (found by fuzz_partial): the last one counts, as in the document.
   const std::string twice = R"({"runs":[{"broken":1}],)" + text.str().substr(1);
   EXPECT_EQ(partial_json(read_partial(twice, "twice.json")).dump(), whole.dump());

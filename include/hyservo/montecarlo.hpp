@@ -15,6 +15,8 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
+#include <istream>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -139,6 +141,13 @@ void write_partial_json(std::ostream& out, const MonteCarloRows& rows);
 /// the text is not JSON, std::invalid_argument naming `source` for JSON that is not a partial
 /// (a number beyond a double included).
 MonteCarloRows read_partial(std::string_view text, const std::string& source);
+/// The same from a stream, read as it is parsed: a partial's text is never held whole.
+MonteCarloRows read_partial(std::istream& in, const std::string& source);
+/// read_partial() of a file, streamed (what `hyservo merge` does): std::invalid_argument naming
+/// the file when it is a folder, cannot be opened or goes on past `limit` bytes (a device, a
+/// pipe without end), nlohmann::json::parse_error when it is not JSON.
+MonteCarloRows read_partial_file(const std::filesystem::path& path,
+                                 std::uintmax_t limit = std::uintmax_t{1} << 32);
 /// Combines partials of one study into the rows one whole run gives. Throws std::invalid_argument
 /// when they belong to different studies, overlap or leave samples out (naming which).
 MonteCarloRows merge_partials(const std::vector<MonteCarloRows>& parts,

@@ -1,11 +1,13 @@
-// libFuzzer target: a Monte Carlo shard's partial result (partial-I-of-N.json) read both ways —
-// as a whole document (rows_from_partial) and while it is parsed (read_partial, what `hyservo
-// merge` does) — gives the same rows or the same message. Bytes that are not JSON are refused by
+// libFuzzer target: a Monte Carlo shard's partial result (partial-I-of-N.json) read three ways —
+// as a whole document (rows_from_partial), while its text is parsed (read_partial) and while it
+// is streamed (read_partial of a stream, what `hyservo merge` does with a file) — gives the same
+// rows or the same message. Bytes that are not JSON are refused by
 // both; anything else (different outcomes, another exception, a crash, a sanitizer report, a
 // hang) is a bug.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -27,11 +29,18 @@ hyservo::MonteCarloRows read_whole(std::string_view text) {
   return hyservo::rows_from_partial(j, "fuzz.json");
 }
 
-std::string outcome(std::string_view text, bool while_parsed) {
+enum class Reading { whole, text, stream };
+
+hyservo::MonteCarloRows read(std::string_view text, Reading how) {
+  if (how == Reading::whole) return read_whole(text);
+  if (how == Reading::text) return hyservo::read_partial(text, "fuzz.json");
+  std::istringstream in{std::string(text)};
+  return hyservo::read_partial(in, "fuzz.json");
+}
+
+std::string outcome(std::string_view text, Reading how) {
   try {
-    const hyservo::MonteCarloRows rows =
-        while_parsed ? hyservo::read_partial(text, "fuzz.json") : read_whole(text);
-    return "rows " + hyservo::partial_json(rows).dump();
+    return "rows " + hyservo::partial_json(read(text, how)).dump();
   } catch (const nlohmann::json::parse_error&) {
     return "not JSON";
   } catch (const std::invalid_argument& e) {
@@ -43,6 +52,9 @@ std::string outcome(std::string_view text, bool while_parsed) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  if (outcome(text, false) != outcome(text, true)) std::abort();
+  const std::string whole = outcome(text, Reading::whole);
+  if (whole != outcome(text, Reading::text) || whole != outcome(text, Reading::stream)) {
+    std::abort();
+  }
   return 0;
 }
