@@ -97,7 +97,7 @@ class CounterStream {
  public:
   CounterStream(std::uint64_t seed, RandomStream stream, std::uint64_t c0,
                 std::uint64_t c1 = 0) noexcept
-      : key_{seed, static_cast<std::uint64_t>(stream)}, c0_(c0), c1_(c1) {}
+      : CounterStream(PhiloxKey{seed, static_cast<std::uint64_t>(stream)}, c0, c1) {}
   CounterStream(const PhiloxKey& key, std::uint64_t c0, std::uint64_t c1 = 0) noexcept
       : key_(key), c0_(c0), c1_(c1) {}
 
