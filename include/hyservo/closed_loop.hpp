@@ -111,10 +111,9 @@ class ClosedLoop {
   /// Samples at t_k, steps the controller, applies the limited command and, unless this is the
   /// last sample (k = periods), integrates the plant to t_{k+1}. A fault leaves the state at t_k.
   PeriodRecord step() noexcept {
-    PeriodRecord rec;
     const double t = static_cast<double>(k_) * config_.period_s;
-    rec.t_s = t;
-    rec.reference = pre_ ? pre_->reference[static_cast<std::size_t>(k_)] : evaluate(trajectory_, t);
+    const ReferenceSample reference =
+        pre_ ? pre_->reference[static_cast<std::size_t>(k_)] : evaluate(trajectory_, t);
     // Periods entirely outside the force's support skip the force terms (f = 0 there).
     const bool forced = !forces_.empty() &&
                         (pre_ ? (k_ >= pre_->first_forced_period && k_ <= pre_->last_forced_period)
@@ -122,28 +121,29 @@ class ClosedLoop {
     const std::size_t per = forces_.empty() ? 0 : forces_.size() - 1;
     const std::size_t offset =
         pre_ && forced ? static_cast<std::size_t>(k_ - pre_->first_forced_period) * per : 0;
-    rec.f_N = !forced ? 0.0 : (pre_ ? pre_->force_N[offset] : disturbance_.force_N(t));
+    const double f = !forced ? 0.0 : (pre_ ? pre_->force_N[offset] : disturbance_.force_N(t));
     const PlantOutputs out = plant_.outputs(x_);
-    rec.state = out.state;
-    rec.x3_m_per_s2 = config_.acceleration == AccelerationMeasurement::true_state
-                          ? plant_.acceleration(x_, rec.f_N)
-                          : load_acceleration(nominal_, out.state, 0.0);
-    Measurement measured = detail::measurement_of(out, rec.x3_m_per_s2, u_applied_);
+    double x3 = config_.acceleration == AccelerationMeasurement::true_state
+                    ? plant_.acceleration(x_, f)
+                    : load_acceleration(nominal_, out.state, 0.0);
+    Measurement measured = detail::measurement_of(out, x3, u_applied_);
     if (!ideal_sensors_) {
       detail::apply_sensors(config_.sensors, period_noise(), measured);
-      rec.x3_m_per_s2 = measured.x3_m_per_s2;
+      x3 = measured.x3_m_per_s2;
     }
-    rec.u_cmd_V = controller_.step(measured, rec.reference);
-    if (!std::isfinite(rec.u_cmd_V)) {
-      rec.fault = Fault::command_not_finite;
-      return rec;
-    }
-    rec.u_V = std::clamp(rec.u_cmd_V, -config_.u_sat_V, config_.u_sat_V);
-    u_applied_ = rec.u_V;
+    const double u_cmd = controller_.step(measured, reference);
+    // The period's record, every field given: a record default-initialised first and filled in
+    // afterwards cost a `rep stos` of its 120 bytes every period, which on some processors (AMD
+    // Zen 3) took a quarter of a nominal run's time.
+    auto record = [&](double u, Fault fault, const PlantState& next) noexcept {
+      return PeriodRecord{t, reference, f, out.state, x3, u_cmd, u, fault, next};
+    };
+    if (!std::isfinite(u_cmd)) return record(0.0, Fault::command_not_finite, PlantState{});
+    const double u = std::clamp(u_cmd, -config_.u_sat_V, config_.u_sat_V);
+    u_applied_ = u;
     if (k_ == periods_) {
-      rec.next_state = out.state;
       ++k_;
-      return rec;
+      return record(u, Fault::none, out.state);
     }
     // The force at the stage times t + j h/2, j = 0 … 2n.
     std::span<const double> forces;
@@ -152,37 +152,31 @@ class ClosedLoop {
     } else if (forced) {
       forces = forces_;
       const std::size_t last = forces_.size() - 1;
-      forces_[0] = rec.f_N;
+      forces_[0] = f;
       for (std::size_t j = 1; j <= last; ++j) {
         forces_[j] = disturbance_.force_N(detail::stage_time(k_, j, last, config_.period_s, h_));
       }
     }
     State x = x_;
     if constexpr (kFoldPeriods) {
-      x = propagator_->advance(x, rec.u_V, forces);
+      x = propagator_->advance(x, u, forces);
     } else {
       for (int s = 0; s < substeps_; ++s) {
         const std::size_t j = 2 * static_cast<std::size_t>(s);
-        x = rk4_step(plant_, x, rec.u_V, forced ? forces[j] : 0.0, forced ? forces[j + 1] : 0.0,
+        x = rk4_step(plant_, x, u, forced ? forces[j] : 0.0, forced ? forces[j + 1] : 0.0,
                      forced ? forces[j + 2] : 0.0, t + s * h_, h_);
       }
     }
-    rec.next_state = plant_.outputs(x).state;
+    const PlantState next = plant_.outputs(x).state;
     for (const double xi : x) {
-      if (!std::isfinite(xi)) {
-        rec.fault = Fault::state_not_finite;
-        return rec;
-      }
+      if (!std::isfinite(xi)) return record(u, Fault::state_not_finite, next);
     }
     if constexpr (requires { plant_.within_envelope(x); }) {
-      if (!plant_.within_envelope(x)) {
-        rec.fault = Fault::pressure_envelope;
-        return rec;
-      }
+      if (!plant_.within_envelope(x)) return record(u, Fault::pressure_envelope, next);
     }
     x_ = x;
     ++k_;
-    return rec;
+    return record(u, Fault::none, next);
   }
 
  private:
