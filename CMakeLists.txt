@@ -81,6 +81,7 @@ add_library(
   src/disturbance.cpp
   src/fields.cpp
   src/fmu_export.cpp
+  src/input_file.cpp
   src/interrupt.cpp
   src/mat_output.cpp
   src/metrics.cpp

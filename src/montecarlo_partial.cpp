@@ -15,6 +15,7 @@
 
 #include "hyservo/montecarlo.hpp"
 #include "hyservo/output.hpp"
+#include "input_file.hpp"
 #include "montecarlo_run.hpp"
 
 namespace hyservo {
@@ -296,36 +297,6 @@ MonteCarloRows read_partial_from(Input&& input, const std::string& source) {
   });
 }
 
-// A file's bytes up to a limit, then the end: what the parser reads a partial from, so that an
-// endless input (a device, a pipe) stops at the limit instead of growing the parser's state.
-class CappedFileBuffer : public std::streambuf {
- public:
-  CappedFileBuffer(std::FILE* f, std::uintmax_t limit) : f_(f), left_(limit) {}
-  bool capped() const noexcept { return capped_; }
-
- protected:
-  int_type underflow() override {
-    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
-    if (left_ == 0) {
-      capped_ = std::fgetc(f_) != EOF;  // the limit reached with more to come
-      return traits_type::eof();
-    }
-    const std::size_t want = static_cast<std::size_t>(std::min<std::uintmax_t>(left_, kChunk));
-    const std::size_t got = std::fread(chunk_.data(), 1, want, f_);
-    if (got == 0) return traits_type::eof();
-    left_ -= got;
-    setg(chunk_.data(), chunk_.data(), chunk_.data() + got);
-    return traits_type::to_int_type(*gptr());
-  }
-
- private:
-  static constexpr std::size_t kChunk = std::size_t{1} << 16;
-  std::FILE* f_;
-  std::uintmax_t left_;
-  bool capped_ = false;
-  std::array<char, kChunk> chunk_{};
-};
-
 }  // namespace
 
 MonteCarloRows read_partial(std::string_view text, const std::string& source) {
@@ -338,24 +309,15 @@ MonteCarloRows read_partial(std::istream& in, const std::string& source) {
 
 MonteCarloRows read_partial_file(const std::filesystem::path& path, std::uintmax_t limit) {
   const std::string source = path.string();
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw std::invalid_argument(source + ": is a folder, not a partial result");
-  }
-  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(source.c_str(), "rb"),
-                                                             &std::fclose);
-  if (!file) throw std::invalid_argument(source + ": cannot open the file");
-  CappedFileBuffer buffer(file.get(), limit);
-  std::istream in(&buffer);
+  std::string why;
+  const std::unique_ptr<detail::CappedFileBuffer> buffer =
+      detail::CappedFileBuffer::open(path, limit, "partial result", "cannot open the file", why);
+  if (!buffer) throw std::invalid_argument(source + ": " + why);
+  std::istream in(buffer.get());
   try {
     return read_partial(in, source);
   } catch (const json::parse_error&) {
-    if (buffer.capped()) {
-      const std::string size = limit >= (std::uintmax_t{1} << 20)
-                                   ? std::to_string(limit >> 20) + " MiB"
-                                   : std::to_string(limit) + " bytes";
-      throw std::invalid_argument(source + ": larger than " + size + "; not a file hyservo reads");
-    }
+    if (buffer->capped()) throw std::invalid_argument(source + ": " + detail::larger_than(limit));
     throw;
   }
 }

@@ -9,6 +9,7 @@
 
 #include "hyservo/bound.hpp"
 #include "hyservo/simulator.hpp"
+#include "input_file.hpp"
 #include "toml_reader.hpp"
 
 namespace hyservo {
@@ -276,32 +277,25 @@ Scenario parse_scenario(std::string_view text, const std::string& source_name) {
 bool read_input_file(const std::filesystem::path& path, std::string& text, std::string& why,
                      std::size_t limit) {
   text.clear();
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    why = "is a folder, not a scenario file";
-    return false;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    why = "cannot open scenario file";
-    return false;
-  }
+  const std::unique_ptr<detail::CappedFileBuffer> in = detail::CappedFileBuffer::open(
+      path, limit, "scenario file", "cannot open scenario file", why);
+  if (!in) return false;
   // A regular file's size known up front: the text allocated once (appending chunks doubles the
-  // string, which holds the old and the new buffer at once: up to three times a large partial's
-  // size for merge). Endless or special files (/dev/zero, a pipe) have no size and grow.
+  // string, which holds the old and the new buffer at once). Endless or special files
+  // (/dev/zero, a pipe) have no size and grow, up to the limit.
+  std::error_code ec;
   const std::uintmax_t size = std::filesystem::is_regular_file(path, ec)
                                   ? std::filesystem::file_size(path, ec)
                                   : static_cast<std::uintmax_t>(-1);
-  if (!ec && size < limit) text.reserve(static_cast<std::size_t>(size) + 1);
-  char chunk[1 << 16];
-  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
-    const auto n = static_cast<std::size_t>(in.gcount());
-    if (text.size() + n > limit) {
-      why = "larger than " + std::to_string(limit >> 20) + " MiB; not a file hyservo reads";
-      text.clear();
-      return false;
-    }
-    text.append(chunk, n);
+  if (!ec && size <= limit) text.reserve(static_cast<std::size_t>(size));
+  std::array<char, std::size_t{1} << 16> chunk{};
+  for (std::streamsize n = 0; (n = in->sgetn(chunk.data(), chunk.size())) > 0;) {
+    text.append(chunk.data(), static_cast<std::size_t>(n));
+  }
+  if (in->capped()) {
+    why = detail::larger_than(limit);
+    text.clear();
+    return false;
   }
   return true;
 }

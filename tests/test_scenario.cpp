@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "hyservo/bound.hpp"
 #include "hyservo/hyservo.hpp"
 #include "hyservo/scenario.hpp"
@@ -241,6 +243,30 @@ TEST(Scenario, FolderAndEndlessFileAreRefused) {
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("larger than 16 MiB"), std::string::npos) << e.what();
   }
+}
+
+// read_input_file (the reader behind every scenario file, sharing its capped reading with the
+// merge's partials): a file up to the limit is read whole, one byte over it is refused by size,
+// a folder and a missing file by name, and nothing is left in `text` after a refusal.
+TEST(Scenario, InputFileIsReadUpToItsLimitAndRefusedPastIt) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("hyservo-input-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / "s.toml";
+  const std::string body = read(kDir + "consistent-case1.toml");
+  std::ofstream(file, std::ios::binary) << body;
+  std::string text, why;
+  ASSERT_TRUE(read_input_file(file, text, why, body.size())) << why;
+  EXPECT_EQ(text, body);
+  EXPECT_FALSE(read_input_file(file, text, why, body.size() - 1));
+  EXPECT_EQ(why,
+            "larger than " + std::to_string(body.size() - 1) + " bytes; not a file hyservo reads");
+  EXPECT_TRUE(text.empty());
+  EXPECT_FALSE(read_input_file(dir, text, why));
+  EXPECT_EQ(why, "is a folder, not a scenario file");
+  EXPECT_FALSE(read_input_file(dir / "none.toml", text, why));
+  EXPECT_EQ(why, "cannot open scenario file");
+  std::filesystem::remove_all(dir);
 }
 
 // toml++ 3.3 has undefined behaviour on some characters beyond ASCII outside strings and
