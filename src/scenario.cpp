@@ -1,10 +1,10 @@
 #include "hyservo/scenario.hpp"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <sstream>
 
 #include "hyservo/bound.hpp"
