@@ -2,10 +2,7 @@
 // read back element by element, so that neither side holds the whole document as JSON values
 // (≈ 6 kB a run as nlohmann::json against ≈ 0.8 kB of text; a shard of 250 000 samples × 3
 // controllers would need ≈ 4.5 GB of them).
-#include <algorithm>
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <istream>
 #include <memory>
