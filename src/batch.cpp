@@ -155,7 +155,7 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
         table_bytes += bytes;
       }
     }
-    if (table && !s.simulation.sensors.ideal()) {
+    if (table && !s.simulation.sensors.noise_free()) {
       const PrecomputedInputs* noisy = nullptr;
       for (const NoiseTable& n : noise_tables) {
         if (n.base == table && n.sensors.same_noise(s.simulation.sensors)) noisy = n.table.get();

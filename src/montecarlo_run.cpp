@@ -37,7 +37,7 @@ SampleTables sample_tables(const Scenario& s, const std::vector<SampleDraw>& dra
   }
   // A sample's controllers share its sensor noise, drawn once into a table per thread (beside a
   // copy of the shared force table when the disturbance does not vary).
-  t.share_noise = controllers > 1 && !s.simulation.sensors.ideal();
+  t.share_noise = controllers > 1 && !s.simulation.sensors.noise_free();
   const double per_thread = t.disturbance_varies || t.share_noise ? threads : 0.0;
   const double table_bytes =
       static_cast<double>(precomputed_inputs_bytes({}, s.simulation, 1)) +

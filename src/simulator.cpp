@@ -208,6 +208,7 @@ PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturba
 
 PrecomputedInputs with_sensor_noise(PrecomputedInputs base, const SensorModel& sensors,
                                     int threads) {
+  if (sensors.noise_free()) return base;  // no noise: the loop draws only where it matters
   const ZigguratTable& table = ziggurat_table();
   const PhiloxRoundKeys keys = sensors.noise_keys();
   auto storage =
@@ -226,6 +227,7 @@ PrecomputedInputs with_sensor_noise(PrecomputedInputs base, const SensorModel& s
 }
 
 std::size_t sensor_noise_bytes(const SimulationConfig& config) {
+  if (config.sensors.noise_free()) return 0;
   const double periods = std::round(config.horizon_s / config.period_s) + 1.0;
   const double bytes = 3.0 * periods * static_cast<double>(sizeof(double));
   return bytes >= 1e18 ? std::size_t{1} << 60 : static_cast<std::size_t>(bytes);

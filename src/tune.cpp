@@ -44,7 +44,7 @@ std::vector<Member> tuning_set(const Scenario& s, const TuneSettings& settings) 
   std::vector<Member> set;
   for (Scenario& x : scenarios) {
     PrecomputedInputs in = precompute_force(reference, x.disturbance, substeps(x));
-    if (noise_tables && !x.simulation.sensors.ideal()) {
+    if (noise_tables && !x.simulation.sensors.noise_free()) {
       in = with_sensor_noise(std::move(in), x.simulation.sensors, thread_count(settings.threads));
     }
     set.push_back(Member{std::move(x), std::move(in)});

@@ -46,6 +46,28 @@ inline void apply_sensors(const SensorModel& s, const std::array<double, 3>& n,
   m.x3_m_per_s2 = quantise(m.x3_m_per_s2 + n[2], s.acceleration_resolution_m_per_s2);
 }
 
+/// Whether x is −0.0: the one value that adding a zero can change (−0.0 + +0.0 = +0.0; every other
+/// x, NaN and the infinities included, is x + ±0.0 bit for bit).
+inline bool is_negative_zero(double x) noexcept {
+  return x == 0.0 && std::signbit(x);
+}
+
+/// apply_sensors() for sensors without noise (SensorModel::noise_free: every deviation 0), the
+/// period's noise taken from `noise()` only where it can change a bit. Their noise 0·z = ±0.0
+/// leaves every channel as it is unless it reads −0.0, so they quantise alone and draw the noise
+/// only for a measurement with a −0.0 channel (then apply_sensors() with it, for the same bits): a
+/// quantisation-only sensor model costs no random draws.
+template <class NoiseOfPeriod>
+inline void apply_noise_free_sensors(const SensorModel& s, NoiseOfPeriod&& noise,
+                                     Measurement& m) noexcept {
+  if (is_negative_zero(m.x1_m) || is_negative_zero(m.x2_m_per_s) || is_negative_zero(m.x3_m_per_s2))
+      [[unlikely]] {
+    apply_sensors(s, noise(), m);
+    return;
+  }
+  apply_sensors(s, {-0.0, -0.0, -0.0}, m);  // x + −0.0 is x for every x
+}
+
 /// Whether period [t, t + T_s] meets the force's support [first, second] (else f = 0 at all its
 /// stage times and the period skips the force terms).
 inline bool period_meets_support(double t, double period_s,
@@ -96,7 +118,7 @@ class ClosedLoop {
 
   void reset() noexcept {
     controller_.reset();
-    if (!ideal_sensors_ && noise_table_ == nullptr) noise_ = draw_noise(0);
+    if (!ideal_sensors_ && !noise_free_ && noise_table_ == nullptr) noise_ = draw_noise(0);
     noise_period_ = 0;
     x_ = plant_.state_from(config_.initial);
     k_ = 0;
@@ -128,7 +150,12 @@ class ClosedLoop {
                     : load_acceleration(nominal_, out.state, 0.0);
     Measurement measured = detail::measurement_of(out, x3, u_applied_);
     if (!ideal_sensors_) {
-      detail::apply_sensors(config_.sensors, period_noise(), measured);
+      if (noise_free_) {
+        detail::apply_noise_free_sensors(
+            config_.sensors, [this] { return period_noise(); }, measured);
+      } else {
+        detail::apply_sensors(config_.sensors, period_noise(), measured);
+      }
       x3 = measured.x3_m_per_s2;
     }
     const double u_cmd = controller_.step(measured, reference);
@@ -196,6 +223,7 @@ class ClosedLoop {
       const double* row = noise_table_ + 3 * static_cast<std::size_t>(k_);
       return {row[0], row[1], row[2]};
     }
+    if (noise_free_) return draw_noise(k_);  // drawn only now and then (apply_noise_free_sensors)
     // Drawn one period ahead: the generator's ten dependent multiplications then run beside the
     // period's plant and controller work instead of in front of the measurement. (A period
     // stepped again after a fault draws its own noise again.)
@@ -219,6 +247,7 @@ class ClosedLoop {
   std::vector<double> forces_;  // sized once; reused every period
   std::optional<LinearRk4Propagator> propagator_;
   bool ideal_sensors_ = config_.sensors.ideal();
+  bool noise_free_ = config_.sensors.noise_free();
   const ZigguratTable& ziggurat_ = ziggurat_table();
   PhiloxRoundKeys noise_keys_ = config_.sensors.noise_keys();
   // The precomputed noise, if any and drawn for these sensors (simulate() refuses another's; a

@@ -82,6 +82,11 @@ struct SensorModel {
            velocity_noise_m_per_s == o.velocity_noise_m_per_s &&
            acceleration_noise_m_per_s2 == o.acceleration_noise_m_per_s2;
   }
+  /// No noise (all three deviations 0): what is left is the quantisation.
+  bool noise_free() const noexcept {
+    return position_noise_m == 0.0 && velocity_noise_m_per_s == 0.0 &&
+           acceleration_noise_m_per_s2 == 0.0;
+  }
   bool ideal() const noexcept {
     return position_resolution_m == 0.0 && position_noise_m == 0.0 &&
            velocity_noise_m_per_s == 0.0 && acceleration_noise_m_per_s2 == 0.0 &&
@@ -234,10 +239,12 @@ std::size_t precomputed_inputs_bytes(const Disturbance& disturbance, const Simul
 /// that does not grow with the horizon.
 inline constexpr std::size_t kPrecomputeBudgetBytes = std::size_t{1} << 30;
 /// `base` with the sensor noise of every period drawn for `sensors` (bitwise what the loop
-/// draws); base's tables are kept (the force copied, the reference shared).
+/// draws); base's tables are kept (the force copied, the reference shared). Sensors without noise
+/// (SensorModel::noise_free) get no table: their loop draws a period's noise only for a −0.0
+/// channel (detail::apply_noise_free_sensors).
 PrecomputedInputs with_sensor_noise(PrecomputedInputs base, const SensorModel& sensors,
                                     int threads = 1);
-/// What with_sensor_noise() adds for these settings [bytes].
+/// What with_sensor_noise() adds for these settings [bytes] (0 for sensors without noise).
 std::size_t sensor_noise_bytes(const SimulationConfig& config);
 /// A table for another disturbance or substep count that shares `base`'s reference samples
 /// (same trajectory, period and horizon): only the force is computed.

@@ -35,7 +35,9 @@ struct SampleLane {
         h(spec.config.period_s / n),
         propagator(p, h, n),
         support(spec.disturbance->support()),
-        ideal(spec.config.sensors.ideal()),
+        sensors(spec.config.sensors.ideal()        ? SensorKind::exact
+                : spec.config.sensors.noise_free() ? SensorKind::quantising
+                                                   : SensorKind::noisy),
         noise_keys(spec.config.sensors.noise_keys()),
         forces(spec.disturbance->components().empty() ? 0 : static_cast<std::size_t>(2 * n + 1)) {}
   const P* plant;
@@ -46,7 +48,9 @@ struct SampleLane {
   double h;
   LinearRk4Propagator propagator;
   std::pair<double, double> support;
-  bool ideal;
+  // quantising: no noise deviation, the noise drawn only where it matters
+  // (apply_noise_free_sensors); noisy: the period's noise drawn for all its runs
+  enum class SensorKind { exact, quantising, noisy } sensors;
   PhiloxRoundKeys noise_keys;  // of its sensors' noise stream
   std::vector<double> forces;  // this period's force at its 2n + 1 stage times; empty: f ≡ 0
   bool forced = false;
@@ -69,27 +73,65 @@ struct RunLane {
   bool active = true;
 };
 
+// The measurement of period k of every active run of sample s, into its place in `measured`
+// (its group's lanes are consecutive there), the sensor model applied by `sensors(m)`, and the
+// tracking error its metrics take.
+template <PlantConcept P, class Sensors>
+[[gnu::always_inline]] inline void measure_sample(const SampleLane<P>& s,
+                                                  std::vector<RunLane<P>>& runs,
+                                                  const ReferenceSample& ref, Sensors&& sensors,
+                                                  std::vector<Measurement>& measured) noexcept {
+  const P& plant = *s.plant;
+  const double f = s.forced ? s.forces[0] : 0.0;
+  const bool true_acceleration = s.config->acceleration == AccelerationMeasurement::true_state;
+  for (std::size_t i = s.first_run; i < s.end_run; ++i) {
+    RunLane<P>& r = runs[i];
+    if (!r.active) continue;
+    const PlantOutputs out = plant.outputs(r.x);
+    const double x3 = true_acceleration ? plant.acceleration(r.x, f)
+                                        : load_acceleration(*s.nominal, out.state, 0.0);
+    Measurement& m = measured[r.lane];
+    m = measurement_of(out, x3, r.u_applied);
+    sensors(m);
+    r.error = out.state.y_m - ref.x_m;
+  }
+}
+
+// measure_sample() for sensors that quantise without noise: out of line, so that the loops of
+// exact and noisy sensors (a study's) keep their registers.
+template <PlantConcept P>
+[[gnu::noinline]] void measure_quantising_sample(const SampleLane<P>& s,
+                                                 std::vector<RunLane<P>>& runs,
+                                                 const ReferenceSample& ref, long k,
+                                                 const ZigguratTable& ziggurat,
+                                                 std::vector<Measurement>& measured) noexcept {
+  const SensorModel& sensors = s.config->sensors;
+  auto noise = [&] { return sensors.noise(ziggurat, s.noise_keys, k); };
+  measure_sample(
+      s, runs, ref, [&](Measurement& m) noexcept { apply_noise_free_sensors(sensors, noise, m); },
+      measured);
+}
+
 // The measurement of period k of every active run, into its place in `measured` (its group's
-// lanes are consecutive there), and the tracking error its metrics take.
+// lanes are consecutive there), and the tracking error its metrics take. A sample whose sensors
+// only quantise is measured by measure_quantising_sample().
 template <PlantConcept P>
 void measure_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
-                   const ReferenceSample& ref, std::vector<Measurement>& measured) noexcept {
+                   const ReferenceSample& ref, long k, const ZigguratTable& ziggurat,
+                   std::vector<Measurement>& measured) noexcept {
+  using Kind = typename SampleLane<P>::SensorKind;
   for (const SampleLane<P>& s : samples) {
-    const P& plant = *s.plant;
-    const SimulationConfig& cfg = *s.config;
-    const double f = s.forced ? s.forces[0] : 0.0;
-    const bool true_acceleration = cfg.acceleration == AccelerationMeasurement::true_state;
-    for (std::size_t i = s.first_run; i < s.end_run; ++i) {
-      RunLane<P>& r = runs[i];
-      if (!r.active) continue;
-      const PlantOutputs out = plant.outputs(r.x);
-      const double x3 = true_acceleration ? plant.acceleration(r.x, f)
-                                          : load_acceleration(*s.nominal, out.state, 0.0);
-      Measurement& m = measured[r.lane];
-      m = measurement_of(out, x3, r.u_applied);
-      if (!s.ideal) apply_sensors(cfg.sensors, s.noise, m);
-      r.error = out.state.y_m - ref.x_m;
+    if (s.sensors == Kind::quantising) {
+      measure_quantising_sample(s, runs, ref, k, ziggurat, measured);
+      continue;
     }
+    const bool noisy = s.sensors == Kind::noisy;
+    measure_sample(
+        s, runs, ref,
+        [&](Measurement& m) noexcept {
+          if (noisy) apply_sensors(s.config->sensors, s.noise, m);
+        },
+        measured);
   }
 }
 
@@ -252,10 +294,12 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
         reference.empty() ? evaluate(trajectory, t) : reference[static_cast<std::size_t>(k)];
     for (SampleLane<P>& s : samples) {
       force_at_start(s, t, T);
-      if (!s.ideal) s.noise = s.config->sensors.noise(ziggurat, s.noise_keys, k);
+      if (s.sensors == SampleLane<P>::SensorKind::noisy) {
+        s.noise = s.config->sensors.noise(ziggurat, s.noise_keys, k);
+      }
     }
     const std::size_t faults = rerun.size();
-    measure_lanes(samples, runs, ref, measured);
+    measure_lanes(samples, runs, ref, k, ziggurat, measured);
     step_groups(groups, runs, measured, ref, u_cmd);
     const bool advance = k < periods;
     if (advance) {
