@@ -161,9 +161,10 @@ class Recording final : public Controller {
 
 }  // namespace
 
-// Sensors without noise quantise alone and draw the noise only for a channel that reads −0.0: on
-// every kind of value (±0, halves of the resolution, huge, infinite, NaN) that gives what adding
-// the period's drawn noise 0·z = ±0.0 gives, bit for bit, and a −0.0 channel does need the draw.
+// Sensors without noise quantise alone and draw the noise only for a channel that reads −0.0 or
+// NaN: on every kind of value (±0, halves of the resolution, huge, infinite, quiet and signalling
+// NaN) that gives what adding the period's drawn noise 0·z = ±0.0 gives, bit for bit, and a −0.0
+// channel does need the draw.
 TEST(SensorNoise, SensorsWithoutNoiseQuantiseAsWithTheirZeroNoiseDrawn) {
   const ZigguratTable& table = ziggurat_table();
   const double values[] = {0.0,
@@ -182,8 +183,9 @@ TEST(SensorNoise, SensorsWithoutNoiseQuantiseAsWithTheirZeroNoiseDrawn) {
                            -1e-320,
                            HUGE_VAL,
                            -HUGE_VAL,
-                           std::numeric_limits<double>::quiet_NaN()};
-  int draws = 0, changed_by_the_draw = 0, with_negative_zero = 0;
+                           std::numeric_limits<double>::quiet_NaN(),
+                           std::numeric_limits<double>::signaling_NaN()};
+  int draws = 0, changed_by_the_draw = 0, may_change = 0;
   for (std::uint64_t seed : {1u, 7u}) {
     SensorModel s = quantising_only(seed);
     if (seed == 7) s.velocity_resolution_m_per_s = 0.0;  // an unquantised channel too
@@ -204,9 +206,8 @@ TEST(SensorNoise, SensorsWithoutNoiseQuantiseAsWithTheirZeroNoiseDrawn) {
                 return s.noise(table, keys, k);
               },
               got);
-          with_negative_zero += detail::is_negative_zero(m.x1_m) ||
-                                detail::is_negative_zero(m.x2_m_per_s) ||
-                                detail::is_negative_zero(m.x3_m_per_s2);
+          may_change += detail::zero_may_change(m.x1_m) || detail::zero_may_change(m.x2_m_per_s) ||
+                        detail::zero_may_change(m.x3_m_per_s2);
           ASSERT_TRUE(same_bits(got.x1_m, expected.x1_m) &&
                       same_bits(got.x2_m_per_s, expected.x2_m_per_s) &&
                       same_bits(got.x3_m_per_s2, expected.x3_m_per_s2))
@@ -226,7 +227,7 @@ TEST(SensorNoise, SensorsWithoutNoiseQuantiseAsWithTheirZeroNoiseDrawn) {
     }
   }
   EXPECT_GT(changed_by_the_draw, 0) << "no case where a −0.0 channel needs its noise drawn";
-  EXPECT_EQ(draws, with_negative_zero) << "the noise is drawn only for a −0.0 channel";
+  EXPECT_EQ(draws, may_change) << "the noise is drawn only for a −0.0 or NaN channel";
 }
 
 // A loop whose sensors only quantise, started at v = −0.0 so that period 0 takes the draw: every

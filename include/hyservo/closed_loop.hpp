@@ -46,21 +46,22 @@ inline void apply_sensors(const SensorModel& s, const std::array<double, 3>& n,
   m.x3_m_per_s2 = quantise(m.x3_m_per_s2 + n[2], s.acceleration_resolution_m_per_s2);
 }
 
-/// Whether x is −0.0: the one value that adding a zero can change (−0.0 + +0.0 = +0.0; every other
-/// x, NaN and the infinities included, is x + ±0.0 bit for bit).
-inline bool is_negative_zero(double x) noexcept {
-  return x == 0.0 && std::signbit(x);
+/// Whether adding a zero (±0.0) to x may change its bits: for −0.0 (−0.0 + +0.0 = +0.0) and NaN (a
+/// signalling one comes out quiet); every other x, the infinities included, is x + ±0.0 bit for
+/// bit under the default rounding.
+inline bool zero_may_change(double x) noexcept {
+  return std::isnan(x) || (x == 0.0 && std::signbit(x));
 }
 
 /// apply_sensors() for sensors without noise (SensorModel::noise_free: every deviation 0), the
 /// period's noise taken from `noise()` only where it can change a bit. Their noise 0·z = ±0.0
-/// leaves every channel as it is unless it reads −0.0, so they quantise alone and draw the noise
-/// only for a measurement with a −0.0 channel (then apply_sensors() with it, for the same bits): a
-/// quantisation-only sensor model costs no random draws.
+/// leaves every channel as it is unless it reads −0.0 or NaN (zero_may_change), so they quantise
+/// alone and draw the noise only for such a measurement (then apply_sensors() with it, for the
+/// same bits): a quantisation-only sensor model costs no random draws.
 template <class NoiseOfPeriod>
 inline void apply_noise_free_sensors(const SensorModel& s, NoiseOfPeriod&& noise,
                                      Measurement& m) noexcept {
-  if (is_negative_zero(m.x1_m) || is_negative_zero(m.x2_m_per_s) || is_negative_zero(m.x3_m_per_s2))
+  if (zero_may_change(m.x1_m) || zero_may_change(m.x2_m_per_s) || zero_may_change(m.x3_m_per_s2))
       [[unlikely]] {
     apply_sensors(s, noise(), m);
     return;
