@@ -46,6 +46,15 @@ inline void apply_sensors(const SensorModel& s, const std::array<double, 3>& n,
   m.x3_m_per_s2 = quantise(m.x3_m_per_s2 + n[2], s.acceleration_resolution_m_per_s2);
 }
 
+/// What a loop does with a sensor model each period: nothing (ideal), quantise without noise
+/// (apply_noise_free_sensors), or draw the noise and apply it.
+enum class SensorKind { exact, quantising, noisy };
+inline SensorKind sensor_kind(const SensorModel& s) noexcept {
+  return s.ideal()        ? SensorKind::exact
+         : s.noise_free() ? SensorKind::quantising
+                          : SensorKind::noisy;
+}
+
 /// Whether adding a zero (±0.0) to x may change its bits: for −0.0 (−0.0 + +0.0 = +0.0) and NaN (a
 /// signalling one comes out quiet); every other x, the infinities included, is x + ±0.0 bit for
 /// bit under the default rounding.
@@ -119,7 +128,7 @@ class ClosedLoop {
 
   void reset() noexcept {
     controller_.reset();
-    if (!ideal_sensors_ && !noise_free_ && noise_table_ == nullptr) noise_ = draw_noise(0);
+    if (sensors_ == detail::SensorKind::noisy && noise_table_ == nullptr) noise_ = draw_noise(0);
     noise_period_ = 0;
     x_ = plant_.state_from(config_.initial);
     k_ = 0;
@@ -150,13 +159,12 @@ class ClosedLoop {
                     ? plant_.acceleration(x_, f)
                     : load_acceleration(nominal_, out.state, 0.0);
     Measurement measured = detail::measurement_of(out, x3, u_applied_);
-    if (!ideal_sensors_) {
-      if (noise_free_) {
-        detail::apply_noise_free_sensors(
-            config_.sensors, [this] { return period_noise(); }, measured);
-      } else {
-        detail::apply_sensors(config_.sensors, period_noise(), measured);
-      }
+    if (sensors_ == detail::SensorKind::noisy) {
+      detail::apply_sensors(config_.sensors, period_noise(), measured);
+      x3 = measured.x3_m_per_s2;
+    } else if (sensors_ == detail::SensorKind::quantising) {
+      detail::apply_noise_free_sensors(
+          config_.sensors, [this] { return zero_noise(); }, measured);
       x3 = measured.x3_m_per_s2;
     }
     const double u_cmd = controller_.step(measured, reference);
@@ -218,13 +226,22 @@ class ClosedLoop {
     return config_.sensors.noise(ziggurat_, noise_keys_, k);
   }
 
+  // Period k's noise of sensors without noise (±0.0), drawn only now and then
+  // (apply_noise_free_sensors): from the table if one was given, else drawn now.
+  std::array<double, 3> zero_noise() const noexcept {
+    if (noise_table_ != nullptr) {
+      const double* row = noise_table_ + 3 * static_cast<std::size_t>(k_);
+      return {row[0], row[1], row[2]};
+    }
+    return draw_noise(k_);
+  }
+
   // Period k's noise, from the table or drawn.
   std::array<double, 3> period_noise() noexcept {
     if (noise_table_ != nullptr) {
       const double* row = noise_table_ + 3 * static_cast<std::size_t>(k_);
       return {row[0], row[1], row[2]};
     }
-    if (noise_free_) return draw_noise(k_);  // drawn only now and then (apply_noise_free_sensors)
     // Drawn one period ahead: the generator's ten dependent multiplications then run beside the
     // period's plant and controller work instead of in front of the measurement. (A period
     // stepped again after a fault draws its own noise again.)
@@ -247,8 +264,7 @@ class ClosedLoop {
   std::pair<double, double> support_;
   std::vector<double> forces_;  // sized once; reused every period
   std::optional<LinearRk4Propagator> propagator_;
-  bool ideal_sensors_ = config_.sensors.ideal();
-  bool noise_free_ = config_.sensors.noise_free();
+  detail::SensorKind sensors_ = detail::sensor_kind(config_.sensors);
   const ZigguratTable& ziggurat_ = ziggurat_table();
   PhiloxRoundKeys noise_keys_ = config_.sensors.noise_keys();
   // The precomputed noise, if any and drawn for these sensors (simulate() refuses another's; a

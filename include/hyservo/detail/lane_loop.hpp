@@ -35,9 +35,7 @@ struct SampleLane {
         h(spec.config.period_s / n),
         propagator(p, h, n),
         support(spec.disturbance->support()),
-        sensors(spec.config.sensors.ideal()        ? SensorKind::exact
-                : spec.config.sensors.noise_free() ? SensorKind::quantising
-                                                   : SensorKind::noisy),
+        sensors(sensor_kind(spec.config.sensors)),
         noise_keys(spec.config.sensors.noise_keys()),
         forces(spec.disturbance->components().empty() ? 0 : static_cast<std::size_t>(2 * n + 1)) {}
   const P* plant;
@@ -48,9 +46,7 @@ struct SampleLane {
   double h;
   LinearRk4Propagator propagator;
   std::pair<double, double> support;
-  // quantising: no noise deviation, the noise drawn only where it matters
-  // (apply_noise_free_sensors); noisy: the period's noise drawn for all its runs
-  enum class SensorKind { exact, quantising, noisy } sensors;
+  SensorKind sensors;          // noisy: the period's noise drawn once for all its runs
   PhiloxRoundKeys noise_keys;  // of its sensors' noise stream
   std::vector<double> forces;  // this period's force at its 2n + 1 stage times; empty: f ≡ 0
   bool forced = false;
@@ -119,13 +115,12 @@ template <PlantConcept P>
 void measure_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
                    const ReferenceSample& ref, long k, const ZigguratTable& ziggurat,
                    std::vector<Measurement>& measured) noexcept {
-  using Kind = typename SampleLane<P>::SensorKind;
   for (const SampleLane<P>& s : samples) {
-    if (s.sensors == Kind::quantising) {
+    if (s.sensors == SensorKind::quantising) {
       measure_quantising_sample(s, runs, ref, k, ziggurat, measured);
       continue;
     }
-    const bool noisy = s.sensors == Kind::noisy;
+    const bool noisy = s.sensors == SensorKind::noisy;
     measure_sample(
         s, runs, ref,
         [&](Measurement& m) noexcept {
@@ -294,7 +289,7 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
         reference.empty() ? evaluate(trajectory, t) : reference[static_cast<std::size_t>(k)];
     for (SampleLane<P>& s : samples) {
       force_at_start(s, t, T);
-      if (s.sensors == SampleLane<P>::SensorKind::noisy) {
+      if (s.sensors == SensorKind::noisy) {
         s.noise = s.config->sensors.noise(ziggurat, s.noise_keys, k);
       }
     }
