@@ -1,9 +1,13 @@
 // Helpers shared by the built-in controllers (not installed).
 #pragma once
 
+#include <bit>
 #include <cmath>
+#include <memory>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "hyservo/controller.hpp"
 #include "hyservo/fields.hpp"
@@ -35,6 +39,24 @@ inline bool project_unit(double& x) noexcept {
   return false;
 }
 
+// Two doubles in one vector (GCC's and Clang's vector extensions: SSE2 on x86-64), for
+// controllers stepped two lanes at a time: each operation gives each lane the scalar operation's
+// IEEE result, so a lane written in step()'s order of operations has step()'s numbers bit for bit.
+using Pair = double __attribute__((vector_size(16)));
+
+// Where `mask` (a comparison of Pairs) is set, a; elsewhere b.
+template <class Mask>
+inline Pair select(Mask mask, Pair a, Pair b) noexcept {
+  return std::bit_cast<Pair>((mask & std::bit_cast<Mask>(a)) | (~mask & std::bit_cast<Mask>(b)));
+}
+
+// sign() on both lanes: (x > 0) − (x < 0).
+inline Pair sign(Pair x) noexcept {
+  const Pair zero = {0.0, 0.0};
+  const Pair one = {1.0, 1.0};
+  return select(x > zero, one, zero) - select(x < zero, one, zero);
+}
+
 // ż2 + k2 z2 from the measured states and the reference (z3 without SRISE's filter term; RISE's
 // z3), shared by SRISE and RISE.
 inline double unfiltered_z3(double k1, double k2, const Measurement& y,
@@ -45,6 +67,61 @@ inline double unfiltered_z3(double k1, double k2, const Measurement& y,
   const double z2 = dz1 + k1 * z1;
   const double dz2 = ddz1 + k1 * dz1;
   return dz2 + k2 * z2;
+}
+
+// unfiltered_z3() and feedforward_V() on two lanes, in their order of operations.
+inline Pair unfiltered_z3(Pair k1, Pair k2, const Measurement& ya, const Measurement& yb,
+                          const ReferenceSample& r) noexcept {
+  const Pair z1 = Pair{ya.x1_m, yb.x1_m} - r.x_m;
+  const Pair dz1 = Pair{ya.x2_m_per_s, yb.x2_m_per_s} - r.v_m_per_s;
+  const Pair ddz1 = Pair{ya.x3_m_per_s2, yb.x3_m_per_s2} - r.a_m_per_s2;
+  const Pair z2 = dz1 + k1 * z1;
+  const Pair dz2 = ddz1 + k1 * dz1;
+  return dz2 + k2 * z2;
+}
+inline Pair feedforward_V(Pair theta1, Pair theta2, Pair theta3,
+                          const ReferenceSample& r) noexcept {
+  return theta1 * r.j_m_per_s3 + theta2 * r.v_m_per_s + theta3 * r.a_m_per_s2;
+}
+
+// Controllers of the final class C stepped two lanes at a time (ControllerLanes). Law, a friend
+// of C, writes C::step() once more on Pairs, operation for operation in its order, so that each
+// lane's numbers are its own step()'s bit for bit: Law::coefficients(a, b) gathers a pair's
+// constants once, Law::step(coefficients, a, b, y_a, y_b, r) steps both (their states stay in
+// the controllers) and gives both commands. An odd last lane is stepped by C::step itself.
+template <class C, class Law>
+class PairLanes final : public ControllerLanes {
+ public:
+  explicit PairLanes(std::vector<C*> lanes) : lanes_(std::move(lanes)) {
+    for (std::size_t i = 0; i + 1 < lanes_.size(); i += 2) {
+      pairs_.push_back(Law::coefficients(*lanes_[i], *lanes_[i + 1]));
+    }
+  }
+  void step(std::span<const Measurement> y, const ReferenceSample& r,
+            std::span<double> u_cmd) noexcept override {
+    const ReferenceSample reference = r;  // a copy the lanes' stores cannot alias
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      const std::size_t i = 2 * p;
+      const Pair u = Law::step(pairs_[p], *lanes_[i], *lanes_[i + 1], y[i], y[i + 1], reference);
+      u_cmd[i] = u[0];
+      u_cmd[i + 1] = u[1];
+    }
+    if (lanes_.size() % 2 != 0) {
+      u_cmd[lanes_.size() - 1] = lanes_.back()->C::step(y.back(), reference);
+    }
+  }
+
+ private:
+  std::vector<C*> lanes_;
+  std::vector<typename Law::Coefficients> pairs_;
+};
+
+// PairLanes<C, Law> of `group`, or nullptr when a controller of it is not a C.
+template <class C, class Law>
+std::unique_ptr<ControllerLanes> pair_lanes(std::span<Controller* const> group) {
+  std::vector<C*> lanes = controllers_of<C>(group);
+  if (lanes.empty()) return nullptr;
+  return std::make_unique<PairLanes<C, Law>>(std::move(lanes));
 }
 
 }  // namespace hyservo::detail

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "controller_util.hpp"
 #include "hyservo/registry.hpp"
@@ -55,8 +56,50 @@ double PidController::internal(std::size_t /*i*/) const noexcept {
   return integral_out_;
 }
 
+namespace detail {
+
+// PID's step() on two lanes (PairLanes); a lane with ki = 0 keeps its integral (the update is
+// computed and not taken, where step() skips it).
+struct PidLaneLaw {
+  struct Coefficients {
+    Pair kp, ki, kd, u_limit, tracking_time, period, theta2;
+  };
+  static Coefficients coefficients(const PidController& a, const PidController& b) {
+    const PidGains& x = a.gains_;
+    const PidGains& y = b.gains_;
+    return {Pair{x.kp, y.kp},
+            Pair{x.ki, y.ki},
+            Pair{x.kd, y.kd},
+            Pair{x.u_limit_V, y.u_limit_V},
+            Pair{x.tracking_time_s, y.tracking_time_s},
+            Pair{a.period_s_, b.period_s_},
+            Pair{a.nominal_.theta2, b.nominal_.theta2}};
+  }
+  static Pair step(const Coefficients& c, PidController& a, PidController& b, const Measurement& ya,
+                   const Measurement& yb, const ReferenceSample& r) noexcept {
+    const Pair zero = {0.0, 0.0};
+    const Pair integral = {a.integral_, b.integral_};
+    const Pair e = r.x_m - Pair{ya.x1_m, yb.x1_m};
+    const Pair de = r.v_m_per_s - Pair{ya.x2_m_per_s, yb.x2_m_per_s};
+    const Pair u = c.theta2 * r.v_m_per_s + c.kp * e + integral + c.kd * de;
+    // std::clamp(u, −u_limit, u_limit): the lower bound where u is below it, else the upper
+    // where u is above it, else u.
+    const Pair low = -c.u_limit;
+    const Pair applied = select(u < low, low, select(c.u_limit < u, c.u_limit, u));
+    const Pair updated = integral + c.period * (c.ki * e + (applied - u) / c.tracking_time);
+    const Pair next = select(c.ki > zero, updated, integral);
+    a.integral_out_ = integral[0];
+    b.integral_out_ = integral[1];
+    a.integral_ = next[0];
+    b.integral_ = next[1];
+    return u;
+  }
+};
+
+}  // namespace detail
+
 std::unique_ptr<ControllerLanes> PidController::lanes(std::span<Controller* const> group) const {
-  return lanes_of<PidController>(group);
+  return detail::pair_lanes<PidController, detail::PidLaneLaw>(group);
 }
 
 namespace {

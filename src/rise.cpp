@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "controller_util.hpp"
 #include "hyservo/registry.hpp"
@@ -60,8 +62,61 @@ double RiseController::internal(std::size_t i) const noexcept {
   return integral_out_;
 }
 
+namespace detail {
+
+// RISE's (and RISE-AW's) step() on two lanes (PairLanes): kr1 k3 formed once per pair; a lane
+// without a hold limit has the limit +inf, which holds nothing, as step() without one.
+struct RiseLaneLaw {
+  struct Coefficients {
+    Pair k1, k2, kr1, integral_gain /* kr1 k3 */, beta, period, hold_limit;
+    Pair theta1, theta2, theta3;
+  };
+  static Coefficients coefficients(const RiseController& a, const RiseController& b) {
+    const RiseGains& x = a.gains_;
+    const RiseGains& y = b.gains_;
+    const double none = std::numeric_limits<double>::infinity();
+    return {Pair{x.k1, y.k1},
+            Pair{x.k2, y.k2},
+            Pair{x.kr1, y.kr1},
+            Pair{x.kr1 * x.k3, y.kr1 * y.k3},
+            Pair{x.beta, y.beta},
+            Pair{a.period_s_, b.period_s_},
+            Pair{a.hold_limit_V_.value_or(none), b.hold_limit_V_.value_or(none)},
+            Pair{a.nominal_.theta1, b.nominal_.theta1},
+            Pair{a.nominal_.theta2, b.nominal_.theta2},
+            Pair{a.nominal_.theta3, b.nominal_.theta3}};
+  }
+  static Pair step(const Coefficients& c, RiseController& a, RiseController& b,
+                   const Measurement& ya, const Measurement& yb,
+                   const ReferenceSample& r) noexcept {
+    const Pair zero = {0.0, 0.0};
+    const Pair integral = {a.integral_, b.integral_};
+    const Pair z3 = unfiltered_z3(c.k1, c.k2, ya, yb, r);
+    const Pair z3_initial = {a.first_ ? z3[0] : a.z3_initial_, b.first_ ? z3[1] : b.z3_initial_};
+    const Pair u =
+        feedforward_V(c.theta1, c.theta2, c.theta3, r) - c.kr1 * (z3 - z3_initial) - integral;
+    const Pair increment = c.period * (c.integral_gain * z3 + c.beta * sign(z3));
+    const auto held =
+        ((u > c.hold_limit) & (increment < zero)) | ((u < -c.hold_limit) & (increment > zero));
+    const Pair next = select(held, integral, integral + increment);
+    a.z3_initial_ = z3_initial[0];
+    b.z3_initial_ = z3_initial[1];
+    a.first_ = false;
+    b.first_ = false;
+    a.integral_out_ = integral[0];
+    b.integral_out_ = integral[1];
+    a.held_ = held[0] != 0;
+    b.held_ = held[1] != 0;
+    a.integral_ = next[0];
+    b.integral_ = next[1];
+    return u;
+  }
+};
+
+}  // namespace detail
+
 std::unique_ptr<ControllerLanes> RiseController::lanes(std::span<Controller* const> group) const {
-  return lanes_of<RiseController>(group);
+  return detail::pair_lanes<RiseController, detail::RiseLaneLaw>(group);
 }
 
 namespace {

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "controller_util.hpp"
 #include "hyservo/bound.hpp"
@@ -52,8 +53,69 @@ double SriseController::internal(std::size_t i) const noexcept {
   return i == 0 ? q_out_ : w_out_;
 }
 
+namespace detail {
+
+// SRISE's step() on two lanes (PairLanes): the products of gains step() forms first, (−γ1) kr1
+// and (−kr1) k3, formed once per pair.
+struct SriseLaneLaw {
+  struct Coefficients {
+    Pair k1, k2, gamma1, q_gain /* (−γ1) kr1 */, kr2, w_gain /* (−kr1) k3 */, beta, period;
+    Pair theta1, theta2, theta3;
+  };
+  static Coefficients coefficients(const SriseController& a, const SriseController& b) {
+    const SriseGains& x = a.gains_;
+    const SriseGains& y = b.gains_;
+    return {Pair{x.k1, y.k1},
+            Pair{x.k2, y.k2},
+            Pair{x.gamma1, y.gamma1},
+            Pair{-x.gamma1 * x.kr1, -y.gamma1 * y.kr1},
+            Pair{x.kr2, y.kr2},
+            Pair{-x.kr1 * x.k3, -y.kr1 * y.k3},
+            Pair{x.beta, y.beta},
+            Pair{a.period_s_, b.period_s_},
+            Pair{a.nominal_.theta1, b.nominal_.theta1},
+            Pair{a.nominal_.theta2, b.nominal_.theta2},
+            Pair{a.nominal_.theta3, b.nominal_.theta3}};
+  }
+  static Pair step(const Coefficients& c, SriseController& a, SriseController& b,
+                   const Measurement& ya, const Measurement& yb,
+                   const ReferenceSample& r) noexcept {
+    const Pair one = {1.0, 1.0};
+    const Pair minus_one = {-1.0, -1.0};
+    const Pair q = {a.q_, b.q_};
+    const Pair w = {a.w_, b.w_};
+    const Pair z3 = unfiltered_z3(c.k1, c.k2, ya, yb, r) + q;
+    const Pair u = feedforward_V(c.theta1, c.theta2, c.theta3, r) + c.gamma1 * w;
+    Pair q_next = q + c.period * (c.q_gain * z3 - c.kr2 * q);
+    Pair w_next = w + c.period * (c.w_gain * z3 - c.beta * sign(z3));
+    // project_unit() on both states.
+    const auto q_above = q_next > one;
+    const auto q_below = q_next < minus_one;
+    const auto w_above = w_next > one;
+    const auto w_below = w_next < minus_one;
+    q_next = select(q_above, one, select(q_below, minus_one, q_next));
+    w_next = select(w_above, one, select(w_below, minus_one, w_next));
+    const auto projected = q_above | q_below | w_above | w_below;  // −1 where projected
+    a.q_out_ = q[0];
+    b.q_out_ = q[1];
+    a.w_out_ = w[0];
+    b.w_out_ = w[1];
+    a.z3_ = z3[0];
+    b.z3_ = z3[1];
+    a.q_ = q_next[0];
+    b.q_ = q_next[1];
+    a.w_ = w_next[0];
+    b.w_ = w_next[1];
+    a.projected_steps_ -= projected[0];
+    b.projected_steps_ -= projected[1];
+    return u;
+  }
+};
+
+}  // namespace detail
+
 std::unique_ptr<ControllerLanes> SriseController::lanes(std::span<Controller* const> group) const {
-  return lanes_of<SriseController>(group);
+  return detail::pair_lanes<SriseController, detail::SriseLaneLaw>(group);
 }
 
 std::optional<SriseGains> srise_gains(const Scenario& s) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -260,8 +261,7 @@ TEST(Together, LoopsCompiledForAProcessorWithFmaGiveTheSameBits) {
 // step() gives, bit for bit, commands and internals, on measurements no closed loop would make
 // (drawn at random around the reference); a group of mixed types and a controller without lanes
 // give none (the engine then steps each).
-TEST(Together, ControllersSteppedAsLanesGiveTheirOwnStepsBitwise) {
-  const Group g({0, 1, 2}, {"srise", "rise", "pid", "rise_aw", "arc", "adrc"}, {});
+void expect_lanes_step_as_alone(const Group& g) {
   const Trajectory& trajectory = g.scenarios.front().trajectory;
   const double T = g.scenarios.front().simulation.period_s;
   for (std::size_t c = 0; c < g.controllers.front().size(); ++c) {
@@ -280,14 +280,20 @@ TEST(Together, ControllersSteppedAsLanesGiveTheirOwnStepsBitwise) {
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     std::vector<Measurement> y(lanes_group.size());
     std::vector<double> u(lanes_group.size());
+    long held = 0, clamped = 0;
     for (long k = 0; k < 2000; ++k) {
       const ReferenceSample r = evaluate(trajectory, static_cast<double>(k) * T);
+      // In the second half every error is positive and a thousand times larger: the integrators
+      // wind up, and the laws' limits (SRISE's projection, RISE-AW's hold, PID's clamp) are met.
+      auto error = [&] { return k < 1000 ? unit(draw) : 1e3 * (1.0 + unit(draw)); };
       for (Measurement& m : y) {
-        m = Measurement{r.x_m + 1e-3 * unit(draw), r.v_m_per_s + 1e-2 * unit(draw),
-                        r.a_m_per_s2 + unit(draw)};
+        m = Measurement{r.x_m + 1e-3 * error(), r.v_m_per_s + 1e-2 * error(),
+                        r.a_m_per_s2 + error()};
         m.pL_Pa = 1e6 * unit(draw);
         m.u_applied_V = unit(draw);
       }
+      // Lane 0 at k = 0 measures the reference itself: its errors (and SRISE's z3) are then 0.
+      if (k == 0) y[0] = Measurement{r.x_m, r.v_m_per_s, r.a_m_per_s2};
       lanes->step(y, r, u);
       for (std::size_t i = 0; i < y.size(); ++i) {
         const double own = alone[i]->step(y[i], r);
@@ -296,9 +302,43 @@ TEST(Together, ControllersSteppedAsLanesGiveTheirOwnStepsBitwise) {
           ASSERT_TRUE(same_bits(lanes_group[i]->internal(j), alone[i]->internal(j)))
               << name << " lane " << i << " internal " << j << " period " << k;
         }
+        if (const auto* rise = dynamic_cast<const RiseController*>(alone[i].get())) {
+          held += rise->held() ? 1 : 0;
+        }
+        if (const auto* pid = dynamic_cast<const PidController*>(alone[i].get())) {
+          clamped += std::fabs(own) > pid->gains().u_limit_V ? 1 : 0;
+        }
+        if (const auto* own_srise = dynamic_cast<const SriseController*>(alone[i].get())) {
+          const auto& lane = dynamic_cast<const SriseController&>(*lanes_group[i]);
+          ASSERT_TRUE(same_bits(lane.z3(), own_srise->z3())) << "lane " << i << " period " << k;
+          ASSERT_EQ(lane.saturated_internal_steps(), own_srise->saturated_internal_steps())
+              << "lane " << i << " period " << k;
+        }
       }
     }
+    // The lanes (a pair and a lane alone here) must have met each law's limits: SRISE's
+    // projection of (9), RISE-AW's hold, PID's clamp of its back-calculation.
+    if (name == "srise") {
+      long projected = 0;
+      for (const auto& own : alone) {
+        projected += dynamic_cast<const SriseController&>(*own).saturated_internal_steps();
+      }
+      EXPECT_GT(projected, 0) << "the test never reaches SRISE's projection";
+    }
+    if (name == "rise_aw") {
+      EXPECT_GT(held, 0) << "the test never reaches RISE-AW's hold";
+    }
+    if (name == "pid") {
+      EXPECT_GT(clamped, 0) << "the test never reaches PID's clamp";
+    }
   }
+}
+
+TEST(Together, ControllersSteppedAsLanesGiveTheirOwnStepsBitwise) {
+  const Group g({0, 1, 2}, {"srise", "rise", "pid", "rise_aw", "arc", "adrc"}, {});
+  expect_lanes_step_as_alone(g);
+  // PID without integral action: its lanes keep the integral where step() skips the update.
+  expect_lanes_step_as_alone(Group({0, 1, 2}, {"pid"}, {{"controllers.pid.ki", "0"}}));
   const std::vector<Controller*> mixed = {g.controllers[0][0], g.controllers[1][1]};
   EXPECT_EQ(mixed.front()->lanes(mixed), nullptr);
   test::NanFrom nan(10);

@@ -18,10 +18,12 @@ namespace detail {
 /// (½ − 2⁻⁵⁴) with the sign of x, truncated by conversion to an integer, the sign of x kept
 /// (−0.3 gives −0.0 as std::round does). The sum reaches the next integer exactly when the
 /// fraction is at least ½ (at 0.5 itself by the tie to even of 1 − 2⁻⁵⁴), and stays below it
-/// otherwise. From 2⁵² on every double is an integer; NaN and infinities pass through.
+/// otherwise. From 2⁵² on every double is an integer; NaN and infinities pass through. Done on
+/// |x| (the sum and the truncation are symmetric in the sign), the sign put back at the end.
 inline double round_half_away(double x) noexcept {
-  if (!(std::fabs(x) < 0x1.0p52)) return x;
-  const double shifted = x + std::copysign(0x1.fffffffffffffp-2, x);
+  const double magnitude = std::fabs(x);
+  if (!(magnitude < 0x1.0p52)) return x;
+  const double shifted = magnitude + 0x1.fffffffffffffp-2;
   return std::copysign(static_cast<double>(static_cast<long long>(shifted)), x);
 }
 
@@ -164,7 +166,7 @@ class ClosedLoop {
       x3 = measured.x3_m_per_s2;
     } else if (sensors_ == detail::SensorKind::quantising) {
       detail::apply_noise_free_sensors(
-          config_.sensors, [this] { return zero_noise(); }, measured);
+          config_.sensors, [this] { return draw_noise(k_); }, measured);
       x3 = measured.x3_m_per_s2;
     }
     const double u_cmd = controller_.step(measured, reference);
@@ -224,16 +226,6 @@ class ClosedLoop {
   // out of line: the generator's code kept out of the period's hot path.
   [[gnu::noinline]] std::array<double, 3> draw_noise(long k) const noexcept {
     return config_.sensors.noise(ziggurat_, noise_keys_, k);
-  }
-
-  // Period k's noise of sensors without noise (±0.0), drawn only now and then
-  // (apply_noise_free_sensors): from the table if one was given, else drawn now.
-  std::array<double, 3> zero_noise() const noexcept {
-    if (noise_table_ != nullptr) {
-      const double* row = noise_table_ + 3 * static_cast<std::size_t>(k_);
-      return {row[0], row[1], row[2]};
-    }
-    return draw_noise(k_);
   }
 
   // Period k's noise, from the table or drawn.

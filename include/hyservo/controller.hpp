@@ -89,25 +89,37 @@ class LanesOf final : public ControllerLanes {
   explicit LanesOf(std::vector<C*> lanes) : lanes_(std::move(lanes)) {}
   void step(std::span<const Measurement> y, const ReferenceSample& r,
             std::span<double> u_cmd) noexcept override {
-    for (std::size_t i = 0; i < lanes_.size(); ++i) u_cmd[i] = lanes_[i]->C::step(y[i], r);
+    // A copy the lanes' stores cannot alias: read once, not again after every lane's step.
+    const ReferenceSample reference = r;
+    for (std::size_t i = 0; i < lanes_.size(); ++i) {
+      u_cmd[i] = lanes_[i]->C::step(y[i], reference);
+    }
   }
 
  private:
   std::vector<C*> lanes_;
 };
 
-/// LanesOf<C> of `group`, or nullptr when a controller of it is not a C.
+/// The controllers of `group` as C, or none when one of them is not a C (C final: a class derived
+/// from C could override step(), which a lanes class calling C::step would then skip).
 template <class C>
-std::unique_ptr<ControllerLanes> lanes_of(std::span<Controller* const> group) {
-  // A class derived from C could override step(), which C::step would then skip.
-  static_assert(std::is_final_v<C>, "lanes_of<C>: C must be a final class");
+std::vector<C*> controllers_of(std::span<Controller* const> group) {
+  static_assert(std::is_final_v<C>, "controllers_of<C>: C must be a final class");
   std::vector<C*> lanes;
   lanes.reserve(group.size());
   for (Controller* c : group) {
     auto* typed = dynamic_cast<C*>(c);
-    if (typed == nullptr) return nullptr;
+    if (typed == nullptr) return {};
     lanes.push_back(typed);
   }
+  return lanes;
+}
+
+/// LanesOf<C> of `group`, or nullptr when a controller of it is not a C.
+template <class C>
+std::unique_ptr<ControllerLanes> lanes_of(std::span<Controller* const> group) {
+  std::vector<C*> lanes = controllers_of<C>(group);
+  if (lanes.empty()) return nullptr;
   return std::make_unique<LanesOf<C>>(std::move(lanes));
 }
 

@@ -43,6 +43,10 @@ inline constexpr Field<PidGains> kPidGainFields[] = {
 /// u_ff is the command that holds the velocity ẋ1d in steady state on the design model (5).
 /// Discretisation: explicit Euler at T_s, the output of sample k using I_k. The command returned
 /// is u (the actuator clips it); the integrator tracks the clipped value, so it does not wind up.
+namespace detail {
+struct PidLaneLaw;
+}  // namespace detail
+
 class PidController final : public Controller {
  public:
   PidController(const Theta& nominal, const PidGains& gains, double period_s);
@@ -51,11 +55,13 @@ class PidController final : public Controller {
   double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
-  /// Several of them stepped together (ControllerLanes), step() inlined.
+  /// Several of them stepped together (ControllerLanes): two lanes at a time in one vector of
+  /// two doubles, each lane step()'s arithmetic in its order, so bit for bit its numbers.
   std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
   const PidGains& gains() const noexcept { return gains_; }
 
  private:
+  friend struct detail::PidLaneLaw;
   Theta nominal_;
   PidGains gains_;
   double period_s_;

@@ -47,6 +47,10 @@ inline constexpr Field<RiseGains> kRiseGainFields[] = {
 /// |u_k| > u_sat and it would push u further out (u_k > u_sat and I grows more negative, or
 /// u_k < −u_sat and I grows), so I_{k+1} = I_k there. Where |u| never exceeds u_sat the two
 /// are the same bit for bit.
+namespace detail {
+struct RiseLaneLaw;
+}  // namespace detail
+
 class RiseController final : public Controller {
  public:
   RiseController(const Theta& nominal, const RiseGains& gains, double period_s,
@@ -56,7 +60,8 @@ class RiseController final : public Controller {
   double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
-  /// Several of them stepped together (ControllerLanes), step() inlined.
+  /// Several of them stepped together (ControllerLanes): two lanes at a time in one vector of
+  /// two doubles, each lane step()'s arithmetic in its order, so bit for bit its numbers.
   std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
 
   const RiseGains& gains() const noexcept { return gains_; }
@@ -66,6 +71,7 @@ class RiseController final : public Controller {
   bool held() const noexcept { return held_; }
 
  private:
+  friend struct detail::RiseLaneLaw;
   Theta nominal_;
   RiseGains gains_;
   double period_s_;

@@ -66,6 +66,10 @@ inline constexpr Field<SriseGains> kSriseGainFields[] = {
 /// integrator holds (v = ±∞) until ẇ points back inside, where it resumes at once. The same
 /// projection applies to q. So |u − u_a| ≤ γ1 holds at every sample, which is the bound (13).
 /// `saturated_internal_steps()` counts the periods at which either projection was active.
+namespace detail {
+struct SriseLaneLaw;
+}  // namespace detail
+
 class SriseController final : public Controller {
  public:
   SriseController(const Theta& nominal, const SriseGains& gains, double period_s);
@@ -74,7 +78,8 @@ class SriseController final : public Controller {
   double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
-  /// Several of them stepped together (ControllerLanes), step() inlined.
+  /// Several of them stepped together (ControllerLanes): two lanes at a time in one vector of
+  /// two doubles, each lane step()'s arithmetic in its order, so bit for bit its numbers.
   std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
 
   const SriseGains& gains() const noexcept { return gains_; }
@@ -85,6 +90,7 @@ class SriseController final : public Controller {
   long saturated_internal_steps() const noexcept { return projected_steps_; }
 
  private:
+  friend struct detail::SriseLaneLaw;
   Theta nominal_;
   SriseGains gains_;
   double period_s_;

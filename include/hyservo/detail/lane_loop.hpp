@@ -5,9 +5,9 @@
 // every run's limit, metrics and folded RK4 map (one loop). The runs are independent, so the
 // processor overlaps their chains of dependent arithmetic (a single run waits on each period's
 // chain: sensors → controller → plant). Each run does ClosedLoop::step's arithmetic through the
-// same functions (measurement_of, apply_sensors, stage_time, SensorModel::noise,
-// LinearRk4Propagator::advance, MetricsAccumulator) in the same order, hence simulate()'s
-// result bit for bit; a run that faults stops here and is run again alone.
+// same functions (measurement_of, apply_sensors, apply_noise_free_sensors, stage_time,
+// SensorModel::noise, LinearRk4Propagator::advance, MetricsAccumulator) in the same order, hence
+// simulate()'s result bit for bit; a run that faults stops here and is run again alone.
 #pragma once
 
 #include <algorithm>
@@ -72,11 +72,13 @@ struct RunLane {
 // The measurement of period k of every active run of sample s, into its place in `measured`
 // (its group's lanes are consecutive there), the sensor model applied by `sensors(m)`, and the
 // tracking error its metrics take.
+// (Spans, not the vectors: a store into a run could alias a vector's own pointer, which would then
+// be loaded again for every run.)
 template <PlantConcept P, class Sensors>
 [[gnu::always_inline]] inline void measure_sample(const SampleLane<P>& s,
-                                                  std::vector<RunLane<P>>& runs,
+                                                  std::span<RunLane<P>> runs,
                                                   const ReferenceSample& ref, Sensors&& sensors,
-                                                  std::vector<Measurement>& measured) noexcept {
+                                                  std::span<Measurement> measured) noexcept {
   const P& plant = *s.plant;
   const double f = s.forced ? s.forces[0] : 0.0;
   const bool true_acceleration = s.config->acceleration == AccelerationMeasurement::true_state;
@@ -96,11 +98,10 @@ template <PlantConcept P, class Sensors>
 // measure_sample() for sensors that quantise without noise: out of line, so that the loops of
 // exact and noisy sensors (a study's) keep their registers.
 template <PlantConcept P>
-[[gnu::noinline]] void measure_quantising_sample(const SampleLane<P>& s,
-                                                 std::vector<RunLane<P>>& runs,
+[[gnu::noinline]] void measure_quantising_sample(const SampleLane<P>& s, std::span<RunLane<P>> runs,
                                                  const ReferenceSample& ref, long k,
                                                  const ZigguratTable& ziggurat,
-                                                 std::vector<Measurement>& measured) noexcept {
+                                                 std::span<Measurement> measured) noexcept {
   const SensorModel& sensors = s.config->sensors;
   auto noise = [&] { return sensors.noise(ziggurat, s.noise_keys, k); };
   measure_sample(
@@ -112,9 +113,9 @@ template <PlantConcept P>
 // lanes are consecutive there), and the tracking error its metrics take. A sample whose sensors
 // only quantise is measured by measure_quantising_sample().
 template <PlantConcept P>
-void measure_lanes(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
+void measure_lanes(const std::vector<SampleLane<P>>& samples, std::span<RunLane<P>> runs,
                    const ReferenceSample& ref, long k, const ZigguratTable& ziggurat,
-                   std::vector<Measurement>& measured) noexcept {
+                   std::span<Measurement> measured) noexcept {
   for (const SampleLane<P>& s : samples) {
     if (s.sensors == SensorKind::quantising) {
       measure_quantising_sample(s, runs, ref, k, ziggurat, measured);
@@ -188,8 +189,8 @@ std::vector<ControllerGroup> controller_groups(const std::vector<SampleLane<P>>&
 // is not finite, or whose new state is not finite or out of the envelope, stops and is listed in
 // `rerun`. The stage forces of period k must be in place (forces_of_stages) when advancing.
 template <PlantConcept P>
-void limit_and_advance(const std::vector<SampleLane<P>>& samples, std::vector<RunLane<P>>& runs,
-                       const std::vector<double>& u_cmd, double t, bool advance,
+void limit_and_advance(const std::vector<SampleLane<P>>& samples, std::span<RunLane<P>> runs,
+                       std::span<const double> u_cmd, double t, bool advance,
                        RerunList& rerun) noexcept {
   for (const SampleLane<P>& s : samples) {
     const double u_sat = s.config->u_sat_V;
@@ -294,13 +295,15 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
       }
     }
     const std::size_t faults = rerun.size();
-    measure_lanes(samples, runs, ref, k, ziggurat, measured);
+    measure_lanes(samples, std::span<RunLane<P>>(runs), ref, k, ziggurat,
+                  std::span<Measurement>(measured));
     step_groups(groups, runs, measured, ref, u_cmd);
     const bool advance = k < periods;
     if (advance) {
       for (SampleLane<P>& s : samples) forces_of_stages(s, k, T);
     }
-    limit_and_advance(samples, runs, u_cmd, t, advance, rerun);
+    limit_and_advance(samples, std::span<RunLane<P>>(runs), std::span<const double>(u_cmd), t,
+                      advance, rerun);
     active -= rerun.size() - faults;
   }
   for (std::size_t i = 0; i < runs.size(); ++i) {
