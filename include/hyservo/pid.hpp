@@ -8,6 +8,10 @@
 
 namespace hyservo {
 
+namespace detail {
+struct PidLaneLaw;  // steps two of them at once (src/pid.cpp)
+}  // namespace detail
+
 /// Gains of the industrial baseline, a PID position controller with velocity feedforward and
 /// back-calculation anti-windup.
 struct PidGains {
@@ -43,10 +47,6 @@ inline constexpr Field<PidGains> kPidGainFields[] = {
 /// u_ff is the command that holds the velocity ẋ1d in steady state on the design model (5).
 /// Discretisation: explicit Euler at T_s, the output of sample k using I_k. The command returned
 /// is u (the actuator clips it); the integrator tracks the clipped value, so it does not wind up.
-namespace detail {
-struct PidLaneLaw;
-}  // namespace detail
-
 class PidController final : public Controller {
  public:
   PidController(const Theta& nominal, const PidGains& gains, double period_s);

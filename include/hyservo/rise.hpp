@@ -8,6 +8,10 @@
 
 namespace hyservo {
 
+namespace detail {
+struct RiseLaneLaw;  // steps two of them at once (src/rise.cpp)
+}  // namespace detail
+
 /// Gains of RISE (24), shared with SRISE where the names match.
 struct RiseGains {
   double k1 = 50.0;    ///< 1/s
@@ -47,10 +51,6 @@ inline constexpr Field<RiseGains> kRiseGainFields[] = {
 /// |u_k| > u_sat and it would push u further out (u_k > u_sat and I grows more negative, or
 /// u_k < −u_sat and I grows), so I_{k+1} = I_k there. Where |u| never exceeds u_sat the two
 /// are the same bit for bit.
-namespace detail {
-struct RiseLaneLaw;
-}  // namespace detail
-
 class RiseController final : public Controller {
  public:
   RiseController(const Theta& nominal, const RiseGains& gains, double period_s,

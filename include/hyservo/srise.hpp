@@ -8,6 +8,10 @@
 
 namespace hyservo {
 
+namespace detail {
+struct SriseLaneLaw;  // steps two of them at once (src/srise.cpp)
+}  // namespace detail
+
 /// Gains of SRISE, named as in (9) and (12). All must be > 0 (Theorem 1).
 struct SriseGains {
   double k1 = 50.0;     ///< 1/s, z2 = ż1 + k1 z1
@@ -66,10 +70,6 @@ inline constexpr Field<SriseGains> kSriseGainFields[] = {
 /// integrator holds (v = ±∞) until ẇ points back inside, where it resumes at once. The same
 /// projection applies to q. So |u − u_a| ≤ γ1 holds at every sample, which is the bound (13).
 /// `saturated_internal_steps()` counts the periods at which either projection was active.
-namespace detail {
-struct SriseLaneLaw;
-}  // namespace detail
-
 class SriseController final : public Controller {
  public:
   SriseController(const Theta& nominal, const SriseGains& gains, double period_s);
