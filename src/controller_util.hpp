@@ -69,6 +69,16 @@ inline double unfiltered_z3(double k1, double k2, const Measurement& y,
   return dz2 + k2 * z2;
 }
 
+// project_unit() on both lanes (NaN kept, as there); the mask is set where it was active.
+inline auto project_unit(Pair& x) noexcept {
+  const Pair one = {1.0, 1.0};
+  const Pair minus_one = {-1.0, -1.0};
+  const auto above = x > one;
+  const auto below = x < minus_one;
+  x = select(above, one, select(below, minus_one, x));
+  return above | below;
+}
+
 // unfiltered_z3() and feedforward_V() on two lanes, in their order of operations.
 inline Pair unfiltered_z3(Pair k1, Pair k2, const Measurement& ya, const Measurement& yb,
                           const ReferenceSample& r) noexcept {

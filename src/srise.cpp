@@ -80,22 +80,15 @@ struct SriseLaneLaw {
   static Pair step(const Coefficients& c, SriseController& a, SriseController& b,
                    const Measurement& ya, const Measurement& yb,
                    const ReferenceSample& r) noexcept {
-    const Pair one = {1.0, 1.0};
-    const Pair minus_one = {-1.0, -1.0};
     const Pair q = {a.q_, b.q_};
     const Pair w = {a.w_, b.w_};
     const Pair z3 = unfiltered_z3(c.k1, c.k2, ya, yb, r) + q;
     const Pair u = feedforward_V(c.theta1, c.theta2, c.theta3, r) + c.gamma1 * w;
     Pair q_next = q + c.period * (c.q_gain * z3 - c.kr2 * q);
     Pair w_next = w + c.period * (c.w_gain * z3 - c.beta * sign(z3));
-    // project_unit() on both states.
-    const auto q_above = q_next > one;
-    const auto q_below = q_next < minus_one;
-    const auto w_above = w_next > one;
-    const auto w_below = w_next < minus_one;
-    q_next = select(q_above, one, select(q_below, minus_one, q_next));
-    w_next = select(w_above, one, select(w_below, minus_one, w_next));
-    const auto projected = q_above | q_below | w_above | w_below;  // −1 where projected
+    const auto projected_q = project_unit(q_next);
+    const auto projected_w = project_unit(w_next);
+    const auto projected = projected_q | projected_w;  // −1 where either was projected
     a.q_out_ = q[0];
     b.q_out_ = q[1];
     a.w_out_ = w[0];
