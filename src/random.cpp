@@ -56,24 +56,19 @@ double ziggurat_slow(const ZigguratTable& t, CounterStream& words, std::uint64_t
   }
 }
 
-}  // namespace detail
-
-std::array<double, 3> first_three_normals(const ZigguratTable& t, const PhiloxRoundKeys& keys,
-                                          std::uint64_t c0) noexcept {
-  const PhiloxCounter w = philox4x64(PhiloxCounter{c0, 0, 0, 0}, keys);
+std::array<double, 3> first_three_normals_slow(const ZigguratTable& t, const PhiloxRoundKeys& keys,
+                                               std::uint64_t c0, const PhiloxCounter& w) noexcept {
   std::array<double, 3> z{};
   std::size_t j = 0;
   while (j < z.size() && ziggurat_rectangle(t, w[j], z[j])) ++j;
-  if (j == z.size()) [[likely]] {
-    return z;
-  }
   // Word j needs the wedge or tail test: from here on the stream, as standard_normal draws,
   // positioned after the j + 1 words used so far (one per draw before it).
-  CounterStream words(keys.key(), c0);
-  for (std::size_t used = 0; used <= j; ++used) words.next();
-  z[j] = detail::ziggurat_slow(t, words, w[j]);
+  CounterStream words(keys.key(), c0, w, static_cast<int>(j) + 1);
+  z[j] = ziggurat_slow(t, words, w[j]);
   for (++j; j < z.size(); ++j) z[j] = standard_normal(t, words);
   return z;
 }
+
+}  // namespace detail
 
 }  // namespace hyservo

@@ -65,6 +65,13 @@ TEST(Philox, StreamIsAPureFunctionOfSeedStreamAndCounter) {
   for (std::size_t j = 0; j < first.size(); ++j) {
     EXPECT_EQ(first[j], philox4x64({7, j / 4, 0, 0}, key)[j % 4]);
   }
+  // A stream resumed from its first block after `used` words goes on with the same words.
+  for (int used = 0; used <= 4; ++used) {
+    CounterStream resumed(key, 7, philox4x64({7, 0, 0, 0}, key), used);
+    for (std::size_t j = static_cast<std::size_t>(used); j < first.size(); ++j) {
+      EXPECT_EQ(resumed.next(), first[j]) << "after " << used << " words, word " << j;
+    }
+  }
   CounterStream other_stream(42, RandomStream::sample_draw, 7);
   CounterStream other_counter(42, RandomStream::sensor_noise, 8);
   EXPECT_NE(other_stream.next(), first[0]);

@@ -100,6 +100,11 @@ class CounterStream {
       : CounterStream(PhiloxKey{seed, static_cast<std::uint64_t>(stream)}, c0, c1) {}
   CounterStream(const PhiloxKey& key, std::uint64_t c0, std::uint64_t c1 = 0) noexcept
       : key_(key), c0_(c0), c1_(c1) {}
+  /// The stream of (key, c0) after the first `used` (0 … 4) words of its first block, `first` =
+  /// philox4x64((c0, 0, 0, 0), key), which the caller has computed already.
+  CounterStream(const PhiloxKey& key, std::uint64_t c0, const PhiloxCounter& first,
+                int used) noexcept
+      : key_(key), c0_(c0), c1_(1), block_(first), used_(used) {}
 
   std::uint64_t next() noexcept {
     if (used_ == 4) {
@@ -162,11 +167,29 @@ inline double standard_normal(const ZigguratTable& t, CounterStream& words) noex
   return detail::ziggurat_slow(t, words, w);
 }
 
+namespace detail {
+/// first_three_normals() once a word of block w (counter c0) falls outside its rectangle.
+std::array<double, 3> first_three_normals_slow(const ZigguratTable& t, const PhiloxRoundKeys& keys,
+                                               std::uint64_t c0, const PhiloxCounter& w) noexcept;
+}  // namespace detail
+
 /// The first three standard normals of the words of counter c0 under `keys`: what three
 /// standard_normal calls on CounterStream(keys.key(), c0) give, bit for bit (tested), with the
 /// block's round keys computed once and, when the three words fall in their rectangles, without
-/// the stream's bookkeeping.
-std::array<double, 3> first_three_normals(const ZigguratTable& t, const PhiloxRoundKeys& keys,
-                                          std::uint64_t c0) noexcept;
+/// the stream's bookkeeping. Inline, so that the three values stay in registers: returned from a
+/// call they go through memory as three 8-byte stores, which a caller's 16-byte load of two of
+/// them (the compiler pairs the scaling by the deviations) cannot take from the store buffer
+/// (a stall of every period, 6 % of a study's time).
+inline std::array<double, 3> first_three_normals(const ZigguratTable& t,
+                                                 const PhiloxRoundKeys& keys,
+                                                 std::uint64_t c0) noexcept {
+  const PhiloxCounter w = philox4x64(PhiloxCounter{c0, 0, 0, 0}, keys);
+  std::array<double, 3> z;
+  if (ziggurat_rectangle(t, w[0], z[0]) && ziggurat_rectangle(t, w[1], z[1]) &&
+      ziggurat_rectangle(t, w[2], z[2])) [[likely]] {
+    return z;
+  }
+  return detail::first_three_normals_slow(t, keys, c0, w);
+}
 
 }  // namespace hyservo
