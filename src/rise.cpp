@@ -44,7 +44,7 @@ double RiseController::step(const Measurement& y, const ReferenceSample& r) noex
   }
   const double u = feedforward_V(nominal_, r) - g.kr1 * (z3 - z3_initial_) - integral_;
   integral_out_ = integral_;
-  const double increment = period_s_ * (g.kr1 * g.k3 * z3 + g.beta * detail::sign(z3));
+  const double increment = period_s_ * (g.kr1 * g.k3 * z3 + detail::times_sign(g.beta, z3));
   // u = ... − I: a negative increment raises u, a positive one lowers it.
   held_ = hold_limit_V_ &&
           ((u > *hold_limit_V_ && increment < 0.0) || (u < -*hold_limit_V_ && increment > 0.0));

@@ -38,7 +38,7 @@ double SriseController::step(const Measurement& y, const ReferenceSample& r) noe
   w_out_ = w_;
   z3_ = z3;
   q_ += period_s_ * (-g.gamma1 * g.kr1 * z3 - g.kr2 * q_);
-  w_ += period_s_ * (-g.kr1 * g.k3 * z3 - g.beta * detail::sign(z3));
+  w_ += period_s_ * (-g.kr1 * g.k3 * z3 - detail::times_sign(g.beta, z3));
   const bool projected_q = detail::project_unit(q_);
   const bool projected_w = detail::project_unit(w_);
   if (projected_q || projected_w) ++projected_steps_;
