@@ -231,3 +231,18 @@ TEST(Sensors, InlineRoundingIsStdRoundBitwise) {
   }
   EXPECT_TRUE(std::isnan(detail::round_half_away(std::nan(""))));
 }
+
+// The closed loop's one-test finiteness check of a state finds each non-finite component.
+TEST(Sensors, AllFiniteFindsEveryNonFiniteComponent) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(detail::all_finite(std::array<double, 3>{0.0, -0.0, 1e308}));
+  EXPECT_TRUE(detail::all_finite(std::array<double, 4>{-1e308, 5e-324, 1.0, -2.0}));
+  for (const double bad : {inf, -inf, nan, -nan}) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      std::array<double, 3> x{1.0, -1e308, 1e308};
+      x[i] = bad;
+      EXPECT_FALSE(detail::all_finite(x)) << "component " << i << " = " << bad;
+    }
+  }
+}

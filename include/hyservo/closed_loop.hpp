@@ -80,6 +80,16 @@ inline void apply_noise_free_sensors(const SensorModel& s, NoiseOfPeriod&& noise
   apply_sensors(s, {-0.0, -0.0, -0.0}, m);  // x + −0.0 is x for every x
 }
 
+/// Whether every component of a state is finite, in one test instead of one per component: x − x
+/// is +0 for a finite x and NaN for ±∞ and NaN, so their sum is NaN exactly when one is not.
+template <std::size_t N>
+inline bool all_finite(const std::array<double, N>& x) noexcept {
+  static_assert(N > 0);
+  double sum = x[0] - x[0];
+  for (std::size_t i = 1; i < N; ++i) sum += x[i] - x[i];
+  return !std::isnan(sum);
+}
+
 /// Whether period [t, t + T_s] meets the force's support [first, second] (else f = 0 at all its
 /// stage times and the period skips the force terms).
 inline bool period_meets_support(double t, double period_s,
@@ -206,9 +216,7 @@ class ClosedLoop {
       }
     }
     const PlantState next = plant_.outputs(x).state;
-    for (const double xi : x) {
-      if (!std::isfinite(xi)) return record(u, Fault::state_not_finite, next);
-    }
+    if (!detail::all_finite(x)) return record(u, Fault::state_not_finite, next);
     if constexpr (requires { plant_.within_envelope(x); }) {
       if (!plant_.within_envelope(x)) return record(u, Fault::pressure_envelope, next);
     }

@@ -209,7 +209,7 @@ void limit_and_advance(const std::vector<SampleLane<P>>& samples, std::span<RunL
       r.metrics.add(t, r.error, u, r.u_applied);
       if (!advance) continue;
       const typename P::State x = s.propagator.advance(r.x, r.u_applied, f);
-      bool ok = std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]);
+      bool ok = all_finite(x);
       if constexpr (requires { s.plant->within_envelope(x); }) {
         ok = ok && s.plant->within_envelope(x);
       }
