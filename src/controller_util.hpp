@@ -56,11 +56,15 @@ inline Pair sign(Pair x) noexcept {
 // gain · (−1) = −gain, gain · (±0 or NaN's 0) = +0), without the product and without branches:
 // under sensor noise the sign of an error is a coin toss for the predictor, and GCC 12 compiles
 // the scalar comparisons to a branch on x > 0 (a misprediction every other period of a noisy run:
-// a noisy SRISE run 16 % slower). Lane 0 keeps gain where 0 < x, lane 1 keeps −gain where x < 0,
-// and their sum is the one kept (or +0).
+// a noisy SRISE run 16 % slower). The comparisons' masks (exclusive) keep gain and −gain, and
+// their union is the one kept, or +0: two compares, two ands and an or deep.
 inline double times_sign(double gain, double x) noexcept {
-  const Pair kept = select(Pair{0.0, x} < Pair{x, 0.0}, Pair{gain, -gain}, Pair{0.0, 0.0});
-  return kept[0] + kept[1];
+  using Mask = decltype(Pair{} < Pair{});
+  const Pair v = {x, x};
+  const Pair zero = {0.0, 0.0};
+  const Mask kept = ((v > zero) & std::bit_cast<Mask>(Pair{gain, gain})) |
+                    ((v < zero) & std::bit_cast<Mask>(Pair{-gain, -gain}));
+  return std::bit_cast<Pair>(kept)[0];
 }
 
 // ż2 + k2 z2 from the measured states and the reference (z3 without SRISE's filter term; RISE's
