@@ -45,26 +45,23 @@ inline Pair select(Mask mask, Pair a, Pair b) noexcept {
   return std::bit_cast<Pair>((mask & std::bit_cast<Mask>(a)) | (~mask & std::bit_cast<Mask>(b)));
 }
 
-// sign() on both lanes: (x > 0) − (x < 0).
-inline Pair sign(Pair x) noexcept {
+// gain · sign(x), sign(x) = (x > 0) − (x < 0), on both lanes, for gains > 0, bit for bit (gain · 1
+// = gain, gain · (−1) = −gain, gain · (±0 or NaN's 0) = +0), without the product: the comparisons'
+// masks (exclusive) keep gain and −gain, and their union is the one kept, or +0 — two compares,
+// two ands and an or deep.
+inline Pair times_sign(Pair gain, Pair x) noexcept {
+  using Mask = decltype(Pair{} < Pair{});
   const Pair zero = {0.0, 0.0};
-  const Pair one = {1.0, 1.0};
-  return select(x > zero, one, zero) - select(x < zero, one, zero);
+  return std::bit_cast<Pair>(((x > zero) & std::bit_cast<Mask>(gain)) |
+                             ((x < zero) & std::bit_cast<Mask>(-gain)));
 }
 
-// gain · sign(x), sign(x) = (x > 0) − (x < 0), for a gain > 0, bit for bit (gain · 1 = gain,
-// gain · (−1) = −gain, gain · (±0 or NaN's 0) = +0), without the product and without branches:
-// under sensor noise the sign of an error is a coin toss for the predictor, and GCC 12 compiles
-// the scalar comparisons to a branch on x > 0 (a misprediction every other period of a noisy run:
-// a noisy SRISE run 16 % slower). The comparisons' masks (exclusive) keep gain and −gain, and
-// their union is the one kept, or +0: two compares, two ands and an or deep.
+// times_sign() of one gain > 0 and x. Without branches: under sensor noise the sign of an error is
+// a coin toss for the predictor, and GCC 12 compiles the scalar comparisons to a branch on x > 0
+// (a misprediction every other period of a noisy run: a noisy SRISE run 17 % slower); and short,
+// because it lies on the period's critical path (a longer form cost a noise-free run 5 %).
 inline double times_sign(double gain, double x) noexcept {
-  using Mask = decltype(Pair{} < Pair{});
-  const Pair v = {x, x};
-  const Pair zero = {0.0, 0.0};
-  const Mask kept = ((v > zero) & std::bit_cast<Mask>(Pair{gain, gain})) |
-                    ((v < zero) & std::bit_cast<Mask>(Pair{-gain, -gain}));
-  return std::bit_cast<Pair>(kept)[0];
+  return times_sign(Pair{gain, gain}, Pair{x, x})[0];
 }
 
 // ż2 + k2 z2 from the measured states and the reference (z3 without SRISE's filter term; RISE's

@@ -95,7 +95,7 @@ struct RiseLaneLaw {
     const Pair z3_initial = {a.first_ ? z3[0] : a.z3_initial_, b.first_ ? z3[1] : b.z3_initial_};
     const Pair u =
         feedforward_V(c.theta1, c.theta2, c.theta3, r) - c.kr1 * (z3 - z3_initial) - integral;
-    const Pair increment = c.period * (c.integral_gain * z3 + c.beta * sign(z3));
+    const Pair increment = c.period * (c.integral_gain * z3 + times_sign(c.beta, z3));
     const auto held =
         ((u > c.hold_limit) & (increment < zero)) | ((u < -c.hold_limit) & (increment > zero));
     const Pair next = select(held, integral, integral + increment);

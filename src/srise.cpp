@@ -85,7 +85,7 @@ struct SriseLaneLaw {
     const Pair z3 = unfiltered_z3(c.k1, c.k2, ya, yb, r) + q;
     const Pair u = feedforward_V(c.theta1, c.theta2, c.theta3, r) + c.gamma1 * w;
     Pair q_next = q + c.period * (c.q_gain * z3 - c.kr2 * q);
-    Pair w_next = w + c.period * (c.w_gain * z3 - c.beta * sign(z3));
+    Pair w_next = w + c.period * (c.w_gain * z3 - times_sign(c.beta, z3));
     const auto projected_q = project_unit(q_next);
     const auto projected_w = project_unit(w_next);
     const auto projected = projected_q | projected_w;  // −1 where either was projected
