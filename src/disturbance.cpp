@@ -13,11 +13,6 @@ DisturbanceSample WindowSineDisturbance::evaluate(double t) const noexcept {
           -amplitude_N * w * w * std::sin(ph)};
 }
 
-double WindowSineDisturbance::force_N(double t) const noexcept {
-  if (t < start_s || t > end_s) return 0.0;
-  return amplitude_N * std::sin(angular_frequency_rad_per_s * (t - start_s));
-}
-
 DisturbanceSample ConstantDisturbance::evaluate(double t) const noexcept {
   return t >= start_s ? DisturbanceSample{value_N, 0.0, 0.0} : DisturbanceSample{};
 }
@@ -25,6 +20,9 @@ DisturbanceSample ConstantDisturbance::evaluate(double t) const noexcept {
 Disturbance::Disturbance(std::vector<DisturbanceComponent> components)
     : components_(std::move(components)) {
   if (components_.empty()) return;
+  if (components_.size() == 1) {
+    if (const auto* w = std::get_if<WindowSineDisturbance>(&components_.front())) single_sine_ = *w;
+  }
   support_begin_s_ = std::numeric_limits<double>::infinity();
   support_end_s_ = -std::numeric_limits<double>::infinity();
   for (const auto& c : components_) {

@@ -52,12 +52,18 @@ TEST(Disturbance, TheForceAloneIsTheSampleForceBitwise) {
     s.angular_frequency_rad_per_s = 3.14159265358979323846 * (0.5 + uniform());
     s.start_s = 1.0 + 18.0 * uniform();
     s.end_s = s.start_s + 2.0 / (0.5 + uniform());
-    const Disturbance d({s, ConstantDisturbance{-200.0 * uniform(), 15.0}});
-    const double h = 2e-4 / 4;
-    for (int j = 0; j < 10000; ++j) {
-      const double t = s.start_s - 0.01 + 0.5 * h * j + 1e-7 * uniform();
-      const double a = d.force_N(t), b = d.evaluate(t).f_N;
-      if (std::memcmp(&a, &b, sizeof a) != 0) ++differing;
+    WindowSineDisturbance negative = s;
+    negative.amplitude_N = -s.amplitude_N;
+    // Two components (the sum), and one window sine alone (force_N's inline path), of either sign
+    // (a negative amplitude gives −0 at the window's start, which the sum turns into +0).
+    for (const Disturbance& d : {Disturbance({s, ConstantDisturbance{-200.0 * uniform(), 15.0}}),
+                                 Disturbance({s}), Disturbance({negative})}) {
+      const double h = 2e-4 / 4;
+      for (int j = 0; j < 10000; ++j) {
+        const double t = j == 0 ? s.start_s : s.start_s - 0.01 + 0.5 * h * j + 1e-7 * uniform();
+        const double a = d.force_N(t), b = d.evaluate(t).f_N;
+        if (std::memcmp(&a, &b, sizeof a) != 0) ++differing;
+      }
     }
   }
   EXPECT_EQ(differing, 0);

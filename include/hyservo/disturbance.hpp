@@ -2,6 +2,7 @@
 // δ(t) of (5).
 #pragma once
 
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <variant>
@@ -25,7 +26,10 @@ struct WindowSineDisturbance {
   double end_s = 12.0;
   DisturbanceSample evaluate(double t_s) const noexcept;
   /// f alone: evaluate(t).f_N bit for bit, one sine instead of a sine and a cosine.
-  double force_N(double t_s) const noexcept;
+  double force_N(double t_s) const noexcept {
+    if (t_s < start_s || t_s > end_s) return 0.0;
+    return amplitude_N * std::sin(angular_frequency_rad_per_s * (t_s - start_s));
+  }
   bool operator==(const WindowSineDisturbance&) const = default;
 };
 
@@ -54,6 +58,8 @@ class Disturbance {
   /// simulator evaluates at every RK4 stage time.
   double force_N(double t_s) const noexcept {
     if (t_s < support_begin_s_ || t_s > support_end_s_) return 0.0;
+    // One window sine (a study's drawn force): its term added to 0.0 as the sum adds it, inline.
+    if (single_sine_) return 0.0 + single_sine_->force_N(t_s);
     return force_components_N(t_s);
   }
   const std::vector<DisturbanceComponent>& components() const noexcept { return components_; }
@@ -71,6 +77,7 @@ class Disturbance {
   std::vector<DisturbanceComponent> components_;
   double support_begin_s_ = 1.0;  // empty support [1, 0] when there is no component
   double support_end_s_ = 0.0;
+  std::optional<WindowSineDisturbance> single_sine_;  // the only component, if it is a window sine
 };
 
 }  // namespace hyservo
