@@ -20,9 +20,6 @@ DisturbanceSample ConstantDisturbance::evaluate(double t) const noexcept {
 Disturbance::Disturbance(std::vector<DisturbanceComponent> components)
     : components_(std::move(components)) {
   if (components_.empty()) return;
-  if (components_.size() == 1) {
-    if (const auto* w = std::get_if<WindowSineDisturbance>(&components_.front())) single_sine_ = *w;
-  }
   support_begin_s_ = std::numeric_limits<double>::infinity();
   support_end_s_ = -std::numeric_limits<double>::infinity();
   for (const auto& c : components_) {
@@ -45,14 +42,6 @@ DisturbanceSample Disturbance::evaluate_components(double t_s) const noexcept {
     sum.d2f_N_per_s2 += s.d2f_N_per_s2;
   }
   return sum;
-}
-
-double Disturbance::force_components_N(double t_s) const noexcept {
-  double f = 0.0;  // the sum in evaluate_components' order
-  for (const auto& c : components_) {
-    f += std::visit([t_s](const auto& d) { return d.force_N(t_s); }, c);
-  }
-  return f;
 }
 
 std::optional<std::pair<double, double>> Disturbance::window() const noexcept {

@@ -54,8 +54,8 @@ TEST(Disturbance, TheForceAloneIsTheSampleForceBitwise) {
     s.end_s = s.start_s + 2.0 / (0.5 + uniform());
     WindowSineDisturbance negative = s;
     negative.amplitude_N = -s.amplitude_N;
-    // Two components (the sum), and one window sine alone (force_N's inline path), of either sign
-    // (a negative amplitude gives −0 at the window's start, which the sum turns into +0).
+    // Two components, and one window sine alone of either sign (a negative amplitude gives −0 at
+    // the window's start, which the sum from 0.0 turns into +0).
     for (const Disturbance& d : {Disturbance({s, ConstantDisturbance{-200.0 * uniform(), 15.0}}),
                                  Disturbance({s}), Disturbance({negative})}) {
       const double h = 2e-4 / 4;

@@ -58,8 +58,6 @@ class Disturbance {
   /// simulator evaluates at every RK4 stage time.
   double force_N(double t_s) const noexcept {
     if (t_s < support_begin_s_ || t_s > support_end_s_) return 0.0;
-    // One window sine (a study's drawn force): its term added to 0.0 as the sum adds it, inline.
-    if (single_sine_) return 0.0 + single_sine_->force_N(t_s);
     return force_components_N(t_s);
   }
   const std::vector<DisturbanceComponent>& components() const noexcept { return components_; }
@@ -72,12 +70,18 @@ class Disturbance {
 
  private:
   DisturbanceSample evaluate_components(double t_s) const noexcept;
-  double force_components_N(double t_s) const noexcept;
+  // Inline, as are the components' force_N: no call at every stage time.
+  double force_components_N(double t_s) const noexcept {
+    double f = 0.0;  // the sum in evaluate_components' order
+    for (const auto& c : components_) {
+      f += std::visit([t_s](const auto& d) { return d.force_N(t_s); }, c);
+    }
+    return f;
+  }
 
   std::vector<DisturbanceComponent> components_;
   double support_begin_s_ = 1.0;  // empty support [1, 0] when there is no component
   double support_end_s_ = 0.0;
-  std::optional<WindowSineDisturbance> single_sine_;  // the only component, if it is a window sine
 };
 
 }  // namespace hyservo

@@ -60,11 +60,9 @@ class OpenLoopOf final : public OpenLoopPlant {
                      forced ? forces[j + 2] : 0.0, t + s * h_, h_);
       }
     }
-    for (const double xi : x) {
-      if (!std::isfinite(xi)) {
-        failure_ = "the plant state is not finite after this period";
-        return false;
-      }
+    if (!all_finite(x)) {
+      failure_ = "the plant state is not finite after this period";
+      return false;
     }
     if constexpr (requires { plant_.within_envelope(x); }) {
       if (!plant_.within_envelope(x)) {
