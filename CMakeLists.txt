@@ -15,6 +15,23 @@ option(HYSERVO_TOML_HEADER_ONLY
        "Use toml++ as headers only (for a standard library other than the one Debian's libtomlplusplus.so was built with: the libcxx preset)"
        OFF)
 
+# An instruction set beyond the x86-64 baseline, for every target: the same results bit for bit
+# (no contraction: -ffp-contract=off below), faster studies (bench/README.md), and binaries that
+# run only on such a processor.
+set(HYSERVO_ARCH
+    ""
+    CACHE STRING "Build for this processor: -march=HYSERVO_ARCH (x86-64-v3, native, ...); empty: the baseline")
+if(HYSERVO_ARCH)
+  include(CheckCXXCompilerFlag)
+  unset(HYSERVO_ARCH_ACCEPTED CACHE)
+  check_cxx_compiler_flag("-march=${HYSERVO_ARCH}" HYSERVO_ARCH_ACCEPTED)
+  if(NOT HYSERVO_ARCH_ACCEPTED)
+    message(FATAL_ERROR "HYSERVO_ARCH = '${HYSERVO_ARCH}': ${CMAKE_CXX_COMPILER} does not accept "
+                        "-march=${HYSERVO_ARCH} (expected an -march value such as x86-64-v3 or native)")
+  endif()
+  add_compile_options("-march=${HYSERVO_ARCH}")
+endif()
+
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -136,6 +153,18 @@ target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS} -fno-semantic-
 # and a build for a processor with FMA (-march=native, clang's default -ffp-contract=on) give the
 # same numbers bit for bit. On the x86-64 baseline, which has no FMA, nothing changes.
 target_compile_options(hyservo PUBLIC -ffp-contract=off)
+# Eigen (theory.cpp only) picks its vector code by the instruction set, and its sums then run in
+# another order: on x86-64 that file stays on the baseline whatever HYSERVO_ARCH, so that λ_min
+# and the other theory numbers stay the baseline's bit for bit too.
+if(HYSERVO_ARCH)
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+    set_source_files_properties(src/theory.cpp PROPERTIES COMPILE_OPTIONS
+                                                          "-march=x86-64;-mtune=generic")
+  else()
+    message(WARNING "HYSERVO_ARCH on ${CMAKE_SYSTEM_PROCESSOR}: the theory checks' linear algebra "
+                    "(Eigen) is built for it too, and may differ from a baseline build in its last bits")
+  endif()
+endif()
 set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION}
                                          SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 # The installed tool finds the installed library beside it.

@@ -58,9 +58,15 @@ if [ "$fast" -eq 0 ]; then
     echo "$target: no crash"
   done
   # The CLI built by clang with LLVM's libc++ and the release build's (GCC, libstdc++) must write
-  # the same study, run and replay byte for byte.
-  step "build: preset libcxx (clang, libc++; library and CLI)"
-  build_preset libcxx
+  # the same study, run and replay byte for byte; on a processor that runs x86-64-v3 code (AVX2,
+  # FMA; glibc's loader tells) the clang build is also built for it (HYSERVO_ARCH=x86-64-v3), so
+  # that the same comparison covers that option.
+  arch=()
+  if /lib64/ld-linux-x86-64.so.2 --help 2>/dev/null | grep 'x86-64-v3 (supported' >/dev/null; then
+    arch=(-DHYSERVO_ARCH=x86-64-v3)
+  fi
+  step "build: preset libcxx (clang, libc++; library and CLI) ${arch[*]:-}"
+  build_preset libcxx "${arch[@]}"
   step "the same files from clang/libc++ and GCC/libstdc++"
   bash tests/stdlib_compare.sh build/release/hyservo build/libcxx/hyservo .
 fi

@@ -35,6 +35,7 @@ ensure_packages() {
 # build PRESET: configure (once) and build with the CMake preset of that name.
 build_preset() {
   local preset="$1"
-  cmake --preset "$preset" >/dev/null
+  shift
+  cmake --preset "$preset" "$@" >/dev/null
   cmake --build --preset "$preset" -j "$(nproc)"
 }
