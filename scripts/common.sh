@@ -32,7 +32,8 @@ ensure_packages() {
   fi
 }
 
-# build PRESET: configure (once) and build with the CMake preset of that name.
+# build_preset PRESET [CMAKE_ARGS...]: configure with the CMake preset of that name (and any
+# further cache settings, such as -DHYSERVO_ARCH=...), then build it.
 build_preset() {
   local preset="$1"
   shift
