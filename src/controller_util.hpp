@@ -11,6 +11,7 @@
 
 #include "hyservo/controller.hpp"
 #include "hyservo/fields.hpp"
+#include "hyservo/processor.hpp"
 
 namespace hyservo::detail {
 
@@ -116,6 +117,17 @@ class PairLanes final : public ControllerLanes {
   }
   void step(std::span<const Measurement> y, const ReferenceSample& r,
             std::span<double> u_cmd) noexcept override {
+    if (avx2_) {
+      step_avx2(y, r, u_cmd);
+    } else {
+      step_pairs(y, r, u_cmd);
+    }
+  }
+
+ private:
+  // The lanes' step, inlined into the baseline's step() and into step_avx2().
+  [[gnu::always_inline]] void step_pairs(std::span<const Measurement> y, const ReferenceSample& r,
+                                         std::span<double> u_cmd) noexcept {
     const ReferenceSample reference = r;  // a copy the lanes' stores cannot alias
     for (std::size_t p = 0; p < pairs_.size(); ++p) {
       const std::size_t i = 2 * p;
@@ -127,10 +139,14 @@ class PairLanes final : public ControllerLanes {
       u_cmd[lanes_.size() - 1] = lanes_.back()->C::step(y.back(), reference);
     }
   }
+  HYSERVO_AVX2_CODE void step_avx2(std::span<const Measurement> y, const ReferenceSample& r,
+                                   std::span<double> u_cmd) noexcept {
+    step_pairs(y, r, u_cmd);
+  }
 
- private:
   std::vector<C*> lanes_;
   std::vector<typename Law::Coefficients> pairs_;
+  bool avx2_ = lanes_use_avx2();  // processor.hpp
 };
 
 // PairLanes<C, Law> of `group`, or nullptr when a controller of it is not a C.

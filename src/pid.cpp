@@ -75,8 +75,9 @@ struct PidLaneLaw {
             Pair{a.period_s_, b.period_s_},
             Pair{a.nominal_.theta2, b.nominal_.theta2}};
   }
-  static Pair step(const Coefficients& c, PidController& a, PidController& b, const Measurement& ya,
-                   const Measurement& yb, const ReferenceSample& r) noexcept {
+  [[gnu::always_inline]] static Pair step(const Coefficients& c, PidController& a, PidController& b,
+                                          const Measurement& ya, const Measurement& yb,
+                                          const ReferenceSample& r) noexcept {
     const Pair zero = {0.0, 0.0};
     const Pair integral = {a.integral_, b.integral_};
     const Pair e = r.x_m - Pair{ya.x1_m, yb.x1_m};

@@ -86,9 +86,10 @@ struct RiseLaneLaw {
             Pair{a.nominal_.theta2, b.nominal_.theta2},
             Pair{a.nominal_.theta3, b.nominal_.theta3}};
   }
-  static Pair step(const Coefficients& c, RiseController& a, RiseController& b,
-                   const Measurement& ya, const Measurement& yb,
-                   const ReferenceSample& r) noexcept {
+  [[gnu::always_inline]] static Pair step(const Coefficients& c, RiseController& a,
+                                          RiseController& b, const Measurement& ya,
+                                          const Measurement& yb,
+                                          const ReferenceSample& r) noexcept {
     const Pair zero = {0.0, 0.0};
     const Pair integral = {a.integral_, b.integral_};
     const Pair z3 = unfiltered_z3(c.k1, c.k2, ya, yb, r);

@@ -77,9 +77,10 @@ struct SriseLaneLaw {
             Pair{a.nominal_.theta2, b.nominal_.theta2},
             Pair{a.nominal_.theta3, b.nominal_.theta3}};
   }
-  static Pair step(const Coefficients& c, SriseController& a, SriseController& b,
-                   const Measurement& ya, const Measurement& yb,
-                   const ReferenceSample& r) noexcept {
+  [[gnu::always_inline]] static Pair step(const Coefficients& c, SriseController& a,
+                                          SriseController& b, const Measurement& ya,
+                                          const Measurement& yb,
+                                          const ReferenceSample& r) noexcept {
     const Pair q = {a.q_, b.q_};
     const Pair w = {a.w_, b.w_};
     const Pair z3 = unfiltered_z3(c.k1, c.k2, ya, yb, r) + q;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "hyservo/parameters.hpp"
+#include "hyservo/processor.hpp"
 #include "hyservo/trajectory.hpp"
 
 namespace hyservo {
@@ -89,15 +90,30 @@ class LanesOf final : public ControllerLanes {
   explicit LanesOf(std::vector<C*> lanes) : lanes_(std::move(lanes)) {}
   void step(std::span<const Measurement> y, const ReferenceSample& r,
             std::span<double> u_cmd) noexcept override {
+    if (avx2_) {
+      step_avx2(y, r, u_cmd);
+    } else {
+      step_lanes(y, r, u_cmd);
+    }
+  }
+
+ private:
+  // Inlined into the baseline's step() and into step_avx2() (processor.hpp).
+  [[gnu::always_inline]] void step_lanes(std::span<const Measurement> y, const ReferenceSample& r,
+                                         std::span<double> u_cmd) noexcept {
     // A copy the lanes' stores cannot alias: read once, not again after every lane's step.
     const ReferenceSample reference = r;
     for (std::size_t i = 0; i < lanes_.size(); ++i) {
       u_cmd[i] = lanes_[i]->C::step(y[i], reference);
     }
   }
+  HYSERVO_AVX2_CODE void step_avx2(std::span<const Measurement> y, const ReferenceSample& r,
+                                   std::span<double> u_cmd) noexcept {
+    step_lanes(y, r, u_cmd);
+  }
 
- private:
   std::vector<C*> lanes_;
+  bool avx2_ = lanes_use_avx2();
 };
 
 /// The controllers of `group` as C, or none when one of them is not a C (C final: a class derived

@@ -16,6 +16,7 @@
 #include "hyservo/parameters.hpp"
 #include "hyservo/pid.hpp"
 #include "hyservo/plant.hpp"
+#include "hyservo/processor.hpp"
 #include "hyservo/random.hpp"
 #include "hyservo/registry.hpp"
 #include "hyservo/results_folder.hpp"
