@@ -10,7 +10,8 @@ namespace {
 bool processor_has_avx2_code() noexcept {
 #if HYSERVO_HAS_AVX2_CODE
   // GCC's and Clang's checks of AVX also ask the operating system whether it saves the AVX
-  // registers (XGETBV).
+  // registers (XGETBV). __builtin_cpu_init: in case this runs before libgcc's own constructor.
+  __builtin_cpu_init();
   return __builtin_cpu_supports("avx") && __builtin_cpu_supports("avx2") &&
          __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") &&
          __builtin_cpu_supports("bmi2");

@@ -83,7 +83,10 @@ class Controller {
 };
 
 /// ControllerLanes over controllers of the final class C: C::step called directly (inlined where
-/// it is defined) for each lane in turn, so each lane's arithmetic is its step()'s.
+/// it is defined) for each lane in turn, so each lane's arithmetic is its step()'s. Compiled twice,
+/// for the baseline and with AVX2 (processor.hpp); C::step runs as AVX2 code only where the
+/// compiler inlines it into step_avx2() (where it does not, the baseline's C::step is called: the
+/// same numbers).
 template <class C>
 class LanesOf final : public ControllerLanes {
  public:
