@@ -2,6 +2,8 @@
 // throughput, one run of it, one sample of it, and the sensor noise. Figures: bench/README.md.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -145,41 +147,90 @@ void BM_MonteCarloSample(benchmark::State& state) {
 }
 BENCHMARK(BM_MonteCarloSample)->Unit(benchmark::kMillisecond);
 
-// Arg samples of the robustness study advanced together (simulate_together), each under SRISE,
-// RISE and PID, as run_montecarlo runs a group: the draws applied, the plants and controllers
-// built, the reference table the study's. per_run = the group's time / (3 samples).
-void BM_MonteCarloTogether(benchmark::State& state) {
+// `samples` samples of the robustness study (indices index, index + 1, ... mod 16) advanced
+// together (simulate_together), each under SRISE, RISE and PID, as run_montecarlo runs a group:
+// the draws applied, the plants and controllers built, the reference table the study's.
+void run_study_group(std::size_t samples, std::uint64_t& index) {
   const Scenario& s = robust_case1();
-  const PrecomputedInputs& reference = study_reference();
+  std::vector<Scenario> drawn;
+  std::vector<PlantModel> plants;
+  std::vector<std::unique_ptr<Controller>> owned;
+  std::vector<Controller*> controllers;
+  std::vector<TogetherSample> group;
+  for (std::size_t i = 0; i < samples; ++i) {
+    drawn.push_back(apply_draw(s, draw_sample(s, 1, index++ % 16)));
+    drawn.back().simulation.record = false;
+  }
+  for (const Scenario& x : drawn) {
+    plants.push_back(make_plant(x));
+    for (const char* controller : {"srise", "rise", "pid"}) {
+      owned.push_back(make_controller(x, controller));
+      controllers.push_back(owned.back().get());
+    }
+  }
+  for (std::size_t i = 0; i < samples; ++i) {
+    group.push_back(TogetherSample{&plants[i], &drawn[i].nominal_parameters, &drawn[i].disturbance,
+                                   drawn[i].simulation,
+                                   std::span<Controller* const>(controllers).subspan(3 * i, 3)});
+  }
+  benchmark::DoNotOptimize(simulate_together(group, s.trajectory, &study_reference()).data());
+}
+
+// Arg samples of the study advanced together (run_study_group). per_run = the group's time /
+// (3 samples).
+void BM_MonteCarloTogether(benchmark::State& state) {
   const auto samples = static_cast<std::size_t>(state.range(0));
   std::uint64_t index = 0;
-  for (auto _ : state) {
-    std::vector<Scenario> drawn;
-    std::vector<PlantModel> plants;
-    std::vector<std::unique_ptr<Controller>> owned;
-    std::vector<Controller*> controllers;
-    std::vector<TogetherSample> group;
-    for (std::size_t i = 0; i < samples; ++i) {
-      drawn.push_back(apply_draw(s, draw_sample(s, 1, index++ % 16)));
-      drawn.back().simulation.record = false;
-    }
-    for (const Scenario& x : drawn) {
-      plants.push_back(make_plant(x));
-      for (const char* controller : {"srise", "rise", "pid"}) {
-        owned.push_back(make_controller(x, controller));
-        controllers.push_back(owned.back().get());
-      }
-    }
-    for (std::size_t i = 0; i < samples; ++i) {
-      group.push_back(TogetherSample{&plants[i], &drawn[i].nominal_parameters,
-                                     &drawn[i].disturbance, drawn[i].simulation,
-                                     std::span<Controller* const>(controllers).subspan(3 * i, 3)});
-    }
-    benchmark::DoNotOptimize(simulate_together(group, s.trajectory, &reference).data());
-  }
+  for (auto _ : state) run_study_group(samples, index);
   state.counters["per_run"] =
       time_per(3.0 * static_cast<double>(samples) * static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_MonteCarloTogether)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
+
+// The must-hold in one benchmark: a run of the study as run_montecarlo runs it (a group of
+// 8 samples x 3 controllers, per run) against a nominal run (BM_Case1Run_Srise's: consistent Case
+// 1, SRISE, shared input tables), timed alternately five times, the fastest of each kept (the
+// machine is shared). ratio = study run / nominal run; lanes_avx2 = 1 when the lanes ran their
+// AVX2 code (processor.hpp; HYSERVO_AVX2=0 runs the baseline's).
+void BM_MonteCarloStudyRunRatio(benchmark::State& state) {
+  const Scenario nominal =
+      load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
+  const PlantModel plant = make_plant(nominal);
+  auto srise = make_controller(nominal, "srise");
+  SimulationConfig cfg = nominal.simulation;
+  cfg.record = false;
+  const PrecomputedInputs pre = precompute_inputs(nominal.trajectory, nominal.disturbance, cfg, 4);
+  auto seconds_of = [](auto&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  std::uint64_t index = 0;
+  double study_s = 0, nominal_s = 0, ratio_sum = 0;
+  for (auto _ : state) {
+    double best_study = 1e300, best_nominal = 1e300;
+    for (int round = 0; round < 5; ++round) {
+      best_study = std::min(best_study, seconds_of([&] { run_study_group(8, index); }) / 24.0);
+      best_nominal = std::min(
+          best_nominal,
+          seconds_of([&] {
+            for (int i = 0; i < 24; ++i) {
+              benchmark::DoNotOptimize(simulate(plant, nominal.nominal_parameters, *srise,
+                                                nominal.trajectory, nominal.disturbance, cfg, &pre)
+                                           .metrics.max_abs_error_m);
+            }
+          }) / 24.0);
+    }
+    study_s += best_study;
+    nominal_s += best_nominal;
+    ratio_sum += best_study / best_nominal;
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["study_run_ms"] = 1e3 * study_s / n;
+  state.counters["nominal_run_ms"] = 1e3 * nominal_s / n;
+  state.counters["ratio"] = ratio_sum / n;
+  state.counters["lanes_avx2"] = lanes_use_avx2() ? 1.0 : 0.0;
+}
+BENCHMARK(BM_MonteCarloStudyRunRatio)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
