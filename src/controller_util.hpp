@@ -11,7 +11,6 @@
 
 #include "hyservo/controller.hpp"
 #include "hyservo/fields.hpp"
-#include "hyservo/processor.hpp"
 
 namespace hyservo::detail {
 
@@ -108,26 +107,20 @@ inline Pair feedforward_V(Pair theta1, Pair theta2, Pair theta3,
 // constants once, Law::step(coefficients, a, b, y_a, y_b, r) steps both (their states stay in
 // the controllers) and gives both commands. An odd last lane is stepped by C::step itself.
 template <class C, class Law>
-class PairLanes final : public ControllerLanes {
+class PairLanes final : public DispatchedLanes<PairLanes<C, Law>> {
  public:
   explicit PairLanes(std::vector<C*> lanes) : lanes_(std::move(lanes)) {
     for (std::size_t i = 0; i + 1 < lanes_.size(); i += 2) {
       pairs_.push_back(Law::coefficients(*lanes_[i], *lanes_[i + 1]));
     }
   }
-  void step(std::span<const Measurement> y, const ReferenceSample& r,
-            std::span<double> u_cmd) noexcept override {
-    if (avx2_) {
-      step_avx2(y, r, u_cmd);
-    } else {
-      step_pairs(y, r, u_cmd);
-    }
-  }
 
  private:
-  // The lanes' step, inlined into the baseline's step() and into step_avx2().
-  [[gnu::always_inline]] void step_pairs(std::span<const Measurement> y, const ReferenceSample& r,
-                                         std::span<double> u_cmd) noexcept {
+  friend class DispatchedLanes<PairLanes<C, Law>>;
+  // The lanes' step, inlined into both copies of DispatchedLanes::step (Law::step is
+  // always_inline too, for the same reason).
+  [[gnu::always_inline]] void step_here(std::span<const Measurement> y, const ReferenceSample& r,
+                                        std::span<double> u_cmd) noexcept {
     const ReferenceSample reference = r;  // a copy the lanes' stores cannot alias
     for (std::size_t p = 0; p < pairs_.size(); ++p) {
       const std::size_t i = 2 * p;
@@ -139,14 +132,9 @@ class PairLanes final : public ControllerLanes {
       u_cmd[lanes_.size() - 1] = lanes_.back()->C::step(y.back(), reference);
     }
   }
-  HYSERVO_AVX2_CODE void step_avx2(std::span<const Measurement> y, const ReferenceSample& r,
-                                   std::span<double> u_cmd) noexcept {
-    step_pairs(y, r, u_cmd);
-  }
 
   std::vector<C*> lanes_;
   std::vector<typename Law::Coefficients> pairs_;
-  bool avx2_ = lanes_use_avx2();  // processor.hpp
 };
 
 // PairLanes<C, Law> of `group`, or nullptr when a controller of it is not a C.

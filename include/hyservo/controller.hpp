@@ -82,41 +82,52 @@ class Controller {
   }
 };
 
-/// ControllerLanes over controllers of the final class C: C::step called directly (inlined where
-/// it is defined) for each lane in turn, so each lane's arithmetic is its step()'s. Compiled twice,
-/// for the baseline and with AVX2 (processor.hpp); C::step runs as AVX2 code only where the
-/// compiler inlines it into step_avx2() (where it does not, the baseline's C::step is called: the
-/// same numbers).
-template <class C>
-class LanesOf final : public ControllerLanes {
+/// A ControllerLanes whose step is compiled twice, for the baseline and with AVX2
+/// (processor.hpp), the copy chosen once, when the lanes are made (lanes_use_avx2()). Lanes derives
+/// from it and defines `step_here(y, r, u_cmd)`, [[gnu::always_inline]], so that it is inlined into
+/// both copies; what step_here calls and the compiler does not inline runs the baseline's code
+/// (the same numbers).
+template <class Lanes>
+class DispatchedLanes : public ControllerLanes {
  public:
-  explicit LanesOf(std::vector<C*> lanes) : lanes_(std::move(lanes)) {}
   void step(std::span<const Measurement> y, const ReferenceSample& r,
-            std::span<double> u_cmd) noexcept override {
+            std::span<double> u_cmd) noexcept final {
     if (avx2_) {
       step_avx2(y, r, u_cmd);
     } else {
-      step_lanes(y, r, u_cmd);
+      static_cast<Lanes*>(this)->step_here(y, r, u_cmd);
     }
   }
 
  private:
-  // Inlined into the baseline's step() and into step_avx2() (processor.hpp).
-  [[gnu::always_inline]] void step_lanes(std::span<const Measurement> y, const ReferenceSample& r,
-                                         std::span<double> u_cmd) noexcept {
+  HYSERVO_AVX2_CODE void step_avx2(std::span<const Measurement> y, const ReferenceSample& r,
+                                   std::span<double> u_cmd) noexcept {
+    static_cast<Lanes*>(this)->step_here(y, r, u_cmd);
+  }
+
+  bool avx2_ = lanes_use_avx2();
+};
+
+/// ControllerLanes over controllers of the final class C: C::step called directly (inlined where
+/// it is defined) for each lane in turn, so each lane's arithmetic is its step()'s. Compiled twice
+/// (DispatchedLanes); C::step runs as AVX2 code only where the compiler inlines it.
+template <class C>
+class LanesOf final : public DispatchedLanes<LanesOf<C>> {
+ public:
+  explicit LanesOf(std::vector<C*> lanes) : lanes_(std::move(lanes)) {}
+
+ private:
+  friend class DispatchedLanes<LanesOf<C>>;
+  [[gnu::always_inline]] void step_here(std::span<const Measurement> y, const ReferenceSample& r,
+                                        std::span<double> u_cmd) noexcept {
     // A copy the lanes' stores cannot alias: read once, not again after every lane's step.
     const ReferenceSample reference = r;
     for (std::size_t i = 0; i < lanes_.size(); ++i) {
       u_cmd[i] = lanes_[i]->C::step(y[i], reference);
     }
   }
-  HYSERVO_AVX2_CODE void step_avx2(std::span<const Measurement> y, const ReferenceSample& r,
-                                   std::span<double> u_cmd) noexcept {
-    step_lanes(y, r, u_cmd);
-  }
 
   std::vector<C*> lanes_;
-  bool avx2_ = lanes_use_avx2();
 };
 
 /// The controllers of `group` as C, or none when one of them is not a C (C final: a class derived
