@@ -42,9 +42,10 @@ void BM_BatchMonteCarlo(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchMonteCarlo)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// One run of the robustness study, as run_montecarlo does it: sample 0's plant, disturbance and
-// sensor noise, SRISE, the reference table shared (as in a study) and the sample's own force
-// table; to compare with BM_Case1Run_Srise (the same loop without the uncertainty and sensors).
+// One run of the robustness study on its own, as `hyservo run --sample K` replays it (a study runs
+// its runs in groups instead: BM_MonteCarloTogether): sample 0's plant, disturbance and sensor
+// noise drawn in the loop, SRISE, the reference table shared and the sample's own force table; to
+// compare with BM_Case1Run_Srise (the same loop without the uncertainty and sensors).
 // Arg: 1 the study's sensors, 0 none, 2 the noise without the encoder's quantisation, 3 the
 // quantisation without noise.
 void BM_MonteCarloRun(benchmark::State& state) {
