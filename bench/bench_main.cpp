@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "hyservo/hyservo.hpp"
+#include "nominal_run.hpp"
 
 using namespace hyservo;
 
@@ -115,20 +116,15 @@ BENCHMARK(BM_ClosedLoopPeriod);
 // `precomputed`: the reference and the force come from tables shared by a batch (built once,
 // outside the timing); otherwise they are evaluated inside the run.
 void whole_run(benchmark::State& state, const char* controller, bool precomputed, bool record) {
-  const Scenario& s = case1();
-  const PlantModel plant = make_plant(s);
-  auto c = make_controller(s, controller);
-  SimulationConfig cfg = s.simulation;
-  cfg.record = record;
-  const PrecomputedInputs pre = precompute_inputs(s.trajectory, s.disturbance, cfg, 4);
+  const hyservo::bench::NominalRun nominal(controller, record);
   for (auto _ : state) {
-    const SimulationResult r = simulate(plant, s.nominal_parameters, *c, s.trajectory,
-                                        s.disturbance, cfg, precomputed ? &pre : nullptr);
+    const SimulationResult r = nominal.run(precomputed);
     benchmark::DoNotOptimize(r.metrics.max_abs_error_m);
   }
   const double periods = 100001.0 * static_cast<double>(state.iterations());
-  state.counters["sim_s_per_wall_s"] = benchmark::Counter(
-      cfg.horizon_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["sim_s_per_wall_s"] =
+      benchmark::Counter(nominal.config().horizon_s * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
   state.counters["per_period"] =
       benchmark::Counter(periods, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }

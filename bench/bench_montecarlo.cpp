@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hyservo/hyservo.hpp"
+#include "nominal_run.hpp"
 
 using namespace hyservo;
 
@@ -194,13 +195,7 @@ BENCHMARK(BM_MonteCarloTogether)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Unit(benchmark
 // machine is shared). ratio = study run / nominal run; lanes_avx2 = 1 when the lanes ran their
 // AVX2 code (processor.hpp; HYSERVO_AVX2=0 runs the baseline's).
 void BM_MonteCarloStudyRunRatio(benchmark::State& state) {
-  const Scenario nominal =
-      load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
-  const PlantModel plant = make_plant(nominal);
-  auto srise = make_controller(nominal, "srise");
-  SimulationConfig cfg = nominal.simulation;
-  cfg.record = false;
-  const PrecomputedInputs pre = precompute_inputs(nominal.trajectory, nominal.disturbance, cfg, 4);
+  const hyservo::bench::NominalRun nominal("srise");
   auto seconds_of = [](auto&& f) {
     const auto t0 = std::chrono::steady_clock::now();
     f();
@@ -212,15 +207,12 @@ void BM_MonteCarloStudyRunRatio(benchmark::State& state) {
     double best_study = 1e300, best_nominal = 1e300;
     for (int round = 0; round < 5; ++round) {
       best_study = std::min(best_study, seconds_of([&] { run_study_group(8, index); }) / 24.0);
-      best_nominal = std::min(
-          best_nominal,
-          seconds_of([&] {
-            for (int i = 0; i < 24; ++i) {
-              benchmark::DoNotOptimize(simulate(plant, nominal.nominal_parameters, *srise,
-                                                nominal.trajectory, nominal.disturbance, cfg, &pre)
-                                           .metrics.max_abs_error_m);
-            }
-          }) / 24.0);
+      best_nominal = std::min(best_nominal,
+                              seconds_of([&] {
+                                for (int i = 0; i < 24; ++i) {
+                                  benchmark::DoNotOptimize(nominal.run().metrics.max_abs_error_m);
+                                }
+                              }) / 24.0);
     }
     study_s += best_study;
     nominal_s += best_nominal;
