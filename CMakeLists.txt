@@ -112,7 +112,6 @@ add_library(
   src/parameters.cpp
   src/pid.cpp
   src/plant.cpp
-  src/processor.cpp
   src/registry.cpp
   src/random.cpp
   src/results_folder.cpp

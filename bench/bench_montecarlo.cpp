@@ -192,8 +192,7 @@ BENCHMARK(BM_MonteCarloTogether)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Unit(benchmark
 // The must-hold in one benchmark: a run of the study as run_montecarlo runs it (a group of
 // 8 samples x 3 controllers, per run) against a nominal run (BM_Case1Run_Srise's: consistent Case
 // 1, SRISE, shared input tables), timed alternately five times, the fastest of each kept (the
-// machine is shared). ratio = study run / nominal run; lanes_avx2 = 1 when the lanes ran their
-// AVX2 code (processor.hpp; HYSERVO_AVX2=0 runs the baseline's).
+// machine is shared). ratio = study run / nominal run.
 void BM_MonteCarloStudyRunRatio(benchmark::State& state) {
   const hyservo::bench::NominalRun nominal("srise");
   auto seconds_of = [](auto&& f) {
@@ -222,7 +221,6 @@ void BM_MonteCarloStudyRunRatio(benchmark::State& state) {
   state.counters["study_run_ms"] = 1e3 * study_s / n;
   state.counters["nominal_run_ms"] = 1e3 * nominal_s / n;
   state.counters["ratio"] = ratio_sum / n;
-  state.counters["lanes_avx2"] = lanes_use_avx2() ? 1.0 : 0.0;
 }
 BENCHMARK(BM_MonteCarloStudyRunRatio)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 

@@ -38,21 +38,22 @@ double lower_gamma_regularised(int n, double x) noexcept {
 
 }  // namespace
 
-ExtendedStateObserver::ExtendedStateObserver(double omega_o_rad_per_s, double period_s) noexcept
-    : l1_(2.0 * omega_o_rad_per_s), l2_(omega_o_rad_per_s * omega_o_rad_per_s) {
+ExtendedStateObserver::ExtendedStateObserver(double omega_o_rad_per_s, double period_s) noexcept {
   const double w = omega_o_rad_per_s;
   const double T = period_s;
   const double x = w * T;
   const double n[2][2] = {{-w, 1.0}, {-w * w, w}};  // N = A + ω_o I, N² = 0
   const double g1 = lower_gamma_regularised(1, x) / w;
   const double g2 = lower_gamma_regularised(2, x) / (w * w);
-  for (int i = 0; i < 2; ++i) {
-    for (int j = 0; j < 2; ++j) {
+  for (std::size_t i = 0; i < 2; ++i) {
+    for (std::size_t j = 0; j < 2; ++j) {
       const double identity = i == j ? 1.0 : 0.0;
-      phi_[i][j] = std::exp(-x) * (identity + n[i][j] * T);
-      g_[i][j] = g1 * identity + g2 * n[i][j];
+      map_.phi[2 * i + j] = std::exp(-x) * (identity + n[i][j] * T);
+      map_.g[2 * i + j] = g1 * identity + g2 * n[i][j];
     }
   }
+  map_.l1 = 2.0 * w;
+  map_.l2 = w * w;
 }
 
 void ExtendedStateObserver::reset(double x3_m_per_s2) noexcept {
@@ -61,60 +62,32 @@ void ExtendedStateObserver::reset(double x3_m_per_s2) noexcept {
 }
 
 void ExtendedStateObserver::advance(double v_m_per_s3, double x3_m_per_s2) noexcept {
-  const double b0 = v_m_per_s3 + l1_ * x3_m_per_s2;  // B v + L x3
-  const double b1 = l2_ * x3_m_per_s2;
-  const double z3 = phi_[0][0] * z3_ + phi_[0][1] * zf_ + g_[0][0] * b0 + g_[0][1] * b1;
-  const double zf = phi_[1][0] * z3_ + phi_[1][1] * zf_ + g_[1][0] * b0 + g_[1][1] * b1;
-  z3_ = z3;
-  zf_ = zf;
+  eso_advance(map_.phi, map_.g, map_.l1, map_.l2, z3_, zf_, v_m_per_s3, x3_m_per_s2);
 }
 
-AdrcController::AdrcController(const Theta& nominal, const AdrcGains& gains, double period_s)
-    : nominal_(nominal), gains_(gains), observer_(gains.omega_o_rad_per_s, period_s) {
-  gains_.validate();
+namespace {
+AdrcLaw<double>::Params adrc_params(const Theta& n, const AdrcGains& g, double period_s) {
+  g.validate();
   detail::require_period(period_s);
-  if (!(nominal.theta1 > 0.0)) {
-    throw std::invalid_argument("adrc: theta1n = " + format_number(nominal.theta1) +
+  if (!(n.theta1 > 0.0)) {
+    throw std::invalid_argument("adrc: theta1n = " + format_number(n.theta1) +
                                 " is out of range: expected > 0 (b0 = 1/theta1n)");
   }
+  const EsoMap m = ExtendedStateObserver(g.omega_o_rad_per_s, period_s).map();
+  return {n.theta1, n.theta2, n.theta3, g.omega_c_rad_per_s, m.phi, m.g, m.l1, m.l2};
 }
+constexpr AdrcLaw<double>::State kAdrcInitial{0.0, 0.0, 0.0, 0.0, 1.0};
+}  // namespace
 
-void AdrcController::reset() noexcept {
-  observer_.reset(0.0);
-  x2_previous_ = x3_previous_ = 0.0;
-  first_ = true;
-}
-
-double AdrcController::step(const Measurement& y, const ReferenceSample& r) noexcept {
-  const Theta& n = nominal_;
-  if (first_) {
-    observer_.reset(y.x3_m_per_s2);
-    first_ = false;
-  } else {
-    const double known =
-        (y.u_applied_V - n.theta2 * x2_previous_ - n.theta3 * x3_previous_) / n.theta1;
-    observer_.advance(known, x3_previous_);
-  }
-  x2_previous_ = y.x2_m_per_s;
-  x3_previous_ = y.x3_m_per_s2;
-  const double w = gains_.omega_c_rad_per_s;
-  const double e1 = y.x1_m - r.x_m;
-  const double e2 = y.x2_m_per_s - r.v_m_per_s;
-  const double e3 = y.x3_m_per_s2 - r.a_m_per_s2;
-  const double u0 = r.j_m_per_s3 - 3.0 * w * e3 - 3.0 * w * w * e2 - w * w * w * e1;
-  return n.theta1 * (u0 - observer_.f_hat()) + n.theta2 * y.x2_m_per_s + n.theta3 * y.x3_m_per_s2;
-}
+AdrcController::AdrcController(const Theta& nominal, const AdrcGains& gains, double period_s)
+    : LawController(adrc_params(nominal, gains, period_s), kAdrcInitial) {}
 
 std::span<const char* const> AdrcController::internal_names() const noexcept {
   return kAdrcInternals;
 }
 
 double AdrcController::internal(std::size_t i) const noexcept {
-  return i == 0 ? observer_.x3_hat() : nominal_.theta1 * observer_.f_hat();
-}
-
-std::unique_ptr<ControllerLanes> AdrcController::lanes(std::span<Controller* const> group) const {
-  return lanes_of<AdrcController>(group);
+  return i == 0 ? x3_hat() : params().theta1 * f_hat();
 }
 
 namespace {

@@ -44,60 +44,41 @@ ArcDesign arc_design(const Theta& nominal, const ArcGains& gains,
   return d;
 }
 
-ArcController::ArcController(const Theta& nominal, const ArcGains& gains, const ArcDesign& design,
-                             double period_s)
-    : nominal_{nominal.theta1, nominal.theta2, nominal.theta3, 0.0},
-      gains_(gains),
-      design_(design),
-      period_s_(period_s) {
-  gains_.validate();
+namespace {
+ArcLaw<double>::Params arc_params(const Theta& n, const ArcGains& g, const ArcDesign& d,
+                                  double period_s) {
+  g.validate();
   detail::require_period(period_s);
   for (std::size_t i = 0; i < 4; ++i) {
-    if (!(design.low[i] <= design.high[i]) || !(design.adaptation_gain[i] >= 0.0)) {
+    if (!(d.low[i] <= d.high[i]) || !(d.adaptation_gain[i] >= 0.0)) {
       throw std::invalid_argument("arc design: parameter box or adaptation gain " +
                                   std::to_string(i + 1) + " is invalid");
     }
   }
-  reset();
+  return {g.k1,     g.k2,  g.k3,   n.theta1,          n.theta2,
+          n.theta3, d.low, d.high, d.adaptation_gain, period_s};
 }
+// ϑ̂ starts at ϑn = (θn, 0), in the box.
+ArcLaw<double>::State arc_initial(const Theta& n, const ArcDesign& d) {
+  const std::array<double, 4> nominal{n.theta1, n.theta2, n.theta3, 0.0};
+  ArcLaw<double>::State s{};
+  for (std::size_t i = 0; i < 4; ++i) s.estimate[i] = law::clamp(nominal[i], d.low[i], d.high[i]);
+  s.estimate_out = s.estimate;
+  return s;
+}
+}  // namespace
 
-void ArcController::reset() noexcept {
-  for (std::size_t i = 0; i < 4; ++i) {
-    estimate_[i] = std::clamp(nominal_[i], design_.low[i], design_.high[i]);
-  }
-  estimate_out_ = estimate_;
-}
-
-double ArcController::step(const Measurement& y, const ReferenceSample& r) noexcept {
-  const ArcGains& g = gains_;
-  const double dz1 = y.x2_m_per_s - r.v_m_per_s;
-  const double ddz1 = y.x3_m_per_s2 - r.a_m_per_s2;
-  const double z3 = detail::unfiltered_z3(g.k1, g.k2, y, r);
-  const double jerk_eq = r.j_m_per_s3 - (g.k1 + g.k2) * ddz1 - g.k1 * g.k2 * dz1;
-  const std::array<double, 4> phi_d{r.j_m_per_s3, r.v_m_per_s, r.a_m_per_s2, -1.0};
-  const std::array<double, 4>& th = estimate_;
-  const double adaptive = phi_d[0] * th[0] + phi_d[1] * th[1] + phi_d[2] * th[2] + phi_d[3] * th[3];
-  const double nominal_rest =
-      nominal_[0] * (jerk_eq - r.j_m_per_s3) + nominal_[1] * dz1 + nominal_[2] * ddz1;
-  const double u = adaptive + nominal_rest - nominal_[0] * g.k3 * z3;
-  estimate_out_ = estimate_;
-  for (std::size_t i = 0; i < 4; ++i) {
-    const double next = estimate_[i] - period_s_ * design_.adaptation_gain[i] * phi_d[i] * z3;
-    estimate_[i] = std::clamp(next, design_.low[i], design_.high[i]);
-  }
-  return u;
-}
+ArcController::ArcController(const Theta& nominal, const ArcGains& gains, const ArcDesign& design,
+                             double period_s)
+    : LawController(arc_params(nominal, gains, design, period_s), arc_initial(nominal, design)),
+      design_(design) {}
 
 std::span<const char* const> ArcController::internal_names() const noexcept {
   return kArcInternals;
 }
 
 double ArcController::internal(std::size_t i) const noexcept {
-  return i < estimate_out_.size() ? estimate_out_[i] : 0.0;
-}
-
-std::unique_ptr<ControllerLanes> ArcController::lanes(std::span<Controller* const> group) const {
-  return lanes_of<ArcController>(group);
+  return i < estimates().size() ? estimates()[i] : 0.0;
 }
 
 namespace {

@@ -25,82 +25,23 @@ void PidGains::validate() const {
   }
 }
 
-PidController::PidController(const Theta& nominal, const PidGains& gains, double period_s)
-    : nominal_(nominal), gains_(gains), period_s_(period_s) {
-  gains_.validate();
+namespace {
+PidLaw<double>::Params pid_params(const Theta& n, const PidGains& g, double period_s) {
+  g.validate();
   detail::require_period(period_s);
+  return {g.kp, g.ki, g.kd, g.tracking_time_s, g.u_limit_V, n.theta2, period_s};
 }
+}  // namespace
 
-void PidController::reset() noexcept {
-  integral_ = integral_out_ = 0.0;
-}
-
-double PidController::step(const Measurement& y, const ReferenceSample& r) noexcept {
-  const PidGains& g = gains_;
-  const double e = r.x_m - y.x1_m;
-  const double de = r.v_m_per_s - y.x2_m_per_s;
-  const double u = nominal_.theta2 * r.v_m_per_s + g.kp * e + integral_ + g.kd * de;
-  integral_out_ = integral_;
-  if (g.ki > 0.0) {
-    const double applied = std::clamp(u, -g.u_limit_V, g.u_limit_V);
-    integral_ += period_s_ * (g.ki * e + (applied - u) / g.tracking_time_s);
-  }
-  return u;
-}
+PidController::PidController(const Theta& nominal, const PidGains& gains, double period_s)
+    : LawController(pid_params(nominal, gains, period_s), {}), gains_(gains) {}
 
 std::span<const char* const> PidController::internal_names() const noexcept {
   return kPidInternals;
 }
 
 double PidController::internal(std::size_t /*i*/) const noexcept {
-  return integral_out_;
-}
-
-namespace detail {
-
-// PID's step() on two lanes (PairLanes); a lane with ki = 0 keeps its integral (the update is
-// computed and not taken, where step() skips it).
-struct PidLaneLaw {
-  struct Coefficients {
-    Pair kp, ki, kd, u_limit, tracking_time, period, theta2;
-  };
-  static Coefficients coefficients(const PidController& a, const PidController& b) {
-    const PidGains& x = a.gains_;
-    const PidGains& y = b.gains_;
-    return {Pair{x.kp, y.kp},
-            Pair{x.ki, y.ki},
-            Pair{x.kd, y.kd},
-            Pair{x.u_limit_V, y.u_limit_V},
-            Pair{x.tracking_time_s, y.tracking_time_s},
-            Pair{a.period_s_, b.period_s_},
-            Pair{a.nominal_.theta2, b.nominal_.theta2}};
-  }
-  [[gnu::always_inline]] static Pair step(const Coefficients& c, PidController& a, PidController& b,
-                                          const Measurement& ya, const Measurement& yb,
-                                          const ReferenceSample& r) noexcept {
-    const Pair zero = {0.0, 0.0};
-    const Pair integral = {a.integral_, b.integral_};
-    const Pair e = r.x_m - Pair{ya.x1_m, yb.x1_m};
-    const Pair de = r.v_m_per_s - Pair{ya.x2_m_per_s, yb.x2_m_per_s};
-    const Pair u = c.theta2 * r.v_m_per_s + c.kp * e + integral + c.kd * de;
-    // std::clamp(u, −u_limit, u_limit): the lower bound where u is below it, else the upper
-    // where u is above it, else u.
-    const Pair low = -c.u_limit;
-    const Pair applied = select(u < low, low, select(c.u_limit < u, c.u_limit, u));
-    const Pair updated = integral + c.period * (c.ki * e + (applied - u) / c.tracking_time);
-    const Pair next = select(c.ki > zero, updated, integral);
-    a.integral_out_ = integral[0];
-    b.integral_out_ = integral[1];
-    a.integral_ = next[0];
-    b.integral_ = next[1];
-    return u;
-  }
-};
-
-}  // namespace detail
-
-std::unique_ptr<ControllerLanes> PidController::lanes(std::span<Controller* const> group) const {
-  return detail::pair_lanes<PidController, detail::PidLaneLaw>(group);
+  return state().integral_out;
 }
 
 namespace {

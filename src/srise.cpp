@@ -19,97 +19,23 @@ void SriseGains::validate() const {
   validate_fields("srise gain", *this, kSriseGainFields);
 }
 
-SriseController::SriseController(const Theta& nominal, const SriseGains& gains, double period_s)
-    : nominal_(nominal), gains_(gains), period_s_(period_s) {
-  gains_.validate();
+namespace {
+SriseLaw<double>::Params srise_params(const Theta& n, const SriseGains& g, double period_s) {
+  g.validate();
   detail::require_period(period_s);
+  return {g.k1, g.k2, g.k3, g.kr1, g.kr2, g.beta, g.gamma1, n.theta1, n.theta2, n.theta3, period_s};
 }
+}  // namespace
 
-void SriseController::reset() noexcept {
-  q_ = w_ = q_out_ = w_out_ = z3_ = 0.0;
-  projected_steps_ = 0;
-}
-
-double SriseController::step(const Measurement& y, const ReferenceSample& r) noexcept {
-  const SriseGains& g = gains_;
-  const double z3 = detail::unfiltered_z3(g.k1, g.k2, y, r) + q_;
-  const double u = feedforward_V(nominal_, r) + g.gamma1 * w_;
-  q_out_ = q_;
-  w_out_ = w_;
-  z3_ = z3;
-  q_ += period_s_ * (-g.gamma1 * g.kr1 * z3 - g.kr2 * q_);
-  w_ += period_s_ * (-g.kr1 * g.k3 * z3 - detail::times_sign(g.beta, z3));
-  const bool projected_q = detail::project_unit(q_);
-  const bool projected_w = detail::project_unit(w_);
-  if (projected_q || projected_w) ++projected_steps_;
-  return u;
-}
+SriseController::SriseController(const Theta& nominal, const SriseGains& gains, double period_s)
+    : LawController(srise_params(nominal, gains, period_s), {}), gains_(gains) {}
 
 std::span<const char* const> SriseController::internal_names() const noexcept {
   return kSriseInternals;
 }
 
 double SriseController::internal(std::size_t i) const noexcept {
-  return i == 0 ? q_out_ : w_out_;
-}
-
-namespace detail {
-
-// SRISE's step() on two lanes (PairLanes): the products of gains step() forms first, (−γ1) kr1
-// and (−kr1) k3, formed once per pair.
-struct SriseLaneLaw {
-  struct Coefficients {
-    Pair k1, k2, gamma1, q_gain /* (−γ1) kr1 */, kr2, w_gain /* (−kr1) k3 */, beta, period;
-    Pair theta1, theta2, theta3;
-  };
-  static Coefficients coefficients(const SriseController& a, const SriseController& b) {
-    const SriseGains& x = a.gains_;
-    const SriseGains& y = b.gains_;
-    return {Pair{x.k1, y.k1},
-            Pair{x.k2, y.k2},
-            Pair{x.gamma1, y.gamma1},
-            Pair{-x.gamma1 * x.kr1, -y.gamma1 * y.kr1},
-            Pair{x.kr2, y.kr2},
-            Pair{-x.kr1 * x.k3, -y.kr1 * y.k3},
-            Pair{x.beta, y.beta},
-            Pair{a.period_s_, b.period_s_},
-            Pair{a.nominal_.theta1, b.nominal_.theta1},
-            Pair{a.nominal_.theta2, b.nominal_.theta2},
-            Pair{a.nominal_.theta3, b.nominal_.theta3}};
-  }
-  [[gnu::always_inline]] static Pair step(const Coefficients& c, SriseController& a,
-                                          SriseController& b, const Measurement& ya,
-                                          const Measurement& yb,
-                                          const ReferenceSample& r) noexcept {
-    const Pair q = {a.q_, b.q_};
-    const Pair w = {a.w_, b.w_};
-    const Pair z3 = unfiltered_z3(c.k1, c.k2, ya, yb, r) + q;
-    const Pair u = feedforward_V(c.theta1, c.theta2, c.theta3, r) + c.gamma1 * w;
-    Pair q_next = q + c.period * (c.q_gain * z3 - c.kr2 * q);
-    Pair w_next = w + c.period * (c.w_gain * z3 - times_sign(c.beta, z3));
-    const auto projected_q = project_unit(q_next);
-    const auto projected_w = project_unit(w_next);
-    const auto projected = projected_q | projected_w;  // −1 where either was projected
-    a.q_out_ = q[0];
-    b.q_out_ = q[1];
-    a.w_out_ = w[0];
-    b.w_out_ = w[1];
-    a.z3_ = z3[0];
-    b.z3_ = z3[1];
-    a.q_ = q_next[0];
-    b.q_ = q_next[1];
-    a.w_ = w_next[0];
-    b.w_ = w_next[1];
-    a.projected_steps_ -= projected[0];
-    b.projected_steps_ -= projected[1];
-    return u;
-  }
-};
-
-}  // namespace detail
-
-std::unique_ptr<ControllerLanes> SriseController::lanes(std::span<Controller* const> group) const {
-  return detail::pair_lanes<SriseController, detail::SriseLaneLaw>(group);
+  return i == 0 ? state().q_out : state().w_out;
 }
 
 std::optional<SriseGains> srise_gains(const Scenario& s) {

@@ -10,13 +10,10 @@ b="$2"
 src="$3"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-# BIN_A runs the lanes' baseline code (HYSERVO_AVX2=0), BIN_B its AVX2 code where the processor
-# has it (include/hyservo/processor.hpp): the comparison covers both.
 for bin in "$a" "$b"; do
   side="$work/$(basename "$(dirname "$bin")")-$RANDOM"
   mkdir -p "$side"
   echo "$side" >>"$work/sides"
-  if [ "$bin" = "$a" ]; then export HYSERVO_AVX2=0; else unset HYSERVO_AVX2; fi
   "$bin" montecarlo "$src/scenarios/robust-case1.toml" --samples 12 --seed 3 --threads 2 \
     --out "$side/mc" --quiet
   "$bin" run "$src/scenarios/robust-case1.toml" --controller srise,rise,pid --every 50 \

@@ -255,7 +255,7 @@ EsoStepRun eso_step_run(double period_s, double u_sat, double delta0_V) {
     y.u_applied_V = loop.u_applied;
     AdrcController probe = c;  // the estimate the next step uses, without disturbing c
     probe.step(y, ReferenceSample{});
-    const double error = (f_true - probe.observer().f_hat()) / f_true;
+    const double error = (f_true - probe.f_hat()) / f_true;
     const double lag = std::max(0.0, tau - period_s);
     const double closed = (1.0 + g.omega_o_rad_per_s * lag) * std::exp(-g.omega_o_rad_per_s * lag);
     out.worst_departure = std::max(out.worst_departure, std::abs(error - closed));

@@ -257,44 +257,6 @@ TEST(Together, LoopsCompiledForAProcessorWithFmaGiveTheSameBits) {
 }
 #endif
 
-// The lanes' AVX2 code (processor.hpp), where the processor has it, and the baseline's: the same
-// results bit for bit, each simulate()'s, for every built-in controller (pairs and a lane alone)
-// and a fault among the lanes; the switch says what it chose.
-TEST(Together, TheLanesAvx2CodeAndTheBaselineGiveTheSameBits) {
-  const bool processor_has_it =
-#if HYSERVO_HAS_AVX2_CODE
-      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-      __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
-#else
-      false;
-#endif
-  const bool before = lanes_use_avx2();
-  set_lanes_use_avx2(false);
-  EXPECT_FALSE(lanes_use_avx2());
-  set_lanes_use_avx2(true);
-  EXPECT_EQ(lanes_use_avx2(), processor_has_it);
-  if (!processor_has_it) {
-    set_lanes_use_avx2(before);
-    GTEST_SKIP() << "this processor has no AVX2, FMA, BMI1 and BMI2: only the baseline runs";
-  }
-  Group g({0, 1, 2, 3, 4}, {"srise", "rise", "pid", "rise_aw", "arc", "adrc"},
-          {{"simulation.horizon_s", "3.5"}});
-  g.scenarios[3].true_parameters.flow_gain_m3_per_s_V = 1e300;  // its runs fault
-  g.plants[3] = make_plant(g.scenarios[3]);
-  const std::vector<SimulationResult> alone = g.alone();
-  for (const bool avx2 : {false, true}) {
-    set_lanes_use_avx2(avx2);
-    const std::vector<SimulationResult> together = g.together();
-    ASSERT_EQ(together.size(), alone.size());
-    for (std::size_t i = 0; i < together.size(); ++i) {
-      EXPECT_EQ(together[i].completed, i / 6 != 3) << "run " << i;
-      expect_same(together[i], alone[i],
-                  (avx2 ? "AVX2 lanes, run " : "baseline lanes, run ") + std::to_string(i));
-    }
-  }
-  set_lanes_use_avx2(before);
-}
-
 // Controller::lanes: each built-in controller stepped as lanes gives, lane by lane, what its own
 // step() gives, bit for bit, commands and internals, on measurements no closed loop would make
 // (drawn at random around the reference); a group of mixed types and a controller without lanes
@@ -374,14 +336,9 @@ void expect_lanes_step_as_alone(const Group& g) {
 
 TEST(Together, ControllersSteppedAsLanesGiveTheirOwnStepsBitwise) {
   const Group g({0, 1, 2}, {"srise", "rise", "pid", "rise_aw", "arc", "adrc"}, {});
-  const bool before = lanes_use_avx2();
-  for (const bool avx2 : {false, true}) {  // the baseline's code and (where it runs) AVX2's
-    set_lanes_use_avx2(avx2);
-    expect_lanes_step_as_alone(g);
-    // PID without integral action: its lanes keep the integral where step() skips the update.
-    expect_lanes_step_as_alone(Group({0, 1, 2}, {"pid"}, {{"controllers.pid.ki", "0"}}));
-  }
-  set_lanes_use_avx2(before);
+  expect_lanes_step_as_alone(g);
+  // PID without integral action: its lanes keep the integral where step() skips the update.
+  expect_lanes_step_as_alone(Group({0, 1, 2}, {"pid"}, {{"controllers.pid.ki", "0"}}));
   const std::vector<Controller*> mixed = {g.controllers[0][0], g.controllers[1][1]};
   EXPECT_EQ(mixed.front()->lanes(mixed), nullptr);
   test::NanFrom nan(10);

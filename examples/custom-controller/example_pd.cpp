@@ -5,38 +5,56 @@
 //
 // a PD position law with the design model's velocity feedforward: θ2n ẋ1d is the command that
 // holds the velocity ẋ1d on the design model (5) in steady state.
+//
+// The law is written once over the number it computes with (hyservo/law.hpp): `double` for a
+// run's step(), two runs at a time for a Monte Carlo study's lanes, bit for bit the same.
 #include <array>
 #include <memory>
 
+#include <hyservo/law.hpp>
 #include <hyservo/registry.hpp>
 
-namespace {
+// A named namespace, not an anonymous one: the law is a template argument of hyservo's lanes.
+namespace example_pd {
 
-class ExamplePd final : public hyservo::Controller {
+template <class T>
+struct ExamplePdLaw {
+  struct Params {
+    T theta2, kp, kd;
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      (f(s.theta2...), f(s.kp...), f(s.kd...));
+    }
+  };
+  struct State {
+    T error;  // x1d − x1 of the last step
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      f(s.error...);
+    }
+  };
+  static T step(const Params& p, State& s, const hyservo::MeasurementOf<T>& y,
+                const hyservo::ReferenceSample& r) noexcept {
+    s.error = r.x_m - y.x1_m;
+    return p.theta2 * r.v_m_per_s + p.kp * s.error + p.kd * (r.v_m_per_s - y.x2_m_per_s);
+  }
+};
+
+class ExamplePd final : public hyservo::LawController<ExamplePdLaw> {
  public:
   ExamplePd(const hyservo::Theta& nominal, double kp, double kd)
-      : nominal_(nominal), kp_(kp), kd_(kd) {}
+      : LawController({nominal.theta2, kp, kd}, {}) {}
   const char* name() const noexcept override { return "example_pd"; }
-  void reset() noexcept override { error_ = 0.0; }
-  double step(const hyservo::Measurement& y, const hyservo::ReferenceSample& r) noexcept override {
-    error_ = r.x_m - y.x1_m;
-    return nominal_.theta2 * r.v_m_per_s + kp_ * error_ + kd_ * (r.v_m_per_s - y.x2_m_per_s);
-  }
   std::span<const char* const> internal_names() const noexcept override { return kInternals; }
-  double internal(std::size_t) const noexcept override { return error_; }
-  // Optional: a Monte Carlo study steps its samples' ExamplePd together, step() inlined (the
-  // same results as without it, faster).
-  std::unique_ptr<hyservo::ControllerLanes> lanes(
-      std::span<hyservo::Controller* const> group) const override {
-    return hyservo::lanes_of<ExamplePd>(group);
-  }
+  double internal(std::size_t) const noexcept override { return state().error; }
 
  private:
   static constexpr std::array<const char*, 1> kInternals{"example_pd_error_m"};
-  hyservo::Theta nominal_;
-  double kp_, kd_;
-  double error_ = 0.0;
 };
+
+}  // namespace example_pd
+
+namespace {
 
 hyservo::ControllerSpec example_pd_spec() {
   using hyservo::Range;
@@ -51,7 +69,7 @@ hyservo::ControllerSpec example_pd_spec() {
        TuneScale::log}};
   spec.make = [](const hyservo::ControllerContext& c,
                  hyservo::GainValues v) -> std::unique_ptr<hyservo::Controller> {
-    return std::make_unique<ExamplePd>(c.nominal, v[0], v[1]);
+    return std::make_unique<example_pd::ExamplePd>(c.nominal, v[0], v[1]);
   };
   spec.color = std::string("#2ca02c");
   spec.line_style = std::string("-.");

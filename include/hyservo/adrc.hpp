@@ -3,10 +3,11 @@
 // Derivation in docs/controllers.md.
 #pragma once
 
+#include <array>
 #include <optional>
 
-#include "hyservo/controller.hpp"
 #include "hyservo/fields.hpp"
+#include "hyservo/law.hpp"
 
 namespace hyservo {
 
@@ -47,6 +48,24 @@ inline constexpr Field<AdrcGains> kAdrcGainFields[] = {
 /// x3 estimates the continuous-time f more closely but leaves the hold to the feedback: on the
 /// consistent Case 1 the error before the disturbance was then 50 × larger (0.0126 mm against
 /// 0.00025 mm), so the zero-order hold it is.
+/// Φ and G row by row (Φ = (φ00, φ01, φ10, φ11)) and L = (l1, l2) = (2 ω_o, ω_o²).
+struct EsoMap {
+  std::array<double, 4> phi{}, g{};
+  double l1 = 0.0, l2 = 0.0;
+};
+
+/// One period of the observer: z ← Φ z + G (B v + L x3), over T.
+template <class T>
+inline void eso_advance(const std::array<T, 4>& phi, const std::array<T, 4>& g, T l1, T l2, T& z3,
+                        T& zf, T v_m_per_s3, T x3_m_per_s2) noexcept {
+  const T b0 = v_m_per_s3 + l1 * x3_m_per_s2;  // B v + L x3
+  const T b1 = l2 * x3_m_per_s2;
+  const T z3_next = phi[0] * z3 + phi[1] * zf + g[0] * b0 + g[1] * b1;
+  const T zf_next = phi[2] * z3 + phi[3] * zf + g[2] * b0 + g[3] * b1;
+  z3 = z3_next;
+  zf = zf_next;
+}
+
 class ExtendedStateObserver {
  public:
   ExtendedStateObserver(double omega_o_rad_per_s, double period_s) noexcept;
@@ -56,11 +75,10 @@ class ExtendedStateObserver {
   void advance(double v_m_per_s3, double x3_m_per_s2) noexcept;
   double x3_hat() const noexcept { return z3_; }
   double f_hat() const noexcept { return zf_; }
+  const EsoMap& map() const noexcept { return map_; }
 
  private:
-  double phi_[2][2];
-  double g_[2][2];
-  double l1_, l2_;
+  EsoMap map_;
   double z3_ = 0.0, zf_ = 0.0;
 };
 
@@ -69,26 +87,64 @@ class ExtendedStateObserver {
 ///   u  = θ1n (u0 − ẑf) + θ2n x2 + θ3n x3.
 /// At each step the observer is advanced over the period just past with the input the valve
 /// really got over it (the applied, clipped u_{k−1}, so that it does not wind up) and the
-/// measurement at its start; u_k uses ẑf,k (the one-step prediction).
-class AdrcController final : public Controller {
+/// measurement at its start; u_k uses ẑf,k (the one-step prediction). At the first step after
+/// reset the observer starts at ẑ3 = x3, ẑf = 0 instead.
+template <class T>
+struct AdrcLaw {
+  struct Params {
+    T theta1, theta2, theta3;  // the nominal model
+    T omega_c;                 // ω_c [rad/s]
+    std::array<T, 4> phi, g;   // the observer's map (EsoMap)
+    T l1, l2;
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      (f(s.theta1...), f(s.theta2...), f(s.theta3...), f(s.omega_c...), f(s.phi...));
+      (f(s.g...), f(s.l1...), f(s.l2...));
+    }
+  };
+  struct State {
+    T z3, zf;                    // ẑ3, ẑf
+    T x2_previous, x3_previous;  // the measurement the observer advances from
+    T first;                     // 1 until the first step, then 0
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      (f(s.z3...), f(s.zf...), f(s.x2_previous...), f(s.x3_previous...), f(s.first...));
+    }
+  };
+
+  static T step(const Params& p, State& s, const MeasurementOf<T>& y,
+                const ReferenceSample& r) noexcept {
+    const T zero = law::splat<T>(0.0);
+    const T known =
+        (y.u_applied_V - p.theta2 * s.x2_previous - p.theta3 * s.x3_previous) / p.theta1;
+    T z3 = s.z3, zf = s.zf;
+    eso_advance<T>(p.phi, p.g, p.l1, p.l2, z3, zf, known, s.x3_previous);
+    const law::Mask<T> first = s.first > zero;
+    s.z3 = law::select(first, y.x3_m_per_s2, z3);
+    s.zf = law::select(first, zero, zf);
+    s.first = zero;
+    s.x2_previous = y.x2_m_per_s;
+    s.x3_previous = y.x3_m_per_s2;
+    const T w = p.omega_c;
+    const T e1 = y.x1_m - r.x_m;
+    const T e2 = y.x2_m_per_s - r.v_m_per_s;
+    const T e3 = y.x3_m_per_s2 - r.a_m_per_s2;
+    const T u0 = r.j_m_per_s3 - 3.0 * w * e3 - 3.0 * w * w * e2 - w * w * w * e1;
+    return p.theta1 * (u0 - s.zf) + p.theta2 * y.x2_m_per_s + p.theta3 * y.x3_m_per_s2;
+  }
+};
+
+/// AdrcLaw for a nominal model, gains and period, checked at construction.
+class AdrcController final : public LawController<AdrcLaw> {
  public:
   AdrcController(const Theta& nominal, const AdrcGains& gains, double period_s);
   const char* name() const noexcept override { return "adrc"; }
-  void reset() noexcept override;
-  double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
-  /// Several of them stepped together (ControllerLanes), step() inlined.
-  std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
 
-  const ExtendedStateObserver& observer() const noexcept { return observer_; }
-
- private:
-  Theta nominal_;
-  AdrcGains gains_;
-  ExtendedStateObserver observer_;
-  double x2_previous_ = 0.0, x3_previous_ = 0.0;
-  bool first_ = true;
+  /// ẑ3 and ẑf as the next step starts from.
+  double x3_hat() const noexcept { return state().z3; }
+  double f_hat() const noexcept { return state().zf; }
 };
 
 }  // namespace hyservo

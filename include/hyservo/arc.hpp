@@ -5,8 +5,8 @@
 #include <array>
 #include <optional>
 
-#include "hyservo/controller.hpp"
 #include "hyservo/fields.hpp"
+#include "hyservo/law.hpp"
 
 namespace hyservo {
 
@@ -61,28 +61,62 @@ inline constexpr double kArcDefaultThetaBoxFactor = 2.0;
 /// box whatever the input. At ϑ̂ = ϑ = ϑn (and Δ̃ = 0), θ1 ż3 = −θ1 k3 z3 exactly.
 /// Discretisation at T_s: u_k uses ϑ̂_k; ϑ̂_{k+1} = clamp(ϑ̂_k − T_s Γ φd,k z3,k, low, high)
 /// (the discrete form of the discontinuous projection). ϑ̂ starts at ϑn.
-class ArcController final : public Controller {
+template <class T>
+struct ArcLaw {
+  struct Params {
+    T k1, k2, k3;                                 // ArcGains' rates
+    T theta1, theta2, theta3;                     // ϑn = (θn, 0)
+    std::array<T, 4> low, high, adaptation_gain;  // ArcDesign
+    T period;                                     // T_s [s]
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      (f(s.k1...), f(s.k2...), f(s.k3...), f(s.theta1...), f(s.theta2...), f(s.theta3...));
+      (f(s.low...), f(s.high...), f(s.adaptation_gain...), f(s.period...));
+    }
+  };
+  struct State {
+    std::array<T, 4> estimate, estimate_out;  // ϑ̂ for the next output; the ϑ̂ the last used
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      (f(s.estimate...), f(s.estimate_out...));
+    }
+  };
+
+  static T step(const Params& p, State& s, const MeasurementOf<T>& y,
+                const ReferenceSample& r) noexcept {
+    const T dz1 = y.x2_m_per_s - r.v_m_per_s;
+    const T ddz1 = y.x3_m_per_s2 - r.a_m_per_s2;
+    const T z3 = unfiltered_z3<T>(p.k1, p.k2, y, r);
+    const T jerk_eq = r.j_m_per_s3 - (p.k1 + p.k2) * ddz1 - p.k1 * p.k2 * dz1;
+    const std::array<double, 4> phi_d{r.j_m_per_s3, r.v_m_per_s, r.a_m_per_s2, -1.0};
+    const std::array<T, 4>& th = s.estimate;
+    const T adaptive = phi_d[0] * th[0] + phi_d[1] * th[1] + phi_d[2] * th[2] + phi_d[3] * th[3];
+    const T nominal_rest = p.theta1 * (jerk_eq - r.j_m_per_s3) + p.theta2 * dz1 + p.theta3 * ddz1;
+    const T u = adaptive + nominal_rest - p.theta1 * p.k3 * z3;
+    s.estimate_out = s.estimate;
+    for (std::size_t i = 0; i < 4; ++i) {
+      const T next = s.estimate[i] - p.period * p.adaptation_gain[i] * phi_d[i] * z3;
+      s.estimate[i] = law::clamp(next, p.low[i], p.high[i]);
+    }
+    return u;
+  }
+};
+
+/// ArcLaw for a nominal model, gains, design and period, checked at construction.
+class ArcController final : public LawController<ArcLaw> {
  public:
   ArcController(const Theta& nominal, const ArcGains& gains, const ArcDesign& design,
                 double period_s);
   const char* name() const noexcept override { return "arc"; }
-  void reset() noexcept override;
-  double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
-  /// Several of them stepped together (ControllerLanes), step() inlined.
-  std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
 
   /// ϑ̂ = (θ̂1, θ̂2, θ̂3, d̂) as used by the last output.
-  const std::array<double, 4>& estimates() const noexcept { return estimate_out_; }
+  const std::array<double, 4>& estimates() const noexcept { return state().estimate_out; }
   const ArcDesign& design() const noexcept { return design_; }
 
  private:
-  std::array<double, 4> nominal_{};
-  ArcGains gains_;
   ArcDesign design_;
-  double period_s_;
-  std::array<double, 4> estimate_{}, estimate_out_{};
 };
 
 /// The box from Ω_θ (else [θn / f, f θn], f = kArcDefaultThetaBoxFactor) and [−d_max, d_max];

@@ -18,7 +18,6 @@
 #include <vector>
 
 #include "hyservo/parameters.hpp"
-#include "hyservo/processor.hpp"
 #include "hyservo/trajectory.hpp"
 
 namespace hyservo {
@@ -73,60 +72,32 @@ class Controller {
   /// Value of internal signal i as used by the last step's output.
   virtual double internal(std::size_t i) const noexcept = 0;
   /// The controllers of `group` (this one's type, each reset) stepped together, or nullptr
-  /// (the default): each is then stepped through step(). A controller class C whose step() is
-  /// defined where this override is overrides it with `return lanes_of<C>(group);`, so that one
-  /// call steps every lane with C::step inlined (no virtual call per lane).
+  /// (the default): each is then stepped through step(). A controller written as a law over its
+  /// number type (LawController, law.hpp) gives lanes of two runs at a time; another class C can
+  /// override this with `return lanes_of<C>(group);` (C::step inlined, no virtual call per lane).
   virtual std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const {
     (void)group;
     return nullptr;
   }
 };
 
-/// A ControllerLanes whose step is compiled twice, for the baseline and with AVX2
-/// (processor.hpp), the copy chosen once, when the lanes are made (lanes_use_avx2()). Lanes derives
-/// from it and defines `step_here(y, r, u_cmd)`, [[gnu::always_inline]], so that it is inlined into
-/// both copies; what step_here calls and the compiler does not inline runs the baseline's code
-/// (the same numbers).
-template <class Lanes>
-class DispatchedLanes : public ControllerLanes {
- public:
-  void step(std::span<const Measurement> y, const ReferenceSample& r,
-            std::span<double> u_cmd) noexcept final {
-    if (avx2_) {
-      step_avx2(y, r, u_cmd);
-    } else {
-      static_cast<Lanes*>(this)->step_here(y, r, u_cmd);
-    }
-  }
-
- private:
-  HYSERVO_AVX2_CODE void step_avx2(std::span<const Measurement> y, const ReferenceSample& r,
-                                   std::span<double> u_cmd) noexcept {
-    static_cast<Lanes*>(this)->step_here(y, r, u_cmd);
-  }
-
-  bool avx2_ = lanes_use_avx2();
-};
-
 /// ControllerLanes over controllers of the final class C: C::step called directly (inlined where
-/// it is defined) for each lane in turn, so each lane's arithmetic is its step()'s. Compiled twice
-/// (DispatchedLanes); C::step runs as AVX2 code only where the compiler inlines it.
+/// it is defined) for each lane in turn, so each lane's arithmetic is its step()'s. For a
+/// controller whose step() is not written as a law over its number type (law.hpp), which gives
+/// two lanes at a time.
 template <class C>
-class LanesOf final : public DispatchedLanes<LanesOf<C>> {
+class LanesOf final : public ControllerLanes {
  public:
   explicit LanesOf(std::vector<C*> lanes) : lanes_(std::move(lanes)) {}
-
- private:
-  friend class DispatchedLanes<LanesOf<C>>;
-  [[gnu::always_inline]] void step_here(std::span<const Measurement> y, const ReferenceSample& r,
-                                        std::span<double> u_cmd) noexcept {
-    // A copy the lanes' stores cannot alias: read once, not again after every lane's step.
-    const ReferenceSample reference = r;
+  void step(std::span<const Measurement> y, const ReferenceSample& r,
+            std::span<double> u_cmd) noexcept override {
+    const ReferenceSample reference = r;  // a copy the lanes' stores cannot alias
     for (std::size_t i = 0; i < lanes_.size(); ++i) {
       u_cmd[i] = lanes_[i]->C::step(y[i], reference);
     }
   }
 
+ private:
   std::vector<C*> lanes_;
 };
 

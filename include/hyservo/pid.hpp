@@ -3,14 +3,10 @@
 
 #include <optional>
 
-#include "hyservo/controller.hpp"
 #include "hyservo/fields.hpp"
+#include "hyservo/law.hpp"
 
 namespace hyservo {
-
-namespace detail {
-struct PidLaneLaw;  // steps two of them at once (src/pid.cpp)
-}  // namespace detail
 
 /// Gains of the industrial baseline, a PID position controller with velocity feedforward and
 /// back-calculation anti-windup.
@@ -47,25 +43,51 @@ inline constexpr Field<PidGains> kPidGainFields[] = {
 /// u_ff is the command that holds the velocity ẋ1d in steady state on the design model (5).
 /// Discretisation: explicit Euler at T_s, the output of sample k using I_k. The command returned
 /// is u (the actuator clips it); the integrator tracks the clipped value, so it does not wind up.
-class PidController final : public Controller {
+template <class T>
+struct PidLaw {
+  struct Params {
+    T kp, ki, kd, tracking_time_s, u_limit_V;  // PidGains
+    T theta2;                                  // θ2n of the nominal model
+    T period;                                  // T_s [s]
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      (f(s.kp...), f(s.ki...), f(s.kd...), f(s.tracking_time_s...), f(s.u_limit_V...));
+      (f(s.theta2...), f(s.period...));
+    }
+  };
+  struct State {
+    T integral, integral_out;  // I for the next output; the I the last output used
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      (f(s.integral...), f(s.integral_out...));
+    }
+  };
+
+  /// With ki = 0 the integral stays 0 (the update is computed and not taken).
+  static T step(const Params& p, State& s, const MeasurementOf<T>& y,
+                const ReferenceSample& r) noexcept {
+    const T e = r.x_m - y.x1_m;
+    const T de = r.v_m_per_s - y.x2_m_per_s;
+    const T u = p.theta2 * r.v_m_per_s + p.kp * e + s.integral + p.kd * de;
+    s.integral_out = s.integral;
+    const T applied = law::clamp(u, -p.u_limit_V, p.u_limit_V);
+    const T updated = s.integral + p.period * (p.ki * e + (applied - u) / p.tracking_time_s);
+    s.integral = law::select(p.ki > law::splat<T>(0.0), updated, s.integral);
+    return u;
+  }
+};
+
+/// PidLaw for a nominal model, gains and period, checked at construction.
+class PidController final : public LawController<PidLaw> {
  public:
   PidController(const Theta& nominal, const PidGains& gains, double period_s);
   const char* name() const noexcept override { return "pid"; }
-  void reset() noexcept override;
-  double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
-  /// Several of them stepped together (ControllerLanes): two lanes at a time in one vector of
-  /// two doubles, each lane step()'s arithmetic in its order, so bit for bit its numbers.
-  std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
   const PidGains& gains() const noexcept { return gains_; }
 
  private:
-  friend struct detail::PidLaneLaw;
-  Theta nominal_;
   PidGains gains_;
-  double period_s_;
-  double integral_ = 0.0, integral_out_ = 0.0;
 };
 
 }  // namespace hyservo

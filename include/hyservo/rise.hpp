@@ -3,14 +3,10 @@
 
 #include <optional>
 
-#include "hyservo/controller.hpp"
 #include "hyservo/fields.hpp"
+#include "hyservo/law.hpp"
 
 namespace hyservo {
-
-namespace detail {
-struct RiseLaneLaw;  // steps two of them at once (src/rise.cpp)
-}  // namespace detail
 
 /// Gains of RISE (24), shared with SRISE where the names match.
 struct RiseGains {
@@ -51,35 +47,67 @@ inline constexpr Field<RiseGains> kRiseGainFields[] = {
 /// |u_k| > u_sat and it would push u further out (u_k > u_sat and I grows more negative, or
 /// u_k < −u_sat and I grows), so I_{k+1} = I_k there. Where |u| never exceeds u_sat the two
 /// are the same bit for bit.
-class RiseController final : public Controller {
+/// Without a hold limit the law's is +∞, which holds nothing.
+template <class T>
+struct RiseLaw {
+  struct Params {
+    T k1, k2, k3, kr1, beta;   // RiseGains
+    T theta1, theta2, theta3;  // the nominal model
+    T period;                  // T_s [s]
+    T hold_limit_V;            // u_sat of the conditional integration; +∞: none
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      (f(s.k1...), f(s.k2...), f(s.k3...), f(s.kr1...), f(s.beta...), f(s.theta1...));
+      (f(s.theta2...), f(s.theta3...), f(s.period...), f(s.hold_limit_V...));
+    }
+  };
+  struct State {
+    T integral, integral_out;  // I for the next output; the I the last output used
+    T z3_initial;              // z3(0)
+    T first;                   // 1 until the first step, then 0
+    T held;                    // 1 where the last step held the integral, else 0
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      (f(s.integral...), f(s.integral_out...), f(s.z3_initial...), f(s.first...), f(s.held...));
+    }
+  };
+
+  static T step(const Params& p, State& s, const MeasurementOf<T>& y,
+                const ReferenceSample& r) noexcept {
+    const T zero = law::splat<T>(0.0);
+    const T z3 = unfiltered_z3<T>(p.k1, p.k2, y, r);
+    s.z3_initial = law::select(s.first > zero, z3, s.z3_initial);
+    s.first = zero;
+    const T u =
+        feedforward<T>(p.theta1, p.theta2, p.theta3, r) - p.kr1 * (z3 - s.z3_initial) - s.integral;
+    s.integral_out = s.integral;
+    const T increment = p.period * (p.kr1 * p.k3 * z3 + law::times_sign(p.beta, z3));
+    // u = ... − I: a negative increment raises u, a positive one lowers it.
+    const law::Mask<T> held = law::either(law::both(u > p.hold_limit_V, increment < zero),
+                                          law::both(u<-p.hold_limit_V, increment> zero));
+    s.held = law::one_where<T>(held);
+    s.integral = law::select(held, s.integral, s.integral + increment);
+    return u;
+  }
+};
+
+class RiseController final : public LawController<RiseLaw> {
  public:
   RiseController(const Theta& nominal, const RiseGains& gains, double period_s,
                  std::optional<double> hold_limit_V = std::nullopt);
   const char* name() const noexcept override { return hold_limit_V_ ? "rise_aw" : "rise"; }
-  void reset() noexcept override;
-  double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
-  /// Several of them stepped together (ControllerLanes): two lanes at a time in one vector of
-  /// two doubles, each lane step()'s arithmetic in its order, so bit for bit its numbers.
-  std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
 
   const RiseGains& gains() const noexcept { return gains_; }
   /// ∫0^t [kr1 k3 z3 + β sign z3] dτ as used by the last output [V].
-  double integral_V() const noexcept { return integral_out_; }
+  double integral_V() const noexcept { return state().integral_out; }
   /// Whether the last step held the integral (anti-windup active); always false for "rise".
-  bool held() const noexcept { return held_; }
+  bool held() const noexcept { return state().held != 0.0; }
 
  private:
-  friend struct detail::RiseLaneLaw;
-  Theta nominal_;
   RiseGains gains_;
-  double period_s_;
   std::optional<double> hold_limit_V_;
-  double integral_ = 0.0, integral_out_ = 0.0;
-  bool held_ = false;
-  double z3_initial_ = 0.0;
-  bool first_ = true;
 };
 
 }  // namespace hyservo

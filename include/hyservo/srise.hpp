@@ -3,14 +3,10 @@
 
 #include <optional>
 
-#include "hyservo/controller.hpp"
 #include "hyservo/fields.hpp"
+#include "hyservo/law.hpp"
 
 namespace hyservo {
-
-namespace detail {
-struct SriseLaneLaw;  // steps two of them at once (src/srise.cpp)
-}  // namespace detail
 
 /// Gains of SRISE, named as in (9) and (12). All must be > 0 (Theorem 1).
 struct SriseGains {
@@ -69,35 +65,61 @@ inline constexpr Field<SriseGains> kSriseGainFields[] = {
 /// cannot pass ±1. The discrete update is therefore projected onto [−1, 1]: at w = ±1 the
 /// integrator holds (v = ±∞) until ẇ points back inside, where it resumes at once. The same
 /// projection applies to q. So |u − u_a| ≤ γ1 holds at every sample, which is the bound (13).
-/// `saturated_internal_steps()` counts the periods at which either projection was active.
-class SriseController final : public Controller {
+/// `projected` counts the periods at which either projection was active.
+template <class T>
+struct SriseLaw {
+  struct Params {
+    T k1, k2, k3, kr1, kr2, beta, gamma1;  // SriseGains
+    T theta1, theta2, theta3;              // the nominal model
+    T period;                              // T_s [s]
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      (f(s.k1...), f(s.k2...), f(s.k3...), f(s.kr1...), f(s.kr2...), f(s.beta...));
+      (f(s.gamma1...), f(s.theta1...), f(s.theta2...), f(s.theta3...), f(s.period...));
+    }
+  };
+  struct State {
+    T q, w;          // tanh z_f and tanh v for the next output
+    T q_out, w_out;  // the values the last output used
+    T z3;            // of the last output
+    T projected;     // periods at which a projection was active
+    template <class F, class... S>
+    static constexpr void each(F&& f, S&... s) {
+      (f(s.q...), f(s.w...), f(s.q_out...), f(s.w_out...), f(s.z3...), f(s.projected...));
+    }
+  };
+
+  static T step(const Params& p, State& s, const MeasurementOf<T>& y,
+                const ReferenceSample& r) noexcept {
+    const T z3 = unfiltered_z3<T>(p.k1, p.k2, y, r) + s.q;
+    const T u = feedforward<T>(p.theta1, p.theta2, p.theta3, r) + p.gamma1 * s.w;
+    s.q_out = s.q;
+    s.w_out = s.w;
+    s.z3 = z3;
+    s.q += p.period * (-p.gamma1 * p.kr1 * z3 - p.kr2 * s.q);
+    s.w += p.period * (-p.kr1 * p.k3 * z3 - law::times_sign(p.beta, z3));
+    s.projected += law::one_where<T>(law::either(law::project_unit(s.q), law::project_unit(s.w)));
+    return u;
+  }
+};
+
+/// SRISE (SriseLaw) for a nominal model, gains and period, checked at construction.
+class SriseController final : public LawController<SriseLaw> {
  public:
   SriseController(const Theta& nominal, const SriseGains& gains, double period_s);
   const char* name() const noexcept override { return "srise"; }
-  void reset() noexcept override;
-  double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override;
   double internal(std::size_t i) const noexcept override;
-  /// Several of them stepped together (ControllerLanes): two lanes at a time in one vector of
-  /// two doubles, each lane step()'s arithmetic in its order, so bit for bit its numbers.
-  std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
 
   const SriseGains& gains() const noexcept { return gains_; }
-  double tanh_zf() const noexcept { return q_out_; }
-  double tanh_v() const noexcept { return w_out_; }
+  double tanh_zf() const noexcept { return state().q_out; }
+  double tanh_v() const noexcept { return state().w_out; }
   /// z3 of the last step.
-  double z3() const noexcept { return z3_; }
-  long saturated_internal_steps() const noexcept { return projected_steps_; }
+  double z3() const noexcept { return state().z3; }
+  long saturated_internal_steps() const noexcept { return static_cast<long>(state().projected); }
 
  private:
-  friend struct detail::SriseLaneLaw;
-  Theta nominal_;
   SriseGains gains_;
-  double period_s_;
-  double q_ = 0.0, w_ = 0.0;          // states for the next output
-  double q_out_ = 0.0, w_out_ = 0.0;  // values used by the last output
-  double z3_ = 0.0;
-  long projected_steps_ = 0;
 };
 
 }  // namespace hyservo

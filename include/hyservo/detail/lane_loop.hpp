@@ -19,7 +19,6 @@
 #include <vector>
 
 #include "hyservo/interrupt.hpp"
-#include "hyservo/processor.hpp"
 
 namespace hyservo::detail {
 
@@ -113,14 +112,10 @@ template <PlantConcept P>
 // The measurement of period k of every active run, into its place in `measured` (its group's
 // lanes are consecutive there), and the tracking error its metrics take. A sample whose sensors
 // only quantise is measured by measure_quantising_sample().
-// (Each phase of the period loop is a *_here() function, always inlined, and the phase itself,
-// which calls it: run_lane_periods() says why.)
 template <PlantConcept P>
-[[gnu::always_inline]] inline void measure_lanes_here(const std::vector<SampleLane<P>>& samples,
-                                                      std::span<RunLane<P>> runs,
-                                                      const ReferenceSample& ref, long k,
-                                                      const ZigguratTable& ziggurat,
-                                                      std::span<Measurement> measured) noexcept {
+void measure_lanes(const std::vector<SampleLane<P>>& samples, std::span<RunLane<P>> runs,
+                   const ReferenceSample& ref, long k, const ZigguratTable& ziggurat,
+                   std::span<Measurement> measured) noexcept {
   for (const SampleLane<P>& s : samples) {
     if (s.sensors == SensorKind::quantising) {
       measure_quantising_sample(s, runs, ref, k, ziggurat, measured);
@@ -134,13 +129,6 @@ template <PlantConcept P>
         },
         measured);
   }
-}
-
-template <PlantConcept P>
-void measure_lanes(const std::vector<SampleLane<P>>& samples, std::span<RunLane<P>> runs,
-                   const ReferenceSample& ref, long k, const ZigguratTable& ziggurat,
-                   std::span<Measurement> measured) noexcept {
-  measure_lanes_here(samples, runs, ref, k, ziggurat, measured);
 }
 
 // The controllers of one slot of every sample (lanes [first, first + controllers.size()) of
@@ -157,11 +145,9 @@ struct ControllerGroup {
 // controllers of stopped runs too (their last measurement again): their commands are not used,
 // and a stopped run is run again alone from a reset controller. One stepped by step() skips them.
 template <PlantConcept P>
-[[gnu::always_inline]] inline void step_groups_here(std::vector<ControllerGroup>& groups,
-                                                    const std::vector<RunLane<P>>& runs,
-                                                    const std::vector<Measurement>& measured,
-                                                    const ReferenceSample& ref,
-                                                    std::vector<double>& u_cmd) noexcept {
+void step_groups(std::vector<ControllerGroup>& groups, const std::vector<RunLane<P>>& runs,
+                 const std::vector<Measurement>& measured, const ReferenceSample& ref,
+                 std::vector<double>& u_cmd) noexcept {
   for (ControllerGroup& g : groups) {
     const std::size_t n = g.controllers.size();
     if (g.lanes) {
@@ -174,13 +160,6 @@ template <PlantConcept P>
       if (runs[g.run_of[j]].active) u_cmd[lane] = g.controllers[j]->step(measured[lane], ref);
     }
   }
-}
-
-template <PlantConcept P>
-void step_groups(std::vector<ControllerGroup>& groups, const std::vector<RunLane<P>>& runs,
-                 const std::vector<Measurement>& measured, const ReferenceSample& ref,
-                 std::vector<double>& u_cmd) noexcept {
-  step_groups_here(groups, runs, measured, ref, u_cmd);
 }
 
 // The groups of every controller slot: slot c of every sample that has one, consecutive lanes.
@@ -210,10 +189,9 @@ std::vector<ControllerGroup> controller_groups(const std::vector<SampleLane<P>>&
 // is not finite, or whose new state is not finite or out of the envelope, stops and is listed in
 // `rerun`. The stage forces of period k must be in place (forces_of_stages) when advancing.
 template <PlantConcept P>
-[[gnu::always_inline]] inline void limit_and_advance_here(const std::vector<SampleLane<P>>& samples,
-                                                          std::span<RunLane<P>> runs,
-                                                          std::span<const double> u_cmd, double t,
-                                                          bool advance, RerunList& rerun) noexcept {
+[[gnu::noinline]] void limit_and_advance(const std::vector<SampleLane<P>>& samples,
+                                         std::span<RunLane<P>> runs, std::span<const double> u_cmd,
+                                         double t, bool advance, RerunList& rerun) noexcept {
   for (const SampleLane<P>& s : samples) {
     const double u_sat = s.config->u_sat_V;
     const std::span<const double> f =
@@ -246,55 +224,33 @@ template <PlantConcept P>
     }
   }
 }
-template <PlantConcept P>
-[[gnu::noinline]] void limit_and_advance(const std::vector<SampleLane<P>>& samples,
-                                         std::span<RunLane<P>> runs, std::span<const double> u_cmd,
-                                         double t, bool advance, RerunList& rerun) noexcept {
-  limit_and_advance_here(samples, runs, u_cmd, t, advance, rerun);
-}
 
 // The force of period k at its first stage, t_k (reused from the previous period's last stage
 // when that was evaluated), and whether the period meets the force's support.
 template <PlantConcept P>
-[[gnu::always_inline]] inline void force_at_start_here(SampleLane<P>& s, double t,
-                                                       double period_s) noexcept {
+void force_at_start(SampleLane<P>& s, double t, double period_s) noexcept {
   s.forced = !s.forces.empty() && period_meets_support(t, period_s, s.support);
   if (s.forced) s.forces[0] = s.next_force_known ? s.forces.back() : s.disturbance->force_N(t);
   s.next_force_known = false;
 }
-template <PlantConcept P>
-void force_at_start(SampleLane<P>& s, double t, double period_s) noexcept {
-  force_at_start_here(s, t, period_s);
-}
 
 // The force at the other stage times of period k (those of the RK4 substeps).
 template <PlantConcept P>
-[[gnu::always_inline]] inline void forces_of_stages_here(SampleLane<P>& s, long k,
-                                                         double period_s) noexcept {
+void forces_of_stages(SampleLane<P>& s, long k, double period_s) noexcept {
   if (!s.forced) return;
   const std::size_t last = s.forces.size() - 1;
   for (std::size_t j = 1; j <= last; ++j)
     s.forces[j] = s.disturbance->force_N(stage_time(k, j, last, period_s, s.h));
   s.next_force_known = true;
 }
-template <PlantConcept P>
-void forces_of_stages(SampleLane<P>& s, long k, double period_s) noexcept {
-  forces_of_stages_here(s, k, period_s);
-}
 
 // The runs of `samples`, made in run_lanes(), from t = 0 to the horizon (or until every run has
-// stopped), their metrics into `results`: inlined into run_lanes() (the baseline's code) and into
-// run_lane_periods_avx2() (kAvx2). The AVX2 code calls every phase's *_here(), inlined, so that all
-// of it is compiled for AVX2 (a phase GCC kept out of line would run the baseline's code); the
-// baseline's calls the phases themselves and leaves GCC to inline them or not, as it did before
-// there were two loops (forcing them inline there cost it 3 % more instructions and 4 % time).
-template <PlantConcept P, bool kAvx2>
-[[gnu::always_inline]] inline void run_lane_periods(std::span<const TogetherSample> specs,
-                                                    const Trajectory& trajectory,
-                                                    std::span<const ReferenceSample> reference,
-                                                    std::vector<SampleLane<P>>& samples,
-                                                    std::span<SimulationResult> results,
-                                                    RerunList& rerun) {
+// stopped), their metrics into `results`.
+template <PlantConcept P>
+void run_lane_periods(std::span<const TogetherSample> specs, const Trajectory& trajectory,
+                      std::span<const ReferenceSample> reference,
+                      std::vector<SampleLane<P>>& samples, std::span<SimulationResult> results,
+                      RerunList& rerun) {
   std::vector<RunLane<P>> runs;
   for (std::size_t s = 0; s < specs.size(); ++s) {
     const SimulationConfig& c = specs[s].config;
@@ -328,38 +284,21 @@ template <PlantConcept P, bool kAvx2>
     const ReferenceSample ref =
         reference.empty() ? evaluate(trajectory, t) : reference[static_cast<std::size_t>(k)];
     for (SampleLane<P>& s : samples) {
-      if constexpr (kAvx2) {
-        force_at_start_here(s, t, T);
-      } else {
-        force_at_start(s, t, T);
-      }
+      force_at_start(s, t, T);
       if (s.sensors == SensorKind::noisy) {
         s.noise = s.config->sensors.noise(ziggurat, s.noise_keys, k);
       }
     }
     const std::size_t faults = rerun.size();
-    if constexpr (kAvx2) {
-      measure_lanes_here(samples, std::span<RunLane<P>>(runs), ref, k, ziggurat,
-                         std::span<Measurement>(measured));
-      step_groups_here(groups, runs, measured, ref, u_cmd);
-    } else {
-      measure_lanes(samples, std::span<RunLane<P>>(runs), ref, k, ziggurat,
-                    std::span<Measurement>(measured));
-      step_groups(groups, runs, measured, ref, u_cmd);
-    }
+    measure_lanes(samples, std::span<RunLane<P>>(runs), ref, k, ziggurat,
+                  std::span<Measurement>(measured));
+    step_groups(groups, runs, measured, ref, u_cmd);
     const bool advance = k < periods;
-    const std::span<RunLane<P>> all(runs);
-    if constexpr (kAvx2) {
-      if (advance) {
-        for (SampleLane<P>& s : samples) forces_of_stages_here(s, k, T);
-      }
-      limit_and_advance_here(samples, all, std::span<const double>(u_cmd), t, advance, rerun);
-    } else {
-      if (advance) {
-        for (SampleLane<P>& s : samples) forces_of_stages(s, k, T);
-      }
-      limit_and_advance(samples, all, std::span<const double>(u_cmd), t, advance, rerun);
+    if (advance) {
+      for (SampleLane<P>& s : samples) forces_of_stages(s, k, T);
     }
+    limit_and_advance(samples, std::span<RunLane<P>>(runs), std::span<const double>(u_cmd), t,
+                      advance, rerun);
     active -= rerun.size() - faults;
   }
   for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -369,18 +308,6 @@ template <PlantConcept P, bool kAvx2>
     out.substeps = samples[runs[i].sample].substeps;
     out.metrics = runs[i].metrics.finish();
   }
-}
-
-// run_lane_periods() compiled for AVX2 (processor.hpp), run where lanes_use_avx2(); what it
-// calls out of line (the disturbance's force, a controller's lanes) is compiled as it is elsewhere.
-template <PlantConcept P>
-HYSERVO_AVX2_CODE void run_lane_periods_avx2(std::span<const TogetherSample> specs,
-                                             const Trajectory& trajectory,
-                                             std::span<const ReferenceSample> reference,
-                                             std::vector<SampleLane<P>>& samples,
-                                             std::span<SimulationResult> results,
-                                             RerunList& rerun) {
-  run_lane_periods<P, true>(specs, trajectory, reference, samples, results, rerun);
 }
 
 // simulate_together() for samples whose plants are all P; false if one is not.
@@ -395,11 +322,7 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
     if (p == nullptr) return false;
     samples.emplace_back(*p, spec, spec.plant->substeps(spec.config));
   }
-  if (lanes_use_avx2()) {
-    run_lane_periods_avx2<P>(specs, trajectory, reference, samples, results, rerun);
-  } else {
-    run_lane_periods<P, false>(specs, trajectory, reference, samples, results, rerun);
-  }
+  run_lane_periods<P>(specs, trajectory, reference, samples, results, rerun);
   return true;
 }
 
