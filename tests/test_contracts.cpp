@@ -4,7 +4,9 @@
 // named and finite, and a closed-loop run on the consistent Case 1 that completes.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <set>
 
 #include "hyservo/hyservo.hpp"
@@ -115,6 +117,53 @@ TEST_P(ControllerContract, StepIsDeterministicAllocationFreeAndResets) {
     if (a->step(y[k], r) != first[k]) {
       ADD_FAILURE() << spec.name << ": after reset, step " << k << " differs";
       break;
+    }
+  }
+}
+
+// Controller::lanes: five controllers of the spec (two pairs and one alone), each with gains of
+// its own and inputs of its own, stepped as lanes give, lane by lane, what a twin stepped
+// through step() gives, bit for bit: commands and internals. Every controller registered here is
+// written as a law over its number type (law.hpp), so each must offer lanes.
+TEST_P(ControllerContract, LanesGiveEachControllersOwnStepBitwise) {
+  const ControllerSpec& spec = controller_spec(GetParam());
+  const std::vector<double> gains = contract_gains(spec);
+  ASSERT_EQ(gains.size(), spec.fields.size());
+  const ControllerContext ctx = controller_context(case1());
+  constexpr std::size_t kLanes = 5;
+  std::vector<std::unique_ptr<Controller>> lanes_owned, alone;
+  std::vector<Controller*> group;
+  for (std::size_t lane = 0; lane < kLanes; ++lane) {
+    std::vector<double> g = gains;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      const double moved = g[i] * (1.0 + 1e-3 * static_cast<double>(lane));
+      if (spec.fields[i].range.contains(moved)) g[i] = moved;
+    }
+    lanes_owned.push_back(spec.make(ctx, g));
+    alone.push_back(spec.make(ctx, g));
+    lanes_owned.back()->reset();
+    alone.back()->reset();
+    group.push_back(lanes_owned.back().get());
+  }
+  const std::unique_ptr<ControllerLanes> lanes = group.front()->lanes(group);
+  ASSERT_NE(lanes, nullptr) << spec.name << " offers no lanes";
+  const std::vector<Measurement> y = inputs();
+  std::vector<Measurement> measured(kLanes);
+  std::vector<double> u(kLanes);
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    const ReferenceSample r{1e-4 * std::cos(k * 2e-3), 0.01, 0.5 * std::sin(k * 5e-3), 3.0};
+    for (std::size_t lane = 0; lane < kLanes; ++lane)
+      measured[lane] = y[(k + 37 * lane) % y.size()];
+    lanes->step(measured, r, u);
+    for (std::size_t lane = 0; lane < kLanes; ++lane) {
+      const double own = alone[lane]->step(measured[lane], r);
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(u[lane]), std::bit_cast<std::uint64_t>(own))
+          << spec.name << " lane " << lane << " step " << k << ": " << u[lane] << " vs " << own;
+      for (std::size_t i = 0; i < alone[lane]->internal_names().size(); ++i) {
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(group[lane]->internal(i)),
+                  std::bit_cast<std::uint64_t>(alone[lane]->internal(i)))
+            << spec.name << " lane " << lane << " internal " << i << " step " << k;
+      }
     }
   }
 }
