@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -121,6 +122,9 @@ const PrecomputedInputs& study_reference() {
   return reference;
 }
 
+// The study's controllers in the benchmarks below.
+constexpr std::array<const char*, 3> kNominalSet{"srise", "rise", "pid"};
+
 // One sample of the robustness study run sample by sample with three controllers, as
 // run_montecarlo runs a plant model that does not run together: the sample's draw applied, its
 // force table (its own window) and its sensor noise table (shared by its controllers), then
@@ -138,7 +142,7 @@ void BM_MonteCarloSample(benchmark::State& state) {
     SimulationConfig run_cfg = sample.simulation;
     run_cfg.record = false;
     const PlantModel plant = make_plant(sample);
-    for (const char* controller : {"srise", "rise", "pid"}) {
+    for (const char* controller : kNominalSet) {
       auto c = make_controller(sample, controller);
       const SimulationResult r = simulate(plant, sample.nominal_parameters, *c, sample.trajectory,
                                           sample.disturbance, run_cfg, &inputs);
@@ -150,9 +154,11 @@ void BM_MonteCarloSample(benchmark::State& state) {
 BENCHMARK(BM_MonteCarloSample)->Unit(benchmark::kMillisecond);
 
 // `samples` samples of the robustness study (indices index, index + 1, ... mod 16) advanced
-// together (simulate_together), each under SRISE, RISE and PID, as run_montecarlo runs a group:
-// the draws applied, the plants and controllers built, the reference table the study's.
-void run_study_group(std::size_t samples, std::uint64_t& index) {
+// together (simulate_together), each under three controllers (SRISE, RISE and PID unless told),
+// as run_montecarlo runs a group: the draws applied, the plants and controllers built, the
+// reference table the study's.
+void run_study_group(std::size_t samples, std::uint64_t& index,
+                     const std::array<const char*, 3>& set = kNominalSet) {
   const Scenario& s = robust_case1();
   std::vector<Scenario> drawn;
   std::vector<PlantModel> plants;
@@ -165,7 +171,7 @@ void run_study_group(std::size_t samples, std::uint64_t& index) {
   }
   for (const Scenario& x : drawn) {
     plants.push_back(make_plant(x));
-    for (const char* controller : {"srise", "rise", "pid"}) {
+    for (const char* controller : set) {
       owned.push_back(make_controller(x, controller));
       controllers.push_back(owned.back().get());
     }
@@ -222,6 +228,33 @@ void BM_MonteCarloStudyRunRatio(benchmark::State& state) {
   state.counters["nominal_run_ms"] = 1e3 * nominal_s / n;
   state.counters["ratio"] = ratio_sum / n;
 }
+// A study group of ARC, ADRC and RISE-AW against one of SRISE, RISE and PID (8 samples each),
+// alternated five times, the fastest of each kept: ratio = the first's time / the second's.
+void BM_MonteCarloControllerSetRatio(benchmark::State& state) {
+  auto seconds_of = [](auto&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const std::array<const char*, 3> others{"arc", "adrc", "rise_aw"};
+  std::uint64_t index = 0, other_index = 0;
+  double ratio_sum = 0;
+  for (auto _ : state) {
+    double best = 1e300, best_other = 1e300;
+    for (int round = 0; round < 5; ++round) {
+      best = std::min(best, seconds_of([&] { run_study_group(8, index); }));
+      best_other =
+          std::min(best_other, seconds_of([&] { run_study_group(8, other_index, others); }));
+    }
+    ratio_sum += best_other / best;
+  }
+  state.counters["ratio"] = ratio_sum / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_MonteCarloControllerSetRatio)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
 BENCHMARK(BM_MonteCarloStudyRunRatio)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace

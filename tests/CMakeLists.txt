@@ -69,6 +69,14 @@ if(HYSERVO_RUNS_X86_64_V3)
   target_compile_definitions(test_together PRIVATE HYSERVO_TEST_FMA_BUILD=1)
 endif()
 
+# Every public header compiles alone (no header relies on another included before it).
+if(NOT HYSERVO_SANITIZED)
+  add_test(NAME headers_self_contained
+           COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/headers_self_contained.sh" "${CMAKE_CXX_COMPILER}"
+                   "${CMAKE_C_COMPILER}" "${PROJECT_SOURCE_DIR}"
+                   "${PROJECT_BINARY_DIR}/generated/include")
+endif()
+
 # The command-line tool end to end: exit codes, files written, messages.
 add_test(NAME cli_end_to_end
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" "$<TARGET_FILE:hyservo_cli>"

@@ -1,6 +1,5 @@
 // One closed loop of a plant model and a controller, period by period: sample, measure (with
-// the sensor model), control, limit, integrate. Included by simulator.hpp, which defines what it
-// uses (SimulationConfig, PeriodRecord, PrecomputedInputs).
+// the sensor model), control, limit, integrate.
 #pragma once
 
 #include <algorithm>
@@ -9,6 +8,15 @@
 #include <optional>
 #include <span>
 #include <vector>
+
+#include "hyservo/controller.hpp"
+#include "hyservo/disturbance.hpp"
+#include "hyservo/plant.hpp"
+#include "hyservo/random.hpp"
+#include "hyservo/rk4.hpp"
+#include "hyservo/run_inputs.hpp"
+#include "hyservo/simulation_config.hpp"
+#include "hyservo/trajectory.hpp"
 
 namespace hyservo {
 
@@ -180,9 +188,8 @@ class ClosedLoop {
       x3 = measured.x3_m_per_s2;
     }
     const double u_cmd = controller_.step(measured, reference);
-    // The period's record, every field given: a record default-initialised first and filled in
-    // afterwards cost a `rep stos` of its 120 bytes every period, which on some processors (AMD
-    // Zen 3) took a quarter of a nominal run's time.
+    // The period's record, every field given at once (not default-initialised, then filled in:
+    // that zeroes its 120 bytes every period first).
     auto record = [&](double u, Fault fault, const PlantState& next) noexcept {
       return PeriodRecord{t, reference, f, out.state, x3, u_cmd, u, fault, next};
     };

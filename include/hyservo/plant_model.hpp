@@ -1,6 +1,5 @@
 // PlantModel, the type-erased plant model simulate() runs, and the runner behind it that compiles
-// the closed loop, the open loop and simulate_together()'s lanes for each plant type. Included
-// by simulator.hpp, which defines what it uses (SimulationConfig, PrecomputedInputs, SeriesSink).
+// the closed loop, the open loop and simulate_together()'s lanes for each plant type.
 #pragma once
 
 #include <memory>
@@ -9,6 +8,9 @@
 
 #include "hyservo/detail/closed_loop_run.hpp"
 #include "hyservo/detail/open_loop_run.hpp"
+#include "hyservo/run_inputs.hpp"
+#include "hyservo/simulation_config.hpp"
+#include "hyservo/together.hpp"
 
 namespace hyservo {
 

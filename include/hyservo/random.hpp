@@ -179,7 +179,7 @@ std::array<double, 3> first_three_normals_slow(const ZigguratTable& t, const Phi
 /// the stream's bookkeeping. Inline, so that the three values stay in registers: returned from a
 /// call they go through memory as three 8-byte stores, which a caller's 16-byte load of two of
 /// them (the compiler pairs the scaling by the deviations) cannot take from the store buffer
-/// (a stall of every period, 6 % of a study's time).
+/// (a stall every period).
 inline std::array<double, 3> first_three_normals(const ZigguratTable& t,
                                                  const PhiloxRoundKeys& keys,
                                                  std::uint64_t c0) noexcept {

@@ -1,10 +1,17 @@
 // Several closed-loop runs advanced together: what a Monte Carlo study does with its samples.
-// Included by simulator.hpp, which defines what it uses.
 #pragma once
 
 #include <cstddef>
 #include <span>
 #include <vector>
+
+#include "hyservo/controller.hpp"
+#include "hyservo/disturbance.hpp"
+#include "hyservo/parameters.hpp"
+#include "hyservo/plant.hpp"
+#include "hyservo/run_inputs.hpp"
+#include "hyservo/simulation_config.hpp"
+#include "hyservo/trajectory.hpp"
 
 namespace hyservo {
 

@@ -12,7 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "hyservo/closed_loop.hpp"
 #include "hyservo/interrupt.hpp"
+#include "hyservo/metrics.hpp"
+#include "hyservo/run_inputs.hpp"
+#include "hyservo/simulation_config.hpp"
 
 namespace hyservo::detail {
 

@@ -18,7 +18,10 @@
 #include <string>
 #include <vector>
 
+#include "hyservo/closed_loop.hpp"
+#include "hyservo/detail/closed_loop_run.hpp"
 #include "hyservo/interrupt.hpp"
+#include "hyservo/together.hpp"
 
 namespace hyservo::detail {
 

@@ -7,7 +7,9 @@
 #include <span>
 #include <vector>
 
+#include "hyservo/closed_loop.hpp"
 #include "hyservo/open_loop.hpp"
+#include "hyservo/simulation_config.hpp"
 
 namespace hyservo::detail {
 
