@@ -77,6 +77,13 @@ if(NOT HYSERVO_SANITIZED)
                    "${PROJECT_BINARY_DIR}/generated/include")
 endif()
 
+# The layers of tests/layers.toml: no include breaks a never-rule beyond the known ones, no
+# header loop.
+if(NOT HYSERVO_SANITIZED)
+  add_test(NAME layers COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py"
+                               "${PROJECT_SOURCE_DIR}")
+endif()
+
 # The command-line tool end to end: exit codes, files written, messages.
 add_test(NAME cli_end_to_end
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" "$<TARGET_FILE:hyservo_cli>"

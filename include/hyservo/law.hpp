@@ -98,14 +98,28 @@ inline T clamp(T x, T low, T high) noexcept {
 }
 
 /// Projection of a tanh coordinate onto [−1, 1] (NaN kept); the mask holds where it was active.
+/// On a double by branches (the projection is seldom active, so they are predicted well, and
+/// masks would lengthen the period's critical path), on a Pair by masks: the same values.
 template <class T>
 inline Mask<T> project_unit(T& x) noexcept {
-  const T one = splat<T>(1.0);
-  const T minus_one = splat<T>(-1.0);
-  const Mask<T> above = x > one;
-  const Mask<T> below = x < minus_one;
-  x = select(above, one, select(below, minus_one, x));
-  return either(above, below);
+  if constexpr (std::is_same_v<T, double>) {
+    if (x > 1.0) {
+      x = 1.0;
+      return true;
+    }
+    if (x < -1.0) {
+      x = -1.0;
+      return true;
+    }
+    return false;
+  } else {
+    const T one = splat<T>(1.0);
+    const T minus_one = splat<T>(-1.0);
+    const Mask<T> above = x > one;
+    const Mask<T> below = x < minus_one;
+    x = select(above, one, select(below, minus_one, x));
+    return either(above, below);
+  }
 }
 
 }  // namespace law
@@ -219,7 +233,8 @@ constexpr std::size_t doubles_listed() {
 }  // namespace detail
 
 /// Controllers of one law stepped two at a time: each pair's parameters gathered once, its state
-/// gathered from and written back to the two controllers every period.
+/// gathered from and written back to the two controllers every period (keeping the pairs'
+/// states in the lanes instead was measured: more instructions).
 template <template <class> class Law>
 class LawLanes final : public ControllerLanes {
   using Scalar = Law<double>;
