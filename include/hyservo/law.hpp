@@ -49,9 +49,19 @@ inline T splat(double x) noexcept {
   }
 }
 
-/// Where `mask` holds, a; elsewhere b.
+/// Where `mask` holds, a; elsewhere b. On doubles a branch, expected not taken: the laws' masks
+/// (a first step, a hold, a clamp) seldom hold and do not change from period to period, so the
+/// branch is predicted, and a blend instead would put the mask's comparison on a state's
+/// recurrence (RISE's integral through u). What flips at random (a sign) is written without
+/// select (times_sign).
 inline double select(bool mask, double a, double b) noexcept {
-  return mask ? a : b;
+  if (__builtin_expect(mask, 0)) {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+    asm("" : "+x"(a));  // no instruction; keeps GCC from turning the branch into a blend
+#endif
+    return a;
+  }
+  return b;
 }
 inline Pair select(PairMask mask, Pair a, Pair b) noexcept {
   return std::bit_cast<Pair>((mask & std::bit_cast<PairMask>(a)) |
