@@ -224,6 +224,65 @@ TEST(Contracts, EveryPlantModelBuildsAndRuns) {
   }
 }
 
+// Every registered plant model through a study's engine (simulate_together): three samples of
+// it (their masses apart), each under SRISE and PID, give what simulate() gives each run alone,
+// every metric bit for bit, whether the model advances as lanes (affine, three states) or runs
+// sample by sample.
+TEST(Contracts, EveryPlantModelRunsTogetherAsAlone) {
+  for (const PlantSpec* p : Registry::instance().plants()) {
+    std::vector<double> extra = p->example_fields;
+    if (extra.empty()) {
+      for (const FieldInfo& f : p->fields) extra.push_back(f.default_value.value_or(0.0));
+    }
+    std::vector<Scenario> scenarios(3, case1());
+    std::vector<PlantModel> plants;
+    std::vector<std::unique_ptr<Controller>> owned;
+    std::vector<Controller*> controllers;
+    for (std::size_t i = 0; i < scenarios.size(); ++i) {
+      Scenario& s = scenarios[i];
+      s.plant_model = p->name;
+      s.plant_fields = extra;
+      s.true_parameters.mass_kg *= 1.0 + 0.05 * static_cast<double>(i);
+      s.simulation.record = false;
+      plants.push_back(make_plant(s));
+      for (const char* name : {"srise", "pid"}) {
+        owned.push_back(make_controller(s, name));
+        controllers.push_back(owned.back().get());
+      }
+    }
+    std::vector<TogetherSample> samples;
+    for (std::size_t i = 0; i < scenarios.size(); ++i) {
+      samples.push_back(TogetherSample{
+          &plants[i], &scenarios[i].nominal_parameters, &scenarios[i].disturbance,
+          scenarios[i].simulation, std::span<Controller* const>(controllers).subspan(2 * i, 2)});
+    }
+    const std::vector<SimulationResult> together =
+        simulate_together(samples, scenarios.front().trajectory);
+    ASSERT_EQ(together.size(), controllers.size()) << p->name;
+    for (std::size_t i = 0; i < scenarios.size(); ++i) {
+      for (std::size_t j = 0; j < 2; ++j) {
+        const SimulationResult alone =
+            simulate(plants[i], scenarios[i].nominal_parameters, *controllers[2 * i + j],
+                     scenarios[i].trajectory, scenarios[i].disturbance, scenarios[i].simulation);
+        const SimulationResult& t = together[2 * i + j];
+        const std::string what = p->name + " sample " + std::to_string(i) + " " + alone.controller;
+        EXPECT_EQ(t.completed, alone.completed) << what;
+        EXPECT_EQ(t.failure, alone.failure) << what;
+        EXPECT_EQ(t.plant_model, alone.plant_model) << what;
+        for (const MetricInfo& m : kMetrics) {
+          const std::optional<double> a = metric_value(t.metrics, m);
+          const std::optional<double> b = metric_value(alone.metrics, m);
+          ASSERT_EQ(a.has_value(), b.has_value()) << what << " " << m.name;
+          if (a) {
+            EXPECT_EQ(std::bit_cast<std::uint64_t>(*a), std::bit_cast<std::uint64_t>(*b))
+                << what << " " << m.name << ": " << *a << " vs " << *b;
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST(Contracts, UnknownNamesGetSuggestions) {
   try {
     (void)controller_spec("srice");
