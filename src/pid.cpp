@@ -65,7 +65,8 @@ ControllerSpec pid_spec() {
   spec.check = [](const ControllerContext& c, GainValues v) -> std::optional<FieldProblem> {
     const PidGains g = pid_gains(c, v);
     if (g.ki > 0.0 && !(g.tracking_time_s > 0.0)) {
-      return FieldProblem{2, "expected > 0 s when ki > 0 (the anti-windup's time constant)"};
+      return FieldProblem{"tracking_time_s",
+                          "expected > 0 s when ki > 0 (the anti-windup's time constant)"};
     }
     return std::nullopt;
   };

@@ -58,8 +58,8 @@ ControllerSpec srise_spec() {
   spec.check = [](const ControllerContext& c, GainValues v) -> std::optional<FieldProblem> {
     const SriseGains g = from_field_values<SriseGains>(v, kSriseGainFields);
     if (g.gamma1 > c.u_sat_V) {
-      return FieldProblem{6, "expected <= simulation.u_sat_V = " + format_number(c.u_sat_V) +
-                                 " V (|u_s| <= gamma1 is the bound (13))"};
+      return FieldProblem{"gamma1", "expected <= simulation.u_sat_V = " + format_number(c.u_sat_V) +
+                                        " V (|u_s| <= gamma1 is the bound (13))"};
     }
     return std::nullopt;
   };

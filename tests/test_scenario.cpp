@@ -149,6 +149,11 @@ TEST(Scenario, PhysicalAndControlSanity) {
   EXPECT_NE(msg.find("controllers.srise.gamma1 = 0.9: expected <= simulation.u_sat_V = 0.8"),
             std::string::npos)
       << msg;
+  // A rule across fields (the spec's check) names its field: PID's T_t is required with ki > 0.
+  msg = error_of(variant("tracking_time_s = 0.05131", "tracking_time_s = 0.0"));
+  EXPECT_NE(msg.find("controllers.pid.tracking_time_s = 0: expected > 0 s when ki > 0"),
+            std::string::npos)
+      << msg;
   msg = error_of(variant("\nperiod_s = 2e-4", "\nperiod_s = 0.0"));
   EXPECT_NE(msg.find("simulation.period_s = 0"), std::string::npos) << msg;
   msg = error_of(variant("kr2 = 10.0", "kr2 = 0"));

@@ -6,7 +6,7 @@
 //
 // A law is a class template Law<T> with
 //   struct Params  (the constants: gains, nominal model, period; each member a T or
-//                   std::array<T, N>, listed by `static void each(F&& f, S&... s)`),
+//                   std::array<T, N>, listed by `static constexpr void each(F&& f, S&... s)`),
 //   struct State   (what the law advances, listed the same way),
 //   static T step(const Params&, State&, const MeasurementOf<T>&, const ReferenceSample&) noexcept.
 // A controller derives from LawController<Law>, which gives step(), reset() and lanes()

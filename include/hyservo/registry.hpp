@@ -51,10 +51,11 @@ struct ControllerContext {
   std::optional<ThetaBox> theta_box;
 };
 
-/// A value that breaks a rule across fields or settings: which field, and what is wrong (the
-/// text after "KEY = VALUE: ", e.g. "expected <= simulation.u_sat_V = 0.8 V").
+/// A value that breaks a rule across fields or settings: which field (its name in the spec's
+/// field table), and what is wrong (the text after "KEY = VALUE: ", e.g. "expected <=
+/// simulation.u_sat_V = 0.8 V").
 struct FieldProblem {
-  std::size_t field = 0;
+  std::string field;
   std::string message;
 };
 
