@@ -4,7 +4,8 @@
 # another being included before it fails here.
 #   tests/headers_self_contained.sh CXX CC SOURCE_DIR GENERATED_INCLUDE_DIR
 set -euo pipefail
-cxx="$1" cc="$2" src="$3" generated="$4"
+# CC may be empty (a build that enabled no C compiler): then the system's cc.
+cxx="$1" cc="${2:-cc}" src="$3" generated="$4"
 status=0 count=0
 cd "$src/include"
 for h in hyservo/*.hpp hyservo/detail/*.hpp hyservo/*.h; do
