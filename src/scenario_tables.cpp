@@ -2,6 +2,7 @@
 // the trajectory, the disturbance components, and the [uncertainty] set.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "toml_reader.hpp"
@@ -208,17 +209,6 @@ void read_actuator_options(Reader& plant, const std::string& file, const PlantSp
 }
 
 // [controllers.<name>]: the spec's fields, the volt gains scaled, then the spec's own rules.
-namespace {
-// The index of the field a check names; a check naming no field of its spec is the spec's bug.
-std::size_t field_index(const ControllerSpec& spec, const std::string& name) {
-  for (std::size_t i = 0; i < spec.fields.size(); ++i) {
-    if (spec.fields[i].name == name) return i;
-  }
-  throw std::logic_error("controller '" + spec.name + "': its check names field '" + name +
-                         "', which its field table does not have");
-}
-}  // namespace
-
 ControllerSetup read_controller(Reader& g, const ControllerSpec& spec,
                                 const ControllerContext& context, double volt_gain_scale) {
   ControllerSetup setup{spec.name, {}};
@@ -229,7 +219,13 @@ ControllerSetup read_controller(Reader& g, const ControllerSpec& spec,
   }
   if (spec.check) {
     if (const std::optional<FieldProblem> p = spec.check(context, setup.gains)) {
-      const std::size_t field = field_index(spec, p->field);
+      // A check naming no field of its spec is the spec's bug.
+      const std::optional<std::size_t> found = field_index(spec.fields, p->field);
+      if (!found) {
+        throw std::logic_error("controller '" + spec.name + "': its check names field '" +
+                               p->field + "', which its field table does not have");
+      }
+      const std::size_t field = *found;
       const std::string& key = p->field;
       if (const toml::node* n = g.node(key)) {
         g.fail_at(n->source(), key, " = " + fmt_number(written[field]) + ": " + p->message);
