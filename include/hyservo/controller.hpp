@@ -38,10 +38,15 @@ struct Measurement {
 };
 
 /// Model compensation of (12) and (24), with the misprint of the misprints in
-/// docs/paper-reproduction.md corrected: u_a = θ1n x⃛1d + θ2n ẋ1d + θ3n ẍ1d  [V]. Inline: every
-/// controller's step calls it once a period.
+/// docs/paper-reproduction.md corrected: u_a = θ1n x⃛1d + θ2n ẋ1d + θ3n ẍ1d  [V], over the number
+/// type of a law (law.hpp: double, or two runs' θn at once).
+template <class T>
+inline T feedforward(T theta1, T theta2, T theta3, const ReferenceSample& r) noexcept {
+  return theta1 * r.j_m_per_s3 + theta2 * r.v_m_per_s + theta3 * r.a_m_per_s2;
+}
+/// feedforward() of a nominal θ.
 inline double feedforward_V(const Theta& n, const ReferenceSample& r) noexcept {
-  return n.theta1 * r.j_m_per_s3 + n.theta2 * r.v_m_per_s + n.theta3 * r.a_m_per_s2;
+  return feedforward(n.theta1, n.theta2, n.theta3, r);
 }
 
 class Controller;

@@ -152,12 +152,6 @@ inline PairMeasurement pair_of(const Measurement& a, const Measurement& b) noexc
 template <class T>
 using MeasurementOf = std::conditional_t<std::is_same_v<T, double>, Measurement, PairMeasurement>;
 
-/// Model compensation u_a = θ1n x⃛1d + θ2n ẋ1d + θ3n ẍ1d of (12) and (24) (feedforward_V) over T.
-template <class T>
-inline T feedforward(T theta1, T theta2, T theta3, const ReferenceSample& r) noexcept {
-  return theta1 * r.j_m_per_s3 + theta2 * r.v_m_per_s + theta3 * r.a_m_per_s2;
-}
-
 /// ż2 + k2 z2 from the measured states and the reference (z3 without SRISE's filter term; RISE's
 /// z3): z1 = x1 − x1d, z2 = ż1 + k1 z1, ż2 = z̈1 + k1 ż1.
 template <class T>
