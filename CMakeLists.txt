@@ -112,6 +112,7 @@ add_library(
   src/parameters.cpp
   src/pid.cpp
   src/plant.cpp
+  src/plants.cpp
   src/registry.cpp
   src/random.cpp
   src/results_folder.cpp
@@ -125,6 +126,7 @@ add_library(
   src/simulator.cpp
   src/single_rod.cpp
   src/srise.cpp
+  src/srise_design.cpp
   src/theory.cpp
   src/together.cpp
   src/theory_text.cpp
@@ -153,13 +155,13 @@ target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS} -fno-semantic-
 # and a build for a processor with FMA (-march=native, clang's default -ffp-contract=on) give the
 # same numbers bit for bit. On the x86-64 baseline, which has no FMA, nothing changes.
 target_compile_options(hyservo PUBLIC -ffp-contract=off)
-# Eigen (theory.cpp only) picks its vector code by the instruction set, and its sums then run in
-# another order: on x86-64 that file stays on the baseline whatever HYSERVO_ARCH, so that λ_min
-# and the other theory numbers stay the baseline's bit for bit too.
+# Eigen (srise_design.cpp only: Λ's eigenvalues) picks its vector code by the instruction set, and
+# its sums then run in another order: on x86-64 that file stays on the baseline whatever
+# HYSERVO_ARCH, so that λ_min and the other design numbers stay the baseline's bit for bit too.
 if(HYSERVO_ARCH)
   if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-    set_source_files_properties(src/theory.cpp PROPERTIES COMPILE_OPTIONS
-                                                          "-march=x86-64;-mtune=generic")
+    set_source_files_properties(src/srise_design.cpp PROPERTIES COMPILE_OPTIONS
+                                                   "-march=x86-64;-mtune=generic")
   else()
     message(WARNING "HYSERVO_ARCH on ${CMAKE_SYSTEM_PROCESSOR}: the theory checks' linear algebra "
                     "(Eigen) is built for it too, and may differ from a baseline build in its last bits")

@@ -1,7 +1,5 @@
 #include "hyservo/plant.hpp"
 
-#include "hyservo/registry.hpp"
-
 #include <cmath>
 
 namespace hyservo {
@@ -58,46 +56,5 @@ PlantDerivative OrificeValvePlant::derivative(const PlantState& x, double u_V, d
       load_flow_m3_per_s(u_V, x.pL_Pa) - p_.area_m2 * x.v_m_per_s - p_.leakage_m5_per_N_s * x.pL_Pa;
   return PlantDerivative{x.v_m_per_s, load_acceleration(p_, x, f_N), pressure_gain_ * flow};
 }
-
-}  // namespace hyservo
-
-namespace hyservo {
-namespace {
-
-PlantSpec linear_plant_spec() {
-  PlantSpec spec;
-  spec.name = std::string("linear");
-  spec.description = std::string("linear valve flow (3): exactly the design model (5)");
-  spec.make = [](const PlantParameters& p, GainValues) -> PlantModel {
-    return LinearValvePlant(p);
-  };
-  spec.make_actuated = [](const PlantParameters& p, GainValues,
-                          const ActuatorOptions& o) -> PlantModel {
-    return ActuatedPlant<LinearValvePlant>(LinearValvePlant(p), o);
-  };
-  spec.order = 10;
-  return spec;
-}
-
-PlantSpec orifice_plant_spec() {
-  PlantSpec spec;
-  spec.name = std::string("orifice");
-  spec.description =
-      "square-root orifice flow of a critically centred 4-way valve; stops outside (P_r, P_s)";
-  spec.make = [](const PlantParameters& p, GainValues) -> PlantModel {
-    return OrificeValvePlant(p);
-  };
-  spec.make_actuated = [](const PlantParameters& p, GainValues,
-                          const ActuatorOptions& o) -> PlantModel {
-    return ActuatedPlant<OrificeValvePlant>(OrificeValvePlant(p), o);
-  };
-  spec.order = 20;
-  return spec;
-}
-
-}  // namespace
-
-HYSERVO_REGISTER_PLANT(linear_plant_spec);
-HYSERVO_REGISTER_PLANT(orifice_plant_spec);
 
 }  // namespace hyservo

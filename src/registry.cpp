@@ -1,8 +1,5 @@
 #include "hyservo/registry.hpp"
 
-#include "hyservo/scenario.hpp"
-#include "hyservo/simulator.hpp"
-
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -216,23 +213,6 @@ nlohmann::json field_json(const FieldInfo& f) {
   if (f.tune != TuneScale::none) j["tunable"] = f.tune == TuneScale::log ? "log" : "up_to_u_sat";
   if (f.volt_gain) j["volt_gain"] = true;
   return j;
-}
-
-std::vector<std::pair<std::string, std::string>> scenario_key_tables() {
-  std::vector<std::pair<std::string, std::string>> out;
-  out.emplace_back("plant", fields_markdown(plant_parameter_fields()));
-  out.emplace_back("plant.spool", fields_markdown(field_infos(kSpoolFields)));
-  out.emplace_back("plant.friction", fields_markdown(field_infos(kFrictionFields)));
-  out.emplace_back("plant.end_stops", fields_markdown(field_infos(kEndStopFields)));
-  out.emplace_back("simulation", fields_markdown(field_infos(kSimulationFields)));
-  out.emplace_back("simulation.initial", fields_markdown(field_infos(kInitialStateFields)));
-  out.emplace_back("sensors", fields_markdown(field_infos(kSensorFields)));
-  out.emplace_back("metrics", fields_markdown(field_infos(kMetricWindowFields)));
-  out.emplace_back("uncertainty", fields_markdown(field_infos(kUncertaintyFields)));
-  for (const ControllerSpec* c : Registry::instance().controllers()) {
-    out.emplace_back("controllers." + c->name, fields_markdown(c->fields));
-  }
-  return out;
 }
 
 nlohmann::json controllers_json() {

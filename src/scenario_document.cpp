@@ -43,30 +43,45 @@ nlohmann::json scenario_document(std::string_view text, const std::string& sourc
   return to_json(root);
 }
 
+std::vector<ScenarioTable> scenario_tables() {
+  std::vector<ScenarioTable> out;
+  const std::span<const FieldInfo> plant = plant_parameter_fields();
+  out.push_back({"plant", {plant.begin(), plant.end()}});
+  out.push_back({"plant.spool", field_infos(kSpoolFields)});
+  out.push_back({"plant.friction", field_infos(kFrictionFields)});
+  out.push_back({"plant.end_stops", field_infos(kEndStopFields)});
+  out.push_back({"simulation", field_infos(kSimulationFields)});
+  out.push_back({"simulation.initial", field_infos(kInitialStateFields)});
+  out.push_back({"sensors", field_infos(kSensorFields)});
+  out.push_back({"metrics", field_infos(kMetricWindowFields)});
+  out.push_back({"uncertainty", field_infos(kUncertaintyFields)});
+  for (const ControllerSpec* c : Registry::instance().controllers()) {
+    out.push_back({"controllers." + c->name, c->fields});
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, std::string>> scenario_key_tables() {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const ScenarioTable& t : scenario_tables()) {
+    out.emplace_back(t.name, fields_markdown(t.fields));
+  }
+  return out;
+}
+
 std::optional<FieldInfo> scenario_key_field(std::string_view key) {
   const auto dot = key.rfind('.');
   if (dot == std::string_view::npos) return std::nullopt;
   const std::string_view table = key.substr(0, dot), name = key.substr(dot + 1);
+  for (const ScenarioTable& t : scenario_tables()) {
+    if (t.name == table) {
+      if (auto f = find_in(t.fields, name)) return f;
+    }
+  }
   if (table == "plant") {
-    if (auto f = find_in(plant_parameter_fields(), name)) return f;
     for (const PlantSpec* p : Registry::instance().plants()) {
       if (auto f = find_in(p->fields, name)) return f;
     }
-    return std::nullopt;
-  }
-  if (table == "plant.spool") return find_in(field_infos(kSpoolFields), name);
-  if (table == "plant.friction") return find_in(field_infos(kFrictionFields), name);
-  if (table == "plant.end_stops") return find_in(field_infos(kEndStopFields), name);
-  if (table == "simulation") return find_in(field_infos(kSimulationFields), name);
-  if (table == "simulation.initial") return find_in(field_infos(kInitialStateFields), name);
-  if (table == "sensors") return find_in(field_infos(kSensorFields), name);
-  if (table == "metrics") return find_in(field_infos(kMetricWindowFields), name);
-  if (table == "uncertainty") return find_in(field_infos(kUncertaintyFields), name);
-  constexpr std::string_view kControllers = "controllers.";
-  if (table.substr(0, kControllers.size()) == kControllers) {
-    if (const ControllerSpec* c =
-            Registry::instance().controller(table.substr(kControllers.size())))
-      return find_in(c->fields, name);
   }
   return std::nullopt;
 }

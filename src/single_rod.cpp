@@ -5,7 +5,6 @@
 #include <stdexcept>
 
 #include "hyservo/actuation.hpp"
-#include "hyservo/registry.hpp"
 
 namespace hyservo {
 
@@ -84,30 +83,5 @@ bool SingleRodPlant::within_envelope(const State& x) const noexcept {
   return x[2] >= pr && x[2] <= ps && x[3] >= pr && x[3] <= ps && volume_a_m3(x[0]) > 0.0 &&
          volume_b_m3(x[0]) > 0.0;
 }
-
-namespace {
-
-PlantSpec single_rod_plant_spec() {
-  PlantSpec spec;
-  spec.name = std::string("single_rod");
-  spec.description =
-      "single-rod cylinder: two chambers with their own pressures and volumes, orifice flow per "
-      "land; P_L = p_A - (A_B/A_A) p_B; stops outside (P_r, P_s)";
-  spec.fields = single_rod_fields();
-  spec.example_fields = {4.5e-4, 3.7e-5, 2.35e-5, 1.0};  // scenarios/single-rod-case1.toml's
-  spec.make = [](const PlantParameters& p, GainValues v) -> PlantModel {
-    return SingleRodPlant(p, single_rod_geometry(v));
-  };
-  spec.make_actuated = [](const PlantParameters& p, GainValues v,
-                          const ActuatorOptions& o) -> PlantModel {
-    return ActuatedPlant<SingleRodPlant>(SingleRodPlant(p, single_rod_geometry(v)), o);
-  };
-  spec.order = 30;
-  return spec;
-}
-
-}  // namespace
-
-HYSERVO_REGISTER_PLANT(single_rod_plant_spec);
 
 }  // namespace hyservo

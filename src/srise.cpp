@@ -7,8 +7,7 @@
 #include "controller_util.hpp"
 #include "hyservo/bound.hpp"
 #include "hyservo/registry.hpp"
-#include "hyservo/scenario.hpp"
-#include "hyservo/theory.hpp"
+#include "hyservo/srise_design.hpp"
 
 namespace hyservo {
 namespace {
@@ -36,10 +35,6 @@ std::span<const char* const> SriseController::internal_names() const noexcept {
 
 double SriseController::internal(std::size_t i) const noexcept {
   return i == 0 ? state().q_out : state().w_out;
-}
-
-std::optional<SriseGains> srise_gains(const Scenario& s) {
-  return gains_of<SriseGains>(s, "srise", kSriseGainFields);
 }
 
 namespace {

@@ -25,16 +25,18 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "hyservo/actuation.hpp"
 #include "hyservo/controller.hpp"
 #include "hyservo/fields.hpp"
 #include "hyservo/parameters.hpp"
-#include "hyservo/plant.hpp"
-#include "hyservo/simulator.hpp"
 #include "hyservo/trajectory.hpp"
 #include "hyservo/version.hpp"
 
 namespace hyservo {
+
+// What a plant spec's factories return and take (plant_model.hpp, actuation.hpp): a plant's own
+// file includes them to build its model; listing it needs neither.
+class PlantModel;
+struct ActuatorOptions;
 
 /// What a controller is designed from: the nominal model, the period it runs at, the actuator
 /// limit, and the task (for controllers whose guarantees depend on it, such as SRISE's (13)).
@@ -151,11 +153,6 @@ const PlantSpec& plant_spec(std::string_view name);
 nlohmann::json controllers_json();
 nlohmann::json plants_json();
 nlohmann::json field_json(const FieldInfo& f);
-
-/// The key tables of a scenario file as Markdown, one per table: "plant", "simulation",
-/// "sensors", "metrics", "uncertainty", then "controllers.<name>" for every registered controller
-/// (docs/scenarios.md holds these, checked by a test; `hyservo keys` prints them).
-std::vector<std::pair<std::string, std::string>> scenario_key_tables();
 
 /// The string a plugin and the library must agree on: version, compiler ABI, standard library.
 /// A plugin built against another hyservo is refused with both tags in the message.

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -21,10 +22,24 @@ namespace hyservo {
 nlohmann::json scenario_document(std::string_view text, const std::string& source_name,
                                  const std::vector<ScenarioOverride>& overrides);
 
+/// A table of a scenario file whose keys are declared fields, and those fields.
+struct ScenarioTable {
+  std::string name;  ///< dotted, e.g. "simulation.initial", "controllers.srise"
+  std::vector<FieldInfo> fields;
+};
+/// Every such table, in the order docs/scenarios.md lists them: plant (the parameters every
+/// plant model shares), plant.spool, plant.friction, plant.end_stops, simulation,
+/// simulation.initial, sensors, metrics, uncertainty, then controllers.<name> for every
+/// registered controller. The one list the key docs, `hyservo keys` and key lookups read.
+std::vector<ScenarioTable> scenario_tables();
+
+/// scenario_tables() as Markdown, one table each (docs/scenarios.md holds these, checked by a
+/// test; `hyservo keys` prints them).
+std::vector<std::pair<std::string, std::string>> scenario_key_tables();
+
 /// The declaration of a dotted scenario key ("plant.mass_kg", "simulation.initial.position_m",
-/// "controllers.srise.k1"), from the field tables the reader uses: plant (every registered plant
-/// model's fields too), simulation, simulation.initial, sensors, metrics, uncertainty and each
-/// registered controller. nullopt when none declares it.
+/// "controllers.srise.k1"): the field of scenario_tables() it names, or for "plant.<key>" a
+/// field of a registered plant model. nullopt when none declares it.
 std::optional<FieldInfo> scenario_key_field(std::string_view dotted_key);
 
 }  // namespace hyservo

@@ -123,9 +123,3 @@ class SriseController final : public LawController<SriseLaw> {
 };
 
 }  // namespace hyservo
-
-namespace hyservo {
-struct Scenario;
-/// The SRISE gains of a scenario as run (scaled), if it defines [controllers.srise].
-std::optional<SriseGains> srise_gains(const Scenario& s);
-}  // namespace hyservo
