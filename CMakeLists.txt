@@ -81,66 +81,68 @@ configure_file(cmake/default_scenario.cpp.in "${PROJECT_BINARY_DIR}/generated/de
 
 find_package(Threads REQUIRED)
 
-configure_file(cmake/version.hpp.in "${PROJECT_BINARY_DIR}/generated/include/hyservo/version.hpp"
+configure_file(cmake/version.hpp.in "${PROJECT_BINARY_DIR}/generated/include/hyservo/core/version.hpp"
                @ONLY)
 
 # A shared library: the CLI, the tests, plugins (--plugin) and bindings all see one registry of
 # controllers and plants, and every registration in it runs when it is loaded.
 add_library(
   hyservo SHARED
-  src/actuation.cpp
-  src/adrc.cpp
-  src/arc.cpp
-  src/batch.cpp
-  src/bound.cpp
-  src/c_api.cpp
-  src/claims.cpp
-  src/disturbance.cpp
-  src/fields.cpp
-  src/fmu_export.cpp
-  src/input_file.cpp
-  src/interrupt.cpp
-  src/mat_output.cpp
-  src/metrics.cpp
-  src/montecarlo.cpp
-  src/montecarlo_merge.cpp
-  src/montecarlo_partial.cpp
-  src/montecarlo_run.cpp
-  src/montecarlo_summary.cpp
-  src/output.cpp
-  src/output_files.cpp
-  src/parameters.cpp
-  src/pid.cpp
-  src/plant.cpp
-  src/plants.cpp
+  src/bindings/c_api.cpp
+  src/bindings/fmu_export.cpp
+  src/control/adrc.cpp
+  src/control/arc.cpp
+  src/control/pid.cpp
+  src/control/rise.cpp
+  src/control/rise_aw.cpp
+  src/control/srise.cpp
+  src/control/srise_design.cpp
+  src/core/disturbance.cpp
+  src/core/fields.cpp
+  src/core/input_file.cpp
+  src/core/interrupt.cpp
+  src/core/parameters.cpp
+  src/core/random.cpp
+  src/core/trajectory.cpp
+  src/engine/metrics.cpp
+  src/engine/plants.cpp
+  src/engine/simulator.cpp
+  src/engine/together.cpp
+  src/io/mat_output.cpp
+  src/io/output.cpp
+  src/io/output_files.cpp
+  src/io/results_folder.cpp
+  src/io/run.cpp
+  src/model/actuation.cpp
+  src/control/bound.cpp
+  src/model/plant.cpp
+  src/model/single_rod.cpp
   src/registry.cpp
-  src/random.cpp
-  src/results_folder.cpp
-  src/run.cpp
-  src/rise.cpp
-  src/rise_aw.cpp
-  src/scenario.cpp
-  src/scenario_document.cpp
-  src/scenario_setup.cpp
-  src/scenario_tables.cpp
-  src/simulator.cpp
-  src/single_rod.cpp
-  src/srise.cpp
-  src/srise_design.cpp
-  src/theory.cpp
-  src/together.cpp
-  src/theory_text.cpp
-  src/toml_reader.cpp
-  src/trajectory.cpp
-  src/tune.cpp
-  src/tune_report.cpp
-  src/tune_scenario.cpp
+  src/scenario/document.cpp
+  src/scenario/scenario.cpp
+  src/scenario/setup.cpp
+  src/scenario/tables.cpp
+  src/scenario/toml_reader.cpp
+  src/studies/batch.cpp
+  src/studies/montecarlo.cpp
+  src/studies/montecarlo_merge.cpp
+  src/studies/montecarlo_partial.cpp
+  src/studies/montecarlo_run.cpp
+  src/studies/montecarlo_summary.cpp
+  src/studies/tune.cpp
+  src/studies/tune_report.cpp
+  src/studies/tune_scenario.cpp
+  src/theory/claims.cpp
+  src/theory/text.cpp
+  src/theory/theory.cpp
   "${PROJECT_BINARY_DIR}/generated/default_scenario.cpp")
 add_library(hyservo::hyservo ALIAS hyservo)
 target_include_directories(
   hyservo PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
                  "$<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>"
-                 "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+                 "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>"
+  # The library's private headers, by their folder: "scenario/toml_reader.hpp".
+  PRIVATE "${PROJECT_SOURCE_DIR}/src")
 target_compile_features(hyservo PUBLIC cxx_std_20)
 target_link_libraries(
   hyservo
@@ -160,7 +162,7 @@ target_compile_options(hyservo PUBLIC -ffp-contract=off)
 # HYSERVO_ARCH, so that λ_min and the other design numbers stay the baseline's bit for bit too.
 if(HYSERVO_ARCH)
   if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-    set_source_files_properties(src/srise_design.cpp PROPERTIES COMPILE_OPTIONS
+    set_source_files_properties(src/control/srise_design.cpp PROPERTIES COMPILE_OPTIONS
                                                    "-march=x86-64;-mtune=generic")
   else()
     message(WARNING "HYSERVO_ARCH on ${CMAKE_SYSTEM_PROCESSOR}: the theory checks' linear algebra "
@@ -182,10 +184,10 @@ target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_
 target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})
 target_compile_definitions(hyservo_cli PRIVATE HYSERVO_SOURCE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 
-# The FMU binary (src/fmu/): what `hyservo export-fmu` puts into an FMU's binaries/linux64/, with
+# The FMU binary (src/bindings/fmu/): what `hyservo export-fmu` puts into an FMU's binaries/linux64/, with
 # the library beside it (hence the RPATH $ORIGIN, in the build tree too: it is only ever loaded
 # from inside an FMU). Installed into <libdir>/hyservo/, where export-fmu finds it.
-add_library(hyservo_fmu MODULE src/fmu/fmi2_functions.cpp src/fmu/instance.cpp)
+add_library(hyservo_fmu MODULE src/bindings/fmu/fmi2_functions.cpp src/bindings/fmu/instance.cpp)
 target_link_libraries(hyservo_fmu PRIVATE hyservo::hyservo hyservo_warnings)
 target_compile_options(hyservo_fmu PRIVATE ${HYSERVO_STRICT_WARNINGS})
 set_target_properties(

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "hyservo/batch.hpp"
-#include "hyservo/output.hpp"
-#include "hyservo/results_folder.hpp"
-#include "hyservo/scenario.hpp"
+#include "hyservo/io/output.hpp"
+#include "hyservo/io/results_folder.hpp"
+#include "hyservo/scenario/scenario.hpp"
+#include "hyservo/studies/batch.hpp"
 #include "progress_reporter.hpp"
 #include "signals.hpp"
 #include "study_commands.hpp"

@@ -5,9 +5,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include "hyservo/fmu.hpp"
+#include "hyservo/bindings/fmu.hpp"
 #include "hyservo/registry.hpp"
-#include "hyservo/scenario.hpp"
+#include "hyservo/scenario/scenario.hpp"
 #include "study_commands.hpp"
 
 namespace fs = std::filesystem;

@@ -9,7 +9,7 @@
 #include <mutex>
 #include <string>
 
-#include "hyservo/progress.hpp"
+#include "hyservo/studies/progress.hpp"
 
 namespace hyservo::cli {
 

@@ -4,7 +4,7 @@
 #include <csignal>
 #include <iostream>
 
-#include "hyservo/interrupt.hpp"
+#include "hyservo/core/interrupt.hpp"
 
 namespace hyservo::cli {
 namespace {

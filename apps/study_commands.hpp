@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "hyservo/results_folder.hpp"
-#include "hyservo/scenario.hpp"
+#include "hyservo/io/results_folder.hpp"
+#include "hyservo/scenario/scenario.hpp"
 
 namespace hyservo::cli {
 

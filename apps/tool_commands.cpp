@@ -18,7 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "hyservo/run.hpp"
+#include "hyservo/io/run.hpp"
 #include "study_commands.hpp"
 
 namespace fs = std::filesystem;

@@ -2,8 +2,8 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 install(DIRECTORY include/hyservo DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
-install(FILES "${PROJECT_BINARY_DIR}/generated/include/hyservo/version.hpp"
-        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/hyservo")
+install(FILES "${PROJECT_BINARY_DIR}/generated/include/hyservo/core/version.hpp"
+        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/hyservo/core")
 install(
   TARGETS hyservo
   EXPORT hyservoTargets

@@ -19,7 +19,7 @@ cppcheck --enable=warning,performance,portability --std=c++20 -I include --libra
 
 echo "== clang-tidy (src, apps)"
 # One file per clang-tidy process, on every core (the slowest step of ./test.sh otherwise).
-out=$(printf '%s\n' src/*.cpp src/fmu/*.cpp apps/*.cpp |
+out=$(find src apps -name '*.cpp' | sort |
   xargs -P "$(nproc)" -I{} sh -c 'clang-tidy -p build/release --quiet "$1" 2>/dev/null' sh {})
 if echo "$out" | grep -qE "(warning|error):"; then
   echo "$out" | grep -E "(warning|error):"

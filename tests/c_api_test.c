@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "hyservo/c_api.h"
+#include "hyservo/bindings/c_api.h"
 
 static int failures = 0;
 #define CHECK(cond)                                                      \

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The layering check (ctest layers): every library, tool and binding file belongs to one part of
-tests/layers.toml, no include breaks a never-rule except the known ones listed there, no known
-break is listed that no longer occurs, and the project's headers include each other without a
-loop.
+tests/layers.toml, no file includes from a part listed after its own (except a source file where
+an [[upward]] entry allows it, and the known breaks listed there), no known break is listed that
+no longer occurs, and the project's headers include each other without a loop.
 
     tests/check_layers.py [SOURCE_DIR]
 """
@@ -29,7 +29,7 @@ def part_of(path, parts):
 
 def resolve(src, including, name):
     """The repository path an #include "name" in `including` reaches, or None (a system file)."""
-    for base in [pathlib.Path(including).parent, pathlib.Path("include")]:
+    for base in [pathlib.Path(including).parent, pathlib.Path("include"), pathlib.Path("src")]:
         candidate = base / name
         if (src / candidate).is_file():
             return candidate.as_posix()
@@ -76,12 +76,13 @@ def main():
     src = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".").resolve()
     rules = tomllib.loads((src / "tests/layers.toml").read_text(encoding="utf-8"))
     parts = rules["parts"]
+    rank = {name: i for i, name in enumerate(parts)}
     known = set(rules.get("known", {}).get("breaks", []))
-    never = {(r["from"], r["to"]): r["why"] for r in rules["never"]}
-    for a, b in never:
+    upward = {(r["from"], r["to"]): r["why"] for r in rules.get("upward", [])}
+    for a, b in upward:
         for p in (a, b):
             if p not in parts:
-                print(f"FAIL: tests/layers.toml: never-rule names part '{p}', which is not in [parts]")
+                print(f"FAIL: tests/layers.toml: [[upward]] names part '{p}', which is not in [parts]")
                 return 1
     edges = includes(src)
     problems, seen_known = [], set()
@@ -92,13 +93,15 @@ def main():
         pf = part_of(f, parts)
         for t in targets:
             pt = part_of(t, parts)
-            if (pf, pt) not in never:
+            if pf is None or pt is None or rank[pt] <= rank[pf]:
+                continue
+            if (pf, pt) in upward and not f.endswith((".hpp", ".h")):
                 continue
             key = f"{f} -> {t}"
             if key in known:
                 seen_known.add(key)
                 continue
-            problems.append(f"{key}: {pf} includes {pt}, which it must not ({never[(pf, pt)]})")
+            problems.append(f"{key}: {pf} includes {pt}, a layer above it (tests/layers.toml)")
     for key in sorted(known - seen_known):
         problems.append(f"tests/layers.toml lists '{key}' as a known break, which no longer occurs: "
                         "take it out")
@@ -107,8 +110,9 @@ def main():
     for p in problems:
         print("FAIL:", p)
     if not problems:
-        print(f"layers: {len(edges)} files in {len(parts)} parts, {len(never)} never-rules kept "
-              f"({len(known)} known breaks), no header loop")
+        print(f"layers: {len(edges)} files in {len(parts)} parts, each including only its own and "
+              f"lower parts ({len(upward)} upward allowance, {len(known)} known breaks), "
+              "no header loop")
     return 1 if problems else 0
 
 

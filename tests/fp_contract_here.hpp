@@ -6,8 +6,8 @@
 #include <span>
 #include <vector>
 
-#include "hyservo/simulator.hpp"
-#include "hyservo/together.hpp"
+#include "hyservo/engine/simulator.hpp"
+#include "hyservo/engine/together.hpp"
 
 namespace hyservo::test {
 #define HYSERVO_FMA_TEST_API __attribute__((visibility("default")))

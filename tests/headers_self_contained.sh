@@ -8,7 +8,7 @@ set -euo pipefail
 cxx="$1" cc="${2:-cc}" src="$3" generated="$4"
 status=0 count=0
 cd "$src/include"
-for h in hyservo/*.hpp hyservo/detail/*.hpp hyservo/*.h; do
+while IFS= read -r h; do
   count=$((count + 1))
   lang=(-x c++ -std=c++20)
   compiler="$cxx"
@@ -19,7 +19,7 @@ for h in hyservo/*.hpp hyservo/detail/*.hpp hyservo/*.h; do
     head -n 5 "${TMPDIR:-/tmp}/header-check.$$"
     status=1
   fi
-done
+done < <(find hyservo -name '*.hpp' -o -name '*.h' | sort)
 rm -f "${TMPDIR:-/tmp}/header-check.$$"
 [ "$count" -ge 40 ] || { echo "FAIL: only $count headers found"; exit 1; }
 [ "$status" -eq 0 ] && echo "headers_self_contained: $count headers compile alone"

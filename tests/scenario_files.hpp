@@ -5,8 +5,8 @@
 #include <sstream>
 #include <string>
 
-#include "hyservo/scenario.hpp"
-#include "hyservo/simulator.hpp"
+#include "hyservo/engine/simulator.hpp"
+#include "hyservo/scenario/scenario.hpp"
 
 namespace hyservo::test {
 

@@ -6,10 +6,10 @@
 #include <mutex>
 #include <sstream>
 
-#include "hyservo/batch.hpp"
-#include "hyservo/interrupt.hpp"
-#include "hyservo/montecarlo.hpp"
+#include "hyservo/core/interrupt.hpp"
 #include "hyservo/registry.hpp"
+#include "hyservo/studies/batch.hpp"
+#include "hyservo/studies/montecarlo.hpp"
 #include "test_controllers.hpp"
 
 using namespace hyservo;

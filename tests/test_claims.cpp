@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "hyservo/claims.hpp"
-#include "hyservo/scenario.hpp"
+#include "hyservo/scenario/scenario.hpp"
+#include "hyservo/theory/claims.hpp"
 
 using namespace hyservo;
 

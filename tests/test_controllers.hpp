@@ -6,7 +6,7 @@
 #include <limits>
 #include <span>
 
-#include "hyservo/controller.hpp"
+#include "hyservo/control/controller.hpp"
 
 namespace hyservo::test {
 

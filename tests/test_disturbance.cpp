@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "hyservo/disturbance.hpp"
+#include "hyservo/core/disturbance.hpp"
 
 using namespace hyservo;
 

@@ -10,7 +10,7 @@
 #include <random>
 
 #include "hyservo/hyservo.hpp"
-#include "hyservo/tune.hpp"
+#include "hyservo/studies/tune.hpp"
 #include "scenario_files.hpp"
 
 using namespace hyservo;

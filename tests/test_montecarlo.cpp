@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "hyservo/montecarlo.hpp"
-#include "hyservo/output.hpp"
-#include "hyservo/scenario.hpp"
+#include "hyservo/io/output.hpp"
+#include "hyservo/scenario/scenario.hpp"
+#include "hyservo/studies/montecarlo.hpp"
 #include "scenario_files.hpp"
 
 using namespace hyservo;

@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "hyservo/montecarlo.hpp"
-#include "hyservo/scenario.hpp"
+#include "hyservo/scenario/scenario.hpp"
+#include "hyservo/studies/montecarlo.hpp"
 #include "scenario_files.hpp"
 
 using namespace hyservo;

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
+#include "hyservo/engine/open_loop.hpp"
 #include "hyservo/hyservo.hpp"
-#include "hyservo/open_loop.hpp"
 
 using namespace hyservo;
 

@@ -6,8 +6,8 @@
 #include <sstream>
 #include <thread>
 
-#include "hyservo/output.hpp"
-#include "hyservo/scenario.hpp"
+#include "hyservo/io/output.hpp"
+#include "hyservo/scenario/scenario.hpp"
 
 using namespace hyservo;
 namespace fs = std::filesystem;

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "hyservo/parameters.hpp"
+#include "hyservo/core/parameters.hpp"
 
 using namespace hyservo;
 

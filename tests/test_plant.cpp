@@ -3,8 +3,8 @@
 #include <cmath>
 #include <random>
 
-#include "hyservo/plant.hpp"
-#include "hyservo/simulator.hpp"
+#include "hyservo/engine/simulator.hpp"
+#include "hyservo/model/plant.hpp"
 
 using namespace hyservo;
 

@@ -11,8 +11,8 @@
 #include <numbers>
 #include <vector>
 
-#include "hyservo/random.hpp"
-#include "hyservo/simulator.hpp"
+#include "hyservo/core/random.hpp"
+#include "hyservo/engine/simulator.hpp"
 
 using namespace hyservo;
 

@@ -12,8 +12,8 @@
 #include <map>
 #include <sstream>
 
-#include "hyservo/output.hpp"
-#include "hyservo/scenario.hpp"
+#include "hyservo/io/output.hpp"
+#include "hyservo/scenario/scenario.hpp"
 
 using namespace hyservo;
 

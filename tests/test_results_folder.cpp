@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "hyservo/results_folder.hpp"
+#include "hyservo/io/results_folder.hpp"
 
 namespace {
 

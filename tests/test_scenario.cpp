@@ -7,9 +7,9 @@
 
 #include <unistd.h>
 
-#include "hyservo/bound.hpp"
+#include "hyservo/control/bound.hpp"
 #include "hyservo/hyservo.hpp"
-#include "hyservo/scenario.hpp"
+#include "hyservo/scenario/scenario.hpp"
 #include "scenario_files.hpp"
 
 using namespace hyservo;

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "hyservo/engine/simulator.hpp"
 #include "hyservo/hyservo.hpp"
-#include "hyservo/montecarlo.hpp"
-#include "hyservo/scenario.hpp"
-#include "hyservo/simulator.hpp"
+#include "hyservo/scenario/scenario.hpp"
+#include "hyservo/studies/montecarlo.hpp"
 #include "scenario_files.hpp"
 
 using namespace hyservo;

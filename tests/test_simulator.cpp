@@ -9,10 +9,10 @@
 #include <fstream>
 #include <iostream>
 
-#include "hyservo/bound.hpp"
+#include "hyservo/control/bound.hpp"
+#include "hyservo/engine/simulator.hpp"
 #include "hyservo/hyservo.hpp"
-#include "hyservo/scenario.hpp"
-#include "hyservo/simulator.hpp"
+#include "hyservo/scenario/scenario.hpp"
 #include "malloc_counter.hpp"
 
 using namespace hyservo;

@@ -4,8 +4,8 @@
 #include <tuple>
 
 #include "hyservo/hyservo.hpp"
-#include "hyservo/scenario.hpp"
-#include "hyservo/theory.hpp"
+#include "hyservo/scenario/scenario.hpp"
+#include "hyservo/theory/theory.hpp"
 
 using namespace hyservo;
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "hyservo/trajectory.hpp"
+#include "hyservo/core/trajectory.hpp"
 
 using namespace hyservo;
 

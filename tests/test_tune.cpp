@@ -5,8 +5,8 @@
 #include <sstream>
 
 #include "hyservo/hyservo.hpp"
-#include "hyservo/theory.hpp"
-#include "hyservo/tune.hpp"
+#include "hyservo/studies/tune.hpp"
+#include "hyservo/theory/theory.hpp"
 #include "scenario_files.hpp"
 
 using namespace hyservo;

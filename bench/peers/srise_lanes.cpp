@@ -18,9 +18,9 @@
 // the plant, noise and quantiser stay in lanes, the controller stays generic. Left out against the
 // real loop: the full metrics, the fault checks, the stop flag, other controllers.
 #include <benchmark/benchmark.h>
+#include "hyservo/control/srise.hpp"
 #include "hyservo/hyservo.hpp"
-#include "hyservo/montecarlo.hpp"
-#include "hyservo/srise.hpp"
+#include "hyservo/studies/montecarlo.hpp"
 using namespace hyservo;
 static const Scenario& rc1() {
   static const Scenario s =

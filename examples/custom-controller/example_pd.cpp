@@ -6,12 +6,12 @@
 // a PD position law with the design model's velocity feedforward: θ2n ẋ1d is the command that
 // holds the velocity ẋ1d on the design model (5) in steady state.
 //
-// The law is written once over the number it computes with (hyservo/law.hpp): `double` for a
-// run's step(), two runs at a time for a Monte Carlo study's lanes, bit for bit the same.
+// The law is written once over the number it computes with (hyservo/control/law.hpp): `double` for
+// a run's step(), two runs at a time for a Monte Carlo study's lanes, bit for bit the same.
 #include <array>
 #include <memory>
 
-#include <hyservo/law.hpp>
+#include <hyservo/control/law.hpp>
 #include <hyservo/registry.hpp>
 
 // A named namespace, not an anonymous one: the law is a template argument of hyservo's lanes.

@@ -25,11 +25,11 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "hyservo/controller.hpp"
-#include "hyservo/fields.hpp"
-#include "hyservo/parameters.hpp"
-#include "hyservo/trajectory.hpp"
-#include "hyservo/version.hpp"
+#include "hyservo/control/controller.hpp"
+#include "hyservo/core/fields.hpp"
+#include "hyservo/core/parameters.hpp"
+#include "hyservo/core/trajectory.hpp"
+#include "hyservo/core/version.hpp"
 
 namespace hyservo {
 

@@ -11,12 +11,12 @@
 #include <sstream>
 #include <utility>
 
+#include "hyservo/core/interrupt.hpp"
 #include "hyservo/hyservo.hpp"
-#include "hyservo/interrupt.hpp"
-#include "hyservo/output.hpp"
+#include "hyservo/io/output.hpp"
 #include "hyservo/registry.hpp"
-#include "hyservo/scenario_document.hpp"
-#include "hyservo/theory.hpp"
+#include "hyservo/scenario/document.hpp"
+#include "hyservo/theory/theory.hpp"
 #include "py_controller.hpp"
 
 namespace py = pybind11;

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "hyservo/controller.hpp"
+#include "hyservo/control/controller.hpp"
 
 namespace hyservo::python {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "hyservo/montecarlo.hpp"
+#include "hyservo/studies/montecarlo.hpp"
 
 namespace {
 

@@ -10,10 +10,10 @@
 #include <cstdint>
 #include <string_view>
 
-#include "hyservo/batch.hpp"
-#include "hyservo/montecarlo.hpp"
-#include "hyservo/scenario.hpp"
-#include "hyservo/simulator.hpp"
+#include "hyservo/engine/simulator.hpp"
+#include "hyservo/scenario/scenario.hpp"
+#include "hyservo/studies/batch.hpp"
+#include "hyservo/studies/montecarlo.hpp"
 
 namespace {
 

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <string_view>
 
-#include "hyservo/montecarlo.hpp"
-#include "hyservo/scenario.hpp"
+#include "hyservo/scenario/scenario.hpp"
+#include "hyservo/studies/montecarlo.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

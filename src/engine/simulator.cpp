@@ -1,0 +1,311 @@
+#include "hyservo/engine/simulator.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace hyservo {
+namespace {
+// Calls work(from, to) on consecutive pieces of [0, count), on up to `threads` threads (pieces
+// of at least 10 000). Every index is a pure function of itself, so the split changes no bit.
+template <class Work>
+void parallel_ranges(long count, int threads, Work work) {
+  const long parts = std::clamp<long>(threads, 1, std::max<long>(1, count / 10000));
+  std::vector<std::thread> helpers;
+  for (long i = 1; i < parts; ++i) {
+    helpers.emplace_back(work, count * i / parts, count * (i + 1) / parts);
+  }
+  work(0, count / parts);
+  for (auto& h : helpers) h.join();
+}
+
+}  // namespace
+
+int substeps_for_mode(double omega_rad_per_s, double period_s) noexcept {
+  const double n = std::ceil(period_s * omega_rad_per_s / 0.05);
+  if (!(n < 1e9)) return 1'000'000'000;  // an absurdly stiff (or NaN) mode: refused by the cap
+  return n < 1.0 ? 1 : static_cast<int>(n);
+}
+
+int default_substeps(const PlantParameters& p, double period_s) noexcept {
+  return substeps_for_mode(fastest_mode_rad_per_s(p), period_s);
+}
+
+void SimulationConfig::validate() const {
+  auto fail = [](const std::string& key, double v, const char* expected) {
+    throw std::invalid_argument("simulation " + key + " = " + detail::format_value(v) +
+                                " is out of range: expected " + expected);
+  };
+  if (!(std::isfinite(period_s) && period_s > 0.0)) fail("period_s", period_s, "> 0");
+  if (!(std::isfinite(horizon_s) && horizon_s > 0.0)) fail("horizon_s", horizon_s, "> 0");
+  if (horizon_s / period_s > 1e9) {
+    fail("horizon_s", horizon_s, "at most 1e9 controller periods (horizon_s / period_s)");
+  }
+  if (substeps < 0 || substeps > 10000) fail("substeps", substeps, "0 (automatic) to 10000");
+  if (!(std::isfinite(u_sat_V) && u_sat_V > 0.0)) fail("u_sat_V", u_sat_V, "> 0");
+  if (record_every < 1) fail("record_every", record_every, ">= 1");
+  validate_fields("metrics", windows, kMetricWindowFields);
+  auto sensor = [&](const char* key, double v) {
+    if (!(std::isfinite(v) && v >= 0.0)) fail(std::string("sensors.") + key, v, ">= 0");
+  };
+  sensor("position_resolution_m", sensors.position_resolution_m);
+  sensor("position_noise_m", sensors.position_noise_m);
+  sensor("velocity_noise_m_per_s", sensors.velocity_noise_m_per_s);
+  sensor("acceleration_noise_m_per_s2", sensors.acceleration_noise_m_per_s2);
+  sensor("velocity_resolution_m_per_s", sensors.velocity_resolution_m_per_s);
+  sensor("acceleration_resolution_m_per_s2", sensors.acceleration_resolution_m_per_s2);
+}
+
+const std::vector<double>& TimeSeries::signal(const std::string& name) const {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return columns[i];
+  }
+  throw std::out_of_range("no signal named '" + name + "'");
+}
+
+bool TimeSeries::has(const std::string& name) const noexcept {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+LinearRk4Propagator::LinearRk4Propagator(
+    const std::function<State(const State&, double, double)>& derivative, double h, int substeps)
+    : n_(substeps), d_(static_cast<std::size_t>(3 * (2 * substeps + 1)), 0.0) {
+  // The plant's affine pieces, read off its own derivative: A e_i, b_u, b_f.
+  using V = std::array<double, 3>;
+  auto deriv = [&](const V& x, double u, double f) { return derivative(x, u, f); };
+  const V zero{0, 0, 0};
+  // One RK4 substep of ż = A z + g(t) (g given at the three stage times), as plant code does it.
+  auto substep = [&](const V& x, double u, double f0, double fm, double f1, bool homogeneous) {
+    auto d = [&](const V& z, double uu, double ff) {
+      return homogeneous ? deriv(z, 0.0, 0.0) : deriv(z, uu, ff);
+    };
+    auto add = [](const V& a, const V& k, double c) {
+      return V{a[0] + c * k[0], a[1] + c * k[1], a[2] + c * k[2]};
+    };
+    const V k1 = d(x, u, f0);
+    const V k2 = d(add(x, k1, 0.5 * h), u, fm);
+    const V k3 = d(add(x, k2, 0.5 * h), u, fm);
+    const V k4 = d(add(x, k3, h), u, f1);
+    V y;
+    for (std::size_t i = 0; i < 3; ++i)
+      y[i] = x[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    return y;
+  };
+  // T (columns: a homogeneous substep of e_i), c_u (a substep from 0 with u = 1), c_0, c_m, c_1.
+  std::array<V, 3> T;
+  for (std::size_t i = 0; i < 3; ++i) {
+    V e = zero;
+    e[i] = 1.0;
+    T[i] = substep(e, 0, 0, 0, 0, true);
+  }
+  const V cu = substep(zero, 1.0, 0, 0, 0, false);
+  const V c0 = substep(zero, 0.0, 1.0, 0, 0, false);
+  const V cm = substep(zero, 0.0, 0, 1.0, 0, false);
+  const V c1 = substep(zero, 0.0, 0, 0, 1.0, false);
+  auto apply_T = [&](const V& x) {
+    V y{0, 0, 0};
+    for (std::size_t i = 0; i < 3; ++i) {
+      for (std::size_t r = 0; r < 3; ++r) y[r] += T[i][r] * x[i];
+    }
+    return y;
+  };
+  const std::size_t n = static_cast<std::size_t>(substeps);
+  std::array<V, 3> phi = {V{1, 0, 0}, V{0, 1, 0}, V{0, 0, 1}};  // columns
+  V gamma = zero;
+  std::vector<V> D(2 * n + 1, zero);
+  if (n <= kForwardCompositionSubsteps) {
+    // Compose n substeps: each earlier contribution is carried through the later substeps by T
+    // (O(n²) vector products; the arithmetic every shipped plant's results were pinned with).
+    for (std::size_t st = 0; st < n; ++st) {
+      for (auto& col : phi) col = apply_T(col);
+      gamma = apply_T(gamma);
+      for (auto& dj : D) dj = apply_T(dj);
+      for (std::size_t r = 0; r < 3; ++r) {
+        gamma[r] += cu[r];
+        D[2 * st][r] += c0[r];
+        D[2 * st + 1][r] += cm[r];
+        D[2 * st + 2][r] += c1[r];
+      }
+    }
+  } else {
+    // O(n): what substep st adds is carried by P = T^(n-1-st); walk st down from n - 1 with
+    // P ← P T. D_2st = P (c0 + T c1) for st > 0 (substep st − 1's end is substep st's start),
+    // D_0 = P c0, D_2st+1 = P cm, D_2n = c1; Γ = Σ P c_u; Φ = T^n.
+    std::array<V, 3> P = phi;  // columns of T^(n-1-st), st = n − 1 first
+    auto apply = [](const std::array<V, 3>& M, const V& x) {
+      V y{0, 0, 0};
+      for (std::size_t i = 0; i < 3; ++i) {
+        for (std::size_t r = 0; r < 3; ++r) y[r] += M[i][r] * x[i];
+      }
+      return y;
+    };
+    V c0_after_c1 = apply_T(c1);
+    for (std::size_t r = 0; r < 3; ++r) c0_after_c1[r] += c0[r];
+    D[2 * n] = c1;
+    for (std::size_t st = n; st-- > 0;) {
+      D[2 * st] = apply(P, st > 0 ? c0_after_c1 : c0);
+      D[2 * st + 1] = apply(P, cm);
+      const V g = apply(P, cu);
+      for (std::size_t r = 0; r < 3; ++r) gamma[r] += g[r];
+      for (auto& col : P) col = apply_T(col);  // P ← T P (T commutes with its powers)
+    }
+    phi = P;  // T^n
+  }
+  for (std::size_t r = 0; r < 3; ++r) {
+    for (std::size_t c = 0; c < 3; ++c) phi_[3 * r + c] = phi[c][r];
+    gamma_[r] = gamma[r];
+  }
+  for (std::size_t j = 0; j < D.size(); ++j) {
+    for (std::size_t r = 0; r < 3; ++r) d_[3 * j + r] = D[j][r];
+  }
+}
+
+PrecomputedInputs precompute_force(const PrecomputedInputs& base, const Disturbance& disturbance,
+                                   int substeps, int threads) {
+  PrecomputedInputs p;
+  p.period_s = base.period_s;
+  p.periods = base.periods;
+  p.substeps = substeps;
+  p.reference = base.reference;
+  p.reference_storage = base.reference_storage;
+  if (disturbance.components().empty()) return p;
+  // The periods whose stage times meet the support, chosen by the same test as
+  // ClosedLoop::step, and their forces at the same stage times: t_k + j h/2, t_{k+1} last.
+  const auto [begin, end] = disturbance.support();
+  const double T = p.period_s;
+  long first = -1, last = -2;
+  for (long k = 0; k <= p.periods; ++k) {
+    const double t = static_cast<double>(k) * T;
+    if (detail::period_meets_support(t, T, {begin, end})) {
+      if (first < 0) first = k;
+      last = k;
+    }
+  }
+  if (first < 0) return p;
+  p.first_forced_period = first;
+  p.last_forced_period = last;
+  const std::size_t per = 2 * static_cast<std::size_t>(substeps);
+  const double h = T / substeps;
+  p.force_N.resize(static_cast<std::size_t>(last - first + 1) * per + 1);
+  // Each period writes its stage times j < 2n; j = 2n is the next period's j = 0, the same
+  // time (k + 1) T, so only the last period's end is written separately.
+  parallel_ranges(last - first + 1, threads, [&](long from, long to) {
+    for (long k = first + from; k < first + to; ++k) {
+      for (std::size_t j = 0; j < per; ++j) {
+        p.force_N[static_cast<std::size_t>(k - first) * per + j] =
+            disturbance.force_N(detail::stage_time(k, j, per, T, h));
+      }
+    }
+  });
+  p.force_N.back() = disturbance.force_N(detail::stage_time(last, per, per, T, h));
+  return p;
+}
+
+PrecomputedInputs with_sensor_noise(PrecomputedInputs base, const SensorModel& sensors,
+                                    int threads) {
+  if (sensors.noise_free()) return base;  // no noise: the loop draws only where it matters
+  const ZigguratTable& table = ziggurat_table();
+  const PhiloxRoundKeys keys = sensors.noise_keys();
+  auto storage =
+      std::make_shared<std::vector<double>>(3 * static_cast<std::size_t>(base.periods + 1));
+  std::vector<double>& noise = *storage;
+  parallel_ranges(base.periods + 1, threads, [&](long from, long to) {
+    for (long k = from; k < to; ++k) {
+      const std::array<double, 3> n = sensors.noise(table, keys, k);
+      std::copy(n.begin(), n.end(), noise.begin() + 3 * k);
+    }
+  });
+  base.sensor_noise = std::span<const double>(noise);
+  base.sensor_noise_storage = std::move(storage);
+  base.noise_sensors = sensors;
+  return base;
+}
+
+std::size_t sensor_noise_bytes(const SimulationConfig& config) {
+  if (config.sensors.noise_free()) return 0;
+  const double periods = std::round(config.horizon_s / config.period_s) + 1.0;
+  const double bytes = 3.0 * periods * static_cast<double>(sizeof(double));
+  return bytes >= 1e18 ? std::size_t{1} << 60 : static_cast<std::size_t>(bytes);
+}
+
+std::size_t precomputed_inputs_bytes(const Disturbance& disturbance, const SimulationConfig& config,
+                                     int substeps) {
+  const double periods = std::round(config.horizon_s / config.period_s) + 1.0;
+  double bytes = periods * static_cast<double>(sizeof(ReferenceSample));
+  if (!disturbance.components().empty()) {
+    bytes += (periods * 2.0 * std::max(substeps, 1) + 1.0) * static_cast<double>(sizeof(double));
+  }
+  return bytes >= 1e18 ? std::size_t{1} << 60 : static_cast<std::size_t>(bytes);
+}
+
+PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturbance& disturbance,
+                                    const SimulationConfig& config, int substeps, int threads) {
+  config.validate();
+  PrecomputedInputs base;
+  base.period_s = config.period_s;
+  base.periods = std::lround(config.horizon_s / config.period_s);
+  auto storage =
+      std::make_shared<std::vector<ReferenceSample>>(static_cast<std::size_t>(base.periods + 1));
+  std::vector<ReferenceSample>& ref = *storage;
+  parallel_ranges(base.periods + 1, threads, [&](long from, long to) {
+    for (long k = from; k < to; ++k) {
+      ref[static_cast<std::size_t>(k)] =
+          evaluate(trajectory, static_cast<double>(k) * config.period_s);
+    }
+  });
+  base.reference = std::span<const ReferenceSample>(ref);
+  base.reference_storage = std::move(storage);
+  return precompute_force(base, disturbance, substeps, threads);
+}
+
+std::string plant_stiffness_text(const PlantParameters& p) {
+  return "omega_h = sqrt(4 beta_e A^2 / (V_t m)) = " +
+         format_number(hydraulic_natural_frequency_rad_per_s(p)) + " rad/s, 4 beta_e C_l / V_t = " +
+         format_number(4.0 * p.bulk_modulus_Pa * p.leakage_m5_per_N_s / p.total_volume_m3) +
+         " 1/s, B/m = " + format_number(p.viscous_friction_N_s_per_m / p.mass_kg) +
+         " 1/s; from bulk_modulus_Pa = " + format_number(p.bulk_modulus_Pa) +
+         ", area_m2 = " + format_number(p.area_m2) +
+         ", total_volume_m3 = " + format_number(p.total_volume_m3) +
+         ", mass_kg = " + format_number(p.mass_kg) +
+         ", leakage_m5_per_N_s = " + format_number(p.leakage_m5_per_N_s) +
+         ", viscous_friction_N_s_per_m = " + format_number(p.viscous_friction_N_s_per_m);
+}
+
+void check_substeps(const PlantModel& plant, const SimulationConfig& config) {
+  const int n = plant.substeps(config);
+  if (n <= kMaxSubsteps) return;
+  throw std::invalid_argument(
+      "the plant needs " + (n >= 1'000'000'000 ? std::string("more than 1e9") : std::to_string(n)) +
+      " RK4 substeps per period T_s = " + format_number(config.period_s) + " s (at most " +
+      std::to_string(kMaxSubsteps) + "): its fastest mode is too fast for the period (" +
+      plant_stiffness_text(plant.parameters()) + "); a shorter period_s or a less stiff plant");
+}
+
+SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,
+                          Controller& controller, const Trajectory& trajectory,
+                          const Disturbance& disturbance, const SimulationConfig& config,
+                          const PrecomputedInputs* pre, SeriesSink* sink) {
+  config.validate();
+  nominal.validate();
+  check_substeps(true_plant, config);
+  const int n = true_plant.substeps(config);
+  const long periods = std::lround(config.horizon_s / config.period_s);
+  if (pre && !pre->matches(config.period_s, periods, n)) {
+    throw std::invalid_argument(
+        "simulate: the precomputed inputs were built for other settings (period, horizon or "
+        "substeps)");
+  }
+  if (pre && !pre->sensor_noise.empty() && !pre->noise_sensors.same_noise(config.sensors)) {
+    throw std::invalid_argument(
+        "simulate: the precomputed sensor noise was drawn for another seed or other standard "
+        "deviations than simulation.sensors");
+  }
+  return true_plant.runner().run(nominal, controller, trajectory, disturbance, config, pre, sink);
+}
+
+}  // namespace hyservo

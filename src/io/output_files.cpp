@@ -1,0 +1,154 @@
+// Writing files so that a reader never sees half of one: a temporary beside the file, renamed
+// into place when whole (the CSV of a run streamed, summaries and samples.csv in one piece or
+// streamed); the numbers in their shortest round-trip form.
+#include <unistd.h>
+
+#include <atomic>
+#include <charconv>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+#include "hyservo/io/output.hpp"
+
+namespace hyservo {
+
+std::filesystem::path temporary_beside(const std::filesystem::path& path) {
+  static std::atomic<unsigned long> written{0};
+  std::string name(1, '.');  // built by appending: GCC 12 warns falsely on "." + string
+  name.append(path.filename().string())
+      .append(".")
+      .append(std::to_string(written.fetch_add(1, std::memory_order_relaxed)))
+      .append(".tmp")
+      .append(std::to_string(::getpid()));
+  return path.parent_path() / name;
+}
+
+namespace {
+
+// The finished temporary renamed to its final name; when that fails it is removed and the
+// error says so (a reader never sees a half-written file under the final name).
+void move_into_place(const std::filesystem::path& tmp, const std::filesystem::path& path) {
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error(path.string() + ": cannot rename into place: " + ec.message());
+  }
+}
+
+}  // namespace
+
+void append_number(std::string& out, double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, res.ptr);
+}
+
+std::string to_csv(const TimeSeries& series) {
+  std::string out;
+  for (std::size_t i = 0; i < series.names.size(); ++i) {
+    if (i) out += ',';
+    out += series.names[i];
+  }
+  out += '\n';
+  const std::size_t rows = series.rows();
+  out.reserve(out.size() + rows * series.names.size() * 14);
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t c = 0; c < series.columns.size(); ++c) {
+      if (c) out += ',';
+      append_number(out, series.columns[c][r]);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+CsvFileSink::CsvFileSink(std::filesystem::path path)
+    : path_(std::move(path)), tmp_(temporary_beside(path_)) {
+  file_ = std::fopen(tmp_.c_str(), "wb");
+  if (!file_) throw std::runtime_error(tmp_.string() + ": cannot open for writing");
+  buffer_.reserve(1 << 20);
+}
+
+CsvFileSink::~CsvFileSink() {
+  if (file_) {
+    std::fclose(file_);
+    std::error_code ec;
+    std::filesystem::remove(tmp_, ec);
+  }
+}
+
+void CsvFileSink::flush() {
+  if (!buffer_.empty() && std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
+    throw std::runtime_error(path_.string() + ": write failed (disk full?)");
+  }
+  buffer_.clear();
+}
+
+void CsvFileSink::begin(const std::vector<std::string>& names) {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i) buffer_ += ',';
+    buffer_ += names[i];
+  }
+  buffer_ += '\n';
+}
+
+void CsvFileSink::row(std::span<const double> values) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i) buffer_ += ',';
+    append_number(buffer_, values[i]);
+  }
+  buffer_ += '\n';
+  ++rows_;
+  if (buffer_.size() > (1u << 20) - 512) flush();
+}
+
+void CsvFileSink::end(bool /*completed*/) {
+  flush();
+  const bool ok = std::fflush(file_) == 0;
+  std::fclose(file_);
+  file_ = nullptr;
+  if (!ok) {
+    std::error_code ec;
+    std::filesystem::remove(tmp_, ec);
+    throw std::runtime_error(path_.string() + ": write failed (disk full?)");
+  }
+  move_into_place(tmp_, path_);
+}
+
+void write_stream_atomically(const std::filesystem::path& path,
+                             const std::function<void(std::ostream&)>& write) {
+  const std::filesystem::path tmp = temporary_beside(path);
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing");
+    try {
+      write(out);
+    } catch (...) {
+      out.close();
+      std::filesystem::remove(tmp);
+      throw;
+    }
+    out.flush();
+    if (!out) {
+      out.close();
+      std::filesystem::remove(tmp);
+      throw std::runtime_error(path.string() + ": write failed (disk full?)");
+    }
+  }
+  move_into_place(tmp, path);
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::string& contents) {
+  write_stream_atomically(path, [&contents](std::ostream& out) {
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+  });
+}
+
+void write_csv(const std::filesystem::path& path, const TimeSeries& series) {
+  write_file_atomically(path, to_csv(series));
+}
+
+}  // namespace hyservo

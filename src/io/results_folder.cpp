@@ -1,0 +1,232 @@
+#include "hyservo/io/results_folder.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <system_error>
+
+#include "hyservo/core/version.hpp"
+#include "hyservo/io/output.hpp"
+#include "hyservo/scenario/scenario.hpp"
+
+namespace hyservo {
+namespace {
+
+namespace fs = std::filesystem;
+using Kind = ResultsFolderError::Kind;
+
+bool process_alive(long pid) {
+  if (pid <= 0) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+// The PID at the end of a leftover's name (".x.csv.tmp123", ".hyservo.staging-123"), or -1.
+long trailing_pid(const std::string& name, const std::string& marker) {
+  const std::size_t at = name.rfind(marker);
+  if (at == std::string::npos || at + marker.size() == name.size()) return -1;
+  const std::string digits = name.substr(at + marker.size());
+  if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    return -1;
+  }
+  return digits.size() > 9 ? -1 : std::stol(digits);
+}
+
+// A manifest entry is a relative path that stays inside the folder (a manifest is a file
+// anyone can edit: nothing in it may make hyservo remove a file elsewhere).
+bool safe_relative(const std::string& name) {
+  const fs::path p(name);
+  if (name.empty() || p.is_absolute()) return false;
+  for (const auto& part : p) {
+    if (part == ".." || part == ".") return false;
+  }
+  return true;
+}
+
+bool matches_legacy(const std::string& name, const std::vector<std::string>& patterns) {
+  for (const std::string& p : patterns) {
+    if (p.size() > 1 && p[0] == '*') {
+      const std::string ext = p.substr(1);
+      if (name.size() > ext.size() &&
+          name.compare(name.size() - ext.size(), ext.size(), ext) == 0) {
+        return true;
+      }
+    } else if (name == p) {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string os_error(const std::string& what) {
+  return what + ": " + std::strerror(errno);
+}
+
+}  // namespace
+
+ResultsFolder::ResultsFolder(fs::path dir, ResultsFolderOptions options)
+    : dir_(std::move(dir)), options_(std::move(options)) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec || !fs::is_directory(dir_)) {
+    throw ResultsFolderError(Kind::cannot_write, dir_.string() + ": cannot create the folder" +
+                                                     (ec ? ": " + ec.message() : std::string()));
+  }
+  const fs::path lock = file(".lock");
+  lock_fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd_ < 0) throw ResultsFolderError(Kind::cannot_write, os_error(lock.string()));
+  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    char holder[128] = {};
+    const ssize_t n = ::pread(lock_fd_, holder, sizeof holder - 1, 0);
+    std::string who = n > 0 ? std::string(holder, static_cast<std::size_t>(n)) : "";
+    while (!who.empty() && (who.back() == '\n' || who.back() == ' ')) who.pop_back();
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    throw ResultsFolderError(Kind::busy,
+                             dir_.string() + " is being written by another hyservo (" +
+                                 (who.empty() ? std::string("PID unknown") : "PID " + who) +
+                                 "); nothing was written. Wait for it, or give another --out");
+  }
+  const std::string me = std::to_string(::getpid()) +
+                         (options_.command.empty() ? "" : ", hyservo " + options_.command) + "\n";
+  if (::ftruncate(lock_fd_, 0) != 0 ||
+      ::pwrite(lock_fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
+    // The lock holds without the PID in it; only the second writer's message is poorer.
+  }
+  try {
+    remove_leftovers();
+    find_earlier_run();
+    if (!earlier_.empty() && !options_.replace) {
+      throw ResultsFolderError(
+          Kind::earlier_run,
+          dir_.string() + " holds an earlier run (" + earlier_.front() +
+              (earlier_.size() > 1 ? " and " + std::to_string(earlier_.size() - 1) + " more" : "") +
+              "); nothing was written. Use --force to replace it, or another --out");
+    }
+    staging_ = file((".staging-" + std::to_string(::getpid())).c_str());
+    fs::remove_all(staging_, ec);
+    fs::create_directory(staging_, ec);
+    if (ec) {
+      throw ResultsFolderError(Kind::cannot_write,
+                               staging_.string() + ": cannot create: " + ec.message());
+    }
+  } catch (...) {
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    throw;
+  }
+}
+
+ResultsFolder::~ResultsFolder() {
+  std::error_code ec;
+  if (!staging_.empty()) fs::remove_all(staging_, ec);
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock
+}
+
+fs::path ResultsFolder::file(const char* suffix) const {
+  return dir_ / (".hyservo" + options_.set + suffix);
+}
+
+void ResultsFolder::remove_leftovers() {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir_, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name[0] != '.') continue;
+    const long pid = std::max(trailing_pid(name, ".tmp"), trailing_pid(name, ".staging-"));
+    if (pid < 0 || pid == ::getpid() || process_alive(pid)) continue;
+    std::error_code rm;
+    fs::remove_all(e.path(), rm);
+    if (!rm) leftovers_.push_back(name);
+  }
+  std::sort(leftovers_.begin(), leftovers_.end());
+}
+
+void ResultsFolder::find_earlier_run() {
+  std::error_code ec;
+  const fs::path manifest = file(".manifest.json");
+  if (fs::exists(manifest, ec)) {
+    has_manifest_ = true;
+    std::string text, why;
+    nlohmann::json j;
+    if (read_input_file(manifest.string(), text, why)) {
+      j = nlohmann::json::parse(text, nullptr, false);
+    }
+    if (j.is_object() && j.contains("files") && j["files"].is_array()) {
+      for (const auto& f : j["files"]) {
+        if (!f.is_string() || !safe_relative(f.get<std::string>())) continue;
+        if (fs::is_regular_file(dir_ / f.get<std::string>(), ec)) {
+          earlier_.push_back(f.get<std::string>());
+        }
+      }
+    }
+    // A manifest that cannot be read names nothing to remove; the run's files are still
+    // replaced by name.
+  } else if (!options_.legacy_names.empty()) {
+    for (const auto& e : fs::directory_iterator(dir_, ec)) {
+      const std::string name = e.path().filename().string();
+      if (matches_legacy(name, options_.legacy_names)) earlier_.push_back(name);
+    }
+  }
+  std::sort(earlier_.begin(), earlier_.end());
+}
+
+std::vector<std::string> ResultsFolder::commit() {
+  std::error_code ec;
+  std::vector<std::string> written;
+  for (auto it = fs::recursive_directory_iterator(staging_, ec);
+       it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (ec) break;
+    if (it->is_regular_file(ec)) {
+      written.push_back(fs::relative(it->path(), staging_, ec).generic_string());
+    }
+  }
+  if (ec) {
+    throw ResultsFolderError(Kind::cannot_write,
+                             staging_.string() + ": cannot list: " + ec.message());
+  }
+  std::sort(written.begin(), written.end());
+  const std::set<std::string> now(written.begin(), written.end());
+  auto write_manifest = [&](const std::set<std::string>& files) {
+    nlohmann::json j = {{"hyservo_version", kVersion},
+                        {"command", options_.command},
+                        {"files", nlohmann::json::array()}};
+    for (const auto& f : files) j["files"].push_back(f);
+    try {
+      write_file_atomically(file(".manifest.json"), j.dump(2) + "\n");
+    } catch (const std::exception& e) {
+      throw ResultsFolderError(Kind::cannot_write, e.what());
+    }
+  };
+  // First the union, so that a crash part-way leaves every file of either run accounted for.
+  std::set<std::string> both(now);
+  if (has_manifest_) both.insert(earlier_.begin(), earlier_.end());
+  write_manifest(both);
+  for (const std::string& f : written) {
+    const fs::path to = dir_ / f;
+    fs::create_directories(to.parent_path(), ec);
+    fs::rename(staging_ / f, to, ec);
+    if (ec) {
+      throw ResultsFolderError(Kind::cannot_write, to.string() +
+                                                       ": cannot move the new file "
+                                                       "into place: " +
+                                                       ec.message());
+    }
+  }
+  if (has_manifest_) {
+    for (const std::string& f : earlier_) {
+      if (!now.count(f)) fs::remove(dir_ / f, ec);
+    }
+  }
+  write_manifest(now);
+  fs::remove_all(staging_, ec);
+  staging_.clear();
+  return written;
+}
+
+}  // namespace hyservo

@@ -1,0 +1,308 @@
+// The scenario reader's building blocks (not installed): a TOML table reader that remembers
+// which keys were read, so that the rest are rejected with "did you mean", and messages that
+// name file, line, column, key, value and the expected range; and the generic readers of field
+// tables (fields.hpp).
+#pragma once
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <set>
+#include <span>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hyservo/core/fields.hpp"
+#include "hyservo/scenario/scenario.hpp"
+
+namespace hyservo::detail {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::int64_t kMaxSeed = std::numeric_limits<std::int64_t>::max();
+
+inline std::string fmt_number(double v) {
+  return format_number(v);
+}
+
+/// Parses a scenario file's text; a syntax error becomes a ScenarioError naming file, line and
+/// column.
+toml::table parse_document(std::string_view text, const std::string& source_name);
+/// Sets the dotted key `o.key` to the TOML value `o.value`, creating tables on the way.
+void apply_override(toml::table& root, const ScenarioOverride& o, const std::string& source);
+
+/// The value of a node as written, with its TOML type, for messages.
+std::string describe(const toml::node& n);
+
+/// A numeric range with its unit, for checks and messages.
+struct Bounds {
+  double lo = -kInf;
+  double hi = kInf;
+  bool lo_open = false;  // lo excluded
+  std::string_view unit;
+  bool hi_open = false;  // hi excluded
+  Range range() const { return Range{lo, hi, lo_open, hi_open}; }
+  std::string describe() const { return range().describe(unit); }
+  bool contains(double v) const { return range().contains(v); }
+};
+
+inline const Bounds kPositive{0.0, kInf, true, {}};
+inline Bounds positive(const char* unit) {
+  return Bounds{0.0, kInf, true, unit, false};
+}
+inline Bounds non_negative(const char* unit) {
+  return Bounds{0.0, kInf, false, unit, false};
+}
+
+/// Reads one TOML table, remembering which keys were used so that the rest can be rejected.
+class Reader {
+ public:
+  Reader(const toml::table& table, std::string path, const std::string& file)
+      : table_(table), path_(std::move(path)), file_(file) {}
+
+  std::string key_path(std::string_view key) const {
+    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+  }
+
+  [[noreturn]] void fail_at(const toml::source_region& where, std::string_view key,
+                            const std::string& what) const {
+    std::ostringstream os;
+    os << file_;
+    if (where.begin.line > 0) os << ":" << where.begin.line << ":" << where.begin.column;
+    os << ": " << key_path(key) << what;
+    throw ScenarioError(os.str());
+  }
+  [[noreturn]] void fail_table(const std::string& what) const {
+    std::ostringstream os;
+    os << file_;
+    if (table_.source().begin.line > 0) {
+      os << ":" << table_.source().begin.line << ":" << table_.source().begin.column;
+    }
+    os << ": " << (path_.empty() ? std::string("top level") : "[" + path_ + "]") << what;
+    throw ScenarioError(os.str());
+  }
+
+  const toml::node* node(std::string_view key) {
+    used_.insert(std::string(key));
+    return table_.get(key);
+  }
+
+  bool has(std::string_view key) const { return table_.contains(key); }
+
+  /// A required key is missing: if an unread key is spelt nearly like it, that is the likelier
+  /// mistake, so report it as unknown with the suggestion.
+  [[noreturn]] void fail_missing(std::string_view key, const std::string& expected) const {
+    for (const auto& [k, v] : table_) {
+      const std::string other(k.str());
+      if (!used_.count(other) && edit_distance(other, key) <= 2) {
+        fail_at(k.source(), other, ": unknown key; did you mean '" + std::string(key) + "'?");
+      }
+    }
+    fail_table(": required key '" + std::string(key) + "' is missing" + expected);
+  }
+
+  double number(std::string_view key, const Bounds& range, std::optional<double> def = {}) {
+    const toml::node* n = node(key);
+    if (!n) {
+      if (def) return *def;
+      fail_missing(key, " (expected " + range.describe() + ")");
+    }
+    const std::optional<double> v = n->value<double>();
+    if (!v || !(n->is_floating_point() || n->is_integer())) {
+      fail_at(n->source(), key, " = " + describe(*n) + ": expected a number, " + range.describe());
+    }
+    if (!range.contains(*v)) {
+      fail_at(n->source(), key,
+              " = " + fmt_number(*v) + ": out of range, expected " + range.describe());
+    }
+    return *v;
+  }
+
+  int integer(std::string_view key, long lo, long hi, long def) {
+    const toml::node* n = node(key);
+    if (!n) return static_cast<int>(def);
+    const auto v = n->value_exact<int64_t>();
+    if (!v) {
+      fail_at(n->source(), key, " = " + describe(*n) + ": expected an integer");
+    }
+    if (*v < lo || *v > hi) {
+      fail_at(n->source(), key,
+              " = " + std::to_string(*v) + ": out of range, expected an integer in [" +
+                  std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    return static_cast<int>(*v);
+  }
+
+  std::int64_t integer64(std::string_view key, std::int64_t lo, std::int64_t hi, std::int64_t def) {
+    const toml::node* n = node(key);
+    if (!n) return def;
+    const auto v = n->value_exact<int64_t>();
+    if (!v) fail_at(n->source(), key, " = " + describe(*n) + ": expected an integer");
+    if (*v < lo || *v > hi) {
+      fail_at(n->source(), key,
+              " = " + std::to_string(*v) + ": out of range, expected an integer in [" +
+                  std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    return *v;
+  }
+
+  /// An integer field of a table: `def` when absent (required when there is none).
+  std::int64_t integer_field(const FieldInfo& f, std::optional<double> def) {
+    const toml::node* n = node(f.name);
+    auto as_int = [](double v) {
+      return v >= 9.2233720368547e18 ? std::numeric_limits<std::int64_t>::max()
+                                     : static_cast<std::int64_t>(v);
+    };
+    const std::int64_t lo = as_int(f.range.lo), hi = as_int(f.range.hi);
+    if (!n) {
+      if (def) return as_int(*def);
+      fail_missing(f.name, " (expected an integer in [" + std::to_string(lo) + ", " +
+                               std::to_string(hi) + "])");
+    }
+    return integer64(f.name, lo, hi, 0);
+  }
+
+  bool boolean(std::string_view key, bool def) {
+    const toml::node* n = node(key);
+    if (!n) return def;
+    const auto v = n->value_exact<bool>();
+    if (!v) fail_at(n->source(), key, " = " + describe(*n) + ": expected true or false");
+    return *v;
+  }
+
+  std::string string(std::string_view key, std::optional<std::string> def,
+                     const std::vector<std::string>& allowed = {}) {
+    const toml::node* n = node(key);
+    if (!n) {
+      if (def) return *def;
+      fail_missing(key, "");
+    }
+    const auto v = n->value_exact<std::string>();
+    if (!v) fail_at(n->source(), key, " = " + describe(*n) + ": expected a string");
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), *v) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + ("\"" + a + "\"");
+      fail_at(n->source(), key, " = \"" + *v + "\": expected one of " + list);
+    }
+    return *v;
+  }
+
+  /// An array of strings, each one of `allowed`, without repeats; empty when the key is absent.
+  std::vector<std::string> strings(std::string_view key, const std::vector<std::string>& allowed) {
+    const toml::node* n = node(key);
+    if (!n) return {};
+    const toml::array* a = n->as_array();
+    std::string list;
+    for (const auto& s : allowed) list += (list.empty() ? "" : ", ") + ("\"" + s + "\"");
+    if (!a) fail_at(n->source(), key, " = " + describe(*n) + ": expected an array of " + list);
+    std::vector<std::string> out;
+    for (const toml::node& e : *a) {
+      const auto v = e.value_exact<std::string>();
+      if (!v || std::find(allowed.begin(), allowed.end(), *v) == allowed.end() ||
+          std::find(out.begin(), out.end(), *v) != out.end()) {
+        fail_at(e.source(), key,
+                ": element " + describe(e) + ": expected each of " + list + " at most once");
+      }
+      out.push_back(*v);
+    }
+    return out;
+  }
+
+  const toml::table* table(std::string_view key, bool required) {
+    const toml::node* n = node(key);
+    if (!n) {
+      if (required) fail_table(": required table [" + key_path(key) + "] is missing");
+      return nullptr;
+    }
+    if (!n->is_table()) fail_at(n->source(), key, ": expected a table");
+    return n->as_table();
+  }
+
+  /// Rejects every key that was not read, suggesting the nearest known one.
+  void finish(const std::vector<std::string>& also_known = {}) const {
+    for (const auto& [k, v] : table_) {
+      const std::string key(k.str());
+      if (used_.count(key)) continue;
+      std::string best;
+      std::size_t best_d = 1000;
+      std::vector<std::string> known(used_.begin(), used_.end());
+      known.insert(known.end(), also_known.begin(), also_known.end());
+      for (const auto& cand : known) {
+        const std::size_t d = edit_distance(key, cand);
+        if (d < best_d) {
+          best_d = d;
+          best = cand;
+        }
+      }
+      std::string hint;
+      if (!best.empty() && best_d <= std::max<std::size_t>(2, key.size() / 3)) {
+        hint = "; did you mean '" + best + "'?";
+      }
+      fail_at(k.source(), key, ": unknown key" + hint);
+    }
+  }
+
+ private:
+  const toml::table& table_;
+  std::string path_;
+  const std::string& file_;
+  std::set<std::string> used_;
+};
+
+/// Reads the fields of a table into `values` (one per field, in table order): a missing
+/// optional key keeps its current value when `keep_current` (a [nominal] table over the
+/// plant's values), else takes its default; a missing required key is an error unless
+/// `keep_current`. Integer fields must be written as integers.
+void read_fields(Reader& r, std::span<const FieldInfo> fields, std::vector<double>& values,
+                 bool keep_current);
+
+/// The bounds of a field, for the reader's messages.
+inline Bounds bounds_of(const FieldInfo& f) {
+  return Bounds{f.range.lo, f.range.hi, f.range.lo_open, f.unit, f.range.hi_open};
+}
+
+/// The same into a struct through its typed table (integer members read as integers).
+template <class S, std::size_t N>
+void read_struct(Reader& r, S& s, const Field<S> (&table)[N], bool keep_current) {
+  for (const Field<S>& f : table) {
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_reference_t<decltype(s.*member)>;
+          const std::optional<double> def =
+              keep_current ? std::optional<double>(static_cast<double>(s.*member))
+                           : f.info.default_value;
+          if constexpr (std::is_same_v<T, double>) {
+            s.*member = r.number(f.info.name, bounds_of(f.info), def);
+          } else {
+            s.*member = static_cast<T>(r.integer_field(f.info, def));
+          }
+        },
+        f.member);
+  }
+}
+
+}  // namespace hyservo::detail
+
+namespace hyservo {
+struct PlantSpec;
+}
+namespace hyservo::detail {
+// The tables that are not a flat field list (scenario_tables.cpp).
+Trajectory read_trajectory(Reader& r);
+DisturbanceComponent read_disturbance(Reader& r);
+Interval read_interval(Reader& r, std::string_view key, const Bounds& range);
+UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const std::string& file);
+/// [plant] or [nominal]: the shared plant keys (keep_current: missing keys keep their values).
+void read_plant_values(Reader& r, PlantParameters& p, bool keep_current);
+/// [plant.spool], [plant.friction], [plant.end_stops] (each optional) into `o`; refused for a
+/// model without make_actuated.
+void read_actuator_options(Reader& plant, const std::string& file, const PlantSpec& model,
+                           ActuatorOptions& o);
+/// [controllers.<name>]: the spec's fields, the volt gains scaled, then the spec's own rules.
+ControllerSetup read_controller(Reader& g, const ControllerSpec& spec,
+                                const ControllerContext& context, double volt_gain_scale);
+}  // namespace hyservo::detail

@@ -1,0 +1,241 @@
+#include "hyservo/studies/batch.hpp"
+#include "hyservo/core/interrupt.hpp"
+
+#include "hyservo/io/output.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace hyservo {
+namespace {
+
+std::string toml_float(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s = buf;
+  // Keep it a TOML float.
+  if (s.find_first_of(".eEin") == std::string::npos) s += ".0";
+  return s;
+}
+
+int substeps_for(const Scenario& s) {
+  return run_substeps(s);
+}
+
+// Runs with the same trajectory, disturbance and timing share their precomputed inputs.
+bool same_inputs(const Scenario& a, const Scenario& b) {
+  return a.simulation.period_s == b.simulation.period_s &&
+         a.simulation.horizon_s == b.simulation.horizon_s && substeps_for(a) == substeps_for(b) &&
+         a.trajectory == b.trajectory && a.disturbance == b.disturbance;
+}
+
+}  // namespace
+
+int thread_count(int requested) noexcept {
+  if (requested > 0) return requested;
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(n);
+}
+
+GridAxis parse_grid_axis(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) {
+    throw std::invalid_argument("grid '" + text +
+                                "': expected KEY=V1,V2,... or KEY=START:STOP:COUNT");
+  }
+  GridAxis axis;
+  axis.key = text.substr(0, eq);
+  const std::string rhs = text.substr(eq + 1);
+  if (rhs.find(':') != std::string::npos && rhs.find('"') == std::string::npos) {
+    double a = 0, b = 0;
+    long n = 0;
+    char c1 = 0, c2 = 0, extra = 0;
+    std::istringstream is(rhs);
+    if (!(is >> a >> c1 >> b >> c2 >> n) || c1 != ':' || c2 != ':' || (is >> extra) || n < 1 ||
+        n > 1000000 || !std::isfinite(a) || !std::isfinite(b)) {
+      throw std::invalid_argument("grid '" + text +
+                                  "': expected START:STOP:COUNT with COUNT in [1, 1e6]");
+    }
+    for (long i = 0; i < n; ++i) {
+      const double v =
+          n == 1 ? a : a + (b - a) * static_cast<double>(i) / static_cast<double>(n - 1);
+      axis.values.push_back(toml_float(v));
+    }
+  } else {
+    std::stringstream ss(rhs);
+    for (std::string v; std::getline(ss, v, ',');) {
+      if (v.empty()) throw std::invalid_argument("grid '" + text + "': empty value");
+      axis.values.push_back(v);
+    }
+  }
+  return axis;
+}
+
+void check_grid(const std::vector<GridAxis>& axes) {
+  std::size_t variants = 1;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (axes[j].key == axes[i].key) {
+        throw std::invalid_argument("grid key '" + axes[i].key +
+                                    "' is given twice: one axis per key");
+      }
+    }
+    const std::size_t n = std::max<std::size_t>(axes[i].values.size(), 1);
+    if (variants > kMaxGridVariants / n) {
+      throw std::invalid_argument("the grid has more than " + std::to_string(kMaxGridVariants) +
+                                  " combinations; split it into several batches");
+    }
+    variants *= n;
+  }
+}
+
+std::vector<std::vector<ScenarioOverride>> grid_variants(const std::vector<GridAxis>& axes) {
+  std::vector<std::vector<ScenarioOverride>> out(1);
+  for (const GridAxis& a : axes) {
+    std::vector<std::vector<ScenarioOverride>> next;
+    next.reserve(out.size() * a.values.size());
+    for (const auto& base : out) {
+      for (const std::string& v : a.values) {
+        auto o = base;
+        o.push_back({a.key, v});
+        next.push_back(std::move(o));
+      }
+    }
+    out = std::move(next);
+  }
+  return out;
+}
+
+std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
+                                const std::vector<std::string>& controllers, int threads,
+                                std::size_t table_budget_bytes, const ProgressFn& progress) {
+  // What every run needs, prepared before any thread starts: controllers (one per run: they
+  // hold state), plants, and the shared input tables.
+  struct Job {
+    std::size_t scenario;
+    const std::string* controller;
+    const PrecomputedInputs* inputs;
+  };
+  std::vector<std::pair<std::size_t, std::unique_ptr<PrecomputedInputs>>> tables;  // (owner, table)
+  // A table with the sensor noise of every period added (with_sensor_noise), shared by the runs
+  // whose inputs share `base` and whose sensors draw the same noise: each noise drawn once.
+  struct NoiseTable {
+    const PrecomputedInputs* base;
+    SensorModel sensors;
+    std::unique_ptr<PrecomputedInputs> table;
+  };
+  std::vector<NoiseTable> noise_tables;
+  std::size_t table_bytes = 0;
+  auto within_budget = [&](std::size_t bytes) {
+    return bytes <= table_budget_bytes - std::min(table_bytes, table_budget_bytes);
+  };
+  std::vector<PlantModel> plants;
+  plants.reserve(scenarios.size());
+  std::vector<Job> jobs;
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    const Scenario& s = scenarios[i];
+    plants.push_back(make_plant(s));
+    const PrecomputedInputs* table = nullptr;
+    for (const auto& [owner, t] : tables) {
+      if (same_inputs(scenarios[owner], s)) table = t.get();
+    }
+    if (!table) {
+      // Within the budget only: beyond it the runs evaluate their inputs in the loop.
+      const std::size_t bytes =
+          precomputed_inputs_bytes(s.disturbance, s.simulation, substeps_for(s));
+      if (within_budget(bytes)) {
+        tables.emplace_back(i, std::make_unique<PrecomputedInputs>(
+                                   precompute_inputs(s.trajectory, s.disturbance, s.simulation,
+                                                     substeps_for(s), thread_count(threads))));
+        table = tables.back().second.get();
+        table_bytes += bytes;
+      }
+    }
+    if (table && !s.simulation.sensors.noise_free()) {
+      const PrecomputedInputs* noisy = nullptr;
+      for (const NoiseTable& n : noise_tables) {
+        if (n.base == table && n.sensors.same_noise(s.simulation.sensors)) noisy = n.table.get();
+      }
+      // The noise, and the force the table copies.
+      const std::size_t bytes =
+          sensor_noise_bytes(s.simulation) + table->force_N.size() * sizeof(double);
+      if (!noisy && within_budget(bytes)) {
+        noise_tables.push_back(
+            NoiseTable{table, s.simulation.sensors,
+                       std::make_unique<PrecomputedInputs>(with_sensor_noise(
+                           *table, s.simulation.sensors, thread_count(threads)))});
+        noisy = noise_tables.back().table.get();
+        table_bytes += bytes;
+      }
+      if (noisy) table = noisy;
+    }
+    for (const std::string& c : controllers) {
+      (void)make_controller(s, c);  // throws here, before any thread starts, if undefined
+      jobs.push_back(Job{i, &c, table});
+    }
+  }
+  std::vector<BatchRun> results(jobs.size());
+  std::atomic<std::size_t> done{0};
+  auto job = [&](std::size_t j) {
+    if (stop_requested()) {
+      results[j] = BatchRun{jobs[j].scenario, *jobs[j].controller, {}, false, kInterruptedFailure};
+      return;
+    }
+    const Scenario& s = scenarios[jobs[j].scenario];
+    SimulationConfig cfg = s.simulation;
+    cfg.record = false;
+    try {
+      // Made by the thread that runs it: controllers of concurrent runs must not share cache
+      // lines (their states change every period).
+      const std::unique_ptr<Controller> controller = make_controller(s, *jobs[j].controller);
+      const SimulationResult r =
+          simulate(plants[jobs[j].scenario], s.nominal_parameters, *controller, s.trajectory,
+                   s.disturbance, cfg, jobs[j].inputs);
+      results[j] = BatchRun{jobs[j].scenario, r.controller, r.metrics, r.completed, r.failure};
+    } catch (const std::exception& e) {
+      // The variant is recorded as failed with the reason; the others still run.
+      results[j] = BatchRun{jobs[j].scenario,
+                            *jobs[j].controller,
+                            {},
+                            false,
+                            std::string("the run could not be made: ") + e.what()};
+    }
+  };
+  parallel_for_each_index(jobs.size(), threads, [&](std::size_t j) {
+    job(j);
+    const std::size_t d = done.fetch_add(1) + 1;
+    if (progress) progress(d, jobs.size());
+  });
+  return results;
+}
+
+std::string batch_csv(const std::vector<GridAxis>& axes,
+                      const std::vector<std::vector<ScenarioOverride>>& variants,
+                      const std::vector<BatchRun>& runs) {
+  std::string csv = "variant";
+  for (const auto& a : axes) csv += "," + a.key;
+  csv += ",controller,completed";
+  for (const MetricInfo& m : kMetrics) csv.append(",").append(m.name);
+  csv += ",failure\n";
+  for (const auto& r : runs) {
+    csv += std::to_string(r.variant);
+    for (const auto& ov : variants.at(r.variant)) csv += "," + ov.value;
+    csv += "," + r.controller + (r.completed ? ",true" : ",false");
+    for (const MetricInfo& m : kMetrics) {
+      csv += ',';
+      if (const std::optional<double> v = metric_value(r.metrics, m)) append_number(csv, *v);
+    }
+    // The failure text without the separators of the format.
+    std::string why = r.failure;
+    std::replace(why.begin(), why.end(), ',', ';');
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    csv += "," + why + "\n";
+  }
+  return csv;
+}
+
+}  // namespace hyservo
