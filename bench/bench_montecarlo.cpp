@@ -63,7 +63,7 @@ void BM_MonteCarloRun(benchmark::State& state) {
     cfg.sensors.velocity_noise_m_per_s = 0;
     cfg.sensors.acceleration_noise_m_per_s2 = 0;
   }
-  const int n = cfg.substeps_for(sample.true_parameters);
+  const int n = plant.substeps(cfg);
   const PrecomputedInputs pre = precompute_inputs(sample.trajectory, sample.disturbance, cfg, n);
   for (auto _ : state) {
     const SimulationResult r = simulate(plant, sample.nominal_parameters, *c, sample.trajectory,

@@ -39,11 +39,19 @@ double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) 
 }  // namespace
 
 TEST(Simulator, DefaultSubstepsFromHydraulicFrequency) {
-  EXPECT_EQ(default_substeps(paper_table_parameters(), 2e-4), 4);  // 2e-4·974.6/0.05 = 3.9
-  EXPECT_EQ(default_substeps(paper_table_parameters(), 1e-5), 1);
+  const double w = fastest_mode_rad_per_s(paper_table_parameters());
+  EXPECT_EQ(substeps_for_mode(w, 2e-4), 4);  // 2e-4·974.6/0.05 = 3.9
+  EXPECT_EQ(substeps_for_mode(w, 1e-5), 1);
   PlantParameters stiff = paper_table_parameters();
   stiff.bulk_modulus_Pa *= 4;  // ω_h doubles
-  EXPECT_EQ(default_substeps(stiff, 2e-4), 8);
+  EXPECT_EQ(substeps_for_mode(fastest_mode_rad_per_s(stiff), 2e-4), 8);
+  // 0 is automatic, resolved from the mode; a given count is kept whatever the mode.
+  SimulationConfig c;
+  c.period_s = 2e-4;
+  EXPECT_EQ(resolve_substeps(c, w), 4);
+  c.substeps = 3;
+  EXPECT_EQ(resolve_substeps(c, w), 3);
+  EXPECT_EQ(resolve_substeps(c, 1e9), 3);
 }
 
 // The default substeps are converged: the error trace differs from a run with 16× the
@@ -317,7 +325,7 @@ TEST(Simulator, PrecomputedInputsGiveTheSameRunBitwise) {
     const Scenario s = shipped(name);
     const PlantModel plant = make_plant(s);
     const int n = plant.substeps(s.simulation);
-    EXPECT_EQ(n, default_substeps(plant.parameters(), 2e-4));
+    EXPECT_EQ(n, substeps_for_mode(fastest_mode_rad_per_s(plant.parameters()), 2e-4));
     const PrecomputedInputs pre = precompute_inputs(s.trajectory, s.disturbance, s.simulation, n);
     // The estimate read before tables are built bounds what they hold.
     const std::size_t held =

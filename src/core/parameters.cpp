@@ -47,15 +47,23 @@ bool ThetaBox::contains(const Theta& t) const noexcept {
          t.theta2 <= high.theta2 && low.theta3 <= t.theta3 && t.theta3 <= high.theta3;
 }
 
+double pressure_gain_Pa_per_m3(const PlantParameters& p) noexcept {
+  return 4.0 * p.bulk_modulus_Pa / p.total_volume_m3;
+}
+
+double leakage_pole_per_s(const PlantParameters& p) noexcept {
+  return 4.0 * p.bulk_modulus_Pa * p.leakage_m5_per_N_s / p.total_volume_m3;
+}
+
 double hydraulic_natural_frequency_rad_per_s(const PlantParameters& p) noexcept {
   return std::sqrt(4.0 * p.bulk_modulus_Pa * p.area_m2 * p.area_m2 /
                    (p.total_volume_m3 * p.mass_kg));
 }
 
 double fastest_mode_rad_per_s(const PlantParameters& p) noexcept {
-  const double leakage_pole = 4.0 * p.bulk_modulus_Pa * p.leakage_m5_per_N_s / p.total_volume_m3;
   const double mechanical_pole = p.viscous_friction_N_s_per_m / p.mass_kg;
-  return std::max({hydraulic_natural_frequency_rad_per_s(p), leakage_pole, mechanical_pole});
+  return std::max(
+      {hydraulic_natural_frequency_rad_per_s(p), leakage_pole_per_s(p), mechanical_pole});
 }
 
 DesignModelModes design_model_modes(const Theta& t) noexcept {

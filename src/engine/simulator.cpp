@@ -32,8 +32,9 @@ int substeps_for_mode(double omega_rad_per_s, double period_s) noexcept {
   return n < 1.0 ? 1 : static_cast<int>(n);
 }
 
-int default_substeps(const PlantParameters& p, double period_s) noexcept {
-  return substeps_for_mode(fastest_mode_rad_per_s(p), period_s);
+int resolve_substeps(const SimulationConfig& config, double fastest_mode_rad_per_s) noexcept {
+  return config.substeps > 0 ? config.substeps
+                             : substeps_for_mode(fastest_mode_rad_per_s, config.period_s);
 }
 
 void SimulationConfig::validate() const {
@@ -265,8 +266,8 @@ PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturba
 
 std::string plant_stiffness_text(const PlantParameters& p) {
   return "omega_h = sqrt(4 beta_e A^2 / (V_t m)) = " +
-         format_number(hydraulic_natural_frequency_rad_per_s(p)) + " rad/s, 4 beta_e C_l / V_t = " +
-         format_number(4.0 * p.bulk_modulus_Pa * p.leakage_m5_per_N_s / p.total_volume_m3) +
+         format_number(hydraulic_natural_frequency_rad_per_s(p)) +
+         " rad/s, 4 beta_e C_l / V_t = " + format_number(leakage_pole_per_s(p)) +
          " 1/s, B/m = " + format_number(p.viscous_friction_N_s_per_m / p.mass_kg) +
          " 1/s; from bulk_modulus_Pa = " + format_number(p.bulk_modulus_Pa) +
          ", area_m2 = " + format_number(p.area_m2) +

@@ -9,7 +9,7 @@ double load_acceleration(const PlantParameters& p, const PlantState& x, double f
 }
 
 LinearValvePlant::LinearValvePlant(const PlantParameters& p)
-    : p_(p), pressure_gain_(4.0 * p.bulk_modulus_Pa / p.total_volume_m3) {
+    : p_(p), pressure_gain_(pressure_gain_Pa_per_m3(p)) {
   p_.validate();
 }
 
@@ -26,7 +26,7 @@ PlantDerivative LinearValvePlant::derivative(const PlantState& x, double u_V, do
 
 OrificeValvePlant::OrificeValvePlant(const PlantParameters& p)
     : p_(p),
-      pressure_gain_(4.0 * p.bulk_modulus_Pa / p.total_volume_m3),
+      pressure_gain_(pressure_gain_Pa_per_m3(p)),
       kq_(0.0),
       pressure_span_(p.supply_pressure_Pa - p.return_pressure_Pa) {
   p_.validate();

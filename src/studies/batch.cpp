@@ -22,14 +22,10 @@ std::string toml_float(double v) {
   return s;
 }
 
-int substeps_for(const Scenario& s) {
-  return run_substeps(s);
-}
-
 // Runs with the same trajectory, disturbance and timing share their precomputed inputs.
 bool same_inputs(const Scenario& a, const Scenario& b) {
   return a.simulation.period_s == b.simulation.period_s &&
-         a.simulation.horizon_s == b.simulation.horizon_s && substeps_for(a) == substeps_for(b) &&
+         a.simulation.horizon_s == b.simulation.horizon_s && run_substeps(a) == run_substeps(b) &&
          a.trajectory == b.trajectory && a.disturbance == b.disturbance;
 }
 
@@ -146,11 +142,11 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
     if (!table) {
       // Within the budget only: beyond it the runs evaluate their inputs in the loop.
       const std::size_t bytes =
-          precomputed_inputs_bytes(s.disturbance, s.simulation, substeps_for(s));
+          precomputed_inputs_bytes(s.disturbance, s.simulation, run_substeps(s));
       if (within_budget(bytes)) {
         tables.emplace_back(i, std::make_unique<PrecomputedInputs>(
                                    precompute_inputs(s.trajectory, s.disturbance, s.simulation,
-                                                     substeps_for(s), thread_count(threads))));
+                                                     run_substeps(s), thread_count(threads))));
         table = tables.back().second.get();
         table_bytes += bytes;
       }

@@ -87,6 +87,10 @@ struct ThetaBox {
   bool contains(const Theta& t) const noexcept;
 };
 
+/// The pressure gain of (2), 4 β_e / V_t [Pa/m³]: Ṗ_L = (4 β_e / V_t)(Q_L − A ẏ − C_tl P_L).
+double pressure_gain_Pa_per_m3(const PlantParameters& p) noexcept;
+/// The load pressure's leakage pole 4 β_e C_tl / V_t [1/s] (≈ 317 1/s for the table).
+double leakage_pole_per_s(const PlantParameters& p) noexcept;
 /// Hydraulic natural frequency ω_h = sqrt(4 β_e A² / (V_t m)) [rad/s] (≈ 975 rad/s for the table).
 double hydraulic_natural_frequency_rad_per_s(const PlantParameters& p) noexcept;
 /// The fastest time scale of the three-state plants [1/s], what their default RK4 substeps

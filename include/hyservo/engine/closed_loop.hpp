@@ -134,9 +134,7 @@ class ClosedLoop {
         disturbance_(disturbance),
         config_(config),
         pre_(pre),
-        substeps_(config.substeps > 0
-                      ? config.substeps
-                      : substeps_for_mode(plant.fastest_mode_rad_per_s(), config.period_s)),
+        substeps_(resolve_substeps(config, plant.fastest_mode_rad_per_s())),
         h_(config.period_s / substeps_),
         periods_(std::lround(config.horizon_s / config.period_s)),
         support_(disturbance.support()),

@@ -51,8 +51,7 @@ class PlantRunnerOf final : public PlantRunner {
   const PlantParameters& parameters() const noexcept override { return plant_.parameters(); }
   std::size_t state_size() const noexcept override { return P::kStates; }
   int substeps(const SimulationConfig& c) const noexcept override {
-    return c.substeps > 0 ? c.substeps
-                          : substeps_for_mode(plant_.fastest_mode_rad_per_s(), c.period_s);
+    return resolve_substeps(c, plant_.fastest_mode_rad_per_s());
   }
   SimulationResult run(const PlantParameters& nominal, Controller& controller,
                        const Trajectory& trajectory, const Disturbance& disturbance,

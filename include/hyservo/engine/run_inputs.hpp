@@ -61,7 +61,7 @@ struct PrecomputedInputs {
     return period_s == period_s_ && periods == periods_ && substeps == substeps_;
   }
 };
-/// `substeps` must be the run's: config.substeps_for(the true plant).
+/// `substeps` must be the run's: the true plant's PlantModel::substeps(config).
 /// `threads` > 1 splits the reference table over that many threads (same table, bit for bit).
 PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturbance& disturbance,
                                     const SimulationConfig& config, int substeps, int threads = 1);

@@ -27,8 +27,7 @@ enum class AccelerationMeasurement {
 /// (hω)⁵/120, below 3·10⁻⁹ rad per step. For the paper's table (ω_h ≈ 975 rad/s, T_s = 0.2 ms) n
 /// = 4. tests/test_simulator.cpp shows the default is converged: the error trace differs from a run
 /// with 16× the substeps by < 1e-10 m.
-int default_substeps(const PlantParameters& p, double period_s) noexcept;
-/// The same rule for a plant's fastest mode ω: n = ceil(T_s ω / 0.05), at least 1.
+/// For a plant's fastest mode ω: n = ceil(T_s ω / 0.05), at least 1.
 int substeps_for_mode(double omega_rad_per_s, double period_s) noexcept;
 
 /// What the controller's sensors add to the true state (Remark 2 (i): x3 comes from a pressure
@@ -109,7 +108,7 @@ inline constexpr Field<SensorModel> kSensorFields[] = {
 struct SimulationConfig {
   double period_s = 2e-4;   ///< T_s, controller period [s]
   double horizon_s = 20.0;  ///< simulated time [s]; periods = round(horizon / T_s)
-  int substeps = 0;         ///< RK4 substeps per period; 0 → default_substeps()
+  int substeps = 0;         ///< RK4 substeps per period; 0: automatic (resolve_substeps)
   double u_sat_V = 0.8;     ///< actuator limit |u| ≤ u_sat [V]
   AccelerationMeasurement acceleration = AccelerationMeasurement::true_state;
   PlantState initial{};     ///< plant state at t = 0 (the paper's cases: at rest)
@@ -119,11 +118,12 @@ struct SimulationConfig {
   int record_every = 1;     ///< store every n-th period (the last one is always stored)
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
-  /// The substeps a run of the plant `truth` uses: `substeps`, or default_substeps() when 0.
-  int substeps_for(const PlantParameters& truth) const noexcept {
-    return substeps > 0 ? substeps : default_substeps(truth, period_s);
-  }
 };
+
+/// The RK4 substeps per period a run of a plant whose fastest mode is `fastest_mode_rad_per_s`
+/// uses: config.substeps when given (> 0), else substeps_for_mode(). The one place "0 =
+/// automatic" is resolved; PlantModel::substeps() and run_substeps() (scenario.hpp) call it.
+int resolve_substeps(const SimulationConfig& config, double fastest_mode_rad_per_s) noexcept;
 
 /// [simulation]: the numeric keys (the string key `acceleration` is "true" or "from_pressure").
 inline constexpr Field<SimulationConfig> kSimulationFields[] = {

@@ -20,9 +20,7 @@ class OpenLoopOf final : public OpenLoopPlant {
       : plant_(plant),
         disturbance_(std::move(disturbance)),
         config_(config),
-        substeps_(config.substeps > 0
-                      ? config.substeps
-                      : substeps_for_mode(plant.fastest_mode_rad_per_s(), config.period_s)),
+        substeps_(resolve_substeps(config, plant.fastest_mode_rad_per_s())),
         h_(config.period_s / substeps_),
         support_(disturbance_.support()),
         forces_(static_cast<std::size_t>(2 * substeps_ + 1)) {
