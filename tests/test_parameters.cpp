@@ -61,3 +61,34 @@ TEST(PlantParameters, RejectsNonPhysicalValuesByName) {
   EXPECT_THROW(p.validate(), std::invalid_argument);
   EXPECT_NO_THROW(paper_table_parameters().validate());
 }
+
+// A table's kStructDefault is the struct's member initializer, read when the table is built (at
+// compile time); a required field stays required; an explicit default stays itself.
+namespace {
+struct Tiny {
+  double a = 2.5;
+  int n = 7;
+  double b = 0.0;
+};
+inline constexpr Field<Tiny> kTinyFields[] = {
+    {{"a", "s", Range::positive(), kStructDefault, "a"}, &Tiny::a},
+    {{"n", "", Range::positive(), kStructDefault, "n", TuneScale::none, false, FieldKind::integer},
+     &Tiny::n},
+    {{"b", "m", Range::any(), std::nullopt, "b"}, &Tiny::b}};
+static_assert(*kTinyFields[0].info.default_value == 2.5);
+static_assert(*kTinyFields[1].info.default_value == 7.0);
+static_assert(!kTinyFields[2].info.default_value);
+}  // namespace
+
+TEST(Fields, DefaultsAreTheStructsOwn) {
+  const PlantParameters p{};
+  for (const FieldInfo& f : plant_parameter_fields()) {
+    if (!f.default_value) continue;
+    const double PlantParameters::*m = field_member(kPlantParameterFields, f.name);
+    EXPECT_EQ(*f.default_value, p.*m) << f.name;
+  }
+  EXPECT_EQ(*kPlantParameterFields[7].info.default_value, 21e6);  // P_s
+  EXPECT_FALSE(kPlantParameterFields[0].info.default_value);      // m: required
+  EXPECT_EQ(kTinyFields[2].info.default_value.value_or(-1.0), -1.0);
+  EXPECT_EQ(kTinyFields[0].info.default_value.optional(), std::optional<double>(2.5));
+}

@@ -32,7 +32,8 @@ std::optional<double> written_or_default(const nlohmann::json& doc, const std::s
     node = &(*node)[part];
   }
   if (node && node->is_number()) return node->get<double>();
-  if (const std::optional<FieldInfo> f = scenario_key_field(key)) return f->default_value;
+  if (const std::optional<FieldInfo> f = scenario_key_field(key))
+    return f->default_value.optional();
   return std::nullopt;
 }
 

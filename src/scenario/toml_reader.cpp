@@ -21,7 +21,7 @@ void read_fields(Reader& r, std::span<const FieldInfo> fields, std::vector<doubl
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const FieldInfo& f = fields[i];
     const std::optional<double> def =
-        keep_current ? std::optional<double>(values[i]) : f.default_value;
+        keep_current ? std::optional<double>(values[i]) : f.default_value.optional();
     if (f.kind == FieldKind::integer) {
       values[i] = static_cast<double>(r.integer_field(f, def));
     } else {

@@ -274,7 +274,7 @@ void read_struct(Reader& r, S& s, const Field<S> (&table)[N], bool keep_current)
           using T = std::remove_reference_t<decltype(s.*member)>;
           const std::optional<double> def =
               keep_current ? std::optional<double>(static_cast<double>(s.*member))
-                           : f.info.default_value;
+                           : f.info.default_value.optional();
           if constexpr (std::is_same_v<T, double>) {
             s.*member = r.number(f.info.name, bounds_of(f.info), def);
           } else {

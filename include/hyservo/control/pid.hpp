@@ -27,13 +27,13 @@ inline constexpr Field<PidGains> kPidGainFields[] = {
     {{"kp", "V/m", Range::positive(), std::nullopt, "kp, proportional gain on x1d - x1",
       TuneScale::log},
      &PidGains::kp},
-    {{"ki", "V/(m*s)", Range::non_negative(), 0.0, "ki, integral gain (0: no integral)",
+    {{"ki", "V/(m*s)", Range::non_negative(), kStructDefault, "ki, integral gain (0: no integral)",
       TuneScale::log},
      &PidGains::ki},
-    {{"tracking_time_s", "s", Range::non_negative(), 0.0,
+    {{"tracking_time_s", "s", Range::non_negative(), kStructDefault,
       "T_t, time constant of the back-calculation anti-windup; > 0 when ki > 0", TuneScale::log},
      &PidGains::tracking_time_s},
-    {{"kd", "V*s/m", Range::non_negative(), 0.0,
+    {{"kd", "V*s/m", Range::non_negative(), kStructDefault,
       "kd, gain on the measured velocity error x1d' - x2", TuneScale::log},
      &PidGains::kd}};
 

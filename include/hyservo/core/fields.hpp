@@ -51,15 +51,46 @@ enum class TuneScale : std::uint8_t { none, log, up_to_u_sat };
 /// What a field holds.
 enum class FieldKind : std::uint8_t { real, integer };
 
+/// A field's default: a value, none (the field is required), or, in a Field<S> table,
+/// kStructDefault: the struct's own member initializer, read by Field<S> when the table is built,
+/// so that a default is written once, in the struct. Reads like a std::optional<double>.
+class FieldDefault {
+ public:
+  constexpr FieldDefault(std::nullopt_t) noexcept {}  // NOLINT(google-explicit-constructor)
+  constexpr FieldDefault(double v) noexcept           // NOLINT(google-explicit-constructor)
+      : kind_(Kind::value), value_(v) {}
+  static constexpr FieldDefault of_struct() noexcept {
+    FieldDefault d(std::nullopt);
+    d.kind_ = Kind::of_struct;
+    return d;
+  }
+  constexpr bool has_value() const noexcept { return kind_ == Kind::value; }
+  constexpr explicit operator bool() const noexcept { return has_value(); }
+  constexpr double operator*() const noexcept { return value_; }
+  constexpr double value_or(double other) const noexcept { return has_value() ? value_ : other; }
+  /// kStructDefault, not yet read from the struct (only inside a Field<S> being built).
+  constexpr bool of_struct_pending() const noexcept { return kind_ == Kind::of_struct; }
+  constexpr std::optional<double> optional() const noexcept {
+    return has_value() ? std::optional<double>(value_) : std::nullopt;
+  }
+
+ private:
+  enum class Kind : std::uint8_t { required, value, of_struct };
+  Kind kind_ = Kind::required;
+  double value_ = 0.0;
+};
+/// In a Field<S> table: "optional, with the default the struct gives this member".
+inline constexpr FieldDefault kStructDefault = FieldDefault::of_struct();
+
 /// Everything about a field but where it lives: what every generic reader, writer and listing
 /// uses.
 struct FieldInfo {
-  std::string_view name;  ///< key in the scenario file and in JSON, e.g. "mass_kg"
-  std::string_view unit;  ///< SI unit as text, e.g. "kg", "m^3/(s*V)"; empty: dimensionless
-  Range range;            ///< admissible values
-  std::optional<double> default_value;  ///< nullopt: required in the file
-  std::string_view doc;                 ///< one line: the symbol and what it is
-  TuneScale tune = TuneScale::none;     ///< controllers: whether and how `hyservo tune` moves it
+  std::string_view name;       ///< key in the scenario file and in JSON, e.g. "mass_kg"
+  std::string_view unit;       ///< SI unit as text, e.g. "kg", "m^3/(s*V)"; empty: dimensionless
+  Range range;                 ///< admissible values
+  FieldDefault default_value;  ///< none (std::nullopt): required in the file
+  std::string_view doc;        ///< one line: the symbol and what it is
+  TuneScale tune = TuneScale::none;  ///< controllers: whether and how `hyservo tune` moves it
   /// controllers: a gain that turns an error into volts, multiplied by the scenario's volt-gain
   /// factor when run ([controllers] volt_gains_follow_flow_gain)
   bool volt_gain = false;
@@ -68,9 +99,15 @@ struct FieldInfo {
 };
 
 /// A field of struct S: its description and its member (a double, or an integer read as one).
+/// A default given as kStructDefault becomes the value of the member in S{}.
 template <class S>
 struct Field {
   using Member = std::variant<double S::*, int S::*, long S::*, std::uint64_t S::*>;
+  constexpr Field(FieldInfo i, Member m) : info(i), member(m) {
+    if (info.default_value.of_struct_pending()) {
+      info.default_value = std::visit([](auto p) { return static_cast<double>(S{}.*p); }, m);
+    }
+  }
   FieldInfo info;
   Member member;
   /// The member of a real field (every gain and plant parameter is one).

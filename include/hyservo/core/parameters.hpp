@@ -51,10 +51,10 @@ inline constexpr Field<PlantParameters> kPlantParameterFields[] = {
     {{"leakage_m5_per_N_s", "m^5/(N*s)", Range::non_negative(), std::nullopt,
       "k_t = k_c + C_l, total flow-pressure coefficient"},
      &PlantParameters::leakage_m5_per_N_s},
-    {{"supply_pressure_Pa", "Pa", Range::positive(), 21e6,
+    {{"supply_pressure_Pa", "Pa", Range::positive(), kStructDefault,
       "P_s, supply pressure (orifice model and Assumption 1)"},
      &PlantParameters::supply_pressure_Pa},
-    {{"return_pressure_Pa", "Pa", Range::non_negative(), 0.0,
+    {{"return_pressure_Pa", "Pa", Range::non_negative(), kStructDefault,
       "P_r, return pressure, below P_s (orifice model and Assumption 1)"},
      &PlantParameters::return_pressure_Pa}};
 /// The same as field infos (for the generic readers and listings).

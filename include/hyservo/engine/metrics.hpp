@@ -25,13 +25,13 @@ struct MetricWindows {
 
 /// [metrics]: every key optional.
 inline constexpr Field<MetricWindows> kMetricWindowFields[] = {
-    {{"final_window_s", "s", Range::positive(), 5.0,
+    {{"final_window_s", "s", Range::positive(), kStructDefault,
       "the last part of the horizon max_abs_error_final_m covers"},
      &MetricWindows::final_window_s},
-    {{"disturbance_tail_s", "s", Range::non_negative(), 0.5,
+    {{"disturbance_tail_s", "s", Range::non_negative(), kStructDefault,
       "time after the disturbance window's end still counted as 'during' it"},
      &MetricWindows::disturbance_tail_s},
-    {{"error_band_m", "m", Range::positive(), 1e-4,
+    {{"error_band_m", "m", Range::positive(), kStructDefault,
       "the band |z1| <= error_band_m of last_outside_band_s (recovery after a transient)"},
      &MetricWindows::error_band_m}};
 

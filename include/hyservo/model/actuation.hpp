@@ -34,12 +34,12 @@ struct SpoolDynamics {
 };
 
 inline constexpr Field<SpoolDynamics> kSpoolFields[] = {
-    {{"bandwidth_hz", "Hz", Range::non_negative(), 0.0,
+    {{"bandwidth_hz", "Hz", Range::non_negative(), kStructDefault,
       "f_v, the spool's natural frequency (0: none, the spool follows the command)"},
      &SpoolDynamics::bandwidth_hz},
-    {{"damping_ratio", "", Range::positive(), 0.7, "zeta, the spool's damping ratio"},
+    {{"damping_ratio", "", Range::positive(), kStructDefault, "zeta, the spool's damping ratio"},
      &SpoolDynamics::damping_ratio},
-    {{"stroke_V", "V", Range::non_negative(), 0.0,
+    {{"stroke_V", "V", Range::non_negative(), kStructDefault,
       "the spool's travel as a command: flow at |x_v| <= stroke_V only (0: unlimited)"},
      &SpoolDynamics::stroke_V}};
 
@@ -53,15 +53,15 @@ struct Friction {
 };
 
 inline constexpr Field<Friction> kFrictionFields[] = {
-    {{"coulomb_N", "N", Range::non_negative(), 0.0, "F_C, the Coulomb friction force"},
+    {{"coulomb_N", "N", Range::non_negative(), kStructDefault, "F_C, the Coulomb friction force"},
      &Friction::coulomb_N},
-    {{"stribeck_N", "N", Range::non_negative(), 0.0,
+    {{"stribeck_N", "N", Range::non_negative(), kStructDefault,
       "F_S, the static (breakaway) force above F_C, decaying with speed"},
      &Friction::stribeck_N},
-    {{"stribeck_velocity_m_per_s", "m/s", Range::positive(), 0.01,
+    {{"stribeck_velocity_m_per_s", "m/s", Range::positive(), kStructDefault,
       "v_S, the speed over which the Stribeck part decays"},
      &Friction::stribeck_velocity_m_per_s},
-    {{"regularization_velocity_m_per_s", "m/s", Range::positive(), 1e-4,
+    {{"regularization_velocity_m_per_s", "m/s", Range::positive(), kStructDefault,
       "v_eps, the tanh's width in place of sign(v): below it friction acts as viscous"},
      &Friction::regularization_velocity_m_per_s}};
 
@@ -76,6 +76,8 @@ struct EndStops {
   }
 };
 
+/// A table that gives one end only has the other at ±10 m, the end of the keys' range (EndStops{}
+/// has none: no table, no end stops).
 inline constexpr Field<EndStops> kEndStopFields[] = {
     {{"min_position_m", "m", Range::closed(-10.0, 10.0), -10.0,
       "y_min, the lower end of the stroke"},
@@ -83,9 +85,9 @@ inline constexpr Field<EndStops> kEndStopFields[] = {
     {{"max_position_m", "m", Range::closed(-10.0, 10.0), 10.0,
       "y_max, the upper end of the stroke"},
      &EndStops::max_position_m},
-    {{"stiffness_N_per_m", "N/m", Range::positive(), 1e8, "k, the contact's stiffness"},
+    {{"stiffness_N_per_m", "N/m", Range::positive(), kStructDefault, "k, the contact's stiffness"},
      &EndStops::stiffness_N_per_m},
-    {{"damping_N_s_per_m", "N*s/m", Range::non_negative(), 1e5,
+    {{"damping_N_s_per_m", "N*s/m", Range::non_negative(), kStructDefault,
       "c, the contact's damping (while in contact and pressing in)"},
      &EndStops::damping_N_s_per_m}};
 

@@ -28,10 +28,12 @@ struct PlantState {
 /// The controllers start from the reference's own initial state, so an initial position error
 /// is a step the valve has to make up.
 inline constexpr Field<PlantState> kInitialStateFields[] = {
-    {{"position_m", "m", Range::closed(-10.0, 10.0), 0.0, "y at t = 0"}, &PlantState::y_m},
-    {{"velocity_m_per_s", "m/s", Range::closed(-100.0, 100.0), 0.0, "y' at t = 0"},
+    {{"position_m", "m", Range::closed(-10.0, 10.0), kStructDefault, "y at t = 0"},
+     &PlantState::y_m},
+    {{"velocity_m_per_s", "m/s", Range::closed(-100.0, 100.0), kStructDefault, "y' at t = 0"},
      &PlantState::v_m_per_s},
-    {{"load_pressure_Pa", "Pa", Range::closed(-1e9, 1e9), 0.0, "P_L at t = 0; |P_L| < P_s - P_r"},
+    {{"load_pressure_Pa", "Pa", Range::closed(-1e9, 1e9), kStructDefault,
+      "P_L at t = 0; |P_L| < P_s - P_r"},
      &PlantState::pL_Pa}};
 
 /// Time derivative of PlantState.

@@ -92,12 +92,12 @@ struct ControllerSetup {
 /// [uncertainty]'s own keys (its [uncertainty.plant] keys are the [plant] keys, its
 /// [uncertainty.disturbance] keys intervals; docs/scenarios.md).
 inline constexpr Field<UncertaintySet> kUncertaintyFields[] = {
-    {{"seed", "", Range::closed(0.0, 9.2233720368547758e18), 1.0,
+    {{"seed", "", Range::closed(0.0, 9.2233720368547758e18), kStructDefault,
       "default seed of `hyservo montecarlo` and `run --sample` (--seed overrides)", TuneScale::none,
       false, FieldKind::integer},
      &UncertaintySet::seed},
-    {{"samples", "", Range::closed(1.0, 1e8), 100.0, "default sample count (--samples overrides)",
-      TuneScale::none, false, FieldKind::integer},
+    {{"samples", "", Range::closed(1.0, 1e8), kStructDefault,
+      "default sample count (--samples overrides)", TuneScale::none, false, FieldKind::integer},
      &UncertaintySet::samples}};
 
 /// One changed value: a dotted key of the scenario file ("plant.mass_kg",
