@@ -259,6 +259,39 @@ TEST(Simulator, ConfigRejectedByName) {
   }
 }
 
+// A config set in code is held to the same ranges as a scenario file's keys (kSimulationFields,
+// kSensorFields, kMetricWindowFields), with the range in the message; a sensor seed may be any
+// 64-bit value (a study draws them).
+TEST(Simulator, ConfigHeldToTheKeysRanges) {
+  auto message = [](const SimulationConfig& cfg) {
+    try {
+      cfg.validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  SimulationConfig cfg;
+  cfg.period_s = 2.0;  // the file's range is (0, 1] s
+  EXPECT_EQ(message(cfg), "simulation period_s = 2 is out of range: expected (0, 1] s");
+  cfg = SimulationConfig{};
+  cfg.substeps = 20000;
+  EXPECT_NE(message(cfg).find("simulation substeps = 20000"), std::string::npos);
+  cfg = SimulationConfig{};
+  cfg.horizon_s = 1e6;
+  cfg.period_s = 1e-4;
+  EXPECT_NE(message(cfg).find("at most 1e9 controller periods"), std::string::npos);
+  cfg = SimulationConfig{};
+  cfg.sensors.velocity_noise_m_per_s = -1.0;
+  EXPECT_EQ(message(cfg), "sensors velocity_noise_m_per_s = -1 is out of range: expected >= 0 m/s");
+  cfg = SimulationConfig{};
+  cfg.windows.error_band_m = 0.0;
+  EXPECT_NE(message(cfg).find("metrics error_band_m = 0"), std::string::npos);
+  cfg = SimulationConfig{};
+  cfg.sensors.seed = ~std::uint64_t{0};
+  EXPECT_EQ(message(cfg), "");
+}
+
 namespace {
 
 // The linear plant through the generic stage-by-stage RK4 path (ClosedLoop only uses the affine

@@ -38,28 +38,25 @@ int resolve_substeps(const SimulationConfig& config, double fastest_mode_rad_per
 }
 
 void SimulationConfig::validate() const {
-  auto fail = [](const std::string& key, double v, const char* expected) {
-    throw std::invalid_argument("simulation " + key + " = " + detail::format_value(v) +
-                                " is out of range: expected " + expected);
-  };
-  if (!(std::isfinite(period_s) && period_s > 0.0)) fail("period_s", period_s, "> 0");
-  if (!(std::isfinite(horizon_s) && horizon_s > 0.0)) fail("horizon_s", horizon_s, "> 0");
+  validate_fields("simulation", *this, kSimulationFields);
   if (horizon_s / period_s > 1e9) {
-    fail("horizon_s", horizon_s, "at most 1e9 controller periods (horizon_s / period_s)");
+    throw std::invalid_argument("simulation horizon_s = " + format_number(horizon_s) +
+                                " is out of range: expected at most 1e9 controller periods "
+                                "(horizon_s / period_s)");
   }
-  if (substeps < 0 || substeps > 10000) fail("substeps", substeps, "0 (automatic) to 10000");
-  if (!(std::isfinite(u_sat_V) && u_sat_V > 0.0)) fail("u_sat_V", u_sat_V, "> 0");
-  if (record_every < 1) fail("record_every", record_every, ">= 1");
+  if (record_every < 1) {
+    throw std::invalid_argument("simulation record_every = " + std::to_string(record_every) +
+                                " is out of range: expected >= 1");
+  }
   validate_fields("metrics", windows, kMetricWindowFields);
-  auto sensor = [&](const char* key, double v) {
-    if (!(std::isfinite(v) && v >= 0.0)) fail(std::string("sensors.") + key, v, ">= 0");
-  };
-  sensor("position_resolution_m", sensors.position_resolution_m);
-  sensor("position_noise_m", sensors.position_noise_m);
-  sensor("velocity_noise_m_per_s", sensors.velocity_noise_m_per_s);
-  sensor("acceleration_noise_m_per_s2", sensors.acceleration_noise_m_per_s2);
-  sensor("velocity_resolution_m_per_s", sensors.velocity_resolution_m_per_s);
-  sensor("acceleration_resolution_m_per_s2", sensors.acceleration_resolution_m_per_s2);
+  // The sensors' fields but the seed: every 64-bit seed is valid (a study draws them), while the
+  // key's range is what a scenario file, a TOML integer, can give.
+  std::vector<FieldInfo> fields = field_infos(kSensorFields);
+  std::vector<double> values = field_values(sensors, kSensorFields);
+  const std::size_t seed = *field_index(fields, "seed");
+  fields.erase(fields.begin() + static_cast<std::ptrdiff_t>(seed));
+  values.erase(values.begin() + static_cast<std::ptrdiff_t>(seed));
+  validate_values("sensors", fields, values);
 }
 
 const std::vector<double>& TimeSeries::signal(const std::string& name) const {

@@ -105,11 +105,10 @@ UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const s
         sp.low = v.low;
         sp.high = v.high;
         sp.relative = false;
-        if (key != "viscous_friction_N_s_per_m" && key != "leakage_m5_per_N_s" &&
-            key != "return_pressure_Pa" && !(v.low > 0.0)) {
+        if (!field.range.contains(v.low)) {
           p.fail_at(n->source(), key,
-                    " = [" + fmt_number(v.low) + ", " + fmt_number(v.high) +
-                        "]: expected low > 0 (the parameter must stay positive)");
+                    " = [" + fmt_number(v.low) + ", " + fmt_number(v.high) + "]: expected low " +
+                        field.range.describe(field.unit) + " (the range of plant." + key + ")");
         }
       }
       u.plant.push_back(sp);
