@@ -195,13 +195,28 @@ const PlantSpec& plant_spec(std::string_view name) {
   throw_unknown("plant model", name, Registry::instance().plant_names());
 }
 
+namespace {
+const char* kind_name(FieldKind k) noexcept {
+  switch (k) {
+    case FieldKind::integer:
+      return "integer";
+    case FieldKind::boolean:
+      return "boolean";
+    case FieldKind::choice:
+      return "choice";
+    case FieldKind::real:
+      break;
+  }
+  return "real";
+}
+}  // namespace
+
 nlohmann::json field_json(const FieldInfo& f) {
-  nlohmann::json j{{"name", f.name},
-                   {"unit", f.unit},
-                   {"range", describe_range(f)},
-                   {"required", f.required()},
-                   {"doc", f.doc},
-                   {"kind", f.kind == FieldKind::integer ? "integer" : "real"}};
+  nlohmann::json j{{"name", f.name},           {"unit", f.unit}, {"range", describe_range(f)},
+                   {"required", f.required()}, {"doc", f.doc},   {"kind", kind_name(f.kind)}};
+  if (f.kind == FieldKind::choice) {
+    j["choices"] = std::vector<std::string>(f.choices.begin(), f.choices.end());
+  }
   auto end = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   };
@@ -209,7 +224,14 @@ nlohmann::json field_json(const FieldInfo& f) {
   j["max"] = end(f.range.hi);
   j["min_open"] = f.range.lo_open;
   j["max_open"] = f.range.hi_open;
-  j["default"] = f.default_value ? nlohmann::json(*f.default_value) : nlohmann::json(nullptr);
+  j["default"] = nullptr;
+  if (f.default_value && f.kind == FieldKind::boolean) {
+    j["default"] = *f.default_value != 0.0;
+  } else if (f.default_value && f.kind == FieldKind::choice) {
+    j["default"] = std::string(f.choices[static_cast<std::size_t>(*f.default_value)]);
+  } else if (f.default_value) {
+    j["default"] = *f.default_value;
+  }
   if (f.tune != TuneScale::none) j["tunable"] = f.tune == TuneScale::log ? "log" : "up_to_u_sat";
   if (f.volt_gain) j["volt_gain"] = true;
   return j;

@@ -298,3 +298,38 @@ TEST(Scenario, NonAsciiOutsideStringsIsRefusedInsideIsKept) {
   const Scenario s = parse_scenario(good, "good.toml");
   EXPECT_NE(s.description.find("\xCE\xB6 = 0.7"), std::string::npos);
 }
+
+// A boolean and a choice are fields like the numbers: declared in a table (kControllerOptionFields,
+// kSimulationFields' acceleration), read and refused by it, listed by key with their values.
+TEST(Scenario, BooleanAndChoiceKeysAreFields) {
+  const std::optional<FieldInfo> acc = scenario_key_field("simulation.acceleration");
+  ASSERT_TRUE(acc);
+  EXPECT_EQ(acc->kind, FieldKind::choice);
+  ASSERT_EQ(acc->choices.size(), 2u);
+  EXPECT_EQ(acc->choices[1], "from_pressure");
+  EXPECT_EQ(field_text(*acc, *acc->default_value), "\"true\"");
+  EXPECT_EQ(describe_range(*acc), "\"true\" or \"from_pressure\"");
+  const std::optional<FieldInfo> follow =
+      scenario_key_field("controllers.volt_gains_follow_flow_gain");
+  ASSERT_TRUE(follow);
+  EXPECT_EQ(follow->kind, FieldKind::boolean);
+  EXPECT_EQ(field_text(*follow, *follow->default_value), "false");
+  EXPECT_EQ(field_json(*follow)["default"], false);
+  EXPECT_EQ(field_json(*acc)["choices"][1], "from_pressure");
+
+  std::string msg =
+      error_of(variant("volt_gains_follow_flow_gain = true", "volt_gains_follow_flow_gain = 1"));
+  EXPECT_NE(msg.find("controllers.volt_gains_follow_flow_gain = 1 (an integer): expected true or "
+                     "false"),
+            std::string::npos)
+      << msg;
+  msg = error_of(variant("acceleration = \"true\"", "acceleration = \"measured\""));
+  EXPECT_NE(msg.find("simulation.acceleration = \"measured\": expected one of \"true\", "
+                     "\"from_pressure\""),
+            std::string::npos)
+      << msg;
+  const Scenario s = parse_scenario(
+      variant("acceleration = \"true\"", "acceleration = \"from_pressure\""), "ok.toml");
+  EXPECT_EQ(s.simulation.acceleration, AccelerationMeasurement::from_pressure);
+  EXPECT_EQ(fields_json(s.simulation, kSimulationFields)["acceleration"], "from_pressure");
+}

@@ -98,7 +98,28 @@ std::string cell_text(std::string_view s) {
 }
 }  // namespace
 
+std::string field_text(const FieldInfo& f, double value) {
+  if (f.kind == FieldKind::boolean) return value != 0.0 ? "true" : "false";
+  if (f.kind == FieldKind::choice) {
+    const auto i = static_cast<std::size_t>(value);
+    if (i >= f.choices.size()) return format_number(value);
+    std::string out(1, '"');
+    out.append(f.choices[i]).push_back('"');
+    return out;
+  }
+  return format_number(value);
+}
+
 std::string describe_range(const FieldInfo& f) {
+  if (f.kind == FieldKind::boolean) return "true or false";
+  if (f.kind == FieldKind::choice) {
+    std::string out;
+    for (std::size_t i = 0; i < f.choices.size(); ++i) {
+      out += (i == 0 ? "" : i + 1 == f.choices.size() ? " or " : ", ");
+      out += field_text(f, static_cast<double>(i));
+    }
+    return out;
+  }
   if (f.kind != FieldKind::integer) return f.range.describe();
   auto as_int = [](double v) {
     return v >= 9.2233720368547e18 ? std::string("9223372036854775807")
@@ -116,7 +137,7 @@ std::string fields_markdown(std::span<const FieldInfo> fields) {
     out.append("| `").append(f.name).append("` | ");
     out.append(f.unit.empty() ? std::string("-") : std::string(f.unit)).append(" | ");
     out.append(describe_range(f)).append(" | ");
-    out.append(f.default_value ? format_number(*f.default_value) : std::string("required"));
+    out.append(f.default_value ? field_text(f, *f.default_value) : std::string("required"));
     out.append(" | ").append(cell_text(f.doc)).append(" |\n");
   }
   return out;

@@ -184,8 +184,6 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
   j["metric_windows"] = fields_json(c.windows, kMetricWindowFields);
   j["simulation"] = fields_json(c, kSimulationFields);
   j["simulation"]["initial"] = fields_json(c.initial, kInitialStateFields);
-  j["simulation"]["acceleration"] =
-      c.acceleration == AccelerationMeasurement::true_state ? "true" : "from_pressure";
   json controllers = json::object();
   for (const SimulationResult& r : runs) controllers[r.controller] = controller_summary_json(s, r);
   j["controllers"] = controllers;

@@ -55,6 +55,7 @@ std::vector<ScenarioTable> scenario_tables() {
   out.push_back({"sensors", field_infos(kSensorFields)});
   out.push_back({"metrics", field_infos(kMetricWindowFields)});
   out.push_back({"uncertainty", field_infos(kUncertaintyFields)});
+  out.push_back({"controllers", field_infos(kControllerOptionFields)});
   for (const ControllerSpec* c : Registry::instance().controllers()) {
     out.push_back({"controllers." + c->name, c->fields});
   }

@@ -113,9 +113,6 @@ void read_simulation(Reader& top, Scenario& s, const std::string& file) {
               " = " + fmt_number(c.horizon_s) +
                   ": too long, expected at most 1e9 controller periods (horizon_s / period_s)");
   }
-  const std::string acc = r.string("acceleration", std::string("true"), {"true", "from_pressure"});
-  c.acceleration =
-      acc == "true" ? AccelerationMeasurement::true_state : AccelerationMeasurement::from_pressure;
   if (const toml::table* it = r.table("initial", false)) {
     Reader ri(*it, "simulation.initial", file);
     read_struct(ri, c.initial, kInitialStateFields, false);
@@ -153,8 +150,9 @@ void read_simulation(Reader& top, Scenario& s, const std::string& file) {
 void read_controllers(Reader& top, Scenario& s, const std::string& file) {
   const toml::table* ct = top.table("controllers", true);
   Reader r(*ct, "controllers", file);
-  const bool follow = r.boolean("volt_gains_follow_flow_gain", false);
-  if (follow) {
+  ControllerOptions options;
+  read_struct(r, options, kControllerOptionFields, false);
+  if (options.volt_gains_follow_flow_gain) {
     if (!s.flow_gain_sizing) {
       r.fail_at(r.node("volt_gains_follow_flow_gain")->source(), "volt_gains_follow_flow_gain",
                 " = true: needs [plant.size_flow_gain] (the factor is k_g,table / k_g,sized)");

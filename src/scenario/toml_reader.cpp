@@ -22,11 +22,7 @@ void read_fields(Reader& r, std::span<const FieldInfo> fields, std::vector<doubl
     const FieldInfo& f = fields[i];
     const std::optional<double> def =
         keep_current ? std::optional<double>(values[i]) : f.default_value.optional();
-    if (f.kind == FieldKind::integer) {
-      values[i] = static_cast<double>(r.integer_field(f, def));
-    } else {
-      values[i] = r.number(f.name, bounds_of(f), def);
-    }
+    values[i] = r.field(f, def);
   }
 }
 

@@ -58,6 +58,11 @@ inline Bounds non_negative(const char* unit) {
   return Bounds{0.0, kInf, false, unit, false};
 }
 
+/// The bounds of a field, for the reader's messages.
+inline Bounds bounds_of(const FieldInfo& f) {
+  return Bounds{f.range.lo, f.range.hi, f.range.lo_open, f.unit, f.range.hi_open};
+}
+
 /// Reads one TOML table, remembering which keys were used so that the rest can be rejected.
 class Reader {
  public:
@@ -166,6 +171,28 @@ class Reader {
     return integer64(f.name, lo, hi, 0);
   }
 
+  /// Any field by its kind, as the number FieldInfo describes (a bool 0 or 1, a choice the
+  /// index of its text): `def` when absent (required when there is none).
+  double field(const FieldInfo& f, std::optional<double> def) {
+    switch (f.kind) {
+      case FieldKind::integer:
+        return static_cast<double>(integer_field(f, def));
+      case FieldKind::boolean:
+        if (!def && !node(f.name)) fail_missing(f.name, " (expected true or false)");
+        return boolean(f.name, def && *def != 0.0) ? 1.0 : 0.0;
+      case FieldKind::choice: {
+        const std::vector<std::string> allowed(f.choices.begin(), f.choices.end());
+        std::optional<std::string> text;
+        if (def) text = allowed.at(static_cast<std::size_t>(*def));
+        const std::string v = string(f.name, text, allowed);
+        return static_cast<double>(std::find(allowed.begin(), allowed.end(), v) - allowed.begin());
+      }
+      case FieldKind::real:
+        break;
+    }
+    return number(f.name, bounds_of(f), def);
+  }
+
   bool boolean(std::string_view key, bool def) {
     const toml::node* n = node(key);
     if (!n) return def;
@@ -260,28 +287,13 @@ class Reader {
 void read_fields(Reader& r, std::span<const FieldInfo> fields, std::vector<double>& values,
                  bool keep_current);
 
-/// The bounds of a field, for the reader's messages.
-inline Bounds bounds_of(const FieldInfo& f) {
-  return Bounds{f.range.lo, f.range.hi, f.range.lo_open, f.unit, f.range.hi_open};
-}
-
 /// The same into a struct through its typed table (integer members read as integers).
 template <class S, std::size_t N>
 void read_struct(Reader& r, S& s, const Field<S> (&table)[N], bool keep_current) {
   for (const Field<S>& f : table) {
-    std::visit(
-        [&](auto member) {
-          using T = std::remove_reference_t<decltype(s.*member)>;
-          const std::optional<double> def =
-              keep_current ? std::optional<double>(static_cast<double>(s.*member))
-                           : f.info.default_value.optional();
-          if constexpr (std::is_same_v<T, double>) {
-            s.*member = r.number(f.info.name, bounds_of(f.info), def);
-          } else {
-            s.*member = static_cast<T>(r.integer_field(f.info, def));
-          }
-        },
-        f.member);
+    const std::optional<double> def =
+        keep_current ? std::optional<double>(f.get(s)) : f.info.default_value.optional();
+    f.set(s, r.field(f.info, def));
   }
 }
 

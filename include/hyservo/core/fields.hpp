@@ -48,8 +48,9 @@ struct Range {
 /// or linearly in [0.05 u_sat, u_sat] (a bound in volts such as SRISE's γ1).
 enum class TuneScale : std::uint8_t { none, log, up_to_u_sat };
 
-/// What a field holds.
-enum class FieldKind : std::uint8_t { real, integer };
+/// What a field holds. A boolean's value is 0 or 1; a choice's is the index of its text in
+/// FieldInfo::choices (a scenario file writes the text).
+enum class FieldKind : std::uint8_t { real, integer, boolean, choice };
 
 /// A field's default: a value, none (the field is required), or, in a Field<S> table,
 /// kStructDefault: the struct's own member initializer, read by Field<S> when the table is built,
@@ -95,23 +96,55 @@ struct FieldInfo {
   /// factor when run ([controllers] volt_gains_follow_flow_gain)
   bool volt_gain = false;
   FieldKind kind = FieldKind::real;
+  std::span<const std::string_view> choices{};  ///< a choice's values as written
   bool required() const noexcept { return !default_value.has_value(); }
+};
+
+/// A member that is not a number or a bool (an enum), read and written as its choice index.
+template <class S>
+struct FieldAccess {
+  double (*get)(const S&) noexcept;
+  void (*set)(S&, double) noexcept;
 };
 
 /// A field of struct S: its description and its member (a double, or an integer read as one).
 /// A default given as kStructDefault becomes the value of the member in S{}.
 template <class S>
 struct Field {
-  using Member = std::variant<double S::*, int S::*, long S::*, std::uint64_t S::*>;
+  using Member =
+      std::variant<double S::*, int S::*, long S::*, std::uint64_t S::*, bool S::*, FieldAccess<S>>;
   constexpr Field(FieldInfo i, Member m) : info(i), member(m) {
-    if (info.default_value.of_struct_pending()) {
-      info.default_value = std::visit([](auto p) { return static_cast<double>(S{}.*p); }, m);
-    }
+    if (info.default_value.of_struct_pending()) info.default_value = get(S{});
   }
   FieldInfo info;
   Member member;
   /// The member of a real field (every gain and plant parameter is one).
   double S::*real() const { return std::get<double S::*>(member); }
+  /// The field's value in `s` as a number (a bool 0 or 1, a choice its index), and back.
+  constexpr double get(const S& s) const noexcept {
+    return std::visit(
+        [&](auto m) {
+          if constexpr (std::is_same_v<decltype(m), FieldAccess<S>>) {
+            return m.get(s);
+          } else {
+            return static_cast<double>(s.*m);
+          }
+        },
+        member);
+  }
+  void set(S& s, double v) const noexcept {
+    std::visit(
+        [&](auto m) {
+          if constexpr (std::is_same_v<decltype(m), FieldAccess<S>>) {
+            m.set(s, v);
+          } else if constexpr (std::is_same_v<decltype(m), bool S::*>) {
+            s.*m = v != 0.0;
+          } else {
+            s.*m = static_cast<std::remove_reference_t<decltype(s.*m)>>(v);
+          }
+        },
+        member);
+  }
 };
 
 /// The index of the field named `name`, or nullopt.
@@ -143,26 +176,23 @@ template <class S, std::size_t N>
 std::vector<double> field_values(const S& s, const Field<S> (&table)[N]) {
   std::vector<double> v;
   v.reserve(N);
-  for (const Field<S>& f : table) {
-    v.push_back(std::visit([&](auto m) { return static_cast<double>(s.*m); }, f.member));
-  }
+  for (const Field<S>& f : table) v.push_back(f.get(s));
   return v;
 }
 template <class S, std::size_t N>
 S from_field_values(std::span<const double> values, const Field<S> (&table)[N], S s = S{}) {
   if (values.size() != N) throw std::invalid_argument("field values: wrong count");
-  for (std::size_t i = 0; i < N; ++i) {
-    std::visit(
-        [&](auto m) { s.*m = static_cast<std::remove_reference_t<decltype(s.*m)>>(values[i]); },
-        table[i].member);
-  }
+  for (std::size_t i = 0; i < N; ++i) table[i].set(s, values[i]);
   return s;
 }
-/// The member of the field named `name`, or nullptr.
+/// The member of the real field named `name`, or nullptr (none, or not a real).
 template <class S, std::size_t N>
 double S::*field_member(const Field<S> (&table)[N], std::string_view name) noexcept {
   for (const Field<S>& f : table) {
-    if (f.info.name == name) return f.real();
+    if (f.info.name == name) {
+      const auto* m = std::get_if<double S::*>(&f.member);
+      return m ? *m : nullptr;
+    }
   }
   return nullptr;
 }
@@ -174,8 +204,12 @@ void validate_fields(std::string_view what, const S& s, const Field<S> (&table)[
   validate_values(what, infos, values);
 }
 
-/// The range of a field as text: Range::describe, or "integer in [0, 10000]" for integers.
+/// The range of a field as text: Range::describe, "integer in [0, 10000]" for integers, "true or
+/// false", or a choice's values ("\"true\" or \"from_pressure\"").
 std::string describe_range(const FieldInfo& f);
+/// A value of the field as a scenario file writes it: a number, true/false, or a choice's quoted
+/// text.
+std::string field_text(const FieldInfo& f, double value);
 
 /// A Markdown table of the fields (key, unit, range, default, meaning): the key tables of
 /// docs/scenarios.md are these, checked by a test.

@@ -128,7 +128,10 @@ struct SimulationConfig {
 /// automatic" is resolved; PlantModel::substeps() and run_substeps() (scenario.hpp) call it.
 int resolve_substeps(const SimulationConfig& config, double fastest_mode_rad_per_s) noexcept;
 
-/// [simulation]: the numeric keys (the string key `acceleration` is "true" or "from_pressure").
+/// The values of simulation.acceleration, in AccelerationMeasurement's order.
+inline constexpr std::string_view kAccelerationChoices[] = {"true", "from_pressure"};
+
+/// [simulation].
 inline constexpr Field<SimulationConfig> kSimulationFields[] = {
     {{"period_s", "s", Range::left_open(0.0, 1.0), std::nullopt, "T_s, the controller period"},
      &SimulationConfig::period_s},
@@ -140,7 +143,15 @@ inline constexpr Field<SimulationConfig> kSimulationFields[] = {
       FieldKind::integer},
      &SimulationConfig::substeps},
     {{"u_sat_V", "V", Range::positive(), std::nullopt, "u_sat, the actuator limit |u| <= u_sat"},
-     &SimulationConfig::u_sat_V}};
+     &SimulationConfig::u_sat_V},
+    {{"acceleration", "", Range::closed(0.0, 1.0), kStructDefault,
+      "x3 the controller gets: the true acceleration, or (P_L A - B x2)/m with nominal values",
+      TuneScale::none, false, FieldKind::choice, kAccelerationChoices},
+     FieldAccess<SimulationConfig>{
+         [](const SimulationConfig& c) noexcept { return static_cast<double>(c.acceleration); },
+         [](SimulationConfig& c, double v) noexcept {
+           c.acceleration = static_cast<AccelerationMeasurement>(static_cast<int>(v));
+         }}}};
 
 /// Named time series: `columns[i]` holds the samples of signal `names[i]`. Names carry SI units
 /// (`x1_m`, `u_cmd_V`); the first column is `time_s`.

@@ -65,12 +65,22 @@ class CsvFileSink final : public SeriesSink {
   std::size_t rows_ = 0;
 };
 
-/// Every field of `s` by its table, {name: value} (integers as integers).
+/// Every field of `s` by its table, {name: value}: integers as integers, booleans as booleans, a
+/// choice as its text.
 template <class S, std::size_t N>
 nlohmann::json fields_json(const S& s, const Field<S> (&table)[N]) {
   nlohmann::json j = nlohmann::json::object();
   for (const Field<S>& f : table) {
-    std::visit([&](auto m) { j[std::string(f.info.name)] = s.*m; }, f.member);
+    nlohmann::json& v = j[std::string(f.info.name)];
+    std::visit(
+        [&](auto m) {
+          if constexpr (std::is_same_v<decltype(m), FieldAccess<S>>) {
+            v = std::string(f.info.choices[static_cast<std::size_t>(m.get(s))]);
+          } else {
+            v = s.*m;
+          }
+        },
+        f.member);
   }
   return j;
 }

@@ -89,6 +89,17 @@ struct ControllerSetup {
   std::vector<double> gains;
 };
 
+/// The [controllers] table's own keys, beside its one table per controller.
+struct ControllerOptions {
+  bool volt_gains_follow_flow_gain = false;
+};
+inline constexpr Field<ControllerOptions> kControllerOptionFields[] = {
+    {{"volt_gains_follow_flow_gain", "", Range::closed(0.0, 1.0), kStructDefault,
+      "multiply the volt gains (kr1 and beta of SRISE, RISE, RISE-AW) by k_g,table / k_g,sized; "
+      "needs [plant.size_flow_gain]",
+      TuneScale::none, false, FieldKind::boolean},
+     &ControllerOptions::volt_gains_follow_flow_gain}};
+
 /// [uncertainty]'s own keys (its [uncertainty.plant] keys are the [plant] keys, its
 /// [uncertainty.disturbance] keys intervals; docs/scenarios.md).
 inline constexpr Field<UncertaintySet> kUncertaintyFields[] = {
