@@ -5,6 +5,7 @@
 
 #include "hyservo/hyservo.hpp"
 #include "malloc_counter.hpp"
+#include "paper_gains.hpp"
 
 using namespace hyservo;
 
@@ -40,7 +41,7 @@ TEST(Feedforward, CorrectedFormOfTwelve) {
 // v̇ = cosh²(v)[…] with a fine RK4 where nothing overflows, and compare tanh z_f, tanh v with the
 // controller's q, w. The controller's explicit Euler converges to them as T_s shrinks.
 TEST(Srise, TanhCoordinatesEquivalentToOriginalAndEulerConverges) {
-  SriseGains g;
+  SriseGains g = test::paper_srise_gains();
   g.kr1 = 1.0;  // γ1 kr1 = 0.7: q settles near −0.1
   g.k3 = 0.1;   // kr1 k3 = 0.1: w drifts to about −0.3 in 2 s, v stays finite
   g.beta = 0.01;
@@ -86,7 +87,7 @@ TEST(Srise, TanhCoordinatesEquivalentToOriginalAndEulerConverges) {
 }
 
 TEST(Srise, ProjectionKeepsRobustTermWithinGamma1) {
-  SriseGains g;
+  SriseGains g = test::paper_srise_gains();
   SriseController c(kTheta, g, 2e-4);
   c.reset();
   const ReferenceSample r{0.0, 0.001, 0.0, 0.0};
@@ -105,7 +106,7 @@ TEST(Srise, ProjectionKeepsRobustTermWithinGamma1) {
 }
 
 TEST(Srise, FirstCommandIsFeedforwardAndResetRestarts) {
-  SriseController c(kTheta, SriseGains{}, 2e-4);
+  SriseController c(kTheta, test::paper_srise_gains(), 2e-4);
   const ReferenceSample r{0.001, 0.01, 0.1, 1.0};
   c.reset();
   EXPECT_DOUBLE_EQ(c.step(with_unfiltered_z3(1.0), r), feedforward_V(kTheta, r));
@@ -117,7 +118,7 @@ TEST(Srise, FirstCommandIsFeedforwardAndResetRestarts) {
 }
 
 TEST(Rise, ClosedFormForConstantError) {
-  RiseGains g;
+  RiseGains g = test::paper_rise_gains();
   const double T = 2e-4, e = 0.3;
   RiseController c(kTheta, g, T);
   c.reset();
@@ -166,7 +167,7 @@ TEST(Pid, ClosedFormAndBackCalculation) {
 }
 
 TEST(Controllers, GainsRejectedByName) {
-  SriseGains g;
+  SriseGains g = test::paper_srise_gains();
   g.kr1 = 0.0;
   try {
     SriseController c(kTheta, g, 2e-4);
@@ -174,11 +175,11 @@ TEST(Controllers, GainsRejectedByName) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("kr1"), std::string::npos) << e.what();
   }
-  RiseGains rg;
+  RiseGains rg = test::paper_rise_gains();
   rg.beta = -1.0;
   EXPECT_THROW(RiseController(kTheta, rg, 2e-4), std::invalid_argument);
-  EXPECT_THROW(RiseController(kTheta, RiseGains{}, 0.0), std::invalid_argument);
-  g = SriseGains{};
+  EXPECT_THROW(RiseController(kTheta, test::paper_rise_gains(), 0.0), std::invalid_argument);
+  g = test::paper_srise_gains();
   g.gamma1 = std::nan("");
   EXPECT_THROW(SriseController(kTheta, g, 2e-4), std::invalid_argument);
 }

@@ -11,6 +11,7 @@
 
 #include "hyservo/hyservo.hpp"
 #include "hyservo/studies/tune.hpp"
+#include "paper_gains.hpp"
 #include "scenario_files.hpp"
 
 using namespace hyservo;
@@ -308,7 +309,7 @@ TEST(RiseAw, EqualsRiseWhenTheLimitIsNeverReached) {
 // A step the valve cannot follow at once: RISE's integral winds up while saturated, RISE-AW's
 // is held (it does not change in any held period), and RISE-AW overshoots less.
 TEST(RiseAw, IntegralDoesNotWindUpWhileSaturated) {
-  RiseGains g;
+  RiseGains g = test::paper_rise_gains();
   g.kr1 = 20.0 * 2.0322728339955610e-05;  // the consistent volt-gain factor
   g.beta = 0.05 * 2.0322728339955610e-05;
   const double u_sat = 0.005;  // at most ≈ 3 mm/s: the 10 mm step takes seconds

@@ -14,6 +14,7 @@
 #include "hyservo/hyservo.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "malloc_counter.hpp"
+#include "paper_gains.hpp"
 
 using namespace hyservo;
 
@@ -210,7 +211,7 @@ TEST(Simulator, OrificePlantLeavingEnvelopeStopsWithMessage) {
   p.flow_gain_m3_per_s_V = 5.8e-4;
   p.supply_pressure_Pa = 1.2e6;  // 2000 N needs P_L ≈ 2.2 MPa > P_s
   const PlantModel plant = OrificeValvePlant(p);
-  RiseGains g;
+  RiseGains g = test::paper_rise_gains();
   g.kr1 = 1e-3;
   g.beta = 1e-6;
   RiseController c(theta_from(p), g, 2e-4);
@@ -231,7 +232,7 @@ TEST(Simulator, OrificePlantLeavingEnvelopeStopsWithMessage) {
 
 TEST(Simulator, DivergingLoopStopsAtNonFiniteState) {
   const Scenario s = shipped("paper-case1");
-  RiseGains g;
+  RiseGains g = test::paper_rise_gains();
   g.kr1 = 1e150;  // wildly unstable at this period
   RiseController c(nominal_theta(s), g, s.simulation.period_s);
   SimulationConfig cfg = s.simulation;

@@ -6,6 +6,7 @@
 #include "hyservo/hyservo.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "hyservo/theory/theory.hpp"
+#include "paper_gains.hpp"
 
 using namespace hyservo;
 
@@ -43,7 +44,7 @@ double det(std::array<std::array<double, 5>, 5> a) {
 // c1 = 3, c2 = (4 − 0 − 1)·1 − 6 = −3, c3 = 4, c4 = −1, c5 = 6, and Λ55 = γ1kr1 − c1 = −2.
 TEST(Lambda, HandWorkedCase) {
   const Theta th{1.0, 0.0, 0.0};
-  SriseGains g;
+  SriseGains g = test::paper_srise_gains();
   g.k1 = g.k2 = g.k3 = g.kr1 = g.kr2 = g.gamma1 = 1.0;
   const LyapunovCoefficients c = coefficients_15(th, g);
   EXPECT_DOUBLE_EQ(c.c1, 3.0);
@@ -143,7 +144,7 @@ TEST(BetaCondition, SigmasMatchClosedFormForExactModel) {
 
 TEST(GainSearch, FindsPositiveDefiniteWhereOneExistsAndReportsNoneOtherwise) {
   // A plant and gains where Λ is positive definite (found by a coarse scan, then checked here).
-  SriseGains g;
+  SriseGains g = test::paper_srise_gains();
   g.k1 = g.k2 = g.k3 = 1.0;
   const Theta th{1e-6, 0.1, 0.1};
   g.kr1 = 1.0;
@@ -191,7 +192,7 @@ TEST(LambdaBounds, NoPositiveDefinitePointOutsideTheInterval) {
                         Case{{0.01, 0.01, 0.0}, 2.0}, Case{{1e-3, 0.01, 0.001}, 5.0}}) {
     const LambdaBounds b = lambda_20_bounds(c.theta, c.k, c.k, c.k);
     ASSERT_TRUE(b.upper_applies);
-    SriseGains g;
+    SriseGains g = test::paper_srise_gains();
     g.k1 = g.k2 = g.k3 = c.k;
     g.gamma1 = 1.0;
     int pd = 0, outside = 0;
@@ -216,7 +217,7 @@ TEST(LambdaBounds, NoPositiveDefinitePointOutsideTheInterval) {
   }
   // A plant where Λ is positive definite somewhere: the point lies inside the interval.
   const Theta th{1e-6, 0.1, 0.01};
-  SriseGains g;
+  SriseGains g = test::paper_srise_gains();
   g.k1 = g.k2 = g.k3 = 1.0;
   g.gamma1 = 1.0;
   g.kr1 = 1.0;

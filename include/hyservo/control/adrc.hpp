@@ -14,8 +14,8 @@ namespace hyservo {
 /// Gao's bandwidth parameterisation: the controller's poles all at −ω_c, the observer's at −ω_o
 /// (rule, docs/controllers.md: ω_c = ω_h / 10 as the PID baseline's crossover, ω_o = 4 ω_c).
 struct AdrcGains {
-  double omega_c_rad_per_s = 100.0;  ///< controller bandwidth ω_c
-  double omega_o_rad_per_s = 400.0;  ///< observer bandwidth ω_o
+  double omega_c_rad_per_s = 0.0;  ///< controller bandwidth ω_c
+  double omega_o_rad_per_s = 0.0;  ///< observer bandwidth ω_o
   void validate() const;
 };
 

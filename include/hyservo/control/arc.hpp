@@ -14,11 +14,11 @@ namespace hyservo {
 /// k1 = k2 = k3 = ω_c, the PID baseline's crossover ω_h/10, and the adaptation rate ω_c/100),
 /// plus the half-width of the box the lumped disturbance estimate is projected onto.
 struct ArcGains {
-  double k1 = 100.0;                   ///< 1/s, z2 = ż1 + k1 z1
-  double k2 = 100.0;                   ///< 1/s, z3 = ż2 + k2 z2
-  double k3 = 100.0;                   ///< 1/s, robust feedback −θ1n k3 z3
-  double adaptation_rate_per_s = 1.0;  ///< 1/s, ω_a: each estimate's convergence rate
-  double disturbance_bound_V = 0.05;   ///< V, d̂ ∈ [−d_max, d_max]
+  double k1 = 0.0;                     ///< 1/s, z2 = ż1 + k1 z1
+  double k2 = 0.0;                     ///< 1/s, z3 = ż2 + k2 z2
+  double k3 = 0.0;                     ///< 1/s, robust feedback −θ1n k3 z3
+  double adaptation_rate_per_s = 0.0;  ///< 1/s, ω_a: each estimate's convergence rate
+  double disturbance_bound_V = 0.0;    ///< V, d̂ ∈ [−d_max, d_max]
   void validate() const;
 };
 

@@ -8,13 +8,14 @@
 
 namespace hyservo {
 
-/// Gains of RISE (24), shared with SRISE where the names match.
+/// Gains of RISE (24), shared with SRISE where the names match. All required: RiseGains{} is all
+/// zeros, which validate() refuses.
 struct RiseGains {
-  double k1 = 50.0;    ///< 1/s
-  double k2 = 100.0;   ///< 1/s
-  double k3 = 50.0;    ///< 1/s
-  double kr1 = 20.0;   ///< V/(m/s²), proportional gain on z3
-  double beta = 0.05;  ///< V/s, sign gain
+  double k1 = 0.0;    ///< 1/s
+  double k2 = 0.0;    ///< 1/s
+  double k3 = 0.0;    ///< 1/s
+  double kr1 = 0.0;   ///< V/(m/s²), proportional gain on z3
+  double beta = 0.0;  ///< V/s, sign gain
   void validate() const;
 };
 

@@ -8,15 +8,16 @@
 
 namespace hyservo {
 
-/// Gains of SRISE, named as in (9) and (12). All must be > 0 (Theorem 1).
+/// Gains of SRISE, named as in (9) and (12). All must be > 0 (Theorem 1) and all are required:
+/// SriseGains{} is all zeros, which validate() refuses.
 struct SriseGains {
-  double k1 = 50.0;     ///< 1/s, z2 = ż1 + k1 z1
-  double k2 = 100.0;    ///< 1/s, z3 = ż2 + k2 z2 + tanh z_f
-  double k3 = 50.0;     ///< 1/s, r = ż3 + k3 z3
-  double kr1 = 20.0;    ///< couples z3 into z_f and v
-  double kr2 = 10.0;    ///< 1/s, decay of tanh z_f
-  double beta = 0.05;   ///< β, the sign gain in v̇
-  double gamma1 = 0.7;  ///< V, bound of the robust term: |u_s| ≤ γ1
+  double k1 = 0.0;      ///< 1/s, z2 = ż1 + k1 z1
+  double k2 = 0.0;      ///< 1/s, z3 = ż2 + k2 z2 + tanh z_f
+  double k3 = 0.0;      ///< 1/s, r = ż3 + k3 z3
+  double kr1 = 0.0;     ///< couples z3 into z_f and v
+  double kr2 = 0.0;     ///< 1/s, decay of tanh z_f
+  double beta = 0.0;    ///< β, the sign gain in v̇
+  double gamma1 = 0.0;  ///< V, bound of the robust term: |u_s| ≤ γ1
   /// Throws std::invalid_argument naming the first gain that is not finite and > 0.
   void validate() const;
 };
