@@ -92,6 +92,7 @@ add_library(
   src/bindings/fmu_export.cpp
   src/control/adrc.cpp
   src/control/arc.cpp
+  src/control/bound.cpp
   src/control/pid.cpp
   src/control/rise.cpp
   src/control/rise_aw.cpp
@@ -114,7 +115,6 @@ add_library(
   src/io/results_folder.cpp
   src/io/run.cpp
   src/model/actuation.cpp
-  src/control/bound.cpp
   src/model/plant.cpp
   src/model/single_rod.cpp
   src/registry.cpp
@@ -124,14 +124,14 @@ add_library(
   src/scenario/tables.cpp
   src/scenario/toml_reader.cpp
   src/studies/batch.cpp
-  src/studies/montecarlo.cpp
-  src/studies/montecarlo_merge.cpp
-  src/studies/montecarlo_partial.cpp
-  src/studies/montecarlo_run.cpp
-  src/studies/montecarlo_summary.cpp
-  src/studies/tune.cpp
-  src/studies/tune_report.cpp
-  src/studies/tune_scenario.cpp
+  src/studies/montecarlo/merge.cpp
+  src/studies/montecarlo/partial.cpp
+  src/studies/montecarlo/run.cpp
+  src/studies/montecarlo/study.cpp
+  src/studies/montecarlo/summary.cpp
+  src/studies/tune/report.cpp
+  src/studies/tune/scenario.cpp
+  src/studies/tune/tune.cpp
   src/theory/claims.cpp
   src/theory/text.cpp
   src/theory/theory.cpp

@@ -1,4 +1,4 @@
-// The merge of Monte Carlo shards' partial results (montecarlo_partial.cpp reads them) into the
+// The merge of Monte Carlo shards' partial results (partial.cpp reads them) into the
 // rows one whole run gives, and the re-derivation of every draw.
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <utility>
 
 #include "hyservo/studies/montecarlo.hpp"
-#include "montecarlo_run.hpp"
+#include "run.hpp"
 
 namespace hyservo {
 

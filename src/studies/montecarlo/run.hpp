@@ -27,7 +27,7 @@ struct SampleTables {
   std::map<int, PrecomputedInputs> shared_force;
 };
 
-/// A draw as partial results and the re-derivation of draws compare it (montecarlo_partial.cpp).
+/// A draw as partial results and the re-derivation of draws compare it (partial.cpp).
 nlohmann::json draw_json(const SampleDraw& d);
 
 /// Whether the scenario's plant model advances samples together (the linear model).

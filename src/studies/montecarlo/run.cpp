@@ -1,4 +1,4 @@
-#include "montecarlo_run.hpp"
+#include "run.hpp"
 
 #include <algorithm>
 #include <memory>

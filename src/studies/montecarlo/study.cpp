@@ -15,7 +15,7 @@
 #include "hyservo/core/random.hpp"
 #include "hyservo/io/output.hpp"
 #include "hyservo/studies/batch.hpp"
-#include "montecarlo_run.hpp"
+#include "run.hpp"
 
 namespace hyservo {
 namespace {

@@ -13,7 +13,7 @@
 #include "core/input_file.hpp"
 #include "hyservo/io/output.hpp"
 #include "hyservo/studies/montecarlo.hpp"
-#include "montecarlo_run.hpp"
+#include "run.hpp"
 
 namespace hyservo {
 
