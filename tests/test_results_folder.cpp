@@ -1,6 +1,7 @@
 // The results folder: an earlier run survives a refused, failed or second writer; --force removes
 // only what hyservo's manifest lists; leftovers of dead processes are removed.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -183,3 +184,32 @@ TEST(ResultsFolder, AnUnwritableFolderIsAnErrorThatNamesIt) {
 }
 
 }  // namespace
+
+// A lock that is a symbolic link is not followed: the file it names keeps its bytes (truncating
+// through the link would destroy it), and the error says what is in the way. A lock that is not
+// a regular file (a FIFO: opening it for writing would block) is refused at once.
+TEST(ResultsFolder, ALockThatIsALinkOrAFifoIsRefusedAndNothingIsTouched) {
+  const fs::path d = fresh_folder("lock-link");
+  const fs::path outside = fresh_folder("lock-link-target");
+  put(outside / "thesis.tex", "my thesis\n");
+  fs::create_directories(d);
+  fs::create_symlink(outside / "thesis.tex", d / ".hyservo.lock");
+  try {
+    ResultsFolder f(d, run_options(true));
+    FAIL() << "a lock through a symbolic link was taken";
+  } catch (const ResultsFolderError& e) {
+    EXPECT_EQ(e.kind(), ResultsFolderError::Kind::cannot_write);
+    EXPECT_NE(std::string(e.what()).find("is a symbolic link"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(get(outside / "thesis.tex"), "my thesis\n");
+  fs::remove(d / ".hyservo.lock");
+  ASSERT_EQ(::mkfifo((d / ".hyservo.lock").c_str(), 0644), 0);
+  try {
+    ResultsFolder f(d, run_options(true));
+    FAIL() << "a FIFO was taken for the lock";
+  } catch (const ResultsFolderError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+  fs::remove_all(d);
+  fs::remove_all(outside);
+}

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -79,8 +80,25 @@ ResultsFolder::ResultsFolder(fs::path dir, ResultsFolderOptions options)
                                                      (ec ? ": " + ec.message() : std::string()));
   }
   const fs::path lock = file(".lock");
-  lock_fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // Never through a link or into anything but a plain file of its own: a lock that is a
+  // symbolic link would have the file it names truncated (O_NOFOLLOW refuses it with ELOOP),
+  // and a FIFO would block the open (O_NONBLOCK, then refused as not a regular file).
+  lock_fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0644);
+  if (lock_fd_ < 0 && errno == ELOOP) {
+    throw ResultsFolderError(Kind::cannot_write,
+                             lock.string() +
+                                 " is a symbolic link; hyservo does not follow it (nothing was "
+                                 "written). Remove it, or give another --out");
+  }
   if (lock_fd_ < 0) throw ResultsFolderError(Kind::cannot_write, os_error(lock.string()));
+  struct stat st {};
+  if (::fstat(lock_fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    throw ResultsFolderError(Kind::cannot_write, lock.string() +
+                                                     " is not a regular file (nothing was "
+                                                     "written). Remove it, or give another --out");
+  }
   if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
     char holder[128] = {};
     const ssize_t n = ::pread(lock_fd_, holder, sizeof holder - 1, 0);
