@@ -162,11 +162,28 @@ void Registry::load_plugin(const std::filesystem::path& path) {
                              "', but this is '" + abi_tag() +
                              "'; rebuild the plugin against this hyservo");
   }
+  // A registration that fails takes back what it had registered: a plugin is in whole or not at
+  // all. The handle stays open (code of the plugin may still be referenced by the caller).
+  const std::vector<std::string> controllers_before = controller_names();
+  const std::vector<std::string> plants_before = plant_names();
+  auto roll_back = [&] {
+    std::lock_guard lock(mutex_);
+    auto added = [](const auto& before, const std::string& name) {
+      return std::find(before.begin(), before.end(), name) == before.end();
+    };
+    std::erase_if(controllers_, [&](const auto& c) { return added(controllers_before, c->name); });
+    std::erase_if(plants_, [&](const auto& p) { return added(plants_before, p->name); });
+  };
   try {
     register_fn(this);
   } catch (const std::exception& e) {
-    // The handle stays open: specs it registered before the error point into it.
+    roll_back();
     throw std::runtime_error("plugin " + path.string() + ": registration failed: " + e.what());
+  } catch (...) {
+    roll_back();
+    throw std::runtime_error("plugin " + path.string() +
+                             ": registration failed: it threw something that is not a "
+                             "std::exception");
   }
   std::lock_guard lock(mutex_);
   plugins_.push_back(key);  // never dlclose'd: its specs and code live as long as the process

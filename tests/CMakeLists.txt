@@ -122,10 +122,13 @@ add_library(example_pd_plugin MODULE "${PROJECT_SOURCE_DIR}/examples/custom-cont
 target_link_libraries(example_pd_plugin PRIVATE hyservo::hyservo)
 add_library(mismatched_plugin MODULE plugins/mismatched_plugin.cpp)
 target_link_libraries(mismatched_plugin PRIVATE hyservo::hyservo)
+add_library(failing_plugin MODULE plugins/failing_plugin.cpp)
+target_link_libraries(failing_plugin PRIVATE hyservo::hyservo)
 target_compile_definitions(
   test_contracts PRIVATE HYSERVO_EXAMPLE_PLUGIN="$<TARGET_FILE:example_pd_plugin>"
-                         HYSERVO_MISMATCHED_PLUGIN="$<TARGET_FILE:mismatched_plugin>")
-add_dependencies(test_contracts example_pd_plugin mismatched_plugin)
+                         HYSERVO_MISMATCHED_PLUGIN="$<TARGET_FILE:mismatched_plugin>"
+                         HYSERVO_FAILING_PLUGIN="$<TARGET_FILE:failing_plugin>")
+add_dependencies(test_contracts example_pd_plugin mismatched_plugin failing_plugin)
 set_property(TEST cli_end_to_end PROPERTY ENVIRONMENT
              "HYSERVO_EXAMPLE_PLUGIN=$<TARGET_FILE:example_pd_plugin>;HYSERVO_MISMATCHED_PLUGIN=$<TARGET_FILE:mismatched_plugin>")
 

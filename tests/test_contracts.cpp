@@ -355,6 +355,43 @@ TEST(Contracts, APluginOfAnotherVersionIsRefusedBeforeItRuns) {
   }
 }
 
+// A registration that throws anything, a std::exception or not, is reported with the plugin's
+// path and leaves nothing of the plugin registered.
+TEST(Contracts, APluginWhoseRegistrationFailsLeavesNothingRegistered) {
+  try {
+    Registry::instance().load_plugin(HYSERVO_FAILING_PLUGIN);
+    FAIL() << "loaded";
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("registration failed"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("not a std::exception"), std::string::npos) << msg;
+  }
+  EXPECT_EQ(Registry::instance().controller("half_registered"), nullptr);
+}
+
+// A factory that returns no controller is a bug of whoever registered it: make_controller says
+// so instead of handing the engine a null pointer.
+TEST(Contracts, AFactoryThatReturnsNothingIsAnError) {
+  ControllerSpec spec;
+  spec.name = "null_factory";
+  spec.label = "null";
+  spec.description = "returns nullptr";
+  spec.make = [](const ControllerContext&, GainValues) -> std::unique_ptr<Controller> {
+    return nullptr;
+  };
+  Registry::instance().add_controller(spec);
+  const Scenario s = parse_scenario(
+      test::scenario_text("consistent-case1") + "\n[controllers.null_factory]\n", "null.toml");
+  try {
+    (void)make_controller(s, "null_factory");
+    ADD_FAILURE() << "made";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("factory returned no controller"), std::string::npos)
+        << e.what();
+  }
+  Registry::instance().remove_controller("null_factory");
+}
+
 TEST(Contracts, ASpecsOwnRuleAcrossFieldsNamesTheKey) {
   std::string text = test::scenario_text("consistent-case1");
   const std::string line = "tracking_time_s = 0.05131";

@@ -81,7 +81,13 @@ std::unique_ptr<Controller> make_controller(const Scenario& s, std::string_view 
                         "' is not defined in this scenario" + hint + " (it defines: " + defined +
                         ")");
   }
-  return controller_spec(name).make(controller_context(s), setup->gains);
+  std::unique_ptr<Controller> c = controller_spec(name).make(controller_context(s), setup->gains);
+  if (!c) {
+    throw std::runtime_error("controller '" + std::string(name) +
+                             "': its factory returned no controller (a bug in the code that "
+                             "registered it)");
+  }
+  return c;
 }
 
 namespace {

@@ -113,7 +113,7 @@ template <class S>
 struct Field {
   using Member =
       std::variant<double S::*, int S::*, long S::*, std::uint64_t S::*, bool S::*, FieldAccess<S>>;
-  constexpr Field(FieldInfo i, Member m) : info(i), member(m) {
+  constexpr Field(const FieldInfo& i, Member m) : info(i), member(m) {
     if (info.default_value.of_struct_pending()) info.default_value = get(S{});
   }
   FieldInfo info;
