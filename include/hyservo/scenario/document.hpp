@@ -30,7 +30,8 @@ struct ScenarioTable {
 /// Every such table, in the order docs/scenarios.md lists them: plant (the parameters every
 /// plant model shares), plant.spool, plant.friction, plant.end_stops, simulation,
 /// simulation.initial, sensors, metrics, uncertainty, controllers (its own keys), then
-/// controllers.<name> for every registered controller. The one list the key docs, `hyservo keys` and key lookups read.
+/// controllers.<name> for every registered controller. The one list the key docs, `hyservo keys`
+/// and key lookups read.
 std::vector<ScenarioTable> scenario_tables();
 
 /// scenario_tables() as Markdown, one table each (docs/scenarios.md holds these, checked by a
