@@ -77,8 +77,12 @@ struct DisturbanceFamily {
 struct UncertaintySet {
   std::vector<ParameterSpread> plant;  ///< in the order of the [plant] keys
   DisturbanceFamily disturbance;
-  std::uint64_t seed = 1;  ///< default seed of `hyservo montecarlo` and `run --sample`
-  long samples = 100;      ///< default sample count
+  // Named, for kUncertaintyFields: the struct holds vectors, so S{} is not a constant
+  // expression under every standard library (libc++ 14) and kStructDefault cannot read it.
+  static constexpr std::uint64_t kDefaultSeed = 1;
+  static constexpr long kDefaultSamples = 100;
+  std::uint64_t seed = kDefaultSeed;  ///< default seed of `hyservo montecarlo` and `run --sample`
+  long samples = kDefaultSamples;     ///< default sample count
   bool operator==(const UncertaintySet&) const = default;
 };
 
@@ -103,11 +107,12 @@ inline constexpr Field<ControllerOptions> kControllerOptionFields[] = {
 /// [uncertainty]'s own keys (its [uncertainty.plant] keys are the [plant] keys, its
 /// [uncertainty.disturbance] keys intervals; docs/scenarios.md).
 inline constexpr Field<UncertaintySet> kUncertaintyFields[] = {
-    {{"seed", "", Range::closed(0.0, 9.2233720368547758e18), kStructDefault,
+    {{"seed", "", Range::closed(0.0, 9.2233720368547758e18),
+      static_cast<double>(UncertaintySet::kDefaultSeed),
       "default seed of `hyservo montecarlo` and `run --sample` (--seed overrides)", TuneScale::none,
       false, FieldKind::integer},
      &UncertaintySet::seed},
-    {{"samples", "", Range::closed(1.0, 1e8), kStructDefault,
+    {{"samples", "", Range::closed(1.0, 1e8), static_cast<double>(UncertaintySet::kDefaultSamples),
       "default sample count (--samples overrides)", TuneScale::none, false, FieldKind::integer},
      &UncertaintySet::samples}};
 
