@@ -17,6 +17,7 @@ set(HYSERVO_TESTS
     test_disturbance
     test_controller
     test_simulator
+    test_simulation_config
     test_saturation
     test_open_loop
     test_scenario
@@ -38,6 +39,7 @@ set(HYSERVO_TESTS
     test_registration
     test_literature_controllers
     test_contracts
+    test_plugins
     test_docs)
 foreach(t IN LISTS HYSERVO_TESTS)
   add_executable(${t} ${t}.cpp)
@@ -124,11 +126,12 @@ add_library(mismatched_plugin MODULE plugins/mismatched_plugin.cpp)
 target_link_libraries(mismatched_plugin PRIVATE hyservo::hyservo)
 add_library(failing_plugin MODULE plugins/failing_plugin.cpp)
 target_link_libraries(failing_plugin PRIVATE hyservo::hyservo)
+target_compile_definitions(test_contracts PRIVATE HYSERVO_EXAMPLE_PLUGIN="$<TARGET_FILE:example_pd_plugin>")
+add_dependencies(test_contracts example_pd_plugin)
 target_compile_definitions(
-  test_contracts PRIVATE HYSERVO_EXAMPLE_PLUGIN="$<TARGET_FILE:example_pd_plugin>"
-                         HYSERVO_MISMATCHED_PLUGIN="$<TARGET_FILE:mismatched_plugin>"
-                         HYSERVO_FAILING_PLUGIN="$<TARGET_FILE:failing_plugin>")
-add_dependencies(test_contracts example_pd_plugin mismatched_plugin failing_plugin)
+  test_plugins PRIVATE HYSERVO_MISMATCHED_PLUGIN="$<TARGET_FILE:mismatched_plugin>"
+                       HYSERVO_FAILING_PLUGIN="$<TARGET_FILE:failing_plugin>")
+add_dependencies(test_plugins mismatched_plugin failing_plugin)
 set_property(TEST cli_end_to_end PROPERTY ENVIRONMENT
              "HYSERVO_EXAMPLE_PLUGIN=$<TARGET_FILE:example_pd_plugin>;HYSERVO_MISMATCHED_PLUGIN=$<TARGET_FILE:mismatched_plugin>")
 

@@ -39,22 +39,6 @@ double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) 
 
 }  // namespace
 
-TEST(Simulator, DefaultSubstepsFromHydraulicFrequency) {
-  const double w = fastest_mode_rad_per_s(paper_table_parameters());
-  EXPECT_EQ(substeps_for_mode(w, 2e-4), 4);  // 2e-4·974.6/0.05 = 3.9
-  EXPECT_EQ(substeps_for_mode(w, 1e-5), 1);
-  PlantParameters stiff = paper_table_parameters();
-  stiff.bulk_modulus_Pa *= 4;  // ω_h doubles
-  EXPECT_EQ(substeps_for_mode(fastest_mode_rad_per_s(stiff), 2e-4), 8);
-  // 0 is automatic, resolved from the mode; a given count is kept whatever the mode.
-  SimulationConfig c;
-  c.period_s = 2e-4;
-  EXPECT_EQ(resolve_substeps(c, w), 4);
-  c.substeps = 3;
-  EXPECT_EQ(resolve_substeps(c, w), 3);
-  EXPECT_EQ(resolve_substeps(c, 1e9), 3);
-}
-
 // The default substeps are converged: the error trace differs from a run with 16× the
 // substeps by less than 1e-10 m (measured: 2.6e-12 m), for both controllers.
 TEST(Simulator, DefaultSubstepsAreConverged) {
@@ -244,53 +228,6 @@ TEST(Simulator, DivergingLoopStopsAtNonFiniteState) {
   for (const auto& col : r.series.columns) {
     for (double v : col) ASSERT_TRUE(std::isfinite(v));
   }
-}
-
-TEST(Simulator, ConfigRejectedByName) {
-  SimulationConfig cfg;
-  cfg.period_s = -1;
-  EXPECT_THROW(cfg.validate(), std::invalid_argument);
-  cfg = SimulationConfig{};
-  cfg.u_sat_V = 0;
-  try {
-    cfg.validate();
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("u_sat_V"), std::string::npos);
-  }
-}
-
-// A config set in code is held to the same ranges as a scenario file's keys (kSimulationFields,
-// kSensorFields, kMetricWindowFields), with the range in the message; a sensor seed may be any
-// 64-bit value (a study draws them).
-TEST(Simulator, ConfigHeldToTheKeysRanges) {
-  auto message = [](const SimulationConfig& cfg) {
-    try {
-      cfg.validate();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
-  SimulationConfig cfg;
-  cfg.period_s = 2.0;  // the file's range is (0, 1] s
-  EXPECT_EQ(message(cfg), "simulation period_s = 2 is out of range: expected (0, 1] s");
-  cfg = SimulationConfig{};
-  cfg.substeps = 20000;
-  EXPECT_NE(message(cfg).find("simulation substeps = 20000"), std::string::npos);
-  cfg = SimulationConfig{};
-  cfg.horizon_s = 1e6;
-  cfg.period_s = 1e-4;
-  EXPECT_NE(message(cfg).find("at most 1e9 controller periods"), std::string::npos);
-  cfg = SimulationConfig{};
-  cfg.sensors.velocity_noise_m_per_s = -1.0;
-  EXPECT_EQ(message(cfg), "sensors velocity_noise_m_per_s = -1 is out of range: expected >= 0 m/s");
-  cfg = SimulationConfig{};
-  cfg.windows.error_band_m = 0.0;
-  EXPECT_NE(message(cfg).find("metrics error_band_m = 0"), std::string::npos);
-  cfg = SimulationConfig{};
-  cfg.sensors.seed = ~std::uint64_t{0};
-  EXPECT_EQ(message(cfg), "");
 }
 
 namespace {

@@ -80,7 +80,9 @@ class FieldDefault {
   Kind kind_ = Kind::required;
   double value_ = 0.0;
 };
-/// In a Field<S> table: "optional, with the default the struct gives this member".
+/// In a Field<S> table: "optional, with the default the struct gives this member". S{} is
+/// then evaluated at compile time, so S must be a literal type under every standard library (no
+/// std::vector or std::string member: libc++ 14 cannot make those constexpr).
 inline constexpr FieldDefault kStructDefault = FieldDefault::of_struct();
 
 /// Everything about a field but where it lives: what every generic reader, writer and listing
