@@ -6,7 +6,7 @@ SimulationResult closed_loop_here(const LinearValvePlant& plant, const PlantPara
                                   Controller& controller, const Trajectory& trajectory,
                                   const Disturbance& disturbance, const SimulationConfig& config) {
   return detail::run_closed_loop(plant, nominal, controller, trajectory, disturbance, config,
-                                 LinearValvePlant::kModelName, nullptr, nullptr);
+                                 nullptr, nullptr);
 }
 
 std::vector<SimulationResult> lanes_here(std::span<const TogetherSample> samples,
@@ -14,8 +14,7 @@ std::vector<SimulationResult> lanes_here(std::span<const TogetherSample> samples
   std::size_t runs = 0;
   for (const TogetherSample& s : samples) runs += s.controllers.size();
   std::vector<SimulationResult> results(runs);
-  detail::RerunList rerun;
-  detail::run_lanes<LinearValvePlant>(samples, trajectory, {}, results, rerun);
+  detail::run_lanes<LinearValvePlant>(samples, trajectory, {}, results);
   return results;
 }
 

@@ -149,7 +149,7 @@ TEST(Together, IdealSensorsPressureAccelerationInitialStateAndSubsteps) {
   expect_all_same(mixed);
 }
 
-TEST(Together, AFaultingRunIsRunAgainAloneForItsExactFailure) {
+TEST(Together, AFaultingRunStopsInTheGroupWithItsExactFailure) {
   Group g({0, 1}, kThree, {{"simulation.horizon_s", "1.0"}});
   test::NanFrom nan(1234);
   std::vector<Controller*> with_nan = {g.controllers[1][0], &nan, g.controllers[1][2]};
@@ -167,6 +167,21 @@ TEST(Together, AFaultingRunIsRunAgainAloneForItsExactFailure) {
   EXPECT_FALSE(c[0].completed);
   EXPECT_NE(c[0].failure.find("plant state is not finite"), std::string::npos) << c[0].failure;
   expect_same(c[0], d[0], "wild plant");
+}
+
+// A plant model that is not affine with three states (the orifice valve: RK4 substeps, no
+// folded map) in a group of many, through the period loop's group path directly: each run's
+// result is still simulate()'s (simulate_together() runs such samples one by one).
+TEST(Together, AGroupOfOrificePlantsGivesEachRunItsOwnResult) {
+  Group g({0, 1}, {"srise", "pid", "adrc"}, {{"simulation.horizon_s", "0.6"}},
+          "consistent-case1-orifice");
+  g.samples[1].config.substeps = 7;  // another substep count in the same group
+  std::vector<SimulationResult> together(6);
+  ASSERT_TRUE(g.plants.front().runner().run_together(g.samples, g.scenarios.front().trajectory, {},
+                                                     together));
+  const std::vector<SimulationResult> alone = g.alone();
+  for (std::size_t i = 0; i < alone.size(); ++i)
+    expect_same(together[i], alone[i], "run " + std::to_string(i));
 }
 
 TEST(Together, OtherPlantModelsAndRecordedRunsRunAloneWithTheSameResults) {

@@ -52,13 +52,10 @@ std::vector<SimulationResult> simulate_together(std::span<const TogetherSample> 
   }
   std::vector<SimulationResult> results(runs.size());
   if (samples.empty()) return results;
-  detail::RerunList rerun;
   const std::span<const ReferenceSample> ref =
       reference ? reference->reference : std::span<const ReferenceSample>();
   if (lanes_apply(samples) &&
-      samples.front().plant->runner().run_together(samples, trajectory, ref, results, rerun)) {
-    for (const std::size_t i : rerun)
-      results[i] = run_alone(*runs[i].first, *runs[i].second, trajectory);
+      samples.front().plant->runner().run_together(samples, trajectory, ref, results)) {
     return results;
   }
   for (std::size_t i = 0; i < runs.size(); ++i) {

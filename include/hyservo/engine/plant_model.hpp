@@ -34,11 +34,11 @@ class PlantRunner {
                                                            double f_N) const noexcept = 0;
   virtual std::unique_ptr<OpenLoopPlant> open_loop(const Disturbance& disturbance,
                                                    const SimulationConfig& config) const = 0;
-  /// simulate_together()'s lanes for samples of this model (lane_loop.hpp); false when the model
-  /// does not run in lanes or a sample's plant is another model.
+  /// simulate_together()'s group for samples of this model (closed_loop_run.hpp); false when a
+  /// sample's plant is another model.
   virtual bool run_together(std::span<const TogetherSample> samples, const Trajectory& trajectory,
                             std::span<const ReferenceSample> reference,
-                            std::span<SimulationResult> results, RerunList& rerun) const = 0;
+                            std::span<SimulationResult> results) const = 0;
   virtual bool runs_together() const noexcept = 0;
 };
 
@@ -57,8 +57,7 @@ class PlantRunnerOf final : public PlantRunner {
                        const Trajectory& trajectory, const Disturbance& disturbance,
                        const SimulationConfig& config, const PrecomputedInputs* pre,
                        SeriesSink* sink) const override {
-    return run_closed_loop(plant_, nominal, controller, trajectory, disturbance, config,
-                           P::kModelName, pre, sink);
+    return run_closed_loop(plant_, nominal, controller, trajectory, disturbance, config, pre, sink);
   }
   std::optional<PlantDerivative> design_derivative(const PlantState& x, double u_V,
                                                    double f_N) const noexcept override {
@@ -74,8 +73,8 @@ class PlantRunnerOf final : public PlantRunner {
     return std::make_unique<OpenLoopOf<P>>(plant_, disturbance, config);
   }
   bool run_together(std::span<const TogetherSample> samples, const Trajectory& trajectory,
-                    std::span<const ReferenceSample> reference, std::span<SimulationResult> results,
-                    RerunList& rerun) const override;
+                    std::span<const ReferenceSample> reference,
+                    std::span<SimulationResult> results) const override;
   bool runs_together() const noexcept override { return kRunsTogether<P>; }
 
  private:
@@ -117,21 +116,32 @@ class PlantModel {
 
 }  // namespace hyservo
 
-#include "hyservo/engine/detail/lane_loop.hpp"
+namespace hyservo::detail {
 
-namespace hyservo {
-
+// simulate_together() for samples whose plants are all P (false if one is not): one group, the
+// controllers of a slot stepped as lanes where their type offers them.
 template <PlantConcept P>
-bool detail::PlantRunnerOf<P>::run_together(std::span<const TogetherSample> samples,
-                                            const Trajectory& trajectory,
-                                            std::span<const ReferenceSample> reference,
-                                            std::span<SimulationResult> results,
-                                            RerunList& rerun) const {
-  if constexpr (kRunsTogether<P>) {
-    return run_lanes<P>(samples, trajectory, reference, results, rerun);
-  } else {
-    return false;
+bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajectory,
+               std::span<const ReferenceSample> reference, std::span<SimulationResult> results) {
+  Group<P> g;
+  g.samples.reserve(specs.size());
+  for (const TogetherSample& spec : specs) {
+    const P* p = spec.plant->template as<P>();
+    if (p == nullptr) return false;
+    add_sample(g, *p, *spec.nominal, *spec.disturbance, spec.config,
+               resolve_substeps(spec.config, p->fastest_mode_rad_per_s()), spec.controllers);
   }
+  finish_group(g, true);
+  run_group(g, trajectory, reference, results);
+  return true;
 }
 
-}  // namespace hyservo
+template <PlantConcept P>
+bool PlantRunnerOf<P>::run_together(std::span<const TogetherSample> samples,
+                                    const Trajectory& trajectory,
+                                    std::span<const ReferenceSample> reference,
+                                    std::span<SimulationResult> results) const {
+  return run_lanes<P>(samples, trajectory, reference, results);
+}
+
+}  // namespace hyservo::detail

@@ -35,8 +35,8 @@ struct TogetherSample {
 /// one), with the same period and horizon and `config.record` false, advance together period by
 /// period: every run is sampled and controlled, then every run integrated, so that the processor
 /// overlaps the runs' independent chains of dependent arithmetic; a sample's force and sensor
-/// noise are then evaluated once for all its controllers. A run that meets a fault is run again
-/// alone by simulate() for its exact result; other samples run one by one through simulate().
+/// noise are then evaluated once for all its controllers (the period loop of every run:
+/// engine/detail/period_loop.hpp). Other samples run one by one through simulate().
 /// `reference`, if given, supplies the reference samples (precompute_inputs() for this
 /// trajectory, period and horizon, else std::invalid_argument; its force and noise are not used).
 std::vector<SimulationResult> simulate_together(std::span<const TogetherSample> samples,
@@ -44,8 +44,6 @@ std::vector<SimulationResult> simulate_together(std::span<const TogetherSample> 
                                                 const PrecomputedInputs* reference = nullptr);
 
 namespace detail {
-/// The run indices (into simulate_together's results) that met a fault and are run again alone.
-using RerunList = std::vector<std::size_t>;
 /// The plant models whose samples advance together: affine, three states (one folded map).
 template <class P>
 inline constexpr bool kRunsTogether = is_affine_plant<P>() && P::kStates == 3;

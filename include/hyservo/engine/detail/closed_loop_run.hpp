@@ -1,6 +1,7 @@
-// The closed loop of one plant model run from t = 0 to the horizon, with its metrics: a template
-// so that every plant model (a plugin's too) gets its own compiled loop. Used through
-// PlantModel (simulator.hpp); not an interface of its own.
+// Runs of one plant model from t = 0 to the horizon through the period loop (period_loop.hpp),
+// made into SimulationResults: simulate()'s group of one and simulate_together()'s group of many.
+// A template so that every plant model (a plugin's too) gets its own compiled loop. Used through
+// PlantModel (plant_model.hpp); not an interface of its own.
 #pragma once
 
 #include <algorithm>
@@ -13,10 +14,11 @@
 #include <vector>
 
 #include "hyservo/core/interrupt.hpp"
-#include "hyservo/engine/closed_loop.hpp"
+#include "hyservo/engine/detail/period_loop.hpp"
 #include "hyservo/engine/metrics.hpp"
 #include "hyservo/engine/run_inputs.hpp"
 #include "hyservo/engine/simulation_config.hpp"
+#include "hyservo/engine/together.hpp"
 
 namespace hyservo::detail {
 
@@ -151,77 +153,136 @@ inline void check_recorder_capacity(const Controller& controller) {
   }
 }
 
+// The period loop's sink that makes SimulationResults: each run's metrics, its failure and, when
+// its settings record, its time series (into the result, or into `series` for a group of one).
+template <class G>
+class ResultSink {
+  using P = typename G::Plant;
+
+ public:
+  ResultSink(const G& g, std::span<SimulationResult> results, SeriesSink* series)
+      : group_(g), results_(results), series_(series) {
+    outs_.reserve(g.runs.size());
+    for (std::size_t i = 0; i < g.runs.size(); ++i) {
+      const Run<P>& r = g.runs[i];
+      const Sample<P>& s = g.samples[r.sample];
+      const SimulationConfig& c = *s.config;
+      outs_.push_back(
+          RunOut{MetricsAccumulator(c.horizon_s, c.u_sat_V, c.windows, s.disturbance->window()),
+                 c.record ? c.record_every : 0});
+      SimulationResult& out = results_[i];
+      out.controller = r.controller->name();
+      out.plant_model = P::kModelName;
+      out.substeps = s.substeps;
+      if (c.record) begin_series(i);
+    }
+  }
+
+  // The record is copied where it leaves for the rare paths (a recorded row, a fault), so that
+  // on the common path the compiler keeps its fields in registers and drops those unused.
+  [[gnu::always_inline]] void period(std::size_t i, long k, const PeriodRecord& r) {
+    if (r.fault == Fault::command_not_finite) return fail(i, k, PeriodRecord(r));
+    const double z1 = r.state.y_m - r.reference.x_m;
+    RunOut& o = outs_[i];
+    o.metrics.add(r.t_s, z1, r.u_cmd_V, r.u_V);
+    if (o.record_every > 0 && (k % o.record_every == 0 || k == group_.periods)) {
+      record(i, PeriodRecord(r), z1);
+    }
+    if (r.fault != Fault::none) fail(i, k, PeriodRecord(r));
+  }
+
+  void interrupted(std::size_t i, double t) {
+    results_[i].completed = false;
+    results_[i].failure = "t = " + format_value(t) + " s: " + kInterruptedFailure;
+  }
+
+  /// The metrics into the results; the series sink told whether its run completed.
+  void finish() {
+    for (std::size_t i = 0; i < results_.size(); ++i) {
+      results_[i].metrics = outs_[i].metrics.finish();
+      if (series_ != nullptr && config(i).record) series_->end(results_[i].completed);
+    }
+  }
+
+ private:
+  const SimulationConfig& config(std::size_t i) const {
+    return *group_.samples[group_.runs[i].sample].config;
+  }
+
+  [[gnu::noinline]] void fail(std::size_t i, long k, PeriodRecord r) {
+    const Sample<P>& s = group_.samples[group_.runs[i].sample];
+    results_[i].not_finite_from_start =
+        k == 0 && (r.fault == Fault::command_not_finite || r.fault == Fault::state_not_finite);
+    results_[i].completed = false;
+    results_[i].failure = fault_message(r.fault, r, s.plant->parameters(), s.config->period_s);
+  }
+
+  void begin_series(std::size_t i) {
+    std::vector<std::string> names(std::begin(kFixedNames), std::end(kFixedNames));
+    for (const char* n : group_.runs[i].controller->internal_names()) names.emplace_back(n);
+    if (series_ != nullptr) {
+      series_->begin(names);
+      return;
+    }
+    TimeSeries& ts = results_[i].series;
+    ts.names = std::move(names);
+    ts.columns.resize(ts.names.size());
+    const auto rows = static_cast<std::size_t>(group_.periods / config(i).record_every + 2);
+    for (auto& column : ts.columns) column.reserve(rows);
+  }
+
+  [[gnu::noinline]] void record(std::size_t i, PeriodRecord r, double z1) {
+    const Controller& controller = *group_.runs[i].controller;
+    const double fixed[kFixedColumns] = {
+        r.t_s,     r.reference.x_m, r.state.y_m, r.state.v_m_per_s, r.x3_m_per_s2, z1,
+        r.u_cmd_V, r.u_V,           r.f_N,       r.state.pL_Pa};
+    std::copy(std::begin(fixed), std::end(fixed), row_.begin());
+    const std::size_t width = kFixedColumns + controller.internal_names().size();
+    for (std::size_t j = kFixedColumns; j < width; ++j)
+      row_[j] = controller.internal(j - kFixedColumns);
+    if (series_ != nullptr) {
+      series_->row(std::span<const double>(row_.data(), width));
+    } else {
+      TimeSeries& ts = results_[i].series;
+      for (std::size_t j = 0; j < width; ++j) ts.columns[j].push_back(row_[j]);
+    }
+  }
+
+  const G& group_;
+  std::span<SimulationResult> results_;
+  SeriesSink* series_;  // a group of one's, or nullptr
+  struct RunOut {
+    MetricsAccumulator metrics;
+    long record_every;  // 0: not recorded
+  };
+  std::vector<RunOut> outs_;
+  std::array<double, kRowCapacity> row_{};
+};
+
+// The runs of a built group from t = 0 to the horizon, their results into `results` (by run).
+template <class G>
+void run_group(G& g, const Trajectory& trajectory, std::span<const ReferenceSample> reference,
+               std::span<SimulationResult> results, SeriesSink* series = nullptr) {
+  ResultSink<G> sink(g, results, series);
+  run_periods(g, trajectory, reference, sink);
+  sink.finish();
+}
+
+// simulate() of one plant type: a group of one.
 template <PlantConcept Plant>
 SimulationResult run_closed_loop(const Plant& plant, const PlantParameters& nominal,
                                  Controller& controller, const Trajectory& trajectory,
                                  const Disturbance& disturbance, const SimulationConfig& cfg,
-                                 const char* model_name, const PrecomputedInputs* pre,
-                                 SeriesSink* sink) {
-  ClosedLoop<Plant> loop(plant, nominal, controller, trajectory, disturbance, cfg, pre);
-  const long periods = loop.periods();
-
-  SimulationResult result;
-  result.controller = controller.name();
-  result.plant_model = model_name;
-  result.substeps = loop.substeps();
-
-  const auto internals = controller.internal_names();
-  TimeSeries& ts = result.series;
-  std::vector<std::string> names;
-  for (const char* n : kFixedNames) names.emplace_back(n);
-  for (const char* n : internals) names.emplace_back(n);
-  if (cfg.record && sink) {
-    sink->begin(names);
-  } else if (cfg.record) {
-    ts.names = names;
-    ts.columns.resize(ts.names.size());
-    const std::size_t rows = static_cast<std::size_t>(periods / cfg.record_every + 2);
-    for (auto& c : ts.columns) c.reserve(rows);
-  }
+                                 const PrecomputedInputs* pre, SeriesSink* sink) {
   check_recorder_capacity(controller);
-  std::array<double, kRowCapacity> row{};
-  const std::size_t width = names.size();
-
-  MetricsAccumulator metrics(cfg.horizon_s, cfg.u_sat_V, cfg.windows, disturbance.window());
-  for (long k = 0; k <= periods; ++k) {
-    if (k % kStopCheckPeriods == 0 && stop_requested()) {
-      result.completed = false;
-      result.failure = "t = " + format_value(static_cast<double>(k) * cfg.period_s) +
-                       " s: " + kInterruptedFailure;
-      break;
-    }
-    const PeriodRecord r = loop.step();
-    result.not_finite_from_start =
-        k == 0 && (r.fault == Fault::command_not_finite || r.fault == Fault::state_not_finite);
-    if (r.fault == Fault::command_not_finite) {
-      result.completed = false;
-      result.failure = fault_message(r.fault, r, plant.parameters(), cfg.period_s);
-      break;
-    }
-    const double z1 = r.state.y_m - r.reference.x_m;
-    metrics.add(r.t_s, z1, r.u_cmd_V, r.u_V);
-    if (cfg.record && (k % cfg.record_every == 0 || k == periods)) {
-      const double fixed[kFixedColumns] = {
-          r.t_s,     r.reference.x_m, r.state.y_m, r.state.v_m_per_s, r.x3_m_per_s2, z1,
-          r.u_cmd_V, r.u_V,           r.f_N,       r.state.pL_Pa};
-      std::copy(std::begin(fixed), std::end(fixed), row.begin());
-      for (std::size_t i = kFixedColumns; i < width; ++i) {
-        row[i] = controller.internal(i - kFixedColumns);
-      }
-      if (sink) {
-        sink->row(std::span<const double>(row.data(), width));
-      } else {
-        for (std::size_t i = 0; i < width; ++i) ts.columns[i].push_back(row[i]);
-      }
-    }
-    if (r.fault != Fault::none) {
-      result.completed = false;
-      result.failure = fault_message(r.fault, r, plant.parameters(), cfg.period_s);
-      break;
-    }
-  }
-  result.metrics = metrics.finish();
-  if (cfg.record && sink) sink->end(result.completed);
+  Group<Plant, true> g;
+  Controller* const one[] = {&controller};
+  add_sample(g, plant, nominal, disturbance, cfg,
+             resolve_substeps(cfg, plant.fastest_mode_rad_per_s()), one, pre);
+  finish_group(g, false);
+  SimulationResult result;
+  run_group(g, trajectory, pre ? pre->reference : std::span<const ReferenceSample>(),
+            std::span<SimulationResult>(&result, 1), sink);
   return result;
 }
 

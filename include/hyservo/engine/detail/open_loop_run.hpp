@@ -7,9 +7,11 @@
 #include <span>
 #include <vector>
 
-#include "hyservo/engine/closed_loop.hpp"
+#include "hyservo/core/disturbance.hpp"
+#include "hyservo/engine/detail/sensing.hpp"
 #include "hyservo/engine/open_loop.hpp"
 #include "hyservo/engine/simulation_config.hpp"
+#include "hyservo/model/rk4.hpp"
 
 namespace hyservo::detail {
 
