@@ -118,8 +118,8 @@ class PlantModel {
 
 namespace hyservo::detail {
 
-// simulate_together() for samples whose plants are all P (false if one is not): one group, the
-// controllers of a slot stepped as lanes where their type offers them.
+// simulate_together() for samples whose plants are all P and that record no series (false
+// otherwise): one group, the controllers of a slot stepped as lanes where their type offers them.
 template <PlantConcept P>
 bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajectory,
                std::span<const ReferenceSample> reference, std::span<SimulationResult> results) {
@@ -127,7 +127,7 @@ bool run_lanes(std::span<const TogetherSample> specs, const Trajectory& trajecto
   g.samples.reserve(specs.size());
   for (const TogetherSample& spec : specs) {
     const P* p = spec.plant->template as<P>();
-    if (p == nullptr) return false;
+    if (p == nullptr || spec.config.record) return false;
     add_sample(g, *p, *spec.nominal, *spec.disturbance, spec.config,
                resolve_substeps(spec.config, p->fastest_mode_rad_per_s()), spec.controllers);
   }

@@ -153,8 +153,8 @@ inline void check_recorder_capacity(const Controller& controller) {
   }
 }
 
-// The period loop's sink that makes SimulationResults: each run's metrics, its failure and, when
-// its settings record, its time series (into the result, or into `series` for a group of one).
+// The period loop's sink that makes SimulationResults: each run's metrics, its failure and, in a
+// group of one whose settings record, its time series (into the result, or into `series`).
 template <class G>
 class ResultSink {
   using P = typename G::Plant;
@@ -174,21 +174,34 @@ class ResultSink {
       out.controller = r.controller->name();
       out.plant_model = P::kModelName;
       out.substeps = s.substeps;
-      if (c.record) begin_series(i);
+      if (c.record) {
+        if (!G::kOne) throw std::invalid_argument("a group of many runs records no series");
+        begin_series(i);
+      }
     }
   }
 
-  // The record is copied where it leaves for the rare paths (a recorded row, a fault), so that
-  // on the common path the compiler keeps its fields in registers and drops those unused.
-  [[gnu::always_inline]] void period(std::size_t i, long k, const PeriodRecord& r) {
-    if (r.fault == Fault::command_not_finite) return fail(i, k, PeriodRecord(r));
-    const double z1 = r.state.y_m - r.reference.x_m;
+  // A period without a fault: the metrics, and the row where recorded.
+  [[gnu::always_inline]] void period(std::size_t i, long k, double t, const ReferenceSample& ref,
+                                     const Sample<P>& s, const Run<P>& r, double u_cmd) {
+    const double z1 = r.state.y_m - ref.x_m;
     RunOut& o = outs_[i];
-    o.metrics.add(r.t_s, z1, r.u_cmd_V, r.u_V);
-    if (o.record_every > 0 && (k % o.record_every == 0 || k == group_.periods)) {
-      record(i, PeriodRecord(r), z1);
+    o.metrics.add(t, z1, u_cmd, r.u_applied);
+    if (G::kOne && o.record_every > 0 && (k % o.record_every == 0 || k == group_.periods)) {
+      record(i, record_of(t, ref, s, r, u_cmd), z1);
     }
-    if (r.fault != Fault::none) fail(i, k, PeriodRecord(r));
+  }
+
+  // The period a run stopped in: its metrics and row (unless its command was not finite), and
+  // its failure.
+  [[gnu::noinline]] void stop(std::size_t i, long k, const PeriodRecord& r) {
+    if (r.fault != Fault::command_not_finite) {
+      const double z1 = r.state.y_m - r.reference.x_m;
+      RunOut& o = outs_[i];
+      o.metrics.add(r.t_s, z1, r.u_cmd_V, r.u_V);
+      if (o.record_every > 0 && (k % o.record_every == 0 || k == group_.periods)) record(i, r, z1);
+    }
+    fail(i, k, r);
   }
 
   void interrupted(std::size_t i, double t) {
@@ -209,7 +222,7 @@ class ResultSink {
     return *group_.samples[group_.runs[i].sample].config;
   }
 
-  [[gnu::noinline]] void fail(std::size_t i, long k, PeriodRecord r) {
+  void fail(std::size_t i, long k, const PeriodRecord& r) {
     const Sample<P>& s = group_.samples[group_.runs[i].sample];
     results_[i].not_finite_from_start =
         k == 0 && (r.fault == Fault::command_not_finite || r.fault == Fault::state_not_finite);
@@ -231,7 +244,7 @@ class ResultSink {
     for (auto& column : ts.columns) column.reserve(rows);
   }
 
-  [[gnu::noinline]] void record(std::size_t i, PeriodRecord r, double z1) {
+  [[gnu::noinline]] void record(std::size_t i, const PeriodRecord& r, double z1) {
     const Controller& controller = *group_.runs[i].controller;
     const double fixed[kFixedColumns] = {
         r.t_s,     r.reference.x_m, r.state.y_m, r.state.v_m_per_s, r.x3_m_per_s2, z1,

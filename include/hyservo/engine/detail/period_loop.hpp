@@ -31,6 +31,16 @@
 
 namespace hyservo::detail {
 
+// The record of a period that ended without a fault, `r` as the period left it (its state
+// advanced, or at t_k on the last period).
+template <PlantConcept P>
+PeriodRecord record_of(double t, const ReferenceSample& ref, const Sample<P>& s, const Run<P>& r,
+                       double u_cmd) noexcept {
+  return PeriodRecord{t,           ref,         s.forces.empty() ? 0.0 : s.forces[0],
+                      r.state,     r.x3,        u_cmd,
+                      r.u_applied, Fault::none, s.plant->outputs(r.x).state};
+}
+
 // Phase 1 for one sample: the force at period k's stage times (only the first on the last
 // period, which is not integrated) and the sensor noise.
 template <bool One, PlantConcept P>
@@ -169,9 +179,10 @@ typename P::State integrate(const Sample<P>& s, const typename P::State& x, doub
   }
 }
 
-// Phase 4: each active run's limit, record (sink.period(run, k, record)) and, when `advance`, its
-// integration to t_{k+1}. A run whose command is not finite, or whose new state is not finite
-// or leaves the envelope, stops (its state stays at t_k).
+// Phase 4: each active run's limit and, when `advance`, its integration to t_{k+1}; then the
+// sink is told: sink.period(run, k, t, ref, sample, run, u_cmd) (record_of() gives its record),
+// or, for a run whose command is not finite or whose new state is not finite or leaves the
+// envelope, sink.stop(run, k, record) (the run stops; its state stays at t_k).
 template <PlantConcept P, bool One, class Sink>
 [[gnu::always_inline]] inline void limit_and_advance(Group<P, One>& g, long k, double t,
                                                      const ReferenceSample& ref, bool advance,
@@ -191,7 +202,7 @@ template <PlantConcept P, bool One, class Sink>
       auto stop = [&](double u, Fault fault, const PlantState& next) {
         r.active = false;
         --g.active;
-        sink.period(i, k, PeriodRecord{t, ref, f0, r.state, r.x3, u_cmd, u, fault, next});
+        sink.stop(i, k, PeriodRecord{t, ref, f0, r.state, r.x3, u_cmd, u, fault, next});
       };
       if (!std::isfinite(u_cmd)) [[unlikely]] {
         stop(0.0, Fault::command_not_finite, PlantState{});
@@ -214,9 +225,7 @@ template <PlantConcept P, bool One, class Sink>
         }
         r.x = x;
       }
-      sink.period(i, k,
-                  PeriodRecord{t, ref, f0, r.state, r.x3, u_cmd, u, Fault::none,
-                               s.plant->outputs(x).state});
+      sink.period(i, k, t, ref, s, r, u_cmd);
     }
   }
 }
