@@ -236,6 +236,15 @@ def two_instances(fmu):
     ua = [step(a, k, 1e-4 * k) for k in range(50) if step(b, k, -1e-3) is not None]
     ul = [step(alone, k, 1e-4 * k) for k in range(50)]
     check(ua == ul, "two instances share state: %r vs %r" % (ua[:3], ul[:3]))
+    # A master's rounding drift (here 0.5 % of T_s) is accepted; a point a third of a period off,
+    # or a whole one (a skipped step), is refused.
+    drift = make(b"drift")
+    for k in range(3):
+        check(lib.fmi2DoStep(drift, k * 2e-4 + 1e-6, 2e-4, 1) == 0,
+              "a communication point 0.5 %% of T_s off is accepted: %s" % messages[-1:])
+    check(lib.fmi2DoStep(drift, 3 * 2e-4 + 0.7e-4, 2e-4, 1) == 3,
+          "a communication point a third of a period off is refused")
+    lib.fmi2FreeInstance(drift)
     check(lib.fmi2DoStep(a, 0.5, 2e-4, 1) == 3 and any(b"expected" in m for m in messages),
           "a step at the wrong time is refused with a message")
     for c in (a, b, alone):

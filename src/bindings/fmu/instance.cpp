@@ -19,6 +19,8 @@ std::string read(const std::string& path) {
   return os.str();
 }
 
+// The communication point's tolerance, as a fraction of T_s (do_step).
+constexpr double kCommunicationPointTolerance = 1e-2;
 }  // namespace
 
 Instance::Instance(std::string name, const std::string& resource_dir, const std::string& guid,
@@ -138,8 +140,11 @@ fmi2Status Instance::do_step(double t, double h) {
                  " s; this FMU steps by the controller period T_s = " + format_number(period_) +
                  " s only");
   }
+  // Within a hundredth of a period of t_k = k T_s: a master that sums t += T_s drifts from k T_s
+  // by rounding (over 10⁵ steps, more than 10⁻⁶ T_s), while a skipped or repeated step is off by
+  // a whole period.
   const double expected = static_cast<double>(k_) * period_;
-  if (std::fabs(t - expected) > 1e-6 * period_) {
+  if (std::fabs(t - expected) > kCommunicationPointTolerance * period_) {
     return error("fmi2DoStep: communication point t = " + format_number(t) + " s, expected " +
                  format_number(expected) + " s (step " + std::to_string(k_) + ")");
   }
