@@ -40,7 +40,7 @@ static long read_x1(const char* path, double* x1, long max_rows) {
 
 int main(int argc, char** argv) {
   hyservo_scenario* s = NULL;
-  hyservo_controller *c = NULL, *c2 = NULL;
+  hyservo_controller *c = NULL, *c2 = NULL, *rise = NULL;
   hyservo_plant* p = NULL;
   const char* bad_names[] = {"k1"};
   const double bad_values[] = {-1.0};
@@ -92,6 +92,15 @@ int main(int argc, char** argv) {
     CHECK(hyservo_plant_set_input(p, u, 0.0) == HYSERVO_OK);
     if (k + 1 < rows) CHECK(hyservo_plant_advance(p) == HYSERVO_OK);
   }
+  /* finite inputs whose command overflows (RISE's; SRISE's is bounded): an error status, not a
+   * NaN with HYSERVO_OK */
+  CHECK(hyservo_controller_create(s, "rise", NULL, NULL, 0, &rise) == HYSERVO_OK);
+  y.x1_m = 1e308;
+  y.x2_m_per_s = 1e308;
+  y.x3_m_per_s2 = 1e308;
+  CHECK(hyservo_controller_step(rise, &y, &r, &u2) == HYSERVO_ERROR_RUN && !isfinite(u2));
+  CHECK(strstr(hyservo_last_error(), "not finite for finite inputs") != NULL);
+  hyservo_controller_destroy(rise);
   y.x2_m_per_s = NAN;
   CHECK(hyservo_controller_step(c, &y, &r, &u) == HYSERVO_ERROR_ARGUMENT);
   CHECK(strstr(hyservo_last_error(), "not finite") != NULL);

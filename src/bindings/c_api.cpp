@@ -190,6 +190,11 @@ hyservo_status hyservo_controller_step(hyservo_controller* c, const hyservo_meas
   m.p2_Pa = y->p2_Pa;
   m.u_applied_V = y->u_applied_V;
   *u_cmd_V = c->controller->step(m, {r->x_m, r->v_m_per_s, r->a_m_per_s2, r->j_m_per_s3});
+  if (!std::isfinite(*u_cmd_V)) {
+    return fail(HYSERVO_ERROR_RUN,
+                "hyservo_controller_step: u_cmd_V is not finite for finite inputs (too large for "
+                "the controller's arithmetic); reset the controller before stepping it again");
+  }
   return HYSERVO_OK;
 }
 

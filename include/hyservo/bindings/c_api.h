@@ -26,7 +26,7 @@ typedef enum hyservo_status {
   HYSERVO_OK = 0,
   HYSERVO_ERROR_ARGUMENT = 1, /* a null pointer, a NaN, an index out of range */
   HYSERVO_ERROR_SCENARIO = 2, /* the scenario, a gain or a parameter is refused (message says) */
-  HYSERVO_ERROR_RUN = 3,      /* the plant state became non-finite or left its envelope */
+  HYSERVO_ERROR_RUN = 3,      /* a state or a command became non-finite, or left its envelope */
   HYSERVO_ERROR_INTERNAL = 4  /* anything else (out of memory) */
 } hyservo_status;
 
@@ -71,7 +71,9 @@ hyservo_status hyservo_controller_create(const hyservo_scenario* s, const char* 
 void hyservo_controller_destroy(hyservo_controller* c);
 hyservo_status hyservo_controller_reset(hyservo_controller* c);
 /* One controller period: u_cmd [V] before the actuator limit. Real-time safe for the built-in
- * controllers (no allocation, no lock); a NaN in y or r is refused. */
+ * controllers (no allocation, no lock); a NaN in y or r is refused (HYSERVO_ERROR_ARGUMENT, the
+ * controller not stepped), and a command that comes out not finite from finite inputs (such as
+ * 1e308) is HYSERVO_ERROR_RUN: *u_cmd_V holds it, and the controller wants a reset. */
 hyservo_status hyservo_controller_step(hyservo_controller* c, const hyservo_measurement* y,
                                        const hyservo_reference* r, double* u_cmd_V);
 hyservo_status hyservo_controller_internal_count(const hyservo_controller* c, size_t* n);
