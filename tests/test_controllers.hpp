@@ -42,4 +42,19 @@ class TooManyInternals final : public Controller {
                                                       "o", "p", "q", "r", "s", "t"};
 };
 
+// Internal signals named `Names` (as a plugin might name them).
+template <std::size_t N>
+class NamedInternals final : public Controller {
+ public:
+  explicit NamedInternals(std::array<const char*, N> names) : names_(names) {}
+  const char* name() const noexcept override { return "named_internals"; }
+  void reset() noexcept override {}
+  double step(const Measurement&, const ReferenceSample&) noexcept override { return 0.0; }
+  std::span<const char* const> internal_names() const noexcept override { return names_; }
+  double internal(std::size_t) const noexcept override { return 0.0; }
+
+ private:
+  std::array<const char*, N> names_;
+};
+
 }  // namespace hyservo::test

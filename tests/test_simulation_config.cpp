@@ -1,4 +1,5 @@
-// SimulationConfig on its own: the automatic substeps and the validation of a config set in code.
+// SimulationConfig on its own: the automatic substeps and the validation of a config set in code,
+// and the checks simulate() makes of a controller's internal signal names.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -7,6 +8,8 @@
 
 #include "hyservo/core/parameters.hpp"
 #include "hyservo/engine/simulation_config.hpp"
+#include "hyservo/engine/simulator.hpp"
+#include "test_controllers.hpp"
 
 using namespace hyservo;
 
@@ -71,4 +74,32 @@ TEST(Simulator, ConfigHeldToTheKeysRanges) {
   cfg = SimulationConfig{};
   cfg.sensors.seed = ~std::uint64_t{0};
   EXPECT_EQ(message(cfg), "");
+}
+
+// A controller's internal signals are recorded beside the fixed columns: simulate() refuses
+// names that are not plain identifiers, that are a fixed column's, or that repeat.
+TEST(Simulator, InternalSignalNamesAreCheckedBeforeARun) {
+  const PlantParameters p = paper_table_parameters();
+  const LinearValvePlant plant(p);
+  SimulationConfig cfg;
+  cfg.horizon_s = 0.01;
+  auto refusal = [&](Controller& c) {
+    try {
+      (void)simulate(plant, p, c, Trajectory{}, Disturbance{}, cfg);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  test::NamedInternals<2> fine({"s_hat", "e2"});
+  EXPECT_EQ(refusal(fine), "");
+  test::NamedInternals<1> column({"z1_m"});
+  EXPECT_NE(refusal(column).find("'z1_m', a fixed column's name"), std::string::npos)
+      << refusal(column);
+  test::NamedInternals<1> spaced({"my signal"});
+  EXPECT_NE(refusal(spaced).find("expected a plain identifier"), std::string::npos);
+  test::NamedInternals<1> null({nullptr});
+  EXPECT_NE(refusal(null).find("(null)"), std::string::npos);
+  test::NamedInternals<2> twice({"e2", "e2"});
+  EXPECT_NE(refusal(twice).find("two internal signals 'e2'"), std::string::npos);
 }

@@ -9,8 +9,10 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hyservo/core/interrupt.hpp"
@@ -144,12 +146,44 @@ inline std::string fault_message(Fault fault, const PeriodRecord& r, const Plant
 
 inline constexpr std::size_t kRowCapacity = 24;  // the fixed signals and up to 14 internals
 
-/// Throws std::invalid_argument when the controller has more internal signals than a recorded
-/// row holds (simulate() refuses such a controller whether or not it records).
+/// Whether `name` is a plain identifier: a letter or '_', then letters, digits and '_'.
+inline bool plain_identifier(const char* name) noexcept {
+  auto letter = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
+  if (name == nullptr || !letter(name[0])) return false;
+  for (const char* c = name + 1; *c != '\0'; ++c) {
+    if (!letter(*c) && !(*c >= '0' && *c <= '9')) return false;
+  }
+  return true;
+}
+
+/// Throws std::invalid_argument when the controller's internal signals cannot be recorded
+/// beside the fixed columns: more than a row holds, or a name that is not a plain identifier,
+/// is a fixed column's (a series' z1_m would be two signals) or another internal's.
+/// simulate() refuses such a controller whether or not it records.
 inline void check_recorder_capacity(const Controller& controller) {
-  if (kFixedColumns + controller.internal_names().size() > kRowCapacity) {
-    throw std::invalid_argument(std::string("simulate: controller '") + controller.name() +
-                                "' has more internal signals than the recorder holds");
+  const std::string who = std::string("simulate: controller '") + controller.name() + "'";
+  const std::span<const char* const> names = controller.internal_names();
+  if (kFixedColumns + names.size() > kRowCapacity) {
+    throw std::invalid_argument(who + " has more internal signals than the recorder holds");
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const char* n = names[i];
+    if (!plain_identifier(n)) {
+      throw std::invalid_argument(who + " names internal signal " + std::to_string(i) + " '" +
+                                  (n ? n : "(null)") +
+                                  "': expected a plain identifier (letters, digits, '_')");
+    }
+    for (const char* fixed : kFixedNames) {
+      if (std::string_view(n) == fixed) {
+        throw std::invalid_argument(who + " names an internal signal '" + n +
+                                    "', a fixed column's name; give it another");
+      }
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (std::string_view(n) == names[j]) {
+        throw std::invalid_argument(who + " names two internal signals '" + n + "'");
+      }
+    }
   }
 }
 
