@@ -44,7 +44,9 @@ std::vector<SimulationResult> simulate_together(std::span<const TogetherSample> 
                                                 const PrecomputedInputs* reference = nullptr);
 
 namespace detail {
-/// The plant models whose samples advance together: affine, three states (one folded map).
+/// The plant models whose samples simulate_together() advances as one group: affine, three
+/// states (one folded map). The period loop runs a group of any model; only these are measured
+/// to gain from it (the others run one by one with shared input tables).
 template <class P>
 inline constexpr bool kRunsTogether = is_affine_plant<P>() && P::kStates == 3;
 }  // namespace detail
