@@ -202,7 +202,7 @@ TEST(Batch, AnExceptionInAWorkerIsRecordedAsThatRunsFailure) {
   spec.label = std::string("too many internals");
   spec.description = std::string("a controller simulate refuses (batch test)");
   spec.make = [](const ControllerContext&, GainValues) -> std::unique_ptr<Controller> {
-    return std::make_unique<test::TooManyInternals>();
+    return std::make_unique<test::NamedInternals<20>>(test::too_many_internals());
   };
   Registry::instance().add_controller(spec);
   const Scenario s = parse_scenario(case1_text() + "\n[controllers.too_many_internals]\n", "case1",

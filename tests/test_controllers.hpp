@@ -27,27 +27,13 @@ class NanFrom final : public Controller {
   long k_ = 0;
 };
 
-/// More internal signals than a recorded row holds: simulate() refuses it, recording or not.
-class TooManyInternals final : public Controller {
- public:
-  const char* name() const noexcept override { return "too_many_internals"; }
-  void reset() noexcept override {}
-  double step(const Measurement&, const ReferenceSample&) noexcept override { return 0.0; }
-  std::span<const char* const> internal_names() const noexcept override { return kNames; }
-  double internal(std::size_t) const noexcept override { return 0.0; }
-
- private:
-  static constexpr std::array<const char*, 20> kNames{"a", "b", "c", "d", "e", "f", "g",
-                                                      "h", "i", "j", "k", "l", "m", "n",
-                                                      "o", "p", "q", "r", "s", "t"};
-};
-
-// Internal signals named `Names` (as a plugin might name them).
+// Internal signals named `names` (as a plugin might name them).
 template <std::size_t N>
 class NamedInternals final : public Controller {
  public:
-  explicit NamedInternals(std::array<const char*, N> names) : names_(names) {}
-  const char* name() const noexcept override { return "named_internals"; }
+  explicit NamedInternals(std::array<const char*, N> names, const char* name = "named_internals")
+      : names_(names), name_(name) {}
+  const char* name() const noexcept override { return name_; }
   void reset() noexcept override {}
   double step(const Measurement&, const ReferenceSample&) noexcept override { return 0.0; }
   std::span<const char* const> internal_names() const noexcept override { return names_; }
@@ -55,6 +41,14 @@ class NamedInternals final : public Controller {
 
  private:
   std::array<const char*, N> names_;
+  const char* name_;
 };
+
+/// More internal signals than a recorded row holds: simulate() refuses it, recording or not.
+inline NamedInternals<20> too_many_internals() {
+  return NamedInternals<20>({"a", "b", "c", "d", "e", "f", "g", "h", "i", "j",
+                             "k", "l", "m", "n", "o", "p", "q", "r", "s", "t"},
+                            "too_many_internals");
+}
 
 }  // namespace hyservo::test

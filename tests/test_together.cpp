@@ -205,7 +205,7 @@ TEST(Together, BadInputIsRefusedAsSimulateRefusesIt) {
   EXPECT_EQ(refusal([&] { (void)g.together(); }), refusal([&] { (void)g.alone(); }));
   // A controller the recorder cannot hold: the same refusal as simulate()'s.
   Group wide({0}, {"srise"}, {{"simulation.horizon_s", "0.5"}});
-  test::TooManyInternals too_many;
+  test::NamedInternals<20> too_many = test::too_many_internals();
   const std::vector<Controller*> one = {&too_many};
   wide.samples[0].controllers = one;
   const std::string together = refusal([&] { (void)wide.together(); });

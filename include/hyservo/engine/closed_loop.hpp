@@ -57,12 +57,11 @@ class ClosedLoop {
   /// last sample (k = periods), integrates the plant to t_{k+1}. A fault leaves the state at t_k.
   PeriodRecord step() noexcept {
     const double t = static_cast<double>(k_) * config_.period_s;
-    const ReferenceSample reference =
-        pre_ ? pre_->reference[static_cast<std::size_t>(k_)] : evaluate(trajectory_, t);
+    const auto table = pre_ ? pre_->reference : std::span<const ReferenceSample>();
     group_.runs.front().active = true;
     group_.active = 1;
     Keep keep;
-    detail::step_period(group_, k_, reference, keep);
+    detail::step_period(group_, k_, detail::reference_at(trajectory_, table, k_, t), keep);
     if (keep.record.fault == Fault::none) ++k_;
     return keep.record;
   }

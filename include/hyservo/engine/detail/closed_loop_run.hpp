@@ -218,22 +218,16 @@ class ResultSink {
   // A period without a fault: the metrics, and the row where recorded.
   [[gnu::always_inline]] void period(std::size_t i, long k, double t, const ReferenceSample& ref,
                                      const Sample<P>& s, const Run<P>& r, double u_cmd) {
-    const double z1 = r.state.y_m - ref.x_m;
-    RunOut& o = outs_[i];
-    o.metrics.add(t, z1, u_cmd, r.u_applied);
-    if (G::kOne && o.record_every > 0 && (k % o.record_every == 0 || k == group_.periods)) {
-      record(i, record_of(t, ref, s, r, u_cmd), z1);
-    }
+    account<G::kOne>(i, k, t, r.state.y_m - ref.x_m, u_cmd, r.u_applied,
+                     [&] { return record_of(t, ref, s, r, u_cmd); });
   }
 
   // The period a run stopped in: its metrics and row (unless its command was not finite), and
   // its failure.
   [[gnu::noinline]] void stop(std::size_t i, long k, const PeriodRecord& r) {
     if (r.fault != Fault::command_not_finite) {
-      const double z1 = r.state.y_m - r.reference.x_m;
-      RunOut& o = outs_[i];
-      o.metrics.add(r.t_s, z1, r.u_cmd_V, r.u_V);
-      if (o.record_every > 0 && (k % o.record_every == 0 || k == group_.periods)) record(i, r, z1);
+      account<true>(i, k, r.t_s, r.state.y_m - r.reference.x_m, r.u_cmd_V, r.u_V,
+                    [&] { return r; });
     }
     fail(i, k, r);
   }
@@ -254,6 +248,18 @@ class ResultSink {
  private:
   const SimulationConfig& config(std::size_t i) const {
     return *group_.samples[group_.runs[i].sample].config;
+  }
+
+  // Period k of run i into its metrics and, if `Recordable` and the period is recorded, the
+  // row of record() (its record made only then).
+  template <bool Recordable, class MakeRecord>
+  [[gnu::always_inline]] void account(std::size_t i, long k, double t, double z1, double u_cmd,
+                                      double u, MakeRecord&& make_record) {
+    RunOut& o = outs_[i];
+    o.metrics.add(t, z1, u_cmd, u);
+    if (Recordable && o.record_every > 0 && (k % o.record_every == 0 || k == group_.periods)) {
+      record(i, make_record(), z1);
+    }
   }
 
   void fail(std::size_t i, long k, const PeriodRecord& r) {

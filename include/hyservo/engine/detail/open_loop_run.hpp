@@ -1,4 +1,4 @@
-// OpenLoopPlant for one plant model type (open_loop.hpp): the integration of ClosedLoop::step
+// OpenLoopPlant for one plant model type (open_loop.hpp): the period loop's integration
 // without the controller. Used through PlantModel::open_loop (simulator.hpp).
 #pragma once
 
@@ -8,10 +8,10 @@
 #include <vector>
 
 #include "hyservo/core/disturbance.hpp"
+#include "hyservo/engine/detail/period_loop.hpp"
 #include "hyservo/engine/detail/sensing.hpp"
 #include "hyservo/engine/open_loop.hpp"
 #include "hyservo/engine/simulation_config.hpp"
-#include "hyservo/model/rk4.hpp"
 
 namespace hyservo::detail {
 
@@ -22,13 +22,13 @@ class OpenLoopOf final : public OpenLoopPlant {
       : plant_(plant),
         disturbance_(std::move(disturbance)),
         config_(config),
-        substeps_(resolve_substeps(config, plant.fastest_mode_rad_per_s())),
-        h_(config.period_s / substeps_),
-        support_(disturbance_.support()),
-        forces_(static_cast<std::size_t>(2 * substeps_ + 1)) {
-    if constexpr (kFoldPeriods) propagator_.emplace(plant_, h_, substeps_);
+        sample_(plant_, plant_.parameters(), disturbance_, config_,
+                resolve_substeps(config_, plant_.fastest_mode_rad_per_s()), nullptr),
+        forces_(static_cast<std::size_t>(2 * sample_.substeps + 1)) {
     reset();
   }
+  OpenLoopOf(const OpenLoopOf&) = delete;  // sample_ points into this object
+  OpenLoopOf& operator=(const OpenLoopOf&) = delete;
 
   void reset() noexcept override {
     x_ = plant_.state_from(config_.initial);
@@ -37,40 +37,31 @@ class OpenLoopOf final : public OpenLoopPlant {
     failure_ = "";
   }
 
+  // The period loop's integration and checks (period_loop.hpp), the external force added to the
+  // scenario's at every stage time.
   bool advance(double u_V, double external_force_N) noexcept override {
     const double t = static_cast<double>(k_) * config_.period_s;
-    // As ClosedLoop::step: a period outside the scenario force's support has none.
+    // As the period loop: a period outside the scenario force's support has none.
     const bool scenario_forced =
-        !disturbance_.components().empty() && period_meets_support(t, config_.period_s, support_);
+        sample_.forced_ever && period_meets_support(t, config_.period_s, sample_.support);
     const bool forced = scenario_forced || external_force_N != 0.0;
     if (forced) {
       const std::size_t last = forces_.size() - 1;
       for (std::size_t j = 0; j <= last; ++j) {
-        const double tj = stage_time(k_, j, last, config_.period_s, h_);
+        const double tj = stage_time(k_, j, last, config_.period_s, sample_.h);
         forces_[j] = (scenario_forced ? disturbance_.force_N(tj) : 0.0) + external_force_N;
       }
     }
-    const std::span<const double> forces =
-        forced ? std::span<const double>(forces_) : std::span<const double>();
     State x = x_;
-    if constexpr (kFoldPeriods) {
-      x = propagator_->advance(x, u_V, forces);
-    } else {
-      for (int s = 0; s < substeps_; ++s) {
-        const std::size_t j = 2 * static_cast<std::size_t>(s);
-        x = rk4_step(plant_, x, u_V, forced ? forces[j] : 0.0, forced ? forces[j + 1] : 0.0,
-                     forced ? forces[j + 2] : 0.0, t + s * h_, h_);
-      }
-    }
-    if (!all_finite(x)) {
-      failure_ = "the plant state is not finite after this period";
-      return false;
-    }
-    if constexpr (requires { plant_.within_envelope(x); }) {
-      if (!plant_.within_envelope(x)) {
+    switch (advance_state(sample_, x, u_V, forced ? forces_ : std::span<const double>(), t)) {
+      case Fault::none:
+        break;
+      case Fault::pressure_envelope:
         failure_ = "a chamber pressure leaves (P_r, P_s) in this period (Assumption 1)";
         return false;
-      }
+      default:
+        failure_ = "the plant state is not finite after this period";
+        return false;
     }
     x_ = x;
     ++k_;
@@ -87,20 +78,16 @@ class OpenLoopOf final : public OpenLoopPlant {
   }
   long period_index() const noexcept override { return k_; }
   double period_s() const noexcept override { return config_.period_s; }
-  int substeps() const noexcept override { return substeps_; }
+  int substeps() const noexcept override { return sample_.substeps; }
   const char* failure() const noexcept override { return failure_; }
 
  private:
   using State = typename Plant::State;
-  static constexpr bool kFoldPeriods = is_affine_plant<Plant>() && Plant::kStates == 3;
   Plant plant_;
   Disturbance disturbance_;
   SimulationConfig config_;
-  int substeps_;
-  double h_;
-  std::pair<double, double> support_;
-  std::vector<double> forces_;
-  std::optional<LinearRk4Propagator> propagator_;
+  Sample<Plant> sample_;        // the plant's integration as the period loop does it
+  std::vector<double> forces_;  // this period's stage forces
   State x_{};
   long k_ = 0;
   double u_ = 0.0;

@@ -179,6 +179,29 @@ typename P::State integrate(const Sample<P>& s, const typename P::State& x, doub
   }
 }
 
+// x advanced one period from t under u with the stage forces f: Fault::none, or the fault that
+// stops a run (a state not finite or outside the pressure envelope; x is then that state).
+template <PlantConcept P>
+[[gnu::always_inline]] inline Fault advance_state(const Sample<P>& s, typename P::State& x,
+                                                  double u, std::span<const double> f,
+                                                  double t) noexcept {
+  x = integrate(s, x, u, f, t);
+  if (!all_finite(x)) [[unlikely]]
+    return Fault::state_not_finite;
+  if constexpr (requires { s.plant->within_envelope(x); }) {
+    if (!s.plant->within_envelope(x)) [[unlikely]]
+      return Fault::pressure_envelope;
+  }
+  return Fault::none;
+}
+
+// The reference at period k (time t): from `reference` (periods + 1 samples) or evaluated.
+inline ReferenceSample reference_at(const Trajectory& trajectory,
+                                    std::span<const ReferenceSample> reference, long k,
+                                    double t) noexcept {
+  return reference.empty() ? evaluate(trajectory, t) : reference[static_cast<std::size_t>(k)];
+}
+
 // Phase 4: each active run's limit and, when `advance`, its integration to t_{k+1}; then the
 // sink is told: sink.period(run, k, t, ref, sample, run, u_cmd) (record_of() gives its record),
 // or, for a run whose command is not finite or whose new state is not finite or leaves the
@@ -210,18 +233,12 @@ template <PlantConcept P, bool One, class Sink>
       }
       const double u = std::clamp(u_cmd, -u_sat, u_sat);
       r.u_applied = u;
-      typename P::State x = r.x;  // at t_k: the last period is not integrated
-      if (advance) [[likely]] {
-        x = integrate(s, r.x, u, forces, t);
-        if (!all_finite(x)) [[unlikely]] {
-          stop(u, Fault::state_not_finite, s.plant->outputs(x).state);
+      if (advance) [[likely]] {  // the last period is not integrated: its state stays at t_k
+        typename P::State x = r.x;
+        const Fault fault = advance_state(s, x, u, forces, t);
+        if (fault != Fault::none) [[unlikely]] {
+          stop(u, fault, s.plant->outputs(x).state);
           continue;
-        }
-        if constexpr (requires { s.plant->within_envelope(x); }) {
-          if (!s.plant->within_envelope(x)) [[unlikely]] {
-            stop(u, Fault::pressure_envelope, s.plant->outputs(x).state);
-            continue;
-          }
         }
         r.x = x;
       }
@@ -256,9 +273,7 @@ void run_periods(Group<P, One>& g, const Trajectory& trajectory,
       }
       return;
     }
-    const ReferenceSample ref =
-        reference.empty() ? evaluate(trajectory, t) : reference[static_cast<std::size_t>(k)];
-    step_period(g, k, ref, sink);
+    step_period(g, k, reference_at(trajectory, reference, k, t), sink);
   }
 }
 
