@@ -105,6 +105,8 @@ add_library(
   src/core/parameters.cpp
   src/core/random.cpp
   src/core/trajectory.cpp
+  src/core/trajectory_shapes.cpp
+  src/core/sampled_trajectory.cpp
   src/engine/metrics.cpp
   src/engine/plants.cpp
   src/engine/simulator.cpp
@@ -122,6 +124,7 @@ add_library(
   src/scenario/scenario.cpp
   src/scenario/setup.cpp
   src/scenario/tables.cpp
+  src/scenario/trajectory_table.cpp
   src/scenario/toml_reader.cpp
   src/studies/batch.cpp
   src/studies/montecarlo/merge.cpp

@@ -14,6 +14,8 @@ set(HYSERVO_TESTS
     test_parameters
     test_plant
     test_trajectory
+    test_trajectory_shapes
+    test_data_files
     test_disturbance
     test_controller
     test_simulator

@@ -17,6 +17,17 @@ DisturbanceSample ConstantDisturbance::evaluate(double t) const noexcept {
   return t >= start_s ? DisturbanceSample{value_N, 0.0, 0.0} : DisturbanceSample{};
 }
 
+DisturbanceSample SampledForceDisturbance::evaluate(double t) const noexcept {
+  const std::vector<double>& f = *samples_N;
+  const double position = (t - start_s) / step_s;
+  const auto last = static_cast<double>(f.size() - 1);
+  if (!(position >= 0.0 && position <= last)) return {};
+  const auto i = std::min(static_cast<std::size_t>(position), f.size() - 2);
+  const double fraction = position - static_cast<double>(i);
+  const double slope = f[i + 1] - f[i];
+  return {scale * (f[i] + fraction * slope), scale * slope / step_s, 0.0};
+}
+
 Disturbance::Disturbance(std::vector<DisturbanceComponent> components)
     : components_(std::move(components)) {
   if (components_.empty()) return;
@@ -26,6 +37,9 @@ Disturbance::Disturbance(std::vector<DisturbanceComponent> components)
     if (const auto* w = std::get_if<WindowSineDisturbance>(&c)) {
       support_begin_s_ = std::min(support_begin_s_, w->start_s);
       support_end_s_ = std::max(support_end_s_, w->end_s);
+    } else if (const auto* f = std::get_if<SampledForceDisturbance>(&c)) {
+      support_begin_s_ = std::min(support_begin_s_, f->start_s);
+      support_end_s_ = std::max(support_end_s_, f->end_s());
     } else {
       support_begin_s_ = std::min(support_begin_s_, std::get<ConstantDisturbance>(c).start_s);
       support_end_s_ = std::numeric_limits<double>::infinity();

@@ -205,6 +205,14 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
   {
     Reader r(*top.table("trajectory", true), "trajectory", file);
     s.trajectory = read_trajectory(r);
+    if (const auto* sampled = std::get_if<SampledTrajectory>(&s.trajectory)) {
+      if (sampled->end_s() < s.simulation.horizon_s) {
+        r.fail_at(r.node("file")->source(), "file",
+                  ": the samples end at " + fmt_number(sampled->end_s()) +
+                      " s, before simulation.horizon_s = " + fmt_number(s.simulation.horizon_s) +
+                      " s");
+      }
+    }
   }
 
   // [[disturbance]]: an array of tables, summed; absent means f = 0.

@@ -11,40 +11,12 @@
 
 namespace hyservo::detail {
 
-Trajectory read_trajectory(Reader& r) {
-  const std::string type =
-      r.string("type", std::nullopt, {"sine_ramp", "point_to_point", "sine", "constant"});
-  Trajectory t;
-  if (type == "sine_ramp") {
-    SineRampTrajectory s;
-    s.amplitude_m = r.number("amplitude_m", non_negative("m"));
-    s.angular_frequency_rad_per_s = 2.0 * M_PI / r.number("period_s", positive("s"));
-    s.ramp_rate_per_s2 = r.number("ramp_rate_per_s2", non_negative("1/s^2"));
-    t = s;
-  } else if (type == "point_to_point") {
-    PointToPointTrajectory s;
-    s.amplitude_m = r.number("amplitude_m", Bounds{-kInf, kInf, false, "m"});
-    s.move_time_s = r.number("move_time_s", positive("s"));
-    s.dwell_time_s = r.number("dwell_time_s", non_negative("s"));
-    t = s;
-  } else if (type == "sine") {
-    SineTrajectory s;
-    s.amplitude_m = r.number("amplitude_m", Bounds{-kInf, kInf, false, "m"});
-    s.angular_frequency_rad_per_s = 2.0 * M_PI / r.number("period_s", positive("s"));
-    s.phase_rad = r.number("phase_rad", Bounds{-kInf, kInf, false, "rad"}, 0.0);
-    s.offset_m = r.number("offset_m", Bounds{-kInf, kInf, false, "m"}, 0.0);
-    t = s;
-  } else {
-    t = ConstantTrajectory{r.number("position_m", Bounds{-kInf, kInf, false, "m"})};
-  }
-  r.finish();
-  return t;
-}
-
 DisturbanceComponent read_disturbance(Reader& r) {
-  const std::string type = r.string("type", std::nullopt, {"window_sine", "constant"});
+  const std::string type = r.string("type", std::nullopt, {"window_sine", "constant", "file"});
   DisturbanceComponent c;
-  if (type == "window_sine") {
+  if (type == "file") {
+    c = read_force_file(r);
+  } else if (type == "window_sine") {
     WindowSineDisturbance d;
     d.amplitude_N = r.number("amplitude_N", Bounds{-kInf, kInf, false, "N"});
     d.angular_frequency_rad_per_s = 2.0 * M_PI / r.number("period_s", positive("s"));

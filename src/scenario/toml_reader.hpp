@@ -97,6 +97,8 @@ class Reader {
   }
 
   bool has(std::string_view key) const { return table_.contains(key); }
+  /// The scenario's source name: its file's path when read from a file.
+  const std::string& file() const noexcept { return file_; }
 
   /// A required key is missing: if an unread key is spelt nearly like it, that is the likelier
   /// mistake, so report it as unknown with the suggestion.
@@ -304,8 +306,10 @@ struct PlantSpec;
 }
 namespace hyservo::detail {
 // The tables that are not a flat field list (scenario_tables.cpp).
-Trajectory read_trajectory(Reader& r);
+Trajectory read_trajectory(Reader& r);  // trajectory_table.cpp
 DisturbanceComponent read_disturbance(Reader& r);
+/// A [[disturbance]] of type "file" (trajectory_table.cpp).
+SampledForceDisturbance read_force_file(Reader& r);
 Interval read_interval(Reader& r, std::string_view key, const Bounds& range);
 UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const std::string& file);
 /// [plant] or [nominal]: the shared plant keys (keep_current: missing keys keep their values).

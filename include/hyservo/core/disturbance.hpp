@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <variant>
 #include <vector>
@@ -42,7 +43,27 @@ struct ConstantDisturbance {
   bool operator==(const ConstantDisturbance&) const = default;
 };
 
-using DisturbanceComponent = std::variant<WindowSineDisturbance, ConstantDisturbance>;
+/// f given at samples t_i = start + i Δ, i = 0 … n − 1 (a measured force, read from a file by
+/// the scenario), times `scale`: linear between samples (so ḟ is piecewise constant and f̈ = 0),
+/// 0 outside [start, start + (n − 1) Δ].
+struct SampledForceDisturbance {
+  double start_s = 0.0;
+  double step_s = 1.0;
+  double scale = 1.0;
+  std::shared_ptr<const std::vector<double>> samples_N;  // n >= 2; shared by copies
+  double end_s() const noexcept {
+    return start_s + step_s * static_cast<double>(samples_N->size() - 1);
+  }
+  DisturbanceSample evaluate(double t_s) const noexcept;
+  double force_N(double t_s) const noexcept { return evaluate(t_s).f_N; }
+  bool operator==(const SampledForceDisturbance& o) const noexcept {
+    return start_s == o.start_s && step_s == o.step_s && scale == o.scale &&
+           (samples_N == o.samples_N || *samples_N == *o.samples_N);
+  }
+};
+
+using DisturbanceComponent =
+    std::variant<WindowSineDisturbance, ConstantDisturbance, SampledForceDisturbance>;
 
 /// A sum of components; no components means f ≡ 0. Evaluation allocates nothing.
 class Disturbance {

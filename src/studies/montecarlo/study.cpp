@@ -42,6 +42,11 @@ Disturbance disturbance_of(const Disturbance& base, const SampleDraw& d) {
       x.start_s = w->start_s + d.start_shift_s;
       x.end_s = x.start_s + (w->end_s - w->start_s) / d.frequency_scale;  // same periods
       out.emplace_back(x);
+    } else if (const auto* f = std::get_if<SampledForceDisturbance>(&c)) {
+      SampledForceDisturbance x = *f;  // the log scaled and shifted; its time scale kept
+      x.scale *= d.amplitude_scale;
+      x.start_s += d.start_shift_s;
+      out.emplace_back(x);
     } else {
       ConstantDisturbance x = std::get<ConstantDisturbance>(c);
       x.value_N *= d.amplitude_scale;

@@ -1,0 +1,317 @@
+// [trajectory] and the data files that a trajectory or a [[disturbance]] reads: a reference or a
+// force given as samples in a CSV file.
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/input_file.hpp"
+#include "toml_reader.hpp"
+
+namespace hyservo::detail {
+namespace {
+
+constexpr std::uintmax_t kMaxDataFileBytes = std::uintmax_t{256} << 20;
+
+// A CSV file's numeric columns by header name.
+struct Columns {
+  std::string path;
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> values;
+  const std::vector<double>* find(const std::string& name) const {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return it == names.end() ? nullptr : &values[static_cast<std::size_t>(it - names.begin())];
+  }
+};
+
+std::string trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) return {};
+  return std::string(s.substr(b, s.find_last_not_of(" \t\r") - b + 1));
+}
+
+std::vector<std::string> split(std::string_view line) {
+  std::vector<std::string> out;
+  for (std::size_t from = 0;;) {
+    const std::size_t comma = line.find(',', from);
+    out.push_back(trim(line.substr(from, comma - from)));
+    if (comma == std::string_view::npos) return out;
+    from = comma + 1;
+  }
+}
+
+// The file `key` names (relative to the scenario file's folder when that is a file), read as a
+// header of column names and rows of numbers ('#' lines are comments).
+Columns read_columns(Reader& r, std::string_view key) {
+  const toml::node* n = r.node(key);
+  if (!n) r.fail_missing(key, " (a CSV file's path)");
+  const auto given = n->value_exact<std::string>();
+  if (!given || given->empty())
+    r.fail_at(n->source(), key, " = " + describe(*n) + ": expected a path");
+  std::filesystem::path path(*given);
+  std::error_code ec;
+  if (path.is_relative() && std::filesystem::is_regular_file(r.file(), ec)) {
+    path = std::filesystem::path(r.file()).parent_path() / path;
+  }
+  Columns c;
+  c.path = path.string();
+  auto fail = [&](std::size_t line, const std::string& what) {
+    r.fail_at(n->source(), key,
+              " = \"" + *given + "\": " + c.path + (line ? ":" + std::to_string(line) : "") + ": " +
+                  what);
+  };
+  std::string why;
+  const auto in = CappedFileBuffer::open(path, kMaxDataFileBytes, "data file", "cannot open", why);
+  if (!in) fail(0, why);
+  std::string text;
+  std::array<char, std::size_t{1} << 16> chunk{};
+  for (std::streamsize got = 0; (got = in->sgetn(chunk.data(), chunk.size())) > 0;) {
+    text.append(chunk.data(), static_cast<std::size_t>(got));
+  }
+  if (in->capped()) fail(0, larger_than(kMaxDataFileBytes));
+  std::size_t line_no = 0;
+  for (std::size_t from = 0; from < text.size();) {
+    const std::size_t end = std::min(text.find('\n', from), text.size());
+    const std::string_view line(text.data() + from, end - from);
+    from = end + 1;
+    ++line_no;
+    if (trim(line).empty() || trim(line)[0] == '#') continue;
+    std::vector<std::string> cells = split(line);
+    if (c.names.empty()) {
+      c.names = cells;
+      c.values.resize(cells.size());
+      continue;
+    }
+    if (cells.size() != c.names.size()) {
+      fail(line_no, std::to_string(cells.size()) + " values, expected " +
+                        std::to_string(c.names.size()) + " (one per header column)");
+    }
+    for (std::size_t j = 0; j < cells.size(); ++j) {
+      double v = 0.0;
+      const char* b = cells[j].data();
+      const auto [p, err] = std::from_chars(b, b + cells[j].size(), v);
+      if (err != std::errc() || p != b + cells[j].size() || !std::isfinite(v)) {
+        fail(line_no, c.names[j] + " = '" + cells[j] + "': expected a finite number");
+      }
+      c.values[j].push_back(v);
+    }
+  }
+  if (c.names.empty() || c.values.front().size() < 2)
+    fail(0, "expected a header and two rows or more");
+  return c;
+}
+
+// The time column's step Δ: t_i = t_0 + i Δ for every row, within 1e-6 Δ.
+double uniform_step(const std::vector<double>& t, const auto& fail) {
+  const double step = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+  if (!(step > 0.0)) fail("time_s must increase");
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double expected = t.front() + static_cast<double>(i) * step;
+    if (std::fabs(t[i] - expected) > 1e-6 * step) {
+      fail("time_s = " + fmt_number(t[i]) + " at row " + std::to_string(i + 1) +
+           ": the samples must be uniformly spaced (expected " + fmt_number(expected) +
+           " s for a step of " + fmt_number(step) + " s)");
+    }
+  }
+  return step;
+}
+
+// Fornberg's weights: w[k][j] such that Σ_j w[k][j] f(x_j) is the k-th derivative at z of the
+// polynomial through the points (x_j, f(x_j)), k = 0 … 3 (B. Fornberg, Math. Comp. 51, 1988).
+std::vector<std::array<double, 4>> fornberg_weights(double z, const std::vector<double>& x) {
+  const std::size_t n = x.size();
+  std::vector<std::array<double, 4>> w(n, std::array<double, 4>{});
+  double c1 = 1.0, c4 = x[0] - z;
+  w[0][0] = 1.0;
+  for (std::size_t i = 1; i < n; ++i) {
+    const std::size_t mn = std::min<std::size_t>(i, 3);
+    double c2 = 1.0;
+    const double c5 = c4;
+    c4 = x[i] - z;
+    for (std::size_t j = 0; j < i; ++j) {
+      const double c3 = x[i] - x[j];
+      c2 *= c3;
+      if (j == i - 1) {
+        for (std::size_t k = mn; k >= 1; --k) {
+          w[i][k] = c1 * (static_cast<double>(k) * w[i - 1][k - 1] - c5 * w[i - 1][k]) / c2;
+        }
+        w[i][0] = -c1 * c5 * w[i - 1][0] / c2;
+      }
+      for (std::size_t k = mn; k >= 1; --k) {
+        w[j][k] = (c4 * w[j][k] - static_cast<double>(k) * w[j][k - 1]) / c3;
+      }
+      w[j][0] = c4 * w[j][0] / c3;
+    }
+    c1 = c2;
+  }
+  return w;
+}
+
+// ẋ, ẍ, x⃛ at each sample: the derivatives there of the degree-6 polynomial through the 7
+// nearest samples (all of them when there are fewer), step h.
+std::vector<std::array<double, 3>> sample_derivatives(const std::vector<double>& x, double h) {
+  const std::size_t n = x.size(), width = std::min<std::size_t>(7, n);
+  std::vector<double> offsets(width);
+  std::vector<std::array<double, 3>> d(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t first = std::min(i >= width / 2 ? i - width / 2 : 0, n - width);
+    for (std::size_t j = 0; j < width; ++j) {
+      offsets[j] = static_cast<double>(first + j) - static_cast<double>(i);
+    }
+    const std::vector<std::array<double, 4>> w = fornberg_weights(0.0, offsets);
+    for (std::size_t k = 1; k <= 3; ++k) {
+      double sum = 0.0;
+      for (std::size_t j = 0; j < width; ++j) sum += w[j][k] * x[first + j];
+      d[i][k - 1] = sum / std::pow(h, static_cast<double>(k));
+    }
+  }
+  return d;
+}
+
+SampledTrajectory read_reference_file(Reader& r) {
+  const Columns c = read_columns(r, "file");
+  auto fail = [&](const std::string& what) {
+    r.fail_at(r.node("file")->source(), "file", ": " + c.path + ": " + what);
+  };
+  const std::vector<double>* t = c.find("time_s");
+  const std::vector<double>* x = c.find("x_m");
+  if (!t || !x)
+    fail("expected columns time_s and x_m (optionally v_m_per_s, a_m_per_s2, j_m_per_s3)");
+  const double step = uniform_step(*t, fail);
+  if (t->front() != 0.0)
+    fail("time_s must start at 0 (it starts at " + fmt_number(t->front()) + ")");
+  const std::vector<double>* v = c.find("v_m_per_s");
+  const std::vector<double>* a = c.find("a_m_per_s2");
+  const std::vector<double>* j = c.find("j_m_per_s3");
+  const std::vector<std::array<double, 3>> d = sample_derivatives(*x, step);
+  std::vector<ReferenceSample> samples(x->size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    samples[i] = {(*x)[i], v ? (*v)[i] : d[i][0], a ? (*a)[i] : d[i][1], j ? (*j)[i] : d[i][2]};
+  }
+  return SampledTrajectory(step, std::move(samples));
+}
+
+std::vector<double> numbers(Reader& r, std::string_view key, const Bounds& range,
+                            std::optional<std::size_t> size) {
+  const toml::node* n = r.node(key);
+  if (!n) r.fail_missing(key, " (an array of numbers)");
+  const toml::array* a = n->as_array();
+  const std::string expected = ": expected an array of " +
+                               (size ? std::to_string(*size) + " " : std::string()) +
+                               "numbers, each " + range.describe();
+  if (!a || a->empty() || (size && a->size() != *size))
+    r.fail_at(n->source(), key, " = " + describe(*n) + expected);
+  std::vector<double> out;
+  for (const toml::node& e : *a) {
+    const std::optional<double> v = e.value<double>();
+    if (!v || !(e.is_floating_point() || e.is_integer()) || !range.contains(*v)) {
+      r.fail_at(e.source(), key, ": element " + describe(e) + expected);
+    }
+    out.push_back(*v);
+  }
+  return out;
+}
+
+MultisineTrajectory read_multisine(Reader& r) {
+  MultisineTrajectory m;
+  m.offset_m = r.number("offset_m", Bounds{-kInf, kInf, false, "m"}, 0.0);
+  m.amplitudes_m = numbers(r, "amplitudes_m", Bounds{-kInf, kInf, false, "m"}, std::nullopt);
+  const std::size_t n = m.amplitudes_m.size();
+  m.frequencies_Hz = numbers(r, "frequencies_Hz", positive("Hz"), n);
+  if (r.has("phases_rad")) {
+    m.phases_rad = numbers(r, "phases_rad", Bounds{-kInf, kInf, false, "rad"}, n);
+  } else {
+    // Schroeder's phases φ_k = −π k (k − 1) / n, k = 1 … n: a low crest factor.
+    for (std::size_t k = 1; k <= n; ++k) {
+      m.phases_rad.push_back(-M_PI * static_cast<double>(k * (k - 1)) / static_cast<double>(n));
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+SampledForceDisturbance read_force_file(Reader& r) {
+  const Columns c = read_columns(r, "file");
+  auto fail = [&](const std::string& what) {
+    r.fail_at(r.node("file")->source(), "file", ": " + c.path + ": " + what);
+  };
+  const std::vector<double>* t = c.find("time_s");
+  const std::vector<double>* f = c.find("f_N");
+  if (!t || !f) fail("expected columns time_s and f_N");
+  SampledForceDisturbance d;
+  d.step_s = uniform_step(*t, fail);
+  d.start_s = t->front();
+  if (d.start_s < 0.0) fail("time_s must start at 0 or later");
+  d.scale = r.number("scale", Bounds{-kInf, kInf, false, "(factor)"}, 1.0);
+  d.samples_N = std::make_shared<const std::vector<double>>(*f);
+  return d;
+}
+
+Trajectory read_trajectory(Reader& r) {
+  const std::string type = r.string("type", std::nullopt,
+                                    {"sine_ramp", "point_to_point", "sine", "constant", "step",
+                                     "square", "chirp", "multisine", "file"});
+  const Bounds metres{-kInf, kInf, false, "m"};
+  Trajectory t;
+  if (type == "sine_ramp") {
+    SineRampTrajectory s;
+    s.amplitude_m = r.number("amplitude_m", non_negative("m"));
+    s.angular_frequency_rad_per_s = 2.0 * M_PI / r.number("period_s", positive("s"));
+    s.ramp_rate_per_s2 = r.number("ramp_rate_per_s2", non_negative("1/s^2"));
+    t = s;
+  } else if (type == "point_to_point") {
+    PointToPointTrajectory s;
+    s.amplitude_m = r.number("amplitude_m", metres);
+    s.move_time_s = r.number("move_time_s", positive("s"));
+    s.dwell_time_s = r.number("dwell_time_s", non_negative("s"));
+    t = s;
+  } else if (type == "sine") {
+    SineTrajectory s;
+    s.amplitude_m = r.number("amplitude_m", metres);
+    s.angular_frequency_rad_per_s = 2.0 * M_PI / r.number("period_s", positive("s"));
+    s.phase_rad = r.number("phase_rad", Bounds{-kInf, kInf, false, "rad"}, 0.0);
+    s.offset_m = r.number("offset_m", metres, 0.0);
+    t = s;
+  } else if (type == "constant") {
+    t = ConstantTrajectory{r.number("position_m", metres)};
+  } else if (type == "step") {
+    StepTrajectory s;
+    s.initial_m = r.number("initial_m", metres, 0.0);
+    s.final_m = r.number("final_m", metres);
+    s.start_s = r.number("start_s", non_negative("s"), 0.0);
+    s.transition_s = r.number("transition_s", positive("s"), 0.01);
+    t = s;
+  } else if (type == "square") {
+    SquareTrajectory s;
+    s.low_m = r.number("low_m", metres, 0.0);
+    s.high_m = r.number("high_m", metres);
+    s.period_s = r.number("period_s", positive("s"));
+    s.transition_s =
+        r.number("transition_s", Bounds{0.0, s.period_s / 2.0, true, "s (<= period_s / 2)"},
+                 std::min(0.01, s.period_s / 2.0));
+    t = s;
+  } else if (type == "chirp") {
+    ChirpTrajectory s;
+    s.amplitude_m = r.number("amplitude_m", metres);
+    s.offset_m = r.number("offset_m", metres, 0.0);
+    s.start_frequency_Hz = r.number("start_frequency_Hz", positive("Hz"));
+    s.end_frequency_Hz = r.number("end_frequency_Hz", positive("Hz"));
+    s.duration_s = r.number("duration_s", positive("s"));
+    s.logarithmic =
+        r.string("sweep", std::string("linear"), {"linear", "logarithmic"}) == "logarithmic";
+    t = s;
+  } else if (type == "multisine") {
+    t = read_multisine(r);
+  } else {
+    t = read_reference_file(r);
+  }
+  r.finish();
+  return t;
+}
+
+}  // namespace hyservo::detail
