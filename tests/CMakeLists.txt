@@ -16,6 +16,7 @@ set(HYSERVO_TESTS
     test_trajectory
     test_trajectory_shapes
     test_data_files
+    test_step_response
     test_disturbance
     test_controller
     test_simulator

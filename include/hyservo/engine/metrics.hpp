@@ -3,8 +3,10 @@
 // study summarises its distribution. Every writer, reader, table printer and the report (through
 // summary.json's `schema` block) reads this table.
 //
-// None of these has a counterpart in python-control's step_info (Overshoot, SettlingTime, ...):
-// they are tracking-error and input measures over fixed windows, named with their SI unit.
+// Most are tracking-error and input measures over fixed windows, named with their SI unit; the
+// step_* ones are python-control's step_info (RiseTime, SettlingTime, Overshoot, Undershoot,
+// Peak, PeakTime, and the error left at the end), for a reference that is a step
+// (detail/step_response.hpp, docs/metrics.md).
 #pragma once
 
 #include <optional>
@@ -59,7 +61,15 @@ struct Metrics {
   std::optional<double> last_saturation_s;  ///< the end of the last saturated phase
   /// the last period with |z1| > [metrics] error_band_m: the error stays in the band after it
   std::optional<double> last_outside_band_s;
-  long periods = 0;  ///< controller periods evaluated
+  /// Of a step reference (empty otherwise; docs/metrics.md): times from the step's start.
+  std::optional<double> step_rise_time_s;      ///< from 10 % to 90 % of the step
+  std::optional<double> step_settling_time_s;  ///< into the ±2 % band for good (empty: never)
+  std::optional<double> step_overshoot_percent;
+  std::optional<double> step_undershoot_percent;
+  std::optional<double> step_peak_m;                ///< x1 farthest from the step's initial value
+  std::optional<double> step_peak_time_s;           ///< its time
+  std::optional<double> step_steady_state_error_m;  ///< x1 − final value at the response's end
+  long periods = 0;                                 ///< controller periods evaluated
 };
 
 struct MetricInfo {
@@ -113,6 +123,25 @@ inline constexpr MetricInfo kMetrics[] = {
      "time of the last period with |z1| > [metrics] error_band_m (null if none): from the next "
      "period on the error stays in the band",
      1.0, "s", false, &Metrics::last_outside_band_s},
+    {"step_rise_time_s", "s", "rise time", "step reference: time from 10 % to 90 % of the step",
+     1.0, "s", true, &Metrics::step_rise_time_s},
+    {"step_settling_time_s", "s", "settling time",
+     "step reference: time from the step's start until x1 stays within 2 % of the step (null if "
+     "it never does)",
+     1.0, "s", true, &Metrics::step_settling_time_s},
+    {"step_overshoot_percent", "", "overshoot %",
+     "step reference: how far x1 passes the final value, in % of the step", 1.0, "%", true,
+     &Metrics::step_overshoot_percent},
+    {"step_undershoot_percent", "", "undershoot %",
+     "step reference: how far x1 first moves the wrong way, in % of the step", 1.0, "%", true,
+     &Metrics::step_undershoot_percent},
+    {"step_peak_m", "m", "peak", "step reference: x1 farthest from the step's initial value", 1e3,
+     "mm", false, &Metrics::step_peak_m},
+    {"step_peak_time_s", "s", "peak time", "step reference: the time of step_peak_m from the step",
+     1.0, "s", false, &Metrics::step_peak_time_s},
+    {"step_steady_state_error_m", "m", "steady-state error",
+     "step reference: x1 minus the final value at the end of the response", 1e3, "mm", true,
+     &Metrics::step_steady_state_error_m},
     {"periods", "", "controller periods", "controller periods evaluated", 1.0, "", false,
      &Metrics::periods}};
 

@@ -17,6 +17,7 @@
 
 #include "hyservo/core/interrupt.hpp"
 #include "hyservo/engine/detail/period_loop.hpp"
+#include "hyservo/engine/detail/step_response.hpp"
 #include "hyservo/engine/metrics.hpp"
 #include "hyservo/engine/run_inputs.hpp"
 #include "hyservo/engine/simulation_config.hpp"
@@ -194,16 +195,19 @@ class ResultSink {
   using P = typename G::Plant;
 
  public:
-  ResultSink(const G& g, std::span<SimulationResult> results, SeriesSink* series)
+  ResultSink(const G& g, const Trajectory& trajectory, std::span<SimulationResult> results,
+             SeriesSink* series)
       : group_(g), results_(results), series_(series) {
     outs_.reserve(g.runs.size());
     for (std::size_t i = 0; i < g.runs.size(); ++i) {
       const Run<P>& r = g.runs[i];
       const Sample<P>& s = g.samples[r.sample];
       const SimulationConfig& c = *s.config;
+      const std::optional<StepSpec> step = step_of(trajectory, c.initial.y_m, c.horizon_s);
       outs_.push_back(
           RunOut{MetricsAccumulator(c.horizon_s, c.u_sat_V, c.windows, s.disturbance->window()),
-                 c.record ? c.record_every : 0});
+                 c.record ? c.record_every : 0,
+                 step ? std::optional<StepResponseAccumulator>(*step) : std::nullopt});
       SimulationResult& out = results_[i];
       out.controller = r.controller->name();
       out.plant_model = P::kModelName;
@@ -218,7 +222,7 @@ class ResultSink {
   // A period without a fault: the metrics, and the row where recorded.
   [[gnu::always_inline]] void period(std::size_t i, long k, double t, const ReferenceSample& ref,
                                      const Sample<P>& s, const Run<P>& r, double u_cmd) {
-    account<G::kOne>(i, k, t, r.state.y_m - ref.x_m, u_cmd, r.u_applied,
+    account<G::kOne>(i, k, t, r.state.y_m, ref.x_m, u_cmd, r.u_applied,
                      [&] { return record_of(t, ref, s, r, u_cmd); });
   }
 
@@ -226,8 +230,7 @@ class ResultSink {
   // its failure.
   [[gnu::noinline]] void stop(std::size_t i, long k, const PeriodRecord& r) {
     if (r.fault != Fault::command_not_finite) {
-      account<true>(i, k, r.t_s, r.state.y_m - r.reference.x_m, r.u_cmd_V, r.u_V,
-                    [&] { return r; });
+      account<true>(i, k, r.t_s, r.state.y_m, r.reference.x_m, r.u_cmd_V, r.u_V, [&] { return r; });
     }
     fail(i, k, r);
   }
@@ -241,6 +244,7 @@ class ResultSink {
   void finish() {
     for (std::size_t i = 0; i < results_.size(); ++i) {
       results_[i].metrics = outs_[i].metrics.finish();
+      if (outs_[i].step) outs_[i].step->finish(results_[i].metrics);
       if (series_ != nullptr && config(i).record) series_->end(results_[i].completed);
     }
   }
@@ -250,13 +254,16 @@ class ResultSink {
     return *group_.samples[group_.runs[i].sample].config;
   }
 
-  // Period k of run i into its metrics and, if `Recordable` and the period is recorded, the
-  // row of record() (its record made only then).
+  // Period k of run i (x1 = y, x1d) into its metrics and, if `Recordable` and the period is
+  // recorded, the row of record() (its record made only then).
   template <bool Recordable, class MakeRecord>
-  [[gnu::always_inline]] void account(std::size_t i, long k, double t, double z1, double u_cmd,
-                                      double u, MakeRecord&& make_record) {
+  [[gnu::always_inline]] void account(std::size_t i, long k, double t, double y, double x1d,
+                                      double u_cmd, double u, MakeRecord&& make_record) {
     RunOut& o = outs_[i];
+    const double z1 = y - x1d;
     o.metrics.add(t, z1, u_cmd, u);
+    if (o.step) [[unlikely]]
+      o.step->add(t, y);
     if (Recordable && o.record_every > 0 && (k % o.record_every == 0 || k == group_.periods)) {
       record(i, make_record(), z1);
     }
@@ -306,7 +313,8 @@ class ResultSink {
   SeriesSink* series_;  // a group of one's, or nullptr
   struct RunOut {
     MetricsAccumulator metrics;
-    long record_every;  // 0: not recorded
+    long record_every;                            // 0: not recorded
+    std::optional<StepResponseAccumulator> step;  // a step reference's response
   };
   std::vector<RunOut> outs_;
   std::array<double, kRowCapacity> row_{};
@@ -316,7 +324,7 @@ class ResultSink {
 template <class G>
 void run_group(G& g, const Trajectory& trajectory, std::span<const ReferenceSample> reference,
                std::span<SimulationResult> results, SeriesSink* series = nullptr) {
-  ResultSink<G> sink(g, results, series);
+  ResultSink<G> sink(g, trajectory, results, series);
   run_periods(g, trajectory, reference, sink);
   sink.finish();
 }
