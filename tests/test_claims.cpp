@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "hyservo/engine/simulator.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "hyservo/theory/claims.hpp"
 
@@ -79,4 +80,34 @@ TEST(Claims, TheoremConditionsFromTheCheck) {
   const TheoryReport t = check_theory(s, false);
   const auto v = evaluate_claims(s, {}, t);
   EXPECT_EQ(verdict_of(v, "5b"), Verdict::fails);
+}
+
+// A run shorter than the final window and ending before the disturbance window: those metrics
+// are empty (not a number that means something else) and the claims on them not applicable.
+TEST(Claims, MetricsAndClaimsThatDoNotApplySaySo) {
+  const Scenario s =
+      load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml",
+                    {{"simulation.horizon_s", "2"}});
+  const PlantModel plant = make_plant(s);
+  std::vector<SimulationResult> runs;
+  for (const char* name : {"srise", "rise"}) {
+    auto c = make_controller(s, name);
+    runs.push_back(
+        simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, s.simulation));
+    const Metrics& m = runs.back().metrics;
+    EXPECT_FALSE(m.max_abs_error_final_m) << name;        // the 5 s final window > the 2 s run
+    EXPECT_FALSE(m.max_abs_error_disturbance_m) << name;  // the window starts at 10 s
+    EXPECT_FALSE(m.saturated_fraction_disturbance) << name;
+    ASSERT_TRUE(m.max_abs_error_before_disturbance_m) << name;
+    EXPECT_EQ(*m.max_abs_error_before_disturbance_m, m.max_abs_error_m) << name;
+  }
+  const auto v = evaluate_claims(s, runs, std::nullopt);
+  for (const char* id : {"2", "4", "5a"}) {
+    EXPECT_EQ(verdict_of(v, id), Verdict::not_evaluated) << id;
+    for (const auto& c : v) {
+      if (c.id == id) {
+        EXPECT_NE(c.evidence.find("not applicable"), std::string::npos) << c.evidence;
+      }
+    }
+  }
 }

@@ -142,7 +142,7 @@ TEST(Simulator, MetricsAgreeWithTheSeries) {
   EXPECT_EQ(m.periods, static_cast<long>(t.size()));
   EXPECT_DOUBLE_EQ(m.max_abs_error_m, mx);
   EXPECT_NEAR(m.rms_error_m, std::sqrt(sq / t.size()), 1e-12 * mx);
-  EXPECT_DOUBLE_EQ(m.max_abs_error_final_m, fin);
+  EXPECT_DOUBLE_EQ(*m.max_abs_error_final_m, fin);
   EXPECT_DOUBLE_EQ(*m.max_abs_error_disturbance_m, dist);
   EXPECT_DOUBLE_EQ(*m.max_abs_error_before_disturbance_m, before);
   EXPECT_DOUBLE_EQ(m.max_abs_u_cmd_V, umax);

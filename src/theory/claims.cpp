@@ -70,7 +70,13 @@ std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
   ClaimVerdict c2 = claim("2", "RISE reaches the saturation limit when the disturbance acts",
                           "RISE |u_cmd| > u_sat within the disturbance window (+0.5 s) and "
                           "never before it");
-  if (ri && ri->metrics.saturated_fraction_disturbance) {
+  // Why a controller's windowed metrics are empty: no window, or no period before it or in it.
+  const std::string no_window =
+      s.disturbance.window()
+          ? "not applicable: the run has no period before the disturbance window or none in it"
+          : "no disturbance window in this scenario";
+  if (ri && ri->metrics.saturated_fraction_disturbance &&
+      ri->metrics.saturated_fraction_before_disturbance) {
     const Metrics& m = ri->metrics;
     const double during = *m.saturated_fraction_disturbance;
     const double before = *m.saturated_fraction_before_disturbance;
@@ -80,7 +86,7 @@ std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
                   (m.first_saturation_s ? num(*m.first_saturation_s, "s") : std::string("never")) +
                   "; max |u_cmd| = " + num(m.max_abs_u_cmd_V, "V");
   } else {
-    c2.evidence = ri ? "no disturbance window in this scenario" : "no RISE run";
+    c2.evidence = ri ? no_window : "no RISE run";
   }
   out.push_back(c2);
 
@@ -103,7 +109,10 @@ std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
       claim("4", "Under the disturbance SRISE's error shows no fluctuations, RISE's does",
             "SRISE max |z1| in the window (+0.5 s) <= 2 x its max before the window, "
             "and RISE's > 2 x its own");
-  if (sr && ri && sr->metrics.max_abs_error_disturbance_m) {
+  auto windowed = [](const Metrics& m) {
+    return m.max_abs_error_disturbance_m && m.max_abs_error_before_disturbance_m;
+  };
+  if (sr && ri && windowed(sr->metrics) && windowed(ri->metrics)) {
     const Metrics &a = sr->metrics, &b = ri->metrics;
     const double ra = *a.max_abs_error_disturbance_m / *a.max_abs_error_before_disturbance_m;
     const double rb = *b.max_abs_error_disturbance_m / *b.max_abs_error_before_disturbance_m;
@@ -113,20 +122,23 @@ std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
                   mm(*b.max_abs_error_before_disturbance_m) + " before, " +
                   mm(*b.max_abs_error_disturbance_m) + " in the window (x" + num(rb) + ")";
   } else {
-    c4.evidence =
-        (sr && ri) ? "no disturbance window in this scenario" : "needs both SRISE and RISE runs";
+    c4.evidence = (sr && ri) ? no_window : "needs both SRISE and RISE runs";
   }
   out.push_back(c4);
 
   ClaimVerdict c5 = claim("5a", "Asymptotic tracking: the error decays (z1 -> 0)",
                           "max |z1| over the last 5 s <= 10 % of the run's max |z1|, for both "
                           "controllers");
-  if (sr && ri) {
-    auto ratio = [](const Metrics& m) { return m.max_abs_error_final_m / m.max_abs_error_m; };
+  if (sr && ri && !(sr->metrics.max_abs_error_final_m && ri->metrics.max_abs_error_final_m)) {
+    c5.evidence =
+        "not applicable: the final window ([metrics] final_window_s) is longer than "
+        "the run";
+  } else if (sr && ri) {
+    auto ratio = [](const Metrics& m) { return *m.max_abs_error_final_m / m.max_abs_error_m; };
     c5.verdict = verdict(ratio(sr->metrics) <= 0.1 && ratio(ri->metrics) <= 0.1);
     c5.evidence = "max |z1| over the last 5 s / max |z1|: SRISE " + num(ratio(sr->metrics)) + " (" +
-                  mm(sr->metrics.max_abs_error_final_m) + "), RISE " + num(ratio(ri->metrics)) +
-                  " (" + mm(ri->metrics.max_abs_error_final_m) + ")";
+                  mm(*sr->metrics.max_abs_error_final_m) + "), RISE " + num(ratio(ri->metrics)) +
+                  " (" + mm(*ri->metrics.max_abs_error_final_m) + ")";
   } else {
     c5.evidence = "needs both SRISE and RISE runs";
   }

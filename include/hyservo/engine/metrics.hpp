@@ -41,10 +41,13 @@ inline constexpr Field<MetricWindows> kMetricWindowFields[] = {
 struct Metrics {
   double max_abs_error_m = 0.0;
   double rms_error_m = 0.0;
-  double max_abs_error_final_m = 0.0;  ///< over the final window (last 5 s by default)
-  /// over the disturbance window and its tail; empty when there is no window
+  /// over the final window (last 5 s by default); empty when that window is longer than the run
+  /// (it would be the whole run's, not the end's)
+  std::optional<double> max_abs_error_final_m;
+  /// over the disturbance window and its tail; empty when there is no window or the run has no
+  /// period in it
   std::optional<double> max_abs_error_disturbance_m;
-  /// over [0, start of the disturbance window); empty when there is no window
+  /// over [0, start of the disturbance window); empty when there is no window or it starts at 0
   std::optional<double> max_abs_error_before_disturbance_m;
   double max_abs_u_cmd_V = 0.0;
   double max_abs_u_V = 0.0;
@@ -54,7 +57,7 @@ struct Metrics {
   /// frequency f has 4af; a command switching ±γ1 every period has 2γ1/T_s)
   double u_cmd_variation_V_per_s = 0.0;
   /// the same share over the disturbance window and its tail, and over the time before it;
-  /// empty when there is no window
+  /// empty as the errors there are
   std::optional<double> saturated_fraction_disturbance;
   std::optional<double> saturated_fraction_before_disturbance;
   std::optional<double> first_saturation_s;
@@ -95,8 +98,8 @@ inline constexpr MetricInfo kMetrics[] = {
      "largest |z1| in the disturbance window and its tail ([metrics] disturbance_tail_s)", 1e3,
      "mm", true, &Metrics::max_abs_error_disturbance_m},
     {"max_abs_error_final_m", "m", "max |z1| at the end",
-     "largest |z1| over the final window ([metrics] final_window_s)", 1e3, "mm", true,
-     &Metrics::max_abs_error_final_m},
+     "largest |z1| over the final window ([metrics] final_window_s; null if the run is shorter)",
+     1e3, "mm", true, &Metrics::max_abs_error_final_m},
     {"max_abs_u_cmd_V", "V", "max |u_cmd|", "largest command before the actuator limit", 1.0, "V",
      true, &Metrics::max_abs_u_cmd_V},
     {"max_abs_u_V", "V", "max |u| applied", "largest input after the limit", 1.0, "V", true,

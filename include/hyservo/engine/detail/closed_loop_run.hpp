@@ -42,6 +42,7 @@ class MetricsAccumulator {
   MetricsAccumulator(double horizon_s, double u_sat_V, const MetricWindows& windows,
                      std::optional<std::pair<double, double>> w)
       : final_from_s_(horizon_s - windows.final_window_s),
+        has_final_window_(windows.final_window_s <= horizon_s),
         band_m_(windows.error_band_m),
         u_sat_V_(u_sat_V),
         has_window_(w.has_value()),
@@ -54,7 +55,7 @@ class MetricsAccumulator {
     m_.max_abs_error_m = std::max(m_.max_abs_error_m, e);
     if (e > band_m_) m_.last_outside_band_s = t;
     sum_sq_ += z1 * z1;
-    if (t >= final_from_s_) m_.max_abs_error_final_m = std::max(m_.max_abs_error_final_m, e);
+    if (t >= final_from_s_) max_final_m_ = std::max(max_final_m_, e);
     const double abs_u_cmd = std::fabs(u_cmd);
     m_.max_abs_u_cmd_V = std::max(m_.max_abs_u_cmd_V, abs_u_cmd);
     if (m_.periods > 0) variation_V_ += std::fabs(u_cmd - last_u_cmd_);
@@ -88,6 +89,7 @@ class MetricsAccumulator {
 #endif
   Metrics finish() const {
     Metrics m = m_;
+    if (has_final_window_) m.max_abs_error_final_m = max_final_m_;
     if (m.periods > 0) {
       m.rms_error_m = std::sqrt(sum_sq_ / static_cast<double>(m.periods));
       m.saturated_fraction = static_cast<double>(saturated_) / static_cast<double>(m.periods);
@@ -97,10 +99,15 @@ class MetricsAccumulator {
       auto share = [](long n, long of) {
         return of > 0 ? static_cast<double>(n) / static_cast<double>(of) : 0.0;
       };
-      m.max_abs_error_disturbance_m = max_during_m_;
-      m.max_abs_error_before_disturbance_m = max_before_m_;
-      m.saturated_fraction_disturbance = share(saturated_during_, during_);
-      m.saturated_fraction_before_disturbance = share(saturated_before_, before_);
+      // Not applicable (empty) where the run has no period in that part.
+      if (during_ > 0) {
+        m.max_abs_error_disturbance_m = max_during_m_;
+        m.saturated_fraction_disturbance = share(saturated_during_, during_);
+      }
+      if (before_ > 0) {
+        m.max_abs_error_before_disturbance_m = max_before_m_;
+        m.saturated_fraction_before_disturbance = share(saturated_before_, before_);
+      }
     }
     return m;
   }
@@ -110,11 +117,13 @@ class MetricsAccumulator {
 
  private:
   double final_from_s_;
+  bool has_final_window_;  // the final window fits in the run
   double band_m_;
   double u_sat_V_;
   bool has_window_;
   double window_first_s_, window_last_s_;  // the disturbance window and its tail, if any
   Metrics m_;
+  double max_final_m_ = 0.0;  // max |z1| over the final window
   double sum_sq_ = 0.0;
   double variation_V_ = 0.0, last_u_cmd_ = 0.0, last_t_ = 0.0;
   double max_before_m_ = 0.0, max_during_m_ = 0.0;  // max |z1| before and during the window
