@@ -5,12 +5,15 @@ pybind11_add_module(_hyservo MODULE NO_EXTRAS src/module.cpp src/py_controller.c
 target_link_libraries(_hyservo PRIVATE hyservo::hyservo hyservo_warnings)
 set(HYSERVO_PYTHON_BUILD_DIR "${PROJECT_BINARY_DIR}/python/hyservo")
 set_target_properties(_hyservo PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${HYSERVO_PYTHON_BUILD_DIR}")
+# The package's Python half beside the module, copied again whenever it changes.
 add_custom_command(
-  TARGET _hyservo
-  POST_BUILD
+  OUTPUT "${HYSERVO_PYTHON_BUILD_DIR}/__init__.py"
   COMMAND "${CMAKE_COMMAND}" -E copy_if_different "${CMAKE_CURRENT_SOURCE_DIR}/hyservo/__init__.py"
           "${HYSERVO_PYTHON_BUILD_DIR}/__init__.py"
+  DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/hyservo/__init__.py"
   COMMENT "hyservo Python package in ${HYSERVO_PYTHON_BUILD_DIR}")
+add_custom_target(hyservo_python_package ALL DEPENDS "${HYSERVO_PYTHON_BUILD_DIR}/__init__.py")
+add_dependencies(_hyservo hyservo_python_package)
 
 # The interpreter's platlib under the prefix: its default scheme's path when that lies under the
 # prefix (Debian: /usr/local/lib/python3.11/dist-packages for /usr/local), else the posix_prefix

@@ -138,3 +138,27 @@ TEST_F(DataFiles, BadFilesAreRefusedSayingWhereAndWhy) {
   // A file shorter than the run.
   expect_says(trajectory("h.csv", "time_s,x_m\n0,0\n1,0\n"), "end at 1 s");
 }
+
+// type = "samples": the same reference written inline, as Python's with_reference() writes it.
+TEST_F(DataFiles, InlineSamplesAreTheFileReference) {
+  const std::string file = write("r.csv", "time_s,x_m\n0,0\n0.5,0.001\n1,0.003\n1.5,0.002\n");
+  const std::vector<ScenarioOverride> horizon{{"simulation.horizon_s", "1.5"}};
+  auto with = [&](const std::string& table) {
+    std::vector<ScenarioOverride> o = horizon;
+    o.push_back({"trajectory", table});
+    return parse_scenario(case1_text(), "case1", o);
+  };
+  const Scenario a = with("{type = \"file\", file = \"" + file + "\"}");
+  const Scenario b = with("{type = \"samples\", step_s = 0.5, x_m = [0, 0.001, 0.003, 0.002]}");
+  EXPECT_EQ(a.trajectory, b.trajectory);
+  const std::string wrong =
+      refusal(case1_text(), {{"simulation.horizon_s", "1.5"},
+                             {"trajectory",
+                              "{type = \"samples\", step_s = 0.5, x_m = [0, 0.001, 0.003, "
+                              "0.002], v_m_per_s = [0, 0]}"}});
+  EXPECT_NE(wrong.find("trajectory.v_m_per_s"), std::string::npos) << wrong;
+  EXPECT_NE(wrong.find("expected an array of 4 numbers"), std::string::npos) << wrong;
+  const std::string force =
+      refusal(case1_text() + "\n[[disturbance]]\ntype = \"samples\"\nstep_s = 0.1\nf_N = [1.0]\n");
+  EXPECT_NE(force.find("disturbance[1].f_N: expected two samples"), std::string::npos) << force;
+}

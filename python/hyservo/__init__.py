@@ -47,6 +47,27 @@ def _toml_value(v):
     raise TypeError("cannot write %r (%s) as a TOML value" % (v, type(v).__name__))
 
 
+def _uniform_step(t, name, from_zero):
+    """The step of uniformly spaced times t (ValueError otherwise)."""
+    if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)):
+        raise ValueError("%s: expected a 1-D array of two finite times or more" % name)
+    step = (t[-1] - t[0]) / (t.size - 1)
+    if not step > 0 or np.max(np.abs(t - (t[0] + step * np.arange(t.size)))) > 1e-6 * step:
+        raise ValueError("%s: the samples must be uniformly spaced and increasing" % name)
+    if from_zero and t[0] != 0.0:
+        raise ValueError("%s: must start at 0 (it starts at %r)" % (name, float(t[0])))
+    if t[0] < 0.0:
+        raise ValueError("%s: must start at 0 or later" % name)
+    return float(step)
+
+
+def _samples(values, t, name):
+    v = np.asarray(values, dtype=float)
+    if v.shape != t.shape:
+        raise ValueError("%s: %d values for %d times" % (name, v.size, t.size))
+    return v
+
+
 class Scenario:
     """A scenario file's text, the overrides applied to it, and the scenario they parse to.
 
@@ -140,6 +161,28 @@ class Scenario:
         pairs.update({k: _toml_value(v) for k, v in overrides.items()})
         s._adopt(list(pairs.items()))
         return s
+
+    def with_reference(self, time_s, x_m, v_m_per_s=None, a_m_per_s2=None, j_m_per_s3=None):
+        """A copy whose reference x1d is given at the samples `time_s` (uniformly spaced from 0 to
+        at least the horizon) as numpy arrays: [trajectory] type "samples" (docs/scenarios.md),
+        the derivatives not given computed from x_m, degree-7 Hermite between samples."""
+        t = np.asarray(time_s, dtype=float)
+        table = {"type": "samples", "step_s": _uniform_step(t, "time_s", from_zero=True),
+                 "x_m": _samples(x_m, t, "x_m")}
+        for key, v in (("v_m_per_s", v_m_per_s), ("a_m_per_s2", a_m_per_s2),
+                       ("j_m_per_s3", j_m_per_s3)):
+            if v is not None:
+                table[key] = _samples(v, t, key)
+        return self.with_overrides({"trajectory": table})
+
+    def with_force(self, time_s, f_N, scale=1.0):
+        """A copy whose external force f is given at the samples `time_s` (uniformly spaced, from
+        0 or later) as numpy arrays, linear between them and 0 outside: [[disturbance]] type
+        "samples", replacing the scenario's disturbance."""
+        t = np.asarray(time_s, dtype=float)
+        table = {"type": "samples", "step_s": _uniform_step(t, "time_s", from_zero=False),
+                 "start_s": float(t[0]), "f_N": _samples(f_N, t, "f_N"), "scale": float(scale)}
+        return self.with_overrides({"disturbance": [table]})
 
     def __repr__(self):
         return "<hyservo.Scenario %s from %s, %d override(s), controllers %s>" % (

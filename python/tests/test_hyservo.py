@@ -246,3 +246,25 @@ def test_ctrl_c_interrupts_a_long_run():
     out, err = p.communicate(timeout=60)
     assert time.monotonic() - start < 10  # the whole run takes minutes
     assert p.returncode != 0 and "KeyboardInterrupt" in err and "finished" not in out
+
+
+def test_a_reference_and_a_force_from_numpy_arrays():
+    s = hyservo.load_scenario(CASE1)
+    t = np.arange(0, 20001) * 1e-3
+    x = 0.02 * np.sin(np.pi * t) * (1 - np.exp(-0.01 * t * t))  # Case 1's reference
+    sampled = s.with_reference(t, x)
+    for name in ("srise", "pid"):
+        a = hyservo.simulate(s, name, record_every=1000).metrics["max_abs_error_m"]
+        b = hyservo.simulate(sampled, name, record_every=1000).metrics["max_abs_error_m"]
+        assert abs(b - a) <= 1e-9 * a, name
+    # A constant force from an array is the constant disturbance, bit for bit.
+    constant = s.with_overrides({"disturbance": [{"type": "constant", "value_N": 500.0}]})
+    forced = s.with_force(t, np.full(t.size, 500.0))
+    assert (hyservo.simulate(forced, "pid", record_every=1000).metrics ==
+            hyservo.simulate(constant, "pid", record_every=1000).metrics)
+    with pytest.raises(ValueError, match="uniformly spaced"):
+        s.with_reference(np.array([0.0, 0.1, 0.3]), np.zeros(3))
+    with pytest.raises(ValueError, match="3 values for 4 times"):
+        s.with_force(np.arange(4) * 0.1, np.zeros(3))
+    with pytest.raises(hyservo.ScenarioError, match="before simulation.horizon_s"):
+        s.with_reference(t[:100], x[:100])

@@ -207,7 +207,8 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
     s.trajectory = read_trajectory(r);
     if (const auto* sampled = std::get_if<SampledTrajectory>(&s.trajectory)) {
       if (sampled->end_s() < s.simulation.horizon_s) {
-        r.fail_at(r.node("file")->source(), "file",
+        const char* key = r.has("file") ? "file" : "x_m";
+        r.fail_at(r.node(key)->source(), key,
                   ": the samples end at " + fmt_number(sampled->end_s()) +
                       " s, before simulation.horizon_s = " + fmt_number(s.simulation.horizon_s) +
                       " s");

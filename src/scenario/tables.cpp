@@ -12,10 +12,13 @@
 namespace hyservo::detail {
 
 DisturbanceComponent read_disturbance(Reader& r) {
-  const std::string type = r.string("type", std::nullopt, {"window_sine", "constant", "file"});
+  const std::string type =
+      r.string("type", std::nullopt, {"window_sine", "constant", "file", "samples"});
   DisturbanceComponent c;
   if (type == "file") {
     c = read_force_file(r);
+  } else if (type == "samples") {
+    c = read_force_samples(r);
   } else if (type == "window_sine") {
     WindowSineDisturbance d;
     d.amplitude_N = r.number("amplitude_N", Bounds{-kInf, kInf, false, "N"});

@@ -308,8 +308,9 @@ namespace hyservo::detail {
 // The tables that are not a flat field list (scenario_tables.cpp).
 Trajectory read_trajectory(Reader& r);  // trajectory_table.cpp
 DisturbanceComponent read_disturbance(Reader& r);
-/// A [[disturbance]] of type "file" (trajectory_table.cpp).
+/// A [[disturbance]] of type "file" or "samples" (trajectory_table.cpp).
 SampledForceDisturbance read_force_file(Reader& r);
+SampledForceDisturbance read_force_samples(Reader& r);
 Interval read_interval(Reader& r, std::string_view key, const Bounds& range);
 UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const std::string& file);
 /// [plant] or [nominal]: the shared plant keys (keep_current: missing keys keep their values).

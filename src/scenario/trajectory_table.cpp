@@ -172,29 +172,6 @@ std::vector<std::array<double, 3>> sample_derivatives(const std::vector<double>&
   return d;
 }
 
-SampledTrajectory read_reference_file(Reader& r) {
-  const Columns c = read_columns(r, "file");
-  auto fail = [&](const std::string& what) {
-    r.fail_at(r.node("file")->source(), "file", ": " + c.path + ": " + what);
-  };
-  const std::vector<double>* t = c.find("time_s");
-  const std::vector<double>* x = c.find("x_m");
-  if (!t || !x)
-    fail("expected columns time_s and x_m (optionally v_m_per_s, a_m_per_s2, j_m_per_s3)");
-  const double step = uniform_step(*t, fail);
-  if (t->front() != 0.0)
-    fail("time_s must start at 0 (it starts at " + fmt_number(t->front()) + ")");
-  const std::vector<double>* v = c.find("v_m_per_s");
-  const std::vector<double>* a = c.find("a_m_per_s2");
-  const std::vector<double>* j = c.find("j_m_per_s3");
-  const std::vector<std::array<double, 3>> d = sample_derivatives(*x, step);
-  std::vector<ReferenceSample> samples(x->size());
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    samples[i] = {(*x)[i], v ? (*v)[i] : d[i][0], a ? (*a)[i] : d[i][1], j ? (*j)[i] : d[i][2]};
-  }
-  return SampledTrajectory(step, std::move(samples));
-}
-
 std::vector<double> numbers(Reader& r, std::string_view key, const Bounds& range,
                             std::optional<std::size_t> size) {
   const toml::node* n = r.node(key);
@@ -214,6 +191,49 @@ std::vector<double> numbers(Reader& r, std::string_view key, const Bounds& range
     out.push_back(*v);
   }
   return out;
+}
+
+// The reference of samples x every `step` from t = 0, the derivatives given or computed.
+SampledTrajectory sampled_reference(double step, const std::vector<double>& x,
+                                    const std::vector<double>* v, const std::vector<double>* a,
+                                    const std::vector<double>* j) {
+  const std::vector<std::array<double, 3>> d = sample_derivatives(x, step);
+  std::vector<ReferenceSample> samples(x.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    samples[i] = {x[i], v ? (*v)[i] : d[i][0], a ? (*a)[i] : d[i][1], j ? (*j)[i] : d[i][2]};
+  }
+  return SampledTrajectory(step, std::move(samples));
+}
+
+SampledTrajectory read_reference_file(Reader& r) {
+  const Columns c = read_columns(r, "file");
+  auto fail = [&](const std::string& what) {
+    r.fail_at(r.node("file")->source(), "file", ": " + c.path + ": " + what);
+  };
+  const std::vector<double>* t = c.find("time_s");
+  const std::vector<double>* x = c.find("x_m");
+  if (!t || !x)
+    fail("expected columns time_s and x_m (optionally v_m_per_s, a_m_per_s2, j_m_per_s3)");
+  const double step = uniform_step(*t, fail);
+  if (t->front() != 0.0)
+    fail("time_s must start at 0 (it starts at " + fmt_number(t->front()) + ")");
+  return sampled_reference(step, *x, c.find("v_m_per_s"), c.find("a_m_per_s2"),
+                           c.find("j_m_per_s3"));
+}
+
+// type = "samples": x_m (and optional derivative arrays) every step_s from t = 0, in the file.
+SampledTrajectory read_reference_samples(Reader& r) {
+  const double step = r.number("step_s", positive("s"));
+  const Bounds any{-kInf, kInf, false, {}};
+  const std::vector<double> x = numbers(r, "x_m", any, std::nullopt);
+  if (x.size() < 2) r.fail_at(r.node("x_m")->source(), "x_m", ": expected two samples or more");
+  std::optional<std::vector<double>> d[3];
+  const char* keys[3] = {"v_m_per_s", "a_m_per_s2", "j_m_per_s3"};
+  for (int n = 0; n < 3; ++n) {
+    if (r.has(keys[n])) d[n] = numbers(r, keys[n], any, x.size());
+  }
+  auto given = [&](int n) { return d[n] ? &*d[n] : nullptr; };
+  return sampled_reference(step, x, given(0), given(1), given(2));
 }
 
 MultisineTrajectory read_multisine(Reader& r) {
@@ -252,10 +272,21 @@ SampledForceDisturbance read_force_file(Reader& r) {
   return d;
 }
 
+SampledForceDisturbance read_force_samples(Reader& r) {
+  SampledForceDisturbance d;
+  d.step_s = r.number("step_s", positive("s"));
+  const std::vector<double> f = numbers(r, "f_N", Bounds{-kInf, kInf, false, "N"}, std::nullopt);
+  if (f.size() < 2) r.fail_at(r.node("f_N")->source(), "f_N", ": expected two samples or more");
+  d.start_s = r.number("start_s", non_negative("s"), 0.0);
+  d.scale = r.number("scale", Bounds{-kInf, kInf, false, "(factor)"}, 1.0);
+  d.samples_N = std::make_shared<const std::vector<double>>(f);
+  return d;
+}
+
 Trajectory read_trajectory(Reader& r) {
   const std::string type = r.string("type", std::nullopt,
                                     {"sine_ramp", "point_to_point", "sine", "constant", "step",
-                                     "square", "chirp", "multisine", "file"});
+                                     "square", "chirp", "multisine", "file", "samples"});
   const Bounds metres{-kInf, kInf, false, "m"};
   Trajectory t;
   if (type == "sine_ramp") {
@@ -308,7 +339,7 @@ Trajectory read_trajectory(Reader& r) {
   } else if (type == "multisine") {
     t = read_multisine(r);
   } else {
-    t = read_reference_file(r);
+    t = type == "file" ? read_reference_file(r) : read_reference_samples(r);
   }
   r.finish();
   return t;
