@@ -137,7 +137,12 @@ void Registry::load_plugin(const std::filesystem::path& path) {
     if (std::find(plugins_.begin(), plugins_.end(), key) != plugins_.end()) return;
   }
   if (!std::filesystem::is_regular_file(path, ec)) {
-    throw std::runtime_error("plugin " + path.string() + ": no such file");
+    const std::filesystem::file_status st = std::filesystem::status(path, ec);
+    throw std::runtime_error(
+        "plugin " + path.string() +
+        (std::filesystem::is_directory(st) ? ": is a folder, not a shared library (.so)"
+         : std::filesystem::exists(st)     ? ": is not a regular file (expected a shared library)"
+                                           : ": no such file"));
   }
   // A path without a slash would make dlopen search the library path: always give one.
   const std::string open_path = path.has_parent_path() ? path.string() : "./" + path.string();

@@ -249,6 +249,26 @@ def two_instances(fmu):
           "a step at the wrong time is refused with a message")
     for c in (a, b, alone):
         lib.fmi2FreeInstance(c)
+    # A stop time is honoured: steps up to it are taken, one past it is refused, and a stop time
+    # before the start is refused at fmi2SetupExperiment (FMI 2.0, 4.2.1).
+    stop = ctypes.c_void_p(lib.fmi2Instantiate(b"stop", 1, guid.encode(), uri, ctypes.byref(cb),
+                                               0, 0))
+    check(lib.fmi2SetupExperiment(stop, 0, 0.0, 0.0, 1, 3 * 2e-4) == 0, "a stop time is taken")
+    lib.fmi2EnterInitializationMode(stop)
+    lib.fmi2ExitInitializationMode(stop)
+    for k in range(3):
+        check(lib.fmi2DoStep(stop, k * 2e-4, 2e-4, 1) == 0, "a step before the stop time")
+    check(lib.fmi2DoStep(stop, 3 * 2e-4, 2e-4, 1) == 3 and b"stop time" in messages[-1],
+          "a step past the stop time is refused with a message")
+    lib.fmi2FreeInstance(stop)
+    early = ctypes.c_void_p(lib.fmi2Instantiate(b"early", 1, guid.encode(), uri,
+                                                ctypes.byref(cb), 0, 0))
+    check(lib.fmi2SetupExperiment(early, 0, 0.0, 0.0, 1, -1.0) == 3 and
+          b"before startTime" in messages[-1], "a stop time before the start is refused")
+    lib.fmi2FreeInstance(early)
+    check(lib.fmi2Instantiate(b"uri", 1, guid.encode(), uri + b"/%zz", ctypes.byref(cb), 0, 0)
+          is None and b"percent-escape '%zz'" in messages[-1],
+          "a bad percent-escape in the resource URI is named: %s" % messages[-1:])
     print("two instances in one process: independent (%d steps each)" % len(ua))
 
 

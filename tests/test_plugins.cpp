@@ -19,6 +19,16 @@ TEST(Contracts, PluginThatIsNotOneIsRefusedWithAReason) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos) << e.what();
   }
+  // A folder, and a file that is not a regular one, are named as such.
+  for (const auto& [path, says] : {std::pair<const char*, const char*>{"/tmp", "is a folder"},
+                                   {"/dev/null", "is not a regular file"}}) {
+    try {
+      Registry::instance().load_plugin(path);
+      FAIL() << path;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  }
   // A shared library without the HYSERVO_PLUGIN entry point (libm is one everywhere).
   for (const char* lib :
        {"/lib/x86_64-linux-gnu/libm.so.6", "/usr/lib/x86_64-linux-gnu/libm.so.6"}) {

@@ -31,14 +31,22 @@ std::string resource_path(fmi2String uri) {
     throw std::runtime_error("fmuResourceLocation '" + s + "' is not a file: URI");
   }
   if (s.rfind("localhost/", 0) == 0) s = s.substr(9);
+  auto hex = [](char c) {
+    return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F');
+  };
   std::string out;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size()) {
-      out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
-      i += 2;
-    } else {
+    if (s[i] != '%') {
       out += s[i];
+      continue;
     }
+    if (i + 2 >= s.size() || !hex(s[i + 1]) || !hex(s[i + 2])) {
+      throw std::runtime_error("fmuResourceLocation '" + std::string(uri) +
+                               "': a percent-escape '" + s.substr(i, 3) +
+                               "' that is not % and two hexadecimal digits");
+    }
+    out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+    i += 2;
   }
   while (out.size() > 1 && out.back() == '/') out.pop_back();
   return out;
@@ -112,8 +120,11 @@ HYSERVO_FMI2_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean 
 }
 
 HYSERVO_FMI2_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean, fmi2Real,
-                                                   fmi2Real startTime, fmi2Boolean, fmi2Real) {
-  return guarded(c, "fmi2SetupExperiment", [&](Instance& i) { return i.setup(startTime); });
+                                                   fmi2Real startTime, fmi2Boolean stopTimeDefined,
+                                                   fmi2Real stopTime) {
+  return guarded(c, "fmi2SetupExperiment", [&](Instance& i) {
+    return i.setup(startTime, stopTimeDefined != fmi2False, stopTime);
+  });
 }
 HYSERVO_FMI2_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
   return guarded(c, "fmi2EnterInitializationMode",

@@ -59,12 +59,17 @@ fmi2Status Instance::reset() {
   return fmi2OK;
 }
 
-fmi2Status Instance::setup(double start_time) {
+fmi2Status Instance::setup(double start_time, bool stop_defined, double stop_time) {
   if (state_ != State::instantiated) return error("fmi2SetupExperiment: only after instantiation");
   if (start_time != 0.0) {
     return error("fmi2SetupExperiment: startTime = " + format_number(start_time) +
                  " s; the scenario starts at t = 0");
   }
+  if (stop_defined && !(stop_time >= start_time)) {
+    return error("fmi2SetupExperiment: stopTime = " + format_number(stop_time) +
+                 " s is before startTime = " + format_number(start_time) + " s");
+  }
+  stop_time_ = stop_defined ? std::optional<double>(stop_time) : std::nullopt;
   return fmi2OK;
 }
 
@@ -147,6 +152,12 @@ fmi2Status Instance::do_step(double t, double h) {
   if (std::fabs(t - expected) > kCommunicationPointTolerance * period_) {
     return error("fmi2DoStep: communication point t = " + format_number(t) + " s, expected " +
                  format_number(expected) + " s (step " + std::to_string(k_) + ")");
+  }
+  // FMI 2.0 (4.2.1): no step past a defined stop time (with the same tolerance).
+  if (stop_time_ && expected + period_ > *stop_time_ + kCommunicationPointTolerance * period_) {
+    return error("fmi2DoStep: the step from t = " + format_number(t) + " s to " +
+                 format_number(t + h) + " s passes the stop time " + format_number(*stop_time_) +
+                 " s given to fmi2SetupExperiment");
   }
   for (const FmuVariable& v : vars_) {
     if (v.causality == FmuCausality::input && !std::isfinite(values_[v.value_reference])) {

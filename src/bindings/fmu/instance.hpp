@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,9 @@ class Instance {
   Instance(std::string name, const std::string& resource_dir, const std::string& guid,
            const fmi2CallbackFunctions* callbacks, bool logging);
 
-  fmi2Status setup(double start_time);
+  /// fmi2SetupExperiment: the start at 0; a stop time, if defined, at or after it (steps past it
+  /// are then refused).
+  fmi2Status setup(double start_time, bool stop_defined, double stop_time);
   fmi2Status enter_initialization();
   fmi2Status exit_initialization();
   fmi2Status do_step(double t, double h);
@@ -59,6 +62,7 @@ class Instance {
   std::unique_ptr<Controller> controller_;
   std::unique_ptr<OpenLoopPlant> plant_;
   long k_ = 0;
+  std::optional<double> stop_time_;  // the experiment's, if the master defined one
 };
 
 }  // namespace hyservo::fmu
