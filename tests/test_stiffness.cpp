@@ -62,6 +62,27 @@ TEST(Stiffness, AnExtremeBulkModulusIsRefusedNamingIt) {
   }
 }
 
+// Stiffness from an actuator option or a model's own chambers is refused naming that element
+// and its keys, not only the hydraulic parameters (issue 45: single-rod-case1 with a 1e5 N
+// Coulomb friction named bulk_modulus_Pa and the rest).
+TEST(Stiffness, StiffnessFromAnActuatorOptionIsRefusedNamingIt) {
+  auto refusal = [](const char* scenario, const std::vector<ScenarioOverride>& o) {
+    try {
+      (void)parse_scenario(test::scenario_text(scenario), std::string(scenario) + ".toml", o);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string friction = refusal("single-rod-case1", {{"plant.friction.coulomb_N", "1e5"}});
+  EXPECT_NE(friction.find("[plant.friction] (F_C + F_S) / (v_eps m)"), std::string::npos)
+      << friction;
+  EXPECT_NE(friction.find("coulomb_N = 100000"), std::string::npos) << friction;
+  EXPECT_NE(friction.find("rod_side_area_m2 = "), std::string::npos) << friction;  // its chambers
+  const std::string spool = refusal("consistent-case1", {{"plant.spool", "{bandwidth_hz = 1e7}"}});
+  EXPECT_NE(spool.find("[plant.spool] omega_v"), std::string::npos) << spool;
+}
+
 TEST(Stiffness, ARunNonFiniteInItsFirstPeriodIsFlaggedALaterOneIsNot) {
   Scenario s = case1({{"simulation.horizon_s", "0.1"}});
   const PlantModel plant = make_plant(s);

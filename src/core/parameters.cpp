@@ -75,4 +75,17 @@ double PlantParameters::*plant_parameter(std::string_view name) noexcept {
   return field_member(kPlantParameterFields, name);
 }
 
+std::string plant_stiffness_text(const PlantParameters& p) {
+  return "omega_h = sqrt(4 beta_e A^2 / (V_t m)) = " +
+         format_number(hydraulic_natural_frequency_rad_per_s(p)) +
+         " rad/s, 4 beta_e C_l / V_t = " + format_number(leakage_pole_per_s(p)) +
+         " 1/s, B/m = " + format_number(p.viscous_friction_N_s_per_m / p.mass_kg) +
+         " 1/s; from bulk_modulus_Pa = " + format_number(p.bulk_modulus_Pa) +
+         ", area_m2 = " + format_number(p.area_m2) +
+         ", total_volume_m3 = " + format_number(p.total_volume_m3) +
+         ", mass_kg = " + format_number(p.mass_kg) +
+         ", leakage_m5_per_N_s = " + format_number(p.leakage_m5_per_N_s) +
+         ", viscous_friction_N_s_per_m = " + format_number(p.viscous_friction_N_s_per_m);
+}
+
 }  // namespace hyservo

@@ -261,19 +261,6 @@ PrecomputedInputs precompute_inputs(const Trajectory& trajectory, const Disturba
   return precompute_force(base, disturbance, substeps, threads);
 }
 
-std::string plant_stiffness_text(const PlantParameters& p) {
-  return "omega_h = sqrt(4 beta_e A^2 / (V_t m)) = " +
-         format_number(hydraulic_natural_frequency_rad_per_s(p)) +
-         " rad/s, 4 beta_e C_l / V_t = " + format_number(leakage_pole_per_s(p)) +
-         " 1/s, B/m = " + format_number(p.viscous_friction_N_s_per_m / p.mass_kg) +
-         " 1/s; from bulk_modulus_Pa = " + format_number(p.bulk_modulus_Pa) +
-         ", area_m2 = " + format_number(p.area_m2) +
-         ", total_volume_m3 = " + format_number(p.total_volume_m3) +
-         ", mass_kg = " + format_number(p.mass_kg) +
-         ", leakage_m5_per_N_s = " + format_number(p.leakage_m5_per_N_s) +
-         ", viscous_friction_N_s_per_m = " + format_number(p.viscous_friction_N_s_per_m);
-}
-
 void check_substeps(const PlantModel& plant, const SimulationConfig& config) {
   const int n = plant.substeps(config);
   if (n <= kMaxSubsteps) return;
@@ -281,7 +268,7 @@ void check_substeps(const PlantModel& plant, const SimulationConfig& config) {
       "the plant needs " + (n >= 1'000'000'000 ? std::string("more than 1e9") : std::to_string(n)) +
       " RK4 substeps per period T_s = " + format_number(config.period_s) + " s (at most " +
       std::to_string(kMaxSubsteps) + "): its fastest mode is too fast for the period (" +
-      plant_stiffness_text(plant.parameters()) + "); a shorter period_s or a less stiff plant");
+      plant.stiffness_text() + "); a shorter period_s or a less stiff plant");
 }
 
 SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,

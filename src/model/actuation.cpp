@@ -24,4 +24,31 @@ double actuator_fastest_mode_rad_per_s(const ActuatorOptions& o, double mass_kg)
   return w;
 }
 
+std::string actuator_stiffness_text(const ActuatorOptions& o, double mass_kg) {
+  std::string out;
+  auto add = [&](const std::string& part) { out += (out.empty() ? "" : "; ") + part; };
+  if (o.spool.active()) {
+    add("[plant.spool] omega_v = 2 pi bandwidth_hz = " + format_number(o.spool.omega_rad_per_s()) +
+        " rad/s (damping_ratio = " + format_number(o.spool.damping_ratio) + ")");
+  }
+  if (o.friction.active()) {
+    const Friction& f = o.friction;
+    add("[plant.friction] (F_C + F_S) / (v_eps m) = " +
+        format_number((f.coulomb_N + f.stribeck_N) /
+                      (f.regularization_velocity_m_per_s * mass_kg)) +
+        " 1/s from coulomb_N = " + format_number(f.coulomb_N) +
+        ", stribeck_N = " + format_number(f.stribeck_N) +
+        ", regularization_velocity_m_per_s = " + format_number(f.regularization_velocity_m_per_s));
+  }
+  if (o.end_stops.active()) {
+    const EndStops& e = o.end_stops;
+    add("[plant.end_stops] sqrt(k / m) = " +
+        format_number(std::sqrt(e.stiffness_N_per_m / mass_kg)) +
+        " rad/s, c / m = " + format_number(e.damping_N_s_per_m / mass_kg) +
+        " 1/s from stiffness_N_per_m = " + format_number(e.stiffness_N_per_m) +
+        ", damping_N_s_per_m = " + format_number(e.damping_N_s_per_m));
+  }
+  return out;
+}
+
 }  // namespace hyservo

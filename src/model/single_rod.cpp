@@ -78,6 +78,23 @@ double SingleRodPlant::fastest_mode_rad_per_s() const noexcept {
   return std::max({hydraulic, leakage, p_.viscous_friction_N_s_per_m / m});
 }
 
+std::string SingleRodPlant::stiffness_text() const {
+  const double beta = p_.bulk_modulus_Pa, m = p_.mass_kg;
+  const double a = p_.area_m2, b = g_.rod_side_area_m2;
+  return "omega_h = sqrt(beta_e / m (A^2 / V_A + A_B^2 / V_B)) = " +
+         format_number(std::sqrt(beta / m * (a * a / g_.volume_a_m3 + b * b / g_.volume_b_m3))) +
+         " rad/s, beta_e C_i (1/V_A + 1/V_B) = " +
+         format_number(beta * p_.leakage_m5_per_N_s *
+                       (1.0 / g_.volume_a_m3 + 1.0 / g_.volume_b_m3)) +
+         " 1/s, B/m = " + format_number(p_.viscous_friction_N_s_per_m / m) +
+         " 1/s; from bulk_modulus_Pa = " + format_number(beta) + ", mass_kg = " + format_number(m) +
+         ", area_m2 = " + format_number(a) + ", rod_side_area_m2 = " + format_number(b) +
+         ", volume_a_m3 = " + format_number(g_.volume_a_m3) +
+         ", volume_b_m3 = " + format_number(g_.volume_b_m3) +
+         ", leakage_m5_per_N_s = " + format_number(p_.leakage_m5_per_N_s) +
+         ", viscous_friction_N_s_per_m = " + format_number(p_.viscous_friction_N_s_per_m);
+}
+
 bool SingleRodPlant::within_envelope(const State& x) const noexcept {
   const double ps = p_.supply_pressure_Pa, pr = p_.return_pressure_Pa;
   return x[2] >= pr && x[2] <= ps && x[3] >= pr && x[3] <= ps && volume_a_m3(x[0]) > 0.0 &&

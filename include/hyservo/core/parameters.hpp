@@ -98,6 +98,9 @@ double hydraulic_natural_frequency_rad_per_s(const PlantParameters& p) noexcept;
 /// pole B/m (the table: 975, 317 and 133 1/s, so ω_h). Bounds the Jacobian's eigenvalues'
 /// moduli to within the coupling a plant this stiff has.
 double fastest_mode_rad_per_s(const PlantParameters& p) noexcept;
+/// "omega_h = … rad/s, 4 beta_e C_l / V_t = … 1/s, B/m = … 1/s; from bulk_modulus_Pa = …, …":
+/// the three-state plants' time scales and the parameters that set them, for messages.
+std::string plant_stiffness_text(const PlantParameters& p);
 
 /// Natural frequency and damping of the design model's second-order part θ1 s² + θ3 s + θ2:
 /// ω_n = sqrt(θ2/θ1), ζ = θ3 / (2 sqrt(θ1 θ2)). Independent of k_g.

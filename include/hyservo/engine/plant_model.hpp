@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
 
 #include "hyservo/engine/detail/closed_loop_run.hpp"
 #include "hyservo/engine/detail/open_loop_run.hpp"
@@ -24,6 +25,8 @@ class PlantRunner {
   virtual std::size_t state_size() const noexcept = 0;
   /// The RK4 substeps a run with `config` uses: config.substeps, or from the fastest mode.
   virtual int substeps(const SimulationConfig& config) const noexcept = 0;
+  /// What sets the fastest mode the substeps resolve, for messages.
+  virtual std::string stiffness_text() const = 0;
   virtual SimulationResult run(const PlantParameters& nominal, Controller& controller,
                                const Trajectory& trajectory, const Disturbance& disturbance,
                                const SimulationConfig& config, const PrecomputedInputs* pre,
@@ -52,6 +55,13 @@ class PlantRunnerOf final : public PlantRunner {
   std::size_t state_size() const noexcept override { return P::kStates; }
   int substeps(const SimulationConfig& c) const noexcept override {
     return resolve_substeps(c, plant_.fastest_mode_rad_per_s());
+  }
+  std::string stiffness_text() const override {
+    if constexpr (requires { plant_.stiffness_text(); }) {
+      return plant_.stiffness_text();
+    } else {
+      return plant_stiffness_text(plant_.parameters());
+    }
   }
   SimulationResult run(const PlantParameters& nominal, Controller& controller,
                        const Trajectory& trajectory, const Disturbance& disturbance,
@@ -93,6 +103,9 @@ class PlantModel {
   const PlantParameters& parameters() const noexcept { return impl_->parameters(); }
   std::size_t state_size() const noexcept { return impl_->state_size(); }
   int substeps(const SimulationConfig& config) const noexcept { return impl_->substeps(config); }
+  /// The plant's time scales and what sets them ("omega_h = … from bulk_modulus_Pa = …", the
+  /// actuator options' and a model's own), for messages.
+  std::string stiffness_text() const { return impl_->stiffness_text(); }
   /// The model as its own type, or nullptr if it is another.
   template <PlantConcept P>
   const P* as() const noexcept {

@@ -25,12 +25,9 @@ inline const char* plant_model_name(const PlantModel& m) noexcept {
 /// with a message instead of hanging or exhausting memory).
 inline constexpr int kMaxSubsteps = 10000;
 /// Throws std::invalid_argument when `plant` needs more than kMaxSubsteps substeps per period
-/// with `config`: the message gives the count, the period and the parameters that set the
-/// hydraulic mode (β_e, A, V_t, m).
+/// with `config`: the message gives the count, the period and what sets the plant's fastest
+/// mode (PlantModel::stiffness_text: the hydraulic parameters, or the model's own elements).
 void check_substeps(const PlantModel& plant, const SimulationConfig& config);
-/// "omega_h = … rad/s, 4 beta_e C_l / V_t = … 1/s, B/m = … 1/s; from bulk_modulus_Pa = …, …":
-/// the plant's time scales and the parameters that set them, for messages.
-std::string plant_stiffness_text(const PlantParameters& p);
 
 /// Runs one closed loop from t = 0 to the horizon. `true_plant` is what the plant runs,
 /// `nominal` what the controller (and the from-pressure acceleration) believe. The controller is

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <string>
 
 #include "hyservo/core/fields.hpp"
 #include "hyservo/model/plant.hpp"
@@ -124,6 +125,9 @@ inline double end_stop_force_N(const EndStops& e, double y, double v) noexcept {
 /// The fastest time scale the options add [rad/s] (for the default RK4 substeps): ω_v, the
 /// friction's slope at rest over the mass, (F_C + F_S)/(v_ε m), and the stops' √(k/m) and c/m.
 double actuator_fastest_mode_rad_per_s(const ActuatorOptions& o, double mass_kg) noexcept;
+/// The active options' time scales and the keys that set them ("[plant.friction] (F_C + F_S) /
+/// (v_eps m) = … 1/s from coulomb_N = …, …"), for messages; empty when none is active.
+std::string actuator_stiffness_text(const ActuatorOptions& o, double mass_kg);
 
 /// A valve-controlled cylinder (LinearValvePlant, OrificeValvePlant, SingleRodPlant: any plant
 /// whose first two states are y and ẏ) with the options: its state followed by (x_v, ẋ_v). The
@@ -184,6 +188,17 @@ class ActuatedPlant {
   double fastest_mode_rad_per_s() const noexcept {
     return std::max(base_.fastest_mode_rad_per_s(),
                     actuator_fastest_mode_rad_per_s(o_, base_.parameters().mass_kg));
+  }
+  /// What sets fastest_mode_rad_per_s(): the base model's time scales, then the options'.
+  std::string stiffness_text() const {
+    std::string base;
+    if constexpr (requires { base_.stiffness_text(); }) {
+      base = base_.stiffness_text();
+    } else {
+      base = plant_stiffness_text(base_.parameters());
+    }
+    const std::string options = actuator_stiffness_text(o_, base_.parameters().mass_kg);
+    return options.empty() ? base : options + "; the cylinder's: " + base;
   }
   bool within_envelope(const State& x) const noexcept {
     if constexpr (requires { base_.within_envelope(BaseState{}); }) {

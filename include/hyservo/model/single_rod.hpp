@@ -18,6 +18,7 @@
 #include <array>
 #include <cmath>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "hyservo/core/fields.hpp"
@@ -67,6 +68,8 @@ class SingleRodPlant {
   /// The two-chamber hydraulic mode at y = 0, √((β_e/m)(A_A²/V_A0 + A_B²/V_B0)), the leakage
   /// pole β_e C_i (1/V_A0 + 1/V_B0) and B/m, the fastest.
   double fastest_mode_rad_per_s() const noexcept;
+  /// Its time scales and the parameters that set them, for messages.
+  std::string stiffness_text() const;
   /// Assumption 1 per chamber: P_r ≤ p_A, p_B ≤ P_s, and both volumes positive.
   bool within_envelope(const State& x) const noexcept;
 
