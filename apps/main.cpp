@@ -30,6 +30,8 @@ int check_command(const std::string& path, bool as_json, bool no_identity) {
     return kExitBadInput;
   }
   const hyservo::TheoryReport r = hyservo::check_theory(scenario, !no_identity);
+  // Stopped part way, the checks' numbers are not the scenario's: none are printed.
+  if (hyservo::cli::stop_signal()) return hyservo::cli::interrupted_exit("check");
   if (as_json) {
     std::cout << hyservo::theory_json(r).dump(2) << "\n";
   } else {

@@ -91,5 +91,15 @@ wait "$first"
 check "batch: SIGINT exit 130" test $? -eq 130
 check "batch: the earlier file untouched" cmp -s "$tmp/b.csv" "$tmp/b.before"
 
+# check: interrupted part way, it prints no verdict (they would come from half-done suprema).
+sed 's/^horizon_s = 20.0 .*/horizon_s = 2000.0/' "$scenario" >"$tmp/long.toml"
+"$bin" check "$tmp/long.toml" >"$tmp/check.out" 2>"$tmp/check.err" &
+checker=$!
+sleep 0.5
+kill -INT "$checker"
+wait "$checker"
+check "check: SIGINT exit 130" test $? -eq 130
+check "check: no verdict printed" test ! -s "$tmp/check.out"
+
 echo "$passes passed, $failures failed"
 [ "$failures" -eq 0 ]
