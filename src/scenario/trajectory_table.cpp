@@ -1,11 +1,12 @@
 // [trajectory] and the data files that a trajectory or a [[disturbance]] reads: a reference or a
 // force given as samples in a CSV file.
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <locale>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,10 @@ Columns read_columns(Reader& r, std::string_view key) {
     text.append(chunk.data(), static_cast<std::size_t>(got));
   }
   if (in->capped()) fail(0, larger_than(kMaxDataFileBytes));
+  // Numbers in the C locale whatever the process's (std::from_chars has no floating-point
+  // overloads in libc++ 14).
+  std::istringstream number;
+  number.imbue(std::locale::classic());
   std::size_t line_no = 0;
   for (std::size_t from = 0; from < text.size();) {
     const std::size_t end = std::min(text.find('\n', from), text.size());
@@ -92,9 +97,10 @@ Columns read_columns(Reader& r, std::string_view key) {
     }
     for (std::size_t j = 0; j < cells.size(); ++j) {
       double v = 0.0;
-      const char* b = cells[j].data();
-      const auto [p, err] = std::from_chars(b, b + cells[j].size(), v);
-      if (err != std::errc() || p != b + cells[j].size() || !std::isfinite(v)) {
+      number.clear();
+      number.str(cells[j]);
+      number >> v;
+      if (cells[j].empty() || number.fail() || number.peek() != EOF || !std::isfinite(v)) {
         fail(line_no, c.names[j] + " = '" + cells[j] + "': expected a finite number");
       }
       c.values[j].push_back(v);
