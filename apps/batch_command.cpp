@@ -65,6 +65,16 @@ int batch_command(const BatchOptions& o) {
   const fs::path out = o.out.empty()
                            ? fs::path("results") / ("batch-" + scenarios.front().name + ".csv")
                            : fs::path(o.out);
+  // One CSV file: a folder (an existing one, or a path ending in '/') is refused before anything
+  // is made there.
+  std::error_code ec;
+  if (out.filename().empty() || out.filename() == "." || out.filename() == ".." ||
+      fs::is_directory(out, ec)) {
+    std::cerr << "hyservo batch: --out " << out.string()
+              << ": is a folder; a batch writes one CSV file (for example "
+              << (out / "batch.csv").lexically_normal().string() << ")\n";
+    return kExitBadInput;
+  }
   // The file's own lock, staging and manifest beside it (results_folder.hpp): a second batch
   // writing the same file is refused, an existing file is kept without --force.
   const std::string file = out.filename().string();

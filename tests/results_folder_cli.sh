@@ -91,6 +91,15 @@ wait "$first"
 check "batch: SIGINT exit 130" test $? -eq 130
 check "batch: the earlier file untouched" cmp -s "$tmp/b.csv" "$tmp/b.before"
 
+# batch --out DIR/ (or an existing folder): refused with exit 2, nothing made there.
+mkdir -p "$tmp/bdir"
+"$bin" batch "$scenario" --grid plant.mass_kg=20 --controller pid --out "$tmp/bdir/" >"$tmp/bdir.out" 2>&1
+check "batch --out DIR/: exit 2" test $? -eq 2
+check "batch --out DIR/: says it is a folder" grep -q "is a folder; a batch writes one CSV file" "$tmp/bdir.out"
+"$bin" batch "$scenario" --grid plant.mass_kg=20 --controller pid --out "$tmp/bdir" >/dev/null 2>&1
+check "batch --out DIR: exit 2" test $? -eq 2
+check "batch --out DIR: nothing left in the folder" test -z "$(ls -A "$tmp/bdir")"
+
 # check: interrupted part way, it prints no verdict (they would come from half-done suprema).
 sed 's/^horizon_s = 20.0 .*/horizon_s = 2000.0/' "$scenario" >"$tmp/long.toml"
 "$bin" check "$tmp/long.toml" >"$tmp/check.out" 2>"$tmp/check.err" &
