@@ -130,19 +130,25 @@ TEST(ResultsFolder, LeftoversOfDeadProcessesAreRemovedThoseOfLiveOnesKept) {
   const fs::path d = fresh_folder("leftovers");
   const std::string dead = std::to_string(dead_pid());
   const std::string live = std::to_string(::getppid());
-  put(d / (".srise.csv.tmp" + dead), "x");       // as hyservo 0.5 named them
   put(d / (".summary.json.7.tmp" + dead), "x");  // temporary_beside()
   put(d / (".hyservo.staging-" + dead) / "srise.csv", "x");
-  put(d / (".partial-1-of-4.json.tmp" + live), "a shard being written");
+  put(d / (".partial-1-of-4.json.3.tmp" + live), "a shard being written");
   put(d / ".notes.tmpfile", "not a temporary of ours");
+  // A user's files whose names only end like ours (issue 45): kept, whatever the PID says.
+  put(d / (".notes.tmp" + dead), "the user's");
+  put(d / (".drafts.staging-" + dead) / "chapter.tex", "the user's");
+  put(d / (".hyservo.staging-" + dead + "x"), "the user's");
+  fs::create_directories(d / (".old.3.tmp" + dead));  // a folder, not a temporary file
   ResultsFolder f(d, run_options(false));
   EXPECT_EQ(f.removed_leftovers(),
-            (std::vector<std::string>{".hyservo.staging-" + dead, ".srise.csv.tmp" + dead,
-                                      ".summary.json.7.tmp" + dead}));
-  EXPECT_FALSE(fs::exists(d / (".srise.csv.tmp" + dead)));
+            (std::vector<std::string>{".hyservo.staging-" + dead, ".summary.json.7.tmp" + dead}));
   EXPECT_FALSE(fs::exists(d / (".summary.json.7.tmp" + dead)));
-  EXPECT_TRUE(fs::exists(d / (".partial-1-of-4.json.tmp" + live)));
+  EXPECT_TRUE(fs::exists(d / (".partial-1-of-4.json.3.tmp" + live)));
   EXPECT_TRUE(fs::exists(d / ".notes.tmpfile"));
+  EXPECT_TRUE(fs::exists(d / (".notes.tmp" + dead)));
+  EXPECT_TRUE(fs::exists(d / (".drafts.staging-" + dead) / "chapter.tex"));
+  EXPECT_TRUE(fs::exists(d / (".hyservo.staging-" + dead + "x")));
+  EXPECT_TRUE(fs::exists(d / (".old.3.tmp" + dead)));
   fs::remove_all(d);
 }
 

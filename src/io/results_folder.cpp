@@ -151,12 +151,34 @@ fs::path ResultsFolder::file(const char* suffix) const {
   return dir_ / (".hyservo" + options_.set + suffix);
 }
 
+// The PID of a leftover hyservo can prove is its own by name and kind, or -1: a staging folder
+// ".hyservo<set>.staging-<pid>" (a folder, not a link), or a temporary_beside() file
+// ".<name>.<counter>.tmp<pid>" (a regular file). A user's ".notes.tmp123" is neither.
+long own_leftover_pid(const fs::directory_entry& e) {
+  std::error_code ec;
+  const std::string name = e.path().filename().string();
+  const fs::file_status st = e.symlink_status(ec);
+  if (ec || name.empty() || name[0] != '.') return -1;
+  if (name.rfind(".hyservo", 0) == 0 && fs::is_directory(st)) {
+    return trailing_pid(name, ".staging-");
+  }
+  if (!fs::is_regular_file(st)) return -1;
+  const long pid = trailing_pid(name, ".tmp");
+  const std::size_t tmp = name.rfind(".tmp");
+  const std::size_t dot =
+      tmp == std::string::npos || tmp == 0 ? std::string::npos : name.rfind('.', tmp - 1);
+  if (pid < 0 || dot == std::string::npos || dot == 0 || dot + 1 == tmp) return -1;
+  const bool counter =
+      std::all_of(name.begin() + static_cast<long>(dot) + 1, name.begin() + static_cast<long>(tmp),
+                  [](char c) { return c >= '0' && c <= '9'; });
+  return counter ? pid : -1;
+}
+
 void ResultsFolder::remove_leftovers() {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir_, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.empty() || name[0] != '.') continue;
-    const long pid = std::max(trailing_pid(name, ".tmp"), trailing_pid(name, ".staging-"));
+    const long pid = own_leftover_pid(e);
     if (pid < 0 || pid == ::getpid() || process_alive(pid)) continue;
     std::error_code rm;
     fs::remove_all(e.path(), rm);

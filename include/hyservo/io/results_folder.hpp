@@ -15,8 +15,8 @@
 // by a script) are never removed. Destroyed without commit() — a refused or failed run, an
 // exception, a signal — the staging folder is removed and DIR is as it was.
 //
-// Opening also removes what a killed writer left behind: staging folders and temporary files
-// (".NAME.N.tmpPID") whose PID is no longer running.
+// Opening also removes what a killed writer left behind, and only that: staging folders and
+// regular temporary files (".NAME.N.tmpPID") whose PID is no longer running.
 #pragma once
 
 #include <filesystem>
