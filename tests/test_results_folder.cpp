@@ -126,6 +126,28 @@ TEST(ResultsFolder, ASecondWriterIsRefusedAtOnceNamingTheHolder) {
   fs::remove_all(d);
 }
 
+// A manifest that is empty, not JSON or has no list of files is an earlier run all the same
+// (it turned the check off: a run without --force overwrote the earlier results).
+TEST(ResultsFolder, AManifestThatCannotBeReadIsAnEarlierRun) {
+  for (const char* text : {"", "not json", "{\"files\": 3}", "[]"}) {
+    const fs::path d = fresh_folder("bad-manifest");
+    committed_run(d, {"srise.csv", "summary.json"}, "one");
+    put(d / ".hyservo.manifest.json", text);
+    try {
+      ResultsFolder f(d, run_options(false));
+      ADD_FAILURE() << "'" << text << "' was not refused";
+    } catch (const ResultsFolderError& e) {
+      EXPECT_EQ(e.kind(), ResultsFolderError::Kind::earlier_run) << text;
+      EXPECT_NE(std::string(e.what()).find("list of files that cannot be read"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(get(d / "srise.csv"), "one");
+    committed_run(d, {"srise.csv"}, "two", true);  // --force replaces by name
+    EXPECT_EQ(get(d / "srise.csv"), "two");
+    fs::remove_all(d);
+  }
+}
+
 TEST(ResultsFolder, LeftoversOfDeadProcessesAreRemovedThoseOfLiveOnesKept) {
   const fs::path d = fresh_folder("leftovers");
   const std::string dead = std::to_string(dead_pid());

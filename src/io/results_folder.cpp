@@ -120,12 +120,18 @@ ResultsFolder::ResultsFolder(fs::path dir, ResultsFolderOptions options)
   try {
     remove_leftovers();
     find_earlier_run();
-    if (!earlier_.empty() && !options_.replace) {
-      throw ResultsFolderError(
-          Kind::earlier_run,
-          dir_.string() + " holds an earlier run (" + earlier_.front() +
-              (earlier_.size() > 1 ? " and " + std::to_string(earlier_.size() - 1) + " more" : "") +
-              "); nothing was written. Use --force to replace it, or another --out");
+    if ((!earlier_.empty() || manifest_unreadable_) && !options_.replace) {
+      const std::string what =
+          earlier_.empty()
+              ? file(".manifest.json").filename().string() +
+                    ", an earlier run's list of files that cannot be read"
+              : earlier_.front() + (earlier_.size() > 1
+                                        ? " and " + std::to_string(earlier_.size() - 1) + " more"
+                                        : "");
+      throw ResultsFolderError(Kind::earlier_run,
+                               dir_.string() + " holds an earlier run (" + what +
+                                   "); nothing was written. Use --force to replace it, or "
+                                   "another --out");
     }
     staging_ = file((".staging-" + std::to_string(::getpid())).c_str());
     fs::remove_all(staging_, ec);
@@ -205,8 +211,10 @@ void ResultsFolder::find_earlier_run() {
         }
       }
     }
-    // A manifest that cannot be read names nothing to remove; the run's files are still
-    // replaced by name.
+    // A manifest that cannot be read (empty, not JSON, no list of files) still says a run was
+    // here: refused without --force; with it, it names nothing to remove and the run's files
+    // are replaced by name.
+    manifest_unreadable_ = !(j.is_object() && j.contains("files") && j["files"].is_array());
   } else if (!options_.legacy_names.empty()) {
     for (const auto& e : fs::directory_iterator(dir_, ec)) {
       const std::string name = e.path().filename().string();

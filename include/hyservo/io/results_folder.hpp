@@ -79,6 +79,7 @@ class ResultsFolder {
   ResultsFolderOptions options_;
   int lock_fd_ = -1;
   bool has_manifest_ = false;
+  bool manifest_unreadable_ = false;  // there, but not a manifest: an earlier run all the same
   std::vector<std::string> earlier_, leftovers_;
 };
 
