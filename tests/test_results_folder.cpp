@@ -183,6 +183,13 @@ TEST(ResultsFolder, AnEditedManifestCannotMakeItRemoveAnythingOutsideTheFolder) 
                                         R"(", 7]})");
   committed_run(d, {"summary.json"}, "new");
   EXPECT_EQ(get(outside / "keep.csv"), "keep");
+  // Through a subfolder that is a symbolic link to the outside, or a link itself (issue 45).
+  fs::create_directory_symlink(outside, d / "linked");
+  fs::create_symlink(outside / "keep.csv", d / "link.csv");
+  put(d / ".hyservo.manifest.json", R"({"files": ["linked/keep.csv", "link.csv"]})");
+  committed_run(d, {"summary.json"}, "newer");
+  EXPECT_EQ(get(outside / "keep.csv"), "keep");
+  EXPECT_TRUE(fs::is_symlink(d / "link.csv"));
   fs::remove_all(d);
   fs::remove_all(outside);
 }

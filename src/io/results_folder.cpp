@@ -50,6 +50,19 @@ bool safe_relative(const std::string& name) {
   return true;
 }
 
+// Whether dir / name reaches a regular file without passing a symbolic link (a manifest entry
+// through a linked subfolder would otherwise name a file outside the folder).
+bool regular_file_inside(const fs::path& dir, const std::string& name) {
+  std::error_code ec;
+  fs::path at = dir;
+  for (const auto& part : fs::path(name)) {
+    at /= part;
+    const fs::file_status st = fs::symlink_status(at, ec);
+    if (ec || fs::is_symlink(st)) return false;
+  }
+  return fs::is_regular_file(fs::symlink_status(at, ec)) && !ec;
+}
+
 bool matches_legacy(const std::string& name, const std::vector<std::string>& patterns) {
   for (const std::string& p : patterns) {
     if (p.size() > 1 && p[0] == '*') {
@@ -206,9 +219,8 @@ void ResultsFolder::find_earlier_run() {
     if (j.is_object() && j.contains("files") && j["files"].is_array()) {
       for (const auto& f : j["files"]) {
         if (!f.is_string() || !safe_relative(f.get<std::string>())) continue;
-        if (fs::is_regular_file(dir_ / f.get<std::string>(), ec)) {
+        if (regular_file_inside(dir_, f.get<std::string>()))
           earlier_.push_back(f.get<std::string>());
-        }
       }
     }
     // A manifest that cannot be read (empty, not JSON, no list of files) still says a run was
