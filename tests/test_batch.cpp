@@ -10,6 +10,7 @@
 #include "hyservo/registry.hpp"
 #include "hyservo/studies/batch.hpp"
 #include "hyservo/studies/montecarlo.hpp"
+#include "scenario_files.hpp"
 #include "test_controllers.hpp"
 
 using namespace hyservo;
@@ -17,10 +18,7 @@ using namespace hyservo;
 namespace {
 
 std::string case1_text() {
-  std::ifstream in(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+  return test::scenario_text("consistent-case1");
 }
 
 }  // namespace

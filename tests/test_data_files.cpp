@@ -11,6 +11,7 @@
 #include <string>
 
 #include "hyservo/hyservo.hpp"
+#include "scenario_files.hpp"
 
 using namespace hyservo;
 namespace fs = std::filesystem;
@@ -18,10 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string case1_text() {
-  std::ifstream in(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return test::scenario_text("consistent-case1");
 }
 
 class DataFiles : public ::testing::Test {

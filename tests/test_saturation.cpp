@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "hyservo/hyservo.hpp"
+#include "scenario_files.hpp"
 
 using namespace hyservo;
 
@@ -20,10 +21,7 @@ Scenario shipped(const std::string& name) {
 
 // consistent-case1.toml with the first `from` replaced by `to`.
 std::string test_scenario_with(const std::string& from, const std::string& to) {
-  std::ifstream in(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  std::string text = buf.str();
+  std::string text = test::scenario_text("consistent-case1");
   const auto at = text.find("\n" + from + "\n");
   EXPECT_NE(at, std::string::npos) << from;
   return text.replace(at + 1, from.size(), to);

@@ -9,6 +9,7 @@
 
 #include "hyservo/engine/detail/step_response.hpp"
 #include "hyservo/hyservo.hpp"
+#include "scenario_files.hpp"
 
 using namespace hyservo;
 
@@ -86,11 +87,9 @@ TEST(StepResponse, ADownwardStepAndAResponseThatNeverSettles) {
 }
 
 TEST(StepResponse, RunsOfAStepReportThemAndOtherReferencesDoNot) {
-  std::ifstream in(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
-  std::stringstream text;
-  text << in.rdbuf();
+  const std::string text = test::scenario_text("consistent-case1");
   auto metrics = [&](const std::vector<ScenarioOverride>& o) {
-    const Scenario s = parse_scenario(text.str(), "case1", o);
+    const Scenario s = parse_scenario(text, "case1", o);
     const PlantModel plant = make_plant(s);
     auto c = make_controller(s, "pid");
     return simulate(plant, s.nominal_parameters, *c, s.trajectory, s.disturbance, s.simulation)

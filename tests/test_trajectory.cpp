@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "hyservo/core/trajectory.hpp"
+#include "trajectory_checks.hpp"
 
 using namespace hyservo;
 
@@ -11,19 +12,7 @@ namespace {
 
 // Each analytic derivative against a 4th-order central difference of the one below it.
 void expect_derivatives_match(const Trajectory& tr, double t, double tol_rel) {
-  const double h = 1e-4;
-  auto at = [&](double s) { return evaluate(tr, s); };
-  auto cd = [&](auto get) {
-    return (-get(at(t + 2 * h)) + 8 * get(at(t + h)) - 8 * get(at(t - h)) + get(at(t - 2 * h))) /
-           (12 * h);
-  };
-  const ReferenceSample r = at(t);
-  const double v = cd([](const ReferenceSample& s) { return s.x_m; });
-  const double a = cd([](const ReferenceSample& s) { return s.v_m_per_s; });
-  const double j = cd([](const ReferenceSample& s) { return s.a_m_per_s2; });
-  EXPECT_NEAR(r.v_m_per_s, v, tol_rel * (1e-3 + std::fabs(v))) << "t = " << t;
-  EXPECT_NEAR(r.a_m_per_s2, a, tol_rel * (1e-3 + std::fabs(a))) << "t = " << t;
-  EXPECT_NEAR(r.j_m_per_s3, j, tol_rel * (1e-3 + std::fabs(j))) << "t = " << t;
+  test::expect_derivatives_match(tr, t, tol_rel, 1e-4, 1e-3);
 }
 
 }  // namespace

@@ -282,10 +282,10 @@ Scenario parse_scenario(std::string_view text, const std::string& source_name) {
 }
 
 bool read_input_file(const std::filesystem::path& path, std::string& text, std::string& why,
-                     std::size_t limit) {
+                     std::size_t limit, const std::string& noun) {
   text.clear();
-  const std::unique_ptr<detail::CappedFileBuffer> in = detail::CappedFileBuffer::open(
-      path, limit, "scenario file", "cannot open scenario file", why);
+  const std::unique_ptr<detail::CappedFileBuffer> in =
+      detail::CappedFileBuffer::open(path, limit, noun, "cannot open " + noun, why);
   if (!in) return false;
   // A regular file's size known up front: the text allocated once (appending chunks doubles the
   // string, which holds the old and the new buffer at once). Endless or special files

@@ -53,6 +53,27 @@ Interval read_interval(Reader& r, std::string_view key, const Bounds& range) {
   return v;
 }
 
+std::vector<double> read_numbers(Reader& r, std::string_view key, const Bounds& range,
+                                 std::optional<std::size_t> size) {
+  const toml::node* n = r.node(key);
+  if (!n) r.fail_missing(key, " (an array of numbers)");
+  const toml::array* a = n->as_array();
+  const std::string expected = ": expected an array of " +
+                               (size ? std::to_string(*size) + " " : std::string()) +
+                               "numbers, each " + range.describe();
+  if (!a || a->empty() || (size && a->size() != *size))
+    r.fail_at(n->source(), key, " = " + describe(*n) + expected);
+  std::vector<double> out;
+  for (const toml::node& e : *a) {
+    const std::optional<double> v = e.value<double>();
+    if (!v || !(e.is_floating_point() || e.is_integer()) || !range.contains(*v)) {
+      r.fail_at(e.source(), key, ": element " + describe(e) + expected);
+    }
+    out.push_back(*v);
+  }
+  return out;
+}
+
 UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const std::string& file) {
   Reader r(t, "uncertainty", file);
   UncertaintySet u;

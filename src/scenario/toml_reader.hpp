@@ -312,6 +312,9 @@ DisturbanceComponent read_disturbance(Reader& r);
 SampledForceDisturbance read_force_file(Reader& r);
 SampledForceDisturbance read_force_samples(Reader& r);
 Interval read_interval(Reader& r, std::string_view key, const Bounds& range);
+/// An array of numbers, each in `range` (exactly `size` of them when given).
+std::vector<double> read_numbers(Reader& r, std::string_view key, const Bounds& range,
+                                 std::optional<std::size_t> size);
 UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const std::string& file);
 /// [plant] or [nominal]: the shared plant keys (keep_current: missing keys keep their values).
 void read_plant_values(Reader& r, PlantParameters& p, bool keep_current);

@@ -10,13 +10,13 @@
 #include <string>
 #include <vector>
 
-#include "core/input_file.hpp"
+#include "hyservo/scenario/scenario.hpp"
 #include "toml_reader.hpp"
 
 namespace hyservo::detail {
 namespace {
 
-constexpr std::uintmax_t kMaxDataFileBytes = std::uintmax_t{256} << 20;
+constexpr std::size_t kMaxDataFileBytes = std::size_t{256} << 20;
 
 // A CSV file's numeric columns by header name.
 struct Columns {
@@ -65,15 +65,8 @@ Columns read_columns(Reader& r, std::string_view key) {
               " = \"" + *given + "\": " + c.path + (line ? ":" + std::to_string(line) : "") + ": " +
                   what);
   };
-  std::string why;
-  const auto in = CappedFileBuffer::open(path, kMaxDataFileBytes, "data file", "cannot open", why);
-  if (!in) fail(0, why);
-  std::string text;
-  std::array<char, std::size_t{1} << 16> chunk{};
-  for (std::streamsize got = 0; (got = in->sgetn(chunk.data(), chunk.size())) > 0;) {
-    text.append(chunk.data(), static_cast<std::size_t>(got));
-  }
-  if (in->capped()) fail(0, larger_than(kMaxDataFileBytes));
+  std::string why, text;
+  if (!read_input_file(path, text, why, kMaxDataFileBytes, "data file")) fail(0, why);
   // Numbers in the C locale whatever the process's (std::from_chars has no floating-point
   // overloads in libc++ 14).
   std::istringstream number;
@@ -178,27 +171,6 @@ std::vector<std::array<double, 3>> sample_derivatives(const std::vector<double>&
   return d;
 }
 
-std::vector<double> numbers(Reader& r, std::string_view key, const Bounds& range,
-                            std::optional<std::size_t> size) {
-  const toml::node* n = r.node(key);
-  if (!n) r.fail_missing(key, " (an array of numbers)");
-  const toml::array* a = n->as_array();
-  const std::string expected = ": expected an array of " +
-                               (size ? std::to_string(*size) + " " : std::string()) +
-                               "numbers, each " + range.describe();
-  if (!a || a->empty() || (size && a->size() != *size))
-    r.fail_at(n->source(), key, " = " + describe(*n) + expected);
-  std::vector<double> out;
-  for (const toml::node& e : *a) {
-    const std::optional<double> v = e.value<double>();
-    if (!v || !(e.is_floating_point() || e.is_integer()) || !range.contains(*v)) {
-      r.fail_at(e.source(), key, ": element " + describe(e) + expected);
-    }
-    out.push_back(*v);
-  }
-  return out;
-}
-
 // The reference of samples x every `step` from t = 0, the derivatives given or computed.
 SampledTrajectory sampled_reference(double step, const std::vector<double>& x,
                                     const std::vector<double>* v, const std::vector<double>* a,
@@ -211,32 +183,57 @@ SampledTrajectory sampled_reference(double step, const std::vector<double>& x,
   return SampledTrajectory(step, std::move(samples));
 }
 
-SampledTrajectory read_reference_file(Reader& r) {
-  const Columns c = read_columns(r, "file");
+// The file's columns, which must include time_s (uniformly spaced) and
+// `value` (`expected` says which columns it reads), with its step and its start.
+struct TimeSeries {
+  Columns columns;
+  const std::vector<double>* values = nullptr;
+  double step_s = 0.0;
+  double start_s = 0.0;
+};
+
+TimeSeries read_time_series(Reader& r, const std::string& value, const std::string& expected) {
+  TimeSeries s{read_columns(r, "file")};
   auto fail = [&](const std::string& what) {
-    r.fail_at(r.node("file")->source(), "file", ": " + c.path + ": " + what);
+    r.fail_at(r.node("file")->source(), "file", ": " + s.columns.path + ": " + what);
   };
-  const std::vector<double>* t = c.find("time_s");
-  const std::vector<double>* x = c.find("x_m");
-  if (!t || !x)
-    fail("expected columns time_s and x_m (optionally v_m_per_s, a_m_per_s2, j_m_per_s3)");
-  const double step = uniform_step(*t, fail);
-  if (t->front() != 0.0)
-    fail("time_s must start at 0 (it starts at " + fmt_number(t->front()) + ")");
-  return sampled_reference(step, *x, c.find("v_m_per_s"), c.find("a_m_per_s2"),
-                           c.find("j_m_per_s3"));
+  const std::vector<double>* t = s.columns.find("time_s");
+  s.values = s.columns.find(value);
+  if (!t || !s.values) fail("expected columns " + expected);
+  s.step_s = uniform_step(*t, fail);
+  s.start_s = t->front();
+  return s;
+}
+
+[[noreturn]] void fail_file(Reader& r, const TimeSeries& s, const std::string& what) {
+  r.fail_at(r.node("file")->source(), "file", ": " + s.columns.path + ": " + what);
+}
+
+// An array of two samples or more.
+std::vector<double> read_samples(Reader& r, std::string_view key, const Bounds& range) {
+  std::vector<double> x = read_numbers(r, key, range, std::nullopt);
+  if (x.size() < 2) r.fail_at(r.node(key)->source(), key, ": expected two samples or more");
+  return x;
+}
+
+SampledTrajectory read_reference_file(Reader& r) {
+  const TimeSeries s =
+      read_time_series(r, "x_m", "time_s and x_m (optionally v_m_per_s, a_m_per_s2, j_m_per_s3)");
+  if (s.start_s != 0.0)
+    fail_file(r, s, "time_s must start at 0 (it starts at " + fmt_number(s.start_s) + ")");
+  return sampled_reference(s.step_s, *s.values, s.columns.find("v_m_per_s"),
+                           s.columns.find("a_m_per_s2"), s.columns.find("j_m_per_s3"));
 }
 
 // type = "samples": x_m (and optional derivative arrays) every step_s from t = 0, in the file.
 SampledTrajectory read_reference_samples(Reader& r) {
   const double step = r.number("step_s", positive("s"));
   const Bounds any{-kInf, kInf, false, {}};
-  const std::vector<double> x = numbers(r, "x_m", any, std::nullopt);
-  if (x.size() < 2) r.fail_at(r.node("x_m")->source(), "x_m", ": expected two samples or more");
+  const std::vector<double> x = read_samples(r, "x_m", any);
   std::optional<std::vector<double>> d[3];
   const char* keys[3] = {"v_m_per_s", "a_m_per_s2", "j_m_per_s3"};
   for (int n = 0; n < 3; ++n) {
-    if (r.has(keys[n])) d[n] = numbers(r, keys[n], any, x.size());
+    if (r.has(keys[n])) d[n] = read_numbers(r, keys[n], any, x.size());
   }
   auto given = [&](int n) { return d[n] ? &*d[n] : nullptr; };
   return sampled_reference(step, x, given(0), given(1), given(2));
@@ -245,11 +242,11 @@ SampledTrajectory read_reference_samples(Reader& r) {
 MultisineTrajectory read_multisine(Reader& r) {
   MultisineTrajectory m;
   m.offset_m = r.number("offset_m", Bounds{-kInf, kInf, false, "m"}, 0.0);
-  m.amplitudes_m = numbers(r, "amplitudes_m", Bounds{-kInf, kInf, false, "m"}, std::nullopt);
+  m.amplitudes_m = read_numbers(r, "amplitudes_m", Bounds{-kInf, kInf, false, "m"}, std::nullopt);
   const std::size_t n = m.amplitudes_m.size();
-  m.frequencies_Hz = numbers(r, "frequencies_Hz", positive("Hz"), n);
+  m.frequencies_Hz = read_numbers(r, "frequencies_Hz", positive("Hz"), n);
   if (r.has("phases_rad")) {
-    m.phases_rad = numbers(r, "phases_rad", Bounds{-kInf, kInf, false, "rad"}, n);
+    m.phases_rad = read_numbers(r, "phases_rad", Bounds{-kInf, kInf, false, "rad"}, n);
   } else {
     // Schroeder's phases φ_k = −π k (k − 1) / n, k = 1 … n: a low crest factor.
     for (std::size_t k = 1; k <= n; ++k) {
@@ -262,30 +259,23 @@ MultisineTrajectory read_multisine(Reader& r) {
 }  // namespace
 
 SampledForceDisturbance read_force_file(Reader& r) {
-  const Columns c = read_columns(r, "file");
-  auto fail = [&](const std::string& what) {
-    r.fail_at(r.node("file")->source(), "file", ": " + c.path + ": " + what);
-  };
-  const std::vector<double>* t = c.find("time_s");
-  const std::vector<double>* f = c.find("f_N");
-  if (!t || !f) fail("expected columns time_s and f_N");
+  const TimeSeries s = read_time_series(r, "f_N", "time_s and f_N");
   SampledForceDisturbance d;
-  d.step_s = uniform_step(*t, fail);
-  d.start_s = t->front();
-  if (d.start_s < 0.0) fail("time_s must start at 0 or later");
+  d.step_s = s.step_s;
+  d.start_s = s.start_s;
+  if (d.start_s < 0.0) fail_file(r, s, "time_s must start at 0 or later");
   d.scale = r.number("scale", Bounds{-kInf, kInf, false, "(factor)"}, 1.0);
-  d.samples_N = std::make_shared<const std::vector<double>>(*f);
+  d.samples_N = std::make_shared<const std::vector<double>>(*s.values);
   return d;
 }
 
 SampledForceDisturbance read_force_samples(Reader& r) {
   SampledForceDisturbance d;
   d.step_s = r.number("step_s", positive("s"));
-  const std::vector<double> f = numbers(r, "f_N", Bounds{-kInf, kInf, false, "N"}, std::nullopt);
-  if (f.size() < 2) r.fail_at(r.node("f_N")->source(), "f_N", ": expected two samples or more");
+  d.samples_N = std::make_shared<const std::vector<double>>(
+      read_samples(r, "f_N", Bounds{-kInf, kInf, false, "N"}));
   d.start_s = r.number("start_s", non_negative("s"), 0.0);
   d.scale = r.number("scale", Bounds{-kInf, kInf, false, "(factor)"}, 1.0);
-  d.samples_N = std::make_shared<const std::vector<double>>(f);
   return d;
 }
 

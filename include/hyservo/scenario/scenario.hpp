@@ -175,10 +175,11 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
 inline constexpr std::size_t kMaxScenarioBytes = std::size_t{16} << 20;
 /// Reads the whole file at `path` into `text`, in chunks of at most `limit` bytes in all; false,
 /// with the reason in `why` ("cannot open scenario file", "is a folder, not a scenario file",
-/// "larger than 16 MiB; ..."), when it cannot be read or is larger (an endless file such as
-/// /dev/zero is refused, not read to its end).
+/// "larger than 16 MiB; ..."; `noun` names the kind of file), when it cannot be read or is
+/// larger (an endless file such as /dev/zero is refused, not read to its end).
 bool read_input_file(const std::filesystem::path& path, std::string& text, std::string& why,
-                     std::size_t limit = kMaxScenarioBytes);
+                     std::size_t limit = kMaxScenarioBytes,
+                     const std::string& noun = "scenario file");
 /// Reads and parses a scenario file. Throws ScenarioError (including for an unreadable file).
 Scenario load_scenario(const std::filesystem::path& path);
 /// The same with overrides applied before validation (as parse_scenario above).
