@@ -127,6 +127,8 @@ add_library(
   src/scenario/trajectory_table.cpp
   src/scenario/toml_reader.cpp
   src/studies/batch.cpp
+  src/studies/frequency_response.cpp
+  src/studies/frequency_response_output.cpp
   src/studies/montecarlo/merge.cpp
   src/studies/montecarlo/partial.cpp
   src/studies/montecarlo/run.cpp
@@ -135,6 +137,7 @@ add_library(
   src/studies/tune/report.cpp
   src/studies/tune/scenario.cpp
   src/studies/tune/tune.cpp
+  src/theory/loop.cpp
   src/theory/claims.cpp
   src/theory/text.cpp
   src/theory/theory.cpp
@@ -179,7 +182,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/tune_command.cpp
                            apps/list_commands.cpp apps/tool_commands.cpp apps/fmu_command.cpp
-                           apps/batch_command.cpp
+                           apps/batch_command.cpp apps/freqresp_command.cpp
                            apps/signals.cpp apps/run_command.cpp
                            apps/progress_reporter.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)

@@ -148,6 +148,9 @@ int main(int argc, char** argv) {
   hyservo::cli::TuneOptions tno;
   const auto study = hyservo::cli::add_study_commands(app, mco, mgo, tno);
 
+  hyservo::cli::FreqrespOptions fro;
+  CLI::App* freqresp = hyservo::cli::add_freqresp_command(app, fro);
+
   hyservo::cli::ExportFmuOptions fmo;
   CLI::App* export_fmu = hyservo::cli::add_export_fmu_command(app, fmo);
 
@@ -215,6 +218,7 @@ int main(int argc, char** argv) {
     }
     if (*table) return hyservo::cli::table_command(table_paths);
     if (*export_fmu) return hyservo::cli::export_fmu_command(fmo);
+    if (*freqresp) return hyservo::cli::freqresp_command(fro);
     if (*check) return check_command(check_path, check_json, check_no_identity);
     if (*stats) return hyservo::cli::stats_command(stats_dir, stats_signal, stats_from, stats_to);
     if (*print_default) {

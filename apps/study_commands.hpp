@@ -12,6 +12,7 @@
 
 #include "hyservo/io/results_folder.hpp"
 #include "hyservo/scenario/scenario.hpp"
+#include "hyservo/studies/frequency_response.hpp"
 
 namespace hyservo::cli {
 
@@ -124,6 +125,21 @@ struct ExportFmuOptions {
 };
 CLI::App* add_export_fmu_command(CLI::App& app, ExportFmuOptions& o);
 int export_fmu_command(const ExportFmuOptions& o);
+
+struct FreqrespOptions {
+  std::string scenario;
+  std::string controllers;
+  FrequencyResponseOptions options;
+  std::optional<double> to_Hz;  ///< default: min(1000 Hz, 0.45 / T_s)
+  bool no_refine = false;
+  std::vector<std::string> set;
+  std::string out;
+  bool force = false;
+  bool quiet = false;
+};
+/// `hyservo freqresp` (apps/freqresp_command.cpp).
+CLI::App* add_freqresp_command(CLI::App& app, FreqrespOptions& o);
+int freqresp_command(const FreqrespOptions& o);
 
 /// Adds the three subcommands to `app`; returns them in order (montecarlo, merge, tune).
 std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, MergeOptions& merge,

@@ -17,6 +17,7 @@ set(HYSERVO_TESTS
     test_trajectory_shapes
     test_data_files
     test_step_response
+    test_frequency_response
     test_disturbance
     test_controller
     test_simulator

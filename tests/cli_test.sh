@@ -272,6 +272,22 @@ assert a[0]['fields'][0] == dict(a[0]['fields'][0], name='mass_kg', unit='kg')"
 sed -e 's/^model = "linear" /model = "orifise"/' "$src/scenarios/consistent-case1.toml" >"$tmp/model.toml"
 expect_exit 2 "unknown plant model" "$bin" run "$tmp/model.toml" --out "$tmp/bad"
 check "unknown plant model suggests one" grep -q "unknown plant model; did you mean 'orifice'" "$tmp/out"
+expect_exit 0 "freqresp of two controllers" "$bin" freqresp --controller pid,srise --per-decade 3 \
+  --from-Hz 1 --to-Hz 100 --out "$tmp/fr"
+check "freqresp prints measured and closed-form margins" grep -q "^pid  *linear" "$tmp/out"
+check "freqresp says what the linearisation leaves out" grep -q "srise: the linear loop leaves out beta sign(z3)" "$tmp/out"
+check "freqresp.json has both controllers' margins" python3 -c "
+import json, sys
+j = json.load(open('$tmp/fr/freqresp.json'))
+m = j['controllers']['pid']
+assert abs(m['measured']['phase_margin_deg'] - m['model']['phase_margin_deg']) < 0.5, m
+assert j['controllers']['srise']['model']['left_out'] == 'beta sign(z3)'
+"
+check "freqresp.csv has 7 frequencies per controller" test "$(grep -c '^pid,' "$tmp/fr/freqresp.csv")" -eq 7
+expect_exit 2 "freqresp above 0.45/T_s is refused" "$bin" freqresp --to-Hz 3000 --out "$tmp/fr2"
+check "the refusal names the limit" grep -q "to_Hz = 3000: expected <= 0.45 / simulation.period_s = 2250 Hz" "$tmp/out"
+check "nothing written by the refused freqresp" test ! -e "$tmp/fr2"
+expect_exit 2 "freqresp of an unknown controller" "$bin" freqresp --controller nope --out "$tmp/fr3"
 if [ -n "${HYSERVO_EXAMPLE_PLUGIN:-}" ]; then
   ex="$src/examples/custom-controller/example.toml"
   expect_exit 2 "a plugin's controller without --plugin" "$bin" run "$ex" --out "$tmp/ex0"
@@ -286,6 +302,13 @@ if [ -n "${HYSERVO_EXAMPLE_PLUGIN:-}" ]; then
   expect_exit 0 "montecarlo with --plugin" "$bin" montecarlo "$ex" --plugin "$HYSERVO_EXAMPLE_PLUGIN" \
     --samples 4 --controller example_pd --out "$tmp/exmc"
   check "montecarlo of the plugin controller" grep -q '"example_pd"' "$tmp/exmc/montecarlo.json"
+  expect_exit 0 "freqresp of a plugin controller" "$bin" freqresp "$ex" --plugin "$HYSERVO_EXAMPLE_PLUGIN" \
+    --controller example_pd --per-decade 2 --to-Hz 100 --out "$tmp/exfr"
+  check "a plugin written as a law gets the closed form too" python3 -c "
+import json
+c = json.load(open('$tmp/exfr/freqresp.json'))['controllers']['example_pd']
+assert abs(c['measured']['phase_margin_deg'] - c['model']['phase_margin_deg']) < 0.01, c
+"
   expect_exit 0 "controllers lists the plugin's" "$bin" controllers --plugin "$HYSERVO_EXAMPLE_PLUGIN"
   check "with its gains" grep -q "kp .*V/m" "$tmp/out"
   expect_exit 2 "a plugin of another version is refused" "$bin" run "$ex" \

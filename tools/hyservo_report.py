@@ -357,7 +357,10 @@ def main(argv):
                 die("plot --compare STEM needs study folders", 2)
             compare, dirs = dirs[1], dirs[2:]
         for d in dirs:
-            if os.path.isfile(os.path.join(d, "montecarlo.json")):
+            if os.path.isfile(os.path.join(d, "freqresp.json")):
+                from hyservo_bode import plot_bode
+                plot_bode(d)
+            elif os.path.isfile(os.path.join(d, "montecarlo.json")):
                 plot_study(d)
             else:
                 plot_run(d)

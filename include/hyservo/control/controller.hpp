@@ -11,6 +11,7 @@
 
 #include <limits>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -51,6 +52,21 @@ inline double feedforward_V(const Theta& n, const ReferenceSample& r) noexcept {
 
 class Controller;
 
+/// A controller's linearisation about an operating point, as a discrete-time state space in
+/// deviations from it: with the measured inputs m = (x1, x2, x3, P_L, u_applied) and the law's
+/// states s,
+///   c_k = C s_k + D m_k,   s_{k+1} = A s_k + B m_k.
+/// Matrices row-major (A: n×n, B: n×5, C: 1×n, D: 1×5). `left_out` names the terms the
+/// linearisation leaves out (a sign term, which has no derivative at zero), empty if none.
+struct LinearisedController {
+  static constexpr std::size_t kInputs = 5;
+  static constexpr const char* kInputNames[kInputs] = {"x1_m", "x2_m_per_s", "x3_m_per_s2", "pL_Pa",
+                                                       "u_applied_V"};
+  std::size_t states = 0;
+  std::vector<double> A, B, C, D;
+  std::string left_out;
+};
+
 /// Several controllers of one type stepped in one call: what a Monte Carlo study does with the
 /// same controller on several samples at once (simulate_together). `step` must give, for each
 /// lane i, exactly what controller i's own step(y[i], r) gives (bit for bit) and advance that
@@ -83,6 +99,15 @@ class Controller {
   virtual std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const {
     (void)group;
     return nullptr;
+  }
+  /// The law linearised about the operating point where it measures `at` and tracks the constant
+  /// `reference` (its state there: two steps from reset at that point), or nothing when the
+  /// controller does not offer it (the default). Every LawController offers it (law.hpp).
+  virtual std::optional<LinearisedController> linearised(const Measurement& at,
+                                                         const ReferenceSample& reference) const {
+    (void)at;
+    (void)reference;
+    return std::nullopt;
   }
 };
 

@@ -14,11 +14,13 @@
 // every registered controller against its step()).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <span>
 #include <type_traits>
 #include <utility>
@@ -186,6 +188,12 @@ class LawController : public Controller {
   const Params& params() const noexcept { return params_; }
   const State& state() const noexcept { return state_; }
 
+  /// Law<double>::step differentiated by central differences in each state and measured input
+  /// (law_linearisation()); a law with a term that has no derivative at zero declares
+  /// `static const char* leave_out_discontinuities(Params&)`, which switches it off and names it.
+  std::optional<LinearisedController> linearised(const Measurement& at,
+                                                 const ReferenceSample& reference) const override;
+
  protected:
   LawController(const Params& params, const State& initial) noexcept
       : params_(params), initial_(initial), state_(initial) {}
@@ -282,6 +290,86 @@ class LawLanes final : public ControllerLanes {
   std::vector<LawController<Law>*> lanes_;
   std::vector<typename Vector::Params> pairs_;
 };
+
+namespace detail {
+// The doubles of a law's struct, in each()'s order, read or written through visit(i, f).
+template <class S>
+struct Doubles {
+  template <class F>
+  static void visit(S& s, F&& f) {
+    std::size_t i = 0;
+    S::each(
+        [&]<class M>(M& m) {
+          if constexpr (std::is_same_v<M, double>) {
+            f(i++, m);
+          } else {
+            for (double& x : m) f(i++, x);
+          }
+        },
+        s);
+  }
+};
+}  // namespace detail
+
+template <template <class> class Law>
+std::optional<LinearisedController> LawController<Law>::linearised(
+    const Measurement& at, const ReferenceSample& reference) const {
+  Params p = params_;
+  LinearisedController lin;
+  if constexpr (requires { Law<double>::leave_out_discontinuities(p); }) {
+    lin.left_out = Law<double>::leave_out_discontinuities(p);
+  }
+  State s0 = initial_;
+  for (int i = 0; i < 2; ++i) Law<double>::step(p, s0, at, reference);
+  const std::size_t n = detail::doubles_listed<State>();
+  constexpr std::size_t m = LinearisedController::kInputs;
+  lin.states = n;
+  lin.A.assign(n * n, 0.0);
+  lin.B.assign(n * m, 0.0);
+  lin.C.assign(n, 0.0);
+  lin.D.assign(m, 0.0);
+  // One step from s0 and `at` with input j (a state, then a measured input) moved by `by`:
+  // the next state's doubles and the command.
+  auto step_moved = [&](std::size_t j, double by, std::vector<double>& next) {
+    State s = s0;
+    Measurement y = at;
+    if (j < n) {
+      detail::Doubles<State>::visit(s, [&](std::size_t i, double& x) { x += i == j ? by : 0.0; });
+    } else {
+      double* inputs[m] = {&y.x1_m, &y.x2_m_per_s, &y.x3_m_per_s2, &y.pL_Pa, &y.u_applied_V};
+      *inputs[j - n] += by;
+    }
+    const double c = Law<double>::step(p, s, y, reference);
+    next.assign(n, 0.0);
+    detail::Doubles<State>::visit(s, [&](std::size_t i, double& x) { next[i] = x; });
+    return c;
+  };
+  // Steps small against each input's scale (m, m/s, m/s², Pa, V); the built-in laws are affine
+  // near a resting operating point, where any step inside the region gives the same slope.
+  constexpr double kInputStep[m] = {1e-9, 1e-8, 1e-6, 1e-2, 1e-9};
+  std::vector<double> up, down, base;
+  detail::Doubles<State>::visit(s0, [&](std::size_t, double& x) { base.push_back(x); });
+  for (std::size_t j = 0; j < n + m; ++j) {
+    const double h = j < n ? 1e-9 * std::max(1.0, std::fabs(base[j])) : kInputStep[j - n];
+    const double c_up = step_moved(j, h, up);
+    const double c_down = step_moved(j, -h, down);
+    const double dc = (c_up - c_down) / (2.0 * h);
+    if (j < n) {
+      lin.C[j] = dc;
+    } else {
+      lin.D[j - n] = dc;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = (up[i] - down[i]) / (2.0 * h);
+      if (j < n) {
+        lin.A[i * n + j] = d;
+      } else {
+        lin.B[i * m + (j - n)] = d;
+      }
+    }
+  }
+  return lin;
+}
 
 template <template <class> class Law>
 std::unique_ptr<ControllerLanes> LawController<Law>::lanes(

@@ -73,6 +73,12 @@ struct RiseLaw {
     }
   };
 
+  /// Linearised about z = 0 (LawController::linearised), without β sign z3.
+  static const char* leave_out_discontinuities(Params& p) noexcept {
+    p.beta = T{};
+    return "beta sign(z3)";
+  }
+
   static T step(const Params& p, State& s, const MeasurementOf<T>& y,
                 const ReferenceSample& r) noexcept {
     const T zero = law::splat<T>(0.0);

@@ -90,6 +90,12 @@ struct SriseLaw {
     }
   };
 
+  /// Linearised about z = 0 (LawController::linearised), without β sign z3.
+  static const char* leave_out_discontinuities(Params& p) noexcept {
+    p.beta = T{};
+    return "beta sign(z3)";
+  }
+
   static T step(const Params& p, State& s, const MeasurementOf<T>& y,
                 const ReferenceSample& r) noexcept {
     const T z3 = unfiltered_z3<T>(p.k1, p.k2, y, r) + s.q;
