@@ -313,6 +313,14 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
       ->check(CLI::PositiveNumber);
   t->add_flag("--lambda-report-only", to.lambda_report_only,
               "SRISE: report lambda_min(Lambda) instead of requiring it positive");
+  t->add_option("--min-phase-margin-deg", to.min_phase_margin_deg,
+                "Constrain the phase margin of the linearised loop on every tuning plant [deg]");
+  t->add_option("--min-gain-margin-dB", to.min_gain_margin_dB,
+                "Constrain its gain margin [dB] (a loop whose phase never crosses -180 deg has "
+                "none to violate)");
+  t->add_option("--max-sensitivity", to.max_peak_sensitivity,
+                "Constrain its peak sensitivity max |S| (e.g. 2)")
+      ->check(CLI::PositiveNumber);
   t->add_option("--threads", to.threads, "Threads (default 0: all cores)")
       ->check(CLI::Range(0, 1024));
   t->add_option("--out", to.out, "Output folder (default results/tune-<scenario>-<controller>)");

@@ -28,7 +28,20 @@ TuneSettings tune_settings(const TuneOptions& o, const Scenario& s) {
   settings.max_variation_V_per_s = o.max_variation_per_u_sat * s.simulation.u_sat_V;
   settings.require_lambda_pd = !o.lambda_report_only;
   settings.threads = o.threads;
+  settings.min_phase_margin_deg = o.min_phase_margin_deg;
+  settings.min_gain_margin_dB = o.min_gain_margin_dB;
+  settings.max_peak_sensitivity = o.max_peak_sensitivity;
   return settings;
+}
+
+// The margin constraints as the tuned scenario's comment says them.
+std::string margins_text(const TuneSettings& settings) {
+  std::ostringstream t;
+  if (settings.min_phase_margin_deg) t << ", PM >= " << *settings.min_phase_margin_deg << " deg";
+  if (settings.min_gain_margin_dB) t << ", GM >= " << *settings.min_gain_margin_dB << " dB";
+  if (settings.max_peak_sensitivity) t << ", max|S| <= " << *settings.max_peak_sensitivity;
+  if (settings.margins_constrained()) t << " (linearised loop, every tuning plant, stable)";
+  return t.str();
 }
 
 // The comment at the top of the tuned scenario: the command, the search and its constraints.
@@ -47,7 +60,8 @@ std::string tuned_comment(const TuneOptions& o, const TuneSettings& settings, co
           << (spec.design_margin && settings.require_lambda_pd
                   ? ", " + spec.design_margin_name + " > 0"
                   : std::string())
-          << ". Only [controllers." << o.controller << "] and the name differ from the source.";
+          << margins_text(settings) << ". Only [controllers." << o.controller
+          << "] and the name differ from the source.";
   return comment.str();
 }
 

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <complex>
+#include <nlohmann/json.hpp>
 
 #include "hyservo/hyservo.hpp"
 #include "scenario_files.hpp"
@@ -253,4 +254,21 @@ TEST(FrequencyResponse, OfAControllerWithoutLinearisationIsMeasuredAndSaysSo) {
     EXPECT_NEAR(std::abs(p.response.loop / expected), 1.0, 1e-6) << f;
     EXPECT_NEAR(phase_difference_deg(p.response.loop, expected), 0.0, 1e-4) << f;
   }
+}
+
+// hyservo check's loops are the closed form's, one per controller with a linearisation.
+TEST(LinearLoop, CheckReportsEveryLinearisableControllersMargins) {
+  const Scenario s = case1();
+  const std::vector<LoopCheck> loops = check_loops(s);
+  ASSERT_EQ(loops.size(), s.controllers.size());
+  const LoopMargins pid = LinearLoop(s, "pid", 0.0).margins(0.1, 2250.0);
+  for (const LoopCheck& l : loops) {
+    if (l.controller != "pid") continue;
+    EXPECT_DOUBLE_EQ(l.margins.phase_margin_deg, pid.phase_margin_deg);
+    EXPECT_DOUBLE_EQ(l.margins.gain_margin_dB, pid.gain_margin_dB);
+  }
+  const nlohmann::json j = theory_json(check_theory(s, false));
+  EXPECT_TRUE(j["linearised_loops"]["rise"]["gain_margin_dB"].is_null());  // no phase crossover
+  EXPECT_EQ(j["linearised_loops"]["srise"]["left_out"], "beta sign(z3)");
+  EXPECT_TRUE(j["linearised_loops"]["adrc"]["stable"].get<bool>());
 }

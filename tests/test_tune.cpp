@@ -8,6 +8,7 @@
 #include "hyservo/studies/tune.hpp"
 #include "hyservo/theory/theory.hpp"
 #include "scenario_files.hpp"
+#include "test_controllers.hpp"
 
 using namespace hyservo;
 
@@ -131,4 +132,60 @@ TEST(Tune, SriseKeepsTheBound13WithinUSat) {
       feedforward_bound(nominal_theta(tuned), tuned.trajectory, tuned.simulation.horizon_s,
                         tuned.simulation.period_s, srise_gains(tuned)->gamma1);
   EXPECT_LE(b.u_bar_V, tuned.simulation.u_sat_V);
+}
+
+// Margins of the linearised loop as constraints: the PID tuned without them on robust-case1
+// leaves a gain margin under 6 dB; with PM >= 45 deg and GM >= 6 dB the tuned loop keeps both
+// (measured again on the tuned gains' closed form), at some cost in error.
+TEST(Tune, MarginConstraintsHoldOnTheTunedLoop) {
+  const Scenario s = parse_scenario(scenario_text("robust-case1"), "robust-case1.toml");
+  TuneSettings t;
+  t.controller = "pid";
+  t.max_evaluations = 80;
+  const TuneResult free = tune(s, t);
+  ASSERT_TRUE(free.found_feasible);
+  EXPECT_FALSE(free.after_evaluation.gain_margin_dB);  // not measured when not constrained
+  const LoopMargins free_margins =
+      LinearLoop(with_gains(s, "pid", free.after), "pid", 0.0).margins(0.1, 2250.0);
+  EXPECT_LT(free_margins.gain_margin_dB, 6.0);
+
+  t.min_phase_margin_deg = 45.0;
+  t.min_gain_margin_dB = 6.0;
+  const TuneResult held = tune(s, t);
+  ASSERT_TRUE(held.found_feasible);
+  ASSERT_TRUE(held.after_evaluation.gain_margin_dB);
+  EXPECT_GE(*held.after_evaluation.phase_margin_deg, 45.0);
+  EXPECT_GE(*held.after_evaluation.gain_margin_dB, 6.0);
+  const LoopMargins m =
+      LinearLoop(with_gains(s, "pid", held.after), "pid", 0.0).margins(0.1, 2250.0);
+  EXPECT_GE(m.gain_margin_dB, 6.0 - 0.01);
+  EXPECT_GE(m.phase_margin_deg, 45.0 - 0.01);
+  EXPECT_GE(held.after_evaluation.objective_mm, free.after_evaluation.objective_mm);
+}
+
+TEST(Tune, MarginConstraintsNeedALinearisation) {
+  ControllerSpec spec;
+  spec.name = std::string("no_linearisation");
+  spec.label = std::string("no linearisation");
+  spec.description = std::string("a controller that offers no linearisation (tune test)");
+  spec.make = [](const ControllerContext&, GainValues) -> std::unique_ptr<Controller> {
+    return std::make_unique<test::NanFrom>(1000000);
+  };
+  Registry::instance().add_controller(spec);
+  const Scenario s =
+      parse_scenario(scenario_text("consistent-case1") + "\n[controllers.no_linearisation]\n",
+                     "case1", {{"simulation.horizon_s", "0.5"}});
+  TuneSettings t;
+  t.controller = "no_linearisation";
+  t.max_evaluations = 2;
+  t.min_phase_margin_deg = 30.0;
+  try {
+    (void)tune(s, t);
+    ADD_FAILURE() << "expected a refusal";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'no_linearisation' offers no linearisation"),
+              std::string::npos)
+        << e.what();
+  }
+  Registry::instance().remove_controller("no_linearisation");
 }

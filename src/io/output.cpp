@@ -204,6 +204,17 @@ json summary_json(const Scenario& s, const std::vector<SimulationResult>& runs,
   return j;
 }
 
+json margins_json(const LoopMargins& m) {
+  auto number = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return {{"gain_margin_dB", number(m.gain_margin_dB)},
+          {"phase_crossover_Hz", number(m.phase_crossover_Hz)},
+          {"phase_margin_deg", number(m.phase_margin_deg)},
+          {"gain_crossover_Hz", number(m.gain_crossover_Hz)},
+          {"bandwidth_Hz", number(m.bandwidth_Hz)},
+          {"peak_sensitivity", number(m.peak_sensitivity)},
+          {"peak_sensitivity_Hz", number(m.peak_sensitivity_Hz)}};
+}
+
 json theory_json(const TheoryReport& r) {
   json j;
   j["scenario"] = r.scenario;
@@ -278,6 +289,14 @@ json theory_json(const TheoryReport& r) {
                           {"points", g.points}};
   }
   j["theorem1_conditions_hold"] = r.theorem1_conditions_hold;
+  json loops = json::object();
+  for (const LoopCheck& l : r.loops) {
+    loops[l.controller] = margins_json(l.margins);
+    loops[l.controller]["closed_loop_spectral_radius"] = l.spectral_radius;
+    loops[l.controller]["stable"] = l.spectral_radius < 1.0;
+    loops[l.controller]["left_out"] = l.left_out;
+  }
+  j["linearised_loops"] = loops;
   return j;
 }
 

@@ -17,22 +17,6 @@ double degrees(std::complex<double> z) {
   return std::arg(z) * 180.0 / M_PI;
 }
 
-// A number for JSON: null where it is not finite (a margin that does not exist is +inf: null with
-// its frequency null).
-json number(double v) {
-  return std::isfinite(v) ? json(v) : json(nullptr);
-}
-
-json margins_json(const LoopMargins& m) {
-  return {{"gain_margin_dB", number(m.gain_margin_dB)},
-          {"phase_crossover_Hz", number(m.phase_crossover_Hz)},
-          {"phase_margin_deg", number(m.phase_margin_deg)},
-          {"gain_crossover_Hz", number(m.gain_crossover_Hz)},
-          {"bandwidth_Hz", number(m.bandwidth_Hz)},
-          {"peak_sensitivity", number(m.peak_sensitivity)},
-          {"peak_sensitivity_Hz", number(m.peak_sensitivity_Hz)}};
-}
-
 std::string cell(double v) {
   if (!std::isfinite(v)) return std::isinf(v) ? "inf" : "-";
   char b[32];

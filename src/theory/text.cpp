@@ -1,4 +1,5 @@
 // `hyservo check`'s text: the theory report, item by item, with the equation numbers.
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -98,6 +99,29 @@ std::string theory_text(const TheoryReport& r) {
   }
   line("Theorem 1's conditions (Lambda PD and (17)): %s\n",
        r.theorem1_conditions_hold ? "hold" : "do NOT hold");
+  if (!r.loops.empty()) {
+    os << "7. linearised loops, broken at the valve input (closed form; hyservo freqresp measures "
+          "them):\n";
+  }
+  for (const LoopCheck& l : r.loops) {
+    const LoopMargins& m = l.margins;
+    std::string gm = "GM none (the phase does not cross -180 deg)";
+    std::string pm = "PM none (|L| does not cross 1)";
+    if (std::isfinite(m.gain_margin_dB)) {
+      std::snprintf(buf, sizeof buf, "GM %.4g dB at %.4g Hz", m.gain_margin_dB,
+                    m.phase_crossover_Hz);
+      gm = buf;
+    }
+    if (std::isfinite(m.phase_margin_deg)) {
+      std::snprintf(buf, sizeof buf, "PM %.4g deg at %.4g Hz", m.phase_margin_deg,
+                    m.gain_crossover_Hz);
+      pm = buf;
+    }
+    line("   %-8s %s, %s, Ms %.4g, bandwidth %.4g Hz; %s%s%s\n", l.controller.c_str(), gm.c_str(),
+         pm.c_str(), m.peak_sensitivity, m.bandwidth_Hz,
+         l.spectral_radius < 1.0 ? "stable" : "UNSTABLE", l.left_out.empty() ? "" : "; without ",
+         l.left_out.c_str());
+  }
   return os.str();
 }
 

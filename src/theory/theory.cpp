@@ -234,6 +234,17 @@ GainSearch search_positive_definite_lambda(const Scenario& s, int points_per_dec
   return search_positive_definite_lambda(nominal_theta(s), base, gammas, points_per_decade);
 }
 
+std::vector<LoopCheck> check_loops(const Scenario& s) {
+  std::vector<LoopCheck> loops;
+  for (const std::string& name : s.controllers) {
+    if (!make_controller(s, name)->linearised({}, {})) continue;
+    const LinearLoop loop(s, name, s.simulation.initial.y_m);
+    loops.push_back({name, loop.margins(0.1, highest_analysed_Hz(s.simulation.period_s)),
+                     loop.closed_loop_spectral_radius(), loop.left_out()});
+  }
+  return loops;
+}
+
 TheoryReport check_theory(const Scenario& s, bool with_identity) {
   TheoryReport r;
   r.scenario = s.name;
@@ -251,6 +262,7 @@ TheoryReport check_theory(const Scenario& s, bool with_identity) {
     r.search = search_positive_definite_lambda(s);
     r.theorem1_conditions_hold = r.lambda->positive_definite && r.beta->holds;
   }
+  r.loops = check_loops(s);
   return r;
 }
 

@@ -99,6 +99,8 @@ Metrics metrics_from_json(const nlohmann::json& j);
 
 /// What `hyservo check --json` prints: every field of a TheoryReport, SI units in the names.
 nlohmann::json theory_json(const TheoryReport& report);
+/// A loop's margins; a margin that does not exist (+∞) and its frequency are null.
+nlohmann::json margins_json(const LoopMargins& m);
 
 /// A fresh temporary name beside `path` to write it under and then rename: ".NAME.N.tmpPID",
 /// N counted per process, so that no two writers of one file — threads or processes — share a

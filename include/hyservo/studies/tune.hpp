@@ -8,7 +8,10 @@
 //   subject to  max |u_cmd| ≤ u_sat at every period of every run (no saturation),
 //               TV(u_cmd)/s ≤ V_max on every run (no chattering; Metrics::u_cmd_variation),
 //               Λ of (20) positive definite (SRISE, when required; theory.hpp),
-//               every run completed (no numerical or physical fault).
+//               every run completed (no numerical or physical fault),
+//               and, when asked, the linearised loop of every member of the set (closed form,
+//               theory/loop.hpp) stable with phase margin ≥ PM_min, gain margin ≥ GM_min,
+//               peak sensitivity ≤ M_s,max.
 //
 // The search runs in log10 of each gain (a factor of 100 either way of the scenario's value)
 // except γ1, which stays in [0.05 u_sat, u_sat]. Gains are the values as written in the file;
@@ -36,8 +39,17 @@ struct TuneSettings {
   int max_evaluations = 300;
   double max_variation_V_per_s = 16.0;  ///< V_max, the chattering bound
   bool require_lambda_pd = true;        ///< SRISE only
-  int threads = 0;                      ///< 0: every core
-  ProgressFn progress = {};             ///< (evaluations done, max_evaluations)
+  /// Margins of the linearised loop on every member of the set (any of them; the controller must
+  /// offer a linearisation): PM ≥ min_phase_margin_deg, GM ≥ min_gain_margin_dB, max |S| ≤
+  /// max_peak_sensitivity, and the closed loop stable.
+  std::optional<double> min_phase_margin_deg;
+  std::optional<double> min_gain_margin_dB;
+  std::optional<double> max_peak_sensitivity;
+  bool margins_constrained() const noexcept {
+    return min_phase_margin_deg || min_gain_margin_dB || max_peak_sensitivity;
+  }
+  int threads = 0;           ///< 0: every core
+  ProgressFn progress = {};  ///< (evaluations done, max_evaluations)
 };
 
 /// A controller's tunable gains by their file names, with the values as written in the file.
@@ -63,8 +75,12 @@ struct TuneEvaluation {
   bool no_chattering = false;
   bool lambda_ok = true;  ///< true when not required
   bool bound_ok = true;   ///< the design's command bound (if any) is within u_sat
+  /// The worst over the set of the linearised loops' margins (when constrained): the smallest
+  /// phase and gain margins, the largest peak sensitivity and closed-loop spectral radius.
+  std::optional<double> phase_margin_deg, gain_margin_dB, peak_sensitivity, spectral_radius;
+  bool margins_ok = true;  ///< true when not constrained
   bool feasible() const noexcept {
-    return all_completed && within_u_sat && no_chattering && lambda_ok && bound_ok;
+    return all_completed && within_u_sat && no_chattering && lambda_ok && bound_ok && margins_ok;
   }
 };
 

@@ -15,6 +15,7 @@
 #include "hyservo/control/srise_design.hpp"
 #include "hyservo/core/parameters.hpp"
 #include "hyservo/scenario/scenario.hpp"
+#include "hyservo/theory/loop.hpp"
 
 namespace hyservo {
 
@@ -82,6 +83,17 @@ IdentityCheck check_lyapunov_identity(const Scenario& s, Coefficients which = Co
 GainSearch search_positive_definite_lambda(const Scenario& s, int points_per_decade = 6);
 
 /// Everything `hyservo check` reports.
+/// A controller's loop linearised about rest (theory/loop.hpp), as a design aid beside the
+/// paper's conditions: the margins of the closed form from 0.1 Hz to 0.45 / T_s.
+struct LoopCheck {
+  std::string controller;
+  LoopMargins margins;
+  double spectral_radius = 0.0;  ///< of the closed loop: < 1 is stable
+  std::string left_out;          ///< what the linearisation leaves out
+};
+/// The loops of the scenario's controllers that offer a linearisation, in its order.
+std::vector<LoopCheck> check_loops(const Scenario& s);
+
 struct TheoryReport {
   std::string scenario;
   Theta theta_nominal;
@@ -95,6 +107,7 @@ struct TheoryReport {
   std::optional<LambdaBounds> bounds;     ///< the analytic verdict on Λ (when SRISE is there)
   std::optional<GainSearch> search;       ///< the numerical cross-check of `bounds`
   bool theorem1_conditions_hold = false;  ///< Λ PD and (17)
+  std::vector<LoopCheck> loops;
 };
 TheoryReport check_theory(const Scenario& s, bool with_identity = true);
 

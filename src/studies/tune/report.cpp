@@ -1,4 +1,5 @@
 // tune.json and the before/after table of a tuning run.
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -7,6 +8,11 @@
 namespace hyservo {
 
 namespace {
+// null when not measured or not finite (a gain margin that does not exist).
+nlohmann::json number(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
 nlohmann::json evaluation_json(const TuneEvaluation& e) {
   using nlohmann::json;
   return json{{"objective_mm", e.objective_mm},
@@ -21,6 +27,11 @@ nlohmann::json evaluation_json(const TuneEvaluation& e) {
               {"lambda_ok", e.lambda_ok},
               {"command_bound_V", e.command_bound_V ? json(*e.command_bound_V) : json(nullptr)},
               {"bound_ok", e.bound_ok},
+              {"phase_margin_deg", number(e.phase_margin_deg)},
+              {"gain_margin_dB", number(e.gain_margin_dB)},
+              {"peak_sensitivity", number(e.peak_sensitivity)},
+              {"closed_loop_spectral_radius", number(e.spectral_radius)},
+              {"margins_ok", e.margins_ok},
               {"feasible", e.feasible()}};
 }
 }  // namespace
@@ -42,7 +53,10 @@ nlohmann::json tune_json(const Scenario& s, const TuneSettings& settings, const 
   j["constraints"] = {{"u_sat_V", s.simulation.u_sat_V},
                       {"max_u_cmd_variation_V_per_s", settings.max_variation_V_per_s},
                       {"lambda_positive_definite",
-                       static_cast<bool>(spec.design_margin) && settings.require_lambda_pd}};
+                       static_cast<bool>(spec.design_margin) && settings.require_lambda_pd},
+                      {"min_phase_margin_deg", number(settings.min_phase_margin_deg)},
+                      {"min_gain_margin_dB", number(settings.min_gain_margin_dB)},
+                      {"max_peak_sensitivity", number(settings.max_peak_sensitivity)}};
   j["optimizer"] = {{"algorithm", "NLopt LN_COBYLA"},
                     {"evaluations", r.evaluations},
                     {"max_evaluations", settings.max_evaluations},
@@ -85,6 +99,11 @@ std::string tune_table(const Scenario& s, const TuneSettings& settings, const Tu
   }
   if (b.command_bound_V && a.command_bound_V) {
     line("%-16s %14.6g %14.6g\n", "bound (13) V", *b.command_bound_V, *a.command_bound_V);
+  }
+  if (b.phase_margin_deg && a.phase_margin_deg) {
+    line("%-16s %14.6g %14.6g\n", "PM deg (worst)", *b.phase_margin_deg, *a.phase_margin_deg);
+    line("%-16s %14.6g %14.6g\n", "GM dB (worst)", *b.gain_margin_dB, *a.gain_margin_dB);
+    line("%-16s %14.6g %14.6g\n", "Ms (worst)", *b.peak_sensitivity, *a.peak_sensitivity);
   }
   line("%-16s %14s %14s\n", "feasible", b.feasible() ? "yes" : "no", a.feasible() ? "yes" : "no");
   return table;

@@ -52,6 +52,29 @@ std::vector<Member> tuning_set(const Scenario& s, const TuneSettings& settings) 
   return set;
 }
 
+// The worst margins over the set's linearised loops, and whether they meet the settings.
+void judge_margins(const std::vector<Member>& set, const TuneSettings& settings,
+                   const GainSet& gains, TuneEvaluation& e) {
+  double pm = std::numeric_limits<double>::infinity(), gm = pm, ms = 0.0, rho = 0.0;
+  for (const Member& m : set) {
+    const Scenario x = with_gains(m.scenario, settings.controller, gains);
+    const LinearLoop loop(x, settings.controller, x.simulation.initial.y_m);
+    const LoopMargins l = loop.margins(0.1, highest_analysed_Hz(x.simulation.period_s), 100);
+    pm = std::min(pm, l.phase_margin_deg);
+    gm = std::min(gm, l.gain_margin_dB);
+    ms = std::max(ms, l.peak_sensitivity);
+    rho = std::max(rho, loop.closed_loop_spectral_radius());
+  }
+  e.phase_margin_deg = pm;
+  e.gain_margin_dB = gm;
+  e.peak_sensitivity = ms;
+  e.spectral_radius = rho;
+  e.margins_ok = rho < 1.0 &&
+                 (!settings.min_phase_margin_deg || pm >= *settings.min_phase_margin_deg) &&
+                 (!settings.min_gain_margin_dB || gm >= *settings.min_gain_margin_dB) &&
+                 (!settings.max_peak_sensitivity || ms <= *settings.max_peak_sensitivity);
+}
+
 TuneEvaluation evaluate_on(const std::vector<Member>& set, const Scenario& base,
                            const TuneSettings& settings, const GainSet& gains) {
   std::vector<Metrics> metrics(set.size());
@@ -101,6 +124,7 @@ TuneEvaluation evaluate_on(const std::vector<Member>& set, const Scenario& base,
       e.bound_ok = !e.command_bound_V || *e.command_bound_V <= base.simulation.u_sat_V;
     }
   }
+  if (settings.margins_constrained()) judge_margins(set, settings, gains, e);
   return e;
 }
 
@@ -202,6 +226,24 @@ struct Constraints {
   double u_sat;
   double v_max;
   bool require_lambda_pd;
+  const TuneSettings* settings;
+  // The margin terms, relative (a margin that does not exist, +∞, is met); an unstable loop
+  // violates them all by its spectral radius.
+  double margins(const TuneEvaluation& e) const {
+    if (!e.spectral_radius) return -1.0;
+    double v = -1.0;
+    auto worst = [&](double term) { v = std::max(v, term); };
+    const TuneSettings& t = *settings;
+    if (t.min_phase_margin_deg)
+      worst((*t.min_phase_margin_deg - *e.phase_margin_deg) /
+            std::max(1.0, *t.min_phase_margin_deg));
+    if (t.min_gain_margin_dB && std::isfinite(*e.gain_margin_dB))
+      worst((*t.min_gain_margin_dB - *e.gain_margin_dB) / std::max(1.0, *t.min_gain_margin_dB));
+    if (t.max_peak_sensitivity)
+      worst((*e.peak_sensitivity - *t.max_peak_sensitivity) / *t.max_peak_sensitivity);
+    if (*e.spectral_radius >= 1.0) worst(*e.spectral_radius);
+    return v;
+  }
   double over_u_sat(const TuneEvaluation& e) const { return (e.max_abs_u_cmd_V - u_sat) / u_sat; }
   double chattering(const TuneEvaluation& e) const {
     return (e.max_u_cmd_variation_V_per_s - v_max) / v_max;
@@ -215,7 +257,7 @@ struct Constraints {
   // How far from feasible: the sum of the violated terms (10 for a run that did not complete).
   double violation(const TuneEvaluation& e) const {
     double v = std::max(0.0, over_u_sat(e)) + std::max(0.0, chattering(e)) +
-               std::max(0.0, bound_over_u_sat(e));
+               std::max(0.0, bound_over_u_sat(e)) + std::max(0.0, margins(e));
     if (require_lambda_pd) v += std::max(0.0, not_pd(e));
     if (!e.all_completed) v += 10.0;
     return v;
@@ -273,6 +315,12 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
     throw std::invalid_argument("tune: the chattering bound must be > 0 V/s");
   }
   TuneResult result;
+  if (settings.margins_constrained() &&
+      !make_controller(s, settings.controller)->linearised({}, {})) {
+    throw std::invalid_argument("tune: margins constrained, but controller '" +
+                                settings.controller +
+                                "' offers no linearisation to measure them on");
+  }
   result.before = tunable_gains(s, settings.controller);
   const std::vector<Member> set = tuning_set(s, settings);
   result.tuning_runs = static_cast<long>(set.size());
@@ -280,7 +328,7 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   const ControllerSpec& spec = controller_spec(settings.controller);
   const SearchSpace space(result.before, spec, s.simulation.u_sat_V);
   const Constraints c{s.simulation.u_sat_V, settings.max_variation_V_per_s,
-                      settings.require_lambda_pd};
+                      settings.require_lambda_pd, &settings};
   Search search;
   auto evaluate = [&](const double* x) -> const TuneEvaluation& {
     if (search.evaluations > 0 && std::equal(x, x + n, search.last_x.begin())) return search.last;
@@ -315,6 +363,7 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   Context lambda_pd{&evaluate, &Constraints::not_pd};
   Context bound_within_u_sat{&evaluate,
                              [&](const TuneEvaluation& e) { return c.bound_over_u_sat(e); }};
+  Context margins{&evaluate, [&](const TuneEvaluation& e) { return c.margins(e); }};
   Context completed{&evaluate,
                     [](const TuneEvaluation& e) { return e.all_completed ? -1.0 : 1.0; }};
   nlopt::opt opt(nlopt::LN_COBYLA, static_cast<unsigned>(n));
@@ -328,6 +377,7 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
     opt.add_inequality_constraint(callback, &lambda_pd, 1e-9);
   }
   if (spec.command_bound) opt.add_inequality_constraint(callback, &bound_within_u_sat, 1e-9);
+  if (settings.margins_constrained()) opt.add_inequality_constraint(callback, &margins, 1e-9);
   opt.add_inequality_constraint(callback, &completed, 0.0);
   opt.set_maxeval(settings.max_evaluations);
   opt.set_xtol_abs(1e-3);
