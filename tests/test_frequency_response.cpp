@@ -272,3 +272,18 @@ TEST(LinearLoop, CheckReportsEveryLinearisableControllersMargins) {
   EXPECT_EQ(j["linearised_loops"]["srise"]["left_out"], "beta sign(z3)");
   EXPECT_TRUE(j["linearised_loops"]["adrc"]["stable"].get<bool>());
 }
+
+// ADRC's observer takes the input it applied: the injection is not in it (a disturbance the
+// controller does not know), and the closed form, c = K_m m + K_u z⁻¹ c, is what is measured.
+TEST(FrequencyResponse, OfAdrcWithItsAppliedInputIsTheClosedForm) {
+  const Scenario s = case1();
+  const LinearLoop loop(s, "adrc", 0.0);
+  FrequencyResponseOptions o;
+  o.settle_s = 1.0;
+  for (double f : {1.0, 9.0, 22.0, 150.0, 800.0}) {
+    const MeasuredResponse m = measure_frequency(s, "adrc", o, f);
+    const LoopResponse x = loop.at(m.response.f_Hz);
+    EXPECT_NEAR(std::abs(m.response.loop) / std::abs(x.loop), 1.0, 1e-4) << f;
+    EXPECT_NEAR(phase_difference_deg(m.response.loop, x.loop), 0.0, 0.01) << f;
+  }
+}

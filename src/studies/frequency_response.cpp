@@ -14,26 +14,33 @@ namespace {
 using Complex = std::complex<double>;
 
 // The controller with the sine added to its command: what the period loop limits and applies.
+// The sine is a disturbance the controller does not know: the input it measures as applied is its
+// own command after the limit, not the valve's (which holds the sine).
 class Injected final : public Controller {
  public:
-  Injected(Controller& inner, double amplitude_V, double radians_per_period)
-      : inner_(inner), amplitude_(amplitude_V), step_(radians_per_period) {}
+  Injected(Controller& inner, double amplitude_V, double radians_per_period, double u_sat_V)
+      : inner_(inner), amplitude_(amplitude_V), step_(radians_per_period), u_sat_(u_sat_V) {}
   const char* name() const noexcept override { return inner_.name(); }
   void reset() noexcept override {
     inner_.reset();
     k_ = 0;
+    own_applied_ = 0.0;
   }
   double step(const Measurement& y, const ReferenceSample& r) noexcept override {
-    const double w = amplitude_ * std::sin(step_ * static_cast<double>(k_++));
-    return inner_.step(y, r) + w;
+    Measurement own = y;
+    own.u_applied_V = own_applied_;
+    const double c = inner_.step(own, r);
+    own_applied_ = std::clamp(c, -u_sat_, u_sat_);
+    return c + amplitude_ * std::sin(step_ * static_cast<double>(k_++));
   }
   std::span<const char* const> internal_names() const noexcept override { return {}; }
   double internal(std::size_t) const noexcept override { return 0.0; }
 
  private:
   Controller& inner_;
-  double amplitude_, step_;
+  double amplitude_, step_, u_sat_;
   long k_ = 0;
+  double own_applied_ = 0.0;
 };
 
 // The recorded columns the estimate needs.
@@ -116,7 +123,7 @@ MeasuredResponse measure_frequency(const Scenario& s, std::string_view controlle
   cfg.horizon_s = static_cast<double>(settle + 2 * w.samples) * T;
   const double x0 = s.simulation.initial.y_m;
   const std::unique_ptr<Controller> inner = make_controller(s, controller);
-  Injected injected(*inner, o.amplitude_V, 2.0 * M_PI * f * T);
+  Injected injected(*inner, o.amplitude_V, 2.0 * M_PI * f * T, s.simulation.u_sat_V);
   Columns c;
   const SimulationResult r = simulate(make_plant(s), s.nominal_parameters, injected,
                                       ConstantTrajectory{x0}, Disturbance{}, cfg, nullptr, &c);

@@ -186,17 +186,18 @@ LoopResponse LinearLoop::at(double f_Hz) const {
   const CMatrix plant_state = (z * CMatrix::Identity(3, 3) - md.phi.cast<Complex>())
                                   .partialPivLu()
                                   .solve(md.gamma.cast<Complex>());
-  Eigen::VectorXcd measured(LinearisedController::kInputs);
-  measured.head(4) = md.out.cast<Complex>() * plant_state;
-  measured(4) = 1.0 / z;  // u_applied: the previous period's input
+  // The controller's response K(z) to each measured input: c = K (m_plant, u_applied).
   const Eigen::Index n = md.a.rows();
-  Complex command = (md.d.cast<Complex>() * measured)(0, 0);
+  Eigen::RowVectorXcd k = md.d.cast<Complex>();
   if (n > 0) {
-    const Eigen::VectorXcd q = (z * CMatrix::Identity(n, n) - md.a.cast<Complex>())
-                                   .partialPivLu()
-                                   .solve(md.b.cast<Complex>() * measured);
-    command += (md.c.cast<Complex>() * q)(0, 0);
+    k += md.c.cast<Complex>() * (z * CMatrix::Identity(n, n) - md.a.cast<Complex>())
+                                    .partialPivLu()
+                                    .solve(md.b.cast<Complex>());
   }
+  // The input it measures as applied is its own command of the period before (an injection at
+  // the valve is unknown to it): c = K_m m + K_u z⁻¹ c.
+  const Complex from_plant = (k.head(4) * (md.out.cast<Complex>() * plant_state))(0, 0);
+  const Complex command = from_plant / (1.0 - k(4) / z);
   return loop_response(f_Hz, plant_state(0, 0), -command);
 }
 
@@ -204,7 +205,7 @@ double LinearLoop::closed_loop_spectral_radius() const {
   const Model& md = *model_;
   const Eigen::Index n = md.a.rows(), size = 4 + n;
   // The state (plant, u_{k−1}, controller) and the input u_k = C q_k + D m_k with
-  // m_k = (out · s_k, u_{k−1}).
+  // m_k = (out · s_k, u_{k−1}); without an injection u_{k−1} is the controller's own command.
   Matrix measure = Matrix::Zero(5, size);
   measure.topLeftCorner(4, 3) = md.out;
   measure(4, 3) = 1.0;
