@@ -2,6 +2,7 @@
 # The main job: install what is missing, build, run the paper's Case 1 and Case 2 as printed and
 # in the consistent reading (and the consistent Case 1 on the orifice-valve plant), for SRISE and
 # RISE (and PID); check the paper's conditions; run the robustness study (Monte Carlo, tuning);
+# measure every controller's frequency response and margins;
 # render the figures and one HTML report. Everything goes to results/; a comparison table goes to
 # stdout.
 set -euo pipefail
@@ -27,10 +28,12 @@ echo "== unmodeled dynamics: the spool's bandwidth and Coulomb friction under ev
 scripts/unmodeled-dynamics-study.sh "$bin" results/unmodeled-dynamics || status=$?
 echo "== saturation: a sweep of the initial error on the saturation scenarios (docs/saturation.md)"
 scripts/saturation-study.sh "$bin" results/saturation || status=$?
+echo "== frequency response and margins of every controller on consistent Case 1 (docs/analysis.md)"
+"$bin" freqresp scenarios/consistent-case1.toml --out results/freqresp-consistent-case1 --force || status=$?
 echo "== every controller on every scenario and study (results/controllers.md, docs/controllers.md)"
 python3 tools/hyservo_compare.py results --markdown results/controllers.md --json results/controllers.json
 echo "== hyservo plot; hyservo report"
-"$bin" plot "${scenarios[@]/#/results/}"
+"$bin" plot "${scenarios[@]/#/results/}" results/freqresp-consistent-case1
 "$bin" report results
 echo
 echo "== comparison (errors in mm; results/<scenario>/summary.json has every number)"

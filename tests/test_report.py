@@ -73,13 +73,33 @@ with tempfile.TemporaryDirectory() as tmp:
             check(stem + ".svg is 504 pt wide, got " + tree.get("width", ""),
                   tree.get("width", "").startswith("504"))
 
+    # A frequency response: its Bode figures and its section of the report.
+    fr_dir = os.path.join(root, "freqresp-small")
+    code, out = run("freqresp", scen, "--controller", "pid,srise", "--per-decade", "3",
+                    "--to-Hz", "100", "--settle-s", "1", "--out", fr_dir)
+    check("freqresp exit 0: " + out, code == 0)
+    code, out = run("plot", fr_dir)
+    check("plot of a freqresp folder exit 0: " + out, code == 0)
+    for stem in ("bode_loop", "bode_sensitivity", "bode_plant"):
+        png = os.path.join(fr_dir, "figures", stem + ".png")
+        ok = os.path.isfile(png)
+        check(stem + ".png exists", ok)
+        if ok:
+            width = struct.unpack(">II", open(png, "rb").read(24)[16:24])[0]
+            check(stem + ".png is 1400 px wide, got %d" % width, width == 1400)
+        check(stem + ".pdf beside it", os.path.isfile(os.path.join(fr_dir, "figures", stem + ".pdf")))
+
     code, out = run("report", root)
     check("report exit 0: " + out, code == 0)
     page = open(os.path.join(root, "report.html")).read()
     summary = json.load(open(os.path.join(run_dir, "summary.json")))
     for stem in figures:
         check("report names figures/%s.png" % stem, "figures/%s.png" % stem in page)
-    check("report inlines images", page.count("data:image/png;base64,") == len(figures))
+    check("report inlines images (the run's and the loop's Bode plot)",
+          page.count("data:image/png;base64,") == len(figures) + 1)
+    check("report has the frequency-response section with both rows",
+          "<h2 id='freqresp'>Frequency response and margins</h2>" in page and
+          "<td>measured</td>" in page and "<td>linear</td>" in page)
     for name, c in summary["controllers"].items():
         for key in c:
             # gains and the controller's own facts (SRISE's bound13, ARC's box) are not metrics
@@ -131,7 +151,7 @@ with tempfile.TemporaryDirectory() as tmp:
         dom = subprocess.run([browser] + flags + ["--dump-dom", url], capture_output=True,
                              text=True, timeout=120).stdout
         check("browser sees every figure: %d images" % dom.count("<img"),
-              dom.count("<img") == len(figures))
+              dom.count("<img") == len(figures) + 1)
 
     # Bad input: not a results folder.
     code, out = run("plot", tmp)
@@ -166,7 +186,7 @@ with tempfile.TemporaryDirectory() as tmp:
     worst = mc["controllers"]["srise"]["metrics"]["max_abs_error_m"]["worst_sample"]
     check("report gives the worst sample", "#%d" % worst in page)
     check("report inlines the study's figures and the comparison",
-          page.count("data:image/png;base64,") == len(figures) + 3)
+          page.count("data:image/png;base64,") == len(figures) + 1 + 3)
     code, out = run("plot", "--compare", os.path.join(tmp, "c"), run_dir)
     check("--compare without a study exits 2: %d %s" % (code, out), code == 2)
 

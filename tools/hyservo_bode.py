@@ -127,3 +127,42 @@ def plot_bode(folder):
                  % style(names[0])["label"])
     save(fig, out_dir, "bode_plant")
     print("wrote Bode figures of %s to %s" % (doc["scenario"], out_dir))
+
+
+def _cell(v, fmt="%.4g"):
+    return fmt % v if v is not None else "none"
+
+
+def frequency_section(root, image_tag, escape):
+    """The report's section: every `hyservo freqresp` folder under ROOT (ROOT/*/freqresp.json),
+    its margins measured and in closed form, and its loop's Bode figure."""
+    folders = sorted(os.path.join(root, e) for e in os.listdir(root)
+                     if os.path.isfile(os.path.join(root, e, "freqresp.json")))
+    if not folders:
+        return ""
+    out = ("<h2 id='freqresp'>Frequency response and margins</h2><p>From <code>hyservo "
+           "freqresp</code>: the loop broken at the valve input, measured on the simulation "
+           "(a stepped sine) and in closed form for the loop linearised about rest "
+           "(docs/analysis.md).</p>")
+    for d in folders:
+        doc, _ = load_freqresp(d)
+        rows = ""
+        for name in ordered(doc["controllers"]):
+            c = doc["controllers"][name]
+            for what, m in (("measured", c["measured"]), ("linear", c.get("model"))):
+                if not m:
+                    continue
+                cells = [_cell(m["gain_margin_dB"]), _cell(m["phase_crossover_Hz"]),
+                         _cell(m["phase_margin_deg"]), _cell(m["gain_crossover_Hz"]),
+                         _cell(m["bandwidth_Hz"]), _cell(m["peak_sensitivity"])]
+                rows += "<tr><th>%s</th><td>%s</td>%s</tr>" % (
+                    escape(style(name)["label"]), what, "".join("<td>%s</td>" % x for x in cells))
+        out += ("<h3>%s <span class='small'>(<code>%s</code>, injection %g V)</span></h3>"
+                "<table><tr><th></th><th></th><th>GM dB</th><th>at Hz</th><th>PM deg</th>"
+                "<th>at Hz</th><th>bandwidth Hz</th><th>M<sub>s</sub></th></tr>%s</table>" %
+                (escape(doc["scenario"]), escape(os.path.relpath(d, root)),
+                 doc["options"]["amplitude_V"], rows))
+        figure = os.path.join(d, "figures", "bode_loop.png")
+        if os.path.isfile(figure):
+            out += image_tag(figure, "Bode plot of the loop")
+    return out

@@ -312,6 +312,11 @@ def report(root, out_path):
     if studies:
         sections += studies
         toc.append(("montecarlo", "Monte Carlo studies"))
+    from hyservo_bode import frequency_section
+    frequency = frequency_section(root, image_tag, html.escape)
+    if frequency:
+        sections += frequency
+        toc.append(("freqresp", "Frequency response and margins"))
     compared = hyservo_compare.collect(root)
     if compared["controllers"]:
         sections += ("<h2 id='controllers'>Every controller on every run and study</h2>"
