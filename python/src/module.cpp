@@ -3,6 +3,7 @@
 // (interrupt.hpp). The Python half (hyservo/__init__.py) gives them their objects: Scenario,
 // Result, Table, Controller. Everything that crosses as JSON or CSV text is what the CLI writes,
 // produced by the same library functions.
+#include <pybind11/complex.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -238,6 +239,57 @@ void bind_scenario(py::module_& m) {
   m.def("default_scenario_text", [] { return std::string(default_scenario_text()); });
 }
 
+// The loop's frequency response (studies/frequency_response.hpp): for a registered controller
+// with its closed form, for a Python one measured only. Complex arrays of P, L, S, T (and the
+// closed form's L where there is one), the per-frequency checks, and freqresp.json's text.
+py::dict freqresp_py(const Scenario& s, const py::object& controller,
+                     const FrequencyResponseOptions& o) {
+  o.validate(s.simulation.period_s);
+  InterruptScope interrupt;
+  LoopAnalysis a;
+  if (py::isinstance<py::str>(controller)) {
+    const std::string name = controller.cast<std::string>();
+    (void)make_controller(s, name);  // an unknown name: ScenarioError before anything runs
+    py::gil_scoped_release release;
+    a = analyse_loop(s, name, o);
+  } else {
+    python::PythonController c(controller);  // the GIL stays held: step calls Python
+    a.measured = estimate_frequency_response(s, c, o);
+    a.model_missing = "a Python controller offers no linearisation";
+    interrupt.raise_if_interrupted();
+    c.rethrow_if_failed();
+  }
+  interrupt.raise_if_interrupted();
+  const auto n = static_cast<py::ssize_t>(a.measured.points.size());
+  py::array_t<double> f(n), distortion(n), transient(n), peak_u(n);
+  py::array_t<std::complex<double>> plant(n), loop(n), sens(n), comp(n), model(n);
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const MeasuredResponse& p = a.measured.points[static_cast<std::size_t>(i)];
+    f.mutable_at(i) = p.response.f_Hz;
+    plant.mutable_at(i) = p.response.plant;
+    loop.mutable_at(i) = p.response.loop;
+    sens.mutable_at(i) = p.response.sensitivity;
+    comp.mutable_at(i) = p.response.complementary;
+    distortion.mutable_at(i) = p.distortion;
+    transient.mutable_at(i) = p.transient;
+    peak_u.mutable_at(i) = p.peak_u_V;
+    model.mutable_at(i) = a.model_points.empty() ? std::complex<double>(std::nan(""), std::nan(""))
+                                                 : a.model_points[static_cast<std::size_t>(i)].loop;
+  }
+  py::dict d;
+  d["f_Hz"] = f;
+  d["P"] = plant;
+  d["L"] = loop;
+  d["S"] = sens;
+  d["T"] = comp;
+  d["L_model"] = model;
+  d["distortion"] = distortion;
+  d["transient"] = transient;
+  d["peak_u_V"] = peak_u;
+  d["json"] = json_text(frequency_response_json(s, o, {a}));
+  return d;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_hyservo, m) {
@@ -266,6 +318,16 @@ PYBIND11_MODULE(_hyservo, m) {
     return montecarlo_py(s, settings);
   });
   m.def("merge", &merge_py);
+  py::class_<FrequencyResponseOptions>(m, "FrequencyResponseOptions")
+      .def(py::init<>())
+      .def_readwrite("amplitude_V", &FrequencyResponseOptions::amplitude_V)
+      .def_readwrite("from_Hz", &FrequencyResponseOptions::from_Hz)
+      .def_readwrite("to_Hz", &FrequencyResponseOptions::to_Hz)
+      .def_readwrite("per_decade", &FrequencyResponseOptions::per_decade)
+      .def_readwrite("settle_s", &FrequencyResponseOptions::settle_s)
+      .def_readwrite("window_s", &FrequencyResponseOptions::window_s)
+      .def_readwrite("refine_margins", &FrequencyResponseOptions::refine_margins);
+  m.def("freqresp", &freqresp_py);
   m.def("parse_grid_axis", [](const std::string& text) { return parse_grid_axis(text).values; });
   m.def("check", [](const Scenario& s, bool with_identity) {
     TheoryReport r;

@@ -268,3 +268,24 @@ def test_a_reference_and_a_force_from_numpy_arrays():
         s.with_force(np.arange(4) * 0.1, np.zeros(3))
     with pytest.raises(hyservo.ScenarioError, match="before simulation.horizon_s"):
         s.with_reference(t[:100], x[:100])
+
+
+def test_frequency_response_of_a_python_controller_equals_the_same_law_in_cpp():
+    """The loop of a Python controller is measured as a C++ one's, and the plugin's law (written
+    as a law) has the closed form the measurement agrees with."""
+    hyservo.load_plugin(PLUGIN)
+    s = hyservo.load_scenario(os.path.join(SRC, "examples", "custom-controller", "example.toml"))
+    opts = dict(per_decade=2, to_Hz=100.0, settle_s=1.0)
+    cpp = hyservo.frequency_response(s, "example_pd", **opts)
+    py = hyservo.frequency_response(s, PythonPd(s.theta_nominal[1], s["controllers.example_pd.kp"],
+                                                s["controllers.example_pd.kd"]), **opts)
+    assert cpp.completed and py.completed
+    assert py.controller == "python_pd" and py.model_margins is None
+    assert "offers no linearisation" in py.summary["model_missing"]
+    np.testing.assert_allclose(py.f_Hz, cpp.f_Hz, rtol=0)
+    np.testing.assert_allclose(py.L, cpp.L, rtol=1e-9)
+    np.testing.assert_allclose(cpp.L, cpp.L_model, rtol=1e-4)
+    assert abs(py.margins["phase_margin_deg"] - cpp.model_margins["phase_margin_deg"]) < 0.01
+    assert np.all(np.isnan(py.L_model))
+    with pytest.raises(ValueError, match="to_Hz = 5000"):
+        hyservo.frequency_response(s, "example_pd", to_Hz=5000.0)

@@ -113,6 +113,12 @@ void FrequencyResponseOptions::validate(double period_s) const {
 
 MeasuredResponse measure_frequency(const Scenario& s, std::string_view controller,
                                    const FrequencyResponseOptions& o, double f_Hz) {
+  const std::unique_ptr<Controller> c = make_controller(s, controller);
+  return measure_frequency(s, *c, o, f_Hz);
+}
+
+MeasuredResponse measure_frequency(const Scenario& s, Controller& controller,
+                                   const FrequencyResponseOptions& o, double f_Hz) {
   const double T = s.simulation.period_s;
   const Window w = window_for(f_Hz, o, T);
   const double f = static_cast<double>(w.cycles) / (static_cast<double>(w.samples) * T);
@@ -122,8 +128,7 @@ MeasuredResponse measure_frequency(const Scenario& s, std::string_view controlle
   cfg.record_every = 1;
   cfg.horizon_s = static_cast<double>(settle + 2 * w.samples) * T;
   const double x0 = s.simulation.initial.y_m;
-  const std::unique_ptr<Controller> inner = make_controller(s, controller);
-  Injected injected(*inner, o.amplitude_V, 2.0 * M_PI * f * T, s.simulation.u_sat_V);
+  Injected injected(controller, o.amplitude_V, 2.0 * M_PI * f * T, s.simulation.u_sat_V);
   Columns c;
   const SimulationResult r = simulate(make_plant(s), s.nominal_parameters, injected,
                                       ConstantTrajectory{x0}, Disturbance{}, cfg, nullptr, &c);
@@ -162,7 +167,7 @@ namespace {
 // A crossover measured again: the secant in log f on g(L) (log |L|, or the phase's distance from
 // −180°), from the grid's two points around it.
 template <class G>
-double refine(const Scenario& s, std::string_view controller, const FrequencyResponseOptions& o,
+double refine(const Scenario& s, Controller& controller, const FrequencyResponseOptions& o,
               double f_a, double f_b, G g) {
   double la = std::log(f_a), lb = std::log(f_b);
   double ga = g(measure_frequency(s, controller, o, f_a).response);
@@ -188,7 +193,7 @@ double phase_from_180(const LoopResponse& r) {
 
 // The peak of |S| between the grid's neighbours of its largest: a golden-section search in
 // log f (twelve more runs).
-void refine_peak_sensitivity(const Scenario& s, std::string_view controller,
+void refine_peak_sensitivity(const Scenario& s, Controller& controller,
                              const FrequencyResponseOptions& o,
                              const std::vector<LoopResponse>& grid, LoopMargins& m) {
   std::size_t i = 0;
@@ -230,8 +235,15 @@ void refine_peak_sensitivity(const Scenario& s, std::string_view controller,
 FrequencyResponse estimate_frequency_response(const Scenario& s, std::string_view controller,
                                               const FrequencyResponseOptions& o) {
   o.validate(s.simulation.period_s);
+  const std::unique_ptr<Controller> c = make_controller(s, controller);
+  return estimate_frequency_response(s, *c, o);
+}
+
+FrequencyResponse estimate_frequency_response(const Scenario& s, Controller& controller,
+                                              const FrequencyResponseOptions& o) {
+  o.validate(s.simulation.period_s);
   FrequencyResponse out;
-  out.controller = std::string(controller);
+  out.controller = controller.name();
   out.amplitude_V = o.amplitude_V;
   out.position_m = s.simulation.initial.y_m;
   const double decades = std::log10(o.to_Hz / o.from_Hz);

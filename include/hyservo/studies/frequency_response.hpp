@@ -58,6 +58,10 @@ struct FrequencyResponse {
 /// options or an unknown controller.
 FrequencyResponse estimate_frequency_response(const Scenario& s, std::string_view controller,
                                               const FrequencyResponseOptions& options);
+/// The same for a controller object (a Python controller, one built by hand): reset and run once
+/// per frequency; it must not be stepped elsewhere meanwhile.
+FrequencyResponse estimate_frequency_response(const Scenario& s, Controller& controller,
+                                              const FrequencyResponseOptions& options);
 
 /// The measured response beside the closed form of the linearised loop (theory/loop.hpp), where
 /// the controller offers a linearisation.
@@ -85,6 +89,8 @@ std::string frequency_response_table(const std::vector<LoopAnalysis>& a);
 
 /// One frequency (snapped to the nearest that a whole number of cycles fits in a window).
 MeasuredResponse measure_frequency(const Scenario& s, std::string_view controller,
+                                   const FrequencyResponseOptions& options, double f_Hz);
+MeasuredResponse measure_frequency(const Scenario& s, Controller& controller,
                                    const FrequencyResponseOptions& options, double f_Hz);
 
 }  // namespace hyservo
