@@ -37,7 +37,7 @@ int batch_command(const BatchOptions& o) {
     for (const auto& g : o.grids) axes.push_back(hyservo::parse_grid_axis(g));
     hyservo::check_grid(axes);
   } catch (const std::invalid_argument& e) {
-    std::cerr << "hyservo batch: --grid " << e.what() << "\n";
+    std::cerr << "hyservo batch: --grid " << failure_text(e) << "\n";
     return kExitBadInput;
   }
 
@@ -48,7 +48,7 @@ int batch_command(const BatchOptions& o) {
     try {
       scenarios.push_back(hyservo::parse_scenario(text, source, variants[v]));
     } catch (const hyservo::ScenarioError& e) {
-      std::cerr << "hyservo batch: variant " << v << ": " << e.what() << "\n";
+      std::cerr << "hyservo batch: variant " << v << ": " << failure_text(e) << "\n";
       return kExitBadInput;
     }
   }
@@ -58,7 +58,7 @@ int batch_command(const BatchOptions& o) {
     try {
       (void)hyservo::make_controller(scenarios.front(), n);
     } catch (const std::exception& e) {
-      std::cerr << "hyservo batch: --controller " << n << ": " << e.what() << "\n";
+      std::cerr << "hyservo batch: --controller " << n << ": " << failure_text(e) << "\n";
       return kExitBadInput;
     }
   }
@@ -97,7 +97,7 @@ int batch_command(const BatchOptions& o) {
     hyservo::write_file_atomically(folder->staging() / file,
                                    hyservo::batch_csv(axes, variants, runs));
   } catch (const std::exception& e) {
-    std::cerr << "hyservo batch: " << e.what() << "\n";
+    std::cerr << "hyservo batch: " << failure_text(e) << "\n";
     return kExitRunFailed;
   }
   if (!commit_output("batch", *folder)) return kExitRunFailed;

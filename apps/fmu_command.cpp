@@ -8,6 +8,7 @@
 #include "hyservo/bindings/fmu.hpp"
 #include "hyservo/registry.hpp"
 #include "hyservo/scenario/scenario.hpp"
+#include "signals.hpp"
 #include "study_commands.hpp"
 
 namespace fs = std::filesystem;
@@ -57,7 +58,7 @@ int export_fmu_command(const ExportFmuOptions& o) {
   try {
     (void)fmu_variables(text, source, options);  // every input problem, before anything is made
   } catch (const std::exception& e) {
-    std::cerr << "hyservo export-fmu: " << e.what() << "\n";
+    std::cerr << "hyservo export-fmu: " << failure_text(e) << "\n";
     return kExitBadInput;
   }
   const fs::path dir = o.out.empty() ? fs::path("fmu") : fs::path(o.out);

@@ -54,7 +54,7 @@ int freqresp_command(const FreqrespOptions& o) {
             ? parse_scenario(default_scenario_text(), "<built-in consistent-case1>", overrides)
             : load_scenario(o.scenario, overrides);
   } catch (const ScenarioError& e) {
-    std::cerr << "hyservo freqresp: " << e.what() << "\n";
+    std::cerr << "hyservo freqresp: " << failure_text(e) << "\n";
     return kExitBadInput;
   }
   FrequencyResponseOptions options = o.options;
@@ -66,7 +66,7 @@ int freqresp_command(const FreqrespOptions& o) {
     options.validate(s.simulation.period_s);
     for (const std::string& n : names) (void)make_controller(s, n);
   } catch (const std::exception& e) {
-    std::cerr << "hyservo freqresp: " << e.what() << "\n";
+    std::cerr << "hyservo freqresp: " << failure_text(e) << "\n";
     return kExitBadInput;
   }
   const fs::path dir =
@@ -90,7 +90,7 @@ int freqresp_command(const FreqrespOptions& o) {
     write_file_atomically(folder->staging() / "freqresp.txt", table);
     folder->commit();
   } catch (const std::exception& e) {
-    std::cerr << "hyservo freqresp: " << e.what() << "\n";
+    std::cerr << "hyservo freqresp: " << failure_text(e) << "\n";
     return kExitRunFailed;
   }
   if (!o.quiet)

@@ -26,7 +26,7 @@ int check_command(const std::string& path, bool as_json, bool no_identity) {
   try {
     scenario = path.empty() ? hyservo::default_scenario() : hyservo::load_scenario(path);
   } catch (const hyservo::ScenarioError& e) {
-    std::cerr << "hyservo check: " << e.what() << "\n";
+    std::cerr << "hyservo check: " << hyservo::cli::failure_text(e) << "\n";
     return kExitBadInput;
   }
   const hyservo::TheoryReport r = hyservo::check_theory(scenario, !no_identity);
@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
     try {
       hyservo::Registry::instance().load_plugin(p);
     } catch (const std::exception& e) {
-      std::cerr << "hyservo: --plugin " << e.what() << "\n";
+      std::cerr << "hyservo: --plugin " << hyservo::cli::failure_text(e) << "\n";
       return kExitBadInput;
     }
   }
@@ -226,7 +226,7 @@ int main(int argc, char** argv) {
       return kExitOk;
     }
   } catch (const std::exception& e) {
-    std::cerr << "hyservo: " << e.what() << "\n";
+    std::cerr << "hyservo: " << hyservo::cli::failure_text(e) << "\n";
     return kExitRunFailed;
   }
   return kExitBadInput;

@@ -25,7 +25,7 @@ std::optional<Scenario> scenario_to_run(const RunOptions& o) {
                                                    "<built-in consistent-case1>", overrides)
                                   : load_scenario(o.scenario, overrides);
   } catch (const ScenarioError& e) {
-    std::cerr << "hyservo run: " << e.what() << "\n";
+    std::cerr << "hyservo run: " << failure_text(e) << "\n";
     return std::nullopt;
   }
   if (o.seed && !o.sample) {
@@ -38,7 +38,7 @@ std::optional<Scenario> scenario_to_run(const RunOptions& o) {
           o.seed.value_or(scenario.uncertainty ? scenario.uncertainty->seed : std::uint64_t{1});
       scenario = apply_draw(scenario, draw_sample(scenario, seed, *o.sample));
     } catch (const ScenarioError& e) {
-      std::cerr << "hyservo run: --sample " << *o.sample << ": " << e.what() << "\n";
+      std::cerr << "hyservo run: --sample " << *o.sample << ": " << failure_text(e) << "\n";
       return std::nullopt;
     }
   }
@@ -72,7 +72,7 @@ int run_command(const RunOptions& o) {
     try {
       (void)make_controller(scenario, n);
     } catch (const std::exception& e) {
-      std::cerr << "hyservo run: --controller " << n << ": " << e.what() << "\n";
+      std::cerr << "hyservo run: --controller " << n << ": " << failure_text(e) << "\n";
       return kExitBadInput;
     }
   }
@@ -91,10 +91,10 @@ int run_command(const RunOptions& o) {
   try {
     result = run_scenario(scenario, settings, folder->staging());
   } catch (const std::invalid_argument& e) {
-    std::cerr << "hyservo run: " << scenario.source << ": " << e.what() << "\n";
+    std::cerr << "hyservo run: " << scenario.source << ": " << failure_text(e) << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "hyservo run: " << e.what() << "; the output folder is as it was\n";
+    std::cerr << "hyservo run: " << failure_text(e) << "; the output folder is as it was\n";
     return kExitRunFailed;
   }
   if (stop_signal()) return interrupted_exit("run");

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <csignal>
 #include <iostream>
+#include <new>
 
 #include "hyservo/core/interrupt.hpp"
 
@@ -23,6 +24,15 @@ extern "C" void on_stop_signal(int sig) {
 void install_stop_signals() noexcept {
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
+  // Past a file-size limit (ulimit -f) a write then fails with EFBIG, which every writer reports
+  // as it reports a full disk (naming the file, the staging folder removed), instead of the
+  // process dying by SIGXFSZ with no message and its staging folder left behind.
+  std::signal(SIGXFSZ, SIG_IGN);
+}
+
+std::string failure_text(const std::exception& e) {
+  if (dynamic_cast<const std::bad_alloc*>(&e) != nullptr) return "out of memory (std::bad_alloc)";
+  return e.what();
 }
 
 int stop_signal() noexcept {

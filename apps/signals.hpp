@@ -5,9 +5,14 @@
 // a dead process by the next writer).
 #pragma once
 
+#include <exception>
+#include <string>
+
 namespace hyservo::cli {
 
 void install_stop_signals() noexcept;
+/// What a failure says: the exception's text, or "out of memory (std::bad_alloc)".
+std::string failure_text(const std::exception& e);
 /// The signal that asked to stop, or 0.
 int stop_signal() noexcept;
 /// Prints "hyservo COMMAND: interrupted by SIGINT; ..." and returns 128 + signal.

@@ -35,7 +35,7 @@ std::unique_ptr<ResultsFolder> open_output(const char* command, const std::files
     return std::make_unique<ResultsFolder>(
         dir, ResultsFolderOptions{force, command, std::move(set), std::move(legacy)});
   } catch (const ResultsFolderError& e) {
-    std::cerr << "hyservo " << command << ": --out " << e.what() << "\n";
+    std::cerr << "hyservo " << command << ": --out " << failure_text(e) << "\n";
     return nullptr;
   }
 }
@@ -46,7 +46,7 @@ bool commit_output(const char* command, ResultsFolder& folder) {
     folder.commit();
     return true;
   } catch (const ResultsFolderError& e) {
-    std::cerr << "hyservo " << command << ": " << e.what() << "\n";
+    std::cerr << "hyservo " << command << ": " << failure_text(e) << "\n";
     return false;
   }
 }
@@ -108,7 +108,8 @@ int write_study(const char* command, ResultsFolder& folder, const MonteCarloRows
     write_file_atomically(folder.staging() / "montecarlo.json",
                           montecarlo_json(rows, summary).dump(2) + "\n");
   } catch (const std::exception& e) {
-    std::cerr << "hyservo " << command << ": " << e.what() << "; the output folder is as it was\n";
+    std::cerr << "hyservo " << command << ": " << failure_text(e)
+              << "; the output folder is as it was\n";
     return kExitRunFailed;
   }
   if (!commit_output(command, folder)) return kExitRunFailed;
@@ -130,7 +131,7 @@ int montecarlo_command(const MonteCarloOptions& o) {
   try {
     s = load_scenario(o.scenario);
   } catch (const ScenarioError& e) {
-    std::cerr << "hyservo montecarlo: " << e.what() << "\n";
+    std::cerr << "hyservo montecarlo: " << failure_text(e) << "\n";
     return kExitBadInput;
   }
   if (!s.uncertainty) {
@@ -147,7 +148,7 @@ int montecarlo_command(const MonteCarloOptions& o) {
   try {
     if (!o.shard.empty()) settings.shard = parse_shard(o.shard);
   } catch (const std::invalid_argument& e) {
-    std::cerr << "hyservo montecarlo: --shard " << e.what() << "\n";
+    std::cerr << "hyservo montecarlo: --shard " << failure_text(e) << "\n";
     return kExitBadInput;
   }
   const fs::path dir =
@@ -175,10 +176,10 @@ int montecarlo_command(const MonteCarloOptions& o) {
     rows = run_montecarlo(s, settings);
     progress.finish();
   } catch (const std::invalid_argument& e) {
-    std::cerr << "hyservo montecarlo: " << e.what() << "\n";
+    std::cerr << "hyservo montecarlo: " << failure_text(e) << "\n";
     return kExitBadInput;
   } catch (const ScenarioError& e) {
-    std::cerr << "hyservo montecarlo: --controller: " << e.what() << "\n";
+    std::cerr << "hyservo montecarlo: --controller: " << failure_text(e) << "\n";
     return kExitBadInput;
   }
   const double wall =
@@ -196,7 +197,8 @@ int montecarlo_command(const MonteCarloOptions& o) {
         out << '\n';
       });
     } catch (const std::exception& e) {
-      std::cerr << "hyservo montecarlo: " << e.what() << "; the output folder is as it was\n";
+      std::cerr << "hyservo montecarlo: " << failure_text(e)
+                << "; the output folder is as it was\n";
       return kExitRunFailed;
     }
     if (!commit_output("montecarlo", *folder)) return kExitRunFailed;
@@ -216,10 +218,10 @@ int merge_command(const MergeOptions& o) {
     try {
       parts.push_back(read_partial_file(p));  // streamed: the partial's text never held whole
     } catch (const json::parse_error& e) {
-      std::cerr << "hyservo merge: " << p << ": not JSON: " << e.what() << "\n";
+      std::cerr << "hyservo merge: " << p << ": not JSON: " << failure_text(e) << "\n";
       return kExitBadInput;
     } catch (const std::invalid_argument& e) {
-      std::cerr << "hyservo merge: " << e.what() << "\n";
+      std::cerr << "hyservo merge: " << failure_text(e) << "\n";
       return kExitBadInput;
     }
   }
@@ -227,7 +229,7 @@ int merge_command(const MergeOptions& o) {
   try {
     rows = merge_partials(std::move(parts), o.partials);
   } catch (const std::invalid_argument& e) {
-    std::cerr << "hyservo " << e.what() << "\n";
+    std::cerr << "hyservo " << failure_text(e) << "\n";
     return kExitBadInput;
   }
   // Every draw re-derived from the study's scenario (given, or the path the shards ran).
@@ -240,7 +242,7 @@ int merge_command(const MergeOptions& o) {
               << "; give the study's scenario with --scenario FILE\n";
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
-    std::cerr << "hyservo " << e.what() << "\n";
+    std::cerr << "hyservo " << failure_text(e) << "\n";
     return kExitBadInput;
   }
   const fs::path dir =

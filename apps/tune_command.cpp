@@ -78,7 +78,7 @@ int tune_command(const TuneOptions& o) {
     s = parse_scenario(text, o.scenario);
     (void)make_controller(s, o.controller);
   } catch (const ScenarioError& e) {
-    std::cerr << "hyservo tune: " << e.what() << "\n";
+    std::cerr << "hyservo tune: " << failure_text(e) << "\n";
     return kExitBadInput;
   }
   TuneSettings settings = tune_settings(o, s);
@@ -103,7 +103,7 @@ int tune_command(const TuneOptions& o) {
     r = tune(s, settings);
     progress.finish();
   } catch (const std::exception& e) {
-    std::cerr << "hyservo tune: " << e.what() << "\n";
+    std::cerr << "hyservo tune: " << failure_text(e) << "\n";
     return kExitBadInput;
   }
   if (stop_signal()) return interrupted_exit("tune");
@@ -131,7 +131,7 @@ int tune_command(const TuneOptions& o) {
                 << (dir / "tune.json").string() << "); no tuned scenario written\n";
     }
   } catch (const std::exception& e) {
-    std::cerr << "hyservo tune: " << e.what() << "\n";
+    std::cerr << "hyservo tune: " << failure_text(e) << "\n";
     return kExitRunFailed;
   }
   return r.found_feasible ? kExitOk : kExitRunFailed;

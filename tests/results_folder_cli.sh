@@ -110,5 +110,28 @@ wait "$checker"
 check "check: SIGINT exit 130" test $? -eq 130
 check "check: no verdict printed" test ! -s "$tmp/check.out"
 
+# Past a file-size limit (ulimit -f): a clean failure naming the file and the reason, nothing left
+# behind (the process died by SIGXFSZ, exit 153, with no message and its staging folder).
+mkdir -p "$tmp/fsize"
+(ulimit -f 200; "$bin" run "$scenario" --out "$tmp/fsize/r" --quiet) >"$tmp/fsize.out" 2>&1
+check "ulimit -f: run exits 1" test $? -eq 1
+check "ulimit -f: run names the file and the reason" grep -q "srise.csv: write failed: File too large" "$tmp/fsize.out"
+check "ulimit -f: no staging folder or temporary left" test -z "$(leftovers "$tmp/fsize/r")"
+(ulimit -f 50; "$bin" batch "$scenario" --grid plant.mass_kg=20:40:200 --out "$tmp/fsize/b.csv") >"$tmp/fsize.out" 2>&1
+check "ulimit -f: batch exits 1 naming the file" grep -q "b.csv: write failed: File too large" "$tmp/fsize.out"
+check "ulimit -f: batch leaves nothing" test -z "$(leftovers "$tmp/fsize")" -a ! -e "$tmp/fsize/b.csv"
+(ulimit -f 100; "$bin" export-fmu --controller srise --out "$tmp/fsize/fmu") >"$tmp/fsize.out" 2>&1
+check "ulimit -f: export-fmu exits 1" test $? -eq 1
+check "ulimit -f: export-fmu names the reason" grep -q "File too large" "$tmp/fsize.out"
+check "ulimit -f: export-fmu leaves no temporary" test -z "$(ls -A "$tmp/fsize/fmu")"
+# Out of memory (ulimit -v; skipped where the binary cannot start under it, as with ASan).
+if (ulimit -v 400000; "$bin" --version) >/dev/null 2>&1; then
+  (ulimit -v 400000; "$bin" run "$scenario" --out "$tmp/vmem" --format mat --controller srise \
+    --set simulation.horizon_s=2000 --quiet) >"$tmp/vmem.out" 2>&1
+  check "ulimit -v: exit 1" test $? -eq 1
+  check "ulimit -v: says out of memory" grep -q "hyservo run: out of memory (std::bad_alloc); the output folder is as it was" "$tmp/vmem.out"
+  check "ulimit -v: nothing left" test -z "$(leftovers "$tmp/vmem")"
+fi
+
 echo "$passes passed, $failures failed"
 [ "$failures" -eq 0 ]

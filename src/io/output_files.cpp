@@ -4,14 +4,27 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <charconv>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 
 #include "hyservo/io/output.hpp"
 
 namespace hyservo {
+
+namespace {
+// A failed write, with the system's reason when it gave one: "No space left on device", or
+// "File too large" past a file-size limit (ulimit -f; the CLI ignores SIGXFSZ so that it gets
+// here).
+std::runtime_error write_failed(const std::filesystem::path& path) {
+  const int error = errno;
+  return std::runtime_error(
+      path.string() + ": write failed: " + (error != 0 ? std::strerror(error) : "disk full?"));
+}
+}  // namespace
 
 std::filesystem::path temporary_beside(const std::filesystem::path& path) {
   static std::atomic<unsigned long> written{0};
@@ -82,7 +95,7 @@ CsvFileSink::~CsvFileSink() {
 
 void CsvFileSink::flush() {
   if (!buffer_.empty() && std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
-    throw std::runtime_error(path_.string() + ": write failed (disk full?)");
+    throw write_failed(path_);
   }
   buffer_.clear();
 }
@@ -113,7 +126,7 @@ void CsvFileSink::end(bool /*completed*/) {
   if (!ok) {
     std::error_code ec;
     std::filesystem::remove(tmp_, ec);
-    throw std::runtime_error(path_.string() + ": write failed (disk full?)");
+    throw write_failed(path_);
   }
   move_into_place(tmp_, path_);
 }
@@ -135,7 +148,7 @@ void write_stream_atomically(const std::filesystem::path& path,
     if (!out) {
       out.close();
       std::filesystem::remove(tmp);
-      throw std::runtime_error(path.string() + ": write failed (disk full?)");
+      throw write_failed(path);
     }
   }
   move_into_place(tmp, path);
