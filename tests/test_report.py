@@ -215,6 +215,27 @@ with tempfile.TemporaryDirectory() as tmp:
     p = subprocess.run(compare + [tmp + "/nothing-here"], capture_output=True, text=True)
     check("hyservo_compare on a missing folder exits 2", p.returncode == 2)
 
+    # Foreign or broken folders: one line naming the file, exit 2, never a traceback.
+    bad = os.path.join(tmp, "bad")
+    os.makedirs(os.path.join(bad, "short"))
+    shutil.copy(os.path.join(run_dir, "summary.json"), os.path.join(bad, "short"))
+    lines = open(os.path.join(run_dir, "srise.csv")).read().splitlines()
+    open(os.path.join(bad, "short", "srise.csv"), "w").write("\n".join(lines[:3] + ["0.5,1"]) + "\n")
+    code, out = run("plot", os.path.join(bad, "short"))
+    check("plot of a short CSV row: exit 2 naming file and line: %d %s" % (code, out),
+          code == 2 and "srise.csv:4: 2 values, expected 12" in out and "Traceback" not in out)
+    os.makedirs(os.path.join(bad, "empty"))
+    open(os.path.join(bad, "empty", "summary.json"), "w").write("")
+    code, out = run("report", bad)
+    check("report on an empty summary.json: exit 2 naming it: %d %s" % (code, out),
+          code == 2 and "empty/summary.json: not readable as JSON" in out and "Traceback" not in out)
+    open(os.path.join(bad, "empty", "summary.json"), "w").write('{"controllers": {"srise": 5}}')
+    code, out = run("report", bad)
+    check("report on a summary of the wrong shape: exit 2, one line: %d %s" % (code, out),
+          code == 2 and "Traceback" not in out and len(out.strip().splitlines()) == 1)
+    code, out = run("plot", os.path.join(bad, "missing"))
+    check("plot of a missing folder: exit 2", code == 2 and "no summary.json" in out)
+
 # The decimation keeps every bin's extremes.
 sys.path.insert(0, os.path.join(src, "tools"))
 spec = importlib.util.spec_from_file_location("hr", os.path.join(src, "tools", "hyservo_results.py"))

@@ -12,7 +12,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from hyservo_figures import FIG_WIDTH_IN, finish_axes, legend_row_figure, plt, save  # noqa: E402
-from hyservo_results import die, learn_schema, ordered, style  # noqa: E402
+from hyservo_results import die, learn_schema, ordered, read_json, style  # noqa: E402
 
 
 def _float(x):
@@ -23,8 +23,7 @@ def load_freqresp(folder):
     path = os.path.join(folder, "freqresp.json")
     if not os.path.isfile(path):
         die("%s: no freqresp.json (not a hyservo freqresp folder)" % folder, 2)
-    with open(path) as f:
-        doc = json.load(f)
+    doc = read_json(path)
     learn_schema(doc)
     rows = {}
     with open(os.path.join(folder, "freqresp.csv"), newline="") as f:

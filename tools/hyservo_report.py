@@ -21,7 +21,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hyservo_compare  # noqa: E402  (installed beside this script)
 from hyservo_results import (FIGURES, METRICS, die, learn_schema, load_run,  # noqa: E402
-                             ordered, style)
+                             ordered, read_json, style)
 
 
 def metric_rows():
@@ -223,8 +223,7 @@ def studies_section(root, out_path):
     if os.path.isfile(comparison):
         out += "<h3>Comparison</h3>" + image_tag(comparison, "Monte Carlo comparison")
     for d in sorted(studies):
-        with open(os.path.join(d, "montecarlo.json")) as f:
-            mc = json.load(f)
+        mc = read_json(os.path.join(d, "montecarlo.json"))
         learn_schema(mc)
         head = mc["study"]
         rows = ""
@@ -298,10 +297,9 @@ def report(root, out_path):
         die("%s: no results folders (each holds a summary.json)" % root, 2)
     claim_ids = []
     for d in runs:
-        with open(os.path.join(d, "summary.json")) as f:
-            for c in json.load(f).get("claims", []):
-                if c["id"] not in claim_ids:
-                    claim_ids.append(c["id"])
+        for c in read_json(os.path.join(d, "summary.json")).get("claims", []):
+            if c["id"] not in claim_ids:
+                claim_ids.append(c["id"])
     overview_rows, sections, toc = "", "", [("overview", "Overview: the paper's claims")]
     for d in runs:
         row, section, entry = run_section(d, claim_ids)
@@ -383,4 +381,10 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    try:
+        sys.exit(main(sys.argv[1:]))
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+        # A file of the right name and the wrong content, found past the readers' checks: one
+        # line saying what, never a traceback.
+        die("%s: the folders given hold a file hyservo did not write as it is (%s: %s)" %
+            (" ".join(sys.argv[2:]), type(e).__name__, e), 2)

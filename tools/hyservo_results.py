@@ -37,13 +37,35 @@ def die(message, code=1):
     sys.exit(code)
 
 
+def read_json(path):
+    """A JSON file hyservo wrote; a broken one ends the command with one line naming it (exit 2)."""
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError) as e:
+        die("%s: not readable as JSON (%s)" % (path, e), 2)
+
+
 def read_csv(path):
+    """A run's CSV as columns; a row of the wrong length or a cell that is not a number ends the
+    command with one line naming the file and the line (exit 2)."""
+    rows = []
     with open(path, newline="") as f:
         reader = csv.reader(f)
-        header = next(reader)
-        data = np.array([[float(x) for x in row] for row in reader if row])
-    if data.size == 0:
-        data = np.zeros((0, len(header)))
+        header = next(reader, None)
+        if not header:
+            die("%s: empty (no header)" % path, 2)
+        for line, row in enumerate(reader, start=2):
+            if not row:
+                continue
+            if len(row) != len(header):
+                die("%s:%d: %d values, expected %d (one per column)" % (path, line, len(row),
+                                                                         len(header)), 2)
+            try:
+                rows.append([float(x) for x in row])
+            except ValueError as e:
+                die("%s:%d: %s" % (path, line, e), 2)
+    data = np.array(rows) if rows else np.zeros((0, len(header)))
     return {name: data[:, i] for i, name in enumerate(header)}
 
 
@@ -70,8 +92,7 @@ def load_run(run_dir, with_series=True):
     summary_path = os.path.join(run_dir, "summary.json")
     if not os.path.isfile(summary_path):
         die("%s: no summary.json (not a hyservo results folder)" % run_dir, 2)
-    with open(summary_path) as f:
-        summary = json.load(f)
+    summary = read_json(summary_path)
     learn_schema(summary)
     series = {}
     for name in summary.get("controllers", {}) if with_series else []:
@@ -81,8 +102,7 @@ def load_run(run_dir, with_series=True):
     check = None
     check_path = os.path.join(run_dir, "check.json")
     if os.path.isfile(check_path):
-        with open(check_path) as f:
-            check = json.load(f)
+        check = read_json(check_path)
     return summary, series, check
 
 
@@ -96,8 +116,7 @@ def ordered(names):
 
 
 def load_study(study_dir):
-    with open(os.path.join(study_dir, "montecarlo.json")) as f:
-        study = json.load(f)
+    study = read_json(os.path.join(study_dir, "montecarlo.json"))
     learn_schema(study)
     rows = {}
     with open(os.path.join(study_dir, "samples.csv"), newline="") as f:
