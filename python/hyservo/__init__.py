@@ -194,9 +194,18 @@ def load_scenario(path, overrides=None):
     """Reads a scenario file; `overrides` {dotted key: value} are applied before validation.
     Raises ScenarioError (file, line, key, value, expected range) for a bad file, OSError when it
     cannot be read."""
-    with open(path, "rb") as f:
-        text = f.read().decode("utf-8")
-    return Scenario(text, os.fspath(path), overrides)
+    path = os.fspath(path)
+    ok, data = _hyservo.read_scenario_file(path)
+    if not ok:
+        why = data.decode("utf-8", "replace")
+        if why.startswith("cannot open"):
+            open(path, "rb").close()  # raises the OSError that says why
+        raise ScenarioError("%s: %s" % (path, why))
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise ScenarioError("%s: not UTF-8 text (byte %d)" % (path, e.start)) from None
+    return Scenario(text, path, overrides)
 
 
 def default_scenario(overrides=None):
@@ -354,13 +363,15 @@ def merge(partials, scenario=None):
     items = []
     for i, p in enumerate(partials):
         if isinstance(p, MonteCarloResult):
-            items.append((p._partial_text, "partial %d" % (i + 1)))
+            items.append((False, p._partial_text, "partial %d" % (i + 1)))
         elif isinstance(p, dict):
-            items.append((json.dumps(p), "partial %d" % (i + 1)))
-        else:
+            items.append((False, json.dumps(p), "partial %d" % (i + 1)))
+        elif isinstance(p, (str, bytes, os.PathLike)):
             path = os.fspath(p)
-            with open(path, encoding="utf-8") as f:
-                items.append((f.read(), path))
+            items.append((True, path, path))
+        else:
+            raise TypeError("merge: partial %d is a %s; expected a MonteCarloResult, its .partial "
+                            "dict or a partial-I-of-N.json path" % (i + 1, type(p).__name__))
     return MonteCarloResult(*_hyservo.merge(
         items, None if scenario is None else scenario._parsed))
 

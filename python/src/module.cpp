@@ -122,6 +122,7 @@ std::string batch_py(const std::string& text, const std::string& source, const O
                      std::vector<std::string> controllers, int threads) {
   std::vector<GridAxis> axes;
   for (const auto& [k, v] : grid) axes.push_back({k, v});
+  check_grid(axes);  // the CLI's limits: at most kMaxGridVariants combinations
   const auto variants = grid_variants(axes);
   std::vector<Scenario> scenarios;
   for (std::size_t v = 0; v < variants.size(); ++v) {
@@ -167,16 +168,19 @@ std::tuple<std::string, std::string, std::string> montecarlo_py(const Scenario& 
 
 // `hyservo merge` on (text, source) pairs: read, merged, every draw re-derived from the scenario
 // (given, or loaded from the path the shards ran), the study's texts as montecarlo_py's.
+// Each partial is (is a path, the text or the path, its name in messages); a path is read
+// streamed, as `hyservo merge` reads it (a device or an endless file is refused, not read).
 std::tuple<std::string, std::string, std::string> merge_py(
-    const std::vector<std::pair<std::string, std::string>>& partials, const Scenario* scenario) {
+    const std::vector<std::tuple<bool, std::string, std::string>>& partials,
+    const Scenario* scenario) {
   MonteCarloRows rows;
   {
     py::gil_scoped_release release;
     std::vector<MonteCarloRows> parts;
     std::vector<std::string> sources;
-    for (const auto& [text, source] : partials) {
+    for (const auto& [is_path, value, source] : partials) {
       try {
-        parts.push_back(read_partial(text, source));
+        parts.push_back(is_path ? read_partial_file(value) : read_partial(value, source));
       } catch (const nlohmann::json::parse_error& e) {
         throw std::invalid_argument(source + ": not JSON: " + e.what());
       }
@@ -318,6 +322,12 @@ PYBIND11_MODULE(_hyservo, m) {
     return montecarlo_py(s, settings);
   });
   m.def("merge", &merge_py);
+  // A scenario file's bytes through the CLI's capped reader: (true, text) or (false, the reason).
+  m.def("read_scenario_file", [](const std::string& path) {
+    std::string text, why;
+    const bool ok = read_input_file(path, text, why);
+    return std::pair<bool, py::bytes>(ok, py::bytes(ok ? text : why));
+  });
   py::class_<FrequencyResponseOptions>(m, "FrequencyResponseOptions")
       .def(py::init<>())
       .def_readwrite("amplitude_V", &FrequencyResponseOptions::amplitude_V)

@@ -289,3 +289,25 @@ def test_frequency_response_of_a_python_controller_equals_the_same_law_in_cpp():
     assert np.all(np.isnan(py.L_model))
     with pytest.raises(ValueError, match="to_Hz = 5000"):
         hyservo.frequency_response(s, "example_pd", to_Hz=5000.0)
+
+
+def test_the_cli_input_limits_apply_in_python(tmp_path):
+    """A device, a folder, a non-UTF-8 file and an oversized grid are refused with one line, as
+    the CLI refuses them (they were read until MemoryError, or run)."""
+    with pytest.raises(hyservo.ScenarioError, match="/dev/zero: larger than 16 MiB"):
+        hyservo.load_scenario("/dev/zero")
+    with pytest.raises(hyservo.ScenarioError, match="is a folder, not a scenario file"):
+        hyservo.load_scenario(str(tmp_path))
+    latin = tmp_path / "latin.toml"
+    latin.write_bytes(b'name = "caf\xe9"\n')
+    with pytest.raises(hyservo.ScenarioError, match="latin.toml: not UTF-8 text"):
+        hyservo.load_scenario(latin)
+    with pytest.raises(FileNotFoundError):
+        hyservo.load_scenario(tmp_path / "none.toml")
+    with pytest.raises(ValueError, match="/dev/zero: not JSON"):
+        hyservo.merge(["/dev/zero"])
+    with pytest.raises(TypeError, match="partial 1 is a int"):
+        hyservo.merge([5])
+    s = hyservo.default_scenario()
+    with pytest.raises(ValueError, match="more than 1000000 combinations"):
+        hyservo.batch(s, {"plant.mass_kg": "1:2:2000", "plant.area_m2": "1e-4:1e-3:2000"})
