@@ -4,6 +4,7 @@
 
 #include <limits>
 
+#include "hyservo/core/interrupt.hpp"
 #include "hyservo/registry.hpp"
 
 namespace py = pybind11;
@@ -42,6 +43,10 @@ void PythonController::reset() noexcept {
 double PythonController::step(const Measurement& y, const ReferenceSample& r) noexcept {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   if (error_) return kNaN;
+  // Ctrl-C (the call's stop request): the run stops at this period, not at the loop's next check
+  // 1024 periods on, which under a slow Python controller is seconds away. The caller raises
+  // KeyboardInterrupt.
+  if (stop_requested()) return kNaN;
   try {
     const double u = step_(y, r).cast<double>();
     if (!internals_.empty()) {

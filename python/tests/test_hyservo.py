@@ -311,3 +311,29 @@ def test_the_cli_input_limits_apply_in_python(tmp_path):
     s = hyservo.default_scenario()
     with pytest.raises(ValueError, match="more than 1000000 combinations"):
         hyservo.batch(s, {"plant.mass_kg": "1:2:2000", "plant.area_m2": "1e-4:1e-3:2000"})
+
+
+def test_ctrl_c_acts_at_once_under_a_slow_python_controller():
+    """A 10 ms Python controller: Ctrl-C stops the run within a period or two (it took the loop's
+    1024-period check, about 10 s)."""
+    code = textwrap.dedent("""
+        import sys, time, hyservo
+        class Slow(hyservo.Controller):
+            name = "slow"
+            def step(self, y, ref):
+                time.sleep(0.01)
+                return 0.0
+        s = hyservo.load_scenario(sys.argv[1], {"simulation.horizon_s": 100})
+        print("ready", flush=True)
+        hyservo.simulate(s, Slow())
+        print("finished", flush=True)
+    """)
+    p = subprocess.Popen([sys.executable, "-c", code, CASE1], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    start = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert time.monotonic() - start < 1.0
+    assert p.returncode != 0 and "KeyboardInterrupt" in err and "finished" not in out
