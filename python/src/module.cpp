@@ -74,7 +74,7 @@ std::string json_text(const nlohmann::json& j) {
 }
 
 // A run's series as a (rows, columns) float64 array, its column names, and the rest as JSON.
-py::dict result_dict(const Scenario& s, const SimulationResult& r) {
+py::dict result_dict(const SimulationResult& r, const std::string& summary) {
   const TimeSeries& ts = r.series;
   py::array_t<double> data(
       {static_cast<py::ssize_t>(ts.rows()), static_cast<py::ssize_t>(ts.names.size())});
@@ -89,7 +89,7 @@ py::dict result_dict(const Scenario& s, const SimulationResult& r) {
   d["plant_model"] = r.plant_model;
   d["names"] = ts.names;
   d["data"] = data;
-  d["summary"] = json_text(controller_summary_json(s, r));
+  d["summary"] = summary;
   d["completed"] = r.completed;
   d["failure"] = r.failure;
   return d;
@@ -114,7 +114,14 @@ py::dict simulate_py(const Scenario& s, const py::object& controller, int record
     c.rethrow_if_failed();
   }
   interrupt.raise_if_interrupted();
-  return result_dict(s, r);
+  // The summary (its bound (13) scans the whole reference) without the GIL: other Python threads
+  // go on meanwhile.
+  std::string summary;
+  {
+    py::gil_scoped_release release;
+    summary = json_text(controller_summary_json(s, r));
+  }
+  return result_dict(r, summary);
 }
 
 std::string batch_py(const std::string& text, const std::string& source, const Overrides& base,

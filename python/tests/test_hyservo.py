@@ -337,3 +337,30 @@ def test_ctrl_c_acts_at_once_under_a_slow_python_controller():
     out, err = p.communicate(timeout=60)
     assert time.monotonic() - start < 1.0
     assert p.returncode != 0 and "KeyboardInterrupt" in err and "finished" not in out
+
+
+def test_other_threads_run_while_a_long_run_is_summarised():
+    """The summary of a long run (its bound (13) scans the reference) is built without the GIL:
+    another Python thread is never held up long (it froze for seconds)."""
+    import threading
+    s = hyservo.default_scenario({"simulation.horizon_s": 10000})
+    done = threading.Event()
+    gaps = []
+
+    def ticker():
+        last = time.monotonic()
+        while not done.is_set():
+            time.sleep(0.005)
+            now = time.monotonic()
+            gaps.append(now - last)
+            last = now
+
+    t = threading.Thread(target=ticker)
+    t.start()
+    try:
+        r = hyservo.simulate(s, "srise", record_every=100000)
+    finally:
+        done.set()
+        t.join()
+    assert r.completed
+    assert max(gaps) < 0.5, max(gaps)
