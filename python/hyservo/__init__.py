@@ -48,6 +48,29 @@ def _toml_value(v):
     raise TypeError("cannot write %r (%s) as a TOML value" % (v, type(v).__name__))
 
 
+def _keyed(overrides, what):
+    """{dotted key: value} as (key, TOML text) pairs; a key that is not a string is a TypeError
+    naming it (it dumped the whole scenario)."""
+    if not hasattr(overrides, "items"):
+        raise TypeError("%s: overrides must be a dict {dotted key: value}, not a %s" %
+                        (what, type(overrides).__name__))
+    pairs = []
+    for k, v in overrides.items():
+        if not isinstance(k, str):
+            raise TypeError("%s: override key %r is a %s; keys are dotted strings such as "
+                            "'plant.mass_kg'" % (what, k, type(k).__name__))
+        pairs.append((k, _toml_value(v)))
+    return pairs
+
+
+def _scenario(s, what):
+    """`s` if it is a Scenario; a TypeError naming the call otherwise (it was an AttributeError)."""
+    if not isinstance(s, Scenario):
+        raise TypeError("%s: expected a hyservo.Scenario (hyservo.load_scenario(path)), not a %s" %
+                        (what, type(s).__name__))
+    return s
+
+
 def _uniform_step(t, name, from_zero):
     """The step of uniformly spaced times t (ValueError otherwise)."""
     if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)):
@@ -84,8 +107,7 @@ class Scenario:
         self._overrides = []
         self._parsed = None
         self._doc = None
-        pairs = [(k, _toml_value(v)) for k, v in (overrides or {}).items()]
-        self._adopt(pairs)
+        self._adopt(_keyed(overrides or {}, "Scenario"))
 
     def _adopt(self, pairs):
         parsed = _hyservo.parse(self._text, self._source, pairs)
@@ -159,7 +181,7 @@ class Scenario:
         """A copy with more values changed ({dotted key: value})."""
         s = Scenario(self._text, self._source)
         pairs = dict(self._overrides)
-        pairs.update({k: _toml_value(v) for k, v in overrides.items()})
+        pairs.update(dict(_keyed(overrides, "with_overrides")))
         s._adopt(list(pairs.items()))
         return s
 
@@ -277,6 +299,7 @@ def simulate(scenario, controller, record_every=1):
     """Runs one controller (a registered name such as "srise", or a Controller instance) on the
     scenario's true plant, as `hyservo run` does, and returns a Result. Ctrl-C interrupts it
     (KeyboardInterrupt)."""
+    scenario = _scenario(scenario, "simulate")
     return Result(_hyservo.simulate(scenario._parsed, controller, int(record_every)))
 
 
@@ -322,6 +345,7 @@ def batch(scenario, grid, controllers=None, threads=0):
     computes, as a Table with the batch CSV's columns (the grid's keys, controller, every metric,
     completed, failure)."""
     axes = [_grid_axis(k, v) for k, v in grid.items()]
+    scenario = _scenario(scenario, "batch")
     text = _hyservo.batch(scenario._text, scenario._source, scenario._overrides, axes,
                           list(controllers or []), int(threads))
     return Table.from_csv(text)
@@ -348,6 +372,7 @@ def montecarlo(scenario, samples=None, seed=None, threads=0, shard=None, control
     samples) from the scenario's [uncertainty] with `seed` (default: its seed), every controller
     on each; shard "I/N" runs one part. Bitwise what the CLI computes for the same arguments,
     whatever `threads`."""
+    scenario = _scenario(scenario, "montecarlo")
     return MonteCarloResult(*_hyservo.montecarlo(
         scenario._parsed, None if samples is None else int(samples),
         None if seed is None else int(seed), list(controllers or []), int(threads), shard or ""))
@@ -373,13 +398,14 @@ def merge(partials, scenario=None):
             raise TypeError("merge: partial %d is a %s; expected a MonteCarloResult, its .partial "
                             "dict or a partial-I-of-N.json path" % (i + 1, type(p).__name__))
     return MonteCarloResult(*_hyservo.merge(
-        items, None if scenario is None else scenario._parsed))
+        items, None if scenario is None else _scenario(scenario, "merge")._parsed))
 
 
 def check(scenario, identity=True):
     """The paper's conditions on the scenario, as `hyservo check --json` reports them: (13),
     c1..c5 (15), Lambda (20) and its analytic bounds, (17), the identity (22) (skipped with
     identity=False: it runs the loop at three periods), the PD search."""
+    scenario = _scenario(scenario, "check")
     return json.loads(_hyservo.check(scenario._parsed, bool(identity)))
 
 
@@ -417,13 +443,14 @@ def frequency_response(scenario, controller, amplitude_V=0.01, from_Hz=1.0, to_H
     o = _hyservo.FrequencyResponseOptions()
     o.amplitude_V = float(amplitude_V)
     o.from_Hz = float(from_Hz)
-    period = float(scenario["simulation.period_s"])
+    period = float(_scenario(scenario, "frequency_response")["simulation.period_s"])
     o.to_Hz = float(to_Hz) if to_Hz is not None else min(1000.0, 0.45 / period)
     o.per_decade = int(per_decade)
     o.settle_s = float(settle_s)
     o.window_s = float(window_s)
     o.refine_margins = bool(refine)
-    return FrequencyResponse(_hyservo.freqresp(scenario._parsed, controller, o))
+    return FrequencyResponse(_hyservo.freqresp(_scenario(scenario, "frequency_response")._parsed,
+                                               controller, o))
 
 
 def controllers():

@@ -364,3 +364,15 @@ def test_other_threads_run_while_a_long_run_is_summarised():
         t.join()
     assert r.completed
     assert max(gaps) < 0.5, max(gaps)
+
+
+def test_wrong_argument_types_raise_type_errors_naming_them():
+    with pytest.raises(TypeError, match="simulate: expected a hyservo.Scenario .* not a str"):
+        hyservo.simulate(CASE1, "srise")
+    with pytest.raises(TypeError, match="check: expected a hyservo.Scenario"):
+        hyservo.check(None)
+    with pytest.raises(TypeError, match="override key 5 is a int"):
+        hyservo.load_scenario(CASE1, {5: 1.0})
+    s = hyservo.default_scenario()
+    with pytest.raises(TypeError, match="with_overrides: overrides must be a dict"):
+        s.with_overrides([("plant.mass_kg", 30)])
