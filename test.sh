@@ -40,10 +40,12 @@ if [ "$fast" -eq 0 ]; then
   mkdir -p build/fuzz/artifacts
   # fuzz_scenario: the parser and validator; fuzz_run: an accepted scenario run for a bounded
   # number of substeps (a hang past -timeout or memory past -rss_limit_mb is a finding);
-  # fuzz_partial: a shard's partial result read whole, while parsed and streamed: the same outcome.
-  for target in fuzz_scenario fuzz_run fuzz_partial; do
+  # fuzz_partial: a shard's partial result read whole, while parsed and streamed: the same outcome;
+  # fuzz_python_entry: the scenario calls the Python module makes (text, overrides, a key).
+  for target in fuzz_scenario fuzz_run fuzz_partial fuzz_python_entry; do
     corpus=tests/fuzz/corpus dict=tests/fuzz/scenario.dict
     if [ "$target" = fuzz_partial ]; then corpus=tests/fuzz/partials dict=tests/fuzz/partial.dict; fi
+    if [ "$target" = fuzz_python_entry ]; then corpus=tests/fuzz/python-entry; fi
     step "$target on every input a campaign ever stopped on (tests/fuzz/regressions)"
     build/fuzz/$target -timeout=10 -rss_limit_mb=2048 tests/fuzz/regressions/* 2>&1 | tail -n 2
     step "fuzz $target for ${HYSERVO_FUZZ_SECONDS:-30} s"

@@ -6,13 +6,18 @@ target_link_libraries(_hyservo PRIVATE hyservo::hyservo hyservo_warnings)
 set(HYSERVO_PYTHON_BUILD_DIR "${PROJECT_BINARY_DIR}/python/hyservo")
 set_target_properties(_hyservo PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${HYSERVO_PYTHON_BUILD_DIR}")
 # The package's Python half beside the module, copied again whenever it changes.
-add_custom_command(
-  OUTPUT "${HYSERVO_PYTHON_BUILD_DIR}/__init__.py"
-  COMMAND "${CMAKE_COMMAND}" -E copy_if_different "${CMAKE_CURRENT_SOURCE_DIR}/hyservo/__init__.py"
-          "${HYSERVO_PYTHON_BUILD_DIR}/__init__.py"
-  DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/hyservo/__init__.py"
-  COMMENT "hyservo Python package in ${HYSERVO_PYTHON_BUILD_DIR}")
-add_custom_target(hyservo_python_package ALL DEPENDS "${HYSERVO_PYTHON_BUILD_DIR}/__init__.py")
+set(HYSERVO_PYTHON_FILES __init__.py analysis.py)
+set(HYSERVO_PYTHON_BUILT)
+foreach(file IN LISTS HYSERVO_PYTHON_FILES)
+  add_custom_command(
+    OUTPUT "${HYSERVO_PYTHON_BUILD_DIR}/${file}"
+    COMMAND "${CMAKE_COMMAND}" -E copy_if_different "${CMAKE_CURRENT_SOURCE_DIR}/hyservo/${file}"
+            "${HYSERVO_PYTHON_BUILD_DIR}/${file}"
+    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/hyservo/${file}"
+    COMMENT "hyservo Python package: ${file}")
+  list(APPEND HYSERVO_PYTHON_BUILT "${HYSERVO_PYTHON_BUILD_DIR}/${file}")
+endforeach()
+add_custom_target(hyservo_python_package ALL DEPENDS ${HYSERVO_PYTHON_BUILT})
 add_dependencies(_hyservo hyservo_python_package)
 
 # The interpreter's platlib under the prefix: its default scheme's path when that lies under the
@@ -31,7 +36,8 @@ file(RELATIVE_PATH _hyservo_rpath "/prefix/${HYSERVO_PYTHON_INSTALL_DIR}/hyservo
      "/prefix/${CMAKE_INSTALL_LIBDIR}")
 set_target_properties(_hyservo PROPERTIES INSTALL_RPATH "$ORIGIN/${_hyservo_rpath}")
 install(TARGETS _hyservo LIBRARY DESTINATION "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo")
-install(FILES hyservo/__init__.py DESTINATION "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo")
+install(FILES hyservo/__init__.py hyservo/analysis.py
+        DESTINATION "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo")
 
 if(HYSERVO_BUILD_TESTS)
   # The module against the CLI (python3-pytest).
