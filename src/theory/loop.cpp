@@ -196,7 +196,9 @@ LoopResponse LinearLoop::at(double f_Hz) const {
   }
   // The input it measures as applied is its own command of the period before (an injection at
   // the valve is unknown to it): c = K_m m + K_u z⁻¹ c.
-  const Complex from_plant = (k.head(4) * (md.out.cast<Complex>() * plant_state))(0, 0);
+  const Eigen::Vector4cd measured = md.out.cast<Complex>() * plant_state;
+  Complex from_plant(0.0, 0.0);
+  for (Eigen::Index i = 0; i < 4; ++i) from_plant += k(i) * measured(i);
   const Complex command = from_plant / (1.0 - k(4) / z);
   return loop_response(f_Hz, plant_state(0, 0), -command);
 }
