@@ -46,25 +46,45 @@ def read_json(path):
         die("%s: not readable as JSON (%s)" % (path, e), 2)
 
 
+MAX_LINE_BYTES = 1 << 20  # a run's rows are well under 1 kB; a sparse or binary file has no line
+
+
+def _lines(f, path):
+    """The file's lines, each at most MAX_LINE_BYTES (a longer one ends the command, naming it)."""
+    number = 0
+    while True:
+        line = f.readline(MAX_LINE_BYTES + 1)
+        if not line:
+            return
+        number += 1
+        if len(line) > MAX_LINE_BYTES:
+            die("%s:%d: a line longer than 1 MiB (not a CSV file hyservo wrote)" % (path, number), 2)
+        yield line
+
+
 def read_csv(path):
-    """A run's CSV as columns; a row of the wrong length or a cell that is not a number ends the
-    command with one line naming the file and the line (exit 2)."""
+    """A run's CSV as columns; a row of the wrong length, a cell that is not a number or a line
+    past 1 MiB ends the command with one line naming the file and the line (exit 2)."""
     rows = []
-    with open(path, newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader, None)
-        if not header:
-            die("%s: empty (no header)" % path, 2)
-        for line, row in enumerate(reader, start=2):
-            if not row:
-                continue
-            if len(row) != len(header):
-                die("%s:%d: %d values, expected %d (one per column)" % (path, line, len(row),
-                                                                         len(header)), 2)
-            try:
-                rows.append([float(x) for x in row])
-            except ValueError as e:
-                die("%s:%d: %s" % (path, line, e), 2)
+    with open(path, newline="", errors="replace") as f:
+        reader = csv.reader(_lines(f, path))
+        try:
+            header = next(reader, None)
+            if not header:
+                die("%s: empty (no header)" % path, 2)
+            for row in reader:
+                if not row:
+                    continue
+                line = reader.line_num
+                if len(row) != len(header):
+                    die("%s:%d: %d values, expected %d (one per column)" % (
+                        path, line, len(row), len(header)), 2)
+                try:
+                    rows.append([float(x) for x in row])
+                except ValueError as e:
+                    die("%s:%d: %s" % (path, line, e), 2)
+        except csv.Error as e:
+            die("%s:%d: %s" % (path, reader.line_num, e), 2)
     data = np.array(rows) if rows else np.zeros((0, len(header)))
     return {name: data[:, i] for i, name in enumerate(header)}
 
