@@ -229,6 +229,22 @@ def test_python_controller_errors_are_raised():
         hyservo.simulate(s, "sirse")
 
 
+def interrupted_after(code):
+    """Runs `code` (which prints "ready", runs, then prints "finished") in a child Python, sends it
+    SIGINT half a second after "ready" and returns how long it took to stop; it must have stopped
+    by KeyboardInterrupt, before "finished"."""
+    p = subprocess.Popen([sys.executable, "-c", code, CASE1], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    start = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    took = time.monotonic() - start
+    assert p.returncode != 0 and "KeyboardInterrupt" in err and "finished" not in out
+    return took
+
+
 def test_ctrl_c_interrupts_a_long_run():
     code = textwrap.dedent("""
         import sys, hyservo
@@ -237,15 +253,7 @@ def test_ctrl_c_interrupts_a_long_run():
         hyservo.simulate(s, "srise", record_every=1000)
         print("finished", flush=True)
     """)
-    p = subprocess.Popen([sys.executable, "-c", code, CASE1], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, env=os.environ.copy())
-    assert p.stdout.readline().strip() == "ready"
-    time.sleep(0.5)
-    start = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
-    assert time.monotonic() - start < 10  # the whole run takes minutes
-    assert p.returncode != 0 and "KeyboardInterrupt" in err and "finished" not in out
+    assert interrupted_after(code) < 10  # the whole run takes minutes
 
 
 def test_a_reference_and_a_force_from_numpy_arrays():
@@ -328,15 +336,7 @@ def test_ctrl_c_acts_at_once_under_a_slow_python_controller():
         hyservo.simulate(s, Slow())
         print("finished", flush=True)
     """)
-    p = subprocess.Popen([sys.executable, "-c", code, CASE1], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, env=os.environ.copy())
-    assert p.stdout.readline().strip() == "ready"
-    time.sleep(0.5)
-    start = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
-    assert time.monotonic() - start < 1.0
-    assert p.returncode != 0 and "KeyboardInterrupt" in err and "finished" not in out
+    assert interrupted_after(code) < 1.0
 
 
 def test_other_threads_run_while_a_long_run_is_summarised():
