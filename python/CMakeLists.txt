@@ -6,7 +6,7 @@ target_link_libraries(_hyservo PRIVATE hyservo::hyservo hyservo_warnings)
 set(HYSERVO_PYTHON_BUILD_DIR "${PROJECT_BINARY_DIR}/python/hyservo")
 set_target_properties(_hyservo PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${HYSERVO_PYTHON_BUILD_DIR}")
 # The package's Python half beside the module, copied again whenever it changes.
-set(HYSERVO_PYTHON_FILES __init__.py analysis.py)
+set(HYSERVO_PYTHON_FILES __init__.py analysis.py studies.py)
 set(HYSERVO_PYTHON_BUILT)
 foreach(file IN LISTS HYSERVO_PYTHON_FILES)
   add_custom_command(
@@ -36,7 +36,7 @@ file(RELATIVE_PATH _hyservo_rpath "/prefix/${HYSERVO_PYTHON_INSTALL_DIR}/hyservo
      "/prefix/${CMAKE_INSTALL_LIBDIR}")
 set_target_properties(_hyservo PROPERTIES INSTALL_RPATH "$ORIGIN/${_hyservo_rpath}")
 install(TARGETS _hyservo LIBRARY DESTINATION "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo")
-install(FILES hyservo/__init__.py hyservo/analysis.py
+install(FILES hyservo/__init__.py hyservo/analysis.py hyservo/studies.py
         DESTINATION "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo")
 
 if(HYSERVO_BUILD_TESTS)

@@ -1,0 +1,109 @@
+"""Batches and Monte Carlo studies from Python: hyservo.batch, montecarlo and merge, as the CLI's
+batch, montecarlo and merge compute them."""
+import csv
+import io
+import json
+import math
+import os
+
+import numpy as np
+
+from . import _hyservo, _scenario, _toml_value
+
+
+class Table(dict):
+    """Columns by name (numpy float arrays; text columns as lists of str), in the order of the
+    CSV the CLI writes; t.columns lists them."""
+
+    @classmethod
+    def from_csv(cls, text):
+        rows = list(csv.reader(io.StringIO(text)))
+        t = cls()
+        if not rows:
+            return t
+        header, body = rows[0], rows[1:]
+        for i, name in enumerate(header):
+            cells = [r[i] if i < len(r) else "" for r in body]
+            try:
+                t[name] = np.array([float(c) if c != "" else math.nan for c in cells])
+            except ValueError:
+                t[name] = cells
+        return t
+
+    @property
+    def columns(self):
+        return list(self.keys())
+
+    def __len__(self):
+        return len(next(iter(self.values()))) if dict.__len__(self) else 0
+
+    def __repr__(self):
+        return "<hyservo.Table %d rows: %s>" % (len(self), ", ".join(self.columns))
+
+
+def _grid_axis(key, values):
+    if isinstance(values, str):  # "V1,V2,..." or "START:STOP:COUNT", as `batch --grid`
+        return key, list(_hyservo.parse_grid_axis(key + "=" + values))
+    return key, [_toml_value(v) for v in values]
+
+
+def batch(scenario, grid, controllers=None, threads=0):
+    """Every combination of the grid's values ({dotted key: list of values, or the CLI's
+    "START:STOP:COUNT" / "V1,V2" text}), each controller on each: what `hyservo batch --grid`
+    computes, as a Table with the batch CSV's columns (the grid's keys, controller, every metric,
+    completed, failure)."""
+    axes = [_grid_axis(k, v) for k, v in grid.items()]
+    scenario = _scenario(scenario, "batch")
+    text = _hyservo.batch(scenario._text, scenario._source, scenario._overrides, axes,
+                          list(controllers or []), int(threads))
+    return Table.from_csv(text)
+
+
+class MonteCarloResult:
+    """A Monte Carlo study: .samples (a Table with samples.csv's columns), .summary
+    (montecarlo.json as a dict; None for a shard) and .partial (the shard's partial result, what
+    `hyservo merge` combines)."""
+
+    def __init__(self, summary, samples, partial):
+        self.summary = json.loads(summary) if summary else None
+        self.samples = Table.from_csv(samples)
+        self.partial = json.loads(partial)
+        self._partial_text = partial
+
+    def __repr__(self):
+        return "<hyservo.MonteCarloResult %d rows%s>" % (
+            len(self.samples), "" if self.summary else " (a shard)")
+
+
+def montecarlo(scenario, samples=None, seed=None, threads=0, shard=None, controllers=None):
+    """The Monte Carlo study of `hyservo montecarlo`: `samples` draws (default: [uncertainty]
+    samples) from the scenario's [uncertainty] with `seed` (default: its seed), every controller
+    on each; shard "I/N" runs one part. Bitwise what the CLI computes for the same arguments,
+    whatever `threads`."""
+    scenario = _scenario(scenario, "montecarlo")
+    return MonteCarloResult(*_hyservo.montecarlo(
+        scenario._parsed, None if samples is None else int(samples),
+        None if seed is None else int(seed), list(controllers or []), int(threads), shard or ""))
+
+
+def merge(partials, scenario=None):
+    """`hyservo merge`: shards' partial results combined into the study one whole run gives
+    (.summary and .samples bitwise the whole run's). Each partial is a shard's
+    MonteCarloResult, its .partial dict, or the path of a partial-I-of-N.json. Checked as the CLI
+    checks them: one study, no sample twice, none missing, and every draw re-derived from
+    `scenario` (default: the scenario file the shards ran); a problem raises ValueError with the
+    CLI's message."""
+    items = []
+    for i, p in enumerate(partials):
+        if isinstance(p, MonteCarloResult):
+            items.append((False, p._partial_text, "partial %d" % (i + 1)))
+        elif isinstance(p, dict):
+            items.append((False, json.dumps(p), "partial %d" % (i + 1)))
+        elif isinstance(p, (str, bytes, os.PathLike)):
+            path = os.fspath(p)
+            items.append((True, path, path))
+        else:
+            raise TypeError("merge: partial %d is a %s; expected a MonteCarloResult, its .partial "
+                            "dict or a partial-I-of-N.json path" % (i + 1, type(p).__name__))
+    return MonteCarloResult(*_hyservo.merge(
+        items, None if scenario is None else _scenario(scenario, "merge")._parsed))
