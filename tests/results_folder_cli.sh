@@ -113,7 +113,13 @@ check "check: no verdict printed" test ! -s "$tmp/check.out"
 # Past a file-size limit (ulimit -f): a clean failure naming the file and the reason, nothing left
 # behind (the process died by SIGXFSZ, exit 153, with no message and its staging folder).
 mkdir -p "$tmp/fsize"
+# A CSV that cannot fit under the limit even at two bytes a value is refused before the run.
 (ulimit -f 200; "$bin" run "$scenario" --out "$tmp/fsize/r" --quiet) >"$tmp/fsize.out" 2>&1
+check "ulimit -f: a CSV that cannot fit: exit 1" test $? -eq 1
+check "ulimit -f: refused before the run, naming the file and the limit" grep -q "srise.csv needs at least 2.4 MB (100001 samples x 12 columns, two bytes a value), more than the file-size limit (ulimit -f) of 0.205 MB" "$tmp/fsize.out"
+check "ulimit -f: refused: nothing left" test -z "$(leftovers "$tmp/fsize/r")"
+# One that passes the pre-flight and then meets the limit while it is written.
+(ulimit -f 200; "$bin" run "$scenario" --out "$tmp/fsize/r" --quiet --every 20) >"$tmp/fsize.out" 2>&1
 check "ulimit -f: run exits 1" test $? -eq 1
 check "ulimit -f: run names the file and the reason" grep -q "srise.csv: write failed: File too large" "$tmp/fsize.out"
 check "ulimit -f: no staging folder or temporary left" test -z "$(leftovers "$tmp/fsize/r")"

@@ -6,7 +6,9 @@
 #include <sstream>
 #include <thread>
 
+#include "hyservo/io/mat_output.hpp"
 #include "hyservo/io/output.hpp"
+#include "hyservo/io/run.hpp"
 #include "hyservo/scenario/scenario.hpp"
 
 using namespace hyservo;
@@ -121,4 +123,52 @@ TEST(WriteFileAtomically, AStreamedFileAppearsWholeOrNotAtAll) {
                std::runtime_error);
   EXPECT_EQ(slurp(file), whole);
   EXPECT_EQ(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator{}), 1);
+}
+
+// recorded_samples() and series_columns() are what a run stores: every record_every-th period
+// from 0 and the last one, the ten fixed signals and the controller's internals.
+TEST(SeriesSize, RecordedSamplesAndColumnsAreWhatARunStores) {
+  Scenario s = load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
+  for (const std::string name : {"srise", "pid"}) {
+    for (const int every : {1, 3, 7, 10}) {
+      SimulationConfig cfg = s.simulation;
+      cfg.horizon_s = 0.2;  // 1000 periods: 7 does not divide it, 10 does
+      cfg.record_every = every;
+      auto c = make_controller(s, name);
+      const SimulationResult r =
+          simulate(make_plant(s), s.nominal_parameters, *c, s.trajectory, s.disturbance, cfg);
+      EXPECT_EQ(r.series.rows(), recorded_samples(cfg)) << name << " every " << every;
+      EXPECT_EQ(r.series.names.size(), series_columns(*c)) << name;
+      cfg.record = false;
+      EXPECT_EQ(recorded_samples(cfg), 0u);
+    }
+  }
+}
+
+// A .mat output that cannot be held in memory is refused before the first period, with the --every
+// that fits, and nothing is written (it was refused only once 2^27 values had been buffered:
+// seconds and a gigabyte later).
+TEST(SeriesSize, AMatFileThatCannotFitIsRefusedBeforeTheRun) {
+  Scenario s = load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/scenarios/consistent-case1.toml");
+  s.simulation.horizon_s = 3000;  // 15 000 001 samples x 12 columns
+  RunSettings settings;
+  settings.controllers = {"srise"};
+  settings.format = SeriesFormat::mat;
+  TempDir dir;
+  try {
+    (void)run_scenario(s, settings, dir.path);
+    ADD_FAILURE() << "not refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("srise.mat would hold 180000012 values (15000001 samples "
+                                         "x 12 columns), more than 2^27"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("--every 2 fits"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::is_empty(dir.path));
+  SimulationConfig suggested = s.simulation;  // what it suggests fits, the one below does not
+  suggested.record_every = 2;
+  EXPECT_LE(recorded_samples(suggested) * 12, MatSeriesBuffer::kMatMaxValues);
+  suggested.record_every = 1;
+  EXPECT_GT(recorded_samples(suggested) * 12, MatSeriesBuffer::kMatMaxValues);
 }

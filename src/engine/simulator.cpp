@@ -271,6 +271,17 @@ void check_substeps(const PlantModel& plant, const SimulationConfig& config) {
       plant.stiffness_text() + "); a shorter period_s or a less stiff plant");
 }
 
+std::size_t recorded_samples(const SimulationConfig& config) noexcept {
+  if (!config.record || config.record_every < 1) return 0;
+  const long periods = std::lround(config.horizon_s / config.period_s);
+  const long every = config.record_every;
+  return static_cast<std::size_t>(periods / every + 1 + (periods % every != 0 ? 1 : 0));
+}
+
+std::size_t series_columns(const Controller& controller) noexcept {
+  return detail::kFixedColumns + controller.internal_names().size();
+}
+
 SimulationResult simulate(const PlantModel& true_plant, const PlantParameters& nominal,
                           Controller& controller, const Trajectory& trajectory,
                           const Disturbance& disturbance, const SimulationConfig& config,

@@ -1,6 +1,10 @@
 #include "hyservo/io/run.hpp"
 
+#include <sys/resource.h>
+#include <sys/statvfs.h>
+
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -30,6 +34,77 @@ nlohmann::json mat_summary(const Scenario& s, const SimulationResult& r) {
   return j;
 }
 
+std::string megabytes(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g MB", bytes / 1e6);
+  return buf;
+}
+
+std::string series_size(std::size_t samples, std::size_t columns) {
+  return std::to_string(samples) + " samples x " + std::to_string(columns) + " columns";
+}
+
+// The smallest --every at which `columns` columns of `cfg`'s run hold at most `limit` values
+// (recorded_samples: periods / every + 1 or 2).
+int every_that_fits(SimulationConfig cfg, std::size_t columns, std::size_t limit) {
+  const double periods = std::round(cfg.horizon_s / cfg.period_s);
+  const double rows = std::floor(static_cast<double>(limit) / static_cast<double>(columns)) - 2;
+  cfg.record_every = static_cast<int>(std::clamp(std::ceil(periods / rows), 1.0, 1e9));
+  auto fits = [&](int every) {
+    cfg.record_every = every;
+    return recorded_samples(cfg) * columns <= limit;
+  };
+  int every = cfg.record_every;
+  while (!fits(every)) ++every;
+  while (every > 1 && fits(every - 1)) --every;
+  return every;
+}
+
+// Before any period is run, what the recorded series need against what can hold them: a .mat
+// file's columns are held in memory (at most MatSeriesBuffer::kMatMaxValues values); a CSV
+// needs at least two bytes a value (a digit and a separator), against the file-size limit
+// (ulimit -f) and the free space where it is written. Throws std::runtime_error naming the file.
+void check_series_fit(const std::vector<std::unique_ptr<Controller>>& controllers,
+                      const SimulationConfig& cfg, SeriesFormat format,
+                      const std::filesystem::path& dir) {
+  const std::size_t samples = recorded_samples(cfg);
+  if (samples == 0) return;
+  rlimit file_limit{};
+  const bool limited =
+      getrlimit(RLIMIT_FSIZE, &file_limit) == 0 && file_limit.rlim_cur != RLIM_INFINITY;
+  struct statvfs fs {};
+  const bool known_space = statvfs(dir.c_str(), &fs) == 0;
+  const double free_bytes = static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize);
+  double csv_bytes = 0;
+  for (const auto& c : controllers) {
+    const std::size_t columns = series_columns(*c);
+    const std::string name(c->name());
+    if (format != SeriesFormat::csv && samples * columns > MatSeriesBuffer::kMatMaxValues) {
+      throw std::runtime_error(
+          name + ".mat would hold " + std::to_string(samples * columns) + " values (" +
+          series_size(samples, columns) +
+          "), more than 2^27 (1 GiB) in memory; record fewer samples (--every " +
+          std::to_string(every_that_fits(cfg, columns, MatSeriesBuffer::kMatMaxValues)) +
+          " fits) or use --format csv, which streams");
+    }
+    if (format == SeriesFormat::mat) continue;
+    const double bytes = 2.0 * static_cast<double>(samples) * static_cast<double>(columns);
+    csv_bytes += bytes;
+    if (limited && bytes > static_cast<double>(file_limit.rlim_cur)) {
+      throw std::runtime_error(
+          name + ".csv needs at least " + megabytes(bytes) + " (" + series_size(samples, columns) +
+          ", two bytes a value), more than the file-size limit (ulimit -f) of " +
+          megabytes(static_cast<double>(file_limit.rlim_cur)) +
+          "; record fewer samples (--every N) or raise the limit");
+    }
+  }
+  if (known_space && csv_bytes > free_bytes) {
+    throw std::runtime_error("the CSV files need at least " + megabytes(csv_bytes) + " and " +
+                             dir.parent_path().string() + " has " + megabytes(free_bytes) +
+                             " free; record fewer samples (--every N) or free some space");
+  }
+}
+
 }  // namespace
 
 bool ScenarioRun::all_completed() const noexcept {
@@ -48,6 +123,7 @@ ScenarioRun run_scenario(const Scenario& s, const RunSettings& settings,
   cfg.record = settings.series;
   cfg.record_every = settings.record_every;
   cfg.validate();
+  check_series_fit(controllers, cfg, settings.format, dir);
 
   ScenarioRun run;
   if (const auto g = srise_gains(s)) {

@@ -29,6 +29,12 @@ inline constexpr int kMaxSubsteps = 10000;
 /// mode (PlantModel::stiffness_text: the hydraulic parameters, or the model's own elements).
 void check_substeps(const PlantModel& plant, const SimulationConfig& config);
 
+/// The samples a recorded run of `config` stores: every record_every-th period from 0 and the
+/// last one (periods = round(horizon_s / period_s)), or 0 when config.record is off.
+std::size_t recorded_samples(const SimulationConfig& config) noexcept;
+/// The columns of a run's series with `controller`: the ten fixed signals and its internals.
+std::size_t series_columns(const Controller& controller) noexcept;
+
 /// Runs one closed loop from t = 0 to the horizon. `true_plant` is what the plant runs,
 /// `nominal` what the controller (and the from-pressure acceleration) believe. The controller is
 /// reset first. A state that goes non-finite, or a plant that leaves its envelope (the orifice
