@@ -207,7 +207,11 @@ FmuOptions fmu_options_from_text(const std::string& text) {
 
 std::vector<FmuVariable> fmu_variables(const std::string& text, const std::string& source,
                                        const FmuOptions& o) {
-  const Scenario s = parse_scenario(text, source);
+  return fmu_variables(parse_scenario(text, source), text, source, o);
+}
+
+std::vector<FmuVariable> fmu_variables(const Scenario& s, const std::string& text,
+                                       const std::string& source, const FmuOptions& o) {
   const nlohmann::json doc = scenario_document(text, source, {});
   std::vector<FmuVariable> vars;
   if (o.kind == FmuKind::controller) {
@@ -235,7 +239,7 @@ std::string fmu_guid(const std::string& text, const FmuOptions& o) {
 std::string fmu_model_description(const std::string& text, const std::string& source,
                                   const FmuOptions& o) {
   const Scenario s = parse_scenario(text, source);
-  const std::vector<FmuVariable> vars = fmu_variables(text, source, o);
+  const std::vector<FmuVariable> vars = fmu_variables(s, text, source, o);
   const std::string id = fmu_model_identifier(o);
   std::ostringstream x;
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"

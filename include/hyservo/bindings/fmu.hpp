@@ -18,6 +18,8 @@
 
 namespace hyservo {
 
+struct Scenario;
+
 enum class FmuKind { controller, plant };
 
 struct FmuOptions {
@@ -56,6 +58,10 @@ struct FmuVariable {
 /// controller the scenario does not define.
 std::vector<FmuVariable> fmu_variables(const std::string& text, const std::string& source,
                                        const FmuOptions& options);
+/// The same from the scenario parse_scenario(text, source) gave (the parse is what costs: a
+/// flow gain sized by (13) scans the reference over its horizon).
+std::vector<FmuVariable> fmu_variables(const Scenario& scenario, const std::string& text,
+                                       const std::string& source, const FmuOptions& options);
 /// "hyservo_<controller>" or "hyservo_plant".
 std::string fmu_model_identifier(const FmuOptions& options);
 /// A GUID from the scenario text, the options and the library version.

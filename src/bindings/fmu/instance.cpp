@@ -35,9 +35,9 @@ Instance::Instance(std::string name, const std::string& resource_dir, const std:
     throw std::runtime_error("the GUID " + guid + " is not this FMU's (" +
                              fmu_guid(text_, options_) + ")");
   }
-  vars_ = fmu_variables(text_, source_, options_);
-  scenario_ = parse_scenario(text_, source_);
-  period_ = scenario_.simulation.period_s;
+  written_ = parse_scenario(text_, source_);
+  vars_ = fmu_variables(written_, text_, source_, options_);
+  period_ = written_.simulation.period_s;
   reset();
 }
 
@@ -91,6 +91,7 @@ Scenario Instance::scenario_with_parameters() const {
         v.role == FmuRole::gain ? "controllers." + options_.controller : "plant";
     o.push_back({table + "." + v.name, toml_number(value)});
   }
+  if (o.empty()) return written_;
   return parse_scenario(text_, source_, o);  // checked by the same field tables as the file
 }
 

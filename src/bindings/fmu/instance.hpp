@@ -58,7 +58,8 @@ class Instance {
   std::vector<double> values_;  // by value reference
   State state_ = State::instantiated;
   double period_ = 0.0;
-  Scenario scenario_;
+  Scenario written_;   // the resources' scenario as written
+  Scenario scenario_;  // with the parameters set before initialization
   std::unique_ptr<Controller> controller_;
   std::unique_ptr<OpenLoopPlant> plant_;
   long k_ = 0;
