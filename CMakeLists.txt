@@ -242,4 +242,11 @@ if(HYSERVO_BUILD_FUZZERS)
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   endforeach()
+  # The FMU's FMI functions linked in, called in fuzzed order (tests/fuzz/fuzz_fmu.cpp).
+  add_executable(fuzz_fmu tests/fuzz/fuzz_fmu.cpp src/bindings/fmu/fmi2_functions.cpp
+                          src/bindings/fmu/instance.cpp)
+  target_link_libraries(fuzz_fmu PRIVATE hyservo::hyservo)
+  target_compile_definitions(fuzz_fmu PRIVATE HYSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(fuzz_fmu PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_fmu PRIVATE -fsanitize=fuzzer)
 endif()

@@ -2,8 +2,9 @@
 # Every test: install what is missing, build, run the suite (optimised build), then the same
 # suite under the address and undefined-behaviour sanitizers, the static checks
 # (scripts/lint.sh: clang-format, cppcheck, clang-tidy), then fuzz for half a minute each (libFuzzer,
-# clang, from the corpus in tests/fuzz/corpus and tests/fuzz/partials) the scenario parser, the
-# run of an accepted one and the reading of a shard's partial result, and compare a study's files from a clang/libc++ build with the GCC/libstdc++ one's.
+# clang, from the corpora in tests/fuzz/) the scenario parser, the run of an accepted one, the
+# reading of a shard's partial result, the Python module's scenario calls and the FMU's call
+# sequence, and compare a study's files from a clang/libc++ build with the GCC/libstdc++ one's.
 #   ./test.sh            all three
 #   ./test.sh --fast     the optimised build only
 set -euo pipefail
@@ -41,11 +42,13 @@ if [ "$fast" -eq 0 ]; then
   # fuzz_scenario: the parser and validator; fuzz_run: an accepted scenario run for a bounded
   # number of substeps (a hang past -timeout or memory past -rss_limit_mb is a finding);
   # fuzz_partial: a shard's partial result read whole, while parsed and streamed: the same outcome;
-  # fuzz_python_entry: the scenario calls the Python module makes (text, overrides, a key).
-  for target in fuzz_scenario fuzz_run fuzz_partial fuzz_python_entry; do
-    corpus=tests/fuzz/corpus dict=tests/fuzz/scenario.dict
-    if [ "$target" = fuzz_partial ]; then corpus=tests/fuzz/partials dict=tests/fuzz/partial.dict; fi
+  # fuzz_python_entry: the scenario calls the Python module makes (text, overrides, a key);
+  # fuzz_fmu: the FMU's FMI functions in fuzzed order with fuzzed values (bytes, no dictionary).
+  for target in fuzz_scenario fuzz_run fuzz_partial fuzz_python_entry fuzz_fmu; do
+    corpus=tests/fuzz/corpus dict=(-dict=tests/fuzz/scenario.dict)
+    if [ "$target" = fuzz_partial ]; then corpus=tests/fuzz/partials dict=(-dict=tests/fuzz/partial.dict); fi
     if [ "$target" = fuzz_python_entry ]; then corpus=tests/fuzz/python-entry; fi
+    if [ "$target" = fuzz_fmu ]; then corpus=tests/fuzz/fmu-calls dict=(); fi
     step "$target on every input a campaign ever stopped on (tests/fuzz/regressions)"
     build/fuzz/$target -timeout=10 -rss_limit_mb=2048 tests/fuzz/regressions/* 2>&1 | tail -n 2
     step "fuzz $target for ${HYSERVO_FUZZ_SECONDS:-30} s"
@@ -53,7 +56,7 @@ if [ "$fast" -eq 0 ]; then
     cp "$corpus"/* "$work/"
     # Any crash, sanitizer report or hang fails the run; the input is left as crash-*/timeout-*
     # in build/fuzz/artifacts/ and belongs in tests/fuzz/regressions/ once fixed.
-    build/fuzz/$target "$work" -dict="$dict" \
+    build/fuzz/$target "$work" "${dict[@]}" \
       -max_total_time="${HYSERVO_FUZZ_SECONDS:-30}" -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix=build/fuzz/artifacts/ -print_final_stats=1 2>&1 | tail -n 12
     rm -rf "$work"
