@@ -103,3 +103,23 @@ TEST(Simulator, InternalSignalNamesAreCheckedBeforeARun) {
   test::NamedInternals<2> twice({"e2", "e2"});
   EXPECT_NE(refusal(twice).find("two internal signals 'e2'"), std::string::npos);
 }
+
+// An internal signal that is not finite where the run records it stops the run, failed and
+// naming the signal, with the rows before it kept (it was recorded as NaN with completed = true).
+// A run that records nothing does not read the internals, and completes.
+TEST(Simulator, AnInternalSignalThatIsNotFiniteStopsARecordedRun) {
+  const PlantParameters p = paper_table_parameters();
+  const LinearValvePlant plant(p);
+  SimulationConfig cfg;
+  cfg.horizon_s = 0.01;  // 50 periods
+  cfg.record_every = 5;
+  test::NanInternalFrom c(22);  // NaN after the 22nd step: first recorded at k = 25
+  const SimulationResult r = simulate(plant, p, c, Trajectory{}, Disturbance{}, cfg);
+  EXPECT_FALSE(r.completed);
+  EXPECT_EQ(r.failure,
+            "t = 0.005 s: the controller's internal signal ratio = nan is not finite; run stopped");
+  EXPECT_EQ(r.series.rows(), 5u);  // k = 0, 5, 10, 15, 20
+  for (const double x : r.series.signal("ratio")) EXPECT_EQ(x, 1.0);
+  cfg.record = false;
+  EXPECT_TRUE(simulate(plant, p, c, Trajectory{}, Disturbance{}, cfg).completed);
+}

@@ -69,10 +69,11 @@ class ClosedLoop {
  private:
   struct Keep {  // the period loop's sink: the one run's record
     PeriodRecord record;
-    void period(std::size_t, long, double t, const ReferenceSample& ref,
+    bool period(std::size_t, long, double t, const ReferenceSample& ref,
                 const detail::Sample<Plant>& s, const detail::Run<Plant>& r,
                 double u_cmd) noexcept {
       record = detail::record_of(t, ref, s, r, u_cmd);
+      return true;
     }
     void stop(std::size_t, long, const PeriodRecord& r) noexcept { record = r; }
     void interrupted(std::size_t, double) noexcept {}

@@ -200,6 +200,11 @@ fmi2Status Instance::step_controller() {
     if (v.role == FmuRole::command) out = u;
     if (v.role == FmuRole::reference_output) out = r.x_m;
     if (v.role == FmuRole::internal) out = controller_->internal(internal++);
+    if (v.causality == FmuCausality::output && !std::isfinite(out)) {  // data, never NaN
+      state_ = State::failed;
+      return error("fmi2DoStep: the controller's output " + v.name + " = " + format_number(out) +
+                   " is not finite");
+    }
   }
   return fmi2OK;
 }

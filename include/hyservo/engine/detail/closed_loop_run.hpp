@@ -228,11 +228,12 @@ class ResultSink {
     }
   }
 
-  // A period without a fault: the metrics, and the row where recorded.
-  [[gnu::always_inline]] void period(std::size_t i, long k, double t, const ReferenceSample& ref,
+  // A period without a fault: the metrics, and the row where recorded. False when the row has
+  // an internal signal that is not finite: the run stops there, failed.
+  [[gnu::always_inline]] bool period(std::size_t i, long k, double t, const ReferenceSample& ref,
                                      const Sample<P>& s, const Run<P>& r, double u_cmd) {
-    account<G::kOne>(i, k, t, r.state.y_m, ref.x_m, u_cmd, r.u_applied,
-                     [&] { return record_of(t, ref, s, r, u_cmd); });
+    return account<G::kOne>(i, k, t, r.state.y_m, ref.x_m, u_cmd, r.u_applied,
+                            [&] { return record_of(t, ref, s, r, u_cmd); });
   }
 
   // The period a run stopped in: its metrics and row (unless its command was not finite), and
@@ -264,9 +265,9 @@ class ResultSink {
   }
 
   // Period k of run i (x1 = y, x1d) into its metrics and, if `Recordable` and the period is
-  // recorded, the row of record() (its record made only then).
+  // recorded, the row of record() (its record made only then): false when record() refused it.
   template <bool Recordable, class MakeRecord>
-  [[gnu::always_inline]] void account(std::size_t i, long k, double t, double y, double x1d,
+  [[gnu::always_inline]] bool account(std::size_t i, long k, double t, double y, double x1d,
                                       double u_cmd, double u, MakeRecord&& make_record) {
     RunOut& o = outs_[i];
     const double z1 = y - x1d;
@@ -274,8 +275,9 @@ class ResultSink {
     if (o.step) [[unlikely]]
       o.step->add(t, y);
     if (Recordable && o.record_every > 0 && (k % o.record_every == 0 || k == group_.periods)) {
-      record(i, make_record(), z1);
+      return record(i, make_record(), z1);
     }
+    return true;
   }
 
   void fail(std::size_t i, long k, const PeriodRecord& r) {
@@ -300,21 +302,43 @@ class ResultSink {
     for (auto& column : ts.columns) column.reserve(rows);
   }
 
-  [[gnu::noinline]] void record(std::size_t i, const PeriodRecord& r, double z1) {
+  // Run i fails at t: the first internal signal of its row that is not finite, named.
+  [[gnu::cold, gnu::noinline]] void refuse_row(std::size_t i, double t,
+                                               const Controller& controller) {
+    const std::size_t width = kFixedColumns + controller.internal_names().size();
+    std::size_t j = kFixedColumns;
+    while (j + 1 < width && std::isfinite(row_[j])) ++j;
+    results_[i].completed = false;
+    results_[i].failure = "t = " + format_value(t) + " s: the controller's internal signal " +
+                          controller.internal_names()[j - kFixedColumns] + " = " +
+                          format_value(row_[j]) + " is not finite; run stopped";
+  }
+
+  // The row of period r, unless one of the controller's internal signals is not finite (a NaN
+  // in a series is garbage, not data): then the run fails with the signal's name.
+  [[gnu::noinline]] bool record(std::size_t i, const PeriodRecord& r, double z1) {
     const Controller& controller = *group_.runs[i].controller;
     const double fixed[kFixedColumns] = {
         r.t_s,     r.reference.x_m, r.state.y_m, r.state.v_m_per_s, r.x3_m_per_s2, z1,
         r.u_cmd_V, r.u_V,           r.f_N,       r.state.pL_Pa};
     std::copy(std::begin(fixed), std::end(fixed), row_.begin());
     const std::size_t width = kFixedColumns + controller.internal_names().size();
-    for (std::size_t j = kFixedColumns; j < width; ++j)
+    bool finite = true;
+    for (std::size_t j = kFixedColumns; j < width; ++j) {
       row_[j] = controller.internal(j - kFixedColumns);
+      finite &= std::isfinite(row_[j]);
+    }
+    if (!finite) [[unlikely]] {
+      refuse_row(i, r.t_s, controller);
+      return false;
+    }
     if (series_ != nullptr) {
       series_->row(std::span<const double>(row_.data(), width));
     } else {
       TimeSeries& ts = results_[i].series;
       for (std::size_t j = 0; j < width; ++j) ts.columns[j].push_back(row_[j]);
     }
+    return true;
   }
 
   const G& group_;

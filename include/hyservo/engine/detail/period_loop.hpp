@@ -203,9 +203,10 @@ inline ReferenceSample reference_at(const Trajectory& trajectory,
 }
 
 // Phase 4: each active run's limit and, when `advance`, its integration to t_{k+1}; then the
-// sink is told: sink.period(run, k, t, ref, sample, run, u_cmd) (record_of() gives its record),
-// or, for a run whose command is not finite or whose new state is not finite or leaves the
-// envelope, sink.stop(run, k, record) (the run stops; its state stays at t_k).
+// sink is told: sink.period(run, k, t, ref, sample, run, u_cmd) (record_of() gives its record;
+// false stops the run, as the sink failed it), or, for a run whose command is not finite or whose
+// new state is not finite or leaves the envelope, sink.stop(run, k, record) (the run stops; its
+// state stays at t_k).
 template <PlantConcept P, bool One, class Sink>
 [[gnu::always_inline]] inline void limit_and_advance(Group<P, One>& g, long k, double t,
                                                      const ReferenceSample& ref, bool advance,
@@ -242,7 +243,10 @@ template <PlantConcept P, bool One, class Sink>
         }
         r.x = x;
       }
-      sink.period(i, k, t, ref, s, r, u_cmd);
+      if (!sink.period(i, k, t, ref, s, r, u_cmd)) [[unlikely]] {  // the sink refused its row
+        r.active = false;
+        --g.active;
+      }
     }
   }
 }
