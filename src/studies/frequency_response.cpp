@@ -165,22 +165,24 @@ MeasuredResponse measure_frequency(const Scenario& s, Controller& controller,
 namespace {
 
 // A crossover measured again: the secant in log f on g(L) (log |L|, or the phase's distance from
-// −180°), from the grid's two points around it.
+// −180°), from the grid's two measured points around it (three more runs). Returns the last point
+// measured (b when g does not separate them).
 template <class G>
-double refine(const Scenario& s, Controller& controller, const FrequencyResponseOptions& o,
-              double f_a, double f_b, G g) {
-  double la = std::log(f_a), lb = std::log(f_b);
-  double ga = g(measure_frequency(s, controller, o, f_a).response);
-  double gb = g(measure_frequency(s, controller, o, f_b).response);
+MeasuredResponse refine(const Scenario& s, Controller& controller,
+                        const FrequencyResponseOptions& o, const MeasuredResponse& a,
+                        const MeasuredResponse& b, G g) {
+  double la = std::log(a.response.f_Hz), lb = std::log(b.response.f_Hz);
+  double ga = g(a.response), gb = g(b.response);
+  MeasuredResponse last = b;
   for (int i = 0; i < 3 && ga != gb; ++i) {
     const double lc = lb - gb * (lb - la) / (gb - ga);
-    const MeasuredResponse c = measure_frequency(s, controller, o, std::exp(lc));
+    last = measure_frequency(s, controller, o, std::exp(lc));
     la = lb;
     ga = gb;
-    lb = std::log(c.response.f_Hz);
-    gb = g(c.response);
+    lb = std::log(last.response.f_Hz);
+    gb = g(last.response);
   }
-  return std::exp(lb);
+  return last;
 }
 
 double log_gain(const LoopResponse& r) {
@@ -258,16 +260,17 @@ FrequencyResponse estimate_frequency_response(const Scenario& s, Controller& con
     for (const MeasuredResponse& p : out.points) grid.push_back(p.response);
     out.margins = margins_of(grid);
     if (!o.refine_margins) return out;
+    // The grid's measured points on either side of f.
     auto bracket = [&](double f) {
       std::size_t i = 1;
       while (i + 1 < grid.size() && grid[i].f_Hz < f) ++i;
-      return std::pair{grid[i - 1].f_Hz, grid[i].f_Hz};
+      return std::pair<const MeasuredResponse&, const MeasuredResponse&>{out.points[i - 1],
+                                                                         out.points[i]};
     };
     LoopMargins& m = out.margins;
     if (std::isfinite(m.gain_crossover_Hz)) {
       const auto [a, b] = bracket(m.gain_crossover_Hz);
-      const MeasuredResponse c =
-          measure_frequency(s, controller, o, refine(s, controller, o, a, b, log_gain));
+      const MeasuredResponse c = refine(s, controller, o, a, b, log_gain);
       m.gain_crossover_Hz = c.response.f_Hz;
       m.phase_margin_deg = std::arg(-c.response.loop) * 180.0 / M_PI;
     }
@@ -275,14 +278,13 @@ FrequencyResponse estimate_frequency_response(const Scenario& s, Controller& con
       const double t0 = std::abs(grid.front().complementary) / std::sqrt(2.0);
       const auto [a, b] = bracket(m.bandwidth_Hz);
       m.bandwidth_Hz = refine(s, controller, o, a, b, [t0](const LoopResponse& r) {
-        return std::log(std::abs(r.complementary) / t0);
-      });
+                         return std::log(std::abs(r.complementary) / t0);
+                       }).response.f_Hz;
     }
     refine_peak_sensitivity(s, controller, o, grid, m);
     if (std::isfinite(m.phase_crossover_Hz)) {
       const auto [a, b] = bracket(m.phase_crossover_Hz);
-      const MeasuredResponse c =
-          measure_frequency(s, controller, o, refine(s, controller, o, a, b, phase_from_180));
+      const MeasuredResponse c = refine(s, controller, o, a, b, phase_from_180);
       m.phase_crossover_Hz = c.response.f_Hz;
       m.gain_margin_dB = -20.0 * std::log10(std::abs(c.response.loop));
     }
