@@ -195,18 +195,12 @@ TEST(Grid, KeyGivenTwiceAndTooLargeGridsAreRefused) {
 
 // A controller the recorder cannot hold: simulate throws inside the batch's worker thread.
 TEST(Batch, AnExceptionInAWorkerIsRecordedAsThatRunsFailure) {
-  ControllerSpec spec;
-  spec.name = std::string("too_many_internals");
-  spec.label = std::string("too many internals");
-  spec.description = std::string("a controller simulate refuses (batch test)");
-  spec.make = [](const ControllerContext&, GainValues) -> std::unique_ptr<Controller> {
-    return std::make_unique<test::NamedInternals<20>>(test::too_many_internals());
-  };
-  Registry::instance().add_controller(spec);
+  const test::ScopedController registered(
+      "too_many_internals", "a controller simulate refuses (batch test)",
+      [] { return std::make_unique<test::NamedInternals<20>>(test::too_many_internals()); });
   const Scenario s = parse_scenario(case1_text() + "\n[controllers.too_many_internals]\n", "case1",
                                     {{"simulation.horizon_s", "0.5"}});
   const std::vector<BatchRun> runs = run_batch({s}, {"pid", "too_many_internals"}, 2);
-  Registry::instance().remove_controller("too_many_internals");
   ASSERT_EQ(runs.size(), 2u);
   EXPECT_TRUE(runs[0].completed);  // the other run is unaffected
   EXPECT_FALSE(runs[1].completed);

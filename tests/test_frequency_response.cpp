@@ -9,6 +9,7 @@
 
 #include "hyservo/hyservo.hpp"
 #include "scenario_files.hpp"
+#include "test_controllers.hpp"
 
 using namespace hyservo;
 
@@ -226,14 +227,9 @@ class DelayedProportional final : public Controller {
 // Any controller is measured; where it offers no linearisation the analysis says so. Its L is
 // kp z⁻¹ P(z), P from the closed form of another controller's loop (the plant is the same).
 TEST(FrequencyResponse, OfAControllerWithoutLinearisationIsMeasuredAndSaysSo) {
-  ControllerSpec spec;
-  spec.name = std::string("delayed_p");
-  spec.label = std::string("delayed P");
-  spec.description = std::string("kp x1 one period late (frequency response test)");
-  spec.make = [](const ControllerContext&, GainValues) -> std::unique_ptr<Controller> {
-    return std::make_unique<DelayedProportional>();
-  };
-  Registry::instance().add_controller(spec);
+  const test::ScopedController registered("delayed_p",
+                                          "kp x1 one period late (frequency response test)",
+                                          [] { return std::make_unique<DelayedProportional>(); });
   const Scenario s = parse_scenario(
       test::scenario_text("consistent-case1") + "\n[controllers.delayed_p]\n", "case1");
   FrequencyResponseOptions o;
@@ -241,7 +237,6 @@ TEST(FrequencyResponse, OfAControllerWithoutLinearisationIsMeasuredAndSaysSo) {
   o.to_Hz = 100.0;
   o.settle_s = 1.0;
   const LoopAnalysis a = analyse_loop(s, "delayed_p", o);
-  Registry::instance().remove_controller("delayed_p");
   ASSERT_TRUE(a.measured.completed) << a.measured.failure;
   EXPECT_FALSE(a.model);
   EXPECT_NE(a.model_missing.find("'delayed_p' offers no linearisation"), std::string::npos)

@@ -164,14 +164,9 @@ TEST(Tune, MarginConstraintsHoldOnTheTunedLoop) {
 }
 
 TEST(Tune, MarginConstraintsNeedALinearisation) {
-  ControllerSpec spec;
-  spec.name = std::string("no_linearisation");
-  spec.label = std::string("no linearisation");
-  spec.description = std::string("a controller that offers no linearisation (tune test)");
-  spec.make = [](const ControllerContext&, GainValues) -> std::unique_ptr<Controller> {
-    return std::make_unique<test::NanFrom>(1000000);
-  };
-  Registry::instance().add_controller(spec);
+  const test::ScopedController registered("no_linearisation",
+                                          "a controller that offers no linearisation (tune test)",
+                                          [] { return std::make_unique<test::NanFrom>(1000000); });
   const Scenario s =
       parse_scenario(scenario_text("consistent-case1") + "\n[controllers.no_linearisation]\n",
                      "case1", {{"simulation.horizon_s", "0.5"}});
@@ -187,5 +182,4 @@ TEST(Tune, MarginConstraintsNeedALinearisation) {
               std::string::npos)
         << e.what();
   }
-  Registry::instance().remove_controller("no_linearisation");
 }
