@@ -175,6 +175,16 @@ class Scenario:
         pairs = [(k, v) for k, v in self._overrides if k != key] + [(key, _toml_value(value))]
         self._adopt(pairs)
 
+    def __getstate__(self):
+        # Pickled as what it is made of (text, source, overrides) and parsed again on loading, so
+        # that a scenario goes to multiprocessing or Dask workers as a value, not a file path.
+        return {"text": self._text, "source": self._source, "overrides": self._overrides}
+
+    def __setstate__(self, state):
+        self._text, self._source = state["text"], state["source"]
+        self._doc = None
+        self._adopt(list(state["overrides"]))
+
     def with_overrides(self, overrides):
         """A copy with more values changed ({dotted key: value})."""
         s = Scenario(self._text, self._source)

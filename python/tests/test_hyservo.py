@@ -90,6 +90,21 @@ def test_scenario_keys_read_and_set_through_the_declarations():
         s["plant.mass_kgs"] = 1.0
 
 
+def test_a_scenario_pickles_as_its_text_and_overrides():
+    import pickle
+    from concurrent.futures import ProcessPoolExecutor
+    s = hyservo.load_scenario(CASE1).with_overrides({"simulation.horizon_s": 0.5,
+                                                      "controllers.srise.k1": 60.0})
+    t = pickle.loads(pickle.dumps(s))
+    assert (t.text, t.source, t.overrides, t.name) == (s.text, s.source, s.overrides, s.name)
+    assert t["controllers.srise.k1"] == 60.0
+    here = hyservo.simulate(s, "srise")
+    with ProcessPoolExecutor(max_workers=1) as pool:  # the scenario crosses to another process
+        there = pool.submit(hyservo.simulate, s, "srise").result()
+    assert np.array_equal(here["z1_m"], there["z1_m"])
+    assert here.metrics == there.metrics
+
+
 def test_a_bad_file_raises_with_file_line_and_key(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(open(CASE1).read().replace("mass_kg = 30.0", "mass_kg = [30.0"))
