@@ -9,7 +9,8 @@
 //   through the logger during that call (a master learns why);
 // - after a doStep that returns fmi2OK every Real output is finite (a NaN is an error, not data);
 // - fmi2LastSuccessfulTime is the count of successful steps times T_s;
-// - the same calls give the same statuses and values, bit for bit (the sequence is played twice).
+// - the same calls give the same statuses and values, bit for bit (one input in four is played
+//   twice).
 #include <unistd.h>
 
 #include <cmath>
@@ -315,6 +316,10 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const Trace first = play(data, size);
-  if (play(data, size).items != first.items) std::abort();  // the same calls, the same answers
+  // The same calls, the same answers: checked on one input in four (by its bytes, so the same
+  // inputs every time), since a second play doubles an input's cost.
+  std::uint32_t hash = 2166136261U;
+  for (std::size_t i = 0; i < size; ++i) hash = (hash ^ data[i]) * 16777619U;
+  if (hash % 4 == 0 && play(data, size).items != first.items) std::abort();
   return 0;
 }
