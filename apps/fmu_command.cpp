@@ -51,6 +51,13 @@ int export_fmu_command(const ExportFmuOptions& o) {
   } else {
     source = o.scenario;
   }
+  if (const auto plugin = Registry::instance().plugin_of(o.controller)) {
+    std::cerr << "hyservo export-fmu: --controller " << o.controller << " comes from the plugin "
+              << *plugin
+              << "; an FMU carries hyservo's own controllers only (its binary does not load "
+                 "plugins), so it would fail at fmi2Instantiate: export a built-in controller\n";
+    return kExitBadInput;
+  }
   FmuOptions options;
   options.kind = o.plant ? FmuKind::plant : FmuKind::controller;
   options.controller = o.controller;

@@ -88,6 +88,7 @@ void Registry::add_plant(PlantSpec spec) {
 void Registry::remove_controller(std::string_view name) {
   std::lock_guard lock(mutex_);
   std::erase_if(controllers_, [&](const auto& c) { return c->name == name; });
+  std::erase_if(controller_plugins_, [&](const auto& c) { return c.first == name; });
 }
 
 const ControllerSpec* Registry::controller(std::string_view name) const {
@@ -192,6 +193,20 @@ void Registry::load_plugin(const std::filesystem::path& path) {
   }
   std::lock_guard lock(mutex_);
   plugins_.push_back(key);  // never dlclose'd: its specs and code live as long as the process
+  for (const auto& c : controllers_) {
+    if (std::find(controllers_before.begin(), controllers_before.end(), c->name) ==
+        controllers_before.end()) {
+      controller_plugins_.emplace_back(c->name, key);
+    }
+  }
+}
+
+std::optional<std::string> Registry::plugin_of(std::string_view controller) const {
+  std::lock_guard lock(mutex_);
+  for (const auto& [name, plugin] : controller_plugins_) {
+    if (name == controller) return plugin;
+  }
+  return std::nullopt;
 }
 
 namespace {

@@ -328,6 +328,12 @@ import json
 c = json.load(open('$tmp/exfr/freqresp.json'))['controllers']['example_pd']
 assert abs(c['measured']['phase_margin_deg'] - c['model']['phase_margin_deg']) < 0.01, c
 "
+  # An FMU's binary loads no plugin: exporting a plugin's controller is refused, nothing written
+  # (it wrote an FMU that failed at fmi2Instantiate, exit 0).
+  expect_exit 2 "export-fmu of a plugin's controller" "$bin" export-fmu "$ex" \
+    --plugin "$HYSERVO_EXAMPLE_PLUGIN" --controller example_pd --out "$tmp/exfmu"
+  check "the refusal names the plugin" grep -q "example_pd comes from the plugin .*libexample_pd_plugin.so; an FMU carries hyservo's own controllers only" "$tmp/out"
+  check "no FMU written" test ! -e "$tmp/exfmu"
   expect_exit 0 "controllers lists the plugin's" "$bin" controllers --plugin "$HYSERVO_EXAMPLE_PLUGIN"
   check "with its gains" grep -q "kp .*V/m" "$tmp/out"
   expect_exit 2 "a plugin of another version is refused" "$bin" run "$ex" \

@@ -7,6 +7,8 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <optional>
 #include <set>
 
 #include "hyservo/hyservo.hpp"
@@ -317,6 +319,11 @@ TEST(Contracts, ThePluginExampleRegistersItsController) {
   EXPECT_EQ(spec->fields[0].unit, "V/m");
   // Loading it again is a no-op, not a second registration.
   EXPECT_NO_THROW(Registry::instance().load_plugin(HYSERVO_EXAMPLE_PLUGIN));
+  // The registry knows where it came from (export-fmu refuses a plugin's controller by it).
+  const std::optional<std::string> plugin = Registry::instance().plugin_of("example_pd");
+  ASSERT_TRUE(plugin.has_value());
+  EXPECT_EQ(std::filesystem::path(*plugin).filename(), "libexample_pd_plugin.so");
+  EXPECT_FALSE(Registry::instance().plugin_of("srise").has_value());
   const Scenario s =
       load_scenario(std::string(HYSERVO_SOURCE_DIR) + "/examples/custom-controller/example.toml");
   EXPECT_EQ(s.controllers, (std::vector<std::string>{"srise", "example_pd"}));

@@ -134,6 +134,8 @@ class Registry {
   /// tag), then call its registration function. Throws std::runtime_error saying why not.
   /// Loading the same file twice is a no-op.
   void load_plugin(const std::filesystem::path& path);
+  /// The plugin (its canonical path) that registered `controller`, if a plugin did.
+  std::optional<std::string> plugin_of(std::string_view controller) const;
 
  private:
   Registry() = default;
@@ -141,6 +143,7 @@ class Registry {
   std::vector<std::unique_ptr<ControllerSpec>> controllers_;
   std::vector<std::unique_ptr<PlantSpec>> plants_;
   std::vector<std::string> plugins_;
+  std::vector<std::pair<std::string, std::string>> controller_plugins_;  // controller, plugin
 };
 
 /// The controller spec named `name`; throws std::invalid_argument "unknown controller 'x'; did
