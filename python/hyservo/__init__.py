@@ -11,6 +11,7 @@ unit in its name (z1_m, u_cmd_V, time_s). docs/python.md has the guide.
 import json
 import math
 import os
+import tomllib
 
 import numpy as np
 
@@ -131,8 +132,9 @@ class Scenario:
 
     @property
     def overrides(self):
-        """The overrides as {dotted key: TOML text}, in the order applied."""
-        return dict(self._overrides)
+        """The overrides as {dotted key: value} (numbers, strings, booleans, lists, dicts, as
+        TOML reads the text applied), in the order applied."""
+        return {k: tomllib.loads("v = " + v)["v"] for k, v in self._overrides}
 
     @property
     def controllers(self):

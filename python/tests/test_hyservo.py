@@ -79,7 +79,11 @@ def test_scenario_keys_read_and_set_through_the_declarations():
     assert isinstance(s["simulation.substeps"], int)
     s["controllers.srise.k1"] = 60.0
     assert s["controllers.srise.k1"] == 60.0
-    assert s.overrides == {"controllers.srise.k1": "60.0"}
+    assert s.overrides == {"controllers.srise.k1": 60.0}  # a value, not its TOML text
+    t = s.with_overrides({"simulation.acceleration": "from_pressure",
+                          "trajectory": {"type": "constant", "position_m": 0.01}})
+    assert t.overrides["simulation.acceleration"] == "from_pressure"
+    assert t.overrides["trajectory"] == {"type": "constant", "position_m": 0.01}
     with pytest.raises(hyservo.ScenarioError, match=r"plant.mass_kg = -1: out of range, "
                                                      r"expected > 0 kg"):
         s["plant.mass_kg"] = -1
