@@ -70,6 +70,23 @@ def _scenario(s, what):
     return s
 
 
+def _controller_names(controllers, what):
+    """Registered controller names as a list of str (None: the scenario's); anything else is a
+    TypeError saying what runs where (a Python controller gave pybind11's whole signature)."""
+    if controllers is None:
+        return []
+    if isinstance(controllers, str):
+        controllers = [controllers]
+    names = []
+    for c in controllers:
+        if not isinstance(c, str):
+            raise TypeError("%s: controllers are registered names such as 'srise', not a %s; a "
+                            "Python controller runs in hyservo.simulate and "
+                            "hyservo.frequency_response only" % (what, type(c).__name__))
+        names.append(c)
+    return names
+
+
 def _uniform_step(t, name, from_zero):
     """The step of uniformly spaced times t (ValueError otherwise)."""
     if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)):

@@ -8,7 +8,7 @@ import os
 
 import numpy as np
 
-from . import _hyservo, _scenario, _toml_value
+from . import _controller_names, _hyservo, _scenario, _toml_value
 
 
 class Table(dict):
@@ -55,7 +55,7 @@ def batch(scenario, grid, controllers=None, threads=0):
     axes = [_grid_axis(k, v) for k, v in grid.items()]
     scenario = _scenario(scenario, "batch")
     text = _hyservo.batch(scenario._text, scenario._source, scenario._overrides, axes,
-                          list(controllers or []), int(threads))
+                          _controller_names(controllers, "batch"), int(threads))
     return Table.from_csv(text)
 
 
@@ -83,7 +83,8 @@ def montecarlo(scenario, samples=None, seed=None, threads=0, shard=None, control
     scenario = _scenario(scenario, "montecarlo")
     return MonteCarloResult(*_hyservo.montecarlo(
         scenario._parsed, None if samples is None else int(samples),
-        None if seed is None else int(seed), list(controllers or []), int(threads), shard or ""))
+        None if seed is None else int(seed), _controller_names(controllers, "montecarlo"),
+        int(threads), shard or ""))
 
 
 def merge(partials, scenario=None):

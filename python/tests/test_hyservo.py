@@ -395,3 +395,16 @@ def test_wrong_argument_types_raise_type_errors_naming_them():
     s = hyservo.default_scenario()
     with pytest.raises(TypeError, match="with_overrides: overrides must be a dict"):
         s.with_overrides([("plant.mass_kg", 30)])
+
+    class P(hyservo.Controller):
+        def step(self, y, r):
+            return 0.0
+
+    for call in (lambda: hyservo.batch(s, {"plant.mass_kg": [30.0]}, controllers=[P()]),
+                 lambda: hyservo.montecarlo(hyservo.load_scenario(ROBUST), samples=2,
+                                            controllers=["srise", P()])):
+        with pytest.raises(TypeError) as e:  # one line, not pybind11's signature and scenario
+            call()
+        assert "not a P; a Python controller runs in hyservo.simulate" in str(e.value)
+        assert "\n" not in str(e.value) and len(str(e.value)) < 200
+    assert len(hyservo.batch(s, {"simulation.horizon_s": [0.2]}, controllers="pid")) == 1
