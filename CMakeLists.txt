@@ -184,7 +184,7 @@ add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/tune_comma
                            apps/list_commands.cpp apps/tool_commands.cpp apps/fmu_command.cpp
                            apps/batch_command.cpp apps/freqresp_command.cpp apps/reader_commands.cpp
                            apps/signals.cpp apps/run_command.cpp
-                           apps/progress_reporter.cpp)
+                           apps/progress_reporter.cpp apps/help_command.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
 target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
 target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})

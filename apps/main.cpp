@@ -45,7 +45,8 @@ int check_command(const std::string& path, bool as_json, bool no_identity) {
 int main(int argc, char** argv) {
   CLI::App app{
       "hyservo: simulate and control valve-controlled electro-hydraulic servo systems "
-      "(SRISE and RISE of Bai et al.)"};
+      "(SRISE and RISE of Bai et al.)",
+      "hyservo"};
   app.set_version_flag("--version", std::string("hyservo ") + hyservo::kVersion);
   app.require_subcommand(1);
 
@@ -176,11 +177,13 @@ int main(int argc, char** argv) {
                     "hyservo (repeatable; a scenario file never loads code)");
   }
 
+  if (const std::optional<int> code = hyservo::cli::help_or_unknown_command(app, argc, argv)) {
+    return *code;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? kExitOk : kExitBadInput;
+    return hyservo::cli::parse_failure(app, e);
   }
   for (const std::string& p : plugins) {
     try {

@@ -146,4 +146,11 @@ int freqresp_command(const FreqrespOptions& o);
 std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, MergeOptions& merge,
                                           TuneOptions& tune);
 
+/// Bare `hyservo` and `hyservo help [COMMAND]` (the help, exit 0), or a first word that is no
+/// command (exit 2, with the nearest); nullopt: go on and parse.
+std::optional<int> help_or_unknown_command(CLI::App& app, int argc, char** argv);
+/// The exit code of a failed parse, after its message: an option the command does not have is
+/// named with the nearest it has.
+int parse_failure(CLI::App& app, const CLI::ParseError& e);
+
 }  // namespace hyservo::cli

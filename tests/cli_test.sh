@@ -38,6 +38,25 @@ expect_exit 0 "--version" "$bin" --version
 check "--version prints the version" grep -q "^hyservo [0-9]" "$tmp/out"
 expect_exit 0 "--help" "$bin" --help
 check "--help lists run" grep -q "run" "$tmp/out"
+# Help and suggestions as git and cargo give them (bare hyservo and a typo said "A subcommand is
+# required" with no list; an unknown option "was not expected"; --set plant.mass no suggestion).
+expect_exit 2 "bare hyservo (no command given)" "$bin"
+check "bare hyservo lists the commands" grep -q "^  run  *Run a scenario" "$tmp/out"
+expect_exit 0 "hyservo help" "$bin" help
+check "hyservo help lists the commands" grep -q "^  montecarlo  *Monte Carlo" "$tmp/out"
+expect_exit 0 "hyservo help run" "$bin" help run
+check "hyservo help run is run's help" grep -q "^Usage: hyservo run \[OPTIONS\]" "$tmp/out"
+expect_exit 2 "hyservo rnu" "$bin" rnu
+check "a mistyped command gets the nearest" grep -q "^hyservo: no command 'rnu'; did you mean 'run'?" "$tmp/out"
+expect_exit 2 "hyservo help rnu" "$bin" help rnu
+check "help of a mistyped command gets the nearest" grep -q "no command 'rnu'; did you mean 'run'?" "$tmp/out"
+expect_exit 2 "run --controllers" "$bin" run --controllers srise --out "$tmp/typo"
+check "a mistyped option gets the nearest" grep -q "^hyservo run: no option '--controllers'; did you mean '--controller'?" "$tmp/out"
+expect_exit 2 "montecarlo --sampels=3" "$bin" montecarlo --sampels=3 --out "$tmp/typo"
+check "a mistyped option=value gets the nearest" grep -q "no option '--sampels'; did you mean '--samples'?" "$tmp/out"
+expect_exit 2 "run --set plant.mass=30" "$bin" run --set plant.mass=30 --out "$tmp/typo"
+check "a key without its unit gets the key with it" grep -q "plant.mass: unknown key; did you mean 'mass_kg'?" "$tmp/out"
+check "nothing written by the refused commands" test ! -e "$tmp/typo"
 expect_exit 0 "run --help" "$bin" run --help
 check "run --help names --controller" grep -q -- "--controller" "$tmp/out"
 expect_exit 0 "table --help" "$bin" table --help

@@ -267,6 +267,13 @@ class Reader {
           best = cand;
         }
       }
+      // A key written without its unit (mass for mass_kg) is as likely as a typo.
+      for (const auto& cand : known) {
+        if (best_d > 2 && cand.size() > key.size() + 1 && cand.rfind(key + "_", 0) == 0) {
+          best = cand;
+          best_d = 0;
+        }
+      }
       std::string hint;
       if (!best.empty() && best_d <= std::max<std::size_t>(2, key.size() / 3)) {
         hint = "; did you mean '" + best + "'?";
