@@ -191,6 +191,13 @@ TEST(Grid, KeyGivenTwiceAndTooLargeGridsAreRefused) {
   EXPECT_THROW(check_grid({parse_grid_axis("a=0:1:10000"), parse_grid_axis("b=0:1:10000")}),
                std::invalid_argument);  // 1e8 > the 1e7 limit, refused before anything is built
   EXPECT_NO_THROW(check_grid({parse_grid_axis("a=0:1:1000"), parse_grid_axis("b=0:1:1000")}));
+  // An axis with no values (Python's {"plant.mass_kg": []} segfaulted the batch).
+  try {
+    check_grid({parse_grid_axis("a=1"), GridAxis{"plant.mass_kg", {}}});
+    ADD_FAILURE() << "not refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "grid key 'plant.mass_kg' has no values: give one or more");
+  }
 }
 
 // A controller the recorder cannot hold: simulate throws inside the batch's worker thread.

@@ -261,6 +261,7 @@ def interrupted_after(code):
     out, err = p.communicate(timeout=60)
     took = time.monotonic() - start
     assert p.returncode != 0 and "KeyboardInterrupt" in err and "finished" not in out
+    interrupted_after.out = out
     return took
 
 
@@ -273,6 +274,34 @@ def test_ctrl_c_interrupts_a_long_run():
         print("finished", flush=True)
     """)
     assert interrupted_after(code) < 10  # the whole run takes minutes
+
+
+def test_ctrl_c_stops_every_thread_s_run_with_keyboard_interrupt():
+    # The stop request is the process's: a run in another thread stops too, and says so (it
+    # returned a run cut short as if it were whole).
+    code = textwrap.dedent("""
+        import sys, threading, hyservo
+        s = hyservo.load_scenario(sys.argv[1], {"simulation.horizon_s": 5000})
+        long = s.with_overrides({"simulation.horizon_s": 100000})  # running when Ctrl-C comes
+        other = []
+        def run():
+            try:
+                r = hyservo.simulate(long, "rise", record_every=10000)
+                other.append("returned, completed=%s" % r.completed)
+            except KeyboardInterrupt:
+                other.append("raised KeyboardInterrupt")
+        t = threading.Thread(target=run)
+        t.start()
+        print("ready", flush=True)
+        try:
+            hyservo.simulate(s, "srise", record_every=1000)
+        finally:
+            t.join()
+            print("other thread:", other[0], flush=True)
+        print("finished", flush=True)
+    """)
+    assert interrupted_after(code) < 10
+    assert "other thread: raised KeyboardInterrupt" in interrupted_after.out
 
 
 def test_a_reference_and_a_force_from_numpy_arrays():
@@ -408,3 +437,5 @@ def test_wrong_argument_types_raise_type_errors_naming_them():
         assert "not a P; a Python controller runs in hyservo.simulate" in str(e.value)
         assert "\n" not in str(e.value) and len(str(e.value)) < 200
     assert len(hyservo.batch(s, {"simulation.horizon_s": [0.2]}, controllers="pid")) == 1
+    with pytest.raises(ValueError, match="grid key 'plant.mass_kg' has no values"):
+        hyservo.batch(s, {"plant.mass_kg": []})  # it segfaulted

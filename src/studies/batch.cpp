@@ -80,7 +80,11 @@ void check_grid(const std::vector<GridAxis>& axes) {
                                     "' is given twice: one axis per key");
       }
     }
-    const std::size_t n = std::max<std::size_t>(axes[i].values.size(), 1);
+    if (axes[i].values.empty()) {  // no combination at all: nothing to run is a mistake
+      throw std::invalid_argument("grid key '" + axes[i].key +
+                                  "' has no values: give one or more");
+    }
+    const std::size_t n = axes[i].values.size();
     if (variants > kMaxGridVariants / n) {
       throw std::invalid_argument("the grid has more than " + std::to_string(kMaxGridVariants) +
                                   " combinations; split it into several batches");

@@ -16,6 +16,9 @@ void request_stop() noexcept;
 void clear_stop_request() noexcept;
 /// Whether a stop was requested since the last clear.
 bool stop_requested() noexcept;
+/// How many stops were ever requested (never cleared): a call that compares it before and after
+/// knows whether a stop came while it ran, even if another caller cleared the flag since.
+unsigned long stop_requests() noexcept;
 
 /// The failure text of an interrupted run or skipped job.
 inline constexpr const char* kInterruptedFailure = "interrupted: a stop was requested; run stopped";

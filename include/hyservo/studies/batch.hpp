@@ -64,8 +64,9 @@ GridAxis parse_grid_axis(const std::string& text);
 /// every variant is a whole parsed scenario while the batch runs, about 3.4 kB each (a 10^5
 /// grid peaks at 340 MB), so 10^6 variants stay near 3.5 GB.
 inline constexpr std::size_t kMaxGridVariants = 1'000'000;
-/// Throws std::invalid_argument for a key given on two axes ("--grid plant.mass_kg given twice")
-/// or a grid of more than kMaxGridVariants combinations.
+/// Throws std::invalid_argument for a key given on two axes ("--grid plant.mass_kg given twice"),
+/// an axis with no values (the library's callers can build one) or a grid of more than
+/// kMaxGridVariants combinations.
 void check_grid(const std::vector<GridAxis>& axes);
 
 /// Every combination of the axes' values (the last axis varies fastest); one empty variant when
