@@ -81,8 +81,7 @@ void check_grid(const std::vector<GridAxis>& axes) {
       }
     }
     if (axes[i].values.empty()) {  // no combination at all: nothing to run is a mistake
-      throw std::invalid_argument("grid key '" + axes[i].key +
-                                  "' has no values: give one or more");
+      throw std::invalid_argument("grid key '" + axes[i].key + "' has no values: give one or more");
     }
     const std::size_t n = axes[i].values.size();
     if (variants > kMaxGridVariants / n) {
