@@ -120,6 +120,7 @@ add_library(
   src/model/plant.cpp
   src/model/single_rod.cpp
   src/registry.cpp
+  src/scenario/data_file.cpp
   src/scenario/document.cpp
   src/scenario/scenario.cpp
   src/scenario/setup.cpp

@@ -24,6 +24,7 @@
 #include "hyservo/model/plant.hpp"
 #include "hyservo/model/single_rod.hpp"
 #include "hyservo/registry.hpp"
+#include "hyservo/scenario/data_file.hpp"
 #include "hyservo/scenario/document.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "hyservo/studies/batch.hpp"

@@ -3,51 +3,21 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <locale>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "hyservo/scenario/data_file.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "toml_reader.hpp"
 
 namespace hyservo::detail {
 namespace {
 
-constexpr std::size_t kMaxDataFileBytes = std::size_t{256} << 20;
-
-// A CSV file's numeric columns by header name.
-struct Columns {
-  std::string path;
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> values;
-  const std::vector<double>* find(const std::string& name) const {
-    const auto it = std::find(names.begin(), names.end(), name);
-    return it == names.end() ? nullptr : &values[static_cast<std::size_t>(it - names.begin())];
-  }
-};
-
-std::string trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) return {};
-  return std::string(s.substr(b, s.find_last_not_of(" \t\r") - b + 1));
-}
-
-std::vector<std::string> split(std::string_view line) {
-  std::vector<std::string> out;
-  for (std::size_t from = 0;;) {
-    const std::size_t comma = line.find(',', from);
-    out.push_back(trim(line.substr(from, comma - from)));
-    if (comma == std::string_view::npos) return out;
-    from = comma + 1;
-  }
-}
-
 // The file `key` names (relative to the scenario file's folder when that is a file), read as a
 // header of column names and rows of numbers ('#' lines are comments).
-Columns read_columns(Reader& r, std::string_view key) {
+DataColumns read_columns(Reader& r, std::string_view key) {
   const toml::node* n = r.node(key);
   if (!n) r.fail_missing(key, " (a CSV file's path)");
   const auto given = n->value_exact<std::string>();
@@ -58,65 +28,11 @@ Columns read_columns(Reader& r, std::string_view key) {
   if (path.is_relative() && std::filesystem::is_regular_file(r.file(), ec)) {
     path = std::filesystem::path(r.file()).parent_path() / path;
   }
-  Columns c;
-  c.path = path.string();
-  auto fail = [&](std::size_t line, const std::string& what) {
-    r.fail_at(n->source(), key,
-              " = \"" + *given + "\": " + c.path + (line ? ":" + std::to_string(line) : "") + ": " +
-                  what);
-  };
-  std::string why, text;
-  if (!read_input_file(path, text, why, kMaxDataFileBytes, "data file")) fail(0, why);
-  // Numbers in the C locale whatever the process's (std::from_chars has no floating-point
-  // overloads in libc++ 14).
-  std::istringstream number;
-  number.imbue(std::locale::classic());
-  std::size_t line_no = 0;
-  for (std::size_t from = 0; from < text.size();) {
-    const std::size_t end = std::min(text.find('\n', from), text.size());
-    const std::string_view line(text.data() + from, end - from);
-    from = end + 1;
-    ++line_no;
-    if (trim(line).empty() || trim(line)[0] == '#') continue;
-    std::vector<std::string> cells = split(line);
-    if (c.names.empty()) {
-      c.names = cells;
-      c.values.resize(cells.size());
-      continue;
-    }
-    if (cells.size() != c.names.size()) {
-      fail(line_no, std::to_string(cells.size()) + " values, expected " +
-                        std::to_string(c.names.size()) + " (one per header column)");
-    }
-    for (std::size_t j = 0; j < cells.size(); ++j) {
-      double v = 0.0;
-      number.clear();
-      number.str(cells[j]);
-      number >> v;
-      if (cells[j].empty() || number.fail() || number.peek() != EOF || !std::isfinite(v)) {
-        fail(line_no, c.names[j] + " = '" + cells[j] + "': expected a finite number");
-      }
-      c.values[j].push_back(v);
-    }
+  try {
+    return read_data_columns(path);
+  } catch (const std::invalid_argument& e) {
+    r.fail_at(n->source(), key, " = \"" + *given + "\": " + e.what());
   }
-  if (c.names.empty() || c.values.front().size() < 2)
-    fail(0, "expected a header and two rows or more");
-  return c;
-}
-
-// The time column's step Δ: t_i = t_0 + i Δ for every row, within 1e-6 Δ.
-double uniform_step(const std::vector<double>& t, const auto& fail) {
-  const double step = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
-  if (!(step > 0.0)) fail("time_s must increase");
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    const double expected = t.front() + static_cast<double>(i) * step;
-    if (std::fabs(t[i] - expected) > 1e-6 * step) {
-      fail("time_s = " + fmt_number(t[i]) + " at row " + std::to_string(i + 1) +
-           ": the samples must be uniformly spaced (expected " + fmt_number(expected) +
-           " s for a step of " + fmt_number(step) + " s)");
-    }
-  }
-  return step;
 }
 
 // Fornberg's weights: w[k][j] such that Σ_j w[k][j] f(x_j) is the k-th derivative at z of the
@@ -186,7 +102,7 @@ SampledTrajectory sampled_reference(double step, const std::vector<double>& x,
 // The file's columns, which must include time_s (uniformly spaced) and
 // `value` (`expected` says which columns it reads), with its step and its start.
 struct TimeSeries {
-  Columns columns;
+  DataColumns columns;
   const std::vector<double>* values = nullptr;
   double step_s = 0.0;
   double start_s = 0.0;
@@ -200,7 +116,11 @@ TimeSeries read_time_series(Reader& r, const std::string& value, const std::stri
   const std::vector<double>* t = s.columns.find("time_s");
   s.values = s.columns.find(value);
   if (!t || !s.values) fail("expected columns " + expected);
-  s.step_s = uniform_step(*t, fail);
+  try {
+    s.step_s = uniform_step(*t);
+  } catch (const std::invalid_argument& e) {
+    fail(e.what());
+  }
   s.start_s = t->front();
   return s;
 }
