@@ -128,8 +128,13 @@ add_library(
   src/scenario/trajectory_table.cpp
   src/scenario/toml_reader.cpp
   src/studies/batch.cpp
+  src/studies/excitation.cpp
   src/studies/frequency_response.cpp
   src/studies/frequency_response_output.cpp
+  src/studies/identify.cpp
+  src/studies/identify_log.cpp
+  src/studies/identify_output.cpp
+  src/studies/identify_results.cpp
   src/studies/montecarlo/merge.cpp
   src/studies/montecarlo/partial.cpp
   src/studies/montecarlo/run.cpp

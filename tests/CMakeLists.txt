@@ -18,6 +18,7 @@ set(HYSERVO_TESTS
     test_data_files
     test_step_response
     test_frequency_response
+    test_identify
     test_disturbance
     test_controller
     test_simulator

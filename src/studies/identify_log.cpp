@@ -1,0 +1,113 @@
+// The logs that `hyservo identify` reads and `hyservo excite` makes (identify.hpp).
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "hyservo/core/random.hpp"
+#include "hyservo/engine/detail/sensing.hpp"
+#include "hyservo/engine/plant_model.hpp"
+#include "hyservo/scenario/data_file.hpp"
+#include "hyservo/scenario/scenario.hpp"
+#include "identify_detail.hpp"
+
+namespace hyservo {
+
+void MeasuredLog::validate() const {
+  auto fail = [&](const std::string& what) { throw std::invalid_argument(source + ": " + what); };
+  if (!(period_s > 0.0) || !std::isfinite(period_s)) {
+    fail("the sample period " + format_number(period_s) + " s is not positive");
+  }
+  if (u_V.size() != x1_m.size() || (!pL_Pa.empty() && pL_Pa.size() != u_V.size()) ||
+      (!f_N.empty() && f_N.size() != u_V.size())) {
+    fail("the columns have different lengths");
+  }
+  if (u_V.size() < kMinLogRows) {
+    fail(std::to_string(u_V.size()) + " rows, expected at least " + std::to_string(kMinLogRows));
+  }
+  for (const std::vector<double>* c : {&u_V, &x1_m, &pL_Pa, &f_N}) {
+    if (!std::all_of(c->begin(), c->end(), [](double v) { return std::isfinite(v); }))
+      fail("a value is not finite");
+  }
+  const auto [lo, hi] = std::minmax_element(u_V.begin(), u_V.end());
+  if (*lo == *hi) fail("u_V is constant (" + format_number(*lo) + " V): nothing excites the plant");
+}
+
+MeasuredLog read_log(const std::filesystem::path& path) {
+  const DataColumns c = read_data_columns(path);
+  auto column = [&](const char* name, bool required) {
+    const std::vector<double>* v = c.find(name);
+    if (!v && required) {
+      throw std::invalid_argument(c.path + ": no column " + name +
+                                  " (expected time_s, u_V, x1_m; optionally pL_Pa, f_N)");
+    }
+    return v ? *v : std::vector<double>{};
+  };
+  MeasuredLog log;
+  log.source = c.path;
+  const std::vector<double> t = column("time_s", true);
+  try {
+    log.period_s = uniform_step(t);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(c.path + ": " + e.what());
+  }
+  log.u_V = column("u_V", true);
+  log.x1_m = column("x1_m", true);
+  log.pL_Pa = column("pL_Pa", false);
+  log.f_N = column("f_N", false);
+  log.validate();
+  return log;
+}
+
+std::string log_csv(const MeasuredLog& log) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "time_s,u_V,x1_m" << (log.pL_Pa.empty() ? "" : ",pL_Pa") << (log.f_N.empty() ? "" : ",f_N")
+     << "\n";
+  for (std::size_t k = 0; k < log.u_V.size(); ++k) {
+    os << static_cast<double>(k) * log.period_s << ',' << log.u_V[k] << ',' << log.x1_m[k];
+    if (!log.pL_Pa.empty()) os << ',' << log.pL_Pa[k];
+    if (!log.f_N.empty()) os << ',' << log.f_N[k];
+    os << '\n';
+  }
+  return os.str();
+}
+
+MeasuredLog excitation_log(const Scenario& s, const std::vector<double>& u, std::string* failure,
+                           bool loaded) {
+  const PlantModel plant = make_plant(s);
+  const std::unique_ptr<OpenLoopPlant> open =
+      plant.open_loop(loaded ? s.disturbance : Disturbance{}, s.simulation);
+  const SensorModel& sensors = s.simulation.sensors;
+  const PhiloxRoundKeys keys = sensors.noise_keys();
+  MeasuredLog log;
+  log.source = "hyservo excite on " + s.name;
+  log.period_s = s.simulation.period_s;
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    Measurement m = open->measure(0.0);
+    const double pL = m.pL_Pa;
+    const std::array<double, 3> noise = sensors.noise(ziggurat_table(), keys, static_cast<long>(k));
+    detail::apply_sensors(sensors, noise, m);
+    log.u_V.push_back(u[k]);
+    log.x1_m.push_back(m.x1_m);
+    log.pL_Pa.push_back(pL);
+    log.f_N.push_back(open->scenario_force_N());
+    if (k + 1 < u.size() && !open->advance(u[k], 0.0)) {
+      if (failure) *failure = open->failure();
+      break;
+    }
+  }
+  return log;
+}
+
+void IdentifyOptions::validate(double period_s) const {
+  validate_fields("identify", *this, kIdentifyFields);
+  if (filter_bandwidth_Hz > 0.25 / period_s) {
+    throw std::invalid_argument(
+        "identify filter_bandwidth_Hz = " + format_number(filter_bandwidth_Hz) +
+        " is above 0.25 / T = " + format_number(0.25 / period_s) + " Hz for the log's period " +
+        format_number(period_s) + " s");
+  }
+}
+
+}  // namespace hyservo

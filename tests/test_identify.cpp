@@ -1,0 +1,283 @@
+// Identification of the design model (studies/identify.hpp) and its excitation signals
+// (studies/excitation.hpp): closed forms, the LFSR's period, the estimator's coverage on logs the
+// linear plant gives, its honesty on logs of other plants, and bad logs refused by name.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "hyservo/hyservo.hpp"
+#include "scenario_files.hpp"
+
+using namespace hyservo;
+
+namespace {
+
+// A shipped scenario without its [[disturbance]] table.
+std::string undisturbed(const std::string& name = "consistent-case1") {
+  std::string text = test::scenario_text(name);
+  const std::size_t from = text.find("[[disturbance]]");
+  const std::size_t to = text.find("\n[", from + 1);
+  return text.erase(from, to - from);
+}
+
+// A shipped scenario's plant (consistent Case 1's linear one unless told), undisturbed, with
+// robust-case1's sensors (a 1 µm encoder on x1), the sensor seed `seed`.
+Scenario rig(std::uint64_t seed, const std::string& name = "consistent-case1") {
+  return parse_scenario(
+      undisturbed(name), "rig",
+      {{"sensors.position_resolution_m", "1e-6"}, {"sensors.seed", std::to_string(seed)}});
+}
+
+MeasuredLog prbs_log(const Scenario& s, std::uint64_t seed, double duration_s = 20.0) {
+  ExcitationOptions o;
+  o.seed = seed;
+  o.duration_s = duration_s;
+  std::string failure;
+  MeasuredLog log = excitation_log(s, excitation_signal(o, s.simulation.period_s), &failure);
+  EXPECT_EQ(failure, "");
+  return log;
+}
+
+[[maybe_unused]] double relative(double estimate, double truth) {
+  return std::fabs(estimate / truth - 1.0);
+}
+
+// The coverage test: 100 logs of 20 s of PRBS (±0.05 V, a bit every 4 periods, each log
+// its own register start and sensor seed) on the linear plant with a 1 µm encoder: θ within 1 %
+// of the truth every time, and the truth inside the 95 % interval of each θi in at least 90.
+TEST(Identify, RecoversThetaOfTheLinearPlantWithCalibratedIntervals) {
+  constexpr int kRepetitions = 100;
+  int covered[3] = {0, 0, 0};
+  double worst[3] = {0, 0, 0};
+  for (int rep = 0; rep < kRepetitions; ++rep) {
+    const Scenario s = rig(1000 + rep);
+    const Theta truth = theta_from(s.true_parameters);
+    const Identification id = identify_design_model(prbs_log(s, 7 + 31 * rep));
+    ASSERT_TRUE(id.converged) << rep;
+    const ThetaEstimate& e = id.output_error;
+    const double est[3] = {e.theta.theta1, e.theta.theta2, e.theta.theta3};
+    const double se[3] = {e.standard_error.theta1, e.standard_error.theta2,
+                          e.standard_error.theta3};
+    const double tr[3] = {truth.theta1, truth.theta2, truth.theta3};
+    for (int i = 0; i < 3; ++i) {
+      worst[i] = std::max(worst[i], relative(est[i], tr[i]));
+      if (std::fabs(est[i] - tr[i]) <= id.z * se[i]) ++covered[i];
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(worst[i], 0.01) << "theta" << i + 1;
+    EXPECT_GE(covered[i], 90) << "theta" << i + 1;
+    std::printf("theta%d: worst relative error %.2e, truth inside the 95 %% interval %d/100\n",
+                i + 1, worst[i], covered[i]);
+  }
+}
+
+// Every order's register runs through all 2^n − 1 non-zero states before it repeats: a
+// maximal-length sequence, with 2^(n−1) ones in a period.
+TEST(Excitation, EveryLfsrOrderIsMaximalLength) {
+  for (int order = 2; order <= 20; ++order) {
+    const std::size_t period = (std::size_t{1} << order) - 1;
+    const std::vector<std::uint8_t> bits = lfsr_bits(order, 1, 2 * period);
+    std::size_t ones = 0;
+    for (std::size_t i = 0; i < period; ++i) ones += bits[i];
+    EXPECT_EQ(ones, period / 2 + 1) << order;
+    EXPECT_TRUE(std::equal(bits.begin(), bits.begin() + static_cast<long>(period),
+                           bits.begin() + static_cast<long>(period)))
+        << order;
+    // No shorter period: the window of `order` bits at i is the register, distinct for all i.
+    std::vector<bool> seen(std::size_t{1} << order, false);
+    for (std::size_t i = 0; i < period; ++i) {
+      std::size_t w = 0;
+      for (int b = 0; b < order; ++b)
+        w = (w << 1) | bits[(i + static_cast<std::size_t>(b)) % period];
+      EXPECT_FALSE(seen[w]) << order << " at " << i;
+      seen[w] = true;
+    }
+  }
+  EXPECT_THROW(lfsr_bits(25, 1, 10), std::invalid_argument);
+}
+
+TEST(Excitation, EachSignalStaysWithinItsAmplitudeAndBand) {
+  ExcitationOptions o;
+  o.amplitude_V = 0.1;
+  o.duration_s = 2.0;
+  const std::vector<double> prbs = excitation_signal(o, 2e-4);
+  ASSERT_EQ(prbs.size(), 10001U);
+  for (std::size_t k = 0; k < prbs.size(); ++k) {
+    EXPECT_EQ(std::fabs(prbs[k]), 0.1);
+    if (k % 4 != 0) {  // a bit every clock_periods = 4
+      EXPECT_EQ(prbs[k], prbs[k - 1]) << k;
+    }
+  }
+  for (const ExcitationKind kind : {ExcitationKind::multisine, ExcitationKind::chirp}) {
+    o.kind = kind;
+    o.from_Hz = 2.0;
+    o.to_Hz = 100.0;
+    const std::vector<double> u = excitation_signal(o, 2e-4);
+    double peak = 0.0;
+    for (const double v : u) peak = std::max(peak, std::fabs(v));
+    EXPECT_LE(peak, 0.1 * (1 + 1e-12));
+    EXPECT_GT(peak, 0.099);
+  }
+  // The chirp's phase: 2π f0 L (e^{t/L} − 1), so its instantaneous frequency is f0 at t = 0 and
+  // to_Hz at the end; its zero crossings at t = 0 and where the phase is π.
+  o.kind = ExcitationKind::chirp;
+  EXPECT_EQ(excitation_signal(o, 2e-4).front(), 0.0);
+}
+
+TEST(Excitation, BadOptionsAreRefusedByName) {
+  auto message = [](ExcitationOptions o, double period) {
+    try {
+      o.validate(period);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  ExcitationOptions o;
+  o.amplitude_V = -1.0;
+  EXPECT_NE(message(o, 2e-4).find("amplitude_V = -1"), std::string::npos) << message(o, 2e-4);
+  o = {};
+  o.kind = ExcitationKind::multisine;
+  o.to_Hz = 3000.0;
+  EXPECT_NE(message(o, 2e-4).find("Nyquist"), std::string::npos) << message(o, 2e-4);
+  o.to_Hz = 0.5;
+  EXPECT_NE(message(o, 2e-4).find("must be below to_Hz"), std::string::npos);
+  o = {};
+  o.duration_s = 1e-3;
+  o.clock_periods = 100;
+  EXPECT_NE(message(o, 2e-4).find("fewer than two bits"), std::string::npos);
+}
+
+// θ of the table's plant back to its m, B and k_g with A, V_t, β_e, k_t fixed: the closed form.
+TEST(Identify, PhysicalParametersFromThetaInvertThetaFrom) {
+  const PlantParameters p = paper_table_parameters();
+  const PlantParameters q = physical_from_theta(theta_from(p), p);
+  EXPECT_NEAR(q.mass_kg / p.mass_kg, 1.0, 1e-12);
+  EXPECT_NEAR(q.viscous_friction_N_s_per_m / p.viscous_friction_N_s_per_m, 1.0, 1e-12);
+  EXPECT_NEAR(q.flow_gain_m3_per_s_V / p.flow_gain_m3_per_s_V, 1.0, 1e-12);
+  Theta t = theta_from(p);
+  t.theta3 *= 0.01;  // less damping than k_t m alone gives: B < 0
+  try {
+    (void)physical_from_theta(t, p);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not a physical plant"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Identify, NormalQuantile) {
+  EXPECT_NEAR(normal_quantile_two_sided(0.95), 1.959963984540054, 1e-12);
+  EXPECT_NEAR(normal_quantile_two_sided(0.99), 2.5758293035489, 1e-12);
+  EXPECT_THROW((void)normal_quantile_two_sided(1.0), std::invalid_argument);
+}
+
+// With the exact sensors the equation error's only error is the filter's treatment of x1 as
+// linear between samples: its θ within 0.5 %; the output error's within 1e-6.
+TEST(Identify, ExactMeasurementsGiveTheTruth) {
+  const Scenario s = parse_scenario(undisturbed(), "exact");
+  const Theta truth = theta_from(s.true_parameters);
+  const Identification id = identify_design_model(prbs_log(s, 3));
+  const Theta& ee = id.equation_error.theta;
+  const Theta& oe = id.output_error.theta;
+  EXPECT_LT(relative(ee.theta1, truth.theta1), 5e-3);
+  EXPECT_LT(relative(ee.theta2, truth.theta2), 5e-3);
+  EXPECT_LT(relative(ee.theta3, truth.theta3), 5e-3);
+  EXPECT_LT(relative(oe.theta1, truth.theta1), 1e-6);
+  EXPECT_LT(relative(oe.theta2, truth.theta2), 1e-6);
+  EXPECT_LT(relative(oe.theta3, truth.theta3), 1e-6);
+  EXPECT_GT(id.nrmse_fit_percent, 99.999);
+}
+
+// A log from a plant that the design model does not describe gets its fit and residual tests,
+// which say so: the orifice valve near its centre fits x1 as well as the quantisation allows in
+// rms, but its residuals are neither white nor independent of u. The single-rod cylinder of
+// single-rod-case1, played open loop, runs into its end stop within a second (its chambers leak
+// across the piston at rest) and the log is refused, saying why it may be.
+TEST(Identify, ModelMismatchIsReportedByTheResiduals) {
+  const Identification orifice =
+      identify_design_model(prbs_log(rig(5, "consistent-case1-orifice"), 11));
+  EXPECT_GT(orifice.nrmse_fit_percent, 99.0);
+  EXPECT_FALSE(orifice.residuals_white);
+  EXPECT_FALSE(orifice.residuals_independent);
+  try {
+    (void)identify_design_model(prbs_log(rig(5, "single-rod-case1"), 11));
+    FAIL() << "a log against the end stop was identified";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("an end stop"), std::string::npos) << e.what();
+  }
+}
+
+std::string message_of(const std::string& csv) {
+  const auto path = std::filesystem::temp_directory_path() / "hyservo_identify_bad_log.csv";
+  std::ofstream(path) << csv;
+  try {
+    (void)read_log(path);
+  } catch (const std::invalid_argument& e) {
+    std::filesystem::remove(path);
+    return e.what();
+  }
+  std::filesystem::remove(path);
+  return {};
+}
+
+std::string rows(std::size_t n, double step, const char* header = "time_s,u_V,x1_m") {
+  std::string csv = std::string(header) + "\n";
+  for (std::size_t k = 0; k < n; ++k) {
+    csv += std::to_string(static_cast<double>(k) * step) + "," + (k % 3 ? "0.1" : "-0.1") + "," +
+           std::to_string(1e-6 * static_cast<double>(k)) + "\n";
+  }
+  return csv;
+}
+
+TEST(Identify, BadLogsAreRefusedWithWhatIsWrong) {
+  EXPECT_NE(message_of(rows(300, 2e-4, "time_s,u_V,y_m")).find("no column x1_m"),
+            std::string::npos);
+  EXPECT_NE(message_of(rows(20, 2e-4)).find("20 rows, expected at least 200"), std::string::npos);
+  std::string gap = rows(300, 2e-4);
+  gap.replace(gap.find("\n0.000400,"), 10, "\n0.000500,");
+  EXPECT_NE(message_of(gap).find("uniformly spaced"), std::string::npos) << message_of(gap);
+  std::string bad = rows(300, 2e-4);
+  bad.replace(bad.rfind("\n") - 3, 3, "abc");
+  EXPECT_NE(message_of(bad).find("expected a finite number"), std::string::npos) << message_of(bad);
+  std::string flat = "time_s,u_V,x1_m\n";
+  for (int k = 0; k < 300; ++k) flat += std::to_string(k * 2e-4) + ",0.2,0\n";
+  EXPECT_NE(message_of(flat).find("u_V is constant"), std::string::npos) << message_of(flat);
+}
+
+// The identified fragment appended to consistent Case 1 (its [nominal] and [uncertainty]):
+// consistent Case 1 sizes k_g so that (13) holds with equality for γ1 = 0.7 V, so with the
+// identified θ (off in its last digits) γ1 is sized again by the same bound, to u_sat minus the
+// sum of suprema (13) of the identified θ (what summary.json's largest_gamma1_V says). SRISE then
+// keeps (13) and tracks the true plant within 2x the error it has with the true θ.
+TEST(Identify, TheIdentifiedScenarioRunsSriseWithinTwiceTheTrueModelsError) {
+  const Identification id = identify_design_model(prbs_log(rig(2), 5));
+  const std::string base = test::scenario_text("consistent-case1");
+  const Scenario truth = parse_scenario(base, "truth");
+  const std::string text = base + "\n" + identified_fragment(id, truth.true_parameters, "log");
+  const Scenario first = parse_scenario(text, "id");
+  const Theta theta = theta_from(first.nominal_parameters);
+  EXPECT_NEAR(theta.theta1 / id.output_error.theta.theta1, 1.0, 1e-9);
+  EXPECT_NEAR(theta.theta3 / id.output_error.theta.theta3, 1.0, 1e-9);
+  const SimulationConfig& c = first.simulation;
+  auto bound = [&](double gamma1) {
+    return feedforward_bound(theta, first.trajectory, c.horizon_s, c.period_s, gamma1);
+  };
+  const double gamma1 =
+      std::floor(1e9 * std::min(0.7, c.u_sat_V - bound(0.7).sum_of_suprema_V)) / 1e9;
+  EXPECT_GT(gamma1, 0.7 - 1e-6);
+  const Scenario identified =
+      parse_scenario(text, "id", {{"controllers.srise.gamma1", format_number(gamma1)}});
+  EXPECT_LE(bound(gamma1).u_bar_V, c.u_sat_V) << "(13)";
+  const double with_truth = test::run_controller(truth, "srise", false).metrics.max_abs_error_m;
+  const double with_identified =
+      test::run_controller(identified, "srise", false).metrics.max_abs_error_m;
+  EXPECT_LE(with_identified, 2.0 * with_truth);
+  std::printf("gamma1 %.9f V; max |z1|: %.6g m with the identified theta, %.6g m with the true\n",
+              gamma1, with_identified, with_truth);
+}
+
+}  // namespace
