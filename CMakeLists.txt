@@ -189,6 +189,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/tune_command.cpp
                            apps/list_commands.cpp apps/tool_commands.cpp apps/fmu_command.cpp
                            apps/batch_command.cpp apps/freqresp_command.cpp apps/reader_commands.cpp
+                           apps/identify_command.cpp
                            apps/signals.cpp apps/run_command.cpp
                            apps/progress_reporter.cpp apps/help_command.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)

@@ -152,6 +152,11 @@ int main(int argc, char** argv) {
   hyservo::cli::FreqrespOptions fro;
   CLI::App* freqresp = hyservo::cli::add_freqresp_command(app, fro);
 
+  hyservo::cli::ExciteOptions exo;
+  CLI::App* excite = hyservo::cli::add_excite_command(app, exo);
+  hyservo::cli::IdentifyCommandOptions ido;
+  CLI::App* identify = hyservo::cli::add_identify_command(app, ido);
+
   hyservo::cli::ExportFmuOptions fmo;
   CLI::App* export_fmu = hyservo::cli::add_export_fmu_command(app, fmo);
 
@@ -222,6 +227,8 @@ int main(int argc, char** argv) {
     if (*table) return hyservo::cli::table_command(table_paths);
     if (*export_fmu) return hyservo::cli::export_fmu_command(fmo);
     if (*freqresp) return hyservo::cli::freqresp_command(fro);
+    if (*excite) return hyservo::cli::excite_command(exo);
+    if (*identify) return hyservo::cli::identify_command(ido);
     if (*check) return check_command(check_path, check_json, check_no_identity);
     if (*stats) return hyservo::cli::stats_command(stats_dir, stats_signal, stats_from, stats_to);
     if (*print_default) {

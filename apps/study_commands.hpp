@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -141,6 +142,29 @@ struct FreqrespOptions {
 /// `hyservo freqresp` (apps/freqresp_command.cpp).
 CLI::App* add_freqresp_command(CLI::App& app, FreqrespOptions& o);
 int freqresp_command(const FreqrespOptions& o);
+
+struct ExciteOptions {
+  std::string scenario;
+  std::string out;
+  bool respond = false;
+  bool loaded = false;
+  std::map<std::string, std::string> given;  ///< the excitation's fields as typed, by name
+};
+/// `hyservo excite` (apps/identify_command.cpp).
+CLI::App* add_excite_command(CLI::App& app, ExciteOptions& o);
+int excite_command(const ExciteOptions& o);
+
+struct IdentifyCommandOptions {
+  std::string log;
+  std::string scenario;
+  std::string out;
+  bool force = false;
+  bool quiet = false;
+  std::map<std::string, std::string> given;  ///< the identification's fields as typed, by name
+};
+/// `hyservo identify` (apps/identify_command.cpp).
+CLI::App* add_identify_command(CLI::App& app, IdentifyCommandOptions& o);
+int identify_command(const IdentifyCommandOptions& o);
 
 /// Adds the three subcommands to `app`; returns them in order (montecarlo, merge, tune).
 std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, MergeOptions& merge,

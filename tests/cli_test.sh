@@ -326,6 +326,35 @@ expect_exit 2 "freqresp above 0.45/T_s is refused" "$bin" freqresp --to-Hz 3000 
 check "the refusal names the limit" grep -q "to_Hz = 3000: expected <= 0.45 / simulation.period_s = 2250 Hz" "$tmp/out"
 check "nothing written by the refused freqresp" test ! -e "$tmp/fr2"
 expect_exit 2 "freqresp of an unknown controller" "$bin" freqresp --controller nope --out "$tmp/fr3"
+expect_exit 0 "excite --respond writes a log" "$bin" excite --signal prbs --amplitude-V 0.05 \
+  --duration-s 5 --respond --out "$tmp/log.csv"
+check "the log has the identify columns" grep -q "^time_s,u_V,x1_m,pL_Pa,f_N$" "$tmp/log.csv"
+check "the log has 25001 rows" test "$(wc -l < "$tmp/log.csv")" -eq 25002
+expect_exit 2 "excite does not replace a file" "$bin" excite --out "$tmp/log.csv"
+check "the refusal says so" grep -q "log.csv: exists; hyservo excite does not replace a file" "$tmp/out"
+expect_exit 2 "excite with an unknown signal" "$bin" excite --signal square --out "$tmp/sq.csv"
+check "the refusal lists the signals" grep -q "\-\-signal = 'square': expected \"prbs\", \"multisine\" or \"chirp\"" "$tmp/out"
+expect_exit 0 "excite a multisine, u only" "$bin" excite --signal multisine --from-Hz 2 --to-Hz 50 \
+  --duration-s 1 --out "$tmp/ms.csv"
+check "u only" grep -q "^time_s,u_V$" "$tmp/ms.csv"
+expect_exit 0 "identify the log" "$bin" identify "$tmp/log.csv" --out "$tmp/id"
+check "identify prints the [nominal] it found" grep -q "^\[nominal\]" "$tmp/out"
+check "identify.json has theta within 0.1 % and the tests" python3 -c "
+import json
+j = json.load(open('$tmp/id/identify.json'))
+oe = j['output_error']
+assert abs(oe['theta2_V_s_per_m'] / 1.61893 - 1) < 1e-3, oe
+assert j['nrmse_fit_percent'] > 99 and j['converged'], j
+assert len(j['residual_autocorrelation']) == 26
+"
+check "identified.toml joins a scenario" sh -c "cat '$src/scenarios/consistent-case1.toml' '$tmp/id/identified.toml' > '$tmp/idd.toml' && '$bin' check '$tmp/idd.toml' > /dev/null"
+expect_exit 2 "identify a log without x1_m" "$bin" identify "$tmp/ms.csv" --out "$tmp/id2"
+check "the refusal names the column" grep -q "ms.csv: no column x1_m" "$tmp/out"
+check "nothing written by the refused identify" test ! -e "$tmp/id2"
+expect_exit 2 "identify with a filter above 0.25/T" "$bin" identify "$tmp/log.csv" \
+  --filter-bandwidth-Hz 2000 --out "$tmp/id3"
+check "the refusal names the limit" grep -q "filter_bandwidth_Hz = 2000 is above 0.25 / T = 1250 Hz" "$tmp/out"
+
 if [ -n "${HYSERVO_EXAMPLE_PLUGIN:-}" ]; then
   ex="$src/examples/custom-controller/example.toml"
   expect_exit 2 "a plugin's controller without --plugin" "$bin" run "$ex" --out "$tmp/ex0"
