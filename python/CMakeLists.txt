@@ -1,12 +1,13 @@
 # The Python module: pybind11, the C++ half `hyservo._hyservo` beside the package's Python half,
 # built into <build dir>/python/hyservo/ (PYTHONPATH=<build dir>/python) and installed into the
 # interpreter's platlib path under the install prefix.
-pybind11_add_module(_hyservo MODULE NO_EXTRAS src/module.cpp src/py_controller.cpp)
+pybind11_add_module(_hyservo MODULE NO_EXTRAS src/module.cpp src/py_controller.cpp
+                    src/py_identify.cpp)
 target_link_libraries(_hyservo PRIVATE hyservo::hyservo hyservo_warnings)
 set(HYSERVO_PYTHON_BUILD_DIR "${PROJECT_BINARY_DIR}/python/hyservo")
 set_target_properties(_hyservo PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${HYSERVO_PYTHON_BUILD_DIR}")
 # The package's Python half beside the module, copied again whenever it changes.
-set(HYSERVO_PYTHON_FILES __init__.py analysis.py studies.py)
+set(HYSERVO_PYTHON_FILES __init__.py analysis.py identification.py studies.py)
 set(HYSERVO_PYTHON_BUILT)
 foreach(file IN LISTS HYSERVO_PYTHON_FILES)
   add_custom_command(
@@ -36,7 +37,8 @@ file(RELATIVE_PATH _hyservo_rpath "/prefix/${HYSERVO_PYTHON_INSTALL_DIR}/hyservo
      "/prefix/${CMAKE_INSTALL_LIBDIR}")
 set_target_properties(_hyservo PROPERTIES INSTALL_RPATH "$ORIGIN/${_hyservo_rpath}")
 install(TARGETS _hyservo LIBRARY DESTINATION "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo")
-install(FILES hyservo/__init__.py hyservo/analysis.py hyservo/studies.py
+install(FILES hyservo/__init__.py hyservo/analysis.py hyservo/identification.py
+              hyservo/studies.py
         DESTINATION "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo")
 
 if(HYSERVO_BUILD_TESTS)

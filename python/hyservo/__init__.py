@@ -22,7 +22,7 @@ __version__ = _hyservo.__version__
 __all__ = ["Scenario", "Result", "Table", "MonteCarloResult", "Controller", "Measurement",
            "Reference", "ScenarioError", "load_scenario", "default_scenario", "simulate", "batch",
            "montecarlo", "check", "controllers", "plants", "metric_names", "load_plugin",
-           "FrequencyResponse", "frequency_response"]
+           "FrequencyResponse", "frequency_response", "Identification", "identify", "excite"]
 
 
 def _toml_value(v):
@@ -354,4 +354,5 @@ def metric_names():
 
 
 from .analysis import FrequencyResponse, frequency_response  # noqa: E402  (uses _scenario)
+from .identification import Identification, excite, identify  # noqa: E402, F401
 from .studies import MonteCarloResult, Table, batch, merge, montecarlo  # noqa: E402, F401

@@ -20,6 +20,7 @@
 #include "hyservo/scenario/document.hpp"
 #include "hyservo/theory/theory.hpp"
 #include "py_controller.hpp"
+#include "py_identify.hpp"
 
 namespace py = pybind11;
 using namespace hyservo;
@@ -349,6 +350,7 @@ PYBIND11_MODULE(_hyservo, m) {
       .def_readwrite("window_s", &FrequencyResponseOptions::window_s)
       .def_readwrite("refine_margins", &FrequencyResponseOptions::refine_margins);
   m.def("freqresp", &freqresp_py);
+  python::bind_identification(m);
   m.def("parse_grid_axis", [](const std::string& text) { return parse_grid_axis(text).values; });
   m.def("check", [](const Scenario& s, bool with_identity) {
     TheoryReport r;
