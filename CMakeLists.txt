@@ -134,6 +134,7 @@ add_library(
   src/studies/identify.cpp
   src/studies/identify_log.cpp
   src/studies/identify_output.cpp
+  src/studies/identify_plant.cpp
   src/studies/identify_results.cpp
   src/studies/montecarlo/merge.cpp
   src/studies/montecarlo/partial.cpp

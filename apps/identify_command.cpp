@@ -7,6 +7,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -69,12 +70,29 @@ void apply_fields(const std::map<std::string, std::string>& given, const Field<S
   }
 }
 
-Scenario scenario_of(const std::string& path, const char* command) {
+Scenario scenario_of(const std::string& path, const std::vector<ScenarioOverride>& overrides = {}) {
+  return path.empty()
+             ? parse_scenario(default_scenario_text(), "<built-in consistent-case1>", overrides)
+             : load_scenario(path, overrides);
+}
+
+// The --model's own fit: the --scenario with that plant model, started from the m, B and k_g
+// that the identified θ gives (the scenario's values where θ gives no physical plant).
+PlantFit fit_model(const IdentifyCommandOptions& o, const Identification& id,
+                   const MeasuredLog& log) {
+  Scenario s = scenario_of(o.scenario, {{"plant.model", "\"" + o.model + "\""}});
   try {
-    return path.empty() ? default_scenario() : load_scenario(path);
-  } catch (const ScenarioError& e) {
-    throw std::invalid_argument(std::string("hyservo ") + command + ": " + failure_text(e));
+    const PlantParameters p = physical_from_theta(id.output_error.theta, s.true_parameters);
+    s.true_parameters.mass_kg = p.mass_kg;
+    s.true_parameters.viscous_friction_N_s_per_m = p.viscous_friction_N_s_per_m;
+    s.true_parameters.flow_gain_m3_per_s_V = p.flow_gain_m3_per_s_V;
+  } catch (const std::invalid_argument&) {  // the scenario's own values
   }
+  IdentifyOptions options;
+  apply_fields(o.given, kIdentifyFields, options);
+  std::vector<std::string> names = split_list(o.fit);
+  if (names.empty()) names = kDefaultPlantFitNames;
+  return fit_plant(s, log, names, options);
 }
 
 }  // namespace
@@ -103,7 +121,7 @@ int excite_command(const ExciteOptions& o) {
   Scenario s;
   std::vector<double> u;
   try {
-    s = scenario_of(o.scenario, "excite");
+    s = scenario_of(o.scenario);
     apply_fields(o.given, kExcitationFields, options);
     u = excitation_signal(options, s.simulation.period_s);
   } catch (const std::exception& e) {
@@ -163,6 +181,12 @@ CLI::App* add_identify_command(CLI::App& app, IdentifyCommandOptions& o) {
                 "Scenario whose area_m2, total_volume_m3, bulk_modulus_Pa and leakage_m5_per_N_s "
                 "turn theta into m, B and k_g (default: the built-in consistent Case 1)");
   add_field_options(c, kIdentifyFields, o.given);
+  c->add_option("--model", o.model,
+                "design (default): theta of (5) only; or a plant model (linear, orifice, ...): "
+                "also that model's own output-error fit, the --scenario's plant with this model");
+  c->add_option("--fit", o.fit,
+                "Comma-separated [plant] keys the model's fit estimates (default mass_kg, "
+                "viscous_friction_N_s_per_m, flow_gain_m3_per_s_V)");
   c->add_option("--out", o.out, "Output folder (default results/identify-<log name>)");
   c->add_flag("--force", o.force, "Replace an earlier result in the output folder");
   c->add_flag("--quiet", o.quiet, "Print nothing but errors");
@@ -176,7 +200,7 @@ int identify_command(const IdentifyCommandOptions& o) {
   Identification id;
   std::string fragment;
   try {
-    s = scenario_of(o.scenario, "identify");
+    s = scenario_of(o.scenario);
     apply_fields(o.given, kIdentifyFields, options);
     log = read_log(o.log);
     id = identify_design_model(log, options);
@@ -190,6 +214,16 @@ int identify_command(const IdentifyCommandOptions& o) {
   } catch (const std::exception& e) {
     no_fragment = e.what();
   }
+  std::optional<PlantFit> plant;
+  if (o.model != "design") {
+    try {
+      plant = fit_model(o, id, log);
+    } catch (const std::exception& e) {
+      std::cerr << "hyservo identify: --model " << o.model << ": " << failure_text(e) << "\n";
+      return kExitBadInput;
+    }
+    fragment += plant_fit_comment(*plant);
+  }
   if (std::any_of(log.f_N.begin(), log.f_N.end(), [](double f) { return f != 0.0; })) {
     std::cerr << "hyservo identify: the log's f_N is not zero: the design model is fitted "
                  "without a load force, so the force is in its residuals\n";
@@ -202,8 +236,9 @@ int identify_command(const IdentifyCommandOptions& o) {
       open_output("identify", dir, o.force, {"identify.json", "identified.toml", "fit.csv"});
   if (!folder) return kExitBadInput;
   try {
-    write_file_atomically(folder->staging() / "identify.json",
-                          identification_json(id, log).dump(2) + "\n");
+    nlohmann::json j = identification_json(id, log);
+    if (plant) j["plant_fit"] = plant_fit_json(*plant);
+    write_file_atomically(folder->staging() / "identify.json", j.dump(2) + "\n");
     if (no_fragment.empty()) write_file_atomically(folder->staging() / "identified.toml", fragment);
     write_file_atomically(folder->staging() / "fit.csv", identification_fit_csv(id, log));
     folder->commit();

@@ -157,6 +157,8 @@ int excite_command(const ExciteOptions& o);
 struct IdentifyCommandOptions {
   std::string log;
   std::string scenario;
+  std::string model = "design";
+  std::string fit;
   std::string out;
   bool force = false;
   bool quiet = false;

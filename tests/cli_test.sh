@@ -348,6 +348,18 @@ assert j['nrmse_fit_percent'] > 99 and j['converged'], j
 assert len(j['residual_autocorrelation']) == 26
 "
 check "identified.toml joins a scenario" sh -c "cat '$src/scenarios/consistent-case1.toml' '$tmp/id/identified.toml' > '$tmp/idd.toml' && '$bin' check '$tmp/idd.toml' > /dev/null"
+expect_exit 0 "identify with the linear model's own fit" "$bin" identify "$tmp/log.csv" \
+  --model linear --out "$tmp/idm"
+check "the plant fit is in identify.json with --set lines" python3 -c "
+import json
+p = json.load(open('$tmp/idm/identify.json'))['plant_fit']
+assert p['model'] == 'linear' and p['converged'], p
+assert abs(p['parameters']['mass_kg']['value'] / 30 - 1) < 1e-3, p['parameters']
+assert p['set'][0].startswith('plant.mass_kg=')
+"
+check "and commented in identified.toml" grep -q "^#   mass_kg = " "$tmp/idm/identified.toml"
+expect_exit 2 "identify with an unknown model" "$bin" identify "$tmp/log.csv" --model nope --out "$tmp/idn"
+check "the refusal lists the models" grep -q "unknown plant model (registered: \"linear\", \"orifice\"" "$tmp/out"
 expect_exit 2 "identify a log without x1_m" "$bin" identify "$tmp/ms.csv" --out "$tmp/id2"
 check "the refusal names the column" grep -q "ms.csv: no column x1_m" "$tmp/out"
 check "nothing written by the refused identify" test ! -e "$tmp/id2"

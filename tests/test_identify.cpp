@@ -3,6 +3,7 @@
 // linear plant gives, its honesty on logs of other plants, and bad logs refused by name.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -129,7 +130,7 @@ TEST(Excitation, EachSignalStaysWithinItsAmplitudeAndBand) {
 }
 
 TEST(Excitation, BadOptionsAreRefusedByName) {
-  auto message = [](ExcitationOptions o, double period) {
+  auto message = [](const ExcitationOptions& o, double period) {
     try {
       o.validate(period);
     } catch (const std::invalid_argument& e) {
@@ -278,6 +279,37 @@ TEST(Identify, TheIdentifiedScenarioRunsSriseWithinTwiceTheTrueModelsError) {
   EXPECT_LE(with_identified, 2.0 * with_truth);
   std::printf("gamma1 %.9f V; max |z1|: %.6g m with the identified theta, %.6g m with the true\n",
               gamma1, with_identified, with_truth);
+}
+
+// The output error of the orifice-valve plant's own model on its logs (5 s of PRBS each, 20
+// logs, the start 10 % off in m and B and 5 % in k_g): every fit within 0.1 % of the truth, and
+// the truth inside the 95 % interval of each parameter in at least 17 of the 20.
+TEST(Identify, ThePlantModelsOwnFitRecoversItsParameters) {
+  constexpr int kLogs = 20;
+  int covered[3] = {0, 0, 0};
+  for (int rep = 0; rep < kLogs; ++rep) {
+    const Scenario s = rig(300 + rep, "consistent-case1-orifice");
+    Scenario start = s;
+    start.true_parameters.mass_kg *= 1.1;
+    start.true_parameters.viscous_friction_N_s_per_m *= 0.9;
+    start.true_parameters.flow_gain_m3_per_s_V *= 1.05;
+    const PlantFit f = fit_plant(start, prbs_log(s, 5 + 17 * rep, 5.0));
+    ASSERT_TRUE(f.converged) << rep;
+    const double truth[3] = {s.true_parameters.mass_kg,
+                             s.true_parameters.viscous_friction_N_s_per_m,
+                             s.true_parameters.flow_gain_m3_per_s_V};
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LT(relative(f.values[i], truth[i]), 1e-3) << f.names[i] << " in log " << rep;
+      if (std::fabs(f.values[i] - truth[i]) <= f.checks.z * f.standard_errors[i]) ++covered[i];
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GE(covered[i], 17) << kDefaultPlantFitNames[i];
+    std::printf("%s: the truth inside the 95 %% interval in %d of %d logs\n",
+                kDefaultPlantFitNames[i].c_str(), covered[i], kLogs);
+  }
+  EXPECT_THROW((void)fit_plant(rig(1), prbs_log(rig(1), 1, 1.0), {"no_such_key"}),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -109,18 +109,8 @@ struct OutputError : Eigen::DenseFunctor<double> {
     }
     return 0;
   }
-  // Central differences: the parameters are all of order one.
   int df(const VectorXd& p, MatrixXd& jacobian) const {
-    constexpr double h = 1e-6;
-    VectorXd plus(values()), minus(values());
-    for (Eigen::Index j = 0; j < p.size(); ++j) {
-      VectorXd q = p;
-      q(j) = p(j) + h;
-      (*this)(q, plus);
-      q(j) = p(j) - h;
-      (*this)(q, minus);
-      jacobian.col(j) = (plus - minus) / (2.0 * h);
-    }
+    detail::central_difference_jacobian(*this, p, jacobian);
     return 0;
   }
 };

@@ -25,6 +25,22 @@ Discretised discretise(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, doubl
 std::vector<double> simulate_design_model(const Theta& theta, const std::array<double, 3>& state,
                                           const MeasuredLog& log);
 
+/// The Jacobian of the residuals f(p) (f(p, r) fills r) by central differences of step 1e-6:
+/// the parameters of both fits are of order one (logs of ratios, scaled offsets).
+template <class F>
+void central_difference_jacobian(const F& f, const Eigen::VectorXd& p, Eigen::MatrixXd& jacobian) {
+  constexpr double h = 1e-6;
+  Eigen::VectorXd plus(jacobian.rows()), minus(jacobian.rows());
+  for (Eigen::Index j = 0; j < p.size(); ++j) {
+    Eigen::VectorXd q = p;
+    q(j) = p(j) + h;
+    f(q, plus);
+    q(j) = p(j) - h;
+    f(q, minus);
+    jacobian.col(j) = (plus - minus) / (2.0 * h);
+  }
+}
+
 /// θ with its standard errors and correlations from its covariance (3 × 3).
 ThetaEstimate estimate_of(const Theta& theta, const Eigen::MatrixXd& covariance);
 

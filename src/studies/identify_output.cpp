@@ -126,4 +126,44 @@ std::string identification_fit_csv(const Identification& id, const MeasuredLog& 
   return os.str();
 }
 
+nlohmann::json plant_fit_json(const PlantFit& fit) {
+  nlohmann::json parameters = nlohmann::json::object(), set = nlohmann::json::array();
+  for (std::size_t i = 0; i < fit.names.size(); ++i) {
+    parameters[fit.names[i]] = {{"value", fit.values[i]},
+                                {"standard_error", fit.standard_errors[i]},
+                                {"interval_half_width", fit.checks.z * fit.standard_errors[i]}};
+    set.push_back("plant." + fit.names[i] + "=" + format_number(fit.values[i]));
+  }
+  const Identification& c = fit.checks;
+  return {{"model", fit.model},
+          {"parameters", parameters},
+          {"correlation", fit.correlation},
+          {"x1_offset_m", fit.x1_offset_m},
+          {"set", set},
+          {"nrmse_fit_percent", c.nrmse_fit_percent},
+          {"residual_rms_m", c.residual_rms_m},
+          {"residual_autocorrelation", c.residual_autocorrelation},
+          {"residual_input_correlation", c.residual_input_correlation},
+          {"correlation_band", c.correlation_band},
+          {"residuals_white", c.residuals_white},
+          {"residuals_independent_of_u", c.residuals_independent},
+          {"evaluations", fit.evaluations},
+          {"converged", fit.converged}};
+}
+
+std::string plant_fit_comment(const PlantFit& fit) {
+  const int level = static_cast<int>(std::lround(100.0 * fit.checks.confidence));
+  std::ostringstream os;
+  os << "\n# The plant model's own fit (model = \"" << fit.model << "\", output error): NRMSE fit "
+     << format_number(fit.checks.nrmse_fit_percent)
+     << " %, residuals white: " << (fit.checks.residuals_white ? "yes" : "no")
+     << ". Its values belong in the scenario's\n"
+     << "# [plant] table (or hyservo run --set plant.KEY=VALUE):\n";
+  for (std::size_t i = 0; i < fit.names.size(); ++i) {
+    os << "#   " << fit.names[i] << " = " << format_number(fit.values[i]) << "  # +- "
+       << format_number(fit.checks.z * fit.standard_errors[i]) << " (" << level << " %)\n";
+  }
+  return os.str();
+}
+
 }  // namespace hyservo

@@ -109,6 +109,40 @@ struct Identification {
 /// regressors' condition number over 1e8).
 Identification identify_design_model(const MeasuredLog& log, const IdentifyOptions& options = {});
 
+/// The output-error fit of the scenario's own plant model (its [plant] model with its options):
+/// the [plant] parameters named (each a plant parameter key, such as mass_kg) and an offset of
+/// x1, the others as the scenario has them, fitted to the log's x1 with the log's u played open
+/// loop from the scenario's initial state and unloaded (the plant alone, open_loop.hpp, at the
+/// log's period), by Levenberg–Marquardt in log scale; standard errors as for θ.
+struct PlantFit {
+  std::string model;
+  std::vector<std::string> names;
+  std::vector<double> values;
+  std::vector<double> standard_errors;
+  std::vector<std::vector<double>> correlation;
+  double x1_offset_m = 0.0;
+  Identification checks;  ///< only its fit, residual and correlation fields are set
+  int evaluations = 0;
+  bool converged = false;
+};
+/// The parameters that u and x1 determine when A, V_t, β_e and k_t are known.
+inline const std::vector<std::string> kDefaultPlantFitNames = {
+    "mass_kg", "viscous_friction_N_s_per_m", "flow_gain_m3_per_s_V"};
+/// Fits `names` of s's true plant, started from s's values. Throws std::invalid_argument for a
+/// name that is not a plant parameter, an invalid log, or a plant that leaves its envelope under
+/// the start values.
+PlantFit fit_plant(const Scenario& s, const MeasuredLog& log,
+                   const std::vector<std::string>& names = kDefaultPlantFitNames,
+                   const IdentifyOptions& options = {});
+
+/// The plant fit as JSON (identify.json's "plant_fit"): each parameter's value, standard error and
+/// interval, the correlations, the offset, the fit and residual tests, and `set`: the values as
+/// `hyservo run --set` takes them ("plant.mass_kg=30.0002").
+nlohmann::json plant_fit_json(const PlantFit& fit);
+/// The plant fit as comment lines for identified.toml (its values belong in the scenario's own
+/// [plant] table, which a fragment cannot add to).
+std::string plant_fit_comment(const PlantFit& fit);
+
 /// The two-sided standard normal quantile of `level` (0.95 → 1.95996).
 double normal_quantile_two_sided(double level);
 
