@@ -89,6 +89,22 @@ with tempfile.TemporaryDirectory() as tmp:
             check(stem + ".png is 1400 px wide, got %d" % width, width == 1400)
         check(stem + ".pdf beside it", os.path.isfile(os.path.join(fr_dir, "figures", stem + ".pdf")))
 
+    # An identification: its fit and residual figures (the folder is outside ROOT: the report
+    # has no section for it).
+    id_root = tempfile.mkdtemp(prefix="hyservo_identify_")
+    log = os.path.join(id_root, "log.csv")
+    code, out = run("excite", "--duration-s", "2", "--respond", "--out", log)
+    check("excite exit 0: " + out, code == 0)
+    code, out = run("identify", log, "--out", os.path.join(id_root, "id"), "--quiet")
+    check("identify exit 0: " + out, code == 0)
+    code, out = run("plot", os.path.join(id_root, "id"))
+    check("plot of an identify folder exit 0: " + out, code == 0)
+    for stem in ("identify_fit", "identify_residuals"):
+        for ext in ("png", "svg", "pdf"):
+            check(stem + "." + ext + " exists",
+                  os.path.isfile(os.path.join(id_root, "id", "figures", stem + "." + ext)))
+    shutil.rmtree(id_root)
+
     code, out = run("report", root)
     check("report exit 0: " + out, code == 0)
     page = open(os.path.join(root, "report.html")).read()

@@ -363,6 +363,9 @@ def main(argv):
             if os.path.isfile(os.path.join(d, "freqresp.json")):
                 from hyservo_bode import plot_bode
                 plot_bode(d)
+            elif os.path.isfile(os.path.join(d, "identify.json")):
+                from hyservo_identify import plot_identification
+                plot_identification(d)
             elif os.path.isfile(os.path.join(d, "montecarlo.json")):
                 plot_study(d)
             else:
