@@ -79,9 +79,26 @@ with tempfile.TemporaryDirectory() as tmp:
         check("%s: summary.completed is a logical true" % name,
               s.completed.dtype == np.uint8 and int(s.completed[0, 0]) == 1)
         check("%s: summary.failure (null) is []" % name, s.failure.size == 0)
-        gains = s.gains[0, 0]
+        # summary.json's gains are as run; the .mat has them as run and as the file writes them
+        # (kr1 = 20, beta = 0.05 in the file: run multiplied by volt_gain_scale).
+        as_run = s.gains_as_run[0, 0]
         for g, value in entry["gains"].items():
-            check("%s: summary.gains.%s" % (name, g), float(gains.__dict__[g][0, 0]) == value)
+            check("%s: summary.gains_as_run.%s" % (name, g),
+                  float(as_run.__dict__[g][0, 0]) == value)
+        gains = s.gains[0, 0]
+        scale = float(s.volt_gain_scale[0, 0])
+        check("%s: volt_gain_scale = summary.json's" % name,
+              scale == summary["volt_gain_scale"])
+        if name in ("srise", "rise"):
+            check("%s: summary.gains.kr1 as the file writes it (20)" % name,
+                  float(gains.kr1[0, 0]) == 20.0)
+            check("%s: summary.gains_as_run.kr1 = 20 x the scale" % name,
+                  abs(float(as_run.kr1[0, 0]) / (20.0 * scale) - 1) < 1e-15)
+        check("%s: summary.plant.mass_kg" % name, float(s.plant[0, 0].mass_kg[0, 0]) == 30.0)
+        check("%s: summary.nominal" % name, "flow_gain_m3_per_s_V" in s.nominal[0, 0].__dict__)
+        claims = s.claims[0, 0]
+        check("%s: summary.claims has the judged claims" % name,
+              str(claims.claim_1[0, 0].verdict[0]) == summary["claims"][0]["verdict"])
     check("no temporary file left",
           not any(f.startswith(".") and not f.startswith(".hyservo.") for f in os.listdir(out)))
 

@@ -26,11 +26,33 @@ std::optional<SeriesFormat> series_format(std::string_view name) noexcept {
 
 namespace {
 
-// One controller's entry of summary.json, with the scenario's name: the .mat file's `summary`.
-nlohmann::json mat_summary(const Scenario& s, const SimulationResult& r) {
+// The .mat file's `summary`: the controller's entry of summary.json with the scenario's name,
+// the gains as the scenario file writes them (`gains`; those that turn errors into volts are run
+// multiplied by volt_gain_scale: `gains_as_run`), the true and nominal plant parameters, and the
+// claims judged (a struct per claim, `claim_<id>`: claim, criterion, verdict, evidence).
+nlohmann::json mat_summary(const Scenario& s, const SimulationResult& r,
+                           const std::vector<ClaimVerdict>& claims) {
   nlohmann::json j = controller_summary_json(s, r);
   j["scenario"] = s.name;
   j["controller"] = r.controller;
+  if (j.contains("gains")) {
+    j["gains_as_run"] = j["gains"];
+    for (const FieldInfo& f : controller_spec(r.controller).fields) {
+      j["gains"][std::string(f.name)] = gain_as_written(s, r.controller, f.name);
+    }
+    j["volt_gain_scale"] = s.volt_gain_scale;
+  }
+  j["plant"] = plant_json(s.true_parameters);
+  j["nominal"] = plant_json(s.nominal_parameters);
+  j["plant_model"] = s.plant_model;
+  nlohmann::json judged = nlohmann::json::object();
+  for (const ClaimVerdict& c : claims) {
+    judged["claim_" + c.id] = {{"claim", c.claim},
+                               {"criterion", c.criterion},
+                               {"verdict", verdict_name(c.verdict)},
+                               {"evidence", c.evidence}};
+  }
+  j["claims"] = judged;
   return j;
 }
 
@@ -134,6 +156,8 @@ ScenarioRun run_scenario(const Scenario& s, const RunSettings& settings,
   const PlantModel plant = make_plant(s);
   const bool csv_out = cfg.record && settings.format != SeriesFormat::mat;
   const bool mat_out = cfg.record && settings.format != SeriesFormat::csv;
+  // Each controller's .mat series, written once the claims are judged.
+  std::vector<std::pair<std::size_t, MatSeriesBuffer>> mats;  // by run.results' index
   for (auto& c : controllers) {
     std::optional<CsvFileSink> csv;
     std::optional<MatSeriesBuffer> mat;
@@ -158,10 +182,7 @@ ScenarioRun run_scenario(const Scenario& s, const RunSettings& settings,
           "simulated (the plant's " +
           plant_stiffness_text(s.true_parameters) + "; or the controller's gains)");
     }
-    if (mat) {
-      write_mat_file(dir / (std::string(c->name()) + ".mat"), *mat,
-                     mat_summary(s, run.results.back()));
-    }
+    if (mat) mats.emplace_back(run.results.size() - 1, std::move(*mat));
   }
   // The paper's claims are judged only where the scenario says it reproduces the paper, or
   // names the claims to judge.
@@ -175,6 +196,10 @@ ScenarioRun run_scenario(const Scenario& s, const RunSettings& settings,
                s.judged_claims.end();
       });
     }
+  }
+  for (const auto& [i, series] : mats) {
+    write_mat_file(dir / (run.results[i].controller + ".mat"), series,
+                   mat_summary(s, run.results[i], run.claims));
   }
   write_summary(dir / "summary.json", s, run.results, run.claims);
   return run;
