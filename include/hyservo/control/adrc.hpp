@@ -12,7 +12,7 @@
 namespace hyservo {
 
 /// Gao's bandwidth parameterisation: the controller's poles all at −ω_c, the observer's at −ω_o
-/// (rule, docs/controllers.md: ω_c = ω_h / 10 as the PID baseline's crossover, ω_o = 4 ω_c).
+/// (rule, docs/controllers.md: ω_c = ω_h / 10 as the PID baseline's crossover, ω_o = ω_h).
 struct AdrcGains {
   double omega_c_rad_per_s = 0.0;  ///< controller bandwidth ω_c
   double omega_o_rad_per_s = 0.0;  ///< observer bandwidth ω_o
@@ -45,9 +45,10 @@ inline constexpr Field<AdrcGains> kAdrcGainFields[] = {
 /// Holding x2 and x3 too (not only u, which the valve does hold) is a choice: the observer then
 /// counts what the hold does to the plant over a period (the known part's change, on average
 /// (θ2n/θ1n)(T/2) x3) as disturbance, and the control law cancels it. A first-order hold of x2,
-/// x3 estimates the continuous-time f more closely but leaves the hold to the feedback: on the
-/// consistent Case 1 the error before the disturbance was then 50 × larger (0.0126 mm against
-/// 0.00025 mm), so the zero-order hold it is.
+/// x3 estimates the continuous-time f more closely but leaves the hold to the feedback, which made
+/// the error before the disturbance on the consistent Case 1 many times larger (the zero-order
+/// hold gives 0.00015 mm: `hyservo run scenarios/consistent-case1.toml --controller adrc`,
+/// max_abs_error_before_disturbance_m), so the zero-order hold it is.
 /// Φ and G row by row (Φ = (φ00, φ01, φ10, φ11)) and L = (l1, l2) = (2 ω_o, ω_o²).
 struct EsoMap {
   std::array<double, 4> phi{}, g{};

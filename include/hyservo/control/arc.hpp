@@ -11,7 +11,8 @@
 namespace hyservo {
 
 /// Gains of ARC: three rates and the adaptation rate (the rule in docs/controllers.md sets
-/// k1 = k2 = k3 = ω_c, the PID baseline's crossover ω_h/10, and the adaptation rate ω_c/100),
+/// k1 = ω_c, the PID baseline's crossover ω_h/10, k2 = k3 = ω_n = sqrt(θ2n/θ1n), and the
+/// adaptation rate ω_c/100),
 /// plus the half-width of the box the lumped disturbance estimate is projected onto.
 struct ArcGains {
   double k1 = 0.0;                     ///< 1/s, z2 = ż1 + k1 z1
