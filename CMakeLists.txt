@@ -215,6 +215,7 @@ add_dependencies(hyservo_cli hyservo_fmu)
 install(TARGETS hyservo_fmu LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}/hyservo")
 
 include(cmake/install-rules.cmake)
+include(cmake/package-rules.cmake)
 
 if(HYSERVO_BUILD_TESTS)
   enable_testing()

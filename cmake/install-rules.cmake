@@ -13,6 +13,7 @@ install(
 install(TARGETS hyservo_cli RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 install(DIRECTORY scenarios/ DESTINATION "${CMAKE_INSTALL_DATADIR}/hyservo/scenarios")
 install(PROGRAMS tools/hyservo_report.py tools/hyservo_compare.py tools/hyservo_figures.py tools/hyservo_bode.py
+                 tools/hyservo_identify.py
                  tools/hyservo_results.py DESTINATION "${CMAKE_INSTALL_DATADIR}/hyservo/tools")
 install(FILES LICENSE CITATION.cff README.md DESTINATION "${CMAKE_INSTALL_DOCDIR}")
 

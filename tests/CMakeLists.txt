@@ -110,8 +110,11 @@ add_test(NAME mat_output
 set_tests_properties(mat_output PROPERTIES TIMEOUT 600)
 
 # find_package(hyservo) works after cmake --install: install into a scratch prefix and build a
-# small consumer against it.
+# small consumer against it. The Debian package (CPack) works unpacked into a clean root.
 if(NOT HYSERVO_SANITIZED)
+  add_test(NAME deb_package COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/package/deb_test.sh"
+                                    "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(deb_package PROPERTIES TIMEOUT 600)
   add_test(NAME package_consumer
            COMMAND "${CMAKE_COMMAND}" -DBUILD_DIR=${PROJECT_BINARY_DIR}
                    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package
