@@ -42,7 +42,17 @@ MeasuredLog prbs_log(const Scenario& s, std::uint64_t seed, double duration_s = 
   return log;
 }
 
-[[maybe_unused]] double relative(double estimate, double truth) {
+[[maybe_unused]]  // The statistical tests' sizes: the 100 logs (20 for the plant fit) in
+                  // the optimised
+// build; under the sanitizers (10x slower) a tenth, checked for accuracy only (coverage needs the
+// full count).
+#ifdef HYSERVO_SANITIZED
+constexpr int kFullCount = 0;
+#else
+constexpr int kFullCount = 1;
+#endif
+
+double relative(double estimate, double truth) {
   return std::fabs(estimate / truth - 1.0);
 }
 
@@ -50,7 +60,7 @@ MeasuredLog prbs_log(const Scenario& s, std::uint64_t seed, double duration_s = 
 // its own register start and sensor seed) on the linear plant with a 1 µm encoder: θ within 1 %
 // of the truth every time, and the truth inside the 95 % interval of each θi in at least 90.
 TEST(Identify, RecoversThetaOfTheLinearPlantWithCalibratedIntervals) {
-  constexpr int kRepetitions = 100;
+  constexpr int kRepetitions = kFullCount ? 100 : 10;
   int covered[3] = {0, 0, 0};
   double worst[3] = {0, 0, 0};
   for (int rep = 0; rep < kRepetitions; ++rep) {
@@ -70,9 +80,11 @@ TEST(Identify, RecoversThetaOfTheLinearPlantWithCalibratedIntervals) {
   }
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(worst[i], 0.01) << "theta" << i + 1;
-    EXPECT_GE(covered[i], 90) << "theta" << i + 1;
-    std::printf("theta%d: worst relative error %.2e, truth inside the 95 %% interval %d/100\n",
-                i + 1, worst[i], covered[i]);
+    if (kFullCount) {
+      EXPECT_GE(covered[i], 90) << "theta" << i + 1;
+    }
+    std::printf("theta%d: worst relative error %.2e, truth inside the 95 %% interval %d/%d\n",
+                i + 1, worst[i], covered[i], kRepetitions);
   }
 }
 
@@ -285,7 +297,7 @@ TEST(Identify, TheIdentifiedScenarioRunsSriseWithinTwiceTheTrueModelsError) {
 // logs, the start 10 % off in m and B and 5 % in k_g): every fit within 0.1 % of the truth, and
 // the truth inside the 95 % interval of each parameter in at least 17 of the 20.
 TEST(Identify, ThePlantModelsOwnFitRecoversItsParameters) {
-  constexpr int kLogs = 20;
+  constexpr int kLogs = kFullCount ? 20 : 2;
   int covered[3] = {0, 0, 0};
   for (int rep = 0; rep < kLogs; ++rep) {
     const Scenario s = rig(300 + rep, "consistent-case1-orifice");
@@ -304,7 +316,9 @@ TEST(Identify, ThePlantModelsOwnFitRecoversItsParameters) {
     }
   }
   for (int i = 0; i < 3; ++i) {
-    EXPECT_GE(covered[i], 17) << kDefaultPlantFitNames[i];
+    if (kFullCount) {
+      EXPECT_GE(covered[i], 17) << kDefaultPlantFitNames[i];
+    }
     std::printf("%s: the truth inside the 95 %% interval in %d of %d logs\n",
                 kDefaultPlantFitNames[i].c_str(), covered[i], kLogs);
   }
