@@ -190,7 +190,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/tune_command.cpp
                            apps/list_commands.cpp apps/tool_commands.cpp apps/fmu_command.cpp
                            apps/batch_command.cpp apps/freqresp_command.cpp apps/reader_commands.cpp
-                           apps/identify_command.cpp
+                           apps/identify_command.cpp apps/completion_command.cpp
                            apps/signals.cpp apps/run_command.cpp
                            apps/progress_reporter.cpp apps/help_command.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
@@ -213,6 +213,23 @@ set_target_properties(
              INSTALL_RPATH "$ORIGIN")
 add_dependencies(hyservo_cli hyservo_fmu)
 install(TARGETS hyservo_fmu LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}/hyservo")
+
+# The completion scripts and the man page, generated from the command line's definition by the
+# tool itself (apps/completion_command.cpp) and installed where bash-completion, zsh and man look.
+set(HYSERVO_CLI_SHARE "${PROJECT_BINARY_DIR}/share")
+set(HYSERVO_CLI_GENERATED "${HYSERVO_CLI_SHARE}/bash-completion/completions/hyservo"
+                          "${HYSERVO_CLI_SHARE}/zsh/vendor-completions/_hyservo"
+                          "${HYSERVO_CLI_SHARE}/man/man1/hyservo.1")
+add_custom_command(
+  OUTPUT ${HYSERVO_CLI_GENERATED}
+  COMMAND "${CMAKE_COMMAND}" -E make_directory "${HYSERVO_CLI_SHARE}/bash-completion/completions"
+          "${HYSERVO_CLI_SHARE}/zsh/vendor-completions" "${HYSERVO_CLI_SHARE}/man/man1"
+  COMMAND sh -c "\"$1\" completion bash > \"$2\" && \"$1\" completion zsh > \"$3\" && \"$1\" manpage > \"$4\""
+          sh $<TARGET_FILE:hyservo_cli> ${HYSERVO_CLI_GENERATED}
+  DEPENDS hyservo_cli
+  COMMENT "hyservo: completion scripts and man page"
+  VERBATIM)
+add_custom_target(hyservo_cli_share ALL DEPENDS ${HYSERVO_CLI_GENERATED})
 
 include(cmake/install-rules.cmake)
 include(cmake/package-rules.cmake)

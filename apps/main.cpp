@@ -174,6 +174,14 @@ int main(int argc, char** argv) {
   CLI::App* keys = app.add_subcommand(
       "keys", "Print the key tables of scenario files (Markdown: key, unit, range, default, doc)");
 
+  std::string completion_shell;
+  CLI::App* completion = app.add_subcommand(
+      "completion", "Print the bash or zsh completion script (source it, or install it)");
+  completion->add_option("shell", completion_shell, "bash or zsh")
+      ->required()
+      ->check(CLI::IsMember({"bash", "zsh"}));
+  CLI::App* manpage = app.add_subcommand("manpage", "Print the man page (roff; man -l reads it)");
+
   // --plugin on every command.
   std::vector<std::string> plugins;
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
@@ -182,6 +190,7 @@ int main(int argc, char** argv) {
                     "hyservo (repeatable; a scenario file never loads code)");
   }
 
+  hyservo::cli::add_examples(app);
   if (const std::optional<int> code = hyservo::cli::help_or_unknown_command(app, argc, argv)) {
     return *code;
   }
@@ -231,6 +240,15 @@ int main(int argc, char** argv) {
     if (*identify) return hyservo::cli::identify_command(ido);
     if (*check) return check_command(check_path, check_json, check_no_identity);
     if (*stats) return hyservo::cli::stats_command(stats_dir, stats_signal, stats_from, stats_to);
+    if (*completion) {
+      std::cout << (completion_shell == "bash" ? hyservo::cli::bash_completion(app)
+                                               : hyservo::cli::zsh_completion(app));
+      return kExitOk;
+    }
+    if (*manpage) {
+      std::cout << hyservo::cli::man_page(app);
+      return kExitOk;
+    }
     if (*print_default) {
       std::cout << hyservo::default_scenario_text();
       return kExitOk;

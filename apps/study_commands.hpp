@@ -168,6 +168,13 @@ struct IdentifyCommandOptions {
 CLI::App* add_identify_command(CLI::App& app, IdentifyCommandOptions& o);
 int identify_command(const IdentifyCommandOptions& o);
 
+/// Generated from the CLI's own definition (apps/completion_command.cpp): each command's examples
+/// as its --help footer, the bash and zsh completion scripts, the man page (roff).
+void add_examples(CLI::App& app);
+std::string bash_completion(const CLI::App& app);
+std::string zsh_completion(const CLI::App& app);
+std::string man_page(const CLI::App& app);
+
 /// Adds the three subcommands to `app`; returns them in order (montecarlo, merge, tune).
 std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, MergeOptions& merge,
                                           TuneOptions& tune);

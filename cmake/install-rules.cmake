@@ -11,6 +11,11 @@ install(
   LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}"
   RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 install(TARGETS hyservo_cli RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+install(FILES "${HYSERVO_CLI_SHARE}/bash-completion/completions/hyservo"
+        DESTINATION "${CMAKE_INSTALL_DATADIR}/bash-completion/completions")
+install(FILES "${HYSERVO_CLI_SHARE}/zsh/vendor-completions/_hyservo"
+        DESTINATION "${CMAKE_INSTALL_DATADIR}/zsh/vendor-completions")
+install(FILES "${HYSERVO_CLI_SHARE}/man/man1/hyservo.1" DESTINATION "${CMAKE_INSTALL_MANDIR}/man1")
 install(DIRECTORY scenarios/ DESTINATION "${CMAKE_INSTALL_DATADIR}/hyservo/scenarios")
 install(PROGRAMS tools/hyservo_report.py tools/hyservo_compare.py tools/hyservo_figures.py tools/hyservo_bode.py
                  tools/hyservo_identify.py

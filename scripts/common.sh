@@ -10,9 +10,10 @@ HYSERVO_PACKAGES=(
 )
 # The tests' own tools: a headless browser renders the report (tests/test_report.py); pytest runs
 # the Python module's tests, nbconvert and ipykernel execute the example notebook; dpkg-dev's
-# dpkg-shlibdeps lists the Debian package's libraries (tests/package/deb_test.sh).
+# dpkg-shlibdeps lists the Debian package's libraries (tests/package/deb_test.sh); man-db's man
+# renders the generated man page (tests/cli_test.sh).
 HYSERVO_TEST_PACKAGES=(chromium python3-pytest python3-nbconvert python3-ipykernel parallel slurm-wlm munge
-  dpkg-dev)
+  dpkg-dev man-db)
 # The fuzzing and static-check steps of test.sh (libFuzzer comes with clang's runtime; the fuzz
 # build uses LLVM's libc++, compared with the GCC build's output).
 HYSERVO_FUZZ_PACKAGES=(clang libclang-rt-14-dev libc++-dev libc++abi-dev clang-tidy clang-format cppcheck)

@@ -50,6 +50,17 @@ expect_exit 2 "hyservo rnu" "$bin" rnu
 check "a mistyped command gets the nearest" grep -q "^hyservo: no command 'rnu'; did you mean 'run'?" "$tmp/out"
 expect_exit 2 "hyservo help rnu" "$bin" help rnu
 check "help of a mistyped command gets the nearest" grep -q "no command 'rnu'; did you mean 'run'?" "$tmp/out"
+expect_exit 0 "help run" "$bin" help run
+check "run's help ends with examples" grep -q "^  hyservo run scenarios/consistent-case1.toml --controller srise,rise" "$tmp/out"
+"$bin" completion bash > "$tmp/completion.bash"
+check "the bash completion loads" bash -c "source '$tmp/completion.bash' && complete -p hyservo | grep -q _hyservo"
+check "it completes a command" bash -c "source '$tmp/completion.bash'; COMP_WORDS=(hyservo ident); COMP_CWORD=1; _hyservo; [ \"\${COMPREPLY[*]}\" = identify ]"
+check "it completes a command's option" bash -c "source '$tmp/completion.bash'; COMP_WORDS=(hyservo run --contr); COMP_CWORD=2; _hyservo; [ \"\${COMPREPLY[*]}\" = --controller ]"
+check "zsh gets the same through bashcompinit" sh -c "'$bin' completion zsh | head -1 | grep -q '^#compdef hyservo'"
+expect_exit 2 "completion of an unknown shell" "$bin" completion fish
+"$bin" manpage > "$tmp/hyservo.1"
+check "man -l renders the page without warnings" sh -c "test -z \"\$(man --warnings -l '$tmp/hyservo.1' 2>&1 > /dev/null)\""
+check "the man page lists every command" sh -c "MANWIDTH=100 man -l '$tmp/hyservo.1' 2>/dev/null | grep -q '^   hyservo identify'"
 expect_exit 2 "run --controllers" "$bin" run --controllers srise --out "$tmp/typo"
 check "a mistyped option gets the nearest" grep -q "^hyservo run: no option '--controllers'; did you mean '--controller'?" "$tmp/out"
 expect_exit 2 "montecarlo --sampels=3" "$bin" montecarlo --sampels=3 --out "$tmp/typo"

@@ -6,7 +6,8 @@ if(rc)
   message(FATAL_ERROR "install failed")
 endif()
 foreach(f share/doc/hyservo/LICENSE share/doc/hyservo/CITATION.cff share/hyservo/tools/hyservo_compare.py
-          share/hyservo/tools/hyservo_identify.py
+          share/hyservo/tools/hyservo_identify.py share/bash-completion/completions/hyservo
+          share/zsh/vendor-completions/_hyservo share/man/man1/hyservo.1
           share/hyservo/scenarios/consistent-case1.toml)
   if(NOT EXISTS "${WORK_DIR}/prefix/${f}")
     message(FATAL_ERROR "the install lacks ${f}")
