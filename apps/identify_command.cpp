@@ -112,6 +112,10 @@ CLI::App* add_excite_command(CLI::App& app, ExciteOptions& o) {
               "response");
   c->add_flag("--loaded", o.loaded,
               "With --respond: the scenario's [[disturbance]] force on the plant too");
+  c->add_option("--closed-loop", o.closed_loop,
+                "With --respond: a closed-loop experiment instead, the scenario's CONTROLLER "
+                "holding the initial position while the excitation is added to its command "
+                "(the log holds the input the valve got)");
   c->add_option("--out", o.out, "The CSV file to write (must not exist)")->required();
   return c;
 }
@@ -139,7 +143,17 @@ int excite_command(const ExciteOptions& o) {
   log.u_V = u;
   log.x1_m.assign(u.size(), 0.0);
   std::string failure;
-  if (o.respond) log = excitation_log(s, u, &failure, o.loaded);
+  if (o.respond && !o.closed_loop.empty()) {
+    try {
+      log = closed_loop_excitation_log(s, o.closed_loop, u, &failure);
+    } catch (const std::exception& e) {
+      std::cerr << "hyservo excite: --closed-loop " << o.closed_loop << ": " << failure_text(e)
+                << "\n";
+      return kExitBadInput;
+    }
+  } else if (o.respond) {
+    log = excitation_log(s, u, &failure, o.loaded);
+  }
   std::string csv = log_csv(log);
   if (!o.respond) {  // time_s and u_V only
     std::ostringstream os;

@@ -148,6 +148,7 @@ struct ExciteOptions {
   std::string out;
   bool respond = false;
   bool loaded = false;
+  std::string closed_loop;  ///< the controller of a closed-loop experiment (empty: open loop)
   std::map<std::string, std::string> given;  ///< the excitation's fields as typed, by name
 };
 /// `hyservo excite` (apps/identify_command.cpp).

@@ -348,6 +348,12 @@ check "the refusal lists the signals" grep -q "\-\-signal = 'square': expected \
 expect_exit 0 "excite a multisine, u only" "$bin" excite --signal multisine --from-Hz 2 --to-Hz 50 \
   --duration-s 1 --out "$tmp/ms.csv"
 check "u only" grep -q "^time_s,u_V$" "$tmp/ms.csv"
+expect_exit 0 "excite a closed-loop experiment" "$bin" excite "$src/scenarios/single-rod-case1.toml" \
+  --respond --closed-loop pid --duration-s 1 --out "$tmp/cl.csv"
+check "its log has 5001 rows" test "$(wc -l < "$tmp/cl.csv")" -eq 5002
+expect_exit 2 "a closed loop with an unknown controller" "$bin" excite --respond --closed-loop nope \
+  --out "$tmp/cl2.csv"
+check "the refusal names it" grep -q "closed-loop nope: .*nope" "$tmp/out"
 expect_exit 0 "identify the log" "$bin" identify "$tmp/log.csv" --out "$tmp/id"
 check "identify prints the [nominal] it found" grep -q "^\[nominal\]" "$tmp/out"
 check "identify.json has theta within 0.1 % and the tests" python3 -c "

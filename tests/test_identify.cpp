@@ -326,4 +326,33 @@ TEST(Identify, ThePlantModelsOwnFitRecoversItsParameters) {
                std::invalid_argument);
 }
 
+// A closed-loop experiment on single-rod-case1's cylinder, which an open-loop one runs into its
+// end stop: its PID holds the initial position while 2 s of PRBS is added to its command. The log
+// holds the input the valve got (the PID's command plus the PRBS, within u_sat) and x1 through the
+// 1 µm encoder, and stays near the start; the design model's fit reports the mismatch (its
+// residuals are not white).
+TEST(Identify, AClosedLoopExperimentKeepsTheSingleRodCylinderInItsStroke) {
+  const Scenario s = rig(8, "single-rod-case1");
+  ExcitationOptions o;
+  o.seed = 21;
+  o.duration_s = 2.0;
+  const std::vector<double> w = excitation_signal(o, s.simulation.period_s);
+  std::string failure;
+  const MeasuredLog log = closed_loop_excitation_log(s, "pid", w, &failure);
+  ASSERT_EQ(failure, "");
+  ASSERT_EQ(log.u_V.size(), w.size());
+  double peak = 0.0, differs = 0.0;
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    peak = std::max(peak, std::fabs(log.x1_m[k]));
+    EXPECT_LE(std::fabs(log.u_V[k]), s.simulation.u_sat_V);
+    differs = std::max(differs, std::fabs(log.u_V[k] - w[k]));           // the PID's own share
+    EXPECT_EQ(log.x1_m[k], 1e-6 * std::round(log.x1_m[k] / 1e-6)) << k;  // the encoder's steps
+  }
+  EXPECT_LT(peak, 0.005);  // the end stops are at ±30 mm
+  EXPECT_GT(differs, 0.0);
+  const Identification design = identify_design_model(log);
+  EXPECT_FALSE(design.residuals_white);
+  std::printf("largest |x1| %.3g m; design model fit %.3f %%\n", peak, design.nrmse_fit_percent);
+}
+
 }  // namespace

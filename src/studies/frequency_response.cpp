@@ -7,41 +7,12 @@
 
 #include "hyservo/core/fields.hpp"
 #include "hyservo/engine/simulator.hpp"
+#include "injected.hpp"
 
 namespace hyservo {
 namespace {
 
 using Complex = std::complex<double>;
-
-// The controller with the sine added to its command: what the period loop limits and applies.
-// The sine is a disturbance the controller does not know: the input it measures as applied is its
-// own command after the limit, not the valve's (which holds the sine).
-class Injected final : public Controller {
- public:
-  Injected(Controller& inner, double amplitude_V, double radians_per_period, double u_sat_V)
-      : inner_(inner), amplitude_(amplitude_V), step_(radians_per_period), u_sat_(u_sat_V) {}
-  const char* name() const noexcept override { return inner_.name(); }
-  void reset() noexcept override {
-    inner_.reset();
-    k_ = 0;
-    own_applied_ = 0.0;
-  }
-  double step(const Measurement& y, const ReferenceSample& r) noexcept override {
-    Measurement own = y;
-    own.u_applied_V = own_applied_;
-    const double c = inner_.step(own, r);
-    own_applied_ = std::clamp(c, -u_sat_, u_sat_);
-    return c + amplitude_ * std::sin(step_ * static_cast<double>(k_++));
-  }
-  std::span<const char* const> internal_names() const noexcept override { return {}; }
-  double internal(std::size_t) const noexcept override { return 0.0; }
-
- private:
-  Controller& inner_;
-  double amplitude_, step_, u_sat_;
-  long k_ = 0;
-  double own_applied_ = 0.0;
-};
 
 // The recorded columns the estimate needs.
 class Columns final : public SeriesSink {
@@ -128,18 +99,20 @@ MeasuredResponse measure_frequency(const Scenario& s, Controller& controller,
   cfg.record_every = 1;
   cfg.horizon_s = static_cast<double>(settle + 2 * w.samples) * T;
   const double x0 = s.simulation.initial.y_m;
-  Injected injected(controller, o.amplitude_V, 2.0 * M_PI * f * T, s.simulation.u_sat_V);
+  const std::size_t periods = settle + 2 * w.samples;
+  std::vector<double> sine(periods + 1);
+  for (std::size_t k = 0; k < sine.size(); ++k) {
+    sine[k] = o.amplitude_V * std::sin(2.0 * M_PI * f * T * static_cast<double>(k));
+  }
+  detail::Injected injected(controller, sine, s.simulation.u_sat_V);
   Columns c;
   const SimulationResult r = simulate(make_plant(s), s.nominal_parameters, injected,
                                       ConstantTrajectory{x0}, Disturbance{}, cfg, nullptr, &c);
   if (!r.completed) throw std::runtime_error(r.failure);
   const std::size_t rows = c.u.size();
-  if (rows < settle + 2 * w.samples) throw std::runtime_error("the run was stopped");
-  std::vector<double> own(rows), sine(rows);
-  for (std::size_t k = 0; k < rows; ++k) {
-    sine[k] = o.amplitude_V * std::sin(2.0 * M_PI * f * T * static_cast<double>(k));
-    own[k] = c.u_cmd[k] - sine[k];  // the controller's own command
-  }
+  if (rows < periods || rows > sine.size()) throw std::runtime_error("the run was stopped");
+  std::vector<double> own(rows);
+  for (std::size_t k = 0; k < rows; ++k) own[k] = c.u_cmd[k] - sine[k];  // the controller's own
   MeasuredResponse m;
   auto loop_at = [&](std::size_t first) {
     const Complex u = dft(c.u, first, w.samples, w.cycles);

@@ -1,15 +1,19 @@
 // The logs that `hyservo identify` reads and `hyservo excite` makes (identify.hpp).
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 
 #include "hyservo/core/random.hpp"
 #include "hyservo/engine/detail/sensing.hpp"
 #include "hyservo/engine/plant_model.hpp"
+#include "hyservo/engine/simulator.hpp"
 #include "hyservo/scenario/data_file.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "identify_detail.hpp"
+#include "injected.hpp"
 
 namespace hyservo {
 
@@ -97,6 +101,62 @@ MeasuredLog excitation_log(const Scenario& s, const std::vector<double>& u, std:
       break;
     }
   }
+  return log;
+}
+
+namespace {
+
+// x1 (true), u (applied) and P_L of every recorded period.
+class LogColumns final : public SeriesSink {
+ public:
+  std::vector<double> x1, u, pL;
+  void begin(const std::vector<std::string>& names) override {
+    auto index = [&](const char* n) {
+      return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
+    };
+    ix_ = index("x1_m");
+    iu_ = index("u_V");
+    ip_ = index("pL_Pa");
+  }
+  void row(std::span<const double> v) override {
+    x1.push_back(v[ix_]);
+    u.push_back(v[iu_]);
+    pL.push_back(v[ip_]);
+  }
+  void end(bool) override {}
+
+ private:
+  std::size_t ix_ = 0, iu_ = 0, ip_ = 0;
+};
+
+}  // namespace
+
+MeasuredLog closed_loop_excitation_log(const Scenario& s, const std::string& controller,
+                                       const std::vector<double>& w, std::string* failure) {
+  const std::unique_ptr<Controller> c = make_controller(s, controller);
+  detail::Injected injected(*c, w, s.simulation.u_sat_V);
+  SimulationConfig cfg = s.simulation;
+  cfg.record = true;
+  cfg.record_every = 1;
+  cfg.horizon_s = static_cast<double>(w.size() - 1) * cfg.period_s;
+  LogColumns columns;
+  const SimulationResult r =
+      simulate(make_plant(s), s.nominal_parameters, injected,
+               ConstantTrajectory{s.simulation.initial.y_m}, Disturbance{}, cfg, nullptr, &columns);
+  if (!r.completed && failure) *failure = r.failure;
+  const SensorModel& sensors = s.simulation.sensors;
+  const PhiloxRoundKeys keys = sensors.noise_keys();
+  MeasuredLog log;
+  log.source = "hyservo excite --closed-loop " + controller + " on " + s.name;
+  log.period_s = cfg.period_s;
+  for (std::size_t k = 0; k < columns.x1.size(); ++k) {
+    Measurement m{columns.x1[k], 0.0, 0.0};
+    detail::apply_sensors(sensors, sensors.noise(ziggurat_table(), keys, static_cast<long>(k)), m);
+    log.x1_m.push_back(m.x1_m);
+  }
+  log.u_V = std::move(columns.u);
+  log.pL_Pa = std::move(columns.pL);
+  log.f_N.assign(log.u_V.size(), 0.0);
   return log;
 }
 

@@ -5,6 +5,7 @@
 #include <unsupported/Eigen/LevenbergMarquardt>
 
 #include "hyservo/engine/plant_model.hpp"
+#include "hyservo/engine/simulator.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "identify_detail.hpp"
 
@@ -46,6 +47,9 @@ struct PlantError : Eigen::DenseFunctor<double> {
       Scenario trial = base;
       trial.true_parameters = parameters_of(p);
       const PlantModel plant = make_plant(trial);
+      // A trial too stiff for the period (a search step far out) is refused as a run would be,
+      // not integrated with an enormous number of substeps.
+      check_substeps(plant, base.simulation);
       const std::unique_ptr<OpenLoopPlant> open = plant.open_loop(Disturbance{}, base.simulation);
       const double offset = 1e-6 * p(p.size() - 1);
       for (std::size_t k = 0; k < x.size(); ++k) {

@@ -59,6 +59,15 @@ std::string log_csv(const MeasuredLog& log);
 MeasuredLog excitation_log(const Scenario& s, const std::vector<double>& u, std::string* failure,
                            bool loaded = false);
 
+/// The log of a closed-loop experiment: the scenario's `controller` holds the initial position
+/// (a constant reference) on the scenario's true plant, unloaded, while `w` (one value a period,
+/// excitation_signal()) is added to its command; the log holds the input the valve got (the sum,
+/// limited to u_sat) and x1 through the scenario's [sensors]. In closed loop u depends on the
+/// past measurement noise through the controller (docs/identification.md). Stops early, with a
+/// shorter log, if the run fails (failure says why).
+MeasuredLog closed_loop_excitation_log(const Scenario& s, const std::string& controller,
+                                       const std::vector<double>& w, std::string* failure);
+
 struct IdentifyOptions {
   double filter_bandwidth_Hz = 250.0;  ///< λ / 2π of the equation error's filter
   double confidence = 0.95;            ///< the level of the intervals and of the [uncertainty] box
