@@ -240,17 +240,34 @@ endif()
 
 # The Python module (python/), whenever pybind11 and numpy are there (Debian: pybind11-dev,
 # python3-numpy, python3-dev).
+# HYSERVO_REQUIRE_PYTHON (the pip build sets it) makes a missing part an error instead.
+option(HYSERVO_REQUIRE_PYTHON "Fail when the Python module cannot be built" OFF)
 set(HYSERVO_HAVE_PYTHON OFF)
 if(HYSERVO_BUILD_PYTHON)
   find_package(Python3 3.9 COMPONENTS Interpreter Development.Module NumPy)
-  if(Python3_FOUND)
+  set(hyservo_python_missing "")
+  if(NOT Python3_Interpreter_FOUND)
+    set(hyservo_python_missing "no Python 3 interpreter was found (apt-get install python3)")
+  elseif(NOT Python3_Development.Module_FOUND)
+    set(hyservo_python_missing
+        "${Python3_EXECUTABLE} has no development headers (apt-get install python3-dev)")
+  elseif(NOT Python3_NumPy_FOUND)
+    set(hyservo_python_missing
+        "${Python3_EXECUTABLE} cannot import numpy (apt-get install python3-numpy, or pass -DPython3_EXECUTABLE=/usr/bin/python3)")
+  else()
     find_package(pybind11 2.6 CONFIG)
+    if(NOT pybind11_FOUND)
+      set(hyservo_python_missing "pybind11's CMake package was not found (apt-get install pybind11-dev)")
+    endif()
   endif()
-  if(Python3_FOUND AND pybind11_FOUND)
+  if(hyservo_python_missing STREQUAL "")
     set(HYSERVO_HAVE_PYTHON ON)
     add_subdirectory(python)
+  elseif(HYSERVO_REQUIRE_PYTHON)
+    message(FATAL_ERROR "hyservo: cannot build the Python module: ${hyservo_python_missing}")
   else()
-    message(STATUS "hyservo: no Python module (pybind11 or numpy not found)")
+    message(WARNING "hyservo: no Python module: ${hyservo_python_missing} "
+                    "(-DHYSERVO_BUILD_PYTHON=OFF builds without it and says nothing)")
   endif()
 endif()
 

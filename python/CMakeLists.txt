@@ -7,7 +7,7 @@ target_link_libraries(_hyservo PRIVATE hyservo::hyservo hyservo_warnings)
 set(HYSERVO_PYTHON_BUILD_DIR "${PROJECT_BINARY_DIR}/python/hyservo")
 set_target_properties(_hyservo PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${HYSERVO_PYTHON_BUILD_DIR}")
 # The package's Python half beside the module, copied again whenever it changes.
-set(HYSERVO_PYTHON_FILES __init__.py analysis.py identification.py studies.py)
+set(HYSERVO_PYTHON_FILES __init__.py analysis.py identification.py studies.py _cli.py _data.py)
 set(HYSERVO_PYTHON_BUILT)
 foreach(file IN LISTS HYSERVO_PYTHON_FILES)
   add_custom_command(
@@ -19,6 +19,13 @@ foreach(file IN LISTS HYSERVO_PYTHON_FILES)
   list(APPEND HYSERVO_PYTHON_BUILT "${HYSERVO_PYTHON_BUILD_DIR}/${file}")
 endforeach()
 add_custom_target(hyservo_python_package ALL DEPENDS ${HYSERVO_PYTHON_BUILT})
+# The shipped scenarios and tools where the package looks for them (hyservo/_data.py): in the build
+# tree, links to the source tree's.
+file(MAKE_DIRECTORY "${HYSERVO_PYTHON_BUILD_DIR}/share/hyservo")
+foreach(dir scenarios tools)
+  file(CREATE_LINK "${PROJECT_SOURCE_DIR}/${dir}" "${HYSERVO_PYTHON_BUILD_DIR}/share/hyservo/${dir}"
+       SYMBOLIC)
+endforeach()
 add_dependencies(_hyservo hyservo_python_package)
 
 # The interpreter's platlib under the prefix: its default scheme's path when that lies under the
@@ -33,13 +40,16 @@ execute_process(
   OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(HYSERVO_PYTHON_INSTALL_DIR "${HYSERVO_PYTHON_DEFAULT_INSTALL_DIR}"
     CACHE STRING "Where the hyservo Python package is installed, relative to the prefix")
-file(RELATIVE_PATH _hyservo_rpath "/prefix/${HYSERVO_PYTHON_INSTALL_DIR}/hyservo"
+# The package's own folder, relative to the prefix: "." for the wheel (setup.py), where the prefix
+# is the package folder and bin/, lib/ and share/ lie inside it.
+set(HYSERVO_PYTHON_PACKAGE_DIR "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo"
+    CACHE STRING "Where the hyservo package's files go, relative to the prefix")
+file(RELATIVE_PATH _hyservo_rpath "/prefix/${HYSERVO_PYTHON_PACKAGE_DIR}"
      "/prefix/${CMAKE_INSTALL_LIBDIR}")
 set_target_properties(_hyservo PROPERTIES INSTALL_RPATH "$ORIGIN/${_hyservo_rpath}")
-install(TARGETS _hyservo LIBRARY DESTINATION "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo")
-install(FILES hyservo/__init__.py hyservo/analysis.py hyservo/identification.py
-              hyservo/studies.py
-        DESTINATION "${HYSERVO_PYTHON_INSTALL_DIR}/hyservo")
+install(TARGETS _hyservo LIBRARY DESTINATION "${HYSERVO_PYTHON_PACKAGE_DIR}")
+list(TRANSFORM HYSERVO_PYTHON_FILES PREPEND hyservo/ OUTPUT_VARIABLE _hyservo_python_sources)
+install(FILES ${_hyservo_python_sources} DESTINATION "${HYSERVO_PYTHON_PACKAGE_DIR}")
 
 if(HYSERVO_BUILD_TESTS)
   # The module against the CLI (python3-pytest).

@@ -13,7 +13,7 @@ HYSERVO_PACKAGES=(
 # dpkg-shlibdeps lists the Debian package's libraries (tests/package/deb_test.sh); man-db's man
 # renders the generated man page (tests/cli_test.sh).
 HYSERVO_TEST_PACKAGES=(chromium python3-pytest python3-nbconvert python3-ipykernel parallel slurm-wlm munge
-  dpkg-dev man-db)
+  dpkg-dev man-db python3-venv python3-pip python3-setuptools python3-wheel)
 # The fuzzing and static-check steps of test.sh (libFuzzer comes with clang's runtime; the fuzz
 # build uses LLVM's libc++, compared with the GCC build's output).
 HYSERVO_FUZZ_PACKAGES=(clang libclang-rt-14-dev libc++-dev libc++abi-dev clang-tidy clang-format cppcheck)

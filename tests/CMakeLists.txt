@@ -115,6 +115,10 @@ if(NOT HYSERVO_SANITIZED)
   add_test(NAME deb_package COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/package/deb_test.sh"
                                     "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
   set_tests_properties(deb_package PROPERTIES TIMEOUT 600)
+  # pip install --no-build-isolation . in a fresh venv (a whole build of its own the first time).
+  add_test(NAME pip_package COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/package/pip_test.sh"
+                                    "${CMAKE_CURRENT_BINARY_DIR}/pip_test" "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(pip_package PROPERTIES TIMEOUT 1500)
   add_test(NAME package_consumer
            COMMAND "${CMAKE_COMMAND}" -DBUILD_DIR=${PROJECT_BINARY_DIR}
                    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package

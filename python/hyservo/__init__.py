@@ -16,13 +16,15 @@ import tomllib
 import numpy as np
 
 from . import _hyservo
+from ._data import data_dir, scenario_path, shipped_scenarios
 from ._hyservo import Measurement, Reference, ScenarioError, load_plugin  # noqa: F401
 
 __version__ = _hyservo.__version__
 __all__ = ["Scenario", "Result", "Table", "MonteCarloResult", "Controller", "Measurement",
            "Reference", "ScenarioError", "load_scenario", "default_scenario", "simulate", "batch",
            "montecarlo", "check", "controllers", "plants", "metric_names", "load_plugin",
-           "FrequencyResponse", "frequency_response", "Identification", "identify", "excite"]
+           "FrequencyResponse", "frequency_response", "Identification", "identify", "excite",
+           "shipped_scenarios", "scenario_path", "data_dir"]
 
 
 def _toml_value(v):
@@ -240,10 +242,14 @@ class Scenario:
 
 
 def load_scenario(path, overrides=None):
-    """Reads a scenario file; `overrides` {dotted key: value} are applied before validation.
-    Raises ScenarioError (file, line, key, value, expected range) for a bad file, OSError when it
-    cannot be read."""
+    """Reads a scenario file, or a shipped scenario by its name ("robust-case1": a name without a
+    folder that is no file here; shipped_scenarios() lists them); `overrides` {dotted key: value}
+    are applied before validation. Raises ScenarioError (file, line, key, value, expected range)
+    for a bad file, OSError when it cannot be read."""
     path = os.fspath(path)
+    if os.sep not in path and not os.path.exists(path) and \
+            path.removesuffix(".toml") in shipped_scenarios():
+        path = str(scenario_path(path))
     ok, data = _hyservo.read_scenario_file(path)
     if not ok:
         why = data.decode("utf-8", "replace")

@@ -334,3 +334,17 @@ def test_wrong_argument_types_raise_type_errors_naming_them():
     assert len(hyservo.batch(s, {"simulation.horizon_s": [0.2]}, controllers="pid")) == 1
     with pytest.raises(ValueError, match="grid key 'plant.mass_kg' has no values"):
         hyservo.batch(s, {"plant.mass_kg": []})  # it segfaulted
+
+
+def test_shipped_scenarios_by_name():
+    names = hyservo.shipped_scenarios()
+    assert "consistent-case1" in names and "robust-case1" in names
+    by_name = hyservo.load_scenario("robust-case1", {"simulation.horizon_s": 1})
+    by_path = hyservo.load_scenario(os.path.join(SRC, "scenarios", "robust-case1.toml"),
+                                    {"simulation.horizon_s": 1})
+    assert by_name.text == by_path.text
+    assert hyservo.scenario_path("robust-case1.toml") == hyservo.scenario_path("robust-case1")
+    with pytest.raises(FileNotFoundError, match="no shipped scenario 'robust-case9'.*robust-case1"):
+        hyservo.scenario_path("robust-case9")
+    with pytest.raises(OSError):
+        hyservo.load_scenario("robust-case9")
