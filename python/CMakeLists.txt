@@ -7,7 +7,8 @@ target_link_libraries(_hyservo PRIVATE hyservo::hyservo hyservo_warnings)
 set(HYSERVO_PYTHON_BUILD_DIR "${PROJECT_BINARY_DIR}/python/hyservo")
 set_target_properties(_hyservo PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${HYSERVO_PYTHON_BUILD_DIR}")
 # The package's Python half beside the module, copied again whenever it changes.
-set(HYSERVO_PYTHON_FILES __init__.py analysis.py identification.py studies.py _cli.py _data.py)
+set(HYSERVO_PYTHON_FILES __init__.py analysis.py identification.py results.py studies.py cluster.py
+                         _cli.py _data.py)
 set(HYSERVO_PYTHON_BUILT)
 foreach(file IN LISTS HYSERVO_PYTHON_FILES)
   add_custom_command(

@@ -11,9 +11,12 @@ HYSERVO_PACKAGES=(
 # The tests' own tools: a headless browser renders the report (tests/test_report.py); pytest runs
 # the Python module's tests, nbconvert and ipykernel execute the example notebook; dpkg-dev's
 # dpkg-shlibdeps lists the Debian package's libraries (tests/package/deb_test.sh); man-db's man
-# renders the generated man page (tests/cli_test.sh).
+# renders the generated man page (tests/cli_test.sh); venv, pip, setuptools and wheel make the pip
+# install (tests/package/pip_test.sh); python3-distributed runs the Dask study
+# (python/tests/test_cluster.py) and pandas the DataFrame conversions.
 HYSERVO_TEST_PACKAGES=(chromium python3-pytest python3-nbconvert python3-ipykernel parallel slurm-wlm munge
-  dpkg-dev man-db python3-venv python3-pip python3-setuptools python3-wheel)
+  dpkg-dev man-db python3-venv python3-pip python3-setuptools python3-wheel python3-distributed
+  python3-pandas)
 # The fuzzing and static-check steps of test.sh (libFuzzer comes with clang's runtime; the fuzz
 # build uses LLVM's libc++, compared with the GCC build's output).
 HYSERVO_FUZZ_PACKAGES=(clang libclang-rt-14-dev libc++-dev libc++abi-dev clang-tidy clang-format cppcheck)

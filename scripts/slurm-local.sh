@@ -109,29 +109,30 @@ cd "$work/job"
 mkdir bin
 ln -s "$bin" bin/hyservo
 ln -s "$src/scenarios" scenarios
-sed -n '/^A Slurm job array/,/^GNU parallel/p' "$src/README.md" | sed -n 's/^    //p' >readme.txt
-grep -v '^# ' readme.txt | grep -v '^    #' >array.sh
-grep -q "^#SBATCH --array" array.sh || fail "no Slurm job array found in README.md"
-sed -i -e 's/--samples 100000/--samples 12/' -e 's/1-50/1-4/' -e 's|/50|/4|' \
-  -e 's/--cpus-per-task=2/--cpus-per-task=1/' array.sh
-merge=$(sed -n 's/^#   "\(hyservo merge .*\)"$/\1/p' readme.txt | sed 's/-of-50/-of-4/')
-[ -n "$merge" ] || fail "no dependent merge found in README.md"
-echo "== the README's job array, scaled:"
-cat array.sh
+sed -n '/^A Slurm job array/,/^Both recipes/p' "$src/README.md" | sed -n 's/^    //p' |
+  sed -e "s|/path/to/study|$work/job|g" -e 's/--samples 100000/--samples 12/' -e 's/1-50/1-4/' \
+    -e 's|/50 |/4 |' -e 's/-of-50/-of-4/' -e 's/--cpus-per-task=2/--cpus-per-task=1/' >readme.txt
+# The job script up to the submission's first line, then the submission.
+sed -n '/^study=.*mkdir/q;p' readme.txt >mc-array.sh
+sed -n '/^study=.*mkdir/,$p' readme.txt >submit.sh
+grep -q "^#SBATCH --array" mc-array.sh || fail "no Slurm job array found in README.md"
+grep -q "^array=\$(sbatch --parsable mc-array.sh)" submit.sh || fail "no submission in README.md"
+grep -q "hyservo merge" submit.sh || fail "no dependent merge found in README.md"
+echo "== the README's job array and its submission, scaled:"
+cat mc-array.sh submit.sh
 export PATH="$work/job/bin:$PATH"
-array=$(sbatch --parsable --chdir="$work/job" --output="$work/array-%a.log" array.sh)
-echo "== submitted array job $array; then: $merge"
-merged=$(sbatch --parsable --chdir="$work/job" --output="$work/merge.log" \
-  --dependency=afterok:"$array" --wrap "$merge")
+bash -e submit.sh || fail "the submission failed"
 for _ in $(seq 300); do
-  [ -z "$(squeue -h -j "$array,$merged" 2>/dev/null)" ] && break
+  [ -z "$(squeue -h 2>/dev/null)" ] && break
   sleep 1
 done
-[ -z "$(squeue -h -j "$array,$merged" 2>/dev/null)" ] || fail "jobs still queued after 300 s"
+[ -z "$(squeue -h 2>/dev/null)" ] || fail "jobs still queued after 300 s"
+cat logs/* >/dev/null 2>&1 || fail "the jobs wrote no logs"
 test "$(ls mc/partial-*-of-4.json 2>/dev/null | wc -l)" -eq 4 || fail "not 4 partials"
 test -s mc-merged/montecarlo.json || fail "the dependent merge wrote nothing"
 
-hyservo montecarlo scenarios/robust-case1.toml --samples 12 --seed 1 --threads 2 --out one --quiet
+hyservo montecarlo "$work/job/scenarios/robust-case1.toml" --samples 12 --seed 1 --threads 2 \
+  --out one --quiet
 for f in montecarlo.json samples.csv; do
   cmp "mc-merged/$f" "one/$f" || fail "merged $f differs from one run's"
 done

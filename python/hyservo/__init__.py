@@ -17,6 +17,7 @@ import numpy as np
 
 from . import _hyservo
 from ._data import data_dir, scenario_path, shipped_scenarios
+from .results import Result
 from ._hyservo import Measurement, Reference, ScenarioError, load_plugin  # noqa: F401
 
 __version__ = _hyservo.__version__
@@ -266,42 +267,6 @@ def load_scenario(path, overrides=None):
 def default_scenario(overrides=None):
     """The built-in consistent Case 1 (what `hyservo run` runs with no file)."""
     return Scenario(_hyservo.default_scenario_text(), "<built-in consistent-case1>", overrides)
-
-
-class Result:
-    """One closed-loop run: r.time_s and r[signal] are numpy arrays (r.signals the names, as the
-    CSV's columns), r.metrics the metrics under summary.json's names, r.summary the controller's
-    whole summary.json entry (gains, bounds, metrics), r.completed and r.failure."""
-
-    def __init__(self, raw):
-        self.controller = raw["controller"]
-        self.plant_model = raw["plant_model"]
-        self.signals = list(raw["names"])
-        self._data = raw["data"]
-        self._data.setflags(write=False)
-        self._index = {n: i for i, n in enumerate(self.signals)}
-        self.summary = json.loads(raw["summary"])
-        self.metrics = {m: self.summary[m] for m in _hyservo.metric_names()}
-        self.completed = raw["completed"]
-        self.failure = raw["failure"] or None
-
-    @property
-    def time_s(self):
-        return self["time_s"]
-
-    def __getitem__(self, signal):
-        if signal not in self._index:
-            raise KeyError("no signal '%s' in this run (signals: %s)" %
-                           (signal, ", ".join(self.signals)))
-        return self._data[:, self._index[signal]]
-
-    def __contains__(self, signal):
-        return signal in self._index
-
-    def __repr__(self):
-        return "<hyservo.Result %s: %d samples, max|z1| = %.4g m%s>" % (
-            self.controller, self._data.shape[0], self.metrics["max_abs_error_m"],
-            "" if self.completed else ", FAILED: " + self.failure)
 
 
 class Controller:

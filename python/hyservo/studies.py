@@ -34,6 +34,14 @@ class Table(dict):
     def columns(self):
         return list(self.keys())
 
+    def to_pandas(self):
+        """The table as a pandas DataFrame, its columns in order (Debian: python3-pandas)."""
+        try:
+            import pandas
+        except ImportError as e:
+            raise ImportError("Table.to_pandas needs pandas (apt-get install python3-pandas)") from e
+        return pandas.DataFrame({c: self[c] for c in self.columns})
+
     def __len__(self):
         return len(next(iter(self.values()))) if dict.__len__(self) else 0
 
@@ -69,6 +77,27 @@ class MonteCarloResult:
         self.samples = Table.from_csv(samples)
         self.partial = json.loads(partial)
         self._partial_text = partial
+        self._files = {"montecarlo.json": summary, "samples.csv": samples}
+
+    def write(self, folder):
+        """Writes montecarlo.json and samples.csv into `folder` (made if missing), byte for byte
+        what `hyservo montecarlo --out folder` writes for the same study; returns their paths.
+        A shard has no montecarlo.json (ValueError: merge the shards first). Never replaces a
+        file: FileExistsError names the one already there, and nothing is written."""
+        if self.summary is None:
+            raise ValueError("write: a shard's result has no montecarlo.json; hyservo.merge the "
+                             "shards first")
+        folder = os.fspath(folder)
+        paths = [os.path.join(folder, name) for name in self._files]
+        for path in paths:
+            if os.path.lexists(path):
+                raise FileExistsError("write: %s already exists (a study is never written over "
+                                      "another)" % path)
+        os.makedirs(folder, exist_ok=True)
+        for path, text in zip(paths, self._files.values()):
+            with open(path, "x", encoding="utf-8", newline="") as f:
+                f.write(text)
+        return paths
 
     def __repr__(self):
         return "<hyservo.MonteCarloResult %d rows%s>" % (

@@ -157,12 +157,13 @@ std::string batch_py(const std::string& text, const std::string& source, const O
   return batch_csv(axes, variants, runs);
 }
 
-// (montecarlo.json or "" for a shard, samples.csv, the partial result for `merge`).
+// (montecarlo.json or "" for a shard, samples.csv, the partial result for `merge`), each the
+// bytes of the file the CLI writes.
 std::tuple<std::string, std::string, std::string> study_texts(const MonteCarloRows& rows) {
   const bool whole = rows.shard.count == 1;
   std::ostringstream partial;  // written piece by piece, as the CLI writes a shard's file
   write_partial_json(partial, rows);
-  return {whole ? json_text(montecarlo_json(rows, summarize(rows))) : std::string(),
+  return {whole ? montecarlo_json(rows, summarize(rows)).dump(2) + "\n" : std::string(),
           samples_csv(rows), std::move(partial).str()};
 }
 
