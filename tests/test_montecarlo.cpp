@@ -95,6 +95,13 @@ TEST(MonteCarlo, SameSeedSameNumbersWhateverThreadsOrShards) {
   m.table_budget_bytes = 0;  // no tables: inputs evaluated in the loop, the same numbers
   EXPECT_EQ(partial_json(run_montecarlo(s, m)).dump(), partial_json(one).dump());
   m.table_budget_bytes = kPrecomputeBudgetBytes;
+  for (const std::size_t together : {1u, 3u, 64u}) {  // groups of other sizes: the same numbers
+    m.samples_together = together;
+    EXPECT_EQ(partial_json(run_montecarlo(s, m)).dump(), partial_json(one).dump()) << together;
+  }
+  m.samples_together = 0;
+  EXPECT_THROW(run_montecarlo(s, m), std::invalid_argument);
+  m.samples_together = MonteCarloSettings{}.samples_together;
   ASSERT_EQ(one.runs.size(), 9u * s.controllers.size());
 
   // Three shards, each through its JSON file's text, merged: the same files as one run.

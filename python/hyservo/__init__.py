@@ -21,7 +21,8 @@ from .results import Result
 from ._hyservo import Measurement, Reference, ScenarioError, load_plugin  # noqa: F401
 
 __version__ = _hyservo.__version__
-__all__ = ["Scenario", "Result", "Table", "MonteCarloResult", "Controller", "Measurement",
+__all__ = ["Scenario", "Result", "Table", "MonteCarloResult", "Controller", "VectorController",
+           "Measurement",
            "Reference", "ScenarioError", "load_scenario", "default_scenario", "simulate", "batch",
            "montecarlo", "check", "controllers", "plants", "metric_names", "load_plugin",
            "FrequencyResponse", "frequency_response", "Identification", "identify", "excite",
@@ -71,23 +72,6 @@ def _scenario(s, what):
         raise TypeError("%s: expected a hyservo.Scenario (hyservo.load_scenario(path)), not a %s" %
                         (what, type(s).__name__))
     return s
-
-
-def _controller_names(controllers, what):
-    """Registered controller names as a list of str (None: the scenario's); anything else is a
-    TypeError saying what runs where (a Python controller gave pybind11's whole signature)."""
-    if controllers is None:
-        return []
-    if isinstance(controllers, str):
-        controllers = [controllers]
-    names = []
-    for c in controllers:
-        if not isinstance(c, str):
-            raise TypeError("%s: controllers are registered names such as 'srise', not a %s; a "
-                            "Python controller runs in hyservo.simulate and "
-                            "hyservo.frequency_response only" % (what, type(c).__name__))
-        names.append(c)
-    return names
 
 
 def _uniform_step(t, name, from_zero):
@@ -291,6 +275,28 @@ class Controller:
 
     def internals(self):
         return ()
+
+
+class VectorController:
+    """A controller written with numpy for many runs at once, for batch and Monte Carlo studies:
+    one call a period for a whole group of runs instead of one per run.
+
+    Subclass it and define reset(self, n) (called once, for the n runs of a group) and
+    step(self, y, ref) -> the n commands u_cmd [V] as a numpy array, where y has the Measurement's
+    fields as numpy arrays of n values (y.x1_m[i] is run i's; the arrays are refilled every
+    period: copy what you keep) and ref is the group's Reference (one trajectory for all). Keep
+    each run's state in arrays of n. Given as a class to hyservo.batch or hyservo.montecarlo
+    (controllers=["srise", MyVectorPd]); a study with one advances its samples in groups of
+    `samples_together` (128 unless told). `name` names the results (not a registered C++ name).
+    """
+
+    name = "python_vector"
+
+    def reset(self, n):
+        pass
+
+    def step(self, y, ref):
+        raise NotImplementedError("hyservo.VectorController subclasses define step(self, y, ref)")
 
 
 def simulate(scenario, controller, record_every=1):

@@ -1,5 +1,6 @@
 """Batches and Monte Carlo studies from Python: hyservo.batch, montecarlo and merge, as the CLI's
 batch, montecarlo and merge compute them."""
+import contextlib
 import csv
 import io
 import json
@@ -8,7 +9,48 @@ import os
 
 import numpy as np
 
-from . import _controller_names, _hyservo, _scenario, _toml_value
+from . import Controller, VectorController, _hyservo, _scenario, _toml_value
+
+# Samples advanced together in a study with a VectorController (one Python call a period for
+# each group): large enough that the call's cost is shared by many runs.
+VECTOR_SAMPLES_TOGETHER = 128
+
+
+@contextlib.contextmanager
+def _study_controllers(scenario, controllers, what):
+    """(the scenario, the controller names) for a study, with each hyservo.Controller or
+    VectorController subclass among `controllers` registered under its `name` for the call (each run gets an instance of
+    its own) and an empty [controllers.<name>] table added; the first exception any of its
+    instances raised is raised when the study returns."""
+    if controllers is None:
+        controllers = []
+    elif isinstance(controllers, (str, type)):
+        controllers = [controllers]
+    names, classes = [], []
+    for c in controllers:
+        if isinstance(c, str):
+            names.append(c)
+        elif isinstance(c, type) and issubclass(c, (Controller, VectorController)):
+            classes.append(c)
+            names.append(c.name)
+        elif isinstance(c, (Controller, VectorController)):
+            raise TypeError("%s: give the class %s, not an instance: each run gets an instance of "
+                            "its own" % (what, type(c).__name__))
+        else:
+            raise TypeError("%s: controllers are registered names such as 'srise' or "
+                            "hyservo.Controller subclasses, not a %s" % (what, type(c).__name__))
+    registered = []
+    try:
+        for cls in classes:
+            registered.append(_hyservo.ControllerClass(cls, issubclass(cls, VectorController)))
+        if registered:
+            scenario = scenario.with_overrides({"controllers." + r.name: {} for r in registered})
+        yield scenario, names
+        for r in registered:
+            r.rethrow_if_failed()
+    finally:
+        for r in registered:
+            r.close()
 
 
 class Table(dict):
@@ -59,11 +101,11 @@ def batch(scenario, grid, controllers=None, threads=0):
     """Every combination of the grid's values ({dotted key: list of values, or the CLI's
     "START:STOP:COUNT" / "V1,V2" text}), each controller on each: what `hyservo batch --grid`
     computes, as a Table with the batch CSV's columns (the grid's keys, controller, every metric,
-    completed, failure)."""
+    completed, failure). A controller is a registered name or a hyservo.Controller subclass
+    (each run its own instance, its calls holding the GIL: they take turns between threads)."""
     axes = [_grid_axis(k, v) for k, v in grid.items()]
-    scenario = _scenario(scenario, "batch")
-    text = _hyservo.batch(scenario._text, scenario._source, scenario._overrides, axes,
-                          _controller_names(controllers, "batch"), int(threads))
+    with _study_controllers(_scenario(scenario, "batch"), controllers, "batch") as (s, names):
+        text = _hyservo.batch(s._text, s._source, s._overrides, axes, names, int(threads))
     return Table.from_csv(text)
 
 
@@ -104,16 +146,25 @@ class MonteCarloResult:
             len(self.samples), "" if self.summary else " (a shard)")
 
 
-def montecarlo(scenario, samples=None, seed=None, threads=0, shard=None, controllers=None):
+def montecarlo(scenario, samples=None, seed=None, threads=0, shard=None, controllers=None,
+               samples_together=None):
     """The Monte Carlo study of `hyservo montecarlo`: `samples` draws (default: [uncertainty]
     samples) from the scenario's [uncertainty] with `seed` (default: its seed), every controller
     on each; shard "I/N" runs one part. Bitwise what the CLI computes for the same arguments,
-    whatever `threads`."""
-    scenario = _scenario(scenario, "montecarlo")
-    return MonteCarloResult(*_hyservo.montecarlo(
-        scenario._parsed, None if samples is None else int(samples),
-        None if seed is None else int(seed), _controller_names(controllers, "montecarlo"),
-        int(threads), shard or ""))
+    whatever `threads` and `samples_together` (samples advanced as one group: 8, or
+    VECTOR_SAMPLES_TOGETHER with a VectorController). Controllers as in batch: names, or
+    hyservo.Controller and hyservo.VectorController subclasses."""
+    if samples_together is None and any(
+            isinstance(c, type) and issubclass(c, VectorController)
+            for c in ([controllers] if isinstance(controllers, type) else controllers or [])):
+        samples_together = VECTOR_SAMPLES_TOGETHER
+    with _study_controllers(_scenario(scenario, "montecarlo"), controllers,
+                            "montecarlo") as (s, names):
+        texts = _hyservo.montecarlo(s._parsed, None if samples is None else int(samples),
+                                    None if seed is None else int(seed), names, int(threads),
+                                    shard or "",
+                                    None if samples_together is None else int(samples_together))
+    return MonteCarloResult(*texts)
 
 
 def merge(partials, scenario=None):

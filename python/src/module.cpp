@@ -320,7 +320,8 @@ PYBIND11_MODULE(_hyservo, m) {
   m.def("batch", &batch_py);
   m.def("montecarlo", [](const Scenario& s, std::optional<long> samples,
                          std::optional<std::uint64_t> seed, std::vector<std::string> controllers,
-                         int threads, const std::string& shard) {
+                         int threads, const std::string& shard,
+                         std::optional<std::size_t> samples_together) {
     if (!s.uncertainty) {
       throw ScenarioError(s.source +
                           ": the scenario has no [uncertainty] table (the set to draw the true "
@@ -332,6 +333,7 @@ PYBIND11_MODULE(_hyservo, m) {
     settings.controllers = std::move(controllers);
     settings.threads = threads;
     if (!shard.empty()) settings.shard = parse_shard(shard);
+    if (samples_together) settings.samples_together = *samples_together;
     return montecarlo_py(s, settings);
   });
   m.def("merge", &merge_py);
@@ -352,6 +354,11 @@ PYBIND11_MODULE(_hyservo, m) {
       .def_readwrite("refine_margins", &FrequencyResponseOptions::refine_margins);
   m.def("freqresp", &freqresp_py);
   python::bind_identification(m);
+  py::class_<python::PythonControllerClass>(m, "ControllerClass")
+      .def(py::init<py::object, bool>())
+      .def_property_readonly("name", &python::PythonControllerClass::name)
+      .def("close", &python::PythonControllerClass::close)
+      .def("rethrow_if_failed", &python::PythonControllerClass::rethrow_if_failed);
   m.def("parse_grid_axis", [](const std::string& text) { return parse_grid_axis(text).values; });
   m.def("check", [](const Scenario& s, bool with_identity) {
     TheoryReport r;

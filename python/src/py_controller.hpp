@@ -1,11 +1,13 @@
 // A controller written in Python, run by the C++ simulator: the object's step(y, ref) is called
-// once a period (with the GIL held; the run keeps it). step is noexcept in C++: a Python
-// exception is kept, the period's command becomes NaN (the simulator stops the run there), and
-// the binding re-raises the exception when the run returns.
+// once a period (in simulate with the GIL held, the run keeps it; in a study each call takes it).
+// step is noexcept in C++: a Python exception is kept, the period's command becomes NaN (the
+// simulator stops the run there), and the binding re-raises the exception when the run returns.
 #pragma once
 
 #include <pybind11/pybind11.h>
 
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,10 +16,28 @@
 
 namespace hyservo::python {
 
+/// The first exception of the Python controllers of one study (runs on several threads).
+class FirstError {
+ public:
+  void keep(std::exception_ptr e) noexcept;
+  void rethrow_if_any();
+
+ private:
+  std::mutex mutex_;
+  std::exception_ptr error_;
+};
+
 class PythonController final : public Controller {
  public:
-  /// `object`: an instance of hyservo.Controller (reset, step, name, internal_names, internals).
+  /// `object`: an instance of hyservo.Controller (reset, step, name, internal_names, internals),
+  /// stepped with the GIL held by the caller (simulate).
   explicit PythonController(pybind11::object object);
+  /// One run's controller of a study (batch, montecarlo): its calls take the GIL themselves (the
+  /// study runs without it, on worker threads), and its first exception goes to `errors` too.
+  PythonController(pybind11::object object, std::shared_ptr<FirstError> errors);
+  ~PythonController() override;
+  PythonController(const PythonController&) = delete;
+  PythonController& operator=(const PythonController&) = delete;
   const char* name() const noexcept override { return name_.c_str(); }
   void reset() noexcept override;
   double step(const Measurement& y, const ReferenceSample& r) noexcept override;
@@ -28,6 +48,8 @@ class PythonController final : public Controller {
 
  private:
   void keep(std::exception_ptr e) noexcept;
+  double call_step(const Measurement& y, const ReferenceSample& r);
+  std::shared_ptr<FirstError> errors_;  ///< set for a study's controller: it takes the GIL
   pybind11::object object_;
   pybind11::object step_, internals_fn_;
   std::string name_;
@@ -35,6 +57,27 @@ class PythonController final : public Controller {
   std::vector<const char*> name_ptrs_;
   std::vector<double> internals_;
   std::exception_ptr error_;
+};
+
+/// A hyservo.Controller subclass (or, `vector`, a hyservo.VectorController subclass) registered
+/// as a controller for one study: each run's controller is a new instance of the class (made with
+/// the GIL taken; a vector class's instance is made per group of runs), under the class's `name`;
+/// closed (or destroyed), the name is removed from the registry again.
+class PythonControllerClass {
+ public:
+  PythonControllerClass(pybind11::object cls, bool vector);
+  ~PythonControllerClass() { close(); }
+  PythonControllerClass(const PythonControllerClass&) = delete;
+  PythonControllerClass& operator=(const PythonControllerClass&) = delete;
+  const std::string& name() const noexcept { return name_; }
+  void close() noexcept;
+  /// Re-raises the first exception any of its runs' controllers raised.
+  void rethrow_if_failed() { errors_->rethrow_if_any(); }
+
+ private:
+  std::string name_;
+  std::shared_ptr<FirstError> errors_ = std::make_shared<FirstError>();
+  bool registered_ = false;
 };
 
 }  // namespace hyservo::python

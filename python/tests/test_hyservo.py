@@ -329,7 +329,7 @@ def test_wrong_argument_types_raise_type_errors_naming_them():
                                             controllers=["srise", P()])):
         with pytest.raises(TypeError) as e:  # one line, not pybind11's signature and scenario
             call()
-        assert "not a P; a Python controller runs in hyservo.simulate" in str(e.value)
+        assert "give the class P, not an instance" in str(e.value)
         assert "\n" not in str(e.value) and len(str(e.value)) < 200
     assert len(hyservo.batch(s, {"simulation.horizon_s": [0.2]}, controllers="pid")) == 1
     with pytest.raises(ValueError, match="grid key 'plant.mass_kg' has no values"):

@@ -62,8 +62,12 @@ struct MonteCarloSettings {
   int threads = 0;  ///< 0: every core
   /// Shared input tables only within this; beyond, inputs evaluated in the loop (same results)
   std::size_t table_budget_bytes = kPrecomputeBudgetBytes;
-  /// (runs done, runs of this shard) as samples finish (a group of samples run together, four
-  /// for the linear plant, reports once)
+  /// Samples advanced as one group by simulate_together() (the linear plant), each with every
+  /// controller of the study: 8 x 3 runs for SRISE, RISE and PID (bench/README.md measures the
+  /// group sizes). The results do not depend on it; a controller stepped for many runs in one
+  /// call (a vectorised Python controller) wants larger groups. At least 1.
+  std::size_t samples_together = 8;
+  /// (runs done, runs of this shard) as samples finish (a group of samples reports once)
   ProgressFn progress = {};
 };
 

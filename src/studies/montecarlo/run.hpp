@@ -12,10 +12,6 @@
 
 namespace hyservo::detail {
 
-// Samples run together by simulate_together() (with every controller of the study: 8 x 3 runs
-// for a study of SRISE, RISE and PID). bench/README.md measures the group sizes.
-constexpr std::size_t kSamplesTogether = 8;
-
 // The input tables of a study run sample by sample: the reference; force tables by substep count
 // when the disturbance does not vary (otherwise each sample builds its own force table), and a
 // sample's sensor noise shared by its controllers.

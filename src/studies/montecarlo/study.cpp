@@ -128,6 +128,9 @@ Shard parse_shard(const std::string& text) {
 MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& settings) {
   const UncertaintySet& uncertainty = uncertainty_of(s);
   if (settings.samples < 1) throw std::invalid_argument("montecarlo: samples must be >= 1");
+  if (settings.samples_together < 1) {
+    throw std::invalid_argument("montecarlo: samples_together must be >= 1");
+  }
   if (settings.shard.count > settings.samples) {
     throw std::invalid_argument("montecarlo: " + std::to_string(settings.shard.count) +
                                 " shards for " + std::to_string(settings.samples) +
@@ -196,11 +199,11 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
       reference =
           precompute_inputs(s.trajectory, Disturbance{}, s.simulation, run_substeps(s), threads);
     }
-    const std::size_t groups =
-        (rows.draws.size() + detail::kSamplesTogether - 1) / detail::kSamplesTogether;
+    const std::size_t per_group = settings.samples_together;
+    const std::size_t groups = (rows.draws.size() + per_group - 1) / per_group;
     parallel_for_each_index(groups, threads, [&](std::size_t g) {
-      const std::size_t begin = g * detail::kSamplesTogether;
-      const std::size_t end = std::min(begin + detail::kSamplesTogether, rows.draws.size());
+      const std::size_t begin = g * per_group;
+      const std::size_t end = std::min(begin + per_group, rows.draws.size());
       detail::run_group(s, controllers, rows, begin, end, reference ? &*reference : nullptr);
       report(end - begin);
     });
