@@ -6,7 +6,6 @@
 #include <CLI/CLI.hpp>
 
 #include "hyservo/bindings/fmu.hpp"
-#include "hyservo/registry.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "signals.hpp"
 #include "study_commands.hpp"
@@ -50,13 +49,6 @@ int export_fmu_command(const ExportFmuOptions& o) {
     return kExitBadInput;
   } else {
     source = o.scenario;
-  }
-  if (const auto plugin = Registry::instance().plugin_of(o.controller)) {
-    std::cerr << "hyservo export-fmu: --controller " << o.controller << " comes from the plugin "
-              << *plugin
-              << "; an FMU carries hyservo's own controllers only (its binary does not load "
-                 "plugins), so it would fail at fmi2Instantiate: export a built-in controller\n";
-    return kExitBadInput;
   }
   FmuOptions options;
   options.kind = o.plant ? FmuKind::plant : FmuKind::controller;

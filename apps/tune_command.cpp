@@ -34,35 +34,12 @@ TuneSettings tune_settings(const TuneOptions& o, const Scenario& s) {
   return settings;
 }
 
-// The margin constraints as the tuned scenario's comment says them.
-std::string margins_text(const TuneSettings& settings) {
-  std::ostringstream t;
-  if (settings.min_phase_margin_deg) t << ", PM >= " << *settings.min_phase_margin_deg << " deg";
-  if (settings.min_gain_margin_dB) t << ", GM >= " << *settings.min_gain_margin_dB << " dB";
-  if (settings.max_peak_sensitivity) t << ", max|S| <= " << *settings.max_peak_sensitivity;
-  if (settings.margins_constrained()) t << " (linearised loop, every tuning plant, stable)";
-  return t.str();
-}
-
-// The comment at the top of the tuned scenario: the command, the search and its constraints.
-std::string tuned_comment(const TuneOptions& o, const TuneSettings& settings, const TuneResult& r,
-                          const json& j) {
-  const ControllerSpec& spec = hyservo::controller_spec(o.controller);
-  std::ostringstream comment;
-  comment << "Tuned by `hyservo tune " << o.scenario << " --controller " << o.controller
-          << " --objective " << o.objective << " --samples " << o.samples << " --seed " << o.seed
-          << "`:\n"
-          << "NLopt COBYLA, " << r.evaluations << " evaluations; objective "
-          << j["objective"].get<std::string>() << " " << r.before_evaluation.objective_mm << " -> "
-          << r.after_evaluation.objective_mm
-          << "; constraints |u_cmd| <= u_sat, TV(u_cmd) <= " << settings.max_variation_V_per_s
-          << " V/s"
-          << (spec.design_margin && settings.require_lambda_pd
-                  ? ", " + spec.design_margin_name + " > 0"
-                  : std::string())
-          << margins_text(settings) << ". Only [controllers." << o.controller
-          << "] and the name differ from the source.";
-  return comment.str();
+// The command as the tuned scenario's comment quotes it.
+std::string tune_command_line(const TuneOptions& o) {
+  std::ostringstream c;
+  c << "hyservo tune " << o.scenario << " --controller " << o.controller << " --objective "
+    << o.objective << " --samples " << o.samples << " --seed " << o.seed;
+  return c.str();
 }
 
 }  // namespace
@@ -120,7 +97,7 @@ int tune_command(const TuneOptions& o) {
     if (r.found_feasible) {
       write_file_atomically(folder->staging() / tuned_file,
                             tuned_scenario_text(text, o.scenario, s, o.controller, r.after,
-                                                tuned_comment(o, settings, r, j)));
+                                                tuned_comment(tune_command_line(o), settings, r)));
     }
     folder->commit();
     if (r.found_feasible) {

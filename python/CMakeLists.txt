@@ -2,13 +2,13 @@
 # built into <build dir>/python/hyservo/ (PYTHONPATH=<build dir>/python) and installed into the
 # interpreter's platlib path under the install prefix.
 pybind11_add_module(_hyservo MODULE NO_EXTRAS src/module.cpp src/py_controller.cpp
-                    src/py_vector_controller.cpp src/py_identify.cpp)
+                    src/py_vector_controller.cpp src/py_identify.cpp src/py_tools.cpp)
 target_link_libraries(_hyservo PRIVATE hyservo::hyservo hyservo_warnings)
 set(HYSERVO_PYTHON_BUILD_DIR "${PROJECT_BINARY_DIR}/python/hyservo")
 set_target_properties(_hyservo PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${HYSERVO_PYTHON_BUILD_DIR}")
 # The package's Python half beside the module, copied again whenever it changes.
 set(HYSERVO_PYTHON_FILES __init__.py analysis.py identification.py results.py studies.py cluster.py
-                         _cli.py _data.py)
+                         tools.py _cli.py _data.py)
 set(HYSERVO_PYTHON_BUILT)
 foreach(file IN LISTS HYSERVO_PYTHON_FILES)
   add_custom_command(

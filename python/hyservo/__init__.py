@@ -26,7 +26,7 @@ __all__ = ["Scenario", "Result", "Table", "MonteCarloResult", "Controller", "Vec
            "Reference", "ScenarioError", "load_scenario", "default_scenario", "simulate", "batch",
            "montecarlo", "check", "controllers", "plants", "metric_names", "load_plugin",
            "FrequencyResponse", "frequency_response", "Identification", "identify", "excite",
-           "shipped_scenarios", "scenario_path", "data_dir"]
+           "shipped_scenarios", "scenario_path", "data_dir", "tune", "TuneResult", "export_fmu"]
 
 
 def _toml_value(v):
@@ -299,12 +299,16 @@ class VectorController:
         raise NotImplementedError("hyservo.VectorController subclasses define step(self, y, ref)")
 
 
-def simulate(scenario, controller, record_every=1):
+def simulate(scenario, controller, record_every=1, sample=None, seed=None):
     """Runs one controller (a registered name such as "srise", or a Controller instance) on the
-    scenario's true plant, as `hyservo run` does, and returns a Result. Ctrl-C interrupts it
-    (KeyboardInterrupt)."""
+    scenario's true plant, as `hyservo run` does, and returns a Result. With `sample` K, on the
+    true plant of the Monte Carlo study's sample K (of `seed`, default the scenario's
+    [uncertainty] seed): `hyservo run --sample K --seed S`, the run behind samples.csv's row.
+    Ctrl-C interrupts it (KeyboardInterrupt)."""
     scenario = _scenario(scenario, "simulate")
-    return Result(_hyservo.simulate(scenario._parsed, controller, int(record_every)))
+    return Result(_hyservo.simulate(scenario._parsed, controller, int(record_every),
+                                    None if sample is None else int(sample),
+                                    None if seed is None else int(seed)))
 
 
 def check(scenario, identity=True):
@@ -333,3 +337,4 @@ def metric_names():
 from .analysis import FrequencyResponse, frequency_response  # noqa: E402  (uses _scenario)
 from .identification import Identification, excite, identify  # noqa: E402, F401
 from .studies import MonteCarloResult, Table, batch, merge, montecarlo  # noqa: E402, F401
+from .tools import TuneResult, export_fmu, tune  # noqa: E402, F401

@@ -21,9 +21,12 @@
 #include "hyservo/theory/theory.hpp"
 #include "py_controller.hpp"
 #include "py_identify.hpp"
+#include "py_interrupt.hpp"
+#include "py_tools.hpp"
 
 namespace py = pybind11;
 using namespace hyservo;
+using python::InterruptScope;
 
 namespace {
 
@@ -34,45 +37,6 @@ std::vector<ScenarioOverride> to_overrides(const Overrides& o) {
   for (const auto& [k, v] : o) out.push_back({k, v});
   return out;
 }
-
-// While a C++ call runs: SIGINT requests a stop (the run ends at the next check) instead of
-// waiting for Python's handler, which cannot run without the GIL. Installed only on Python's
-// main thread, where Python's own handler lives; restored afterwards. The stop request is the
-// process's, so Ctrl-C stops every call running at that moment, in any thread, and each raises
-// KeyboardInterrupt (a call in another thread was cut short silently). The request is cleared
-// only when no call runs any more, so that every running call sees it.
-class InterruptScope {
- public:
-  InterruptScope() : requests_(stop_requests()) {
-    if (running_.fetch_add(1) == 0) clear_stop_request();  // none left from an earlier Ctrl-C
-    const py::module_ threading = py::module_::import("threading");
-    main_ = threading.attr("current_thread")().is(threading.attr("main_thread")());
-    if (!main_) return;
-    struct sigaction sa {};
-    sa.sa_handler = [](int) { request_stop(); };
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &previous_);
-  }
-  InterruptScope(const InterruptScope&) = delete;
-  InterruptScope& operator=(const InterruptScope&) = delete;
-  ~InterruptScope() {
-    if (main_) sigaction(SIGINT, &previous_, nullptr);
-    if (running_.fetch_sub(1) == 1) clear_stop_request();
-  }
-  /// After the call: KeyboardInterrupt if a stop was requested while it ran, or is still set
-  /// (a call begun after a request that others are still stopping for was cut short too).
-  void raise_if_interrupted() {
-    if (stop_requests() == requests_ && !stop_requested()) return;
-    PyErr_SetNone(PyExc_KeyboardInterrupt);
-    throw py::error_already_set();
-  }
-
- private:
-  static inline std::atomic<int> running_{0};  // the calls in an InterruptScope, in all threads
-  unsigned long requests_;                     // stop_requests() when the call began
-  bool main_ = false;
-  struct sigaction previous_ {};
-};
 
 std::string json_text(const nlohmann::json& j) {
   return j.dump();
@@ -100,7 +64,20 @@ py::dict result_dict(const SimulationResult& r, const std::string& summary) {
   return d;
 }
 
-py::dict simulate_py(const Scenario& s, const py::object& controller, int record_every) {
+// A run of `controller` on the scenario, or on its Monte Carlo sample `sample` of `seed`
+// (default: its [uncertainty] seed), as `hyservo run --sample K --seed S` runs it.
+py::dict simulate_py(const Scenario& base, const py::object& controller, int record_every,
+                     std::optional<std::uint64_t> sample, std::optional<std::uint64_t> seed) {
+  if (seed && !sample) {
+    throw std::invalid_argument(
+        "simulate: seed needs sample (it is the Monte Carlo sample's seed)");
+  }
+  std::optional<Scenario> drawn;
+  if (sample) {
+    const std::uint64_t k = seed.value_or(base.uncertainty ? base.uncertainty->seed : 1);
+    drawn = apply_draw(base, draw_sample(base, k, *sample));
+  }
+  const Scenario& s = drawn ? *drawn : base;
   SimulationConfig cfg = s.simulation;
   cfg.record = true;
   cfg.record_every = record_every;
@@ -316,7 +293,8 @@ PYBIND11_MODULE(_hyservo, m) {
   bind_signals(m);
   bind_scenario(m);
   m.def("simulate", &simulate_py, py::arg("scenario"), py::arg("controller"),
-        py::arg("record_every"));
+        py::arg("record_every"), py::arg("sample") = py::none(), py::arg("seed") = py::none());
+  python::bind_tools(m);
   m.def("batch", &batch_py);
   m.def("montecarlo", [](const Scenario& s, std::optional<long> samples,
                          std::optional<std::uint64_t> seed, std::vector<std::string> controllers,

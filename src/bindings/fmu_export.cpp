@@ -215,6 +215,12 @@ std::vector<FmuVariable> fmu_variables(const Scenario& s, const std::string& tex
   const nlohmann::json doc = scenario_document(text, source, {});
   std::vector<FmuVariable> vars;
   if (o.kind == FmuKind::controller) {
+    if (const auto plugin = Registry::instance().plugin_of(o.controller)) {
+      throw std::invalid_argument(
+          "controller " + o.controller + " comes from the plugin " + *plugin +
+          "; an FMU carries hyservo's own controllers only (its binary does not load plugins), "
+          "so it would fail at fmi2Instantiate: export a built-in controller");
+    }
     add_controller_variables(vars, s, doc, o);
   } else {
     add_plant_variables(vars, s, doc);

@@ -118,5 +118,10 @@ nlohmann::json tune_json(const Scenario& s, const TuneSettings& settings, const 
 std::string tune_table(const Scenario& s, const TuneSettings& settings, const TuneResult& r,
                        double wall_s);
 std::string tune_objective_text(TuneObjective o);
+/// The comment a tuned scenario starts with (tuned_scenario_text's `comment`): how it was tuned
+/// (`how`: the command line, or the Python call), the search, its constraints, and that only
+/// the controller's table and the name differ from the source.
+std::string tuned_comment(const std::string& how, const TuneSettings& settings,
+                          const TuneResult& r);
 
 }  // namespace hyservo

@@ -2,12 +2,24 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
+#include "hyservo/registry.hpp"
 #include "hyservo/studies/tune.hpp"
 
 namespace hyservo {
 
 namespace {
+// The margin constraints as the tuned scenario's comment says them.
+std::string margins_text(const TuneSettings& settings) {
+  std::ostringstream t;
+  if (settings.min_phase_margin_deg) t << ", PM >= " << *settings.min_phase_margin_deg << " deg";
+  if (settings.min_gain_margin_dB) t << ", GM >= " << *settings.min_gain_margin_dB << " dB";
+  if (settings.max_peak_sensitivity) t << ", max|S| <= " << *settings.max_peak_sensitivity;
+  if (settings.margins_constrained()) t << " (linearised loop, every tuning plant, stable)";
+  return t.str();
+}
+
 // null when not measured or not finite (a gain margin that does not exist).
 nlohmann::json number(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
@@ -107,6 +119,24 @@ std::string tune_table(const Scenario& s, const TuneSettings& settings, const Tu
   }
   line("%-16s %14s %14s\n", "feasible", b.feasible() ? "yes" : "no", a.feasible() ? "yes" : "no");
   return table;
+}
+
+std::string tuned_comment(const std::string& how, const TuneSettings& settings,
+                          const TuneResult& r) {
+  const ControllerSpec& spec = controller_spec(settings.controller);
+  std::ostringstream comment;
+  comment << "Tuned by `" << how << "`:\n"
+          << "NLopt COBYLA, " << r.evaluations << " evaluations; objective "
+          << tune_objective_text(settings.objective) << " " << r.before_evaluation.objective_mm
+          << " -> " << r.after_evaluation.objective_mm
+          << "; constraints |u_cmd| <= u_sat, TV(u_cmd) <= " << settings.max_variation_V_per_s
+          << " V/s"
+          << (spec.design_margin && settings.require_lambda_pd
+                  ? ", " + spec.design_margin_name + " > 0"
+                  : std::string())
+          << margins_text(settings) << ". Only [controllers." << settings.controller
+          << "] and the name differ from the source.";
+  return comment.str();
 }
 
 }  // namespace hyservo

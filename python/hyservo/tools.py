@@ -1,0 +1,71 @@
+"""Gain tuning and FMU export from Python: what `hyservo tune` and `hyservo export-fmu` compute,
+with the same library calls."""
+import json
+import os
+
+from . import Scenario, _hyservo, _scenario
+
+
+class TuneResult:
+    """A tuning run: .summary (what tune.json holds: settings, the optimiser's stop, the gains
+    before and after, both evaluations), .gains ({gain: value} after, as the file writes them),
+    .found_feasible, and .scenario: the tuned Scenario (the file's text with the controller's
+    gains replaced, renamed with "-tuned" and a comment saying how; the other overrides kept),
+    or None when no gains met every constraint."""
+
+    def __init__(self, summary, scenario):
+        self.summary = json.loads(summary)
+        self.scenario = scenario
+        self.found_feasible = scenario is not None
+        self.gains = {name: g["after"] for name, g in self.summary["gains"].items()}
+
+    def __repr__(self):
+        return "<hyservo.TuneResult %s: %s>" % (
+            self.summary["controller"], "feasible" if self.found_feasible else "infeasible")
+
+
+def tune(scenario, controller, objective="max", samples=0, seed=None, max_evaluations=None,
+         max_variation_per_u_sat=20.0, require_lambda_pd=True, min_phase_margin_deg=None,
+         min_gain_margin_dB=None, max_peak_sensitivity=None, threads=0):
+    """Tunes a registered controller's gains as `hyservo tune` does (NLopt COBYLA on the scenario's
+    plant plus `samples` draws of its [uncertainty] with `seed`, default 1001): objective "max"
+    (max over the set of max|z1|) or "rms", |u_cmd| <= u_sat, TV(u_cmd)/s <= max_variation_per_u_sat
+    x u_sat, SRISE's Lambda of (20) positive definite unless require_lambda_pd=False, and the
+    margin constraints when given. Returns a TuneResult; a bad option raises ValueError."""
+    s = _scenario(scenario, "tune")
+    if not isinstance(controller, str):
+        raise TypeError("tune: controller is a registered name such as 'srise', not a %s (a "
+                        "Python controller has no declared gains to tune)" %
+                        type(controller).__name__)
+    a = _hyservo.TuneArgs()
+    a.controller, a.objective, a.samples = controller, objective, int(samples)
+    a.seed = None if seed is None else int(seed)
+    a.max_evaluations = None if max_evaluations is None else int(max_evaluations)
+    a.max_variation_per_u_sat = float(max_variation_per_u_sat)
+    a.require_lambda_pd = bool(require_lambda_pd)
+    a.min_phase_margin_deg, a.min_gain_margin_dB = min_phase_margin_deg, min_gain_margin_dB
+    a.max_peak_sensitivity, a.threads = max_peak_sensitivity, int(threads)
+    how = "hyservo.tune(%s, %r, objective=%r, samples=%d, seed=%s)" % (
+        s.source, controller, objective, a.samples, "1001" if seed is None else int(seed))
+    summary, text = _hyservo.tune(s._text, s._source, s._overrides, a, how)
+    tuned = None
+    if text:
+        prefix = "controllers.%s." % controller
+        tuned = Scenario(text, s._source, {k: v for k, v in s.overrides.items()
+                                           if not k.startswith(prefix)})
+    return TuneResult(summary, tuned)
+
+
+def export_fmu(scenario, controller=None, plant=False, reference_inputs=False, out="fmu"):
+    """Writes an FMI 2.0 co-simulation FMU of a built-in controller (its gains and the scenario's
+    nominal model as parameters; reference_inputs: x1d and its derivatives as inputs) or of the
+    scenario's plant (plant=True) into the folder `out`, as `hyservo export-fmu` does
+    (docs/fmu.md); returns the FMU's path. A plugin's controller is refused (the FMU's binary does
+    not load plugins)."""
+    s = _scenario(scenario, "export_fmu")
+    if s.overrides:
+        raise ValueError("export_fmu: the FMU carries the scenario file's text; this scenario has "
+                         "overrides (%s): write them into a file first" %
+                         ", ".join(s.overrides))
+    return _hyservo.export_fmu(s._text, s._source, controller or "", bool(plant),
+                               bool(reference_inputs), os.fspath(out))
