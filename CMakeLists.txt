@@ -116,6 +116,7 @@ add_library(
   src/io/output_files.cpp
   src/io/results_folder.cpp
   src/io/run.cpp
+  src/io/table_rows.cpp
   src/model/actuation.cpp
   src/model/plant.cpp
   src/model/single_rod.cpp

@@ -31,6 +31,7 @@ set(HYSERVO_TESTS
     test_claims
     test_batch
     test_output
+    test_table_rows
     test_montecarlo
     test_montecarlo_merge
     test_results_folder

@@ -72,6 +72,14 @@ class Table(dict):
                 t[name] = cells
         return t
 
+    @classmethod
+    def from_columns(cls, columns):
+        """[(name, values)] as the module gives them (the C++ table's columns)."""
+        t = cls()
+        for name, values in columns:
+            t[name] = values
+        return t
+
     @property
     def columns(self):
         return list(self.keys())
@@ -105,8 +113,8 @@ def batch(scenario, grid, controllers=None, threads=0):
     (each run its own instance, its calls holding the GIL: they take turns between threads)."""
     axes = [_grid_axis(k, v) for k, v in grid.items()]
     with _study_controllers(_scenario(scenario, "batch"), controllers, "batch") as (s, names):
-        text = _hyservo.batch(s._text, s._source, s._overrides, axes, names, int(threads))
-    return Table.from_csv(text)
+        columns = _hyservo.batch(s._text, s._source, s._overrides, axes, names, int(threads))
+    return Table.from_columns(columns)
 
 
 class MonteCarloResult:
@@ -116,10 +124,10 @@ class MonteCarloResult:
 
     def __init__(self, summary, samples, partial):
         self.summary = json.loads(summary) if summary else None
-        self.samples = Table.from_csv(samples)
+        self.samples = Table.from_columns(samples)
         self.partial = json.loads(partial)
         self._partial_text = partial
-        self._files = {"montecarlo.json": summary, "samples.csv": samples}
+        self._summary_text = summary
 
     def write(self, folder):
         """Writes montecarlo.json and samples.csv into `folder` (made if missing), byte for byte
@@ -130,13 +138,15 @@ class MonteCarloResult:
             raise ValueError("write: a shard's result has no montecarlo.json; hyservo.merge the "
                              "shards first")
         folder = os.fspath(folder)
-        paths = [os.path.join(folder, name) for name in self._files]
+        files = {"montecarlo.json": self._summary_text,
+                 "samples.csv": _hyservo.samples_csv_of(self._partial_text)}
+        paths = [os.path.join(folder, name) for name in files]
         for path in paths:
             if os.path.lexists(path):
                 raise FileExistsError("write: %s already exists (a study is never written over "
                                       "another)" % path)
         os.makedirs(folder, exist_ok=True)
-        for path, text in zip(paths, self._files.values()):
+        for path, text in zip(paths, files.values()):
             with open(path, "x", encoding="utf-8", newline="") as f:
                 f.write(text)
         return paths

@@ -106,9 +106,24 @@ py::dict simulate_py(const Scenario& base, const py::object& controller, int rec
   return result_dict(r, summary);
 }
 
-std::string batch_py(const std::string& text, const std::string& source, const Overrides& base,
-                     const std::vector<std::pair<std::string, std::vector<std::string>>>& grid,
-                     std::vector<std::string> controllers, int threads) {
+// A table's columns as Python takes them: [(name, float64 array or list of str)].
+py::list columns_py(TableColumns& table) {
+  py::list out;
+  for (TableColumns::Column& c : table.take()) {
+    if (c.is_text) {
+      out.append(py::make_tuple(c.name, py::cast(c.texts)));
+      continue;
+    }
+    py::array_t<double> a(static_cast<py::ssize_t>(c.numbers.size()));
+    std::copy(c.numbers.begin(), c.numbers.end(), a.mutable_data());
+    out.append(py::make_tuple(c.name, a));
+  }
+  return out;
+}
+
+py::list batch_py(const std::string& text, const std::string& source, const Overrides& base,
+                  const std::vector<std::pair<std::string, std::vector<std::string>>>& grid,
+                  std::vector<std::string> controllers, int threads) {
   std::vector<GridAxis> axes;
   for (const auto& [k, v] : grid) axes.push_back({k, v});
   check_grid(axes);  // the CLI's limits: at most kMaxGridVariants combinations
@@ -131,21 +146,25 @@ std::string batch_py(const std::string& text, const std::string& source, const O
     runs = run_batch(scenarios, controllers, threads);
   }
   interrupt.raise_if_interrupted();
-  return batch_csv(axes, variants, runs);
+  TableColumns table;
+  batch_rows(axes, variants, runs, table);
+  return columns_py(table);
 }
 
-// (montecarlo.json or "" for a shard, samples.csv, the partial result for `merge`), each the
-// bytes of the file the CLI writes.
-std::tuple<std::string, std::string, std::string> study_texts(const MonteCarloRows& rows) {
+// (montecarlo.json's bytes as the CLI writes them, or "" for a shard; samples.csv's columns; the
+// partial result for `merge`, from which samples_csv_of() writes samples.csv).
+std::tuple<std::string, py::list, std::string> study_texts(const MonteCarloRows& rows) {
   const bool whole = rows.shard.count == 1;
   std::ostringstream partial;  // written piece by piece, as the CLI writes a shard's file
   write_partial_json(partial, rows);
+  TableColumns samples;
+  sample_rows(rows, samples);
   return {whole ? montecarlo_json(rows, summarize(rows)).dump(2) + "\n" : std::string(),
-          samples_csv(rows), std::move(partial).str()};
+          columns_py(samples), std::move(partial).str()};
 }
 
-std::tuple<std::string, std::string, std::string> montecarlo_py(const Scenario& s,
-                                                                MonteCarloSettings settings) {
+std::tuple<std::string, py::list, std::string> montecarlo_py(const Scenario& s,
+                                                             MonteCarloSettings settings) {
   InterruptScope interrupt;
   MonteCarloRows rows;
   {
@@ -160,7 +179,7 @@ std::tuple<std::string, std::string, std::string> montecarlo_py(const Scenario& 
 // (given, or loaded from the path the shards ran), the study's texts as montecarlo_py's.
 // Each partial is (is a path, the text or the path, its name in messages); a path is read
 // streamed, as `hyservo merge` reads it (a device or an endless file is refused, not read).
-std::tuple<std::string, std::string, std::string> merge_py(
+std::tuple<std::string, py::list, std::string> merge_py(
     const std::vector<std::tuple<bool, std::string, std::string>>& partials,
     const Scenario* scenario) {
   MonteCarloRows rows;
@@ -315,6 +334,11 @@ PYBIND11_MODULE(_hyservo, m) {
     return montecarlo_py(s, settings);
   });
   m.def("merge", &merge_py);
+  // samples.csv's bytes, as the CLI writes them, from a study's partial result.
+  m.def("samples_csv_of", [](const std::string& partial) {
+    const MonteCarloRows rows = read_partial(partial, "partial");
+    return samples_csv(rows);
+  });
   // A scenario file's bytes through the CLI's capped reader: (true, text) or (false, the reason).
   m.def("read_scenario_file", [](const std::string& path) {
     std::string text, why;

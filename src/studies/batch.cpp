@@ -212,29 +212,37 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
   return results;
 }
 
-std::string batch_csv(const std::vector<GridAxis>& axes,
-                      const std::vector<std::vector<ScenarioOverride>>& variants,
-                      const std::vector<BatchRun>& runs) {
-  std::string csv = "variant";
-  for (const auto& a : axes) csv += "," + a.key;
-  csv += ",controller,completed";
-  for (const MetricInfo& m : kMetrics) csv.append(",").append(m.name);
-  csv += ",failure\n";
+void batch_rows(const std::vector<GridAxis>& axes,
+                const std::vector<std::vector<ScenarioOverride>>& variants,
+                const std::vector<BatchRun>& runs, RowSink& sink) {
+  std::vector<std::string> names = {"variant"};
+  for (const auto& a : axes) names.push_back(a.key);
+  names.emplace_back("controller");
+  names.emplace_back("completed");
+  for (const MetricInfo& m : kMetrics) names.emplace_back(m.name);
+  names.emplace_back("failure");
+  sink.columns(names);
   for (const auto& r : runs) {
-    csv += std::to_string(r.variant);
-    for (const auto& ov : variants.at(r.variant)) csv += "," + ov.value;
-    csv += "," + r.controller + (r.completed ? ",true" : ",false");
-    for (const MetricInfo& m : kMetrics) {
-      csv += ',';
-      if (const std::optional<double> v = metric_value(r.metrics, m)) append_number(csv, *v);
-    }
+    sink.count(r.variant);
+    for (const auto& ov : variants.at(r.variant)) sink.text(ov.value);
+    sink.text(r.controller);
+    sink.text(r.completed ? "true" : "false");
+    for (const MetricInfo& m : kMetrics) sink.number(metric_value(r.metrics, m));
     // The failure text without the separators of the format.
     std::string why = r.failure;
     std::replace(why.begin(), why.end(), ',', ';');
     std::replace(why.begin(), why.end(), '\n', ' ');
-    csv += "," + why + "\n";
+    sink.text(why);
+    sink.end_row();
   }
-  return csv;
+}
+
+std::string batch_csv(const std::vector<GridAxis>& axes,
+                      const std::vector<std::vector<ScenarioOverride>>& variants,
+                      const std::vector<BatchRun>& runs) {
+  CsvRows csv;
+  batch_rows(axes, variants, runs, csv);
+  return csv.text();
 }
 
 }  // namespace hyservo

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "hyservo/engine/simulator.hpp"
+#include "hyservo/io/table_rows.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "hyservo/studies/progress.hpp"
 
@@ -95,5 +96,9 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
 std::string batch_csv(const std::vector<GridAxis>& axes,
                       const std::vector<std::vector<ScenarioOverride>>& variants,
                       const std::vector<BatchRun>& runs);
+/// The batch CSV's rows cell by cell (what batch_csv writes).
+void batch_rows(const std::vector<GridAxis>& axes,
+                const std::vector<std::vector<ScenarioOverride>>& variants,
+                const std::vector<BatchRun>& runs, RowSink& sink);
 
 }  // namespace hyservo

@@ -25,6 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hyservo/io/table_rows.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "hyservo/studies/progress.hpp"
 
@@ -128,6 +129,8 @@ nlohmann::json montecarlo_json(const MonteCarloRows& rows,
 std::string samples_csv(const MonteCarloRows& rows);
 /// The same text written row by row to `out` (what `hyservo montecarlo` and `merge` write).
 void write_samples_csv(std::ostream& out, const MonteCarloRows& rows);
+/// samples.csv's rows cell by cell (what write_samples_csv writes).
+void sample_rows(const MonteCarloRows& rows, RowSink& sink);
 
 /// {"index": I, "count": N} (in partial results and montecarlo.json).
 nlohmann::json shard_json(const Shard& s);

@@ -150,44 +150,43 @@ json montecarlo_json(const MonteCarloRows& rows, const std::vector<ControllerSum
   return j;
 }
 
-void write_samples_csv(std::ostream& os, const MonteCarloRows& rows) {
+void sample_rows(const MonteCarloRows& rows, RowSink& sink) {
   std::vector<std::string> keys;
   for (const auto& sp : rows.header.at("uncertainty").at("plant")) keys.push_back(sp.at("key"));
-  std::string out = "sample,controller,completed";
-  for (const auto& k : keys) out += "," + k;
-  out +=
-      ",theta1_V_s3_per_m,theta2_V_s_per_m,theta3_V_s2_per_m,amplitude_scale,frequency_scale,"
-      "start_shift_s,noise_seed";
-  for (const auto& m : summary_metrics()) out += "," + m;
-  out += ",failure\n";
+  std::vector<std::string> names = {"sample", "controller", "completed"};
+  names.insert(names.end(), keys.begin(), keys.end());
+  for (const char* n : {"theta1_V_s3_per_m", "theta2_V_s_per_m", "theta3_V_s2_per_m",
+                        "amplitude_scale", "frequency_scale", "start_shift_s", "noise_seed"}) {
+    names.emplace_back(n);
+  }
+  for (const auto& m : summary_metrics()) names.emplace_back(m);
+  names.emplace_back("failure");
+  sink.columns(names);
   std::map<std::uint64_t, const SampleDraw*> draws;
   for (const SampleDraw& d : rows.draws) draws[d.index] = &d;
-  // Written in pieces of about 1 MB: the file is never held whole.
-  auto flush = [&os, &out] {
-    os.write(out.data(), static_cast<std::streamsize>(out.size()));
-    out.clear();
-  };
   for (const SampleRun& r : rows.runs) {
     const SampleDraw& d = *draws.at(r.sample);
-    out += std::to_string(r.sample) + "," + r.controller + "," + (r.completed ? "1" : "0");
-    // One field: a number in round-trip form, or empty when there is none.
-    auto field = [&out](std::optional<double> v) {
-      out += ',';
-      if (v) append_number(out, *v);
-    };
-    for (const auto& k : keys) field(d.truth.*plant_parameter(k));
+    sink.count(r.sample);
+    sink.text(r.controller);
+    sink.count(r.completed ? 1 : 0);
+    for (const auto& k : keys) sink.number(d.truth.*plant_parameter(k));
     for (const double v : {d.theta.theta1, d.theta.theta2, d.theta.theta3, d.amplitude_scale,
                            d.frequency_scale, d.start_shift_s}) {
-      field(v);
+      sink.number(v);
     }
-    out += ',' + std::to_string(d.noise_seed);
-    for (const auto& m : summary_metrics()) field(metric_value(r.metrics, m));
+    sink.count(d.noise_seed);
+    for (const auto& m : summary_metrics()) sink.number(metric_value(r.metrics, m));
     std::string failure = r.failure;
     std::replace(failure.begin(), failure.end(), '"', '\'');
-    out += ",\"" + failure + "\"\n";
-    if (out.size() >= (std::size_t{1} << 20)) flush();
+    sink.text(failure, true);
+    sink.end_row();
   }
-  flush();
+}
+
+void write_samples_csv(std::ostream& os, const MonteCarloRows& rows) {
+  CsvRows csv(&os);  // written in pieces of about 1 MB: the file is never held whole
+  sample_rows(rows, csv);
+  csv.finish();
 }
 
 std::string samples_csv(const MonteCarloRows& rows) {
