@@ -124,6 +124,7 @@ add_library(
   src/scenario/data_file.cpp
   src/scenario/document.cpp
   src/scenario/scenario.cpp
+  src/scenario/plausibility.cpp
   src/scenario/setup.cpp
   src/scenario/tables.cpp
   src/scenario/trajectory_table.cpp
@@ -193,7 +194,8 @@ add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/tune_comma
                            apps/batch_command.cpp apps/freqresp_command.cpp apps/reader_commands.cpp
                            apps/identify_command.cpp apps/completion_command.cpp
                            apps/signals.cpp apps/run_command.cpp
-                           apps/progress_reporter.cpp apps/help_command.cpp)
+                           apps/progress_reporter.cpp apps/help_command.cpp
+                           apps/plausibility_report.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
 target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
 target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})

@@ -52,6 +52,12 @@ int batch_command(const BatchOptions& o) {
       return kExitBadInput;
     }
   }
+  bool plausible = true;
+  for (std::size_t v = 0; v < scenarios.size(); ++v) {
+    plausible &= hyservo::cli::report_plausibility("batch", scenarios[v], o.strict,
+                                                   "variant " + std::to_string(v) + ": ");
+  }
+  if (!plausible) return kExitBadInput;
   const std::vector<std::string> names =
       o.controllers.empty() ? scenarios.front().controllers : split_list(o.controllers);
   for (const auto& n : names) {

@@ -21,7 +21,7 @@ using hyservo::cli::kExitBadInput;
 using hyservo::cli::kExitOk;
 using hyservo::cli::kExitRunFailed;
 
-int check_command(const std::string& path, bool as_json, bool no_identity) {
+int check_command(const std::string& path, bool as_json, bool no_identity, bool strict) {
   hyservo::Scenario scenario;
   try {
     scenario = path.empty() ? hyservo::default_scenario() : hyservo::load_scenario(path);
@@ -29,6 +29,7 @@ int check_command(const std::string& path, bool as_json, bool no_identity) {
     std::cerr << "hyservo check: " << hyservo::cli::failure_text(e) << "\n";
     return kExitBadInput;
   }
+  if (!hyservo::cli::report_plausibility("check", scenario, strict)) return kExitBadInput;
   const hyservo::TheoryReport r = hyservo::check_theory(scenario, !no_identity);
   // Stopped part way, the checks' numbers are not the scenario's: none are printed.
   if (hyservo::cli::stop_signal()) return hyservo::cli::interrupted_exit("check");
@@ -63,6 +64,7 @@ int main(int argc, char** argv) {
   run->add_option("--every", ro.every, "Store every N-th controller period in the CSV")
       ->check(CLI::Range(1, 1000000));
   run->add_flag("--quiet", ro.quiet, "Print no table");
+  run->add_flag("--strict", ro.strict, "Refuse a scenario with plausibility warnings");
   run->add_flag("--force", ro.force,
                 "Replace an earlier run in the output folder (otherwise such a folder is refused)");
   run->add_option("--format", ro.format,
@@ -97,13 +99,14 @@ int main(int argc, char** argv) {
   stats->add_option("--to", stats_to, "Window end, excluded [s] (default: the end)");
 
   std::string check_path;
-  bool check_json = false, check_no_identity = false;
+  bool check_json = false, check_no_identity = false, check_strict = false;
   CLI::App* check = app.add_subcommand(
       "check",
       "The paper's conditions for a scenario: (13), Lambda (20), beta (17), identity (22)");
   check->add_option("scenario", check_path, "Scenario TOML file (default: the built-in one)");
   check->add_flag("--json", check_json, "Print JSON");
   check->add_flag("--no-identity", check_no_identity, "Skip the (slower) identity check (22)");
+  check->add_flag("--strict", check_strict, "Refuse a scenario with plausibility warnings");
 
   hyservo::cli::BatchOptions bo;
   CLI::App* batch = app.add_subcommand(
@@ -121,6 +124,7 @@ int main(int argc, char** argv) {
   batch->add_option("--out", bo.out, "Output CSV (default results/batch-<scenario>.csv)");
   batch->add_flag("--force", bo.force, "Replace an existing --out file");
   batch->add_flag("--quiet", bo.quiet, "No progress on stderr");
+  batch->add_flag("--strict", bo.strict, "Refuse variants with plausibility warnings");
   batch->add_flag("--progress", bo.progress,
                   "Show the progress line even when stderr is not a terminal (otherwise one line "
                   "at the end)");
@@ -238,7 +242,7 @@ int main(int argc, char** argv) {
     if (*freqresp) return hyservo::cli::freqresp_command(fro);
     if (*excite) return hyservo::cli::excite_command(exo);
     if (*identify) return hyservo::cli::identify_command(ido);
-    if (*check) return check_command(check_path, check_json, check_no_identity);
+    if (*check) return check_command(check_path, check_json, check_no_identity, check_strict);
     if (*stats) return hyservo::cli::stats_command(stats_dir, stats_signal, stats_from, stats_to);
     if (*completion) {
       std::cout << (completion_shell == "bash" ? hyservo::cli::bash_completion(app)

@@ -66,6 +66,7 @@ int run_command(const RunOptions& o) {
   const std::optional<Scenario> loaded = scenario_to_run(o);
   if (!loaded) return kExitBadInput;
   const Scenario& scenario = *loaded;
+  if (!report_plausibility("run", scenario, o.strict)) return kExitBadInput;
   std::vector<std::string> names =
       o.controllers.empty() ? scenario.controllers : split_list(o.controllers);
   for (const auto& n : names) {

@@ -134,6 +134,7 @@ int montecarlo_command(const MonteCarloOptions& o) {
     std::cerr << "hyservo montecarlo: " << failure_text(e) << "\n";
     return kExitBadInput;
   }
+  if (!report_plausibility("montecarlo", s, o.strict)) return kExitBadInput;
   if (!s.uncertainty) {
     std::cerr << "hyservo montecarlo: " << s.source
               << ": the scenario has no [uncertainty] table (the set to draw the true plant "
@@ -277,6 +278,7 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
   m->add_option("--out", mc.out, "Output folder (default results/montecarlo-<scenario>)");
   m->add_flag("--force", mc.force, "Replace earlier results in the output folder");
   m->add_flag("--quiet", mc.quiet, "Print nothing on success (no progress either)");
+  m->add_flag("--strict", mc.strict, "Refuse a scenario with plausibility warnings");
   m->add_flag("--progress", mc.progress,
               "Show the progress line even when stderr is not a terminal (otherwise one line at "
               "the end)");
@@ -328,6 +330,7 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
   t->add_option("--out", to.out, "Output folder (default results/tune-<scenario>-<controller>)");
   t->add_flag("--force", to.force, "Replace earlier results in the output folder");
   t->add_flag("--quiet", to.quiet, "No progress on stderr");
+  t->add_flag("--strict", to.strict, "Refuse a scenario with plausibility warnings");
   t->add_flag("--progress", to.progress,
               "Show the progress line even when stderr is not a terminal (otherwise one line at "
               "the end)");

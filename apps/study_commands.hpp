@@ -21,6 +21,12 @@ constexpr int kExitOk = 0;
 constexpr int kExitRunFailed = 1;
 constexpr int kExitBadInput = 2;
 
+/// Prints the scenario's plausibility warnings (scenario/plausibility.hpp) on stderr as "hyservo
+/// COMMAND: warning: WHERE KEY = VALUE: REASON"; with `strict` as errors, and returns false (the
+/// command then exits kExitBadInput).
+bool report_plausibility(const char* command, const Scenario& s, bool strict,
+                         const std::string& where = "");
+
 /// "a,b,,c" → {"a", "b", "c"}: a comma-separated option, empty items dropped.
 std::vector<std::string> split_list(const std::string& s);
 
@@ -46,6 +52,7 @@ struct RunOptions {
   std::optional<std::uint64_t> sample;  ///< replay this Monte Carlo sample
   std::optional<std::uint64_t> seed;    ///< its seed (default: [uncertainty] seed)
   std::vector<std::string> set;         ///< KEY=VALUE overrides
+  bool strict = false;                  ///< plausibility warnings are errors
 };
 /// `hyservo run` (apps/run_command.cpp).
 int run_command(const RunOptions& o);
@@ -61,6 +68,7 @@ struct MonteCarloOptions {
   bool force = false;
   bool quiet = false;
   bool progress = false;  ///< progress line even when stderr is not a terminal
+  bool strict = false;    ///< plausibility warnings are errors
 };
 int montecarlo_command(const MonteCarloOptions& o);
 
@@ -88,6 +96,7 @@ struct TuneOptions {
   bool force = false;
   bool quiet = false;     ///< no progress on stderr
   bool progress = false;  ///< progress line even when stderr is not a terminal
+  bool strict = false;    ///< plausibility warnings are errors
 };
 int tune_command(const TuneOptions& o);
 
@@ -114,6 +123,7 @@ struct BatchOptions {
   bool force = false;
   bool quiet = false;     ///< no progress on stderr
   bool progress = false;  ///< progress line even when stderr is not a terminal
+  bool strict = false;    ///< plausibility warnings are errors
 };
 /// `hyservo batch`.
 int batch_command(const BatchOptions& o);

@@ -58,6 +58,7 @@ int tune_command(const TuneOptions& o) {
     std::cerr << "hyservo tune: " << failure_text(e) << "\n";
     return kExitBadInput;
   }
+  if (!report_plausibility("tune", s, o.strict)) return kExitBadInput;
   TuneSettings settings = tune_settings(o, s);
   if (o.samples > 0 && !s.uncertainty) {
     std::cerr << "hyservo tune: --samples " << o.samples << ": " << s.source

@@ -32,6 +32,7 @@ set(HYSERVO_TESTS
     test_batch
     test_output
     test_table_rows
+    test_plausibility
     test_montecarlo
     test_montecarlo_merge
     test_results_folder

@@ -68,6 +68,24 @@ check "a mistyped option=value gets the nearest" grep -q "no option '--sampels';
 expect_exit 2 "run --set plant.mass=30" "$bin" run --set plant.mass=30 --out "$tmp/typo"
 check "a key without its unit gets the key with it" grep -q "plant.mass: unknown key; did you mean 'mass_kg'?" "$tmp/out"
 check "nothing written by the refused commands" test ! -e "$tmp/typo"
+# Plausibility warnings (the issue's commands): each names key, value and reason; --strict refuses.
+expect_exit 0 "run with a length in mm written as m" "$bin" run --set trajectory.amplitude_m=20 \
+  --controller pid --no-series --out "$tmp/plaus1" --quiet
+check "the length warning names key, value and reason" grep -q "^hyservo run: warning: trajectory.amplitude_m = 20 m: the reference reaches |x1d| = .* beyond a metre" "$tmp/out"
+expect_exit 0 "run with a 0.2 s sample period" "$bin" run --set simulation.period_s=0.2 \
+  --controller pid --no-series --out "$tmp/plaus2" --quiet
+check "the sampling warning compares Nyquist with the fastest mode" grep -q "^hyservo run: warning: simulation.period_s = 0.2 s: the Nyquist frequency pi/T_s = 15.71 rad/s is below the plant's fastest mode 974.6 rad/s" "$tmp/out"
+expect_exit 2 "run --strict with a 0.2 s sample period" "$bin" run --set simulation.period_s=0.2 \
+  --controller pid --no-series --out "$tmp/plaus3" --quiet --strict
+check "--strict says the warnings are refused" grep -q "^hyservo run: --strict: 1 plausibility warning(s) refused" "$tmp/out"
+check "--strict writes nothing" test ! -e "$tmp/plaus3"
+expect_exit 0 "check of the paper's Case 1" "$bin" check "$src/scenarios/paper-case1.toml" --no-identity
+check "the paper's valve gain cannot follow the reference" grep -q "^hyservo check: warning: \[trajectory\] = 0.06168 m/s (its peak speed, t = 20 s): faster than the valve can follow at u_sat: u_sat / theta2 = 1.004e-05 m/s" "$tmp/out"
+expect_exit 2 "batch --strict with a low supply pressure in one variant" "$bin" batch \
+  --grid plant.supply_pressure_Pa=21e6,1e6 --controller pid --out "$tmp/plaus4.csv" --strict
+check "the batch names the variant" grep -q "^hyservo batch: error: variant 1: \[\[disturbance\]\] = 1000 N (its peak, t = 10.5 s): beyond the stall force A (P_s - P_r) = 900 N" "$tmp/out"
+check "a clean scenario gives no warning" sh -c "'$bin' check --no-identity 2>&1 >/dev/null | grep -c warning | grep -q '^0$'"
+
 expect_exit 0 "run --help" "$bin" run --help
 check "run --help names --controller" grep -q -- "--controller" "$tmp/out"
 expect_exit 0 "table --help" "$bin" table --help
@@ -132,7 +150,8 @@ check "check: (13) holds for consistent Case 1" grep -q '"holds": true' "$tmp/ou
 check "check: the identity converges where it applies" /usr/bin/python3 -c "
 import json, sys; d = json.load(open('$tmp/out'))['lyapunov_identity_22']
 sys.exit(0 if d['applicable'] and d['converges'] is True else 1)"
-expect_exit 0 "check --json of the printed Case 1" "$bin" check "$src/scenarios/paper-case1.toml" --json
+# (its plausibility warning goes to stderr, the JSON to stdout)
+expect_exit 0 "check --json of the printed Case 1" sh -c "'$bin' check '$src/scenarios/paper-case1.toml' --json 2>/dev/null"
 check "check: no convergence verdict where the identity does not apply" /usr/bin/python3 -c "
 import json, sys; d = json.load(open('$tmp/out'))['lyapunov_identity_22']
 sys.exit(0 if not d['applicable'] and d['converges'] is None else 1)"

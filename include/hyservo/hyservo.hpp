@@ -26,6 +26,7 @@
 #include "hyservo/registry.hpp"
 #include "hyservo/scenario/data_file.hpp"
 #include "hyservo/scenario/document.hpp"
+#include "hyservo/scenario/plausibility.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "hyservo/studies/batch.hpp"
 #include "hyservo/studies/excitation.hpp"

@@ -150,6 +150,12 @@ class Scenario:
         return self._parsed.plant_model
 
     @property
+    def warnings(self):
+        """Its plausibility warnings ("KEY = VALUE: REASON"), as the CLI prints them
+        (docs/scenarios.md): values in range that are unlikely to be meant."""
+        return list(self._parsed.warnings)
+
+    @property
     def theta_nominal(self):
         """(theta1n, theta2n, theta3n) of the design model (7): V s^3/m, V s/m, V s^2/m."""
         return self._parsed.theta_nominal

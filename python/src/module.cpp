@@ -231,6 +231,14 @@ void bind_scenario(py::module_& m) {
       .def_readonly("plant_model", &Scenario::plant_model)
       .def_readonly("controllers", &Scenario::controllers)
       .def_readonly("digest", &Scenario::digest)
+      .def_property_readonly("warnings",
+                             [](const Scenario& s) {
+                               std::vector<std::string> out;
+                               for (const PlausibilityWarning& w : plausibility_warnings(s)) {
+                                 out.push_back(w.text());
+                               }
+                               return out;
+                             })
       .def_property_readonly("theta_nominal", [](const Scenario& s) {
         const Theta t = nominal_theta(s);
         return std::make_tuple(t.theta1, t.theta2, t.theta3);

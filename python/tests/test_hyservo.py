@@ -348,3 +348,13 @@ def test_shipped_scenarios_by_name():
         hyservo.scenario_path("robust-case9")
     with pytest.raises(OSError):
         hyservo.load_scenario("robust-case9")
+
+
+def test_plausibility_warnings_as_the_cli_prints_them(tmp_path):
+    assert hyservo.load_scenario(CASE1).warnings == []
+    w = hyservo.load_scenario(CASE1, {"simulation.period_s": 0.2}).warnings
+    assert len(w) == 1 and w[0].startswith("simulation.period_s = 0.2 s: the Nyquist frequency")
+    p = subprocess.run([BIN, "run", CASE1, "--set", "simulation.period_s=0.2", "--controller",
+                        "pid", "--no-series", "--quiet", "--out", str(tmp_path / "r")],
+                       capture_output=True, text=True)
+    assert ("warning: " + w[0]) in p.stderr
