@@ -90,6 +90,7 @@ add_library(
   hyservo SHARED
   src/bindings/c_api.cpp
   src/bindings/fmu_export.cpp
+  src/bindings/fmu_units.cpp
   src/control/adrc.cpp
   src/control/arc.cpp
   src/control/bound.cpp

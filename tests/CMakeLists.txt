@@ -33,6 +33,7 @@ set(HYSERVO_TESTS
     test_output
     test_table_rows
     test_plausibility
+    test_fmu_units
     test_montecarlo
     test_montecarlo_merge
     test_results_folder
@@ -168,6 +169,12 @@ if(NOT HYSERVO_SANITIZED)
                    "$<TARGET_FILE:hyservo_cli>" "${PROJECT_SOURCE_DIR}"
                    "${CMAKE_CURRENT_BINARY_DIR}/fmu_test")
   set_tests_properties(fmu_export PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+  # The same FMUs through the FMU Compliance Checker (../shared/tools/fmucheck, built by the test).
+  add_test(NAME fmu_compliance
+           COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/fmu_compliance.sh"
+                   "$<TARGET_FILE:hyservo_cli>" "${PROJECT_SOURCE_DIR}"
+                   "${CMAKE_CURRENT_BINARY_DIR}/fmu_compliance")
+  set_tests_properties(fmu_compliance PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
 
 # The README's GNU parallel recipe, run for real (Debian's parallel; skipped where absent).

@@ -268,7 +268,11 @@ std::string fmu_model_description(const std::string& text, const std::string& so
     }
   }
   x << "  <UnitDefinitions>\n";
-  for (const std::string& u : units) x << "    <Unit name=\"" << xml_escape(u) << "\"/>\n";
+  for (const std::string& u : units) {
+    const std::string base = fmu_base_unit(u);
+    x << "    <Unit name=\"" << xml_escape(u) << "\""
+      << (base.empty() ? "/>\n" : ">" + base + "</Unit>\n");
+  }
   x << "  </UnitDefinitions>\n"
     << "  <DefaultExperiment startTime=\"0\" stopTime=\"" << number(s.simulation.horizon_s)
     << "\" stepSize=\"" << number(s.simulation.period_s) << "\"/>\n  <ModelVariables>\n";

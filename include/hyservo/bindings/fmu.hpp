@@ -66,7 +66,11 @@ std::vector<FmuVariable> fmu_variables(const Scenario& scenario, const std::stri
 std::string fmu_model_identifier(const FmuOptions& options);
 /// A GUID from the scenario text, the options and the library version.
 std::string fmu_guid(const std::string& text, const FmuOptions& options);
-/// modelDescription.xml (FMI 2.0, co-simulation, fixed step T_s).
+/// A unit as FMI 2.0's <BaseUnit .../>: its exponents of kg, m, s, A, K, mol, cd and rad, from
+/// products and one quotient of the symbols hyservo's fields use ("m^3/(s*V)": kg="-1" m="1"
+/// s="2" A="1"); "" for a unit it does not know ("-", "(factor)").
+std::string fmu_base_unit(const std::string& unit);
+/// modelDescription.xml (FMI 2.0, co-simulation, fixed step T_s); each Unit with its BaseUnit.
 std::string fmu_model_description(const std::string& text, const std::string& source,
                                   const FmuOptions& options);
 /// The options as the FMU's resources/hyservo_fmu.txt holds them, and back.
