@@ -49,6 +49,18 @@ TEST(TableRows, ColumnsAreNumbersWhereEveryCellReadsAsOne) {
   EXPECT_EQ(c[2].numbers, (std::vector<double>{1.5, 24.0}));
   EXPECT_TRUE(c[3].is_text);  // "bad, really" does not
   EXPECT_EQ(c[3].texts, (std::vector<std::string>{"", "bad, really"}));
+  TableColumns special;  // TOML's signed inf and nan, and a negative number
+  special.columns({"v"});
+  for (const char* cell : {"-inf", "nan", "-3", "+inf"}) {
+    special.text(cell, false);
+    special.end_row();
+  }
+  const auto v = special.take().front();
+  ASSERT_FALSE(v.is_text);
+  EXPECT_EQ(v.numbers[0], -INFINITY);
+  EXPECT_TRUE(std::isnan(v.numbers[1]));
+  EXPECT_EQ(v.numbers[2], -3.0);
+  EXPECT_EQ(v.numbers[3], INFINITY);
   TableColumns wide;
   wide.columns({"one"});
   wide.count(1);

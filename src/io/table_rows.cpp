@@ -1,8 +1,10 @@
 #include "hyservo/io/table_rows.hpp"
 
-#include <charconv>
+#include <cctype>
 #include <cmath>
 #include <limits>
+#include <locale>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -82,14 +84,28 @@ void TableColumns::text(std::string_view v, bool /*quoted*/) {
 }
 
 namespace {
-// The cell as a number, if all of it reads as one (empty: NaN).
+// The cell as a number, if all of it reads as one (empty: NaN), in the C locale whatever the
+// process's: TOML's inf and nan (signed or not) by name, the rest as istream reads a double
+// (std::from_chars has no floating-point overloads in libc++ 14).
 std::optional<double> as_number(const std::string& cell) {
   if (cell.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const bool negative = cell.front() == '-';
+  const std::string_view bare =
+      std::string_view(cell).substr(cell.front() == '+' || negative ? 1 : 0);
+  if (bare == "inf") {
+    return negative ? -std::numeric_limits<double>::infinity()
+                    : std::numeric_limits<double>::infinity();
+  }
+  if (bare == "nan") return std::numeric_limits<double>::quiet_NaN();
+  if (bare.empty() ||
+      !(std::isdigit(static_cast<unsigned char>(bare.front())) || bare.front() == '.')) {
+    return std::nullopt;  // no sign twice, no leading space
+  }
+  std::istringstream in{std::string(cell.front() == '+' ? cell.substr(1) : cell)};
+  in.imbue(std::locale::classic());
   double v = 0.0;
-  const char* begin = cell.data() + (cell.front() == '+' ? 1 : 0);  // TOML's +1.5 reads as 1.5
-  const char* end = cell.data() + cell.size();
-  const auto [ptr, ec] = std::from_chars(begin, end, v);
-  if (ec != std::errc() || ptr != end) return std::nullopt;
+  in >> v;
+  if (in.fail() || in.peek() != std::char_traits<char>::eof()) return std::nullopt;
   return v;
 }
 }  // namespace
