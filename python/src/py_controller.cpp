@@ -40,10 +40,7 @@ std::string controller_name(const py::object& object) {
 }  // namespace
 
 PythonController::PythonController(py::object object) : PythonController(std::move(object), {}) {
-  if (Registry::instance().controller(name_)) {
-    throw std::invalid_argument("hyservo.Controller: name '" + name_ +
-                                "' is a registered C++ controller's; choose another");
-  }
+  (void)controller_name(object_);  // a name of its own, not a registered C++ controller's
 }
 
 PythonController::PythonController(py::object object, std::shared_ptr<FirstError> errors)
