@@ -22,11 +22,11 @@ from ._hyservo import Measurement, Reference, ScenarioError, load_plugin  # noqa
 
 __version__ = _hyservo.__version__
 __all__ = ["Scenario", "Result", "Table", "MonteCarloResult", "Controller", "VectorController",
-           "Measurement",
-           "Reference", "ScenarioError", "load_scenario", "default_scenario", "simulate", "batch",
-           "montecarlo", "check", "controllers", "plants", "metric_names", "load_plugin",
-           "FrequencyResponse", "frequency_response", "Identification", "identify", "excite",
-           "shipped_scenarios", "scenario_path", "data_dir", "tune", "TuneResult", "export_fmu"]
+           "Measurement", "Reference", "ScenarioError", "load_scenario", "default_scenario",
+           "simulate", "batch", "montecarlo", "merge", "check", "controllers", "plants",
+           "metric_names", "load_plugin", "FrequencyResponse", "frequency_response",
+           "Identification", "identify", "excite", "shipped_scenarios", "scenario_path",
+           "data_dir", "tune", "TuneResult", "export_fmu"]
 
 
 def _toml_value(v):
@@ -344,3 +344,9 @@ from .analysis import FrequencyResponse, frequency_response  # noqa: E402  (uses
 from .identification import Identification, excite, identify  # noqa: E402, F401
 from .studies import MonteCarloResult, Table, batch, merge, montecarlo  # noqa: E402, F401
 from .tools import TuneResult, export_fmu, tune  # noqa: E402, F401
+
+
+def __dir__():
+    """dir(hyservo): the public names (__all__) and the submodules meant for use, not the modules
+    the package imports for itself (json, np, os, ...)."""
+    return sorted(__all__ + ["__version__", "cluster"])

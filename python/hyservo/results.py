@@ -81,7 +81,8 @@ class Result:
             import pandas
         except ImportError as e:
             raise ImportError("Result.to_pandas needs pandas (apt-get install python3-pandas); "
-                              "Result.to_records() gives a numpy structured array without it") from e
+                              "Result.to_records() gives a numpy structured array without "
+                              "it") from e
         return pandas.DataFrame(self._data.copy(), columns=self.signals)
 
     def plot(self, axes=None):

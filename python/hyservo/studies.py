@@ -19,9 +19,9 @@ VECTOR_SAMPLES_TOGETHER = 128
 @contextlib.contextmanager
 def _study_controllers(scenario, controllers, what):
     """(the scenario, the controller names) for a study, with each hyservo.Controller or
-    VectorController subclass among `controllers` registered under its `name` for the call (each run gets an instance of
-    its own) and an empty [controllers.<name>] table added; the first exception any of its
-    instances raised is raised when the study returns."""
+    VectorController subclass among `controllers` registered under its `name` for the call
+    (each run gets an instance of its own) and an empty [controllers.<name>] table added; the
+    first exception any of its instances raised is raised when the study returns."""
     if controllers is None:
         controllers = []
     elif isinstance(controllers, (str, type)):
@@ -89,7 +89,8 @@ class Table(dict):
         try:
             import pandas
         except ImportError as e:
-            raise ImportError("Table.to_pandas needs pandas (apt-get install python3-pandas)") from e
+            raise ImportError("Table.to_pandas needs pandas (apt-get install "
+                              "python3-pandas)") from e
         return pandas.DataFrame({c: self[c] for c in self.columns})
 
     def __len__(self):

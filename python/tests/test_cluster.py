@@ -38,7 +38,8 @@ def test_write_gives_the_cli_files(cli_study, tmp_path):
     same_files(tmp_path / "py", cli_study)
     with pytest.raises(FileExistsError, match="montecarlo.json already exists"):
         mc.write(tmp_path / "py")
-    assert (tmp_path / "py" / "samples.csv").read_bytes() == (cli_study / "samples.csv").read_bytes()
+    written = (tmp_path / "py" / "samples.csv").read_bytes()
+    assert written == (cli_study / "samples.csv").read_bytes()
     shard = hyservo.montecarlo(hyservo.load_scenario(ROBUST), shard="1/2", **ARGS)
     with pytest.raises(ValueError, match="merge the shards first"):
         shard.write(tmp_path / "shard")

@@ -358,3 +358,12 @@ def test_plausibility_warnings_as_the_cli_prints_them(tmp_path):
                         "pid", "--no-series", "--quiet", "--out", str(tmp_path / "r")],
                        capture_output=True, text=True)
     assert ("warning: " + w[0]) in p.stderr
+
+
+def test_the_namespace_is_the_public_api():
+    names = dir(hyservo)
+    for private in ("np", "os", "json", "math", "tomllib", "_hyservo", "_toml_value"):
+        assert private not in names, private
+    assert "merge" in names and "cluster" in names
+    for public in hyservo.__all__:
+        assert public in names and hasattr(hyservo, public), public
