@@ -18,28 +18,27 @@ def _roots():
     yield from list(_PACKAGE.parents)[:4]
 
 
+def _find(env, relative, wanted):
+    """The path the environment variable `env` names, else the first root/`relative` that is
+    `wanted`, else None."""
+    given = os.environ.get(env)
+    if given:
+        return Path(given)
+    for root in _roots():
+        if wanted(root / relative):
+            return root / relative
+    return None
+
+
 def data_dir():
     """The folder that holds the shipped `scenarios` and `tools` (share/hyservo), or None."""
-    env = os.environ.get("HYSERVO_DATA_DIR")
-    if env:
-        return Path(env)
-    for root in _roots():
-        d = root / "share" / "hyservo"
-        if (d / "scenarios").is_dir():
-            return d
-    return None
+    return _find("HYSERVO_DATA_DIR", "share/hyservo", lambda d: (d / "scenarios").is_dir())
 
 
 def cli_path():
     """The command-line tool installed with this package, or None."""
-    env = os.environ.get("HYSERVO_BIN")
-    if env:
-        return Path(env)
-    for root in _roots():
-        exe = root / "bin" / "hyservo"
-        if exe.is_file() and os.access(exe, os.X_OK):
-            return exe
-    return None
+    return _find("HYSERVO_BIN", "bin/hyservo",
+                 lambda exe: exe.is_file() and os.access(exe, os.X_OK))
 
 
 def shipped_scenarios():

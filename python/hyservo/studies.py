@@ -18,10 +18,11 @@ VECTOR_SAMPLES_TOGETHER = 128
 
 @contextlib.contextmanager
 def _study_controllers(scenario, controllers, what):
-    """(the scenario, the controller names) for a study, with each hyservo.Controller or
-    VectorController subclass among `controllers` registered under its `name` for the call
-    (each run gets an instance of its own) and an empty [controllers.<name>] table added; the
-    first exception any of its instances raised is raised when the study returns."""
+    """(the scenario, the controller names, whether one is a VectorController) for a study, with
+    each hyservo.Controller or VectorController subclass among `controllers` registered under
+    its `name` for the call (each run gets an instance of its own) and an empty
+    [controllers.<name>] table added; the first exception any of its instances raised is raised
+    when the study returns."""
     if controllers is None:
         controllers = []
     elif isinstance(controllers, (str, type)):
@@ -45,7 +46,7 @@ def _study_controllers(scenario, controllers, what):
             registered.append(_hyservo.ControllerClass(cls, issubclass(cls, VectorController)))
         if registered:
             scenario = scenario.with_overrides({"controllers." + r.name: {} for r in registered})
-        yield scenario, names
+        yield scenario, names, any(issubclass(c, VectorController) for c in classes)
         for r in registered:
             r.rethrow_if_failed()
     finally:
@@ -113,7 +114,7 @@ def batch(scenario, grid, controllers=None, threads=0):
     completed, failure). A controller is a registered name or a hyservo.Controller subclass
     (each run its own instance, its calls holding the GIL: they take turns between threads)."""
     axes = [_grid_axis(k, v) for k, v in grid.items()]
-    with _study_controllers(_scenario(scenario, "batch"), controllers, "batch") as (s, names):
+    with _study_controllers(_scenario(scenario, "batch"), controllers, "batch") as (s, names, _):
         columns = _hyservo.batch(s._text, s._source, s._overrides, axes, names, int(threads))
     return Table.from_columns(columns)
 
@@ -165,12 +166,10 @@ def montecarlo(scenario, samples=None, seed=None, threads=0, shard=None, control
     whatever `threads` and `samples_together` (samples advanced as one group: 8, or
     VECTOR_SAMPLES_TOGETHER with a VectorController). Controllers as in batch: names, or
     hyservo.Controller and hyservo.VectorController subclasses."""
-    if samples_together is None and any(
-            isinstance(c, type) and issubclass(c, VectorController)
-            for c in ([controllers] if isinstance(controllers, type) else controllers or [])):
-        samples_together = VECTOR_SAMPLES_TOGETHER
     with _study_controllers(_scenario(scenario, "montecarlo"), controllers,
-                            "montecarlo") as (s, names):
+                            "montecarlo") as (s, names, vector):
+        if samples_together is None and vector:
+            samples_together = VECTOR_SAMPLES_TOGETHER
         texts = _hyservo.montecarlo(s._parsed, None if samples is None else int(samples),
                                     None if seed is None else int(seed), names, int(threads),
                                     shard or "",

@@ -47,7 +47,7 @@ def tune(scenario, controller, objective="max", samples=0, seed=None, max_evalua
     a.max_peak_sensitivity, a.threads = max_peak_sensitivity, int(threads)
     how = "hyservo.tune(%s, %r, objective=%r, samples=%d, seed=%s)" % (
         s.source, controller, objective, a.samples, "1001" if seed is None else int(seed))
-    summary, text = _hyservo.tune(s._text, s._source, s._overrides, a, how)
+    summary, text = _hyservo.tune(s._parsed, s._text, s._source, a, how)
     tuned = None
     if text:
         prefix = "controllers.%s." % controller

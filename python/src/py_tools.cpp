@@ -17,14 +17,6 @@ namespace py = pybind11;
 namespace hyservo::python {
 namespace {
 
-using Overrides = std::vector<std::pair<std::string, std::string>>;
-
-Scenario parse(const std::string& text, const std::string& source, const Overrides& o) {
-  std::vector<ScenarioOverride> overrides;
-  for (const auto& [key, value] : o) overrides.push_back(parse_override(key + "=" + value));
-  return parse_scenario(text, source, overrides);
-}
-
 // The tuning's options as `hyservo tune` takes them (TuneSettings' defaults where not given).
 struct TuneArgs {
   std::string controller, objective = "max";
@@ -74,11 +66,11 @@ TuneSettings settings_of(const TuneArgs& a, const Scenario& s) {
   return t;
 }
 
-// (tune.json's text, the tuned scenario's text or "" when no gains met every constraint).
-std::pair<std::string, std::string> tune_py(const std::string& text, const std::string& source,
-                                            const Overrides& overrides, const TuneArgs& args,
+// (tune.json's text, the tuned scenario's text or "" when no gains met every constraint) for the
+// scenario `s` that the file's `text` (from `source`) parsed to with the Python overrides.
+std::pair<std::string, std::string> tune_py(const Scenario& s, const std::string& text,
+                                            const std::string& source, const TuneArgs& args,
                                             const std::string& how) {
-  const Scenario s = parse(text, source, overrides);
   (void)make_controller(s, args.controller);  // an unknown one refused with "did you mean"
   const TuneSettings settings = settings_of(args, s);
   InterruptScope interrupt;
