@@ -10,23 +10,7 @@ import numpy as np
 import pytest
 
 import hyservo
-
-BIN = os.environ["HYSERVO_BIN"]
-SRC = os.environ["HYSERVO_SOURCE_DIR"]
-PLUGIN = os.environ["HYSERVO_EXAMPLE_PLUGIN"]
-CASE1 = os.path.join(SRC, "scenarios", "consistent-case1.toml")
-ROBUST = os.path.join(SRC, "scenarios", "robust-case1.toml")
-
-
-def cli(*args):
-    p = subprocess.run([BIN, *args], capture_output=True, text=True)
-    assert p.returncode == 0, p.stderr
-    return p
-
-
-def read_csv(path):
-    with open(path) as f:
-        return hyservo.Table.from_csv(f.read())
+from cli_env import BIN, CASE1, PLUGIN, ROBUST, SRC, cli, read_csv
 
 
 def same_table(a, b):

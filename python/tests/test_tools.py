@@ -2,24 +2,13 @@
 and `hyservo export-fmu` give, through the same library calls."""
 import json
 import os
-import subprocess
 import zipfile
 
 import numpy as np
 import pytest
 
 import hyservo
-
-BIN = os.environ["HYSERVO_BIN"]
-SRC = os.environ["HYSERVO_SOURCE_DIR"]
-CASE1 = os.path.join(SRC, "scenarios", "consistent-case1.toml")
-ROBUST = os.path.join(SRC, "scenarios", "robust-case1.toml")
-
-
-def cli(*args):
-    p = subprocess.run([BIN, *args], capture_output=True, text=True)
-    assert p.returncode == 0, p.stderr
-    return p
+from cli_env import CASE1, PLUGIN, ROBUST, SRC, cli, read_csv
 
 
 def test_replay_of_a_sample_equals_the_cli_and_the_study_row(tmp_path):
@@ -27,8 +16,7 @@ def test_replay_of_a_sample_equals_the_cli_and_the_study_row(tmp_path):
     r = hyservo.simulate(s, "srise", sample=3, seed=7)
     cli("run", ROBUST, "--controller", "srise", "--sample", "3", "--seed", "7", "--out",
         str(tmp_path / "r"), "--quiet")
-    with open(tmp_path / "r" / "srise.csv") as f:
-        csv = hyservo.Table.from_csv(f.read())
+    csv = read_csv(tmp_path / "r" / "srise.csv")
     for sig in r.signals:
         assert np.array_equal(r[sig], csv[sig]), sig
     mc = hyservo.montecarlo(s, samples=4, seed=7, controllers=["srise"])
@@ -78,7 +66,7 @@ def test_export_fmu(tmp_path):
         hyservo.export_fmu(s, out=tmp_path / "x")
     with pytest.raises(ValueError, match="write them into a file first"):
         hyservo.export_fmu(s.with_overrides({"plant.mass_kg": 31}), controller="pid")
-    hyservo.load_plugin(os.environ["HYSERVO_EXAMPLE_PLUGIN"])
+    hyservo.load_plugin(PLUGIN)
     example = hyservo.load_scenario(os.path.join(SRC, "examples", "custom-controller",
                                                  "example.toml"))
     with pytest.raises(ValueError, match="example_pd comes from the plugin"):
