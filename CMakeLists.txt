@@ -11,9 +11,6 @@ option(HYSERVO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(HYSERVO_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
 option(HYSERVO_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(HYSERVO_BUILD_PYTHON "Build the Python module when pybind11 and numpy are found" ON)
-option(HYSERVO_TOML_HEADER_ONLY
-       "Use toml++ as headers only (for a standard library other than the one Debian's libtomlplusplus.so was built with: the libcxx preset)"
-       OFF)
 
 # An instruction set beyond the x86-64 baseline, for every target: the same results bit for bit
 # (no contraction: -ffp-contract=off below), faster studies (bench/README.md), and binaries that
@@ -43,14 +40,12 @@ endif()
 include(GNUInstallDirs)
 
 find_package(tomlplusplus 3 REQUIRED)
+# toml++ as headers only, compiled into the core: no libtomlplusplus at run time (an FMU carries
+# the core), and one build for every standard library (Debian's libtomlplusplus.so is libstdc++'s).
 add_library(hyservo_toml INTERFACE)
-if(HYSERVO_TOML_HEADER_ONLY)
-  get_target_property(hyservo_toml_includes tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
-  target_include_directories(hyservo_toml SYSTEM INTERFACE ${hyservo_toml_includes})
-  target_compile_definitions(hyservo_toml INTERFACE TOML_HEADER_ONLY=1)
-else()
-  target_link_libraries(hyservo_toml INTERFACE tomlplusplus::tomlplusplus)
-endif()
+get_target_property(hyservo_toml_includes tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(hyservo_toml SYSTEM INTERFACE ${hyservo_toml_includes})
+target_compile_definitions(hyservo_toml INTERFACE TOML_HEADER_ONLY=1)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -84,13 +79,15 @@ find_package(Threads REQUIRED)
 configure_file(cmake/version.hpp.in "${PROJECT_BINARY_DIR}/generated/include/hyservo/core/version.hpp"
                @ONLY)
 
-# A shared library: the CLI, the tests, plugins (--plugin) and bindings all see one registry of
-# controllers and plants, and every registration in it runs when it is loaded.
+# Two shared libraries, one registry. libhyservo_core: the laws, the plants, the loop, scenario
+# files and the paper's checks, with no library behind it but the C++ runtime (toml++ is compiled
+# in as headers, Eigen and nlohmann-json are headers): what an FMU carries. libhyservo: the studies
+# (NLopt), .mat files (matio), FMU archives (libzip), results folders and the C interface, over
+# the core. The CLI, the tests, plugins (--plugin) and bindings link libhyservo and so see the
+# core's one registry of controllers and plants; every registration in it runs when it is loaded.
 add_library(
-  hyservo SHARED
-  src/bindings/c_api.cpp
-  src/bindings/fmu_export.cpp
-  src/bindings/fmu_units.cpp
+  hyservo_core SHARED
+  src/bindings/fmu_variables.cpp
   src/control/adrc.cpp
   src/control/arc.cpp
   src/control/bound.cpp
@@ -112,12 +109,8 @@ add_library(
   src/engine/plants.cpp
   src/engine/simulator.cpp
   src/engine/together.cpp
-  src/io/mat_output.cpp
   src/io/output.cpp
   src/io/output_files.cpp
-  src/io/results_folder.cpp
-  src/io/run.cpp
-  src/io/table_rows.cpp
   src/model/actuation.cpp
   src/model/plant.cpp
   src/model/single_rod.cpp
@@ -130,6 +123,21 @@ add_library(
   src/scenario/tables.cpp
   src/scenario/trajectory_table.cpp
   src/scenario/toml_reader.cpp
+  src/theory/loop.cpp
+  src/theory/claims.cpp
+  src/theory/text.cpp
+  src/theory/theory.cpp
+  "${PROJECT_BINARY_DIR}/generated/default_scenario.cpp")
+add_library(hyservo::core ALIAS hyservo_core)
+add_library(
+  hyservo SHARED
+  src/bindings/c_api.cpp
+  src/bindings/fmu_export.cpp
+  src/bindings/fmu_units.cpp
+  src/io/mat_output.cpp
+  src/io/results_folder.cpp
+  src/io/run.cpp
+  src/io/table_rows.cpp
   src/studies/batch.cpp
   src/studies/excitation.cpp
   src/studies/frequency_response.cpp
@@ -146,33 +154,42 @@ add_library(
   src/studies/montecarlo/summary.cpp
   src/studies/tune/report.cpp
   src/studies/tune/scenario.cpp
-  src/studies/tune/tune.cpp
-  src/theory/loop.cpp
-  src/theory/claims.cpp
-  src/theory/text.cpp
-  src/theory/theory.cpp
-  "${PROJECT_BINARY_DIR}/generated/default_scenario.cpp")
+  src/studies/tune/tune.cpp)
 add_library(hyservo::hyservo ALIAS hyservo)
 target_include_directories(
-  hyservo PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
-                 "$<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>"
-                 "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>"
+  hyservo_core PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
+                      "$<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>"
+                      "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>"
   # The library's private headers, by their folder: "scenario/toml_reader.hpp".
   PRIVATE "${PROJECT_SOURCE_DIR}/src")
-target_compile_features(hyservo PUBLIC cxx_std_20)
+target_include_directories(hyservo PRIVATE "${PROJECT_SOURCE_DIR}/src")
+target_compile_features(hyservo_core PUBLIC cxx_std_20)
+target_link_libraries(
+  hyservo_core
+  PUBLIC nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS}
+  PRIVATE hyservo_toml Eigen3::Eigen "$<BUILD_INTERFACE:hyservo_warnings>")
 target_link_libraries(
   hyservo
-  PUBLIC nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS}
-  PRIVATE hyservo_toml Eigen3::Eigen NLopt::nlopt PkgConfig::MATIO PkgConfig::LIBZIP
+  PUBLIC hyservo_core
+  PRIVATE Eigen3::Eigen NLopt::nlopt PkgConfig::MATIO PkgConfig::LIBZIP
           "$<BUILD_INTERFACE:hyservo_warnings>")
-# -fno-semantic-interposition: calls inside the library bind locally, as in a static one.
-target_compile_options(hyservo PRIVATE ${HYSERVO_STRICT_WARNINGS} -fno-semantic-interposition)
+foreach(lib IN ITEMS hyservo_core hyservo)
+  # -fno-semantic-interposition: calls inside a library bind locally, as in a static one.
+  target_compile_options(${lib} PRIVATE ${HYSERVO_STRICT_WARNINGS} -fno-semantic-interposition)
+  # Every symbol a library uses is its own or a library's it links: the core stands alone
+  # (not under the sanitizers, whose runtime only the executables link).
+  if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+    target_link_options(${lib} PRIVATE "LINKER:--no-undefined")
+  endif()
+  set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION}
+                                          SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+endforeach()
 # No fused multiply-add contraction, for the library and for every target that compiles its
 # headers (the closed loop, the lanes and a plugin's plant are templates): a · b + c is then two
 # roundings on every processor and compiler, so that simulate(), the lanes of simulate_together()
 # and a build for a processor with FMA (-march=native, clang's default -ffp-contract=on) give the
 # same numbers bit for bit. On the x86-64 baseline, which has no FMA, nothing changes.
-target_compile_options(hyservo PUBLIC -ffp-contract=off)
+target_compile_options(hyservo_core PUBLIC -ffp-contract=off)
 # Eigen (srise_design.cpp only: Λ's eigenvalues) picks its vector code by the instruction set, and
 # its sums then run in another order: on x86-64 that file stays on the baseline whatever
 # HYSERVO_ARCH, so that λ_min and the other design numbers stay the baseline's bit for bit too.
@@ -185,8 +202,6 @@ if(HYSERVO_ARCH)
                     "(Eigen) is built for it too, and may differ from a baseline build in its last bits")
   endif()
 endif()
-set_target_properties(hyservo PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION}
-                                         SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 # The installed tool finds the installed library beside it.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
@@ -206,7 +221,10 @@ target_compile_definitions(hyservo_cli PRIVATE HYSERVO_SOURCE_TOOLS_DIR="${PROJE
 # the library beside it (hence the RPATH $ORIGIN, in the build tree too: it is only ever loaded
 # from inside an FMU). Installed into <libdir>/hyservo/, where export-fmu finds it.
 add_library(hyservo_fmu MODULE src/bindings/fmu/fmi2_functions.cpp src/bindings/fmu/instance.cpp)
-target_link_libraries(hyservo_fmu PRIVATE hyservo::hyservo hyservo_warnings)
+target_link_libraries(hyservo_fmu PRIVATE hyservo::core hyservo_warnings)
+if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  target_link_options(hyservo_fmu PRIVATE "LINKER:--no-undefined")
+endif()
 target_compile_options(hyservo_fmu PRIVATE ${HYSERVO_STRICT_WARNINGS})
 set_target_properties(
   hyservo_fmu

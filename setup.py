@@ -1,9 +1,10 @@
 """The pip build of hyservo (pyproject.toml): CMake builds the library, the command-line tool and
 the Python module, and installs them into the package folder, which is their prefix: the wheel
-holds hyservo/*.py, hyservo/_hyservo*.so, hyservo/bin/hyservo, hyservo/lib/libhyservo.so.*,
-hyservo/lib/hyservo/hyservo_fmu.so and hyservo/share/hyservo/{scenarios,tools}. The command-line
-tool is reached through the `hyservo` entry point (hyservo/_cli.py). HYSERVO_CMAKE_ARGS adds CMake
-options (for example -DHYSERVO_ARCH=x86-64-v3)."""
+holds hyservo/*.py, hyservo/_hyservo*.so, hyservo/bin/hyservo, hyservo/lib/libhyservo.so.* and
+libhyservo_core.so.*, hyservo/lib/hyservo/hyservo_fmu.so and
+hyservo/share/hyservo/{scenarios,tools}. The command-line tool is reached through the `hyservo`
+entry point (hyservo/_cli.py). HYSERVO_CMAKE_ARGS adds CMake options (for example
+-DHYSERVO_ARCH=x86-64-v3)."""
 import os
 import re
 import shlex
@@ -48,16 +49,17 @@ class CMakeBuild(build_ext):
     @staticmethod
     def keep_what_runs(package):
         """Drops what only a C++ consumer uses (headers, the CMake package, the docs), and keeps
-        one file of the library under its soname (a wheel cannot hold symbolic links)."""
+        one file of each library under its soname (a wheel cannot hold symbolic links)."""
         for sub in ("include", "lib/cmake", "share/doc"):
             shutil.rmtree(package / sub, ignore_errors=True)
         lib = package / "lib"
-        real = next(p for p in lib.glob("libhyservo.so*") if not p.is_symlink())
-        soname = lib / ("libhyservo.so." + ".".join(project_version().split(".")[:2]))
-        for p in lib.glob("libhyservo.so*"):
-            if p != real:
-                p.unlink()
-        real.rename(soname)
+        for name in ("libhyservo.so", "libhyservo_core.so"):
+            real = next(p for p in lib.glob(name + "*") if not p.is_symlink())
+            soname = lib / (name + "." + ".".join(project_version().split(".")[:2]))
+            for p in lib.glob(name + "*"):
+                if p != real:
+                    p.unlink()
+            real.rename(soname)
 
 
 (ROOT / "build" / "pip").mkdir(parents=True, exist_ok=True)  # egg_info wants it to exist

@@ -5,7 +5,7 @@ install(DIRECTORY include/hyservo DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
 install(FILES "${PROJECT_BINARY_DIR}/generated/include/hyservo/core/version.hpp"
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/hyservo/core")
 install(
-  TARGETS hyservo
+  TARGETS hyservo_core hyservo
   EXPORT hyservoTargets
   ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}"
   LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}"

@@ -16,5 +16,5 @@ set(CPACK_DEBIAN_PACKAGE_SECTION "science")
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS_PRIVATE_DIRS "${PROJECT_BINARY_DIR}")
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "python3-numpy, nlohmann-json3-dev, libtomlplusplus-dev, libeigen3-dev, libnlopt-dev")
+    "python3-numpy, nlohmann-json3-dev, libeigen3-dev, libnlopt-dev")
 include(CPack)

@@ -312,6 +312,29 @@ check "failure reported" grep -q "Assumption 1" "$tmp/out"
 check "summary written for failed run" grep -q '"completed": false' "$tmp/fails/summary.json"
 check "CSV written for failed run" test -s "$tmp/fails/srise.csv"
 
+# An exported FMU carries the core library alone: its binaries load the C++ runtime and nothing
+# else (no NLopt, matio with HDF5, libzip with curl, Kerberos, LDAP or toml++), all from inside it.
+for kind in "--controller srise" "--plant"; do
+  # shellcheck disable=SC2086
+  expect_exit 0 "export-fmu $kind" "$bin" export-fmu "$src/scenarios/consistent-case1.toml" $kind \
+    --out "$tmp/light"
+done
+core=libhyservo_core.so.$("$bin" --version | sed -E 's/^hyservo ([0-9]+)\.([0-9]+).*/\1.\2/')
+for fmu in "$tmp"/light/*.fmu; do
+  unpacked="${fmu%.fmu}"
+  python3 -m zipfile -e "$fmu" "$unpacked"
+  model="$unpacked/binaries/linux64/$(basename "$unpacked").so"
+  # Every library either binary loads, by soname, with the process's own two left out.
+  needs=$(env -u LD_LIBRARY_PATH ldd "$model" "$unpacked"/binaries/linux64/libhyservo_core.so.* |
+    awk '/=>/ { print $1 }' | sort -u | tr '\n' ' ')
+  echo "$(basename "$fmu") loads: $needs"
+  check "$(basename "$fmu") loads only the core and the C++ runtime" \
+    test "$needs" = "libc.so.6 libgcc_s.so.1 $core libm.so.6 libstdc++.so.6 "
+  check "$(basename "$fmu") loads the core from inside the FMU" \
+    grep -q "$core => $unpacked/binaries/linux64/" <(env -u LD_LIBRARY_PATH ldd "$model")
+  check "$(basename "$fmu") resolves every library" bash -c "! env -u LD_LIBRARY_PATH ldd '$model' | grep -q 'not found'"
+done
+
 # The registries: listings, and a controller from a plugin through run, batch and montecarlo.
 expect_exit 0 "controllers --json" "$bin" controllers --json
 check "controllers --json is a JSON array with srise's fields" python3 -c "

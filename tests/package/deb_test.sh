@@ -16,7 +16,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 (cd "$build" && cpack -G DEB -B "$work/out" > "$work/cpack.log" 2>&1) || { cat "$work/cpack.log"; fail "cpack"; }
 deb=$(ls "$work"/out/hyservo_*_amd64.deb)
 depends=$(dpkg-deb -f "$deb" Depends)
-for d in libmatio11 libzip4 libnlopt0 libtomlplusplus3 libstdc++6 python3-numpy nlohmann-json3-dev; do
+for d in libmatio11 libzip4 libnlopt0 libstdc++6 python3-numpy nlohmann-json3-dev; do
   grep -q "$d" <<< "$depends" || fail "Depends lacks $d: $depends"
 done
 contents=$(dpkg-deb -c "$deb")
@@ -27,7 +27,9 @@ root="$work/root"
 dpkg -x "$deb" "$root"
 "$root/usr/bin/hyservo" --version | grep -q "^hyservo [0-9]" || fail "hyservo --version"
 loads=$(ldd "$root/usr/bin/hyservo" | grep libhyservo)
-grep -q "=> $root/usr/" <<< "$loads" || fail "the packaged hyservo loads another library: $loads"
+# Both libraries, libhyservo and libhyservo_core, and each from inside.
+[ "$(grep -c "=> $root/usr/" <<< "$loads")" -eq 2 ] && [ "$(wc -l <<< "$loads")" -eq 2 ] ||
+  fail "the packaged hyservo loads another library: $loads"
 "$root/usr/bin/hyservo" run "$root/usr/share/hyservo/scenarios/consistent-case1.toml" \
   --controller srise --no-series --out "$work/run" --quiet || fail "the packaged hyservo run"
 

@@ -25,7 +25,9 @@ site=$("$venv/bin/python" -c "import sysconfig; print(sysconfig.get_path('platli
 [ -x "$venv/bin/hyservo" ] || fail "no hyservo command in the venv"
 "$venv/bin/hyservo" --version | grep -q "^hyservo [0-9]" || fail "hyservo --version"
 loads=$(ldd "$site/hyservo/bin/hyservo" | grep libhyservo)
-grep -q "=> $site/hyservo/" <<< "$loads" || fail "the installed tool loads another library: $loads"
+# Both libraries, libhyservo and libhyservo_core, and each from inside.
+[ "$(grep -c "=> $site/hyservo/" <<< "$loads")" -eq 2 ] && [ "$(wc -l <<< "$loads")" -eq 2 ] ||
+  fail "the installed tool loads another library: $loads"
 (cd "$work" && env -u HYSERVO_BIN "$venv/bin/hyservo" run --controller srise --no-series \
   --out "$work/run" --quiet) || fail "hyservo run from the venv"
 
