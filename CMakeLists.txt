@@ -139,6 +139,9 @@ add_library(
   src/io/run.cpp
   src/io/table_rows.cpp
   src/studies/batch.cpp
+  src/studies/benchmark/run.cpp
+  src/studies/benchmark/scorecard.cpp
+  src/studies/benchmark/suite.cpp
   src/studies/excitation.cpp
   src/studies/frequency_response.cpp
   src/studies/frequency_response_output.cpp
@@ -171,7 +174,7 @@ target_link_libraries(
 target_link_libraries(
   hyservo
   PUBLIC hyservo_core
-  PRIVATE Eigen3::Eigen NLopt::nlopt PkgConfig::MATIO PkgConfig::LIBZIP
+  PRIVATE hyservo_toml Eigen3::Eigen NLopt::nlopt PkgConfig::MATIO PkgConfig::LIBZIP
           "$<BUILD_INTERFACE:hyservo_warnings>")
 foreach(lib IN ITEMS hyservo_core hyservo)
   # -fno-semantic-interposition: calls inside a library bind locally, as in a static one.
@@ -211,7 +214,7 @@ add_executable(hyservo_cli apps/main.cpp apps/study_commands.cpp apps/tune_comma
                            apps/identify_command.cpp apps/completion_command.cpp
                            apps/signals.cpp apps/run_command.cpp
                            apps/progress_reporter.cpp apps/help_command.cpp
-                           apps/plausibility_report.cpp)
+                           apps/plausibility_report.cpp apps/benchmark_command.cpp)
 set_target_properties(hyservo_cli PROPERTIES OUTPUT_NAME hyservo)
 target_link_libraries(hyservo_cli PRIVATE hyservo::hyservo CLI11::CLI11 hyservo_warnings)
 target_compile_options(hyservo_cli PRIVATE ${HYSERVO_STRICT_WARNINGS})

@@ -165,6 +165,9 @@ int main(int argc, char** argv) {
   hyservo::cli::IdentifyCommandOptions ido;
   CLI::App* identify = hyservo::cli::add_identify_command(app, ido);
 
+  hyservo::cli::BenchmarkOptions bmo;
+  CLI::App* benchmark = hyservo::cli::add_benchmark_command(app, bmo);
+
   hyservo::cli::ExportFmuOptions fmo;
   CLI::App* export_fmu = hyservo::cli::add_export_fmu_command(app, fmo);
 
@@ -246,6 +249,7 @@ int main(int argc, char** argv) {
     if (*freqresp) return hyservo::cli::freqresp_command(fro);
     if (*excite) return hyservo::cli::excite_command(exo);
     if (*identify) return hyservo::cli::identify_command(ido);
+    if (*benchmark) return hyservo::cli::benchmark_command(bmo);
     if (*check) return check_command(check_path, check_json, check_no_identity, check_strict);
     if (*stats) return hyservo::cli::stats_command(stats_dir, stats_signal, stats_from, stats_to);
     if (*completion) {

@@ -180,6 +180,17 @@ struct IdentifyCommandOptions {
 CLI::App* add_identify_command(CLI::App& app, IdentifyCommandOptions& o);
 int identify_command(const IdentifyCommandOptions& o);
 
+struct BenchmarkOptions {
+  std::string suite;
+  std::string controllers;  ///< added to the suite's
+  std::string out;
+  int threads = 0;
+  bool quiet = false;
+};
+/// `hyservo benchmark` (apps/benchmark_command.cpp).
+CLI::App* add_benchmark_command(CLI::App& app, BenchmarkOptions& o);
+int benchmark_command(const BenchmarkOptions& o);
+
 /// Generated from the CLI's own definition (apps/completion_command.cpp): each command's examples
 /// as its --help footer, the bash and zsh completion scripts, the man page (roff).
 void add_examples(CLI::App& app);

@@ -30,6 +30,7 @@ set(HYSERVO_TESTS
     test_theory
     test_claims
     test_batch
+    test_benchmark
     test_output
     test_table_rows
     test_plausibility

@@ -335,6 +335,27 @@ for fmu in "$tmp"/light/*.fmu; do
   check "$(basename "$fmu") resolves every library" bash -c "! env -u LD_LIBRARY_PATH ldd '$model' | grep -q 'not found'"
 done
 
+# hyservo benchmark: the short suite, kept when started again, bad input refused.
+bsuite="$src/tests/data/benchmark-short.toml"
+expect_exit 0 "benchmark of the short suite" "$bin" benchmark "$bsuite" --out "$tmp/bench" --quiet
+check "benchmark: scorecard.md and .json" test -s "$tmp/bench/scorecard.md" -a -s "$tmp/bench/scorecard.json"
+check "benchmark: a row per controller" test "$(grep -c '^| \(srise\|pid\) |' "$tmp/bench/scorecard.md")" -eq 2
+expect_exit 0 "benchmark again" "$bin" benchmark "$bsuite" --out "$tmp/bench" --quiet
+check "benchmark again: every step kept" grep -q "(steps: 0 run, 3 kept)" "$tmp/out"
+mkdir -p "$tmp/notbench" && echo a >"$tmp/notbench/mine.csv"
+expect_exit 2 "benchmark into a folder of other files" "$bin" benchmark "$bsuite" --out "$tmp/notbench"
+check "benchmark: says it is not a benchmark folder" grep -q "exists and is not a benchmark folder" "$tmp/out"
+check "benchmark: the user's file untouched" test "$(cat "$tmp/notbench/mine.csv")" = a
+expect_exit 2 "benchmark with another controller set on the same folder" "$bin" benchmark "$bsuite" \
+  --controller rise --out "$tmp/bench"
+check "benchmark: says the inputs changed" grep -q "was made from other inputs" "$tmp/out"
+expect_exit 2 "benchmark of an unknown controller" "$bin" benchmark "$bsuite" --controller srsie --out "$tmp/b2"
+check "benchmark: names the controller" grep -q "srsie" "$tmp/out"
+printf 'name = "x"\ncontrollers = ["pid"]\n[[step]]\nname = "a"\nkidn = "run"\n' >"$tmp/bad-suite.toml"
+expect_exit 2 "benchmark of a suite with a typo" "$bin" benchmark "$tmp/bad-suite.toml" --out "$tmp/b3"
+check "benchmark: did you mean" grep -q "bad-suite.toml:5:1: step\[0\].kidn: unknown key; did you mean 'kind'?" "$tmp/out"
+check "benchmark: nothing written for bad input" test ! -e "$tmp/b2" -a ! -e "$tmp/b3"
+
 # The registries: listings, and a controller from a plugin through run, batch and montecarlo.
 expect_exit 0 "controllers --json" "$bin" controllers --json
 check "controllers --json is a JSON array with srise's fields" python3 -c "
@@ -455,6 +476,14 @@ import json
 c = json.load(open('$tmp/exfr/freqresp.json'))['controllers']['example_pd']
 assert abs(c['measured']['phase_margin_deg'] - c['model']['phase_margin_deg']) < 0.01, c
 "
+  # The benchmark with a plugin's controller: in every step, tuned like the others, scored.
+  expect_exit 0 "benchmark with a plugin's controller" "$bin" benchmark \
+    "$src/tests/data/benchmark-short.toml" --plugin "$HYSERVO_EXAMPLE_PLUGIN" \
+    --controller example_pd --out "$tmp/exbench"
+  check "example_pd has a scorecard row" grep -q "^| example_pd | \[[0-9.e-]*\](steps/case1/) |" "$tmp/exbench/scorecard.md"
+  check "example_pd ran in the first step" grep -q '"example_pd"' "$tmp/exbench/steps/case1/summary.json"
+  check "example_pd was tuned" grep -q "kp = .*# tuned, was 150" "$tmp/exbench/steps/tune/tuned.toml"
+  check "example_pd ran in the study" grep -q '"example_pd"' "$tmp/exbench/steps/robust/montecarlo.json"
   # An FMU's binary loads no plugin: exporting a plugin's controller is refused, nothing written
   # (it wrote an FMU that failed at fmi2Instantiate, exit 0).
   expect_exit 2 "export-fmu of a plugin's controller" "$bin" export-fmu "$ex" \

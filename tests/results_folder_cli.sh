@@ -130,6 +130,32 @@ check "ulimit -f: batch leaves nothing" test -z "$(leftovers "$tmp/fsize")" -a !
 check "ulimit -f: export-fmu exits 1" test $? -eq 1
 check "ulimit -f: export-fmu names the reason" grep -q "File too large" "$tmp/fsize.out"
 check "ulimit -f: export-fmu leaves no temporary" test -z "$(ls -A "$tmp/fsize/fmu")"
+# benchmark: stopped by SIGINT in its third step, started again, it keeps the first two steps and
+# ends with the scorecard of an uninterrupted run, byte for byte.
+sed -e "s|\.\./\.\./scenarios/|$src/scenarios/|" -e 's/^samples = 24$/samples = 300/' \
+  -e '/^scenario = "tuned:tune"$/{n;d}' "$src/tests/data/benchmark-short.toml" >"$tmp/suite.toml"
+check "the long-third suite differs from the short one in its third step" \
+  grep -q '^samples = 300$' "$tmp/suite.toml"
+"$bin" benchmark "$tmp/suite.toml" --out "$tmp/bench-whole" --quiet >/dev/null 2>&1
+check "benchmark: the uninterrupted suite" test $? -eq 0
+"$bin" benchmark "$tmp/suite.toml" --out "$tmp/bench" --quiet >"$tmp/bench.out" 2>&1 &
+first=$!
+for _ in $(seq 1200); do
+  [ -e "$tmp/bench/steps/tune/result.json" ] && break
+  sleep 0.05
+done
+kill -INT "$first"
+wait "$first"
+check "benchmark: SIGINT in the third step, exit 130" test $? -eq 130
+check "benchmark: the third step left no result" test ! -e "$tmp/bench/steps/robust/result.json"
+check "benchmark: nor a staging folder" test -z "$(leftovers "$tmp/bench/steps/robust" 2>/dev/null)"
+check "benchmark: no scorecard" test ! -e "$tmp/bench/scorecard.json"
+"$bin" benchmark "$tmp/suite.toml" --out "$tmp/bench" --quiet >"$tmp/bench.out" 2>&1
+check "benchmark: started again, exit 0" test $? -eq 0
+check "benchmark: the first two steps kept" grep -q "(steps: 1 run, 2 kept)" "$tmp/bench.out"
+check "benchmark: the same scorecard.json" cmp -s "$tmp/bench/scorecard.json" "$tmp/bench-whole/scorecard.json"
+check "benchmark: the same scorecard.md" cmp -s "$tmp/bench/scorecard.md" "$tmp/bench-whole/scorecard.md"
+
 # Out of memory (ulimit -v; skipped where the binary cannot start under it, as with ASan).
 if (ulimit -v 400000; "$bin" --version) >/dev/null 2>&1; then
   (ulimit -v 400000; "$bin" run "$scenario" --out "$tmp/vmem" --format mat --controller srise \

@@ -29,6 +29,7 @@
 #include "hyservo/scenario/plausibility.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "hyservo/studies/batch.hpp"
+#include "hyservo/studies/benchmark.hpp"
 #include "hyservo/studies/excitation.hpp"
 #include "hyservo/studies/frequency_response.hpp"
 #include "hyservo/studies/identify.hpp"

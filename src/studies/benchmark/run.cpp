@@ -1,0 +1,270 @@
+// A benchmark suite run step by step into its folder, and its scorecard (benchmark.hpp).
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "hyservo/core/interrupt.hpp"
+#include "hyservo/core/version.hpp"
+#include "hyservo/io/output.hpp"
+#include "hyservo/io/results_folder.hpp"
+#include "hyservo/io/run.hpp"
+#include "hyservo/registry.hpp"
+#include "hyservo/scenario/scenario.hpp"
+#include "hyservo/studies/benchmark.hpp"
+#include "hyservo/studies/montecarlo.hpp"
+#include "hyservo/studies/tune.hpp"
+
+namespace hyservo {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string read_text(const fs::path& p, const std::string& what) {
+  std::ifstream in(p);
+  if (!in) throw std::invalid_argument(p.string() + ": cannot read " + what);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+std::string digest(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (const char c : text) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+// A [controllers.NAME] table with every declared default written out (so that a tuning can
+// replace them in the text); a field without a default is left for the parser to ask for.
+std::string default_table(const std::string& controller) {
+  std::string t =
+      "\n# added by hyservo benchmark: the controller's declared defaults\n"
+      "[controllers." +
+      controller + "]\n";
+  for (const FieldInfo& f : controller_spec(controller).fields) {
+    const std::optional<double> v = f.default_value.optional();
+    if (!v) continue;
+    std::string value;
+    switch (f.kind) {
+      case FieldKind::boolean:
+        value = *v != 0.0 ? "true" : "false";
+        break;
+      case FieldKind::choice:
+        value = "\"" + std::string(f.choices[static_cast<std::size_t>(*v)]) + "\"";
+        break;
+      case FieldKind::integer:
+        value = std::to_string(static_cast<long long>(*v));
+        break;
+      case FieldKind::real: {
+        char buf[32];  // round trip: the default exactly
+        value.assign(buf, std::to_chars(buf, buf + sizeof buf, *v).ptr);
+        break;
+      }
+    }
+    t += std::string(f.name) + " = " + value + "\n";
+  }
+  return t;
+}
+
+// A step's scenario: its text (a tuned one from the folder of the step that tuned it), with a
+// table of declared defaults for each controller it does not define.
+struct StepScenario {
+  std::string text, source;
+  Scenario scenario;
+};
+
+StepScenario step_scenario(const BenchmarkSuite& suite, const BenchmarkStep& step,
+                           const std::vector<std::string>& controllers, const fs::path& dir) {
+  StepScenario out;
+  const std::string tuned = "tuned:";
+  if (step.scenario.rfind(tuned, 0) == 0) {
+    const fs::path p = dir / "steps" / step.scenario.substr(tuned.size()) / "tuned.toml";
+    out.text = read_text(p, "the tuned scenario");
+    out.source = p.string();
+  } else {
+    const fs::path p = (suite.folder / step.scenario).lexically_normal();
+    out.text = read_text(p, "the scenario of step " + step.name);
+    out.source = p.string();
+  }
+  std::vector<ScenarioOverride> overrides;
+  for (const std::string& o : step.set) overrides.push_back(parse_override(o));
+  const Scenario as_written = parse_scenario(out.text, out.source, overrides);
+  for (const std::string& c : controllers) {
+    if (!as_written.find_controller(c)) out.text += default_table(c);
+  }
+  out.scenario = parse_scenario(out.text, out.source, overrides);
+  return out;
+}
+
+json controllers_of(const json& doc, const std::vector<std::string>& controllers) {
+  json out = json::object();
+  for (const std::string& c : controllers) {
+    if (doc.contains("controllers") && doc["controllers"].contains(c))
+      out[c] = doc["controllers"][c];
+  }
+  return out;
+}
+
+// Runs a step into `staging`; returns each controller's entry, or null when stopped.
+json run_step(const BenchmarkSuite& suite, const BenchmarkStep& step, StepScenario& in,
+              const std::vector<std::string>& controllers, int threads, const fs::path& staging) {
+  switch (step.kind) {
+    case BenchmarkStepKind::run: {
+      RunSettings settings;
+      settings.controllers = controllers;
+      settings.series = false;
+      (void)run_scenario(in.scenario, settings, staging);
+      if (stop_requested()) return nullptr;
+      return controllers_of(json::parse(read_text(staging / "summary.json", "summary.json")),
+                            controllers);
+    }
+    case BenchmarkStepKind::montecarlo: {
+      MonteCarloSettings settings;
+      settings.seed = step.seed;
+      settings.samples = step.samples;
+      settings.controllers = controllers;
+      settings.threads = threads;
+      const MonteCarloRows rows = run_montecarlo(in.scenario, settings);
+      if (stop_requested()) return nullptr;
+      const json j = montecarlo_json(rows, summarize(rows));
+      write_stream_atomically(staging / "samples.csv",
+                              [&rows](std::ostream& out) { write_samples_csv(out, rows); });
+      write_file_atomically(staging / "montecarlo.json", j.dump(2) + "\n");
+      return controllers_of(j, controllers);
+    }
+    case BenchmarkStepKind::tune:
+      break;
+  }
+  // Every controller in turn, each from the scenario the one before left: the same objective,
+  // tuning set, budget and constraints for all.
+  json out = json::object();
+  for (const std::string& c : controllers) {
+    TuneSettings settings;
+    settings.controller = c;
+    settings.objective =
+        step.objective == "rms" ? TuneObjective::rms_error : TuneObjective::max_error;
+    settings.samples = step.samples;
+    settings.seed = step.seed;
+    settings.max_evaluations = step.max_evaluations;
+    settings.max_variation_V_per_s = step.max_variation_per_u_sat * in.scenario.simulation.u_sat_V;
+    settings.require_lambda_pd = !step.lambda_report_only;
+    settings.allow_saturation = step.allow_saturation;
+    settings.threads = threads;
+    TuneResult r;
+    try {
+      r = tune(in.scenario, settings);
+    } catch (const std::invalid_argument& e) {
+      out[c] = {{"tuned", false}, {"not_tuned", e.what()}};  // no tunable gains, say
+      continue;
+    }
+    if (stop_requested()) return nullptr;
+    json j = tune_json(in.scenario, settings, r, 0.0);
+    j.erase("wall_s");
+    j["tuned"] = r.found_feasible;
+    write_file_atomically(staging / ("tune-" + c + ".json"), j.dump(2) + "\n");
+    if (r.found_feasible) {
+      in.text =
+          tuned_scenario_text(in.text, in.source, in.scenario, c, r.after,
+                              tuned_comment("hyservo benchmark " + suite.source, settings, r));
+      in.scenario = parse_scenario(in.text, in.source);
+    }
+    out[c] = j;
+  }
+  write_file_atomically(staging / "tuned.toml", in.text);
+  return out;
+}
+
+// DIR is new, or a benchmark folder of this suite (DIR/benchmark.json says which).
+void claim_folder(const BenchmarkSuite& suite, const fs::path& dir) {
+  fs::create_directories(dir);
+  const fs::path marker = dir / "benchmark.json";
+  if (fs::exists(marker)) {
+    const json m = json::parse(read_text(marker, "the benchmark folder's marker"), nullptr, false);
+    if (m.is_discarded() || m.value("suite", "") != suite.name) {
+      throw std::invalid_argument(dir.string() + " holds another benchmark (" + marker.string() +
+                                  "): choose another --out");
+    }
+    return;
+  }
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().filename().string().rfind(".hyservo", 0) != 0) {
+      throw std::invalid_argument(dir.string() +
+                                  " exists and is not a benchmark folder: choose another --out");
+    }
+  }
+  write_file_atomically(marker,
+                        json{{"suite", suite.name}, {"source", suite.source}}.dump(2) + "\n");
+}
+
+}  // namespace
+
+std::vector<std::string> benchmark_controllers(const BenchmarkSuite& suite,
+                                               const BenchmarkSettings& settings) {
+  std::vector<std::string> all = suite.controllers;
+  for (const std::string& c : settings.extra_controllers) {
+    if (std::find(all.begin(), all.end(), c) == all.end()) all.push_back(c);
+  }
+  return all;
+}
+
+BenchmarkOutcome run_benchmark(const BenchmarkSuite& suite, const BenchmarkSettings& settings,
+                               const fs::path& dir) {
+  const std::vector<std::string> controllers = benchmark_controllers(suite, settings);
+  claim_folder(suite, dir);
+  ResultsFolder top(dir, {.replace = true, .command = "benchmark", .set = "-benchmark"});
+  auto log = [&](const std::string& line) {
+    if (settings.log) settings.log(line);
+  };
+  BenchmarkOutcome outcome;
+  json results = json::object();
+  for (const BenchmarkStep& step : suite.steps) {
+    StepScenario in = step_scenario(suite, step, controllers, dir);
+    const std::string inputs = digest(std::string(kVersion) + "\n" + step.declaration().dump() +
+                                      "\n" + json(controllers).dump() + "\n" + in.text);
+    const fs::path step_dir = dir / "steps" / step.name;
+    const fs::path result_file = step_dir / "result.json";
+    if (fs::exists(result_file)) {
+      const json earlier = json::parse(read_text(result_file, "a step's result"), nullptr, false);
+      if (earlier.is_discarded() || earlier.value("inputs", "") != inputs) {
+        throw std::invalid_argument(result_file.string() +
+                                    " was made from other inputs (the suite, its scenarios, the "
+                                    "controllers or hyservo changed): choose another --out");
+      }
+      log("step " + step.name + ": kept from before");
+      outcome.kept.push_back(step.name);
+      results[step.name] = earlier;
+      continue;
+    }
+    log("step " + step.name + ": " + step.declaration().value("kind", "") + " of " + in.source);
+    const auto start = std::chrono::steady_clock::now();
+    ResultsFolder folder(step_dir, {.command = "benchmark"});
+    const json entries = run_step(suite, step, in, controllers, settings.threads, folder.staging());
+    if (entries.is_null()) {
+      outcome.interrupted = true;
+      return outcome;  // the step's folder as it was: redone on the next start
+    }
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    json result = {{"step", step.name},
+                   {"inputs", inputs},
+                   {"scenario", in.source},
+                   {"seconds", seconds},
+                   {"controllers", entries}};
+    write_file_atomically(folder.staging() / "result.json", result.dump(2) + "\n");
+    folder.commit();
+    outcome.ran.push_back(step.name);
+    results[step.name] = std::move(result);
+  }
+  outcome.scorecard = benchmark_scorecard(suite, controllers, results);
+  write_file_atomically(top.staging() / "scorecard.json", outcome.scorecard.dump(2) + "\n");
+  write_file_atomically(top.staging() / "scorecard.md", scorecard_markdown(outcome.scorecard));
+  top.commit();
+  return outcome;
+}
+
+}  // namespace hyservo
