@@ -24,6 +24,9 @@ CLI::App* add_benchmark_command(CLI::App& app, BenchmarkOptions& o) {
       "Comma-separated controllers to add to every step (a plugin's, say); " + controllers_help());
   c->add_option("--out", o.out, "Output folder (default results/benchmark-<suite name>)");
   c->add_option("--threads", o.threads, "Threads of the studies (default 0: every core)");
+  c->add_flag("--force", o.force,
+              "Redo the steps whose inputs changed (the suite, a scenario, the controllers, "
+              "hyservo) instead of refusing the folder; the others are kept");
   c->add_flag("--quiet", o.quiet, "Print no step lines and no scorecard");
   return c;
 }
@@ -40,6 +43,7 @@ int benchmark_command(const BenchmarkOptions& o) {
     return kExitBadInput;
   }
   settings.threads = o.threads;
+  settings.redo_changed = o.force;
   if (!o.quiet) settings.log = [](const std::string& line) { std::cerr << line << "\n"; };
   const fs::path dir =
       o.out.empty() ? fs::path("results") / ("benchmark-" + suite.name) : fs::path(o.out);

@@ -185,6 +185,7 @@ struct BenchmarkOptions {
   std::string controllers;  ///< added to the suite's
   std::string out;
   int threads = 0;
+  bool force = false;
   bool quiet = false;
 };
 /// `hyservo benchmark` (apps/benchmark_command.cpp).

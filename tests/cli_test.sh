@@ -340,6 +340,13 @@ bsuite="$src/tests/data/benchmark-short.toml"
 expect_exit 0 "benchmark of the short suite" "$bin" benchmark "$bsuite" --out "$tmp/bench" --quiet
 check "benchmark: scorecard.md and .json" test -s "$tmp/bench/scorecard.md" -a -s "$tmp/bench/scorecard.json"
 check "benchmark: a row per controller" test "$(grep -c '^| \(srise\|pid\) |' "$tmp/bench/scorecard.md")" -eq 2
+expect_exit 0 "the first step by hand" "$bin" run "$src/scenarios/consistent-case1.toml" \
+  --set simulation.horizon_s=1.0 --controller srise,pid --no-series --out "$tmp/bench-run" --quiet
+check "benchmark: a run step's numbers are hyservo run's" python3 -c "
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+assert a['controllers'] == b['controllers'] and a['parameters'] == b['parameters'], 'differ'
+" "$tmp/bench/steps/case1/summary.json" "$tmp/bench-run/summary.json"
 expect_exit 0 "benchmark again" "$bin" benchmark "$bsuite" --out "$tmp/bench" --quiet
 check "benchmark again: every step kept" grep -q "(steps: 0 run, 3 kept)" "$tmp/out"
 mkdir -p "$tmp/notbench" && echo a >"$tmp/notbench/mine.csv"
@@ -349,6 +356,11 @@ check "benchmark: the user's file untouched" test "$(cat "$tmp/notbench/mine.csv
 expect_exit 2 "benchmark with another controller set on the same folder" "$bin" benchmark "$bsuite" \
   --controller rise --out "$tmp/bench"
 check "benchmark: says the inputs changed" grep -q "was made from other inputs" "$tmp/out"
+check "benchmark: the refused folder as it was" test "$(grep -c '^| ' "$tmp/bench/scorecard.md")" -eq 3
+expect_exit 0 "benchmark --force with another controller set" "$bin" benchmark "$bsuite" \
+  --controller rise --out "$tmp/bench" --force --quiet
+check "benchmark --force: every step redone" grep -q "(steps: 3 run, 0 kept)" "$tmp/out"
+check "benchmark --force: the new controller scored" grep -q "^| rise |" "$tmp/bench/scorecard.md"
 expect_exit 2 "benchmark of an unknown controller" "$bin" benchmark "$bsuite" --controller srsie --out "$tmp/b2"
 check "benchmark: names the controller" grep -q "srsie" "$tmp/out"
 printf 'name = "x"\ncontrollers = ["pid"]\n[[step]]\nname = "a"\nkidn = "run"\n' >"$tmp/bad-suite.toml"

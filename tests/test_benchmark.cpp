@@ -104,6 +104,13 @@ TEST(BenchmarkScorecard, ReadsEachScoreOffItsStepScaledAndNullWhereMissing) {
   EXPECT_NE(md.find("| controller | err [mm] |"), std::string::npos) << md;
   EXPECT_NE(md.find("| srise | [**0.2**](steps/a/) |"), std::string::npos) << md;
   EXPECT_NE(md.find("| mine | [–](steps/a/) |"), std::string::npos) << md;
+  // A run that stopped has no score, and the card says which.
+  json stopped = results;
+  stopped["a"]["controllers"]["srise"]["completed"] = false;
+  const json card2 = benchmark_scorecard(s, {"srise"}, stopped);
+  EXPECT_TRUE(card2["table"]["srise"]["err"].is_null());
+  EXPECT_EQ(card2["stopped"]["srise"], json({"a"}));
+  EXPECT_NE(scorecard_markdown(card2).find("| srise | [stopped](steps/a/) |"), std::string::npos);
 }
 
 TEST(BenchmarkRun, RunsKeepsAndRefusesAnotherSuitesFolder) {

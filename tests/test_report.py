@@ -105,9 +105,23 @@ with tempfile.TemporaryDirectory() as tmp:
                   os.path.isfile(os.path.join(id_root, "id", "figures", stem + "." + ext)))
     shutil.rmtree(id_root)
 
+    # A benchmark folder in the root: its scorecard heads the report.
+    code, out = run("benchmark", os.path.join(src, "tests", "data", "benchmark-short.toml"),
+                    "--out", os.path.join(root, "benchmark"), "--quiet")
+    check("benchmark exit 0: " + out, code == 0)
+
     code, out = run("report", root)
     check("report exit 0: " + out, code == 0)
     page = open(os.path.join(root, "report.html")).read()
+    card = json.load(open(os.path.join(root, "benchmark", "scorecard.json")))
+    check("report has the scorecard first",
+          "<h2 id='scorecard'>Scorecard</h2>" in page and
+          page.index("id='scorecard'") < page.index("id='overview'"))
+    check("report's scorecard: a row per controller, each cell linking to its step",
+          all("<tr><td>%s</td>" % c in page for c in card["controllers"]) and
+          page.count("href='benchmark/steps/") == len(card["controllers"]) * len(card["scores"]))
+    check("report's scorecard: the numbers of scorecard.json",
+          "%.4g" % card["table"]["pid"]["robust_p95"] in page)
     summary = json.load(open(os.path.join(run_dir, "summary.json")))
     for stem in figures:
         check("report names figures/%s.png" % stem, "figures/%s.png" % stem in page)
@@ -127,8 +141,10 @@ with tempfile.TemporaryDirectory() as tmp:
     check("report shows the theory checks", "eigenvalues of &Lambda;" in page)
     check("report has no network references", "http://" not in page and "https://" not in page)
     check("report says nothing of the machine's paths", tmp not in page and src not in page)
-    check("report links nothing outside itself (images inlined)",
-          all(h.startswith("#") for h in re.findall(r"href='([^']*)'", page)))
+    # In-page anchors, and the scorecard's links to its steps' folders beside the page.
+    check("report links nothing outside its results folder (images inlined)",
+          all(h.startswith("#") or (h.startswith("benchmark/steps/") and ".." not in h)
+              for h in re.findall(r"href='([^']*)'", page)))
     check("report has a table of contents", "<nav><h2>Contents</h2>" in page and
           "href='#run-%s'" % summary["scenario"] in page)
     check("report's parameters are collapsible", "<details><summary>Parameters as run" in page)

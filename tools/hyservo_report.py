@@ -301,7 +301,12 @@ def report(root, out_path):
         for c in read_json(os.path.join(d, "summary.json")).get("claims", []):
             if c["id"] not in claim_ids:
                 claim_ids.append(c["id"])
-    overview_rows, sections, toc = "", "", [("overview", "Overview: the paper's claims")]
+    from hyservo_scorecard import scorecard_section
+    scorecard = scorecard_section(root, html.escape)
+    overview_rows, sections, toc = "", "", []
+    if scorecard:
+        toc.append(("scorecard", "Scorecard"))
+    toc.append(("overview", "Overview: the paper's claims"))
     for d in runs:
         row, section, entry = run_section(d, claim_ids)
         overview_rows += row
@@ -337,14 +342,14 @@ def report(root, out_path):
         "<code>hyservo check</code> and <code>hyservo montecarlo</code> wrote in the results "
         "folder <code>%s</code>; the criteria behind each verdict are listed with it. See "
         "docs/paper-reproduction.md for the discussion.</p>"
-        "<nav><h2>Contents</h2><ul>%s</ul></nav>"
+        "<nav><h2>Contents</h2><ul>%s</ul></nav>%s"
         "<h2 id='overview'>Overview: the paper's claims</h2>"
         "<table><tr><th>scenario</th>%s</tr>%s</table>"
         "<p class='small'>Claims: 1 SRISE keeps |u| &le; u<sub>sat</sub>; 2 RISE saturates when the "
         "disturbance acts; 3 SRISE error significantly smaller; 4 SRISE error shows no "
         "fluctuations under the disturbance, RISE's does; 5a the error decays; 5b Theorem 1's "
         "conditions hold.</p>%s</body></html>" %
-        (CSS, html.escape(folder), contents, head, overview_rows, sections))
+        (CSS, html.escape(folder), contents, scorecard, head, overview_rows, sections))
     tmp = out_path + ".tmp%d" % os.getpid()
     with open(tmp, "w") as f:
         f.write(page)

@@ -42,7 +42,9 @@ struct BenchmarkStep {
   /// a scenario file (relative to the suite's folder) or "tuned:STEP"
   std::string scenario;
   std::vector<std::string> set;  ///< overrides "key=value", as `--set`
-  long samples = 0;              ///< montecarlo: N; tune: the tuning set's samples
+  /// the suite's controllers this step runs (empty: all of them); added controllers run always
+  std::vector<std::string> controllers;
+  long samples = 0;  ///< montecarlo: N; tune: the tuning set's samples
   std::uint64_t seed = 1;
   std::string objective = "max";          ///< tune: "max" or "rms"
   int max_evaluations = 300;              ///< tune
@@ -73,6 +75,8 @@ struct BenchmarkSettings {
   /// controllers added to the suite's in every step (a plugin's, say)
   std::vector<std::string> extra_controllers;
   int threads = 0;  ///< 0: every core
+  /// --force: a step made from other inputs is redone (its files replaced) instead of refused
+  bool redo_changed = false;
   /// a line for each step as it starts or is kept
   std::function<void(const std::string&)> log = {};
 };
@@ -92,6 +96,9 @@ BenchmarkOutcome run_benchmark(const BenchmarkSuite& suite, const BenchmarkSetti
 /// The controllers of a run: the suite's, then the extra ones not among them.
 std::vector<std::string> benchmark_controllers(const BenchmarkSuite& suite,
                                                const BenchmarkSettings& settings);
+/// The controllers of one step: its own list (or the suite's), then the extra ones.
+std::vector<std::string> step_controllers(const BenchmarkStep& step,
+                                          const BenchmarkSettings& settings);
 
 /// The scorecard from the steps' results ({step name: result.json}); a missing number is null.
 nlohmann::json benchmark_scorecard(const BenchmarkSuite& suite,

@@ -110,13 +110,24 @@ json controllers_of(const json& doc, const std::vector<std::string>& controllers
   return out;
 }
 
+// The step's controllers in the scenario's order (its own tables, then the added ones), so that
+// a run or a study writes the files `hyservo run` and `hyservo montecarlo` write.
+std::vector<std::string> in_scenario_order(const Scenario& s,
+                                           const std::vector<std::string>& controllers) {
+  std::vector<std::string> out;
+  for (const std::string& c : s.controllers) {
+    if (std::find(controllers.begin(), controllers.end(), c) != controllers.end()) out.push_back(c);
+  }
+  return out;
+}
+
 // Runs a step into `staging`; returns each controller's entry, or null when stopped.
 json run_step(const BenchmarkSuite& suite, const BenchmarkStep& step, StepScenario& in,
               const std::vector<std::string>& controllers, int threads, const fs::path& staging) {
   switch (step.kind) {
     case BenchmarkStepKind::run: {
       RunSettings settings;
-      settings.controllers = controllers;
+      settings.controllers = in_scenario_order(in.scenario, controllers);
       settings.series = false;
       (void)run_scenario(in.scenario, settings, staging);
       if (stop_requested()) return nullptr;
@@ -127,7 +138,7 @@ json run_step(const BenchmarkSuite& suite, const BenchmarkStep& step, StepScenar
       MonteCarloSettings settings;
       settings.seed = step.seed;
       settings.samples = step.samples;
-      settings.controllers = controllers;
+      settings.controllers = in_scenario_order(in.scenario, controllers);
       settings.threads = threads;
       const MonteCarloRows rows = run_montecarlo(in.scenario, settings);
       if (stop_requested()) return nullptr;
@@ -203,13 +214,26 @@ void claim_folder(const BenchmarkSuite& suite, const fs::path& dir) {
 
 }  // namespace
 
-std::vector<std::string> benchmark_controllers(const BenchmarkSuite& suite,
-                                               const BenchmarkSettings& settings) {
-  std::vector<std::string> all = suite.controllers;
+namespace {
+
+std::vector<std::string> with_extra(std::vector<std::string> all,
+                                    const BenchmarkSettings& settings) {
   for (const std::string& c : settings.extra_controllers) {
     if (std::find(all.begin(), all.end(), c) == all.end()) all.push_back(c);
   }
   return all;
+}
+
+}  // namespace
+
+std::vector<std::string> benchmark_controllers(const BenchmarkSuite& suite,
+                                               const BenchmarkSettings& settings) {
+  return with_extra(suite.controllers, settings);
+}
+
+std::vector<std::string> step_controllers(const BenchmarkStep& step,
+                                          const BenchmarkSettings& settings) {
+  return with_extra(step.controllers, settings);
 }
 
 BenchmarkOutcome run_benchmark(const BenchmarkSuite& suite, const BenchmarkSettings& settings,
@@ -223,27 +247,35 @@ BenchmarkOutcome run_benchmark(const BenchmarkSuite& suite, const BenchmarkSetti
   BenchmarkOutcome outcome;
   json results = json::object();
   for (const BenchmarkStep& step : suite.steps) {
-    StepScenario in = step_scenario(suite, step, controllers, dir);
+    const std::vector<std::string> runs =
+        step.controllers.empty() ? controllers : step_controllers(step, settings);
+    StepScenario in = step_scenario(suite, step, runs, dir);
     const std::string inputs = digest(std::string(kVersion) + "\n" + step.declaration().dump() +
-                                      "\n" + json(controllers).dump() + "\n" + in.text);
+                                      "\n" + json(runs).dump() + "\n" + in.text);
     const fs::path step_dir = dir / "steps" / step.name;
     const fs::path result_file = step_dir / "result.json";
+    bool changed = false;
     if (fs::exists(result_file)) {
       const json earlier = json::parse(read_text(result_file, "a step's result"), nullptr, false);
-      if (earlier.is_discarded() || earlier.value("inputs", "") != inputs) {
-        throw std::invalid_argument(result_file.string() +
-                                    " was made from other inputs (the suite, its scenarios, the "
-                                    "controllers or hyservo changed): choose another --out");
+      changed = earlier.is_discarded() || earlier.value("inputs", "") != inputs;
+      if (changed && !settings.redo_changed) {
+        throw std::invalid_argument(
+            result_file.string() +
+            " was made from other inputs (the suite, its scenarios, the "
+            "controllers or hyservo changed): choose another --out, or --force to redo it");
       }
-      log("step " + step.name + ": kept from before");
-      outcome.kept.push_back(step.name);
-      results[step.name] = earlier;
-      continue;
+      if (!changed) {
+        log("step " + step.name + ": kept from before");
+        outcome.kept.push_back(step.name);
+        results[step.name] = earlier;
+        continue;
+      }
     }
-    log("step " + step.name + ": " + step.declaration().value("kind", "") + " of " + in.source);
+    log("step " + step.name + ": " + step.declaration().value("kind", "") + " of " + in.source +
+        (changed ? " (its inputs changed: redone)" : ""));
     const auto start = std::chrono::steady_clock::now();
-    ResultsFolder folder(step_dir, {.command = "benchmark"});
-    const json entries = run_step(suite, step, in, controllers, settings.threads, folder.staging());
+    ResultsFolder folder(step_dir, {.replace = changed, .command = "benchmark"});
+    const json entries = run_step(suite, step, in, runs, settings.threads, folder.staging());
     if (entries.is_null()) {
       outcome.interrupted = true;
       return outcome;  // the step's folder as it was: redone on the next start

@@ -1,5 +1,6 @@
 // The benchmark's scorecard: the headline numbers of every step for every controller
 // (benchmark.hpp).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -35,6 +36,7 @@ json benchmark_scorecard(const BenchmarkSuite& suite, const std::vector<std::str
                          const json& results) {
   json scores = json::array();
   json table = json::object();
+  json stopped = json::object();  // {controller: [steps whose run stopped]}
   for (const std::string& c : controllers) table[c] = json::object();
   for (const BenchmarkStep& step : suite.steps) {
     for (const BenchmarkScore& sc : step.scores) {
@@ -49,7 +51,18 @@ json benchmark_scorecard(const BenchmarkSuite& suite, const std::vector<std::str
         std::optional<double> v;
         if (results.contains(step.name)) {
           const json& entries = results[step.name]["controllers"];
-          if (entries.contains(c)) v = number_at(entries[c], sc.value);
+          if (entries.contains(c)) {
+            // A run that stopped (it left the plant's envelope) has numbers up to the stop only:
+            // no score, and said so.
+            const json& completed = entries[c].value("completed", json(true));
+            if (completed.is_boolean() && !completed.get<bool>()) {
+              json& steps = stopped[c];
+              if (std::find(steps.begin(), steps.end(), step.name) == steps.end())
+                steps.push_back(step.name);
+            } else {
+              v = number_at(entries[c], sc.value);
+            }
+          }
         }
         table[c][sc.name] = v && std::isfinite(*v * sc.scale) ? json(*v * sc.scale) : json(nullptr);
       }
@@ -59,7 +72,8 @@ json benchmark_scorecard(const BenchmarkSuite& suite, const std::vector<std::str
           {"description", suite.description},
           {"controllers", controllers},
           {"scores", scores},
-          {"table", table}};
+          {"table", table},
+          {"stopped", stopped}};
 }
 
 std::string scorecard_markdown(const json& card) {
@@ -91,13 +105,19 @@ std::string scorecard_markdown(const json& card) {
                                         : v.get<double>() >= w.get<double>();
         }
       }
-      const std::string text = v.is_number() ? cell_text(v.get<double>()) : "–";
+      const json& stops = card["stopped"].value(name, json::array());
+      const bool stopped = std::find(stops.begin(), stops.end(), s["step"]) != stops.end();
+      const std::string text = v.is_number() ? cell_text(v.get<double>())
+                               : stopped     ? "stopped"
+                                             : "–";
       md << " [" << (best ? "**" + text + "**" : text) << "](steps/" << s["step"].get<std::string>()
          << "/) |";
     }
     md << "\n";
   }
-  md << "\nBold: the best of the column. Each cell links to the step that produced it.\n\n";
+  md << "\nBold: the best of the column; –: the step does not run the controller; stopped: its "
+        "run stopped (the step's summary.json says why). Each cell links to the step that "
+        "produced it.\n\n";
   for (const json& s : scores) {
     md << "- **" << s["name"].get<std::string>() << "** (step `" << s["step"].get<std::string>()
        << "`, " << s["better"].get<std::string>() << " is better; `"

@@ -58,7 +58,8 @@ BenchmarkScore read_score(const toml::table& t, const std::string& path, const s
 }
 
 BenchmarkStep read_step(const toml::table& t, const std::string& path, const std::string& file,
-                        const std::vector<BenchmarkStep>& before) {
+                        const std::vector<BenchmarkStep>& before,
+                        const std::vector<std::string>& suite_controllers) {
   detail::Reader r(t, path, file);
   BenchmarkStep s;
   s.name = r.string("name", std::nullopt);
@@ -96,6 +97,11 @@ BenchmarkStep read_step(const toml::table& t, const std::string& path, const std
       s.set.push_back(*v);
     }
   }
+  s.controllers = r.strings("controllers", suite_controllers);
+  if (r.has("controllers") && s.controllers.empty()) {
+    r.fail_at(r.node("controllers")->source(), "controllers",
+              ": empty; leave the key out for every controller of the suite");
+  }
   const bool study = s.kind != BenchmarkStepKind::run;
   if (study) {
     s.samples = r.integer64("samples", s.kind == BenchmarkStepKind::montecarlo ? 1 : 0, 100000000,
@@ -129,6 +135,7 @@ nlohmann::json BenchmarkStep::declaration() const {
                       {"kind", kind_name(kind)},
                       {"scenario", scenario},
                       {"set", set},
+                      {"controllers", controllers},
                       {"samples", samples},
                       {"seed", seed},
                       {"objective", objective},
@@ -169,7 +176,8 @@ BenchmarkSuite parse_benchmark_suite(const std::string& text, const std::string&
   for (std::size_t i = 0; i < sa->size(); ++i) {
     const toml::table* t = (*sa)[i].as_table();
     if (!t) r.fail_at((*sa)[i].source(), "step", ": expected [[step]] tables");
-    BenchmarkStep step = read_step(*t, "step[" + std::to_string(i) + "]", source, suite.steps);
+    BenchmarkStep step =
+        read_step(*t, "step[" + std::to_string(i) + "]", source, suite.steps, suite.controllers);
     for (const BenchmarkScore& sc : step.scores) {
       if (!scores.insert(sc.name).second) {
         r.fail_at(t->source(), "step[" + std::to_string(i) + "]",
