@@ -26,7 +26,7 @@ __all__ = ["Scenario", "Result", "Table", "MonteCarloResult", "Controller", "Vec
            "simulate", "batch", "montecarlo", "merge", "check", "controllers", "plants",
            "metric_names", "load_plugin", "FrequencyResponse", "frequency_response",
            "Identification", "identify", "excite", "shipped_scenarios", "scenario_path",
-           "data_dir", "tune", "TuneResult", "export_fmu"]
+           "data_dir", "tune", "TuneResult", "export_fmu", "benchmark"]
 
 
 def _toml_value(v):
@@ -343,7 +343,7 @@ def metric_names():
 from .analysis import FrequencyResponse, frequency_response  # noqa: E402  (uses _scenario)
 from .identification import Identification, excite, identify  # noqa: E402, F401
 from .studies import MonteCarloResult, Table, batch, merge, montecarlo  # noqa: E402, F401
-from .tools import TuneResult, export_fmu, tune  # noqa: E402, F401
+from .tools import TuneResult, benchmark, export_fmu, tune  # noqa: E402, F401
 
 
 def __dir__():

@@ -17,12 +17,11 @@ VECTOR_SAMPLES_TOGETHER = 128
 
 
 @contextlib.contextmanager
-def _study_controllers(scenario, controllers, what):
-    """(the scenario, the controller names, whether one is a VectorController) for a study, with
-    each hyservo.Controller or VectorController subclass among `controllers` registered under
-    its `name` for the call (each run gets an instance of its own) and an empty
-    [controllers.<name>] table added; the first exception any of its instances raised is raised
-    when the study returns."""
+def _registered_controllers(controllers, what):
+    """(the controller names, the classes) for a call, with each hyservo.Controller or
+    VectorController subclass among `controllers` registered under its `name` for the call (each
+    run gets an instance of its own); the first exception any of its instances raised is raised
+    when the call returns."""
     if controllers is None:
         controllers = []
     elif isinstance(controllers, (str, type)):
@@ -44,14 +43,23 @@ def _study_controllers(scenario, controllers, what):
     try:
         for cls in classes:
             registered.append(_hyservo.ControllerClass(cls, issubclass(cls, VectorController)))
-        if registered:
-            scenario = scenario.with_overrides({"controllers." + r.name: {} for r in registered})
-        yield scenario, names, any(issubclass(c, VectorController) for c in classes)
+        yield names, classes
         for r in registered:
             r.rethrow_if_failed()
     finally:
         for r in registered:
             r.close()
+
+
+@contextlib.contextmanager
+def _study_controllers(scenario, controllers, what):
+    """(the scenario, the controller names, whether one is a VectorController) for a study: the
+    controllers as _registered_controllers registers them, and an empty [controllers.<name>]
+    table added for each class."""
+    with _registered_controllers(controllers, what) as (names, classes):
+        if classes:
+            scenario = scenario.with_overrides({"controllers." + c.name: {} for c in classes})
+        yield scenario, names, any(issubclass(c, VectorController) for c in classes)
 
 
 class Table(dict):

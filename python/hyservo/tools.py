@@ -1,5 +1,5 @@
-"""Gain tuning and FMU export from Python: what `hyservo tune` and `hyservo export-fmu` compute,
-with the same library calls."""
+"""Gain tuning, FMU export and the benchmark from Python: what `hyservo tune`, `hyservo
+export-fmu` and `hyservo benchmark` compute, with the same library calls."""
 import json
 import os
 
@@ -71,3 +71,26 @@ def export_fmu(scenario, controller=None, plant=False, reference_inputs=False, o
                          ", ".join(s.overrides))
     return _hyservo.export_fmu(s._text, s._source, controller or "", bool(plant),
                                bool(reference_inputs), os.fspath(out))
+
+
+def benchmark(suite, controllers=None, out=None, threads=0, force=False):
+    """Runs a benchmark suite file (docs/benchmark.md) into the folder `out` (default
+    results/benchmark-<suite name>) as `hyservo benchmark` does, and returns its scorecard
+    (scorecard.json as a dict, with "ran" and "kept": the steps run now and kept from an earlier
+    start). `controllers` adds registered controllers (a plugin's: hyservo.load_plugin first) to
+    every step; hyservo.Controller subclasses are registered under their name for the call and
+    run in every step (a tuning step leaves them as they are: they declare no gains). force=True
+    redoes the steps whose inputs changed. Ctrl-C stops it after the step under way
+    (KeyboardInterrupt); the same call goes on from there."""
+    from .studies import _registered_controllers
+    with _registered_controllers(controllers, "benchmark") as (names, _):
+        if out is None:
+            import re
+            text = open(os.fspath(suite)).read()
+            name = re.search(r'^name\s*=\s*"([^"]*)"', text, re.M)
+            out = os.path.join("results", "benchmark-" + (name.group(1) if name else "suite"))
+        card, ran, kept = _hyservo.benchmark(os.fspath(suite), names, os.fspath(out), int(threads),
+                                            bool(force))
+    result = json.loads(card)
+    result["ran"], result["kept"] = ran, kept
+    return result

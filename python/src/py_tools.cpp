@@ -111,6 +111,26 @@ std::string export_fmu_py(const std::string& text, const std::string& source,
   return export_fmu(text, source, options, dir).string();
 }
 
+// `hyservo benchmark` on a suite file: (scorecard.json's text, the steps run, the steps kept).
+std::tuple<std::string, std::vector<std::string>, std::vector<std::string>> benchmark_py(
+    const std::string& suite_path, const std::vector<std::string>& extra, const std::string& out,
+    int threads, bool force) {
+  const BenchmarkSuite suite = load_benchmark_suite(suite_path);
+  BenchmarkSettings settings;
+  settings.extra_controllers = extra;
+  for (const std::string& c : benchmark_controllers(suite, settings)) (void)controller_spec(c);
+  settings.threads = threads;
+  settings.redo_changed = force;
+  InterruptScope interrupt;
+  BenchmarkOutcome o;
+  {
+    py::gil_scoped_release release;
+    o = run_benchmark(suite, settings, out);
+  }
+  interrupt.raise_if_interrupted();
+  return {o.scorecard.dump(2) + "\n", o.ran, o.kept};
+}
+
 }  // namespace
 
 void bind_tools(py::module_& m) {
@@ -130,6 +150,7 @@ void bind_tools(py::module_& m) {
       .def_readwrite("threads", &TuneArgs::threads);
   m.def("tune", &tune_py);
   m.def("export_fmu", &export_fmu_py);
+  m.def("benchmark", &benchmark_py);
 }
 
 }  // namespace hyservo::python
