@@ -348,7 +348,7 @@ a, b = (json.load(open(p)) for p in sys.argv[1:])
 assert a['controllers'] == b['controllers'] and a['parameters'] == b['parameters'], 'differ'
 " "$tmp/bench/steps/case1/summary.json" "$tmp/bench-run/summary.json"
 expect_exit 0 "benchmark again" "$bin" benchmark "$bsuite" --out "$tmp/bench" --quiet
-check "benchmark again: every step kept" grep -q "(steps: 0 run, 3 kept)" "$tmp/out"
+check "benchmark again: every step kept" grep -q "(steps: 0 run, 4 kept)" "$tmp/out"
 mkdir -p "$tmp/notbench" && echo a >"$tmp/notbench/mine.csv"
 expect_exit 2 "benchmark into a folder of other files" "$bin" benchmark "$bsuite" --out "$tmp/notbench"
 check "benchmark: says it is not a benchmark folder" grep -q "exists and is not a benchmark folder" "$tmp/out"
@@ -359,7 +359,7 @@ check "benchmark: says the inputs changed" grep -q "was made from other inputs" 
 check "benchmark: the refused folder as it was" test "$(grep -c '^| ' "$tmp/bench/scorecard.md")" -eq 3
 expect_exit 0 "benchmark --force with another controller set" "$bin" benchmark "$bsuite" \
   --controller rise --out "$tmp/bench" --force --quiet
-check "benchmark --force: every step redone" grep -q "(steps: 3 run, 0 kept)" "$tmp/out"
+check "benchmark --force: every step redone" grep -q "(steps: 4 run, 0 kept)" "$tmp/out"
 check "benchmark --force: the new controller scored" grep -q "^| rise |" "$tmp/bench/scorecard.md"
 expect_exit 2 "benchmark of an unknown controller" "$bin" benchmark "$bsuite" --controller srsie --out "$tmp/b2"
 check "benchmark: names the controller" grep -q "srsie" "$tmp/out"

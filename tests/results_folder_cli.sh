@@ -130,8 +130,9 @@ check "ulimit -f: batch leaves nothing" test -z "$(leftovers "$tmp/fsize")" -a !
 check "ulimit -f: export-fmu exits 1" test $? -eq 1
 check "ulimit -f: export-fmu names the reason" grep -q "File too large" "$tmp/fsize.out"
 check "ulimit -f: export-fmu leaves no temporary" test -z "$(ls -A "$tmp/fsize/fmu")"
-# benchmark: stopped by SIGINT in its third step, started again, it keeps the first two steps and
-# ends with the scorecard of an uninterrupted run, byte for byte.
+# benchmark: stopped by SIGINT in its third step, started again, it keeps the first two steps
+# (redoes the third, runs the fourth) and ends with the scorecard of an uninterrupted run, byte
+# for byte.
 sed -e "s|\.\./\.\./scenarios/|$src/scenarios/|" -e 's/^samples = 24$/samples = 300/' \
   -e '/^scenario = "tuned:tune"$/{n;d}' "$src/tests/data/benchmark-short.toml" >"$tmp/suite.toml"
 check "the long-third suite differs from the short one in its third step" \
@@ -150,9 +151,10 @@ check "benchmark: SIGINT in the third step, exit 130" test $? -eq 130
 check "benchmark: the third step left no result" test ! -e "$tmp/bench/steps/robust/result.json"
 check "benchmark: nor a staging folder" test -z "$(leftovers "$tmp/bench/steps/robust" 2>/dev/null)"
 check "benchmark: no scorecard" test ! -e "$tmp/bench/scorecard.json"
+check "benchmark: the fourth step not begun" test ! -e "$tmp/bench/steps/masses"
 "$bin" benchmark "$tmp/suite.toml" --out "$tmp/bench" --quiet >"$tmp/bench.out" 2>&1
 check "benchmark: started again, exit 0" test $? -eq 0
-check "benchmark: the first two steps kept" grep -q "(steps: 1 run, 2 kept)" "$tmp/bench.out"
+check "benchmark: the first two steps kept" grep -q "(steps: 2 run, 2 kept)" "$tmp/bench.out"
 check "benchmark: the same scorecard.json" cmp -s "$tmp/bench/scorecard.json" "$tmp/bench-whole/scorecard.json"
 check "benchmark: the same scorecard.md" cmp -s "$tmp/bench/scorecard.md" "$tmp/bench-whole/scorecard.md"
 

@@ -61,7 +61,13 @@ TEST(BenchmarkSuite, RefusesBadInputByFileLineAndKey) {
             std::string::npos);
   EXPECT_NE(error_of(kHead + "[[step]]\nname = \"a\"\nkind = \"walk\"\nscenario = \"x\"\n")
                 .find("suite.toml:5:8: step[0].kind = \"walk\": expected one of \"run\", "
-                      "\"montecarlo\", \"tune\""),
+                      "\"batch\", \"montecarlo\", \"tune\""),
+            std::string::npos);
+  const std::string batch = "[[step]]\nname = \"b\"\nkind = \"batch\"\nscenario = \"x\"\n";
+  EXPECT_NE(error_of(kHead + batch).find("a batch step needs grid"), std::string::npos);
+  EXPECT_NE(error_of(kHead + batch + "grid = [\"plant.mass_kg=1,2\", \"plant.mass_kg=3\"]\n")
+                .find("suite.toml:7:30: step[0].grid: \"plant.mass_kg=3\": grid key "
+                      "'plant.mass_kg' is given twice"),
             std::string::npos);
   EXPECT_NE(error_of(kHead + kRun +
                      "[[step]]\nname = \"b\"\nkind = \"run\"\n"
@@ -88,6 +94,19 @@ TEST(BenchmarkSuite, RefusesBadInputByFileLineAndKey) {
                              "samples = 0\n")
                 .find("step[0].samples = 0: out of range"),
             std::string::npos);
+}
+
+TEST(BenchmarkSuite, TheShippedSuiteReadsAndNamesShippedScenarios) {
+  const fs::path file = fs::path(HYSERVO_SOURCE_DIR) / "benchmarks" / "hyservo.toml";
+  const BenchmarkSuite s = load_benchmark_suite(file);
+  EXPECT_EQ(s.controllers.size(), 6u);
+  EXPECT_EQ(s.steps.size(), 14u);
+  for (const BenchmarkStep& step : s.steps) {
+    if (step.scenario.rfind("tuned:", 0) == 0) continue;
+    const fs::path scenario = file.parent_path() / step.scenario;
+    EXPECT_TRUE(fs::exists(scenario)) << step.name << ": " << scenario;
+    EXPECT_NO_THROW((void)load_scenario(scenario)) << step.name;
+  }
 }
 
 TEST(BenchmarkScorecard, ReadsEachScoreOffItsStepScaledAndNullWhereMissing) {
@@ -120,7 +139,7 @@ TEST(BenchmarkRun, RunsKeepsAndRefusesAnotherSuitesFolder) {
       load_benchmark_suite(fs::path(HYSERVO_TEST_DATA_DIR) / "benchmark-short.toml");
   const BenchmarkOutcome first = run_benchmark(s, {}, dir);
   EXPECT_FALSE(first.interrupted);
-  EXPECT_EQ(first.ran, (std::vector<std::string>{"case1", "tune", "robust"}));
+  EXPECT_EQ(first.ran, (std::vector<std::string>{"case1", "tune", "robust", "masses"}));
   // The run step's number is summary.json's, scaled.
   std::ifstream summary(dir / "steps" / "case1" / "summary.json");
   const json j = json::parse(summary);
@@ -130,7 +149,7 @@ TEST(BenchmarkRun, RunsKeepsAndRefusesAnotherSuitesFolder) {
   EXPECT_TRUE(fs::exists(dir / "steps" / "tune" / "tuned.toml"));
   const BenchmarkOutcome again = run_benchmark(s, {}, dir);
   EXPECT_TRUE(again.ran.empty());
-  EXPECT_EQ(again.kept.size(), 3u);
+  EXPECT_EQ(again.kept.size(), 4u);
   EXPECT_EQ(again.scorecard, first.scorecard);
   // Another controller set is another benchmark: refused, not mixed in.
   BenchmarkSettings more;

@@ -14,7 +14,7 @@ SUITE = os.path.join(SRC, "tests", "data", "benchmark-short.toml")
 
 def test_the_scorecard_is_the_commands(tmp_path):
     card = hyservo.benchmark(SUITE, out=tmp_path / "py")
-    assert card["ran"] == ["case1", "tune", "robust"] and card["kept"] == []
+    assert card["ran"] == ["case1", "tune", "robust", "masses"] and card["kept"] == []
     subprocess.run([os.environ["HYSERVO_BIN"], "benchmark", SUITE, "--out",
                     str(tmp_path / "cli"), "--quiet"], check=True, capture_output=True)
     with open(tmp_path / "cli" / "scorecard.json") as f:
@@ -23,7 +23,7 @@ def test_the_scorecard_is_the_commands(tmp_path):
     with open(tmp_path / "py" / "scorecard.json") as f:
         assert json.load(f) == cli
     again = hyservo.benchmark(SUITE, out=tmp_path / "py")
-    assert again["ran"] == [] and again["kept"] == ["case1", "tune", "robust"]
+    assert again["ran"] == [] and again["kept"] == ["case1", "tune", "robust", "masses"]
 
 
 def test_a_python_controller_takes_part(tmp_path):

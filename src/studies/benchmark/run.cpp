@@ -13,6 +13,7 @@
 #include "hyservo/io/run.hpp"
 #include "hyservo/registry.hpp"
 #include "hyservo/scenario/scenario.hpp"
+#include "hyservo/studies/batch.hpp"
 #include "hyservo/studies/benchmark.hpp"
 #include "hyservo/studies/montecarlo.hpp"
 #include "hyservo/studies/tune.hpp"
@@ -121,6 +122,52 @@ std::vector<std::string> in_scenario_order(const Scenario& s,
   return out;
 }
 
+// A batch over the step's grid (`hyservo batch`'s batch.csv); each controller's entry holds its
+// variants' metrics, the largest of each metric over the variants that completed, and how many
+// stopped.
+json batch_step(const BenchmarkStep& step, const StepScenario& in,
+                const std::vector<std::string>& controllers, int threads, const fs::path& staging) {
+  std::vector<GridAxis> axes;
+  for (const std::string& g : step.grid) axes.push_back(parse_grid_axis(g));
+  const auto variants = grid_variants(axes);
+  std::vector<ScenarioOverride> base;
+  for (const std::string& o : step.set) base.push_back(parse_override(o));
+  std::vector<Scenario> scenarios;
+  for (const auto& v : variants) {
+    std::vector<ScenarioOverride> all = base;
+    all.insert(all.end(), v.begin(), v.end());
+    scenarios.push_back(parse_scenario(in.text, in.source, all));
+  }
+  const std::vector<BatchRun> runs = run_batch(scenarios, controllers, threads);
+  if (stop_requested()) return nullptr;
+  write_file_atomically(staging / "batch.csv", batch_csv(axes, variants, runs));
+  json out = json::object();
+  for (const std::string& c : controllers) {
+    out[c] = {{"variants", json::array()}, {"worst", json::object()}, {"stopped_variants", 0}};
+  }
+  for (const BatchRun& r : runs) {
+    json& entry = out[r.controller];
+    const json metrics = metrics_json(r.metrics);
+    json row = metrics;
+    for (const ScenarioOverride& o : variants[r.variant]) {  // the grid's value: 10, not "10"
+      const json v = json::parse(o.value, nullptr, false);
+      row[o.key] = v.is_discarded() ? json(o.value) : v;
+    }
+    row["completed"] = r.completed;
+    entry["variants"].push_back(row);
+    if (!r.completed) {
+      entry["stopped_variants"] = entry["stopped_variants"].get<int>() + 1;
+      continue;
+    }
+    for (const auto& [k, v] : metrics.items()) {
+      if (!v.is_number()) continue;
+      json& w = entry["worst"][k];
+      if (w.is_null() || v.get<double>() > w.get<double>()) w = v;
+    }
+  }
+  return out;
+}
+
 // Runs a step into `staging`; returns each controller's entry, or null when stopped.
 json run_step(const BenchmarkSuite& suite, const BenchmarkStep& step, StepScenario& in,
               const std::vector<std::string>& controllers, int threads, const fs::path& staging) {
@@ -134,6 +181,8 @@ json run_step(const BenchmarkSuite& suite, const BenchmarkStep& step, StepScenar
       return controllers_of(json::parse(read_text(staging / "summary.json", "summary.json")),
                             controllers);
     }
+    case BenchmarkStepKind::batch:
+      return batch_step(step, in, in_scenario_order(in.scenario, controllers), threads, staging);
     case BenchmarkStepKind::montecarlo: {
       MonteCarloSettings settings;
       settings.seed = step.seed;

@@ -1,6 +1,7 @@
 // The benchmark's scorecard: the headline numbers of every step for every controller
 // (benchmark.hpp).
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -17,6 +18,14 @@ std::optional<double> number_at(const json& entry, const std::string& path) {
   const json* node = &entry;
   std::stringstream parts(path);
   for (std::string part; std::getline(parts, part, '.');) {
+    if (node->is_array()) {  // an index: variants.3
+      std::size_t i = 0;
+      const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), i);
+      if (ec != std::errc() || end != part.data() + part.size() || i >= node->size())
+        return std::nullopt;
+      node = &(*node)[i];
+      continue;
+    }
     if (!node->is_object() || !node->contains(part)) return std::nullopt;
     node = &(*node)[part];
   }

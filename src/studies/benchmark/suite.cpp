@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "hyservo/scenario/scenario.hpp"
+#include "hyservo/studies/batch.hpp"
 #include "hyservo/studies/benchmark.hpp"
 #include "scenario/toml_reader.hpp"
 
@@ -14,6 +15,7 @@ constexpr const char* kTunedPrefix = "tuned:";
 
 std::optional<BenchmarkStepKind> step_kind(const std::string& k) {
   if (k == "run") return BenchmarkStepKind::run;
+  if (k == "batch") return BenchmarkStepKind::batch;
   if (k == "montecarlo") return BenchmarkStepKind::montecarlo;
   if (k == "tune") return BenchmarkStepKind::tune;
   return std::nullopt;
@@ -21,6 +23,8 @@ std::optional<BenchmarkStepKind> step_kind(const std::string& k) {
 
 const char* kind_name(BenchmarkStepKind k) {
   switch (k) {
+    case BenchmarkStepKind::batch:
+      return "batch";
     case BenchmarkStepKind::montecarlo:
       return "montecarlo";
     case BenchmarkStepKind::tune:
@@ -69,7 +73,7 @@ BenchmarkStep read_step(const toml::table& t, const std::string& path, const std
       r.fail_at(r.node("name")->source(), "name",
                 " = \"" + s.name + "\": a second step of that name");
   }
-  s.kind = *step_kind(r.string("kind", std::nullopt, {"run", "montecarlo", "tune"}));
+  s.kind = *step_kind(r.string("kind", std::nullopt, {"run", "batch", "montecarlo", "tune"}));
   s.scenario = r.string("scenario", std::nullopt);
   if (s.scenario.rfind(kTunedPrefix, 0) == 0) {
     const std::string from = s.scenario.substr(std::string(kTunedPrefix).size());
@@ -95,6 +99,27 @@ BenchmarkStep read_step(const toml::table& t, const std::string& path, const std
         r.fail_at(e.source(), "set", ": \"" + *v + "\": " + ex.what());
       }
       s.set.push_back(*v);
+    }
+  }
+  if (s.kind == BenchmarkStepKind::batch) {
+    const toml::node* n = r.node("grid");
+    const toml::array* a = n ? n->as_array() : nullptr;
+    if (!a || a->empty()) {
+      r.fail_table(": a batch step needs grid = [\"KEY=V1,V2\", ...] (as --grid)");
+    }
+    std::vector<GridAxis> axes;
+    for (const toml::node& e : *a) {
+      const auto v = e.value_exact<std::string>();
+      if (!v)
+        r.fail_at(e.source(), "grid",
+                  ": expected \"KEY=V1,V2\" strings, got " + detail::describe(e));
+      try {
+        axes.push_back(parse_grid_axis(*v));
+        check_grid(axes);
+      } catch (const std::exception& ex) {
+        r.fail_at(e.source(), "grid", ": \"" + *v + "\": " + ex.what());
+      }
+      s.grid.push_back(*v);
     }
   }
   s.controllers = r.strings("controllers", suite_controllers);
@@ -135,6 +160,7 @@ nlohmann::json BenchmarkStep::declaration() const {
                       {"kind", kind_name(kind)},
                       {"scenario", scenario},
                       {"set", set},
+                      {"grid", grid},
                       {"controllers", controllers},
                       {"samples", samples},
                       {"seed", seed},
