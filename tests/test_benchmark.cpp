@@ -100,7 +100,7 @@ TEST(BenchmarkSuite, TheShippedSuiteReadsAndNamesShippedScenarios) {
   const fs::path file = fs::path(HYSERVO_SOURCE_DIR) / "benchmarks" / "hyservo.toml";
   const BenchmarkSuite s = load_benchmark_suite(file);
   EXPECT_EQ(s.controllers.size(), 6u);
-  EXPECT_EQ(s.steps.size(), 14u);
+  EXPECT_EQ(s.steps.size(), 15u);
   for (const BenchmarkStep& step : s.steps) {
     if (step.scenario.rfind("tuned:", 0) == 0) continue;
     const fs::path scenario = file.parent_path() / step.scenario;
@@ -122,7 +122,9 @@ TEST(BenchmarkScorecard, ReadsEachScoreOffItsStepScaledAndNullWhereMissing) {
   const std::string md = scorecard_markdown(card);
   EXPECT_NE(md.find("| controller | err [mm] |"), std::string::npos) << md;
   EXPECT_NE(md.find("| srise | [**0.2**](steps/a/) |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| mine | [–](steps/a/) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| mine | [–](steps/a/) |"), std::string::npos) << md;   // not run
+  EXPECT_NE(md.find("| pid | [n/a](steps/a/) |"), std::string::npos) << md;  // no number
+  EXPECT_EQ(card["not_run"]["mine"], json({"a"}));
   // A run that stopped has no score, and the card says which.
   json stopped = results;
   stopped["a"]["controllers"]["srise"]["completed"] = false;
@@ -130,6 +132,24 @@ TEST(BenchmarkScorecard, ReadsEachScoreOffItsStepScaledAndNullWhereMissing) {
   EXPECT_TRUE(card2["table"]["srise"]["err"].is_null());
   EXPECT_EQ(card2["stopped"]["srise"], json({"a"}));
   EXPECT_NE(scorecard_markdown(card2).find("| srise | [stopped](steps/a/) |"), std::string::npos);
+}
+
+TEST(BenchmarkRun, AFreqrespStepScoresTheMeasuredMargins) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("hyservo-bench-fr-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string text =
+      "name = \"fr\"\ncontrollers = [\"pid\"]\n[[step]]\nname = \"m\"\nkind = \"freqresp\"\n"
+      "scenario = \"scenarios/consistent-case1.toml\"\n"
+      "[[step.score]]\nname = \"pm\"\nvalue = \"measured.phase_margin_deg\"\nbetter = \"higher\"\n";
+  const BenchmarkSuite s = parse_benchmark_suite(text, "fr.toml", HYSERVO_SOURCE_DIR);
+  const BenchmarkOutcome o = run_benchmark(s, {}, dir);
+  std::ifstream in(dir / "steps" / "m" / "freqresp.json");
+  const json fr = json::parse(in);
+  const double pm = fr["controllers"]["pid"]["measured"]["phase_margin_deg"].get<double>();
+  EXPECT_GT(pm, 30.0);  // the shipped PID's loop is well damped (docs/analysis.md: 75.8 deg)
+  EXPECT_EQ(o.scorecard["table"]["pid"]["pm"].get<double>(), pm);
+  fs::remove_all(dir);
 }
 
 TEST(BenchmarkRun, RunsKeepsAndRefusesAnotherSuitesFolder) {

@@ -13,12 +13,14 @@ def benchmark_folders(root):
     return found
 
 
-def cell(value, best, href, stopped, escape):
+def cell(value, best, href, why, escape):
+    """A number (bold when the column's best), or why there is none: "&ndash;" the step does not
+    run the controller, "stopped" its run stopped, "n/a" the step gives no such number."""
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         text = "%.4g" % value
         text = "<b>%s</b>" % text if best else text
     else:
-        text = "stopped" if stopped else "&ndash;"
+        text = why
     return "<td><a href='%s'>%s</a></td>" % (escape(href), text)
 
 
@@ -36,8 +38,9 @@ def card_table(folder, card, escape):
             numbers = [w for w in column if isinstance(w, (int, float)) and w is not None]
             lower = s["better"] == "lower"
             best = numbers and v is not None and v == (min(numbers) if lower else max(numbers))
-            stopped = s["step"] in card.get("stopped", {}).get(c, [])
-            cells += cell(v, best, "%s/steps/%s/" % (folder, s["step"]), stopped, escape)
+            why = ("&ndash;" if s["step"] in card.get("not_run", {}).get(c, []) else
+                   "stopped" if s["step"] in card.get("stopped", {}).get(c, []) else "n/a")
+            cells += cell(v, best, "%s/steps/%s/" % (folder, s["step"]), why, escape)
         rows += "<tr><td>%s</td>%s</tr>" % (escape(c), cells)
     return "<table><tr><th>controller</th>%s</tr>%s</table>" % (head, rows)
 
@@ -50,8 +53,9 @@ def scorecard_section(root, escape):
             card = json.load(f)
         out += ("<h3>%s (<code>%s/scorecard.md</code>)</h3><p>%s</p>%s"
                 "<p class='small'>Bold: the best of the column; &ndash;: the step does not run the "
-                "controller; stopped: its run stopped. Each cell links to its step; a column's "
-                "title holds its definition.</p>" %
+                "controller; stopped: its run stopped; n/a: the step gives no such number (a gain "
+                "margin where the phase never crosses -180&deg;). Each cell links to its step; a "
+                "column's title holds its definition.</p>" %
                 (escape(card["suite"]), escape(folder), escape(card.get("description", "")),
                  card_table(folder, card, escape)))
     if not out:

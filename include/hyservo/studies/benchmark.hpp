@@ -2,15 +2,16 @@
 // through every step alike, and one scorecard of the headline numbers (docs/benchmark.md).
 //
 // A suite (TOML) names its controllers and its steps in order. A step is a run of a scenario, a
-// batch over a grid of its keys, a Monte Carlo study, or a tuning of every controller in turn with
-// the same objective, budget and constraints (its tuned scenario is what a later step names as
-// "tuned:STEP"). A step's scores name a number in each controller's entry of the step's results,
-// by its dotted path there (summary.json's controllers.<c> for a run; for a batch, `variants.I`
-// and `worst` (each metric's largest over the variants that completed) and `stopped_variants`;
-// montecarlo.json's controllers.<c> for a study; tune.json for a tuning). A suite is run into a
-// folder, a step into DIR/steps/<name>/, whose result.json is written last and carries a digest of
-// the step's inputs: a suite started again skips the steps whose result.json matches, redoes an
-// interrupted one, and refuses a folder made from other inputs.
+// batch over a grid of its keys, a Monte Carlo study, the loop's frequency response, or a tuning of
+// every controller in turn with the same objective, budget and constraints (its tuned scenario is
+// what a later step names as "tuned:STEP"). A step's scores name a number in each controller's
+// entry of the step's results, by its dotted path there (summary.json's controllers.<c> for a run;
+// for a batch, `variants.I` and `worst` (each metric's largest over the variants that completed)
+// and `stopped_variants`; montecarlo.json's controllers.<c> for a study; tune.json for a tuning;
+// freqresp.json's controllers.<c> for the loop's frequency response, `measured.phase_margin_deg`
+// say). A suite is run into a folder, a step into DIR/steps/<name>/, whose result.json is written
+// last and carries a digest of the step's inputs: a suite started again skips the steps whose
+// result.json matches, redoes an interrupted one, and refuses a folder made from other inputs.
 #pragma once
 
 #include <cstdint>
@@ -24,7 +25,7 @@
 
 namespace hyservo {
 
-enum class BenchmarkStepKind { run, batch, montecarlo, tune };
+enum class BenchmarkStepKind { run, batch, montecarlo, tune, freqresp };
 
 /// A headline number: `value` is a dotted path inside each controller's entry of the step's
 /// results; the scorecard shows it times `scale`, in `unit`.

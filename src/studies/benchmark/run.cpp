@@ -15,6 +15,7 @@
 #include "hyservo/scenario/scenario.hpp"
 #include "hyservo/studies/batch.hpp"
 #include "hyservo/studies/benchmark.hpp"
+#include "hyservo/studies/frequency_response.hpp"
 #include "hyservo/studies/montecarlo.hpp"
 #include "hyservo/studies/tune.hpp"
 
@@ -183,6 +184,20 @@ json run_step(const BenchmarkSuite& suite, const BenchmarkStep& step, StepScenar
     }
     case BenchmarkStepKind::batch:
       return batch_step(step, in, in_scenario_order(in.scenario, controllers), threads, staging);
+    case BenchmarkStepKind::freqresp: {
+      // As `hyservo freqresp` with its defaults: up to min(1000 Hz, highest_analysed_Hz(T_s)).
+      FrequencyResponseOptions options;
+      options.to_Hz = std::min(1000.0, highest_analysed_Hz(in.scenario.simulation.period_s));
+      std::vector<LoopAnalysis> analyses;
+      for (const std::string& c : in_scenario_order(in.scenario, controllers)) {
+        analyses.push_back(analyse_loop(in.scenario, c, options));
+        if (stop_requested()) return nullptr;
+      }
+      const json j = frequency_response_json(in.scenario, options, analyses);
+      write_file_atomically(staging / "freqresp.csv", frequency_response_csv(analyses));
+      write_file_atomically(staging / "freqresp.json", j.dump(2) + "\n");
+      return controllers_of(j, controllers);
+    }
     case BenchmarkStepKind::montecarlo: {
       MonteCarloSettings settings;
       settings.seed = step.seed;

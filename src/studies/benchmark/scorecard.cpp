@@ -46,6 +46,7 @@ json benchmark_scorecard(const BenchmarkSuite& suite, const std::vector<std::str
   json scores = json::array();
   json table = json::object();
   json stopped = json::object();  // {controller: [steps whose run stopped]}
+  json not_run = json::object();  // {controller: [steps that do not run it]}
   for (const std::string& c : controllers) table[c] = json::object();
   for (const BenchmarkStep& step : suite.steps) {
     for (const BenchmarkScore& sc : step.scores) {
@@ -60,7 +61,11 @@ json benchmark_scorecard(const BenchmarkSuite& suite, const std::vector<std::str
         std::optional<double> v;
         if (results.contains(step.name)) {
           const json& entries = results[step.name]["controllers"];
-          if (entries.contains(c)) {
+          if (!entries.contains(c)) {
+            json& steps = not_run[c];
+            if (std::find(steps.begin(), steps.end(), step.name) == steps.end())
+              steps.push_back(step.name);
+          } else {
             // A run that stopped (it left the plant's envelope) has numbers up to the stop only:
             // no score, and said so.
             const json& completed = entries[c].value("completed", json(true));
@@ -82,7 +87,8 @@ json benchmark_scorecard(const BenchmarkSuite& suite, const std::vector<std::str
           {"controllers", controllers},
           {"scores", scores},
           {"table", table},
-          {"stopped", stopped}};
+          {"stopped", stopped},
+          {"not_run", not_run}};
 }
 
 std::string scorecard_markdown(const json& card) {
@@ -114,18 +120,22 @@ std::string scorecard_markdown(const json& card) {
                                         : v.get<double>() >= w.get<double>();
         }
       }
-      const json& stops = card["stopped"].value(name, json::array());
-      const bool stopped = std::find(stops.begin(), stops.end(), s["step"]) != stops.end();
-      const std::string text = v.is_number() ? cell_text(v.get<double>())
-                               : stopped     ? "stopped"
-                                             : "–";
+      auto listed = [&](const char* what) {
+        const json& steps = card.value(what, json::object()).value(name, json::array());
+        return std::find(steps.begin(), steps.end(), s["step"]) != steps.end();
+      };
+      const std::string text = v.is_number()       ? cell_text(v.get<double>())
+                               : listed("not_run") ? "–"
+                               : listed("stopped") ? "stopped"
+                                                   : "n/a";
       md << " [" << (best ? "**" + text + "**" : text) << "](steps/" << s["step"].get<std::string>()
          << "/) |";
     }
     md << "\n";
   }
   md << "\nBold: the best of the column; –: the step does not run the controller; stopped: its "
-        "run stopped (the step's summary.json says why). Each cell links to the step that "
+        "run stopped (the step's summary.json says why); n/a: the step gives no such number (a "
+        "gain margin where the phase never crosses -180°). Each cell links to the step that "
         "produced it.\n\n";
   for (const json& s : scores) {
     md << "- **" << s["name"].get<std::string>() << "** (step `" << s["step"].get<std::string>()

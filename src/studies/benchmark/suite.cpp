@@ -18,6 +18,7 @@ std::optional<BenchmarkStepKind> step_kind(const std::string& k) {
   if (k == "batch") return BenchmarkStepKind::batch;
   if (k == "montecarlo") return BenchmarkStepKind::montecarlo;
   if (k == "tune") return BenchmarkStepKind::tune;
+  if (k == "freqresp") return BenchmarkStepKind::freqresp;
   return std::nullopt;
 }
 
@@ -29,6 +30,8 @@ const char* kind_name(BenchmarkStepKind k) {
       return "montecarlo";
     case BenchmarkStepKind::tune:
       return "tune";
+    case BenchmarkStepKind::freqresp:
+      return "freqresp";
     case BenchmarkStepKind::run:
       break;
   }
@@ -73,7 +76,8 @@ BenchmarkStep read_step(const toml::table& t, const std::string& path, const std
       r.fail_at(r.node("name")->source(), "name",
                 " = \"" + s.name + "\": a second step of that name");
   }
-  s.kind = *step_kind(r.string("kind", std::nullopt, {"run", "batch", "montecarlo", "tune"}));
+  s.kind = *step_kind(
+      r.string("kind", std::nullopt, {"run", "batch", "montecarlo", "tune", "freqresp"}));
   s.scenario = r.string("scenario", std::nullopt);
   if (s.scenario.rfind(kTunedPrefix, 0) == 0) {
     const std::string from = s.scenario.substr(std::string(kTunedPrefix).size());
@@ -127,7 +131,7 @@ BenchmarkStep read_step(const toml::table& t, const std::string& path, const std
     r.fail_at(r.node("controllers")->source(), "controllers",
               ": empty; leave the key out for every controller of the suite");
   }
-  const bool study = s.kind != BenchmarkStepKind::run;
+  const bool study = s.kind == BenchmarkStepKind::montecarlo || s.kind == BenchmarkStepKind::tune;
   if (study) {
     s.samples = r.integer64("samples", s.kind == BenchmarkStepKind::montecarlo ? 1 : 0, 100000000,
                             s.kind == BenchmarkStepKind::montecarlo ? 100 : 0);
