@@ -324,9 +324,10 @@ for fmu in "$tmp"/light/*.fmu; do
   unpacked="${fmu%.fmu}"
   python3 -m zipfile -e "$fmu" "$unpacked"
   model="$unpacked/binaries/linux64/$(basename "$unpacked").so"
-  # Every library either binary loads, by soname, with the process's own two left out.
+  # Every library either binary loads, by soname, with the process's own two left out (and the
+  # sanitizers' runtimes, which an instrumented build adds to every binary).
   needs=$(env -u LD_LIBRARY_PATH ldd "$model" "$unpacked"/binaries/linux64/libhyservo_core.so.* |
-    awk '/=>/ { print $1 }' | sort -u | tr '\n' ' ')
+    awk '/=>/ { print $1 }' | grep -v -E '^lib(asan|ubsan)\.so' | sort -u | tr '\n' ' ')
   echo "$(basename "$fmu") loads: $needs"
   check "$(basename "$fmu") loads only the core and the C++ runtime" \
     test "$needs" = "libc.so.6 libgcc_s.so.1 $core libm.so.6 libstdc++.so.6 "
