@@ -276,10 +276,6 @@ void claim_folder(const BenchmarkSuite& suite, const fs::path& dir) {
                         json{{"suite", suite.name}, {"source", suite.source}}.dump(2) + "\n");
 }
 
-}  // namespace
-
-namespace {
-
 std::vector<std::string> with_extra(std::vector<std::string> all,
                                     const BenchmarkSettings& settings) {
   for (const std::string& c : settings.extra_controllers) {
