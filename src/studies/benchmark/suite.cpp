@@ -50,6 +50,30 @@ void check_name(detail::Reader& r, const std::string& name) {
   }
 }
 
+// An array of strings (`form` says what each is), each passed to `check`, which throws what is
+// wrong with it; empty when the key is absent.
+template <class Check>
+std::vector<std::string> checked_strings(detail::Reader& r, std::string_view key,
+                                         const std::string& form, Check check) {
+  std::vector<std::string> out;
+  const toml::node* n = r.node(key);
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a) r.fail_at(n->source(), key, ": expected an array of " + form + " strings");
+  for (const toml::node& e : *a) {
+    const auto v = e.value_exact<std::string>();
+    if (!v)
+      r.fail_at(e.source(), key, ": expected " + form + " strings, got " + detail::describe(e));
+    try {
+      check(*v);
+    } catch (const std::exception& ex) {
+      r.fail_at(e.source(), key, ": \"" + *v + "\": " + ex.what());
+    }
+    out.push_back(*v);
+  }
+  return out;
+}
+
 BenchmarkScore read_score(const toml::table& t, const std::string& path, const std::string& file) {
   detail::Reader r(t, path, file);
   BenchmarkScore s;
@@ -89,42 +113,18 @@ BenchmarkStep read_step(const toml::table& t, const std::string& path, const std
                 " = \"" + s.scenario + "\": no tune step of that name before this one");
     }
   }
-  if (const toml::node* n = r.node("set")) {
-    const toml::array* a = n->as_array();
-    if (!a) r.fail_at(n->source(), "set", ": expected an array of \"key=value\" strings");
-    for (const toml::node& e : *a) {
-      const auto v = e.value_exact<std::string>();
-      if (!v)
-        r.fail_at(e.source(), "set",
-                  ": expected \"key=value\" strings, got " + detail::describe(e));
-      try {
-        (void)parse_override(*v);
-      } catch (const std::exception& ex) {
-        r.fail_at(e.source(), "set", ": \"" + *v + "\": " + ex.what());
-      }
-      s.set.push_back(*v);
-    }
-  }
+  s.set = checked_strings(r, "set", "\"key=value\"",
+                          [](const std::string& v) { (void)parse_override(v); });
   if (s.kind == BenchmarkStepKind::batch) {
     const toml::node* n = r.node("grid");
-    const toml::array* a = n ? n->as_array() : nullptr;
-    if (!a || a->empty()) {
+    if (!n || !n->as_array() || n->as_array()->empty()) {
       r.fail_table(": a batch step needs grid = [\"KEY=V1,V2\", ...] (as --grid)");
     }
     std::vector<GridAxis> axes;
-    for (const toml::node& e : *a) {
-      const auto v = e.value_exact<std::string>();
-      if (!v)
-        r.fail_at(e.source(), "grid",
-                  ": expected \"KEY=V1,V2\" strings, got " + detail::describe(e));
-      try {
-        axes.push_back(parse_grid_axis(*v));
-        check_grid(axes);
-      } catch (const std::exception& ex) {
-        r.fail_at(e.source(), "grid", ": \"" + *v + "\": " + ex.what());
-      }
-      s.grid.push_back(*v);
-    }
+    s.grid = checked_strings(r, "grid", "\"KEY=V1,V2\"", [&axes](const std::string& v) {
+      axes.push_back(parse_grid_axis(v));
+      check_grid(axes);
+    });
   }
   s.controllers = r.strings("controllers", suite_controllers);
   if (r.has("controllers") && s.controllers.empty()) {
