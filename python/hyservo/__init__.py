@@ -268,10 +268,17 @@ class Controller:
     called before every run. To record internal signals, list their names in `internal_names`
     and return their values from internals(self) (called after each step). `name` names the
     run's result (it must not be a registered C++ controller's name).
+
+    To make gains settable from a scenario and tunable, declare them in `gains`, {name: default}
+    (each a number >= 0, searched on a log scale as the built-in gains are): in a study (batch,
+    montecarlo, tune, benchmark) each run's instance gets `self.gains`, the values of the
+    scenario's [controllers.<name>] table, the defaults where it gives none; an instance made by
+    hand reads the class's own dict. hyservo.tune(scenario, MyController) tunes them.
     """
 
     name = "python"
     internal_names = ()
+    gains = {}
 
     def reset(self):
         pass
@@ -294,9 +301,12 @@ class VectorController:
     each run's state in arrays of n. Given as a class to hyservo.batch or hyservo.montecarlo
     (controllers=["srise", MyVectorPd]); a study with one advances its samples in groups of
     `samples_together` (128 unless told). `name` names the results (not a registered C++ name).
+    `gains` as Controller's: the instance gets the group's values (a group of runs whose gains
+    differ, as a batch over a gain makes, is stepped one run a group).
     """
 
     name = "python_vector"
+    gains = {}
 
     def reset(self, n):
         pass

@@ -2,6 +2,7 @@
 
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <limits>
 #include <optional>
 
@@ -37,7 +38,63 @@ std::string controller_name(const py::object& object) {
   }
   return name;
 }
+bool is_identifier(const std::string& s) {
+  if (s.empty() || (s[0] >= '0' && s[0] <= '9')) return false;
+  for (const char c : s) {
+    const bool ok =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+    if (!ok) return false;
+  }
+  return true;
+}
 }  // namespace
+
+PythonGains::PythonGains(const py::object& cls, const std::string& controller) {
+  if (!py::hasattr(cls, "gains")) return;
+  const py::object gains = cls.attr("gains");
+  const std::string where = "hyservo.Controller '" + controller + "': gains";
+  if (!py::isinstance<py::dict>(gains)) {
+    throw std::invalid_argument(where + " must be a dict {name: default}, not a " +
+                                std::string(py::str(py::type::of(gains).attr("__name__"))));
+  }
+  std::vector<double> defaults;
+  for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(gains)) {
+    const std::string name = py::str(key);
+    if (!py::isinstance<py::str>(key) || !is_identifier(name)) {
+      throw std::invalid_argument(where + ": key " + std::string(py::repr(key)) +
+                                  ": expected a name of letters, digits and '_'");
+    }
+    double d = std::numeric_limits<double>::quiet_NaN();
+    if (!py::isinstance<py::bool_>(value)) {
+      try {
+        d = value.cast<double>();
+      } catch (const py::cast_error&) {
+      }
+    }
+    if (!std::isfinite(d) || d < 0.0) {
+      throw std::invalid_argument(where + "['" + name + "'] = " + std::string(py::repr(value)) +
+                                  ": expected a finite number >= 0 (the gain's default)");
+    }
+    names_.push_back(name);
+    defaults.push_back(d);
+  }
+  // After the last push_back: the views below must not see a string moved by a reallocation.
+  for (std::size_t i = 0; i < names_.size(); ++i) {
+    fields_.push_back(FieldInfo{.name = names_[i],
+                                .unit = "",
+                                .range = Range::non_negative(),
+                                .default_value = defaults[i],
+                                .doc = "a gain of the Python controller's `gains`",
+                                .tune = TuneScale::log});
+  }
+}
+
+py::object PythonGains::values(std::span<const double> v) const {
+  if (names_.empty()) return py::none();
+  py::dict d;
+  for (std::size_t i = 0; i < names_.size(); ++i) d[py::str(names_[i])] = v[i];
+  return d;
+}
 
 PythonController::PythonController(py::object object) : PythonController(std::move(object), {}) {
   (void)controller_name(object_);  // a name of its own, not a registered C++ controller's
@@ -131,14 +188,21 @@ PythonControllerClass::PythonControllerClass(py::object cls, bool vector)
   spec.label = name_;
   spec.description = "a controller written in Python (" + std::string(py::str(cls)) + ")";
   // The spec holds the class; whoever drops the spec's last copy releases it with the GIL taken.
+  auto gains = std::make_shared<const PythonGains>(cls, name_);
+  spec.fields = gains->fields();
   std::shared_ptr<py::object> owned(new py::object(std::move(cls)), [](py::object* o) {
     const py::gil_scoped_acquire gil;
     delete o;
   });
-  spec.make = [owned, errors = errors_, vector](const ControllerContext&, GainValues) {
+  spec.make = [owned, gains, errors = errors_, vector](const ControllerContext&, GainValues v) {
     const py::gil_scoped_acquire gil;
-    if (vector) return std::unique_ptr<Controller>(new PythonVectorController(*owned, errors));
-    return std::unique_ptr<Controller>(new PythonController((*owned)(), errors));
+    py::object values = gains->values(v);
+    if (vector) {
+      return std::unique_ptr<Controller>(new PythonVectorController(*owned, errors, values));
+    }
+    py::object instance = (*owned)();
+    if (!values.is_none()) instance.attr("gains") = values;
+    return std::unique_ptr<Controller>(new PythonController(std::move(instance), errors));
   };
   Registry::instance().add_controller(std::move(spec));
   registered_ = true;

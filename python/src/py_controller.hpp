@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "hyservo/control/controller.hpp"
+#include "hyservo/core/fields.hpp"
 
 namespace hyservo::python {
 
@@ -59,9 +60,31 @@ class PythonController final : public Controller {
   std::exception_ptr error_;
 };
 
+/// The gains a Python controller class declares: its `gains` attribute, {name: default >= 0},
+/// each searched on a log scale by the tuner as the built-ins' gains are. Read once, when the
+/// class is registered; the fields' names point into this object, which is never moved (it is
+/// held by a shared_ptr beside the spec that lists them).
+class PythonGains {
+ public:
+  /// Throws std::invalid_argument naming the class and the gain for a `gains` that is not a dict
+  /// of identifiers to finite numbers >= 0.
+  PythonGains(const pybind11::object& cls, const std::string& controller);
+  PythonGains(const PythonGains&) = delete;
+  PythonGains& operator=(const PythonGains&) = delete;
+  const std::vector<FieldInfo>& fields() const noexcept { return fields_; }
+  /// A run's values as the dict its instance gets as `gains`, or None when the class declares
+  /// none. With the GIL held.
+  pybind11::object values(std::span<const double> v) const;
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<FieldInfo> fields_;
+};
+
 /// A hyservo.Controller subclass (or, `vector`, a hyservo.VectorController subclass) registered
 /// as a controller for one study: each run's controller is a new instance of the class (made with
-/// the GIL taken; a vector class's instance is made per group of runs), under the class's `name`;
+/// the GIL taken; a vector class's instance is made per group of runs), under the class's `name`,
+/// its `gains` set to the values the scenario's [controllers.<name>] table gives (PythonGains);
 /// closed (or destroyed), the name is removed from the registry again.
 class PythonControllerClass {
  public:

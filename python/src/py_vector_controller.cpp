@@ -15,10 +15,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // The lanes of one group: one instance of the class for all its runs.
 class VectorLanes final : public ControllerLanes {
  public:
-  VectorLanes(const py::object& cls, std::shared_ptr<FirstError> errors, std::size_t n)
+  VectorLanes(const py::object& cls, const py::object& gains, std::shared_ptr<FirstError> errors,
+              std::size_t n)
       : errors_(std::move(errors)) {
     const py::gil_scoped_acquire gil;
-    call_ = std::make_unique<VectorCall>(cls, n);
+    call_ = std::make_unique<VectorCall>(cls, gains, n);
   }
   ~VectorLanes() override {
     const py::gil_scoped_acquire gil;
@@ -50,9 +51,10 @@ class VectorLanes final : public ControllerLanes {
 };
 }  // namespace
 
-VectorCall::VectorCall(const py::object& cls, std::size_t n)
+VectorCall::VectorCall(const py::object& cls, const py::object& gains, std::size_t n)
     : x1_(n), x2_(n), x3_(n), pL_(n), p1_(n), p2_(n), u_applied_(n), n_(n) {
   object_ = cls();
+  if (!gains.is_none()) object_.attr("gains") = gains;
   object_.attr("reset")(n);
   step_ = object_.attr("step");
   y_ = py::module_::import("types").attr("SimpleNamespace")(
@@ -91,8 +93,9 @@ void VectorCall::step(std::span<const Measurement> y, const ReferenceSample& r,
   for (std::size_t i = 0; i < n_; ++i) u_cmd[i] = data[i];
 }
 
-PythonVectorController::PythonVectorController(py::object cls, std::shared_ptr<FirstError> errors)
-    : cls_(std::move(cls)), errors_(std::move(errors)) {
+PythonVectorController::PythonVectorController(py::object cls, std::shared_ptr<FirstError> errors,
+                                               py::object gains)
+    : cls_(std::move(cls)), gains_(std::move(gains)), errors_(std::move(errors)) {
   name_ = py::str(cls_.attr("name"));
 }
 
@@ -100,6 +103,7 @@ PythonVectorController::~PythonVectorController() {
   const py::gil_scoped_acquire gil;  // may be destroyed on a study's worker thread
   own_.reset();
   cls_ = py::object();
+  gains_ = py::object();
 }
 
 void PythonVectorController::reset() noexcept {
@@ -113,7 +117,7 @@ double PythonVectorController::step(const Measurement& y, const ReferenceSample&
   if (failed_ || stop_requested()) return kNaN;
   const py::gil_scoped_acquire gil;
   try {
-    if (!own_) own_ = std::make_unique<VectorCall>(cls_, 1);
+    if (!own_) own_ = std::make_unique<VectorCall>(cls_, gains_, 1);
     double u = kNaN;
     own_->step(std::span<const Measurement>(&y, 1), r, std::span<double>(&u, 1));
     return u;
@@ -127,7 +131,12 @@ double PythonVectorController::step(const Measurement& y, const ReferenceSample&
 std::unique_ptr<ControllerLanes> PythonVectorController::lanes(
     std::span<Controller* const> group) const {
   try {
-    return std::make_unique<VectorLanes>(cls_, errors_, group.size());
+    const py::gil_scoped_acquire gil;
+    for (Controller* const c : group) {
+      const auto* other = dynamic_cast<const PythonVectorController*>(c);
+      if (other == nullptr || !other->gains_.equal(gains_)) return nullptr;
+    }
+    return std::make_unique<VectorLanes>(cls_, gains_, errors_, group.size());
   } catch (...) {  // the class's constructor or reset raised: each run then steps alone
     errors_->keep(std::current_exception());
     return nullptr;

@@ -23,7 +23,8 @@ namespace hyservo::python {
 /// once, filled each period: the class must copy what it keeps). Made and used with the GIL held.
 class VectorCall {
  public:
-  VectorCall(const pybind11::object& cls, std::size_t n);
+  /// `gains`: the instance's `gains` (None: the class's own).
+  VectorCall(const pybind11::object& cls, const pybind11::object& gains, std::size_t n);
   /// The commands of the runs measuring y at reference r; throws what Python raised, or
   /// std::invalid_argument for a result that is not n numbers.
   void step(std::span<const Measurement> y, const ReferenceSample& r, std::span<double> u_cmd);
@@ -36,9 +37,10 @@ class VectorCall {
 
 class PythonVectorController final : public Controller {
  public:
-  /// A run's controller of the class `cls` (a hyservo.VectorController subclass); made with the
-  /// GIL held.
-  PythonVectorController(pybind11::object cls, std::shared_ptr<FirstError> errors);
+  /// A run's controller of the class `cls` (a hyservo.VectorController subclass) with its
+  /// `gains` (PythonGains::values: a dict, or None); made with the GIL held.
+  PythonVectorController(pybind11::object cls, std::shared_ptr<FirstError> errors,
+                         pybind11::object gains);
   ~PythonVectorController() override;
   PythonVectorController(const PythonVectorController&) = delete;
   PythonVectorController& operator=(const PythonVectorController&) = delete;
@@ -47,10 +49,12 @@ class PythonVectorController final : public Controller {
   double step(const Measurement& y, const ReferenceSample& r) noexcept override;
   std::span<const char* const> internal_names() const noexcept override { return {}; }
   double internal(std::size_t) const noexcept override { return 0.0; }
+  /// One instance for the group when its runs' gains are equal; none (each run steps alone)
+  /// otherwise.
   std::unique_ptr<ControllerLanes> lanes(std::span<Controller* const> group) const override;
 
  private:
-  pybind11::object cls_;
+  pybind11::object cls_, gains_;
   std::shared_ptr<FirstError> errors_;
   std::string name_;
   std::unique_ptr<VectorCall>

@@ -153,3 +153,85 @@ def test_vectorised_controller_errors(scenario):
     assert "short" not in [c["name"] for c in hyservo.controllers()]
     with pytest.raises(ValueError, match="samples_together must be >= 1"):
         hyservo.montecarlo(scenario, samples=3, controllers=["example_pd"], samples_together=0)
+
+
+def gains_pd_class(s, vector=False):
+    theta2 = s.theta_nominal[1]
+
+    class GainsPd(hyservo.VectorController if vector else hyservo.Controller):
+        """The plugin example's law with its gains declared (settable and tunable)."""
+        name = "gains_pd"
+        gains = {"kp": s["controllers.example_pd.kp"], "kd": s["controllers.example_pd.kd"]}
+
+        def step(self, y, ref):
+            g = self.gains
+            return theta2 * ref.v_m_per_s + g["kp"] * (ref.x_m - y.x1_m) + g["kd"] * (
+                ref.v_m_per_s - y.x2_m_per_s)
+
+    return GainsPd
+
+
+def test_a_python_controllers_gains_come_from_the_scenario(scenario):
+    for vector in (False, True):
+        cls = gains_pd_class(scenario, vector)
+        # Each run's instance gets its variant's gains (a vector class: a group of one per run).
+        py = hyservo.batch(scenario, {"controllers.gains_pd.kp": [100.0, 220.0]}, controllers=[cls])
+        cpp = hyservo.batch(scenario, {"controllers.example_pd.kp": [100.0, 220.0]},
+                            controllers=["example_pd"])
+        close(py, cpp)
+        assert py["max_abs_error_m"][0] != py["max_abs_error_m"][1]
+        # Without a table of its own, the class's defaults: the C++ law's gains of example.toml.
+        mc = hyservo.montecarlo(scenario, samples=4, seed=3, controllers=[cls], threads=2)
+        close(mc.samples, hyservo.montecarlo(scenario, samples=4, seed=3,
+                                             controllers=["example_pd"]).samples)
+    assert "gains_pd" not in [c["name"] for c in hyservo.controllers()]
+
+
+def test_tune_a_python_controller_as_its_cpp_law(scenario):
+    cls = gains_pd_class(scenario)
+    cpp = hyservo.tune(scenario, "example_pd", samples=2, max_evaluations=12, threads=2)
+    py = hyservo.tune(scenario, cls, samples=2, max_evaluations=12, threads=2)
+    # kd, at zero, is not searched (a log scale), as in C++
+    assert py.found_feasible and py.scenario is None and set(py.gains) == set(cpp.gains) == {"kp"}
+    assert py.gains["kp"] != cls.gains["kp"]
+    assert py.gains["kp"] == pytest.approx(cpp.gains["kp"], rel=1e-9)
+    assert py.summary["after"]["objective_mm"] == pytest.approx(
+        cpp.summary["after"]["objective_mm"], rel=1e-9)
+    assert py.summary["optimizer"]["evaluations"] == cpp.summary["optimizer"]["evaluations"]
+
+    class Tuned(cls):
+        gains = dict(cls.gains, **py.gains)
+
+    mc = hyservo.montecarlo(scenario, samples=3, seed=5, controllers=[Tuned])
+    ref = hyservo.montecarlo(scenario.with_overrides({"controllers.example_pd.kp": py.gains["kp"]}),
+                             samples=3, seed=5, controllers=["example_pd"])
+    close(mc.samples, ref.samples)
+    assert "gains_pd" not in [c["name"] for c in hyservo.controllers()]
+
+
+def test_python_gains_errors(scenario):
+    with pytest.raises(TypeError, match="declares no gains to tune"):
+        hyservo.tune(scenario, pd_class(scenario))
+
+    class Negative(hyservo.Controller):
+        name = "negative"
+        gains = {"kp": -1.0}
+
+    with pytest.raises(ValueError, match=r"'negative': gains\['kp'\] = -1.0: expected a finite "
+                                         r"number >= 0"):
+        hyservo.montecarlo(scenario, samples=2, controllers=[Negative])
+
+    class Listed(hyservo.Controller):
+        name = "listed"
+        gains = ["kp"]
+
+    with pytest.raises(ValueError, match="gains must be a dict"):
+        hyservo.tune(scenario, Listed)
+
+    class BadName(hyservo.Controller):
+        name = "bad_name"
+        gains = {"k p": 1.0}
+
+    with pytest.raises(ValueError, match="key 'k p': expected a name of letters"):
+        hyservo.montecarlo(scenario, samples=2, controllers=[BadName])
+    assert not {"negative", "listed", "bad_name"} & {c["name"] for c in hyservo.controllers()}

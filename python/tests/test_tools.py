@@ -50,8 +50,11 @@ def test_tune_gives_the_cli_numbers_and_a_tuned_scenario(tmp_path):
         hyservo.tune(hyservo.load_scenario(CASE1), "pid", samples=2)
     with pytest.raises(hyservo.ScenarioError, match="did you mean 'pid'"):
         hyservo.tune(hyservo.load_scenario(CASE1), "pdi")
-    with pytest.raises(TypeError, match="no declared gains"):
+    with pytest.raises(TypeError, match="Controller declares no gains to tune"):
         hyservo.tune(hyservo.load_scenario(CASE1), hyservo.Controller)
+    with pytest.raises(TypeError, match="a registered name such as 'srise' or a "
+                                        "hyservo.Controller subclass with gains, not a int"):
+        hyservo.tune(hyservo.load_scenario(CASE1), 3)
 
 
 def test_export_fmu(tmp_path):
