@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # The main job: install what is missing, build, run the paper's Case 1 and Case 2 as printed and
 # in the consistent reading (and the consistent Case 1 on the orifice-valve plant), for SRISE and
-# RISE (and PID); check the paper's conditions; run the robustness study (Monte Carlo, tuning) and
-# the benchmark suite (its scorecard);
-# measure every controller's frequency response and margins;
-# render the figures and one HTML report. Everything goes to results/; a comparison table goes to
-# stdout.
+# RISE (and PID); check the paper's conditions; measure every controller's frequency response and
+# margins; run the benchmark suite (every controller through the robustness study with tuned
+# gains, the saturation and unmodeled-dynamics sweeps: its scorecard) and draw its studies'
+# figures; render the figures and one HTML report. Everything goes to results/; a comparison table
+# goes to stdout.
 set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/common.sh
@@ -23,16 +23,13 @@ for s in "${scenarios[@]}"; do
   "$bin" check "scenarios/$s.toml" --json >"results/$s/.check.json.tmp"
   mv "results/$s/.check.json.tmp" "results/$s/check.json"
 done
-echo "== robustness: Monte Carlo over Omega_theta with sensor noise, tuned gains (docs/robustness.md)"
-scripts/robustness-study.sh "$bin" results/robustness || status=$?
-echo "== unmodeled dynamics: the spool's bandwidth and Coulomb friction under every controller (docs/unmodeled-dynamics.md)"
-scripts/unmodeled-dynamics-study.sh "$bin" results/unmodeled-dynamics || status=$?
-echo "== saturation: a sweep of the initial error on the saturation scenarios (docs/saturation.md)"
-scripts/saturation-study.sh "$bin" results/saturation || status=$?
 echo "== frequency response and margins of every controller on consistent Case 1 (docs/analysis.md)"
 "$bin" freqresp scenarios/consistent-case1.toml --out results/freqresp-consistent-case1 --force || status=$?
-echo "== the benchmark: every controller through every study alike (docs/benchmark.md)"
+echo "== the benchmark: every controller through every study alike (docs/benchmark.md): the"
+echo "   robustness study (tuned gains), the saturation and unmodeled-dynamics sweeps, the margins"
 "$bin" benchmark benchmarks/hyservo.toml --out results/benchmark --force --quiet || status=$?
+echo "== the studies' figures and tables from the benchmark's steps (scripts/benchmark-figures.sh)"
+scripts/benchmark-figures.sh "$bin" results/benchmark results || status=$?
 echo "== every controller on every scenario and study (results/controllers.md, docs/controllers.md)"
 python3 tools/hyservo_compare.py results --markdown results/controllers.md --json results/controllers.json
 echo "== hyservo plot; hyservo report"

@@ -19,7 +19,7 @@ install(FILES "${HYSERVO_CLI_SHARE}/man/man1/hyservo.1" DESTINATION "${CMAKE_INS
 install(DIRECTORY scenarios/ DESTINATION "${CMAKE_INSTALL_DATADIR}/hyservo/scenarios")
 install(DIRECTORY benchmarks/ DESTINATION "${CMAKE_INSTALL_DATADIR}/hyservo/benchmarks")
 install(PROGRAMS tools/hyservo_report.py tools/hyservo_compare.py tools/hyservo_figures.py tools/hyservo_bode.py
-                 tools/hyservo_identify.py tools/hyservo_scorecard.py
+                 tools/hyservo_identify.py tools/hyservo_scorecard.py tools/hyservo_study_sections.py
                  tools/hyservo_results.py DESTINATION "${CMAKE_INSTALL_DATADIR}/hyservo/tools")
 install(FILES LICENSE CITATION.cff README.md DESTINATION "${CMAKE_INSTALL_DOCDIR}")
 

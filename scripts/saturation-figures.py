@@ -3,10 +3,11 @@
 the initial position error, each controller's demand over u_sat (its largest command with the
 limit lifted, over u_sat), the share of periods at the limit, the recovery time (the last period
 with |z1| beyond [metrics] error_band_m) and the control effort (total variation of u_cmd), as
-shipped. Writes OUT/sweep.{png,svg,pdf} and OUT/sweep.md (the table behind it).
+shipped. Reads the benchmark's steps (benchmarks/hyservo.toml): the sweep as shipped and with
+the limit lifted, and the scenario's own run for u_sat. Writes OUT/sweep.{png,svg,pdf} and
+OUT/sweep.md (the table behind it).
 
-    saturation-figures.py OUT RUNS   (the folder scripts/saturation-study.sh wrote; the folder
-                                      holding the scenarios' own runs, RUNS/<scenario>)
+    saturation-figures.py BENCH OUT   (BENCH: the folder `hyservo benchmark` wrote)
 """
 import csv
 import json
@@ -17,7 +18,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from hyservo_figures import FIG_DPI, FIG_WIDTH_IN, finish_axes, plt  # noqa: E402
 from hyservo_results import learn_schema, style  # noqa: E402
 
-SCENARIOS = ["saturation-initial-error", "saturation-low-usat"]
+# scenario: (the step of its sweep as shipped, the step of the same sweep with u_sat lifted)
+SCENARIOS = {"saturation-initial-error": ("saturation-sweep", "saturation-demand"),
+             "saturation-low-usat": ("saturation-low-usat-sweep", "saturation-low-usat-demand")}
 
 
 def rows(path):
@@ -30,17 +33,19 @@ def number(r, key, scale=1.0):
     return float(v) * scale if v not in ("", None) else float("nan")
 
 
-def main(out, runs):
+def main(bench, out):
+    steps = os.path.join(bench, "steps")
     for s in SCENARIOS:
-        learn_schema(json.load(open(os.path.join(runs, s, "summary.json"))))
+        learn_schema(json.load(open(os.path.join(steps, s, "summary.json"))))
     fig, axes = plt.subplots(4, len(SCENARIOS), figsize=(FIG_WIDTH_IN, 11.0), sharex="col",
                              constrained_layout=True, squeeze=False)
     table = ["| scenario | initial error mm | controller | demand / u_sat | share at the limit | "
              "recovery ms | TV(u_cmd) V/s | rms z1 mm |", "|---|---|---|---|---|---|---|---|"]
     for col, s in enumerate(SCENARIOS):
-        u_sat = json.load(open(os.path.join(runs, s, "summary.json")))["simulation"]["u_sat_V"]
-        sweep, demand = rows(os.path.join(out, "sweep-%s.csv" % s)), rows(
-            os.path.join(out, "demand-%s.csv" % s))
+        u_sat = json.load(open(os.path.join(steps, s, "summary.json")))["simulation"]["u_sat_V"]
+        sweep_step, demand_step = SCENARIOS[s]
+        sweep = rows(os.path.join(steps, sweep_step, "batch.csv"))
+        demand = rows(os.path.join(steps, demand_step, "batch.csv"))
         key = "simulation.initial.position_m"
         names = []
         for r in sweep:
@@ -84,4 +89,5 @@ def main(out, runs):
 if __name__ == "__main__":
     if len(sys.argv) != 3:
         sys.exit(__doc__.strip())
+    os.makedirs(sys.argv[2], exist_ok=True)
     sys.exit(main(sys.argv[1], sys.argv[2]))

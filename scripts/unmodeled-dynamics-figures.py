@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
-"""Figures of docs/unmodeled-dynamics.md from the sweeps of scripts/unmodeled-dynamics-study.sh.
+"""Figures of docs/unmodeled-dynamics.md from the benchmark's sweeps (benchmarks/hyservo.toml).
 
-    scripts/unmodeled-dynamics-figures.py OUT     (reads OUT/{spool,coulomb,area-ratio}-sweep.csv)
+    scripts/unmodeled-dynamics-figures.py BENCH OUT
+        (reads BENCH/steps/{spool,coulomb,area-ratio}-sweep/batch.csv, BENCH: the folder
+        `hyservo benchmark` wrote)
 
 Writes OUT/spool_sweep.png, OUT/coulomb_sweep.png and OUT/area_ratio_sweep.png (and .svg, .pdf): per
 controller, max |z1| and max |u_cmd| against the swept parameter, u_sat drawn, runs stopped early
-marked x; and prints, per controller, the bandwidths at which the command exceeded u_sat and the
-largest max |z1| and max |u_cmd| over the spool sweep.
+marked x; and OUT/sweeps.md: per controller, the bandwidths at which the command exceeded u_sat
+(or the run stopped) and the largest max |z1| and max |u_cmd| over the spool sweep.
 """
 import csv
 import json
@@ -66,28 +68,36 @@ def figure(data, xlabel, title, path, logx):
     save(fig, os.path.dirname(path), os.path.splitext(os.path.basename(path))[0])
 
 
-def main():
-    out = sys.argv[1]
-    learn_schema(json.load(open(os.path.join(out, "unmodeled-valve-case1", "summary.json"))))
-    spool = read(os.path.join(out, "spool-sweep.csv"), "plant.spool.bandwidth_hz")
+def main(bench, out):
+    steps = os.path.join(bench, "steps")
+    learn_schema(json.load(open(os.path.join(steps, "unmodeled-valve-case1", "summary.json"))))
+    spool = read(os.path.join(steps, "spool-sweep", "batch.csv"), "plant.spool.bandwidth_hz")
     figure(spool, "spool bandwidth f_v [Hz] (log)",
            "Consistent Case 1 with a spool lag\nthe controllers do not model",
            os.path.join(out, "spool_sweep.png"), True)
-    coulomb = read(os.path.join(out, "coulomb-sweep.csv"), "plant.friction.coulomb_N")
+    coulomb = read(os.path.join(steps, "coulomb-sweep", "batch.csv"), "plant.friction.coulomb_N")
     figure(coulomb, "Coulomb friction F_C [N]",
            "Consistent Case 1, 100 Hz spool,\nCoulomb friction (v_eps = 1 mm/s)",
            os.path.join(out, "coulomb_sweep.png"), False)
-    ratio = read(os.path.join(out, "area-ratio-sweep.csv"), "plant.rod_side_area_m2")
+    ratio = read(os.path.join(steps, "area-ratio-sweep", "batch.csv"), "plant.rod_side_area_m2")
     ratio = {c: [(a / 9e-4, e, u, ok) for a, e, u, ok in pts] for c, pts in ratio.items()}
     figure(ratio, "area ratio alpha = A_B / A_A",
            "Single-rod cylinder with friction and end stops,\nthe controllers on the symmetric model",
            os.path.join(out, "area_ratio_sweep.png"), False)
-    print("per controller: the swept bandwidths [Hz] at which |u_cmd| exceeded u_sat, and the largest "
-          "max|z1| [mm] and max|u_cmd| [V] over the sweep")
-    for c, pts in spool.items():
+    table = ["| controller | spool bandwidths beyond u_sat (Hz) | largest max &#124;z1&#124; mm, "
+             "spool sweep | largest max &#124;u_cmd&#124; V, spool sweep |", "|---|---|---:|---:|"]
+    for c in ordered(list(spool)):
+        pts = spool[c]
         beyond = [f"{p[0]:g}" for p in pts if not p[3] or p[2] > U_SAT]
-        print(f"  {style(c)['label']}: beyond u_sat at {', '.join(beyond) if beyond else 'none'};"
-              f" max|z1| {max(p[1] for p in pts):.3g} mm, max|u_cmd| {max(p[2] for p in pts):.3f} V")
+        table.append(f"| {style(c)['label']} | {', '.join(beyond) if beyond else 'none'} | "
+                     f"{max(p[1] for p in pts):.3g} | {max(p[2] for p in pts):.3f} |")
+    with open(os.path.join(out, "sweeps.md"), "w") as f:
+        f.write("\n".join(table) + "\n")
+    print("wrote %s/{spool,coulomb,area_ratio}_sweep.png, .svg, .pdf and sweeps.md" % out)
+
 
 if __name__ == "__main__":
-    main()
+    if len(sys.argv) != 3:
+        sys.exit(__doc__.strip())
+    os.makedirs(sys.argv[2], exist_ok=True)
+    main(sys.argv[1], sys.argv[2])

@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
+#include "hyservo/io/run.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "hyservo/studies/benchmark.hpp"
 
@@ -51,6 +54,7 @@ TEST(BenchmarkSuite, ReadsStepsScoresAndDefaults) {
   EXPECT_TRUE(s.steps[1].lambda_report_only);
   EXPECT_EQ(s.steps[2].samples, 100);  // a study's default N
   EXPECT_EQ(s.steps[2].set, (std::vector<std::string>{"simulation.horizon_s=2"}));
+  EXPECT_EQ(s.steps[0].series_every, 0);  // a run step writes no series unless asked
   // The digest's input: two steps that differ in one setting differ in their declaration.
   EXPECT_NE(s.steps[1].declaration().dump(), s.steps[2].declaration().dump());
 }
@@ -94,13 +98,21 @@ TEST(BenchmarkSuite, RefusesBadInputByFileLineAndKey) {
                              "samples = 0\n")
                 .find("step[0].samples = 0: out of range"),
             std::string::npos);
+  EXPECT_NE(error_of(kHead + "[[step]]\nname = \"a\"\nkind = \"run\"\nscenario = \"x\"\n"
+                             "series_every = -1\n")
+                .find("step[0].series_every = -1: out of range"),
+            std::string::npos);
+  EXPECT_NE(error_of(kHead + "[[step]]\nname = \"m\"\nkind = \"montecarlo\"\nscenario = \"x\"\n"
+                             "series_every = 5\n")
+                .find("series_every"),
+            std::string::npos);  // a run step's key only
 }
 
 TEST(BenchmarkSuite, TheShippedSuiteReadsAndNamesShippedScenarios) {
   const fs::path file = fs::path(HYSERVO_SOURCE_DIR) / "benchmarks" / "hyservo.toml";
   const BenchmarkSuite s = load_benchmark_suite(file);
   EXPECT_EQ(s.controllers.size(), 6u);
-  EXPECT_EQ(s.steps.size(), 15u);
+  EXPECT_EQ(s.steps.size(), 32u);
   for (const BenchmarkStep& step : s.steps) {
     if (step.scenario.rfind("tuned:", 0) == 0) continue;
     const fs::path scenario = file.parent_path() / step.scenario;
@@ -149,6 +161,37 @@ TEST(BenchmarkRun, AFreqrespStepScoresTheMeasuredMargins) {
   const double pm = fr["controllers"]["pid"]["measured"]["phase_margin_deg"].get<double>();
   EXPECT_GT(pm, 30.0);  // the shipped PID's loop is well damped (docs/analysis.md: 75.8 deg)
   EXPECT_EQ(o.scorecard["table"]["pid"]["pm"].get<double>(), pm);
+  fs::remove_all(dir);
+}
+
+// A run step with series_every writes the series `hyservo run --every N` writes, byte for byte.
+TEST(BenchmarkRun, ARunStepWritesTheSeriesOfARunWithEveryN) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("hyservo-bench-series-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const fs::path scenario = fs::path(HYSERVO_SOURCE_DIR) / "scenarios" / "consistent-case1.toml";
+  const BenchmarkSuite s = parse_benchmark_suite(
+      "name = \"s\"\ncontrollers = [\"rise\"]\n[[step]]\nname = \"r\"\nkind = \"run\"\n"
+      "scenario = \"" +
+          scenario.string() +
+          "\"\nset = [\"simulation.horizon_s=0.1\"]\n"
+          "series_every = 10\n",
+      "suite.toml", "/");
+  (void)run_benchmark(s, {}, dir / "bench");
+  RunSettings settings;
+  settings.controllers = {"rise"};
+  settings.record_every = 10;
+  fs::create_directories(dir / "run");
+  (void)run_scenario(load_scenario(scenario, {parse_override("simulation.horizon_s=0.1")}),
+                     settings, dir / "run");
+  auto text = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string series = text(dir / "bench" / "steps" / "r" / "rise.csv");
+  // The header, then periods 0, 10, ..., 500 of the 0.1 s run.
+  EXPECT_EQ(std::count(series.begin(), series.end(), '\n'), 1 + 51);
+  EXPECT_EQ(series, text(dir / "run" / "rise.csv"));
   fs::remove_all(dir);
 }
 

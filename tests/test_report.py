@@ -269,6 +269,54 @@ with tempfile.TemporaryDirectory() as tmp:
     p = subprocess.run(compare + [tmp + "/nothing-here"], capture_output=True, text=True)
     check("hyservo_compare on a missing folder exits 2", p.returncode == 2)
 
+    # The studies' steps of a benchmark (tests/data/benchmark-studies.toml: the shipped suite's
+    # study steps, shortened), drawn by scripts/benchmark-figures.sh as ./run.sh draws them: the
+    # saturation and unmodeled-dynamics sections of the report, and the Monte Carlo comparison.
+    studies = os.path.join(root, "studies-benchmark")
+    code, out = run("benchmark", os.path.join(src, "tests", "data", "benchmark-studies.toml"),
+                    "--out", studies, "--quiet")
+    check("studies benchmark exit 0: " + out, code == 0)
+    p = subprocess.run(["bash", os.path.join(src, "scripts", "benchmark-figures.sh"), hyservo,
+                        studies, root], capture_output=True, text=True)
+    check("benchmark-figures.sh exit 0: " + p.stdout + p.stderr, p.returncode == 0)
+    drawn = ["saturation/sweep.png", "saturation/sweep.svg", "saturation/sweep.md",
+             "saturation/windup.md", "unmodeled-dynamics/sweeps.md", "robustness/comparison.png"]
+    drawn += ["unmodeled-dynamics/%s_sweep.%s" % (s, e) for s in ("spool", "coulomb", "area_ratio")
+              for e in ("png", "svg", "pdf")]
+    drawn += [os.path.join(os.path.relpath(studies, root), "steps", s, "figures",
+                           "mc_distributions.png") for s in ("robust-shipped", "robust-tuned")]
+    for f in drawn:
+        check(f + " drawn", os.path.isfile(os.path.join(root, f)))
+    md_rows = lambda f: [l for l in open(os.path.join(root, f)) if l.startswith("| ")][1:]
+    if p.returncode == 0:
+        # 2 scenarios x 3 initial errors x 3 controllers; 2 x 3 x (RISE, RISE-AW); 3 controllers
+        check("sweep.md: a row per scenario, error and controller",
+              len(md_rows("saturation/sweep.md")) == 18)
+        check("windup.md: a row per scenario, error and RISE variant",
+              len(md_rows("saturation/windup.md")) == 12)
+        check("sweeps.md: a row per controller", len(md_rows("unmodeled-dynamics/sweeps.md")) == 3)
+    code, out = run("report", root)
+    check("report with the studies exit 0: " + out, code == 0)
+    page = open(os.path.join(root, "report.html")).read()
+
+    def section(anchor):
+        start = page.find("<h2 id='%s'>" % anchor)
+        end = page.find("<h2", start + 1)
+        return page[start:end if end >= 0 else len(page)] if start >= 0 else ""
+    saturation, unmodeled = section("saturation"), section("unmodeled")
+    check("report has the saturation section, in its contents",
+          saturation != "" and "href='#saturation'" in page)
+    check("saturation section: the sweep's figure and both tables",
+          saturation.count("data:image/png;base64,") == 1 and saturation.count("<table>") == 2)
+    check("saturation section: windup.md's numbers",
+          all(l.split("|")[4].strip() in saturation for l in md_rows("saturation/windup.md")))
+    check("report has the unmodeled-dynamics section, in its contents",
+          unmodeled != "" and "href='#unmodeled'" in page)
+    check("unmodeled-dynamics section: three figures and the table",
+          unmodeled.count("data:image/png;base64,") == 3 and unmodeled.count("<table>") == 1)
+    check("report's Monte Carlo section has the benchmark's studies",
+          "studies-benchmark/steps/robust-tuned" in section("montecarlo"))
+
     # Foreign or broken folders: one line naming the file, exit 2, never a traceback.
     bad = os.path.join(tmp, "bad")
     os.makedirs(os.path.join(bad, "short"))

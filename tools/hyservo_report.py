@@ -209,9 +209,10 @@ nav ul { columns: 2; }
 
 
 def studies_section(root, out_path):
-    """The Monte Carlo studies under ROOT (ROOT/*/montecarlo.json, ROOT/*/*/montecarlo.json)."""
+    """The Monte Carlo studies under ROOT, up to three folders down (ROOT/*/montecarlo.json, ...,
+    the benchmark's ROOT/benchmark/steps/*/montecarlo.json)."""
     studies = []
-    for pattern_depth in (1, 2):
+    for pattern_depth in (1, 2, 3):
         for dirpath, dirnames, files in os.walk(root):
             depth = os.path.relpath(dirpath, root).count(os.sep) + 1
             if dirpath != root and depth == pattern_depth and "montecarlo.json" in files:
@@ -317,10 +318,15 @@ def report(root, out_path):
         sections += studies
         toc.append(("montecarlo", "Monte Carlo studies"))
     from hyservo_bode import frequency_section
-    frequency = frequency_section(root, image_tag, html.escape)
-    if frequency:
-        sections += frequency
-        toc.append(("freqresp", "Frequency response and margins"))
+    from hyservo_study_sections import saturation_section, unmodeled_section
+    for anchor, title, section in (
+            ("freqresp", "Frequency response and margins", frequency_section),
+            ("saturation", "Saturation", saturation_section),
+            ("unmodeled", "Unmodeled dynamics", unmodeled_section)):
+        text = section(root, image_tag, html.escape)
+        if text:
+            sections += text
+            toc.append((anchor, title))
     compared = hyservo_compare.collect(root)
     if compared["controllers"]:
         sections += ("<h2 id='controllers'>Every controller on every run and study</h2>"

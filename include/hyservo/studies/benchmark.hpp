@@ -48,6 +48,8 @@ struct BenchmarkStep {
       grid;  ///< batch: axes "KEY=V1,V2" or "KEY=START:STOP:COUNT", as `--grid`
   /// the suite's controllers this step runs (empty: all of them); added controllers run always
   std::vector<std::string> controllers;
+  /// run: write each controller's series, keeping every n-th period (0: no series)
+  int series_every = 0;
   long samples = 0;  ///< montecarlo: N; tune: the tuning set's samples
   std::uint64_t seed = 1;
   std::string objective = "max";          ///< tune: "max" or "rms"

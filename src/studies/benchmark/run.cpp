@@ -176,7 +176,8 @@ json run_step(const BenchmarkSuite& suite, const BenchmarkStep& step, StepScenar
     case BenchmarkStepKind::run: {
       RunSettings settings;
       settings.controllers = in_scenario_order(in.scenario, controllers);
-      settings.series = false;
+      settings.series = step.series_every > 0;
+      settings.record_every = step.series_every;
       (void)run_scenario(in.scenario, settings, staging);
       if (stop_requested()) return nullptr;
       return controllers_of(json::parse(read_text(staging / "summary.json", "summary.json")),

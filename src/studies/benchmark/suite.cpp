@@ -131,6 +131,7 @@ BenchmarkStep read_step(const toml::table& t, const std::string& path, const std
     r.fail_at(r.node("controllers")->source(), "controllers",
               ": empty; leave the key out for every controller of the suite");
   }
+  if (s.kind == BenchmarkStepKind::run) s.series_every = r.integer("series_every", 0, 1000000, 0);
   const bool study = s.kind == BenchmarkStepKind::montecarlo || s.kind == BenchmarkStepKind::tune;
   if (study) {
     s.samples = r.integer64("samples", s.kind == BenchmarkStepKind::montecarlo ? 1 : 0, 100000000,
@@ -166,6 +167,7 @@ nlohmann::json BenchmarkStep::declaration() const {
                       {"set", set},
                       {"grid", grid},
                       {"controllers", controllers},
+                      {"series_every", series_every},
                       {"samples", samples},
                       {"seed", seed},
                       {"objective", objective},
