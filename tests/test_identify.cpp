@@ -340,12 +340,16 @@ TEST(Identify, ThePlantModelsOwnFitRecoversItsParameters) {
 }
 
 // The same for the single-rod cylinder of single-rod-case1 (two chambers, friction, end stops),
-// on 4 s open-loop logs that stay inside its stroke (the piston drifts: 28 mm at most): within
-// 0.1 % of the truth, fit above 99.9 %. Its intervals are printed, not asserted: on ten logs (these
-// five and five of other seeds) they held the truth in 9, 8 and 6 for m, B and k_g, fewer than
-// 95 % would (docs/identification.md).
+// on 2 s open-loop logs, which stay inside its stroke (20 logs): within 0.1 % of the truth, fit
+// above 99.9 %, and the truth inside the 95 % interval of each parameter in at least 17 of the 20.
 TEST(Identify, TheSingleRodModelsOwnFitRecoversItsParameters) {
-  (void)own_fit_coverage("single-rod-case1", kFullCount ? 5 : 1, 4.0, 400, 99.9);
+  const int logs = kFullCount ? 20 : 1;
+  const std::array<int, 3> covered = own_fit_coverage("single-rod-case1", logs, 2.0, 400, 99.9);
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (kFullCount) {
+      EXPECT_GE(covered[i], 17) << kDefaultPlantFitNames[i];
+    }
+  }
 }
 
 // A closed-loop experiment on single-rod-case1's cylinder, which an open-loop one runs into its
