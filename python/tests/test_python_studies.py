@@ -198,6 +198,9 @@ def test_tune_a_python_controller_as_its_cpp_law(scenario):
     assert py.summary["after"]["objective_mm"] == pytest.approx(
         cpp.summary["after"]["objective_mm"], rel=1e-9)
     assert py.summary["optimizer"]["evaluations"] == cpp.summary["optimizer"]["evaluations"]
+    vec = hyservo.tune(scenario, gains_pd_class(scenario, vector=True), samples=2,
+                       max_evaluations=12, threads=2)
+    assert vec.gains == py.gains  # the tuning set's runs stepped as one group
 
     class Tuned(cls):
         gains = dict(cls.gains, **py.gains)
