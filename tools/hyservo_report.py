@@ -20,7 +20,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hyservo_compare  # noqa: E402  (installed beside this script)
-from hyservo_results import (FIGURES, METRICS, die, learn_schema, load_run,  # noqa: E402
+from hyservo_results import (FIGURES, METRICS, die, load_run,  # noqa: E402
                              ordered, read_json, style)
 
 
@@ -208,54 +208,6 @@ nav ul { columns: 2; }
 """
 
 
-def studies_section(root, out_path):
-    """The Monte Carlo studies under ROOT, up to three folders down (ROOT/*/montecarlo.json, ...,
-    the benchmark's ROOT/benchmark/steps/*/montecarlo.json)."""
-    studies = []
-    for pattern_depth in (1, 2, 3):
-        for dirpath, dirnames, files in os.walk(root):
-            depth = os.path.relpath(dirpath, root).count(os.sep) + 1
-            if dirpath != root and depth == pattern_depth and "montecarlo.json" in files:
-                studies.append(dirpath)
-    if not studies:
-        return ""
-    out = ("<h2 id='montecarlo'>Monte Carlo studies</h2><p>From <code>hyservo montecarlo</code>'s "
-           "montecarlo.json; docs/robustness.md discusses them. max |z1| in mm.</p>")
-    comparison = os.path.join(root, "robustness", "comparison.png")
-    if os.path.isfile(comparison):
-        out += "<h3>Comparison</h3>" + image_tag(comparison, "Monte Carlo comparison")
-    for d in sorted(studies):
-        mc = read_json(os.path.join(d, "montecarlo.json"))
-        learn_schema(mc)
-        head = mc["study"]
-        rows = ""
-        for name in ordered(mc["controllers"]):
-            c = mc["controllers"][name]
-            m = c.get("metrics", {})
-            e = m.get("max_abs_error_m")
-            u = m.get("max_abs_u_cmd_V")
-            tv = m.get("u_cmd_variation_V_per_s")
-            cells = [str(c["samples"]), str(len(c["failed_samples"])),
-                     "%.1f %%" % (100 * c["exceeded_u_sat_share"])]
-            cells += (["%.4g" % (1e3 * e[k]) for k in ("mean", "p50", "p95", "max")] +
-                      ["#%d" % e["worst_sample"]]) if e else ["&ndash;"] * 5
-            cells += ["%.4g" % u["p95"], "%.4g" % u["max"]] if u else ["&ndash;"] * 2
-            cells += ["%.4g" % tv["p50"]] if tv else ["&ndash;"]
-            rows += "<tr><th>%s</th>%s</tr>" % (html.escape(style(name)["label"]),
-                                                "".join("<td>%s</td>" % x for x in cells))
-        rel = os.path.relpath(d, root)
-        out += ("<h3>%s <span class='small'>(<code>%s</code>: %d samples, seed %d)</span></h3>"
-                "<table><tr><th></th><th>samples</th><th>failed</th><th>|u_cmd| &gt; u_sat</th>"
-                "<th>mean</th><th>p50</th><th>p95</th><th>max</th><th>worst</th>"
-                "<th>max |u_cmd| p95 V</th><th>max V</th><th>TV(u_cmd) p50 V/s</th></tr>%s</table>" %
-                (html.escape(head["scenario"]), html.escape(rel), head["samples"], head["seed"], rows))
-        for stem in ("mc_distributions", "mc_sensitivity"):
-            png = os.path.join(d, "figures", stem + ".png")
-            if os.path.isfile(png):
-                out += image_tag(png, head["scenario"] + " " + stem)
-    return out
-
-
 def run_section(d, claim_ids):
     """(overview row, section, (anchor, name)) of the run in folder d."""
     summary, _, check = load_run(d, with_series=False)
@@ -313,13 +265,10 @@ def report(root, out_path):
         overview_rows += row
         sections += section
         toc.append(entry)
-    studies = studies_section(root, out_path)
-    if studies:
-        sections += studies
-        toc.append(("montecarlo", "Monte Carlo studies"))
     from hyservo_bode import frequency_section
-    from hyservo_study_sections import saturation_section, unmodeled_section
+    from hyservo_study_sections import montecarlo_section, saturation_section, unmodeled_section
     for anchor, title, section in (
+            ("montecarlo", "Monte Carlo studies", montecarlo_section),
             ("freqresp", "Frequency response and margins", frequency_section),
             ("saturation", "Saturation", saturation_section),
             ("unmodeled", "Unmodeled dynamics", unmodeled_section)):

@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
-"""The report's sections of the saturation and unmodeled-dynamics studies: the figures and tables
-that scripts/benchmark-figures.sh drew from the benchmark's steps into ROOT/saturation/ and
-ROOT/unmodeled-dynamics/ (nothing is recomputed here). Only the Python standard library.
+"""The report's sections of the studies: the Monte Carlo studies (their montecarlo.json and
+figures), and the saturation and unmodeled-dynamics studies (the figures and tables that
+scripts/benchmark-figures.sh drew from the benchmark's steps into ROOT/saturation/ and
+ROOT/unmodeled-dynamics/). Nothing is recomputed here.
 """
 import html
 import os
+
+from hyservo_results import learn_schema, ordered, read_json, style
 
 
 def markdown_table(path, escape):
@@ -37,6 +40,54 @@ def _figures(d, stems, image_tag, what):
 def _table(d, name, escape):
     path = os.path.join(d, name)
     return markdown_table(path, escape) if os.path.isfile(path) else ""
+
+
+def montecarlo_section(root, image_tag, escape):
+    """The Monte Carlo studies under ROOT, up to three folders down (ROOT/*/montecarlo.json, ...,
+    the benchmark's ROOT/benchmark/steps/*/montecarlo.json)."""
+    studies = []
+    for pattern_depth in (1, 2, 3):
+        for dirpath, dirnames, files in os.walk(root):
+            depth = os.path.relpath(dirpath, root).count(os.sep) + 1
+            if dirpath != root and depth == pattern_depth and "montecarlo.json" in files:
+                studies.append(dirpath)
+    if not studies:
+        return ""
+    out = ("<h2 id='montecarlo'>Monte Carlo studies</h2><p>From <code>hyservo montecarlo</code>'s "
+           "montecarlo.json; docs/robustness.md discusses them. max |z1| in mm.</p>")
+    comparison = os.path.join(root, "robustness", "comparison.png")
+    if os.path.isfile(comparison):
+        out += "<h3>Comparison</h3>" + image_tag(comparison, "Monte Carlo comparison")
+    for d in sorted(studies):
+        mc = read_json(os.path.join(d, "montecarlo.json"))
+        learn_schema(mc)
+        head = mc["study"]
+        rows = ""
+        for name in ordered(mc["controllers"]):
+            c = mc["controllers"][name]
+            m = c.get("metrics", {})
+            e = m.get("max_abs_error_m")
+            u = m.get("max_abs_u_cmd_V")
+            tv = m.get("u_cmd_variation_V_per_s")
+            cells = [str(c["samples"]), str(len(c["failed_samples"])),
+                     "%.1f %%" % (100 * c["exceeded_u_sat_share"])]
+            cells += (["%.4g" % (1e3 * e[k]) for k in ("mean", "p50", "p95", "max")] +
+                      ["#%d" % e["worst_sample"]]) if e else ["&ndash;"] * 5
+            cells += ["%.4g" % u["p95"], "%.4g" % u["max"]] if u else ["&ndash;"] * 2
+            cells += ["%.4g" % tv["p50"]] if tv else ["&ndash;"]
+            rows += "<tr><th>%s</th>%s</tr>" % (escape(style(name)["label"]),
+                                                "".join("<td>%s</td>" % x for x in cells))
+        rel = os.path.relpath(d, root)
+        out += ("<h3>%s <span class='small'>(<code>%s</code>: %d samples, seed %d)</span></h3>"
+                "<table><tr><th></th><th>samples</th><th>failed</th><th>|u_cmd| &gt; u_sat</th>"
+                "<th>mean</th><th>p50</th><th>p95</th><th>max</th><th>worst</th>"
+                "<th>max |u_cmd| p95 V</th><th>max V</th><th>TV(u_cmd) p50 V/s</th></tr>%s</table>" %
+                (escape(head["scenario"]), escape(rel), head["samples"], head["seed"], rows))
+        for stem in ("mc_distributions", "mc_sensitivity"):
+            png = os.path.join(d, "figures", stem + ".png")
+            if os.path.isfile(png):
+                out += image_tag(png, head["scenario"] + " " + stem)
+    return out
 
 
 def saturation_section(root, image_tag, escape):
