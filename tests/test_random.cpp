@@ -1,5 +1,6 @@
 // The counter-based generator against its published known answers, its streams as pure
-// functions of (seed, stream, counter), and the ziggurat's Gaussians against the normal law.
+// functions of (seed, stream, counter), and the ziggurat's Gaussians against the normal law; the
+// FNV-1a digest against its reference values.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <numbers>
 #include <vector>
 
+#include "hyservo/core/hash.hpp"
 #include "hyservo/core/random.hpp"
 #include "hyservo/engine/simulator.hpp"
 
@@ -51,6 +53,15 @@ std::vector<double> normals(std::uint64_t seed, std::size_t count) {
 }
 
 }  // namespace
+
+// FNV-1a 64 of "", "a" and "foobar" as its authors publish them; bytes above 0x7f as unsigned.
+TEST(Fnv1a, MatchesTheReferenceValues) {
+  static_assert(Fnv1a().value() == 0xcbf29ce484222325ULL);
+  EXPECT_EQ(Fnv1a().add("a").value(), 0xaf63dc4c8601ec8cULL);
+  EXPECT_EQ(Fnv1a().add("foobar").value(), 0x85944171f73967e8ULL);
+  EXPECT_EQ(Fnv1a().add("foo").add("bar").value(), Fnv1a().add("foobar").value());
+  EXPECT_EQ(Fnv1a().add("\xff").value(), Fnv1a().add_byte(0xffU).value());
+}
 
 TEST(Philox, MatchesTheRandom123KnownAnswers) {
   for (const Kat& k : kKats) EXPECT_EQ(philox4x64(k.counter, k.key), k.result);

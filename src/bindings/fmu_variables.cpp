@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "hyservo/bindings/fmu.hpp"
+#include "hyservo/core/hash.hpp"
 #include "hyservo/core/version.hpp"
 #include "hyservo/registry.hpp"
 #include "hyservo/scenario/document.hpp"
@@ -169,10 +170,7 @@ std::vector<FmuVariable> fmu_variables(const Scenario& s, const std::string& tex
 }
 
 std::string fmu_guid(const std::string& text, const FmuOptions& o) {
-  std::uint64_t h = 14695981039346656037ULL;
-  for (const std::string& part : {text, fmu_options_text(o), std::string(kVersion)}) {
-    for (const char c : part) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
-  }
+  const std::uint64_t h = Fnv1a().add(text).add(fmu_options_text(o)).add(kVersion).value();
   char buf[64];
   std::snprintf(buf, sizeof buf, "{%08x-%04x-%04x-%04x-%012llx}", static_cast<unsigned>(h >> 32),
                 static_cast<unsigned>(h >> 16) & 0xffffU, static_cast<unsigned>(h) & 0xffffU,

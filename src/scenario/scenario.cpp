@@ -9,6 +9,7 @@
 
 #include "core/input_file.hpp"
 #include "hyservo/control/bound.hpp"
+#include "hyservo/core/hash.hpp"
 #include "hyservo/engine/simulator.hpp"
 #include "toml_reader.hpp"
 
@@ -253,13 +254,8 @@ Scenario parse_table(const toml::table& root, const std::string& file) {
 Scenario parse_scenario(std::string_view text, const std::string& source_name,
                         const std::vector<ScenarioOverride>& overrides) {
   toml::table root = detail::parse_document(text, source_name);
-  std::uint64_t digest = 14695981039346656037ULL;  // FNV-1a, 64 bit
-  auto hash = [&](std::string_view part) {
-    for (const char c : part) {
-      digest = (digest ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
-    }
-    digest = (digest ^ 0xffU) * 1099511628211ULL;  // separator
-  };
+  Fnv1a digest;
+  auto hash = [&](std::string_view part) { digest.add(part).add_byte(0xffU); };  // a separator
   hash(text);
   for (const ScenarioOverride& o : overrides) {
     detail::apply_override(root, o, source_name);
@@ -272,7 +268,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source_name,
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(source_name + ": " + e.what());
   }
-  s.digest = digest;
+  s.digest = digest.value();
   s.overrides = overrides;
   return s;
 }

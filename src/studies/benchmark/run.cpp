@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "hyservo/core/hash.hpp"
 #include "hyservo/core/interrupt.hpp"
 #include "hyservo/core/version.hpp"
 #include "hyservo/io/output.hpp"
@@ -34,8 +35,7 @@ std::string read_text(const fs::path& p, const std::string& what) {
 }
 
 std::string digest(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ULL;
-  for (const char c : text) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  const std::uint64_t h = Fnv1a().add(text).value();
   char buf[20];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;
