@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "hyservo/core/interrupt.hpp"
+#include "hyservo/engine/detail/closed_loop_run.hpp"
 #include "hyservo/registry.hpp"
 #include "py_vector_controller.hpp"
 
@@ -38,15 +39,6 @@ std::string controller_name(const py::object& object) {
   }
   return name;
 }
-bool is_identifier(const std::string& s) {
-  if (s.empty() || (s[0] >= '0' && s[0] <= '9')) return false;
-  for (const char c : s) {
-    const bool ok =
-        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
-    if (!ok) return false;
-  }
-  return true;
-}
 }  // namespace
 
 PythonGains::PythonGains(const py::object& cls, const std::string& controller) {
@@ -60,7 +52,7 @@ PythonGains::PythonGains(const py::object& cls, const std::string& controller) {
   std::vector<double> defaults;
   for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(gains)) {
     const std::string name = py::str(key);
-    if (!py::isinstance<py::str>(key) || !is_identifier(name)) {
+    if (!py::isinstance<py::str>(key) || !detail::plain_identifier(name.c_str())) {
       throw std::invalid_argument(where + ": key " + std::string(py::repr(key)) +
                                   ": expected a name of letters, digits and '_'");
     }
