@@ -198,8 +198,10 @@ target_compile_options(hyservo_core PUBLIC -ffp-contract=off)
 # HYSERVO_ARCH, so that λ_min and the other design numbers stay the baseline's bit for bit too.
 if(HYSERVO_ARCH)
   if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-    set_source_files_properties(src/control/srise_design.cpp PROPERTIES COMPILE_OPTIONS
-                                                   "-march=x86-64;-mtune=generic")
+    # Compiled on its own in a unity build too (one batch has one set of options).
+    set_source_files_properties(
+      src/control/srise_design.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64;-mtune=generic"
+                                              SKIP_UNITY_BUILD_INCLUSION ON)
   else()
     message(WARNING "HYSERVO_ARCH on ${CMAKE_SYSTEM_PROCESSOR}: the theory checks' linear algebra "
                     "(Eigen) is built for it too, and may differ from a baseline build in its last bits")

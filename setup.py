@@ -39,6 +39,8 @@ class CMakeBuild(build_ext):
             "-DHYSERVO_BUILD_TESTS=OFF", "-DHYSERVO_BUILD_BENCHMARKS=OFF",
             "-DHYSERVO_REQUIRE_PYTHON=ON", "-DPython3_EXECUTABLE=" + sys.executable,
             "-DCMAKE_INSTALL_LIBDIR=lib", "-DHYSERVO_PYTHON_PACKAGE_DIR=.",
+            # A unity build (files compiled in batches): the same code in about half the time.
+            "-DCMAKE_UNITY_BUILD=ON",
         ] + shlex.split(os.environ.get("HYSERVO_CMAKE_ARGS", ""))
         jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL", str(os.cpu_count() or 1))
         subprocess.run(configure, check=True)

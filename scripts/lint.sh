@@ -18,6 +18,9 @@ cppcheck --enable=warning,performance,portability --std=c++20 -I include --libra
   src apps tests bench || status=1
 
 echo "== clang-tidy (src, apps)"
+# The presets build the library and the CLI as a unity build, so compile_commands.json lists their
+# batches, not the files: clang-tidy takes each file's command from its target's batch (the flags a
+# target's files share), and reports on the file itself.
 # One file per clang-tidy process, on every core (the slowest step of ./test.sh otherwise).
 out=$(find src apps -name '*.cpp' | sort |
   xargs -P "$(nproc)" -I{} sh -c 'clang-tidy -p build/release --quiet "$1" 2>/dev/null' sh {})

@@ -1,6 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Each test is one file (a unity build would only #include it once more, and GCC then warns that
+# its fixtures in an anonymous namespace are used from the included file).
+set(CMAKE_UNITY_BUILD OFF)
+
 option(HYSERVO_SANITIZED "The build uses sanitizers (the malloc-counting guard is then skipped)" OFF)
 
 add_library(hyservo_test_support STATIC malloc_counter.cpp)
