@@ -15,14 +15,14 @@ done
 echo "== cppcheck"
 cppcheck --enable=warning,performance,portability --std=c++20 -I include --library=googletest \
   --suppress=missingIncludeSystem --inline-suppr --quiet --error-exitcode=1 \
-  src apps tests bench || status=1
+  src apps python/src tests bench || status=1
 
-echo "== clang-tidy (src, apps)"
-# The presets build the library and the CLI as a unity build, so compile_commands.json lists their
-# batches, not the files: clang-tidy takes each file's command from its target's batch (the flags a
-# target's files share), and reports on the file itself.
+echo "== clang-tidy (src, apps, python/src)"
+# The presets build every target but the tests as a unity build, so compile_commands.json lists
+# their batches, not the files: clang-tidy takes each file's command from its target's batch
+# (the flags a target's files share), and reports on the file itself.
 # One file per clang-tidy process, on every core (the slowest step of ./test.sh otherwise).
-out=$(find src apps -name '*.cpp' | sort |
+out=$(find src apps python/src -name '*.cpp' | sort |
   xargs -P "$(nproc)" -I{} sh -c 'clang-tidy -p build/release --quiet "$1" 2>/dev/null' sh {})
 if echo "$out" | grep -qE "(warning|error):"; then
   echo "$out" | grep -E "(warning|error):"

@@ -125,6 +125,7 @@ py::list batch_py(const std::string& text, const std::string& source, const Over
                   const std::vector<std::pair<std::string, std::vector<std::string>>>& grid,
                   std::vector<std::string> controllers, int threads) {
   std::vector<GridAxis> axes;
+  axes.reserve(grid.size());
   for (const auto& [k, v] : grid) axes.push_back({k, v});
   check_grid(axes);  // the CLI's limits: at most kMaxGridVariants combinations
   const auto variants = grid_variants(axes);
@@ -164,7 +165,7 @@ std::tuple<std::string, py::list, std::string> study_texts(const MonteCarloRows&
 }
 
 std::tuple<std::string, py::list, std::string> montecarlo_py(const Scenario& s,
-                                                             MonteCarloSettings settings) {
+                                                             const MonteCarloSettings& settings) {
   InterruptScope interrupt;
   MonteCarloRows rows;
   {

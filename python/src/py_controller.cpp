@@ -64,8 +64,13 @@ PythonGains::PythonGains(const py::object& cls, const std::string& controller) {
       }
     }
     if (!std::isfinite(d) || d < 0.0) {
-      throw std::invalid_argument(where + "['" + name + "'] = " + std::string(py::repr(value)) +
-                                  ": expected a finite number >= 0 (the gain's default)");
+      std::string message = where;
+      message += "['";
+      message += name;
+      message += "'] = ";
+      message += std::string(py::repr(value));
+      message += ": expected a finite number >= 0 (the gain's default)";
+      throw std::invalid_argument(message);
     }
     names_.push_back(name);
     defaults.push_back(d);

@@ -70,8 +70,14 @@ S options_of(const py::dict& given, const Field<S> (&table)[N], const char* what
       std::size_t k = 0;
       while (k < f->info.choices.size() && f->info.choices[k] != text) ++k;
       if (k == f->info.choices.size()) {
-        throw std::invalid_argument(std::string(what) + ": " + name + " = '" + text +
-                                    "': expected " + describe_range(f->info));
+        std::string message(what);
+        message += ": ";
+        message += name;
+        message += " = '";
+        message += text;
+        message += "': expected ";
+        message += describe_range(f->info);
+        throw std::invalid_argument(message);
       }
       f->set(s, static_cast<double>(k));
     } else {

@@ -18,7 +18,8 @@ class VectorLanes final : public ControllerLanes {
   VectorLanes(const py::object& cls, const py::object& gains, std::shared_ptr<FirstError> errors,
               std::size_t n)
       : errors_(std::move(errors)) {
-    const py::gil_scoped_acquire gil;
+    const py::gil_scoped_acquire gil;  // made with the GIL held, so not in the initialiser list
+    // cppcheck-suppress useInitializationList
     call_ = std::make_unique<VectorCall>(cls, gains, n);
   }
   ~VectorLanes() override {
@@ -51,9 +52,23 @@ class VectorLanes final : public ControllerLanes {
 };
 }  // namespace
 
+namespace {
+// A numpy array of one double per run.
+py::array_t<double> per_run(std::size_t n) {
+  return py::array_t<double>(static_cast<py::ssize_t>(n));
+}
+}  // namespace
+
 VectorCall::VectorCall(const py::object& cls, const py::object& gains, std::size_t n)
-    : x1_(n), x2_(n), x3_(n), pL_(n), p1_(n), p2_(n), u_applied_(n), n_(n) {
-  object_ = cls();
+    : object_(cls()),
+      x1_(per_run(n)),
+      x2_(per_run(n)),
+      x3_(per_run(n)),
+      pL_(per_run(n)),
+      p1_(per_run(n)),
+      p2_(per_run(n)),
+      u_applied_(per_run(n)),
+      n_(n) {
   if (!gains.is_none()) object_.attr("gains") = gains;
   object_.attr("reset")(n);
   step_ = object_.attr("step");
