@@ -1,4 +1,5 @@
-// The tuned scenario: the source file with the tuned controller's table rewritten (tune.hpp).
+// The scenarios of a tuning (tune.hpp): the gains it varies, a scenario with other gains, and the
+// tuned scenario (the source file with the tuned controller's table rewritten).
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -19,6 +20,33 @@ std::string fmt(double v) {
 }
 
 }  // namespace
+
+GainSet tunable_gains(const Scenario& s, const std::string& controller) {
+  (void)make_controller(s, controller);  // throws: not defined in this scenario
+  const ControllerSpec& spec = controller_spec(controller);
+  GainSet g;
+  // Every tunable field that is on: a zero gain (a PID without integral) stays off.
+  for (const FieldInfo& f : spec.fields) {
+    if (f.tune == TuneScale::none) continue;
+    const double v = gain_as_written(s, controller, f.name);
+    if (v > 0.0) {
+      g.names.emplace_back(f.name);
+      g.values.push_back(v);
+    }
+  }
+  if (g.names.empty()) {
+    throw std::invalid_argument("tune: no tunable gains for controller '" + controller + "'");
+  }
+  return g;
+}
+
+Scenario with_gains(const Scenario& s, const std::string& controller, const GainSet& gains) {
+  Scenario out = s;
+  for (std::size_t i = 0; i < gains.names.size(); ++i) {
+    set_gain_as_written(out, controller, gains.names[i], gains.values[i]);
+  }
+  return out;
+}
 
 std::string tuned_scenario_name(const std::string& name) {
   const std::string suffix = "-tuned";

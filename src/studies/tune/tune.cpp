@@ -149,33 +149,6 @@ const char* result_name(nlopt::result r) {
 
 }  // namespace
 
-GainSet tunable_gains(const Scenario& s, const std::string& controller) {
-  (void)make_controller(s, controller);  // throws: not defined in this scenario
-  const ControllerSpec& spec = controller_spec(controller);
-  GainSet g;
-  // Every tunable field that is on: a zero gain (a PID without integral) stays off.
-  for (const FieldInfo& f : spec.fields) {
-    if (f.tune == TuneScale::none) continue;
-    const double v = gain_as_written(s, controller, f.name);
-    if (v > 0.0) {
-      g.names.emplace_back(f.name);
-      g.values.push_back(v);
-    }
-  }
-  if (g.names.empty()) {
-    throw std::invalid_argument("tune: no tunable gains for controller '" + controller + "'");
-  }
-  return g;
-}
-
-Scenario with_gains(const Scenario& s, const std::string& controller, const GainSet& gains) {
-  Scenario out = s;
-  for (std::size_t i = 0; i < gains.names.size(); ++i) {
-    set_gain_as_written(out, controller, gains.names[i], gains.values[i]);
-  }
-  return out;
-}
-
 TuneEvaluation evaluate_gains(const Scenario& s, const TuneSettings& settings,
                               const GainSet& gains) {
   return evaluate_on(tuning_set(s, settings), s, settings, gains);
