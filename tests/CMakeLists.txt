@@ -51,6 +51,7 @@ set(HYSERVO_TESTS
     test_tune
     test_registration
     test_literature_controllers
+    test_arc
     test_contracts
     test_plugins
     test_docs)
