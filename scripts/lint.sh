@@ -18,12 +18,13 @@ cppcheck --enable=warning,performance,portability --std=c++20 -I include --libra
   src apps python/src tests bench || status=1
 
 echo "== clang-tidy (src, apps, python/src)"
-# The presets build every target but the tests as a unity build, so compile_commands.json lists
-# their batches, not the files: clang-tidy takes each file's command from its target's batch
-# (the flags a target's files share), and reports on the file itself.
-# One file per clang-tidy process, on every core (the slowest step of ./test.sh otherwise).
+# The presets build every target but the tests as a unity build, whose compile_commands.json lists
+# batches, not files: build/release/tidy/ gets one with each file's own command (its batch's).
+python3 scripts/unity-compile-commands.py build/release build/release/tidy
+# One file per clang-tidy process, on every core (the slowest step of ./test.sh otherwise). A file
+# clang-tidy cannot compile is reported by its error line, as a finding.
 out=$(find src apps python/src -name '*.cpp' | sort |
-  xargs -P "$(nproc)" -I{} sh -c 'clang-tidy -p build/release --quiet "$1" 2>/dev/null' sh {})
+  xargs -P "$(nproc)" -I{} sh -c 'clang-tidy -p build/release/tidy --quiet "$1" 2>/dev/null || true' sh {})
 if echo "$out" | grep -qE "(warning|error):"; then
   echo "$out" | grep -E "(warning|error):"
   status=1
