@@ -50,9 +50,7 @@ class VectorLanes final : public ControllerLanes {
   std::unique_ptr<VectorCall> call_;
   bool failed_ = false;
 };
-}  // namespace
 
-namespace {
 // A numpy array of one double per run.
 py::array_t<double> per_run(std::size_t n) {
   return py::array_t<double>(static_cast<py::ssize_t>(n));
