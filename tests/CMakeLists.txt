@@ -100,11 +100,15 @@ if(NOT HYSERVO_SANITIZED)
                                "${PROJECT_SOURCE_DIR}")
 endif()
 
-# The command-line tool end to end: exit codes, files written, messages.
+# The command-line tool end to end: exit codes, files written, messages (cli_end_to_end: help,
+# run, check, batch and bad input; cli_end_to_end_studies: the studies, plugins and readers).
 add_test(NAME cli_end_to_end
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" "$<TARGET_FILE:hyservo_cli>"
                  "${PROJECT_SOURCE_DIR}")
-set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 600)
+add_test(NAME cli_end_to_end_studies
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_studies_test.sh"
+                 "$<TARGET_FILE:hyservo_cli>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(cli_end_to_end cli_end_to_end_studies PROPERTIES TIMEOUT 600)
 
 # Figures and the HTML report (needs Debian's python3 with python3-matplotlib; test.sh installs it).
 add_test(NAME plot_and_report
@@ -153,7 +157,7 @@ target_compile_definitions(
   test_plugins PRIVATE HYSERVO_MISMATCHED_PLUGIN="$<TARGET_FILE:mismatched_plugin>"
                        HYSERVO_FAILING_PLUGIN="$<TARGET_FILE:failing_plugin>")
 add_dependencies(test_plugins mismatched_plugin failing_plugin)
-set_property(TEST cli_end_to_end PROPERTY ENVIRONMENT
+set_property(TEST cli_end_to_end cli_end_to_end_studies PROPERTY ENVIRONMENT
              "HYSERVO_EXAMPLE_PLUGIN=$<TARGET_FILE:example_pd_plugin>;HYSERVO_MISMATCHED_PLUGIN=$<TARGET_FILE:mismatched_plugin>")
 
 # The C interface from C: the CLI writes the reference run, the C program replays it.
