@@ -98,6 +98,9 @@ endif()
 if(NOT HYSERVO_SANITIZED)
   add_test(NAME layers COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py"
                                "${PROJECT_SOURCE_DIR}")
+  # No source file over 400 lines.
+  add_test(NAME file_sizes COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_file_sizes.py"
+                                   "${PROJECT_SOURCE_DIR}")
 endif()
 
 # The command-line tool end to end: exit codes, files written, messages (cli_end_to_end: help,
