@@ -3,10 +3,9 @@
 // Exit codes: 0 success, 2 bad usage or bad input, 1 a run that failed, 128 + N stopped by
 // signal N (130 SIGINT, 143 SIGTERM; nothing written).
 #include <CLI/CLI.hpp>
-#include <cstdio>
-#include <filesystem>
+#include <functional>
 #include <iostream>
-#include <nlohmann/json.hpp>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,24 +20,201 @@ using hyservo::cli::kExitBadInput;
 using hyservo::cli::kExitOk;
 using hyservo::cli::kExitRunFailed;
 
-int check_command(const std::string& path, bool as_json, bool no_identity, bool strict) {
+struct CheckOptions {
+  std::string path;
+  bool json = false, no_identity = false, strict = false;
+};
+
+int check_command(const CheckOptions& o) {
   hyservo::Scenario scenario;
   try {
-    scenario = path.empty() ? hyservo::default_scenario() : hyservo::load_scenario(path);
+    scenario = o.path.empty() ? hyservo::default_scenario() : hyservo::load_scenario(o.path);
   } catch (const hyservo::ScenarioError& e) {
     std::cerr << "hyservo check: " << hyservo::cli::failure_text(e) << "\n";
     return kExitBadInput;
   }
-  if (!hyservo::cli::report_plausibility("check", scenario, strict)) return kExitBadInput;
-  const hyservo::TheoryReport r = hyservo::check_theory(scenario, !no_identity);
+  if (!hyservo::cli::report_plausibility("check", scenario, o.strict)) return kExitBadInput;
+  const hyservo::TheoryReport r = hyservo::check_theory(scenario, !o.no_identity);
   // Stopped part way, the checks' numbers are not the scenario's: none are printed.
   if (hyservo::cli::stop_signal()) return hyservo::cli::interrupted_exit("check");
-  if (as_json) {
+  if (o.json) {
     std::cout << hyservo::theory_json(r).dump(2) << "\n";
   } else {
     std::cout << hyservo::theory_text(r);
   }
   return kExitOk;
+}
+
+CLI::App* add_check_command(CLI::App& app, CheckOptions& o) {
+  CLI::App* check = app.add_subcommand(
+      "check",
+      "The paper's conditions for a scenario: (13), Lambda (20), beta (17), identity (22)");
+  check->add_option("scenario", o.path, "Scenario TOML file (default: the built-in one)");
+  check->add_flag("--json", o.json, "Print JSON");
+  check->add_flag("--no-identity", o.no_identity, "Skip the (slower) identity check (22)");
+  check->add_flag("--strict", o.strict, "Refuse a scenario with plausibility warnings");
+  return check;
+}
+
+struct TableOptions {
+  std::vector<std::string> paths;
+};
+
+CLI::App* add_table_command(CLI::App& app, TableOptions& o) {
+  CLI::App* table = app.add_subcommand(
+      "table", "Print the metrics table of finished runs (summary.json files or their folders)");
+  table->add_option("summaries", o.paths, "summary.json files or folders holding one")->required();
+  return table;
+}
+
+struct StatsOptions {
+  std::string dir, signal = "z1_m";
+  double from = 0.0, to = 1e300;
+};
+
+CLI::App* add_stats_command(CLI::App& app, StatsOptions& o) {
+  CLI::App* stats = app.add_subcommand(
+      "stats", "max |signal| over a time window, for every CSV of a results folder");
+  stats->add_option("results", o.dir, "Folder holding the CSV files of a run")->required();
+  stats->add_option("--signal", o.signal, "Column name (default z1_m)");
+  stats->add_option("--from", o.from, "Window start [s] (default 0)");
+  stats->add_option("--to", o.to, "Window end, excluded [s] (default: the end)");
+  return stats;
+}
+
+struct PlotOptions {
+  std::vector<std::string> dirs;
+  std::string compare;
+};
+
+CLI::App* add_plot_command(CLI::App& app, PlotOptions& o) {
+  CLI::App* plot = app.add_subcommand(
+      "plot",
+      "Render the figures of finished runs or Monte Carlo studies from their files (into "
+      "DIR/figures/)");
+  plot->add_option("results", o.dirs,
+                   "Results folders (summary.json and CSVs, or montecarlo.json and samples.csv)")
+      ->required();
+  plot->add_option("--compare", o.compare,
+                   "Also draw one figure comparing the Monte Carlo studies: STEM.png and STEM.svg");
+  return plot;
+}
+
+int plot_command(const PlotOptions& o) {
+  std::vector<std::string> args;
+  if (!o.compare.empty()) args = {"--compare", o.compare};
+  args.insert(args.end(), o.dirs.begin(), o.dirs.end());
+  return hyservo::cli::report_tool("plot", args);
+}
+
+struct ReportOptions {
+  std::string root = "results", out;
+};
+
+CLI::App* add_report_command(CLI::App& app, ReportOptions& o) {
+  CLI::App* report = app.add_subcommand(
+      "report", "Write one self-contained HTML page for every results folder under ROOT");
+  report->add_option("root", o.root,
+                     "Folder holding one folder per scenario run (default results)");
+  report->add_option("--out", o.out, "Output file (default ROOT/report.html)");
+  return report;
+}
+
+int report_command(const ReportOptions& o) {
+  std::vector<std::string> args = {o.root};
+  if (!o.out.empty()) args.push_back(o.out);
+  return hyservo::cli::report_tool("report", args);
+}
+
+// A command: its subcommand, whose options are bound to what `run` reads.
+struct Command {
+  CLI::App* sub;
+  std::function<int()> run;
+};
+
+// A command whose options are an Options: `add` declares them on a new subcommand of `app`,
+// `run` runs it.
+template <class Options, class Run>
+Command command(CLI::App& app, CLI::App* (*add)(CLI::App&, Options&), Run run) {
+  auto options = std::make_shared<Options>();
+  return {add(app, *options), [options, run] { return run(*options); }};
+}
+
+// A command without options that prints `text()`.
+Command printing(CLI::App* sub, std::function<std::string()> text) {
+  return {sub, [text = std::move(text)] {
+            std::cout << text();
+            return kExitOk;
+          }};
+}
+
+Command list_command_of(CLI::App& app, bool plants) {
+  auto as_json = std::make_shared<bool>(false);
+  CLI::App* sub = plants ? app.add_subcommand("plants",
+                                              "List the registered plant models with every "
+                                              "parameter's unit, range and default")
+                         : app.add_subcommand("controllers",
+                                              "List the registered controllers with every "
+                                              "gain's unit, range and default");
+  sub->add_flag("--json", *as_json, "Print JSON");
+  return {sub, [as_json, plants] { return hyservo::cli::list_command(plants, *as_json); }};
+}
+
+std::string key_tables() {
+  std::string text;
+  for (const auto& [section, markdown] : hyservo::scenario_key_tables()) {
+    text.append("[").append(section).append("]\n").append(markdown).append("\n");
+  }
+  return text;
+}
+
+Command completion_command_of(CLI::App& app) {
+  auto shell = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand(
+      "completion", "Print the bash or zsh completion script (source it, or install it)");
+  sub->add_option("shell", *shell, "bash or zsh")
+      ->required()
+      ->check(CLI::IsMember({"bash", "zsh"}));
+  return printing(sub, [&app, shell] {
+    return *shell == "bash" ? hyservo::cli::bash_completion(app)
+                            : hyservo::cli::zsh_completion(app);
+  });
+}
+
+// Every command, in the order of the help's list.
+std::vector<Command> add_commands(CLI::App& app) {
+  namespace cli = hyservo::cli;
+  return {
+      command(app, &cli::add_run_command, &cli::run_command),
+      command(app, &add_table_command,
+              [](const TableOptions& o) { return cli::table_command(o.paths); }),
+      command(
+          app, &add_stats_command,
+          [](const StatsOptions& o) { return cli::stats_command(o.dir, o.signal, o.from, o.to); }),
+      command(app, &add_check_command, &check_command),
+      command(app, &cli::add_batch_command, &cli::batch_command),
+      command(app, &add_plot_command, &plot_command),
+      command(app, &add_report_command, &report_command),
+      command(app, &cli::add_montecarlo_command, &cli::montecarlo_command),
+      command(app, &cli::add_merge_command, &cli::merge_command),
+      command(app, &cli::add_tune_command, &cli::tune_command),
+      command(app, &cli::add_freqresp_command, &cli::freqresp_command),
+      command(app, &cli::add_excite_command, &cli::excite_command),
+      command(app, &cli::add_identify_command, &cli::identify_command),
+      command(app, &cli::add_benchmark_command, &cli::benchmark_command),
+      command(app, &cli::add_export_fmu_command, &cli::export_fmu_command),
+      printing(app.add_subcommand("default-scenario", "Print the built-in default scenario (TOML)"),
+               [] { return std::string(hyservo::default_scenario_text()); }),
+      list_command_of(app, false),
+      list_command_of(app, true),
+      printing(app.add_subcommand("keys",
+                                  "Print the key tables of scenario files (Markdown: key, "
+                                  "unit, range, default, doc)"),
+               &key_tables),
+      completion_command_of(app),
+      printing(app.add_subcommand("manpage", "Print the man page (roff; man -l reads it)"),
+               [&app] { return hyservo::cli::man_page(app); }),
+  };
 }
 
 }  // namespace
@@ -50,148 +226,7 @@ int main(int argc, char** argv) {
       "hyservo"};
   app.set_version_flag("--version", std::string("hyservo ") + hyservo::kVersion);
   app.require_subcommand(1);
-
-  hyservo::cli::RunOptions ro;
-  CLI::App* run = app.add_subcommand(
-      "run",
-      "Run a scenario with its controllers; write DIR/<controller>.csv and DIR/summary.json");
-  run->add_option("scenario", ro.scenario,
-                  "Scenario TOML file (default: the built-in consistent Case 1)");
-  run->add_option("--controller", ro.controllers,
-                  "Comma-separated controllers to run (default: all the scenario defines); " +
-                      hyservo::cli::controllers_help());
-  run->add_option("--out", ro.out, "Output folder (default: results/<scenario name>)");
-  run->add_option("--every", ro.every,
-                  "Store every N-th controller period in the CSV (default: the smallest N that "
-                  "keeps a run within " +
-                      std::to_string(static_cast<long>(hyservo::kDefaultSeriesSteps) + 1) +
-                      " rows; 1: every period)")
-      ->check(CLI::Range(1, 1000000));
-  run->add_flag("--quiet", ro.quiet, "Print no table");
-  run->add_flag("--strict", ro.strict, "Refuse a scenario with plausibility warnings");
-  run->add_flag("--force", ro.force,
-                "Replace an earlier run in the output folder (otherwise such a folder is refused)");
-  run->add_option("--format", ro.format,
-                  "Time-series files: csv (streamed), mat (MATLAB, one N x 1 double per column and "
-                  "the summary as a struct), or both")
-      ->check(CLI::IsMember({"csv", "mat", "both"}));
-  run->add_flag("--no-series", ro.no_series,
-                "Store no time series and write no CSV (metrics and summary.json only)");
-  run->add_option("--sample", ro.sample,
-                  "Replay Monte Carlo sample K of the scenario's [uncertainty] exactly (as "
-                  "hyservo montecarlo ran it)")
-      ->check(CLI::NonNegativeNumber);
-  run->add_option("--seed", ro.seed, "Seed of --sample (default: [uncertainty] seed)")
-      ->check(CLI::NonNegativeNumber);
-  run->add_option("--set", ro.set,
-                  "KEY=VALUE: change one scenario value before it is checked (repeatable; keys "
-                  "as in the file: simulation.initial.position_m=0.005)");
-
-  std::vector<std::string> table_paths;
-  CLI::App* table = app.add_subcommand(
-      "table", "Print the metrics table of finished runs (summary.json files or their folders)");
-  table->add_option("summaries", table_paths, "summary.json files or folders holding one")
-      ->required();
-
-  std::string stats_dir, stats_signal = "z1_m";
-  double stats_from = 0.0, stats_to = 1e300;
-  CLI::App* stats = app.add_subcommand(
-      "stats", "max |signal| over a time window, for every CSV of a results folder");
-  stats->add_option("results", stats_dir, "Folder holding the CSV files of a run")->required();
-  stats->add_option("--signal", stats_signal, "Column name (default z1_m)");
-  stats->add_option("--from", stats_from, "Window start [s] (default 0)");
-  stats->add_option("--to", stats_to, "Window end, excluded [s] (default: the end)");
-
-  std::string check_path;
-  bool check_json = false, check_no_identity = false, check_strict = false;
-  CLI::App* check = app.add_subcommand(
-      "check",
-      "The paper's conditions for a scenario: (13), Lambda (20), beta (17), identity (22)");
-  check->add_option("scenario", check_path, "Scenario TOML file (default: the built-in one)");
-  check->add_flag("--json", check_json, "Print JSON");
-  check->add_flag("--no-identity", check_no_identity, "Skip the (slower) identity check (22)");
-  check->add_flag("--strict", check_strict, "Refuse a scenario with plausibility warnings");
-
-  hyservo::cli::BatchOptions bo;
-  CLI::App* batch = app.add_subcommand(
-      "batch",
-      "Run a grid of scenario variants on all cores; write one CSV row of metrics per run");
-  batch->add_option("scenario", bo.scenario, "Scenario TOML file (default: the built-in one)");
-  batch->add_option("--grid", bo.grids,
-                    "KEY=V1,V2,... or KEY=START:STOP:COUNT, KEY a dotted scenario key (e.g. "
-                    "plant.mass_kg, controllers.srise.kr1); repeat for a product grid");
-  batch->add_option(
-      "--controller", bo.controllers,
-      "Comma-separated controllers (default: all); " + hyservo::cli::controllers_help());
-  batch->add_option("--threads", bo.threads, "Threads (default 0: all cores)")
-      ->check(CLI::Range(0, 1024));
-  batch->add_option("--out", bo.out, "Output CSV (default results/batch-<scenario>.csv)");
-  batch->add_flag("--force", bo.force, "Replace an existing --out file");
-  batch->add_flag("--quiet", bo.quiet, "No progress on stderr");
-  batch->add_flag("--strict", bo.strict, "Refuse variants with plausibility warnings");
-  batch->add_flag("--progress", bo.progress,
-                  "Show the progress line even when stderr is not a terminal (otherwise one line "
-                  "at the end)");
-
-  std::vector<std::string> plot_dirs;
-  std::string plot_compare;
-  CLI::App* plot = app.add_subcommand(
-      "plot",
-      "Render the figures of finished runs or Monte Carlo studies from their files (into "
-      "DIR/figures/)");
-  plot->add_option("results", plot_dirs,
-                   "Results folders (summary.json and CSVs, or montecarlo.json and samples.csv)")
-      ->required();
-  plot->add_option("--compare", plot_compare,
-                   "Also draw one figure comparing the Monte Carlo studies: STEM.png and STEM.svg");
-
-  std::string report_root = "results", report_out;
-  CLI::App* report = app.add_subcommand(
-      "report", "Write one self-contained HTML page for every results folder under ROOT");
-  report->add_option("root", report_root,
-                     "Folder holding one folder per scenario run (default results)");
-  report->add_option("--out", report_out, "Output file (default ROOT/report.html)");
-
-  hyservo::cli::MonteCarloOptions mco;
-  hyservo::cli::MergeOptions mgo;
-  hyservo::cli::TuneOptions tno;
-  const auto study = hyservo::cli::add_study_commands(app, mco, mgo, tno);
-
-  hyservo::cli::FreqrespOptions fro;
-  CLI::App* freqresp = hyservo::cli::add_freqresp_command(app, fro);
-
-  hyservo::cli::ExciteOptions exo;
-  CLI::App* excite = hyservo::cli::add_excite_command(app, exo);
-  hyservo::cli::IdentifyCommandOptions ido;
-  CLI::App* identify = hyservo::cli::add_identify_command(app, ido);
-
-  hyservo::cli::BenchmarkOptions bmo;
-  CLI::App* benchmark = hyservo::cli::add_benchmark_command(app, bmo);
-
-  hyservo::cli::ExportFmuOptions fmo;
-  CLI::App* export_fmu = hyservo::cli::add_export_fmu_command(app, fmo);
-
-  CLI::App* print_default =
-      app.add_subcommand("default-scenario", "Print the built-in default scenario (TOML)");
-
-  bool list_json = false;
-  CLI::App* list_controllers = app.add_subcommand(
-      "controllers", "List the registered controllers with every gain's unit, range and default");
-  list_controllers->add_flag("--json", list_json, "Print JSON");
-  CLI::App* list_plants = app.add_subcommand(
-      "plants", "List the registered plant models with every parameter's unit, range and default");
-  list_plants->add_flag("--json", list_json, "Print JSON");
-
-  CLI::App* keys = app.add_subcommand(
-      "keys", "Print the key tables of scenario files (Markdown: key, unit, range, default, doc)");
-
-  std::string completion_shell;
-  CLI::App* completion = app.add_subcommand(
-      "completion", "Print the bash or zsh completion script (source it, or install it)");
-  completion->add_option("shell", completion_shell, "bash or zsh")
-      ->required()
-      ->check(CLI::IsMember({"bash", "zsh"}));
-  CLI::App* manpage = app.add_subcommand("manpage", "Print the man page (roff; man -l reads it)");
+  const std::vector<Command> commands = add_commands(app);
 
   // --plugin on every command.
   std::vector<std::string> plugins;
@@ -220,50 +255,8 @@ int main(int argc, char** argv) {
   }
   hyservo::cli::install_stop_signals();
   try {
-    if (*list_controllers) return hyservo::cli::list_command(false, list_json);
-    if (*list_plants) return hyservo::cli::list_command(true, list_json);
-    if (*keys) {
-      for (const auto& [section, markdown] : hyservo::scenario_key_tables()) {
-        std::cout << "[" << section << "]\n" << markdown << "\n";
-      }
-      return kExitOk;
-    }
-    if (*run) return hyservo::cli::run_command(ro);
-    if (*batch) return hyservo::cli::batch_command(bo);
-    if (*study[0]) return hyservo::cli::montecarlo_command(mco);
-    if (*study[1]) return hyservo::cli::merge_command(mgo);
-    if (*study[2]) return hyservo::cli::tune_command(tno);
-    if (*plot) {
-      std::vector<std::string> a;
-      if (!plot_compare.empty()) a = {"--compare", plot_compare};
-      a.insert(a.end(), plot_dirs.begin(), plot_dirs.end());
-      return hyservo::cli::report_tool("plot", a);
-    }
-    if (*report) {
-      std::vector<std::string> a = {report_root};
-      if (!report_out.empty()) a.push_back(report_out);
-      return hyservo::cli::report_tool("report", a);
-    }
-    if (*table) return hyservo::cli::table_command(table_paths);
-    if (*export_fmu) return hyservo::cli::export_fmu_command(fmo);
-    if (*freqresp) return hyservo::cli::freqresp_command(fro);
-    if (*excite) return hyservo::cli::excite_command(exo);
-    if (*identify) return hyservo::cli::identify_command(ido);
-    if (*benchmark) return hyservo::cli::benchmark_command(bmo);
-    if (*check) return check_command(check_path, check_json, check_no_identity, check_strict);
-    if (*stats) return hyservo::cli::stats_command(stats_dir, stats_signal, stats_from, stats_to);
-    if (*completion) {
-      std::cout << (completion_shell == "bash" ? hyservo::cli::bash_completion(app)
-                                               : hyservo::cli::zsh_completion(app));
-      return kExitOk;
-    }
-    if (*manpage) {
-      std::cout << hyservo::cli::man_page(app);
-      return kExitOk;
-    }
-    if (*print_default) {
-      std::cout << hyservo::default_scenario_text();
-      return kExitOk;
+    for (const Command& c : commands) {
+      if (*c.sub) return c.run();
     }
   } catch (const std::exception& e) {
     std::cerr << "hyservo: " << hyservo::cli::failure_text(e) << "\n";

@@ -62,6 +62,44 @@ void print_outcome(const Scenario& scenario, const ScenarioRun& result, const fs
 
 }  // namespace
 
+CLI::App* add_run_command(CLI::App& app, RunOptions& o) {
+  CLI::App* run = app.add_subcommand(
+      "run",
+      "Run a scenario with its controllers; write DIR/<controller>.csv and DIR/summary.json");
+  run->add_option("scenario", o.scenario,
+                  "Scenario TOML file (default: the built-in consistent Case 1)");
+  run->add_option("--controller", o.controllers,
+                  "Comma-separated controllers to run (default: all the scenario defines); " +
+                      controllers_help());
+  run->add_option("--out", o.out, "Output folder (default: results/<scenario name>)");
+  run->add_option("--every", o.every,
+                  "Store every N-th controller period in the CSV (default: the smallest N that "
+                  "keeps a run within " +
+                      std::to_string(static_cast<long>(hyservo::kDefaultSeriesSteps) + 1) +
+                      " rows; 1: every period)")
+      ->check(CLI::Range(1, 1000000));
+  run->add_flag("--quiet", o.quiet, "Print no table");
+  run->add_flag("--strict", o.strict, "Refuse a scenario with plausibility warnings");
+  run->add_flag("--force", o.force,
+                "Replace an earlier run in the output folder (otherwise such a folder is refused)");
+  run->add_option("--format", o.format,
+                  "Time-series files: csv (streamed), mat (MATLAB, one N x 1 double per column and "
+                  "the summary as a struct), or both")
+      ->check(CLI::IsMember({"csv", "mat", "both"}));
+  run->add_flag("--no-series", o.no_series,
+                "Store no time series and write no CSV (metrics and summary.json only)");
+  run->add_option("--sample", o.sample,
+                  "Replay Monte Carlo sample K of the scenario's [uncertainty] exactly (as "
+                  "hyservo montecarlo ran it)")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--seed", o.seed, "Seed of --sample (default: [uncertainty] seed)")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--set", o.set,
+                  "KEY=VALUE: change one scenario value before it is checked (repeatable; keys "
+                  "as in the file: simulation.initial.position_m=0.005)");
+  return run;
+}
+
 int run_command(const RunOptions& o) {
   const std::optional<Scenario> loaded = scenario_to_run(o);
   if (!loaded) return kExitBadInput;

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -124,6 +125,46 @@ int write_study(const char* command, ResultsFolder& folder, const MonteCarloRows
   return kExitOk;
 }
 
+// One shard's rows into its partial file (combined by merge).
+int write_shard(const MonteCarloOptions& o, ResultsFolder& folder, const MonteCarloRows& rows,
+                const std::string& partial_name, long shards) {
+  if (stop_signal()) return interrupted_exit("montecarlo");
+  try {
+    write_stream_atomically(folder.staging() / partial_name, [&rows](std::ostream& out) {
+      write_partial_json(out, rows);
+      out << '\n';
+    });
+  } catch (const std::exception& e) {
+    std::cerr << "hyservo montecarlo: " << failure_text(e) << "; the output folder is as it was\n";
+    return kExitRunFailed;
+  }
+  if (!commit_output("montecarlo", folder)) return kExitRunFailed;
+  if (!o.quiet) {
+    const fs::path& dir = folder.dir();
+    std::cout << "wrote " << (dir / partial_name).string() << " (shard " << o.shard
+              << "); combine all shards with: hyservo merge " << dir.string() << "/partial-*-of-"
+              << shards << ".json --out DIR\n";
+  }
+  return kExitOk;
+}
+
+// The study's settings: the options over the scenario's [uncertainty]; nullopt (after the
+// message) for a bad --shard.
+std::optional<MonteCarloSettings> study_settings(const MonteCarloOptions& o, const Scenario& s) {
+  MonteCarloSettings settings;
+  settings.seed = o.seed.value_or(s.uncertainty->seed);
+  settings.samples = o.samples.value_or(s.uncertainty->samples);
+  settings.controllers = split_list(o.controllers);
+  settings.threads = o.threads;
+  try {
+    if (!o.shard.empty()) settings.shard = parse_shard(o.shard);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hyservo montecarlo: --shard " << failure_text(e) << "\n";
+    return std::nullopt;
+  }
+  return settings;
+}
+
 }  // namespace
 
 int montecarlo_command(const MonteCarloOptions& o) {
@@ -141,17 +182,9 @@ int montecarlo_command(const MonteCarloOptions& o) {
                  "from; docs/robustness.md shows one)\n";
     return kExitBadInput;
   }
-  MonteCarloSettings settings;
-  settings.seed = o.seed.value_or(s.uncertainty->seed);
-  settings.samples = o.samples.value_or(s.uncertainty->samples);
-  settings.controllers = split_list(o.controllers);
-  settings.threads = o.threads;
-  try {
-    if (!o.shard.empty()) settings.shard = parse_shard(o.shard);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "hyservo montecarlo: --shard " << failure_text(e) << "\n";
-    return kExitBadInput;
-  }
+  std::optional<MonteCarloSettings> study = study_settings(o, s);
+  if (!study) return kExitBadInput;
+  MonteCarloSettings& settings = *study;
   const fs::path dir =
       o.out.empty() ? fs::path("results") / ("montecarlo-" + s.name) : fs::path(o.out);
   const bool partial = settings.shard.count > 1;
@@ -190,26 +223,7 @@ int montecarlo_command(const MonteCarloOptions& o) {
                 rows.draws.size(), rows.header.at("controllers").size(), rows.runs.size(), wall,
                 static_cast<double>(rows.runs.size()) / wall);
   }
-  if (partial) {
-    if (stop_signal()) return interrupted_exit("montecarlo");
-    try {
-      write_stream_atomically(folder->staging() / partial_name, [&rows](std::ostream& out) {
-        write_partial_json(out, rows);
-        out << '\n';
-      });
-    } catch (const std::exception& e) {
-      std::cerr << "hyservo montecarlo: " << failure_text(e)
-                << "; the output folder is as it was\n";
-      return kExitRunFailed;
-    }
-    if (!commit_output("montecarlo", *folder)) return kExitRunFailed;
-    if (!o.quiet) {
-      std::cout << "wrote " << (dir / partial_name).string() << " (shard " << o.shard
-                << "); combine all shards with: hyservo merge " << dir.string() << "/partial-*-of-"
-                << settings.shard.count << ".json --out DIR\n";
-    }
-    return kExitOk;
-  }
+  if (partial) return write_shard(o, *folder, rows, partial_name, settings.shard.count);
   return write_study("montecarlo", *folder, rows, o.quiet);
 }
 
@@ -256,8 +270,7 @@ int merge_command(const MergeOptions& o) {
   return write_study("merge", *folder, rows, o.quiet);
 }
 
-std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, MergeOptions& mo,
-                                          TuneOptions& to) {
+CLI::App* add_montecarlo_command(CLI::App& app, MonteCarloOptions& mc) {
   CLI::App* m = app.add_subcommand(
       "montecarlo",
       "Monte Carlo over the scenario's [uncertainty]: every controller on every sample; write "
@@ -282,7 +295,10 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
   m->add_flag("--progress", mc.progress,
               "Show the progress line even when stderr is not a terminal (otherwise one line at "
               "the end)");
+  return m;
+}
 
+CLI::App* add_merge_command(CLI::App& app, MergeOptions& mo) {
   CLI::App* g = app.add_subcommand(
       "merge", "Combine the partial results of montecarlo --shard into the whole study's files");
   g->add_option("partials", mo.partials, "partial-I-of-N.json files, one per shard")->required();
@@ -292,7 +308,10 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
   g->add_option("--out", mo.out, "Output folder (default results/montecarlo-<scenario>)");
   g->add_flag("--force", mo.force, "Replace earlier results in the output folder");
   g->add_flag("--quiet", mo.quiet, "Print nothing on success (errors still go to stderr)");
+  return g;
+}
 
+CLI::App* add_tune_command(CLI::App& app, TuneOptions& to) {
   CLI::App* t = app.add_subcommand(
       "tune",
       "Search a controller's gains (NLopt COBYLA) for the least tracking error subject to "
@@ -337,7 +356,7 @@ std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, 
   t->add_flag("--progress", to.progress,
               "Show the progress line even when stderr is not a terminal (otherwise one line at "
               "the end)");
-  return {m, g, t};
+  return t;
 }
 
 }  // namespace hyservo::cli

@@ -54,8 +54,9 @@ struct RunOptions {
   std::vector<std::string> set;         ///< KEY=VALUE overrides
   bool strict = false;                  ///< plausibility warnings are errors
 };
-/// `hyservo run` (apps/run_command.cpp).
+/// `hyservo run` (apps/run_command.cpp); its subcommand, options bound to o.
 int run_command(const RunOptions& o);
+CLI::App* add_run_command(CLI::App& app, RunOptions& o);
 
 struct MonteCarloOptions {
   std::string scenario;
@@ -71,6 +72,7 @@ struct MonteCarloOptions {
   bool strict = false;    ///< plausibility warnings are errors
 };
 int montecarlo_command(const MonteCarloOptions& o);
+CLI::App* add_montecarlo_command(CLI::App& app, MonteCarloOptions& o);
 
 struct MergeOptions {
   std::vector<std::string> partials;
@@ -80,6 +82,7 @@ struct MergeOptions {
   bool quiet = false;  ///< print nothing on success (errors still go to stderr)
 };
 int merge_command(const MergeOptions& o);
+CLI::App* add_merge_command(CLI::App& app, MergeOptions& o);
 
 struct TuneOptions {
   std::string scenario;
@@ -100,6 +103,7 @@ struct TuneOptions {
   bool strict = false;    ///< plausibility warnings are errors
 };
 int tune_command(const TuneOptions& o);
+CLI::App* add_tune_command(CLI::App& app, TuneOptions& o);
 
 /// `hyservo plot` and `hyservo report`: run tools/hyservo_report.py COMMAND ARGS.
 int report_tool(const char* command, const std::vector<std::string>& args);
@@ -128,6 +132,7 @@ struct BatchOptions {
 };
 /// `hyservo batch`.
 int batch_command(const BatchOptions& o);
+CLI::App* add_batch_command(CLI::App& app, BatchOptions& o);
 
 struct ExportFmuOptions {
   std::string scenario;
@@ -198,10 +203,6 @@ void add_examples(CLI::App& app);
 std::string bash_completion(const CLI::App& app);
 std::string zsh_completion(const CLI::App& app);
 std::string man_page(const CLI::App& app);
-
-/// Adds the three subcommands to `app`; returns them in order (montecarlo, merge, tune).
-std::vector<CLI::App*> add_study_commands(CLI::App& app, MonteCarloOptions& mc, MergeOptions& merge,
-                                          TuneOptions& tune);
 
 /// Bare `hyservo` and `hyservo help [COMMAND]` (the help, exit 0), or a first word that is no
 /// command (exit 2, with the nearest); nullopt: go on and parse.
