@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -70,96 +71,128 @@ bool TimeSeries::has(const std::string& name) const noexcept {
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
-LinearRk4Propagator::LinearRk4Propagator(
-    const std::function<State(const State&, double, double)>& derivative, double h, int substeps)
-    : n_(substeps), d_(static_cast<std::size_t>(3 * (2 * substeps + 1)), 0.0) {
-  // The plant's affine pieces, read off its own derivative: A e_i, b_u, b_f.
-  using V = std::array<double, 3>;
-  auto deriv = [&](const V& x, double u, double f) { return derivative(x, u, f); };
-  const V zero{0, 0, 0};
-  // One RK4 substep of ż = A z + g(t) (g given at the three stage times), as plant code does it.
-  auto substep = [&](const V& x, double u, double f0, double fm, double f1, bool homogeneous) {
-    auto d = [&](const V& z, double uu, double ff) {
-      return homogeneous ? deriv(z, 0.0, 0.0) : deriv(z, uu, ff);
-    };
-    auto add = [](const V& a, const V& k, double c) {
-      return V{a[0] + c * k[0], a[1] + c * k[1], a[2] + c * k[2]};
-    };
-    const V k1 = d(x, u, f0);
-    const V k2 = d(add(x, k1, 0.5 * h), u, fm);
-    const V k3 = d(add(x, k2, 0.5 * h), u, fm);
-    const V k4 = d(add(x, k3, h), u, f1);
-    V y;
-    for (std::size_t i = 0; i < 3; ++i)
-      y[i] = x[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-    return y;
-  };
-  // T (columns: a homogeneous substep of e_i), c_u (a substep from 0 with u = 1), c_0, c_m, c_1.
-  std::array<V, 3> T;
-  for (std::size_t i = 0; i < 3; ++i) {
-    V e = zero;
-    e[i] = 1.0;
-    T[i] = substep(e, 0, 0, 0, 0, true);
-  }
-  const V cu = substep(zero, 1.0, 0, 0, 0, false);
-  const V c0 = substep(zero, 0.0, 1.0, 0, 0, false);
-  const V cm = substep(zero, 0.0, 0, 1.0, 0, false);
-  const V c1 = substep(zero, 0.0, 0, 0, 1.0, false);
-  auto apply_T = [&](const V& x) {
-    V y{0, 0, 0};
+namespace {
+
+using V3 = std::array<double, 3>;
+
+// One RK4 substep of the plant from its parts, the period's map is composed of: T (columns: a
+// homogeneous substep of e_i), c_u (a substep from 0 with u = 1) and c_0, c_m, c_1 (from 0 with
+// f = 1 at the substep's start, middle and end).
+struct SubstepMap {
+  std::array<V3, 3> T;
+  V3 cu, c0, cm, c1;
+
+  V3 apply_T(const V3& x) const {
+    V3 y{0, 0, 0};
     for (std::size_t i = 0; i < 3; ++i) {
       for (std::size_t r = 0; r < 3; ++r) y[r] += T[i][r] * x[i];
     }
     return y;
-  };
-  const std::size_t n = static_cast<std::size_t>(substeps);
-  std::array<V, 3> phi = {V{1, 0, 0}, V{0, 1, 0}, V{0, 0, 1}};  // columns
-  V gamma = zero;
-  std::vector<V> D(2 * n + 1, zero);
-  if (n <= kForwardCompositionSubsteps) {
-    // Compose n substeps: each earlier contribution is carried through the later substeps by T
-    // (O(n²) vector products; the arithmetic every shipped plant's results were pinned with).
-    for (std::size_t st = 0; st < n; ++st) {
-      for (auto& col : phi) col = apply_T(col);
-      gamma = apply_T(gamma);
-      for (auto& dj : D) dj = apply_T(dj);
-      for (std::size_t r = 0; r < 3; ++r) {
-        gamma[r] += cu[r];
-        D[2 * st][r] += c0[r];
-        D[2 * st + 1][r] += cm[r];
-        D[2 * st + 2][r] += c1[r];
-      }
-    }
-  } else {
-    // O(n): what substep st adds is carried by P = T^(n-1-st); walk st down from n - 1 with
-    // P ← P T. D_2st = P (c0 + T c1) for st > 0 (substep st − 1's end is substep st's start),
-    // D_0 = P c0, D_2st+1 = P cm, D_2n = c1; Γ = Σ P c_u; Φ = T^n.
-    std::array<V, 3> P = phi;  // columns of T^(n-1-st), st = n − 1 first
-    auto apply = [](const std::array<V, 3>& M, const V& x) {
-      V y{0, 0, 0};
-      for (std::size_t i = 0; i < 3; ++i) {
-        for (std::size_t r = 0; r < 3; ++r) y[r] += M[i][r] * x[i];
-      }
-      return y;
+  }
+};
+
+// The plant's affine pieces, read off its own derivative, through one RK4 substep of
+// ż = A z + g(t) (g given at the three stage times) as plant code does it.
+SubstepMap substep_map(const std::function<V3(const V3&, double, double)>& derivative, double h) {
+  const V3 zero{0, 0, 0};
+  auto substep = [&](const V3& x, double u, double f0, double fm, double f1, bool homogeneous) {
+    auto d = [&](const V3& z, double uu, double ff) {
+      return homogeneous ? derivative(z, 0.0, 0.0) : derivative(z, uu, ff);
     };
-    V c0_after_c1 = apply_T(c1);
-    for (std::size_t r = 0; r < 3; ++r) c0_after_c1[r] += c0[r];
-    D[2 * n] = c1;
-    for (std::size_t st = n; st-- > 0;) {
-      D[2 * st] = apply(P, st > 0 ? c0_after_c1 : c0);
-      D[2 * st + 1] = apply(P, cm);
-      const V g = apply(P, cu);
-      for (std::size_t r = 0; r < 3; ++r) gamma[r] += g[r];
-      for (auto& col : P) col = apply_T(col);  // P ← T P (T commutes with its powers)
+    auto add = [](const V3& a, const V3& k, double c) {
+      return V3{a[0] + c * k[0], a[1] + c * k[1], a[2] + c * k[2]};
+    };
+    const V3 k1 = d(x, u, f0);
+    const V3 k2 = d(add(x, k1, 0.5 * h), u, fm);
+    const V3 k3 = d(add(x, k2, 0.5 * h), u, fm);
+    const V3 k4 = d(add(x, k3, h), u, f1);
+    V3 y;
+    for (std::size_t i = 0; i < 3; ++i)
+      y[i] = x[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    return y;
+  };
+  SubstepMap m;
+  for (std::size_t i = 0; i < 3; ++i) {
+    V3 e = zero;
+    e[i] = 1.0;
+    m.T[i] = substep(e, 0, 0, 0, 0, true);
+  }
+  m.cu = substep(zero, 1.0, 0, 0, 0, false);
+  m.c0 = substep(zero, 0.0, 1.0, 0, 0, false);
+  m.cm = substep(zero, 0.0, 0, 1.0, 0, false);
+  m.c1 = substep(zero, 0.0, 0, 0, 1.0, false);
+  return m;
+}
+
+// n substeps composed into x_{k+1} = Φ x_k + Γ u + Σ_j D_j f_j (Φ as columns).
+struct PeriodMap {
+  std::array<V3, 3> phi = {V3{1, 0, 0}, V3{0, 1, 0}, V3{0, 0, 1}};
+  V3 gamma{0, 0, 0};
+  std::vector<V3> D;
+};
+
+// Forward: each earlier contribution is carried through the later substeps by T (O(n²) vector
+// products; the arithmetic every shipped plant's results were pinned with).
+PeriodMap compose_forward(const SubstepMap& m, std::size_t n) {
+  PeriodMap p;
+  p.D.assign(2 * n + 1, V3{0, 0, 0});
+  for (std::size_t st = 0; st < n; ++st) {
+    for (auto& col : p.phi) col = m.apply_T(col);
+    p.gamma = m.apply_T(p.gamma);
+    for (auto& dj : p.D) dj = m.apply_T(dj);
+    for (std::size_t r = 0; r < 3; ++r) {
+      p.gamma[r] += m.cu[r];
+      p.D[2 * st][r] += m.c0[r];
+      p.D[2 * st + 1][r] += m.cm[r];
+      p.D[2 * st + 2][r] += m.c1[r];
     }
-    phi = P;  // T^n
   }
+  return p;
+}
+
+// O(n): what substep st adds is carried by P = T^(n-1-st); walk st down from n - 1 with P ← P T.
+// D_2st = P (c0 + T c1) for st > 0 (substep st − 1's end is substep st's start), D_0 = P c0,
+// D_2st+1 = P cm, D_2n = c1; Γ = Σ P c_u; Φ = T^n.
+PeriodMap compose_backward(const SubstepMap& m, std::size_t n) {
+  PeriodMap p;
+  p.D.assign(2 * n + 1, V3{0, 0, 0});
+  std::array<V3, 3> P = p.phi;  // columns of T^(n-1-st), st = n − 1 first
+  auto apply = [](const std::array<V3, 3>& M, const V3& x) {
+    V3 y{0, 0, 0};
+    for (std::size_t i = 0; i < 3; ++i) {
+      for (std::size_t r = 0; r < 3; ++r) y[r] += M[i][r] * x[i];
+    }
+    return y;
+  };
+  V3 c0_after_c1 = m.apply_T(m.c1);
+  for (std::size_t r = 0; r < 3; ++r) c0_after_c1[r] += m.c0[r];
+  p.D[2 * n] = m.c1;
+  for (std::size_t st = n; st-- > 0;) {
+    p.D[2 * st] = apply(P, st > 0 ? c0_after_c1 : m.c0);
+    p.D[2 * st + 1] = apply(P, m.cm);
+    const V3 g = apply(P, m.cu);
+    for (std::size_t r = 0; r < 3; ++r) p.gamma[r] += g[r];
+    for (auto& col : P) col = m.apply_T(col);  // P ← T P (T commutes with its powers)
+  }
+  p.phi = P;  // T^n
+  return p;
+}
+
+}  // namespace
+
+LinearRk4Propagator::LinearRk4Propagator(
+    const std::function<State(const State&, double, double)>& derivative, double h, int substeps)
+    : n_(substeps), d_(static_cast<std::size_t>(3 * (2 * substeps + 1)), 0.0) {
+  const SubstepMap m = substep_map(derivative, h);
+  const auto n = static_cast<std::size_t>(substeps);
+  const PeriodMap p =
+      n <= kForwardCompositionSubsteps ? compose_forward(m, n) : compose_backward(m, n);
   for (std::size_t r = 0; r < 3; ++r) {
-    for (std::size_t c = 0; c < 3; ++c) phi_[3 * r + c] = phi[c][r];
-    gamma_[r] = gamma[r];
+    for (std::size_t c = 0; c < 3; ++c) phi_[3 * r + c] = p.phi[c][r];
+    gamma_[r] = p.gamma[r];
   }
-  for (std::size_t j = 0; j < D.size(); ++j) {
-    for (std::size_t r = 0; r < 3; ++r) d_[3 * j + r] = D[j][r];
+  for (std::size_t j = 0; j < p.D.size(); ++j) {
+    for (std::size_t r = 0; r < 3; ++r) d_[3 * j + r] = p.D[j][r];
   }
 }
 

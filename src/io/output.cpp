@@ -221,6 +221,79 @@ json margins_json(const LoopMargins& m) {
           {"peak_sensitivity_Hz", number(m.peak_sensitivity_Hz)}};
 }
 
+namespace {
+
+json bound13_json(const Bound13Check& check) {
+  const auto& b = check.bound;
+  return {{"jerk_term_V", b.jerk_term_V},
+          {"velocity_term_V", b.velocity_term_V},
+          {"acceleration_term_V", b.acceleration_term_V},
+          {"sum_of_suprema_V", b.sum_of_suprema_V},
+          {"max_abs_feedforward_V", b.max_abs_feedforward_V},
+          {"gamma1_V", b.gamma1_V},
+          {"u_bar_V", b.u_bar_V},
+          {"u_sat_V", check.u_sat_V},
+          {"holds", check.holds},
+          {"largest_gamma1_V", optional_number(check.largest_gamma1_V)}};
+}
+
+json beta_json(const BetaCondition& be) {
+  return {{"sigma1_V_per_s", be.sigma1_V_per_s},
+          {"sigma2_V_per_s2", be.sigma2_V_per_s2},
+          {"beta_min", be.beta_min},
+          {"beta", be.beta},
+          {"holds", be.holds},
+          {"largest_jump_of_delta_V", be.largest_jump_V},
+          {"run_completed", be.run_completed}};
+}
+
+json identity_json(const IdentityCheck& id) {
+  return {{"periods_s", id.periods_s},
+          {"relative_residual", id.relative_residual},
+          {"used_fraction", id.used_fraction},
+          {"initial_position_error_m", id.initial_position_error_m},
+          {"applicable", id.applicable},
+          // No verdict where the check does not apply (a reader would take "converges": true
+          // for a pass).
+          {"converges", id.applicable ? nlohmann::json(id.converges) : nlohmann::json(nullptr)}};
+}
+
+json lambda_bounds_json(const LambdaBounds& lb) {
+  return {{"g_is", "gamma1 * kr1"},
+          {"g_lower_15_minor", lb.g_lower},
+          {"g_upper_34_45_minors",
+           lb.upper_applies ? nlohmann::json(lb.g_upper) : nlohmann::json(nullptr)},
+          {"a", lb.a},
+          {"b", lb.b},
+          {"q", lb.q},
+          {"upper_applies", lb.upper_applies},
+          {"no_positive_definite_gains", lb.no_positive_definite}};
+}
+
+json lambda_search_json(const GainSearch& g) {
+  return {{"found_positive_definite", g.found},
+          {"best_lambda_min", g.lambda_min},
+          {"kr1", g.kr1},
+          {"kr2", g.kr2},
+          {"gamma1", g.gamma1},
+          {"kr1_range", {g.kr1_min, g.kr1_max}},
+          {"kr2_range", {g.kr2_min, g.kr2_max}},
+          {"points", g.points}};
+}
+
+json loops_json(const std::vector<LoopCheck>& checks) {
+  json loops = json::object();
+  for (const LoopCheck& l : checks) {
+    loops[l.controller] = margins_json(l.margins);
+    loops[l.controller]["closed_loop_spectral_radius"] = l.spectral_radius;
+    loops[l.controller]["stable"] = l.spectral_radius < 1.0;
+    loops[l.controller]["left_out"] = l.left_out;
+  }
+  return loops;
+}
+
+}  // namespace
+
 json theory_json(const TheoryReport& r) {
   json j;
   j["scenario"] = r.scenario;
@@ -228,17 +301,7 @@ json theory_json(const TheoryReport& r) {
   j["hydraulic_natural_frequency_rad_per_s"] = r.hydraulic_natural_frequency_rad_per_s;
   j["design_model_natural_frequency_rad_per_s"] = r.modes.natural_frequency_rad_per_s;
   j["design_model_damping_ratio"] = r.modes.damping_ratio;
-  const auto& b = r.bound13.bound;
-  j["bound13"] = {{"jerk_term_V", b.jerk_term_V},
-                  {"velocity_term_V", b.velocity_term_V},
-                  {"acceleration_term_V", b.acceleration_term_V},
-                  {"sum_of_suprema_V", b.sum_of_suprema_V},
-                  {"max_abs_feedforward_V", b.max_abs_feedforward_V},
-                  {"gamma1_V", b.gamma1_V},
-                  {"u_bar_V", b.u_bar_V},
-                  {"u_sat_V", r.bound13.u_sat_V},
-                  {"holds", r.bound13.holds},
-                  {"largest_gamma1_V", optional_number(r.bound13.largest_gamma1_V)}};
+  j["bound13"] = bound13_json(r.bound13);
   if (r.coefficients) {
     const auto& c = *r.coefficients;
     j["coefficients_15"] = {{"c1", c.c1}, {"c2", c.c2}, {"c3", c.c3}, {"c4", c.c4}, {"c5", c.c5}};
@@ -249,60 +312,12 @@ json theory_json(const TheoryReport& r) {
                       {"lambda_min", r.lambda->lambda_min},
                       {"positive_definite", r.lambda->positive_definite}};
   }
-  if (r.beta) {
-    const auto& be = *r.beta;
-    j["beta_condition_17"] = {{"sigma1_V_per_s", be.sigma1_V_per_s},
-                              {"sigma2_V_per_s2", be.sigma2_V_per_s2},
-                              {"beta_min", be.beta_min},
-                              {"beta", be.beta},
-                              {"holds", be.holds},
-                              {"largest_jump_of_delta_V", be.largest_jump_V},
-                              {"run_completed", be.run_completed}};
-  }
-  if (r.identity) {
-    j["lyapunov_identity_22"] = {
-        {"periods_s", r.identity->periods_s},
-        {"relative_residual", r.identity->relative_residual},
-        {"used_fraction", r.identity->used_fraction},
-        {"initial_position_error_m", r.identity->initial_position_error_m},
-        {"applicable", r.identity->applicable},
-        // No verdict where the check does not apply (a reader would
-        // take "converges": true for a pass).
-        {"converges",
-         r.identity->applicable ? nlohmann::json(r.identity->converges) : nlohmann::json(nullptr)}};
-  }
-  if (r.bounds) {
-    const auto& lb = *r.bounds;
-    j["lambda_20_bounds"] = {{"g_is", "gamma1 * kr1"},
-                             {"g_lower_15_minor", lb.g_lower},
-                             {"g_upper_34_45_minors", lb.upper_applies ? nlohmann::json(lb.g_upper)
-                                                                       : nlohmann::json(nullptr)},
-                             {"a", lb.a},
-                             {"b", lb.b},
-                             {"q", lb.q},
-                             {"upper_applies", lb.upper_applies},
-                             {"no_positive_definite_gains", lb.no_positive_definite}};
-  }
-  if (r.search) {
-    const auto& g = *r.search;
-    j["lambda_search"] = {{"found_positive_definite", g.found},
-                          {"best_lambda_min", g.lambda_min},
-                          {"kr1", g.kr1},
-                          {"kr2", g.kr2},
-                          {"gamma1", g.gamma1},
-                          {"kr1_range", {g.kr1_min, g.kr1_max}},
-                          {"kr2_range", {g.kr2_min, g.kr2_max}},
-                          {"points", g.points}};
-  }
+  if (r.beta) j["beta_condition_17"] = beta_json(*r.beta);
+  if (r.identity) j["lyapunov_identity_22"] = identity_json(*r.identity);
+  if (r.bounds) j["lambda_20_bounds"] = lambda_bounds_json(*r.bounds);
+  if (r.search) j["lambda_search"] = lambda_search_json(*r.search);
   j["theorem1_conditions_hold"] = r.theorem1_conditions_hold;
-  json loops = json::object();
-  for (const LoopCheck& l : r.loops) {
-    loops[l.controller] = margins_json(l.margins);
-    loops[l.controller]["closed_loop_spectral_radius"] = l.spectral_radius;
-    loops[l.controller]["stable"] = l.spectral_radius < 1.0;
-    loops[l.controller]["left_out"] = l.left_out;
-  }
-  j["linearised_loops"] = loops;
+  j["linearised_loops"] = loops_json(r.loops);
   return j;
 }
 

@@ -74,84 +74,106 @@ std::vector<double> read_numbers(Reader& r, std::string_view key, const Bounds& 
   return out;
 }
 
+namespace {
+
+// [uncertainty.plant]: each key of [plant] given, as a relative half-width or an interval.
+std::vector<ParameterSpread> read_plant_spreads(Reader& p) {
+  std::vector<ParameterSpread> spreads;
+  for (const FieldInfo& field : plant_parameter_fields()) {
+    const std::string key(field.name);
+    const toml::node* n = p.node(key);
+    if (!n) continue;
+    ParameterSpread sp;
+    sp.key = key;
+    if (n->is_number()) {
+      // A relative half-width h: the value times a factor in [1 - h, 1 + h].
+      const double h = p.number(key, Bounds{0.0, 1.0, false, "(relative half-width, < 1)"});
+      if (!(h < 1.0)) {
+        p.fail_at(n->source(), key,
+                  " = " + fmt_number(h) + ": expected a relative half-width in [0, 1)");
+      }
+      sp.low = 1.0 - h;
+      sp.high = 1.0 + h;
+    } else {
+      const Interval v = read_interval(p, key, Bounds{0.0, kInf, false, "(same unit as [plant])"});
+      sp.low = v.low;
+      sp.high = v.high;
+      sp.relative = false;
+      if (!field.range.contains(v.low)) {
+        p.fail_at(n->source(), key,
+                  " = [" + fmt_number(v.low) + ", " + fmt_number(v.high) + "]: expected low " +
+                      field.range.describe(field.unit) + " (the range of plant." + key + ")");
+      }
+    }
+    spreads.push_back(sp);
+  }
+  return spreads;
+}
+
+// The drawn plant must stay physical: return pressure below supply whatever the draw.
+void check_drawn_pressures(Reader& p, const Scenario& s,
+                           const std::vector<ParameterSpread>& spreads) {
+  auto bound = [&](std::string_view key, bool upper) {
+    const double v = s.true_parameters.*plant_parameter(key);
+    for (const ParameterSpread& sp : spreads) {
+      if (sp.key == key) {
+        const double e = upper ? sp.high : sp.low;
+        return sp.relative ? v * e : e;
+      }
+    }
+    return v;
+  };
+  if (!(bound("return_pressure_Pa", true) < bound("supply_pressure_Pa", false))) {
+    p.fail_table(
+        ": the ranges of return_pressure_Pa and supply_pressure_Pa overlap; expected every "
+        "draw to keep return_pressure_Pa < supply_pressure_Pa");
+  }
+}
+
+// [uncertainty.disturbance]: the family the window sine's amplitude, frequency and start are
+// drawn from.
+DisturbanceFamily read_disturbance_family(Reader& d, const Scenario& s) {
+  DisturbanceFamily family;
+  if (d.has("amplitude_scale")) {
+    family.amplitude_scale =
+        read_interval(d, "amplitude_scale", Bounds{-kInf, kInf, false, "(factor)"});
+  }
+  if (d.has("frequency_scale")) {
+    family.frequency_scale =
+        read_interval(d, "frequency_scale", Bounds{0.0, kInf, true, "(factor)"});
+  }
+  if (d.has("start_shift_s")) {
+    family.start_shift_s = read_interval(d, "start_shift_s", Bounds{-kInf, kInf, false, "s"});
+    double earliest = kInf;
+    for (const auto& c : s.disturbance.components()) {
+      earliest = std::min(earliest, std::visit([](const auto& x) { return x.start_s; }, c));
+    }
+    if (earliest < kInf && earliest + family.start_shift_s->low < 0.0) {
+      d.fail_at(d.node("start_shift_s")->source(), "start_shift_s",
+                " = [" + fmt_number(family.start_shift_s->low) + ", " +
+                    fmt_number(family.start_shift_s->high) +
+                    "]: would start a disturbance before t = 0 (earliest start_s = " +
+                    fmt_number(earliest) + " s); expected low >= " + fmt_number(-earliest));
+    }
+  }
+  return family;
+}
+
+}  // namespace
+
 UncertaintySet read_uncertainty(const toml::table& t, const Scenario& s, const std::string& file) {
   Reader r(t, "uncertainty", file);
   UncertaintySet u;
   read_struct(r, u, kUncertaintyFields, false);
   if (const toml::table* pt = r.table("plant", false)) {
     Reader p(*pt, "uncertainty.plant", file);
-    for (const FieldInfo& field : plant_parameter_fields()) {
-      const std::string key(field.name);
-      const toml::node* n = p.node(key);
-      if (!n) continue;
-      ParameterSpread sp;
-      sp.key = key;
-      if (n->is_number()) {
-        // A relative half-width h: the value times a factor in [1 - h, 1 + h].
-        const double h = p.number(key, Bounds{0.0, 1.0, false, "(relative half-width, < 1)"});
-        if (!(h < 1.0)) {
-          p.fail_at(n->source(), key,
-                    " = " + fmt_number(h) + ": expected a relative half-width in [0, 1)");
-        }
-        sp.low = 1.0 - h;
-        sp.high = 1.0 + h;
-      } else {
-        const Interval v =
-            read_interval(p, key, Bounds{0.0, kInf, false, "(same unit as [plant])"});
-        sp.low = v.low;
-        sp.high = v.high;
-        sp.relative = false;
-        if (!field.range.contains(v.low)) {
-          p.fail_at(n->source(), key,
-                    " = [" + fmt_number(v.low) + ", " + fmt_number(v.high) + "]: expected low " +
-                        field.range.describe(field.unit) + " (the range of plant." + key + ")");
-        }
-      }
-      u.plant.push_back(sp);
-    }
+    u.plant = read_plant_spreads(p);
     p.finish();
-    // The drawn plant must stay physical: return pressure below supply whatever the draw.
-    auto bound = [&](std::string_view key, bool upper) {
-      const double v = s.true_parameters.*plant_parameter(key);
-      for (const ParameterSpread& sp : u.plant) {
-        if (sp.key == key) {
-          const double e = upper ? sp.high : sp.low;
-          return sp.relative ? v * e : e;
-        }
-      }
-      return v;
-    };
-    if (!(bound("return_pressure_Pa", true) < bound("supply_pressure_Pa", false))) {
-      p.fail_table(
-          ": the ranges of return_pressure_Pa and supply_pressure_Pa overlap; expected every "
-          "draw to keep return_pressure_Pa < supply_pressure_Pa");
-    }
+    check_drawn_pressures(p, s, u.plant);
   }
   if (const toml::table* dt = r.table("disturbance", false)) {
     Reader d(*dt, "uncertainty.disturbance", file);
-    if (d.has("amplitude_scale")) {
-      u.disturbance.amplitude_scale =
-          read_interval(d, "amplitude_scale", Bounds{-kInf, kInf, false, "(factor)"});
-    }
-    if (d.has("frequency_scale")) {
-      u.disturbance.frequency_scale =
-          read_interval(d, "frequency_scale", Bounds{0.0, kInf, true, "(factor)"});
-    }
-    if (d.has("start_shift_s")) {
-      u.disturbance.start_shift_s =
-          read_interval(d, "start_shift_s", Bounds{-kInf, kInf, false, "s"});
-      double earliest = kInf;
-      for (const auto& c : s.disturbance.components()) {
-        earliest = std::min(earliest, std::visit([](const auto& x) { return x.start_s; }, c));
-      }
-      if (earliest < kInf && earliest + u.disturbance.start_shift_s->low < 0.0) {
-        d.fail_at(d.node("start_shift_s")->source(), "start_shift_s",
-                  " = [" + fmt_number(u.disturbance.start_shift_s->low) + ", " +
-                      fmt_number(u.disturbance.start_shift_s->high) +
-                      "]: would start a disturbance before t = 0 (earliest start_s = " +
-                      fmt_number(earliest) + " s); expected low >= " + fmt_number(-earliest));
-      }
-    }
+    u.disturbance = read_disturbance_family(d, s);
     d.finish();
   }
   r.finish();

@@ -109,103 +109,127 @@ std::vector<std::vector<ScenarioOverride>> grid_variants(const std::vector<GridA
   return out;
 }
 
-std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
-                                const std::vector<std::string>& controllers, int threads,
-                                std::size_t table_budget_bytes, const ProgressFn& progress) {
-  // What every run needs, prepared before any thread starts: controllers (one per run: they
-  // hold state), plants, and the shared input tables.
-  struct Job {
-    std::size_t scenario;
-    const std::string* controller;
-    const PrecomputedInputs* inputs;
-  };
-  std::vector<std::pair<std::size_t, std::unique_ptr<PrecomputedInputs>>> tables;  // (owner, table)
-  // A table with the sensor noise of every period added (with_sensor_noise), shared by the runs
-  // whose inputs share `base` and whose sensors draw the same noise: each noise drawn once.
+namespace {
+
+// The shared input tables of a batch, made as the scenarios ask for them, within a byte budget:
+// one per set of runs with the same trajectory, disturbance and timing (same_inputs), and on
+// top of it one with the sensor noise of every period added (with_sensor_noise) per set of
+// sensors that draw the same noise, so that each noise is drawn once.
+class BatchTables {
+ public:
+  BatchTables(const std::vector<Scenario>& scenarios, std::size_t budget_bytes, int threads)
+      : scenarios_(scenarios), budget_(budget_bytes), threads_(thread_count(threads)) {}
+
+  // The table scenario i's runs read, or null: beyond the budget they evaluate their inputs in
+  // the loop.
+  const PrecomputedInputs* of(std::size_t i) {
+    const Scenario& s = scenarios_[i];
+    const PrecomputedInputs* table = inputs_of(i);
+    if (!table || s.simulation.sensors.noise_free()) return table;
+    for (const NoiseTable& n : noise_tables_) {
+      if (n.base == table && n.sensors.same_noise(s.simulation.sensors)) return n.table.get();
+    }
+    // The noise, and the force the table copies.
+    const std::size_t bytes =
+        sensor_noise_bytes(s.simulation) + table->force_N.size() * sizeof(double);
+    if (!within_budget(bytes)) return table;
+    noise_tables_.push_back(NoiseTable{table, s.simulation.sensors,
+                                       std::make_unique<PrecomputedInputs>(with_sensor_noise(
+                                           *table, s.simulation.sensors, threads_))});
+    bytes_ += bytes;
+    return noise_tables_.back().table.get();
+  }
+
+ private:
   struct NoiseTable {
     const PrecomputedInputs* base;
     SensorModel sensors;
     std::unique_ptr<PrecomputedInputs> table;
   };
-  std::vector<NoiseTable> noise_tables;
-  std::size_t table_bytes = 0;
-  auto within_budget = [&](std::size_t bytes) {
-    return bytes <= table_budget_bytes - std::min(table_bytes, table_budget_bytes);
-  };
+
+  bool within_budget(std::size_t bytes) const {
+    return bytes <= budget_ - std::min(bytes_, budget_);
+  }
+  // The reference and force table of scenario i (shared with an earlier scenario's if the same).
+  const PrecomputedInputs* inputs_of(std::size_t i) {
+    const Scenario& s = scenarios_[i];
+    const PrecomputedInputs* table = nullptr;
+    for (const auto& [owner, t] : tables_) {
+      if (same_inputs(scenarios_[owner], s)) table = t.get();
+    }
+    if (table) return table;
+    const std::size_t bytes =
+        precomputed_inputs_bytes(s.disturbance, s.simulation, run_substeps(s));
+    if (!within_budget(bytes)) return nullptr;
+    tables_.emplace_back(
+        i, std::make_unique<PrecomputedInputs>(precompute_inputs(
+               s.trajectory, s.disturbance, s.simulation, run_substeps(s), threads_)));
+    bytes_ += bytes;
+    return tables_.back().second.get();
+  }
+
+  const std::vector<Scenario>& scenarios_;
+  std::size_t budget_;
+  int threads_;
+  std::size_t bytes_ = 0;
+  std::vector<std::pair<std::size_t, std::unique_ptr<PrecomputedInputs>>>
+      tables_;  // (owner, table)
+  std::vector<NoiseTable> noise_tables_;
+};
+
+// One run of a batch: a scenario, a controller and the table its inputs are read from.
+struct BatchJob {
+  std::size_t scenario;
+  const std::string* controller;
+  const PrecomputedInputs* inputs;
+};
+
+BatchRun run_job(const BatchJob& job, const Scenario& s, const PlantModel& plant) {
+  if (stop_requested())
+    return BatchRun{job.scenario, *job.controller, {}, false, kInterruptedFailure};
+  SimulationConfig cfg = s.simulation;
+  cfg.record = false;
+  try {
+    // Made by the thread that runs it: controllers of concurrent runs must not share cache
+    // lines (their states change every period).
+    const std::unique_ptr<Controller> controller = make_controller(s, *job.controller);
+    const SimulationResult r = simulate(plant, s.nominal_parameters, *controller, s.trajectory,
+                                        s.disturbance, cfg, job.inputs);
+    return BatchRun{job.scenario, r.controller, r.metrics, r.completed, r.failure};
+  } catch (const std::exception& e) {
+    // The variant is recorded as failed with the reason; the others still run.
+    return BatchRun{job.scenario,
+                    *job.controller,
+                    {},
+                    false,
+                    std::string("the run could not be made: ") + e.what()};
+  }
+}
+
+}  // namespace
+
+std::vector<BatchRun> run_batch(const std::vector<Scenario>& scenarios,
+                                const std::vector<std::string>& controllers, int threads,
+                                std::size_t table_budget_bytes, const ProgressFn& progress) {
+  // What every run needs, prepared before any thread starts: controllers (one per run: they
+  // hold state), plants, and the shared input tables.
+  BatchTables tables(scenarios, table_budget_bytes, threads);
   std::vector<PlantModel> plants;
   plants.reserve(scenarios.size());
-  std::vector<Job> jobs;
+  std::vector<BatchJob> jobs;
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
     const Scenario& s = scenarios[i];
     plants.push_back(make_plant(s));
-    const PrecomputedInputs* table = nullptr;
-    for (const auto& [owner, t] : tables) {
-      if (same_inputs(scenarios[owner], s)) table = t.get();
-    }
-    if (!table) {
-      // Within the budget only: beyond it the runs evaluate their inputs in the loop.
-      const std::size_t bytes =
-          precomputed_inputs_bytes(s.disturbance, s.simulation, run_substeps(s));
-      if (within_budget(bytes)) {
-        tables.emplace_back(i, std::make_unique<PrecomputedInputs>(
-                                   precompute_inputs(s.trajectory, s.disturbance, s.simulation,
-                                                     run_substeps(s), thread_count(threads))));
-        table = tables.back().second.get();
-        table_bytes += bytes;
-      }
-    }
-    if (table && !s.simulation.sensors.noise_free()) {
-      const PrecomputedInputs* noisy = nullptr;
-      for (const NoiseTable& n : noise_tables) {
-        if (n.base == table && n.sensors.same_noise(s.simulation.sensors)) noisy = n.table.get();
-      }
-      // The noise, and the force the table copies.
-      const std::size_t bytes =
-          sensor_noise_bytes(s.simulation) + table->force_N.size() * sizeof(double);
-      if (!noisy && within_budget(bytes)) {
-        noise_tables.push_back(
-            NoiseTable{table, s.simulation.sensors,
-                       std::make_unique<PrecomputedInputs>(with_sensor_noise(
-                           *table, s.simulation.sensors, thread_count(threads)))});
-        noisy = noise_tables.back().table.get();
-        table_bytes += bytes;
-      }
-      if (noisy) table = noisy;
-    }
+    const PrecomputedInputs* table = tables.of(i);
     for (const std::string& c : controllers) {
       (void)make_controller(s, c);  // throws here, before any thread starts, if undefined
-      jobs.push_back(Job{i, &c, table});
+      jobs.push_back(BatchJob{i, &c, table});
     }
   }
   std::vector<BatchRun> results(jobs.size());
   std::atomic<std::size_t> done{0};
-  auto job = [&](std::size_t j) {
-    if (stop_requested()) {
-      results[j] = BatchRun{jobs[j].scenario, *jobs[j].controller, {}, false, kInterruptedFailure};
-      return;
-    }
-    const Scenario& s = scenarios[jobs[j].scenario];
-    SimulationConfig cfg = s.simulation;
-    cfg.record = false;
-    try {
-      // Made by the thread that runs it: controllers of concurrent runs must not share cache
-      // lines (their states change every period).
-      const std::unique_ptr<Controller> controller = make_controller(s, *jobs[j].controller);
-      const SimulationResult r =
-          simulate(plants[jobs[j].scenario], s.nominal_parameters, *controller, s.trajectory,
-                   s.disturbance, cfg, jobs[j].inputs);
-      results[j] = BatchRun{jobs[j].scenario, r.controller, r.metrics, r.completed, r.failure};
-    } catch (const std::exception& e) {
-      // The variant is recorded as failed with the reason; the others still run.
-      results[j] = BatchRun{jobs[j].scenario,
-                            *jobs[j].controller,
-                            {},
-                            false,
-                            std::string("the run could not be made: ") + e.what()};
-    }
-  };
   parallel_for_each_index(jobs.size(), threads, [&](std::size_t j) {
-    job(j);
+    results[j] = run_job(jobs[j], scenarios[jobs[j].scenario], plants[jobs[j].scenario]);
     const std::size_t d = done.fetch_add(1) + 1;
     if (progress) progress(d, jobs.size());
   });

@@ -47,14 +47,16 @@ const char* verdict_name(Verdict v) noexcept {
   }
 }
 
-std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
-                                          const std::vector<SimulationResult>& runs,
-                                          const std::optional<TheoryReport>& theory) {
-  const SimulationResult* sr = find(runs, "srise");
-  const SimulationResult* ri = find(runs, "rise");
-  const double usat = s.simulation.u_sat_V;
-  std::vector<ClaimVerdict> out;
+namespace {
 
+// Why a controller's windowed metrics are empty: no window, or no period before it or in it.
+std::string no_window(const Scenario& s) {
+  return s.disturbance.window()
+             ? "not applicable: the run has no period before the disturbance window or none in it"
+             : "no disturbance window in this scenario";
+}
+
+ClaimVerdict claim1(const SimulationResult* sr, double usat) {
   ClaimVerdict c1 = claim("1", "SRISE keeps |u| <= u_sat at all times",
                           "max |u_cmd| of SRISE <= u_sat over the whole run");
   if (sr) {
@@ -65,16 +67,13 @@ std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
   } else {
     c1.evidence = "no SRISE run";
   }
-  out.push_back(c1);
+  return c1;
+}
 
+ClaimVerdict claim2(const Scenario& s, const SimulationResult* ri) {
   ClaimVerdict c2 = claim("2", "RISE reaches the saturation limit when the disturbance acts",
                           "RISE |u_cmd| > u_sat within the disturbance window (+0.5 s) and "
                           "never before it");
-  // Why a controller's windowed metrics are empty: no window, or no period before it or in it.
-  const std::string no_window =
-      s.disturbance.window()
-          ? "not applicable: the run has no period before the disturbance window or none in it"
-          : "no disturbance window in this scenario";
   if (ri && ri->metrics.saturated_fraction_disturbance &&
       ri->metrics.saturated_fraction_before_disturbance) {
     const Metrics& m = ri->metrics;
@@ -86,10 +85,12 @@ std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
                   (m.first_saturation_s ? num(*m.first_saturation_s, "s") : std::string("never")) +
                   "; max |u_cmd| = " + num(m.max_abs_u_cmd_V, "V");
   } else {
-    c2.evidence = ri ? no_window : "no RISE run";
+    c2.evidence = ri ? no_window(s) : "no RISE run";
   }
-  out.push_back(c2);
+  return c2;
+}
 
+ClaimVerdict claim3(const SimulationResult* sr, const SimulationResult* ri) {
   ClaimVerdict c3 = claim("3", "SRISE's tracking error is significantly smaller than RISE's",
                           "SRISE max |z1| and rms z1 both <= 0.5 x RISE's");
   if (sr && ri) {
@@ -103,8 +104,10 @@ std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
   } else {
     c3.evidence = "needs both SRISE and RISE runs";
   }
-  out.push_back(c3);
+  return c3;
+}
 
+ClaimVerdict claim4(const Scenario& s, const SimulationResult* sr, const SimulationResult* ri) {
   ClaimVerdict c4 =
       claim("4", "Under the disturbance SRISE's error shows no fluctuations, RISE's does",
             "SRISE max |z1| in the window (+0.5 s) <= 2 x its max before the window, "
@@ -122,10 +125,12 @@ std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
                   mm(*b.max_abs_error_before_disturbance_m) + " before, " +
                   mm(*b.max_abs_error_disturbance_m) + " in the window (x" + num(rb) + ")";
   } else {
-    c4.evidence = (sr && ri) ? no_window : "needs both SRISE and RISE runs";
+    c4.evidence = (sr && ri) ? no_window(s) : "needs both SRISE and RISE runs";
   }
-  out.push_back(c4);
+  return c4;
+}
 
+ClaimVerdict claim5a(const SimulationResult* sr, const SimulationResult* ri) {
   ClaimVerdict c5 = claim("5a", "Asymptotic tracking: the error decays (z1 -> 0)",
                           "max |z1| over the last 5 s <= 10 % of the run's max |z1|, for both "
                           "controllers");
@@ -142,8 +147,10 @@ std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
   } else {
     c5.evidence = "needs both SRISE and RISE runs";
   }
-  out.push_back(c5);
+  return c5;
+}
 
+ClaimVerdict claim5b(const std::optional<TheoryReport>& theory) {
   ClaimVerdict c5b = claim("5b", "Theorem 1's conditions hold for the SRISE gains",
                            "Lambda of (20) positive definite and beta >= (17)'s bound");
   if (theory && theory->lambda && theory->beta) {
@@ -154,8 +161,22 @@ std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
   } else {
     c5b.evidence = "no theory check given";
   }
-  out.push_back(c5b);
-  return out;
+  return c5b;
+}
+
+}  // namespace
+
+std::vector<ClaimVerdict> evaluate_claims(const Scenario& s,
+                                          const std::vector<SimulationResult>& runs,
+                                          const std::optional<TheoryReport>& theory) {
+  const SimulationResult* sr = find(runs, "srise");
+  const SimulationResult* ri = find(runs, "rise");
+  return {claim1(sr, s.simulation.u_sat_V),
+          claim2(s, ri),
+          claim3(sr, ri),
+          claim4(s, sr, ri),
+          claim5a(sr, ri),
+          claim5b(theory)};
 }
 
 }  // namespace hyservo

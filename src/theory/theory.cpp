@@ -134,6 +134,52 @@ BetaCondition check_beta_condition(const Scenario& s) {
   return b;
 }
 
+namespace {
+
+// V of (21) and the right-hand side of (22) at every recorded sample of an SRISE run on the
+// design model (the run's series: x1, x2, x3, u, P_L, tanh z_f, tanh v).
+struct IdentityTerms {
+  std::vector<double> V, rhs;
+};
+
+IdentityTerms identity_terms(const Scenario& s, const PlantModel& plant, const Theta& n,
+                             const SriseGains& g, const LambdaAnalysis& lam, const TimeSeries& ts) {
+  const PlantParameters& p = s.nominal_parameters;
+  const double kf = p.area_m2 * p.flow_gain_m3_per_s_V;
+  const double vf = p.total_volume_m3 / (4.0 * kf * p.bulk_modulus_Pa);
+  const auto& t = ts.signal("time_s");
+  const auto& x1 = ts.signal("x1_m");
+  const auto& x2 = ts.signal("x2_m_per_s");
+  const auto& x3 = ts.signal("x3_m_per_s2");
+  const auto& u = ts.signal("u_V");
+  const auto& pl = ts.signal("pL_Pa");
+  const auto& q = ts.signal("tanh_zf");
+  const std::size_t rows = ts.rows();
+  IdentityTerms out{std::vector<double>(rows), std::vector<double>(rows)};
+  for (std::size_t k = 0; k < rows; ++k) {
+    const ReferenceSample ref = evaluate(s.trajectory, t[k]);
+    const DisturbanceSample d = s.disturbance.evaluate(t[k]);
+    const double dx3 = jerk(plant, PlantState{x1[k], x2[k], pl[k]}, u[k], d.f_N, d.df_N_per_s);
+    const double z1 = x1[k] - ref.x_m, dz1 = x2[k] - ref.v_m_per_s;
+    const double ddz1 = x3[k] - ref.a_m_per_s2, dddz1 = dx3 - ref.j_m_per_s3;
+    const double z2 = dz1 + g.k1 * z1, dz2 = ddz1 + g.k1 * dz1, ddz2 = dddz1 + g.k1 * ddz1;
+    const double z3 = dz2 + g.k2 * z2 + q[k];
+    const double dq = -g.gamma1 * g.kr1 * z3 - g.kr2 * q[k];
+    const double r3 = ddz2 + g.k2 * dz2 + dq + g.k3 * z3;  // r = ż3 + k3 z3
+    out.V[k] = 0.5 * (z1 * z1 + z2 * z2 + z3 * z3 + n.theta1 * r3 * r3 + q[k] * q[k]);
+    const std::array<double, 5> z{z1, z2, z3, q[k], r3};
+    double quad = 0.0;
+    for (std::size_t i = 0; i < 5; ++i) {
+      for (std::size_t j = 0; j < 5; ++j) quad += z[i] * lam.matrix[i][j] * z[j];
+    }
+    const double ddelta = -p.leakage_m5_per_N_s * d.df_N_per_s / kf - vf * d.d2f_N_per_s2;
+    out.rhs[k] = -quad + r3 * (ddelta - g.gamma1 * g.beta * sign(z3));
+  }
+  return out;
+}
+
+}  // namespace
+
 IdentityCheck check_lyapunov_identity(const Scenario& s, Coefficients which, double horizon_s,
                                       const std::vector<double>& periods_s,
                                       double initial_position_error_m) {
@@ -143,8 +189,6 @@ IdentityCheck check_lyapunov_identity(const Scenario& s, Coefficients which, dou
   const Theta n = theta_from(p);
   const LyapunovCoefficients c = coefficients_15(n, g, which);
   const LambdaAnalysis lam = lambda_20(c, g);
-  const double kf = p.area_m2 * p.flow_gain_m3_per_s_V;
-  const double vf = p.total_volume_m3 / (4.0 * kf * p.bulk_modulus_Pa);
 
   const std::vector<double> edges = window_edges(s.disturbance);
   IdentityCheck out;
@@ -163,34 +207,11 @@ IdentityCheck check_lyapunov_identity(const Scenario& s, Coefficients which, dou
     const SimulationResult r = run_srise(plant, p, s, cfg);
     const TimeSeries& ts = r.series;
     const auto& t = ts.signal("time_s");
-    const auto& x1 = ts.signal("x1_m");
-    const auto& x2 = ts.signal("x2_m_per_s");
-    const auto& x3 = ts.signal("x3_m_per_s2");
-    const auto& u = ts.signal("u_V");
-    const auto& pl = ts.signal("pL_Pa");
     const auto& q = ts.signal("tanh_zf");
     const auto& w = ts.signal("tanh_v");
     const std::size_t rows = ts.rows();
-    std::vector<double> V(rows), rhs(rows);
-    for (std::size_t k = 0; k < rows; ++k) {
-      const ReferenceSample ref = evaluate(s.trajectory, t[k]);
-      const DisturbanceSample d = s.disturbance.evaluate(t[k]);
-      const double dx3 = jerk(plant, PlantState{x1[k], x2[k], pl[k]}, u[k], d.f_N, d.df_N_per_s);
-      const double z1 = x1[k] - ref.x_m, dz1 = x2[k] - ref.v_m_per_s;
-      const double ddz1 = x3[k] - ref.a_m_per_s2, dddz1 = dx3 - ref.j_m_per_s3;
-      const double z2 = dz1 + g.k1 * z1, dz2 = ddz1 + g.k1 * dz1, ddz2 = dddz1 + g.k1 * ddz1;
-      const double z3 = dz2 + g.k2 * z2 + q[k];
-      const double dq = -g.gamma1 * g.kr1 * z3 - g.kr2 * q[k];
-      const double r3 = ddz2 + g.k2 * dz2 + dq + g.k3 * z3;  // r = ż3 + k3 z3
-      V[k] = 0.5 * (z1 * z1 + z2 * z2 + z3 * z3 + n.theta1 * r3 * r3 + q[k] * q[k]);
-      const std::array<double, 5> z{z1, z2, z3, q[k], r3};
-      double quad = 0.0;
-      for (std::size_t i = 0; i < 5; ++i) {
-        for (std::size_t j = 0; j < 5; ++j) quad += z[i] * lam.matrix[i][j] * z[j];
-      }
-      const double ddelta = -p.leakage_m5_per_N_s * d.df_N_per_s / kf - vf * d.d2f_N_per_s2;
-      rhs[k] = -quad + r3 * (ddelta - g.gamma1 * g.beta * sign(z3));
-    }
+    const IdentityTerms terms = identity_terms(s, plant, n, g, lam, ts);
+    const std::vector<double>&V = terms.V, &rhs = terms.rhs;
     // Periods where (22) does not apply: a projection of q or w active (v = ±∞), or a
     // disturbance window's end inside (Δ jumps there).
     auto excluded = [&](std::size_t k) {

@@ -169,55 +169,56 @@ json batch_step(const BenchmarkStep& step, const StepScenario& in,
   return out;
 }
 
-// Runs a step into `staging`; returns each controller's entry, or null when stopped.
-json run_step(const BenchmarkSuite& suite, const BenchmarkStep& step, StepScenario& in,
-              const std::vector<std::string>& controllers, int threads, const fs::path& staging) {
-  switch (step.kind) {
-    case BenchmarkStepKind::run: {
-      RunSettings settings;
-      settings.controllers = in_scenario_order(in.scenario, controllers);
-      settings.series = step.series_every > 0;
-      settings.record_every = step.series_every;
-      (void)run_scenario(in.scenario, settings, staging);
-      if (stop_requested()) return nullptr;
-      return controllers_of(json::parse(read_text(staging / "summary.json", "summary.json")),
-                            controllers);
-    }
-    case BenchmarkStepKind::batch:
-      return batch_step(step, in, in_scenario_order(in.scenario, controllers), threads, staging);
-    case BenchmarkStepKind::freqresp: {
-      // As `hyservo freqresp` with its defaults: up to min(1000 Hz, highest_analysed_Hz(T_s)).
-      FrequencyResponseOptions options;
-      options.to_Hz = std::min(1000.0, highest_analysed_Hz(in.scenario.simulation.period_s));
-      std::vector<LoopAnalysis> analyses;
-      for (const std::string& c : in_scenario_order(in.scenario, controllers)) {
-        analyses.push_back(analyse_loop(in.scenario, c, options));
-        if (stop_requested()) return nullptr;
-      }
-      const json j = frequency_response_json(in.scenario, options, analyses);
-      write_file_atomically(staging / "freqresp.csv", frequency_response_csv(analyses));
-      write_file_atomically(staging / "freqresp.json", j.dump(2) + "\n");
-      return controllers_of(j, controllers);
-    }
-    case BenchmarkStepKind::montecarlo: {
-      MonteCarloSettings settings;
-      settings.seed = step.seed;
-      settings.samples = step.samples;
-      settings.controllers = in_scenario_order(in.scenario, controllers);
-      settings.threads = threads;
-      const MonteCarloRows rows = run_montecarlo(in.scenario, settings);
-      if (stop_requested()) return nullptr;
-      const json j = montecarlo_json(rows, summarize(rows));
-      write_stream_atomically(staging / "samples.csv",
-                              [&rows](std::ostream& out) { write_samples_csv(out, rows); });
-      write_file_atomically(staging / "montecarlo.json", j.dump(2) + "\n");
-      return controllers_of(j, controllers);
-    }
-    case BenchmarkStepKind::tune:
-      break;
+// A run step: the scenario's controllers run, each into its files; their summary entries.
+json scenario_run_step(const BenchmarkStep& step, const StepScenario& in,
+                       const std::vector<std::string>& controllers, const fs::path& staging) {
+  RunSettings settings;
+  settings.controllers = in_scenario_order(in.scenario, controllers);
+  settings.series = step.series_every > 0;
+  settings.record_every = step.series_every;
+  (void)run_scenario(in.scenario, settings, staging);
+  if (stop_requested()) return nullptr;
+  return controllers_of(json::parse(read_text(staging / "summary.json", "summary.json")),
+                        controllers);
+}
+
+// As `hyservo freqresp` with its defaults: up to min(1000 Hz, highest_analysed_Hz(T_s)).
+json freqresp_step(const StepScenario& in, const std::vector<std::string>& controllers,
+                   const fs::path& staging) {
+  FrequencyResponseOptions options;
+  options.to_Hz = std::min(1000.0, highest_analysed_Hz(in.scenario.simulation.period_s));
+  std::vector<LoopAnalysis> analyses;
+  for (const std::string& c : in_scenario_order(in.scenario, controllers)) {
+    analyses.push_back(analyse_loop(in.scenario, c, options));
+    if (stop_requested()) return nullptr;
   }
-  // Every controller in turn, each from the scenario the one before left: the same objective,
-  // tuning set, budget and constraints for all.
+  const json j = frequency_response_json(in.scenario, options, analyses);
+  write_file_atomically(staging / "freqresp.csv", frequency_response_csv(analyses));
+  write_file_atomically(staging / "freqresp.json", j.dump(2) + "\n");
+  return controllers_of(j, controllers);
+}
+
+json montecarlo_step(const BenchmarkStep& step, const StepScenario& in,
+                     const std::vector<std::string>& controllers, int threads,
+                     const fs::path& staging) {
+  MonteCarloSettings settings;
+  settings.seed = step.seed;
+  settings.samples = step.samples;
+  settings.controllers = in_scenario_order(in.scenario, controllers);
+  settings.threads = threads;
+  const MonteCarloRows rows = run_montecarlo(in.scenario, settings);
+  if (stop_requested()) return nullptr;
+  const json j = montecarlo_json(rows, summarize(rows));
+  write_stream_atomically(staging / "samples.csv",
+                          [&rows](std::ostream& out) { write_samples_csv(out, rows); });
+  write_file_atomically(staging / "montecarlo.json", j.dump(2) + "\n");
+  return controllers_of(j, controllers);
+}
+
+// Every controller in turn, each from the scenario the one before left: the same objective,
+// tuning set, budget and constraints for all.
+json tune_step(const BenchmarkSuite& suite, const BenchmarkStep& step, StepScenario& in,
+               const std::vector<std::string>& controllers, int threads, const fs::path& staging) {
   json out = json::object();
   for (const std::string& c : controllers) {
     TuneSettings settings;
@@ -253,6 +254,24 @@ json run_step(const BenchmarkSuite& suite, const BenchmarkStep& step, StepScenar
   }
   write_file_atomically(staging / "tuned.toml", in.text);
   return out;
+}
+
+// Runs a step into `staging`; returns each controller's entry, or null when stopped.
+json run_step(const BenchmarkSuite& suite, const BenchmarkStep& step, StepScenario& in,
+              const std::vector<std::string>& controllers, int threads, const fs::path& staging) {
+  switch (step.kind) {
+    case BenchmarkStepKind::run:
+      return scenario_run_step(step, in, controllers, staging);
+    case BenchmarkStepKind::batch:
+      return batch_step(step, in, in_scenario_order(in.scenario, controllers), threads, staging);
+    case BenchmarkStepKind::freqresp:
+      return freqresp_step(in, controllers, staging);
+    case BenchmarkStepKind::montecarlo:
+      return montecarlo_step(step, in, controllers, threads, staging);
+    case BenchmarkStepKind::tune:
+      break;
+  }
+  return tune_step(suite, step, in, controllers, threads, staging);
 }
 
 // DIR is new, or a benchmark folder of this suite (DIR/benchmark.json says which).

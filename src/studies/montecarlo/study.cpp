@@ -125,24 +125,13 @@ Shard parse_shard(const std::string& text) {
   return Shard{i, n};
 }
 
-MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& settings) {
-  const UncertaintySet& uncertainty = uncertainty_of(s);
-  if (settings.samples < 1) throw std::invalid_argument("montecarlo: samples must be >= 1");
-  if (settings.samples_together < 1) {
-    throw std::invalid_argument("montecarlo: samples_together must be >= 1");
-  }
-  if (settings.shard.count > settings.samples) {
-    throw std::invalid_argument("montecarlo: " + std::to_string(settings.shard.count) +
-                                " shards for " + std::to_string(settings.samples) +
-                                " samples; expected at most one shard per sample");
-  }
-  const std::vector<std::string> controllers =
-      settings.controllers.empty() ? s.controllers : settings.controllers;
-  for (const std::string& c : controllers) (void)make_controller(s, c);  // rejects unknown ones
+namespace {
 
-  MonteCarloRows rows;
-  rows.shard = settings.shard;
-  rows.header = json{{"scenario", s.name},
+// The study's header: what was run, from what, with which uncertainty and sensors.
+json study_header(const Scenario& s, const MonteCarloSettings& settings,
+                  const std::vector<std::string>& controllers) {
+  const UncertaintySet& uncertainty = uncertainty_of(s);
+  json header = json{{"scenario", s.name},
                      {"source", s.source},
                      {"digest", s.digest},
                      {"seed", settings.seed},
@@ -159,24 +148,49 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
                            {"relative", sp.relative},
                            {"scenario_value", s.true_parameters.*plant_parameter(sp.key)}});
   }
-  rows.header["uncertainty"]["plant"] = spreads;
+  header["uncertainty"]["plant"] = spreads;
   const DisturbanceFamily& fam = uncertainty.disturbance;
   auto interval = [](const std::optional<Interval>& i) {
     return i ? json::array({i->low, i->high}) : json(nullptr);
   };
-  rows.header["uncertainty"]["disturbance"] = {{"amplitude_scale", interval(fam.amplitude_scale)},
-                                               {"frequency_scale", interval(fam.frequency_scale)},
-                                               {"start_shift_s", interval(fam.start_shift_s)}};
+  header["uncertainty"]["disturbance"] = {{"amplitude_scale", interval(fam.amplitude_scale)},
+                                          {"frequency_scale", interval(fam.frequency_scale)},
+                                          {"start_shift_s", interval(fam.start_shift_s)}};
   const SensorModel& sm = s.simulation.sensors;
-  rows.header["sensors"] = {
-      {"position_resolution_m", sm.position_resolution_m},
-      {"position_noise_m", sm.position_noise_m},
-      {"velocity_noise_m_per_s", sm.velocity_noise_m_per_s},
-      {"acceleration_noise_m_per_s2", sm.acceleration_noise_m_per_s2},
-      {"velocity_resolution_m_per_s", sm.velocity_resolution_m_per_s},
-      {"acceleration_resolution_m_per_s2", sm.acceleration_resolution_m_per_s2}};
-  rows.header["nominal"] = plant_json(s.nominal_parameters);
+  header["sensors"] = {{"position_resolution_m", sm.position_resolution_m},
+                       {"position_noise_m", sm.position_noise_m},
+                       {"velocity_noise_m_per_s", sm.velocity_noise_m_per_s},
+                       {"acceleration_noise_m_per_s2", sm.acceleration_noise_m_per_s2},
+                       {"velocity_resolution_m_per_s", sm.velocity_resolution_m_per_s},
+                       {"acceleration_resolution_m_per_s2", sm.acceleration_resolution_m_per_s2}};
+  header["nominal"] = plant_json(s.nominal_parameters);
+  return header;
+}
 
+void check_settings(const MonteCarloSettings& settings) {
+  if (settings.samples < 1) throw std::invalid_argument("montecarlo: samples must be >= 1");
+  if (settings.samples_together < 1) {
+    throw std::invalid_argument("montecarlo: samples_together must be >= 1");
+  }
+  if (settings.shard.count > settings.samples) {
+    throw std::invalid_argument("montecarlo: " + std::to_string(settings.shard.count) +
+                                " shards for " + std::to_string(settings.samples) +
+                                " samples; expected at most one shard per sample");
+  }
+}
+
+}  // namespace
+
+MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& settings) {
+  const UncertaintySet& uncertainty = uncertainty_of(s);
+  check_settings(settings);
+  const std::vector<std::string> controllers =
+      settings.controllers.empty() ? s.controllers : settings.controllers;
+  for (const std::string& c : controllers) (void)make_controller(s, c);  // rejects unknown ones
+
+  MonteCarloRows rows;
+  rows.shard = settings.shard;
+  rows.header = study_header(s, settings, controllers);
   const auto [first, last] = shard_range(settings.shard, settings.samples);
   for (std::uint64_t k = first; k < last; ++k)
     rows.draws.push_back(draw_sample(s, settings.seed, k));
@@ -209,7 +223,8 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
     });
     return rows;
   }
-  const bool disturbance_varies = !fam.empty() && !s.disturbance.components().empty();
+  const bool disturbance_varies =
+      !uncertainty.disturbance.empty() && !s.disturbance.components().empty();
   const detail::SampleTables tables = detail::sample_tables(
       s, rows.draws, disturbance_varies, controllers.size(), threads, settings.table_budget_bytes);
   parallel_for_each_index(rows.draws.size(), threads, [&](std::size_t i) {

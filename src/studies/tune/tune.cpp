@@ -281,21 +281,39 @@ void finish_result(TuneResult& result, const Search& search) {
   }
 }
 
-}  // namespace
-
-TuneResult tune(const Scenario& s, const TuneSettings& settings) {
+void check_settings(const Scenario& s, const TuneSettings& settings) {
   if (settings.max_evaluations < 1)
     throw std::invalid_argument("tune: max evaluations must be >= 1");
   if (!(settings.max_variation_V_per_s > 0)) {
     throw std::invalid_argument("tune: the chattering bound must be > 0 V/s");
   }
-  TuneResult result;
   if (settings.margins_constrained() &&
       !make_controller(s, settings.controller)->linearised({}, {})) {
     throw std::invalid_argument("tune: margins constrained, but controller '" +
                                 settings.controller +
                                 "' offers no linearisation to measure them on");
   }
+}
+
+// Runs the search from x; why it stopped.
+std::string optimise(nlopt::opt& opt, std::vector<double> x) {
+  double fmin = 0;
+  try {
+    return result_name(opt.optimize(x, fmin));
+  } catch (const nlopt::forced_stop&) {
+    return "interrupted";
+  } catch (const nlopt::roundoff_limited&) {
+    return "roundoff limited";
+  } catch (const std::runtime_error& e) {
+    return std::string("NLopt failure: ") + e.what();
+  }
+}
+
+}  // namespace
+
+TuneResult tune(const Scenario& s, const TuneSettings& settings) {
+  check_settings(s, settings);
+  TuneResult result;
   result.before = tunable_gains(s, settings.controller);
   const std::vector<Member> set = tuning_set(s, settings);
   result.tuning_runs = static_cast<long>(set.size());
@@ -356,17 +374,7 @@ TuneResult tune(const Scenario& s, const TuneSettings& settings) {
   opt.add_inequality_constraint(callback, &completed, 0.0);
   opt.set_maxeval(settings.max_evaluations);
   opt.set_xtol_abs(1e-3);
-  std::vector<double> x = space.x0;
-  double fmin = 0;
-  try {
-    result.stop_reason = result_name(opt.optimize(x, fmin));
-  } catch (const nlopt::forced_stop&) {
-    result.stop_reason = "interrupted";
-  } catch (const nlopt::roundoff_limited&) {
-    result.stop_reason = "roundoff limited";
-  } catch (const std::runtime_error& e) {
-    result.stop_reason = std::string("NLopt failure: ") + e.what();
-  }
+  result.stop_reason = optimise(opt, space.x0);
   result.before_evaluation = evaluate_on(set, s, settings, result.before);
   finish_result(result, search);
   return result;
