@@ -75,6 +75,15 @@ namespace {
 
 using V3 = std::array<double, 3>;
 
+// M x, M given by its columns.
+V3 times(const std::array<V3, 3>& M, const V3& x) {
+  V3 y{0, 0, 0};
+  for (std::size_t i = 0; i < 3; ++i) {
+    for (std::size_t r = 0; r < 3; ++r) y[r] += M[i][r] * x[i];
+  }
+  return y;
+}
+
 // One RK4 substep of the plant from its parts, the period's map is composed of: T (columns: a
 // homogeneous substep of e_i), c_u (a substep from 0 with u = 1) and c_0, c_m, c_1 (from 0 with
 // f = 1 at the substep's start, middle and end).
@@ -82,13 +91,7 @@ struct SubstepMap {
   std::array<V3, 3> T;
   V3 cu, c0, cm, c1;
 
-  V3 apply_T(const V3& x) const {
-    V3 y{0, 0, 0};
-    for (std::size_t i = 0; i < 3; ++i) {
-      for (std::size_t r = 0; r < 3; ++r) y[r] += T[i][r] * x[i];
-    }
-    return y;
-  }
+  V3 apply_T(const V3& x) const { return times(T, x); }
 };
 
 // The plant's affine pieces, read off its own derivative, through one RK4 substep of
@@ -157,20 +160,13 @@ PeriodMap compose_backward(const SubstepMap& m, std::size_t n) {
   PeriodMap p;
   p.D.assign(2 * n + 1, V3{0, 0, 0});
   std::array<V3, 3> P = p.phi;  // columns of T^(n-1-st), st = n − 1 first
-  auto apply = [](const std::array<V3, 3>& M, const V3& x) {
-    V3 y{0, 0, 0};
-    for (std::size_t i = 0; i < 3; ++i) {
-      for (std::size_t r = 0; r < 3; ++r) y[r] += M[i][r] * x[i];
-    }
-    return y;
-  };
   V3 c0_after_c1 = m.apply_T(m.c1);
   for (std::size_t r = 0; r < 3; ++r) c0_after_c1[r] += m.c0[r];
   p.D[2 * n] = m.c1;
   for (std::size_t st = n; st-- > 0;) {
-    p.D[2 * st] = apply(P, st > 0 ? c0_after_c1 : m.c0);
-    p.D[2 * st + 1] = apply(P, m.cm);
-    const V3 g = apply(P, m.cu);
+    p.D[2 * st] = times(P, st > 0 ? c0_after_c1 : m.c0);
+    p.D[2 * st + 1] = times(P, m.cm);
+    const V3 g = times(P, m.cu);
     for (std::size_t r = 0; r < 3; ++r) p.gamma[r] += g[r];
     for (auto& col : P) col = m.apply_T(col);  // P ← T P (T commutes with its powers)
   }
