@@ -30,6 +30,7 @@ set(HYSERVO_TESTS
     test_saturation
     test_open_loop
     test_scenario
+    test_toml_text
     test_reference_traces
     test_theory
     test_claims

@@ -29,6 +29,10 @@ inline std::string fmt_number(double v) {
   return format_number(v);
 }
 
+/// toml::parse(text, source_name), without toml++ 3.3's undefined behaviour on some code points
+/// beyond ASCII (toml_code_points.cpp): the same table, keys, strings and messages. Throws
+/// toml::parse_error, or ScenarioError for what it cannot read safely.
+toml::table parse_toml(std::string_view text, const std::string& source_name);
 /// Parses a scenario file's text; a syntax error becomes a ScenarioError naming file, line and
 /// column.
 toml::table parse_document(std::string_view text, const std::string& source_name);
