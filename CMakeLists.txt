@@ -123,6 +123,7 @@ add_library(
   src/scenario/tables.cpp
   src/scenario/trajectory_table.cpp
   src/scenario/toml_code_points.cpp
+  src/scenario/toml_prescan.cpp
   src/scenario/toml_reader.cpp
   src/theory/loop.cpp
   src/theory/claims.cpp

@@ -82,4 +82,31 @@ TEST(TomlText, PlaneFifteenBesideSuchCharactersIsRefused) {
             std::string::npos);
 }
 
+// toml++ nests a table for each part of a dotted key and walks and frees the tree recursively: a
+// key of 2·10^5 parts overflowed the stack (exit 139). More than 128 parts on a line are refused.
+TEST(TomlText, DeepDottedKeysAreRefusedBeforeTheyNest) {
+  std::string deep = "a";
+  for (int i = 0; i < 200000; ++i) deep += ".a";
+  std::string e = error_of(case1_with(kMass + "\n" + deep + " = 1"));
+  EXPECT_NE(e.find("s.toml:15:256: more than 128 dotted-key parts on one line"), std::string::npos)
+      << e.substr(0, 300);
+  e = error_of(case1_with(kMass + "\n[" + deep + "]"));
+  EXPECT_NE(e.find("s.toml:15:257: more than 128"), std::string::npos) << e.substr(0, 300);
+  e = error_of(case1_with(kMass), {{"plant.mass_kg", "{ " + deep + " = 1 }"}});
+  EXPECT_NE(e.find("more than 128 dotted-key parts"), std::string::npos) << e.substr(0, 300);
+  // Inline tables on one line add up; 128 parts are read (and the key refused as unknown).
+  e = error_of(case1_with(kMass + "\nx = { " + deep.substr(0, 200) + " = { " + deep.substr(0, 200) +
+                          " = 1 } }"));
+  EXPECT_NE(e.find("more than 128"), std::string::npos) << e.substr(0, 300);
+  e = error_of(case1_with(kMass + "\n" + deep.substr(0, 255) + " = 1"));
+  EXPECT_EQ(e.find("more than 128"), std::string::npos) << e.substr(0, 300);
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e.substr(0, 300);
+  // The dots of values are not key parts: 10^4 numbers on one line.
+  std::string numbers = "x = [0.5";
+  for (int i = 0; i < 10000; ++i) numbers += ", 1.5";
+  e = error_of(case1_with(kMass + "\n" + numbers + "]"));
+  EXPECT_EQ(e.find("more than 128"), std::string::npos) << e.substr(0, 300);
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e.substr(0, 300);
+}
+
 }  // namespace

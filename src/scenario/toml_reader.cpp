@@ -1,7 +1,5 @@
 #include "toml_reader.hpp"
 
-#include <cstdio>
-
 namespace hyservo::detail {
 
 /// The value of a node as written, with its TOML type, for messages.
@@ -26,66 +24,8 @@ void read_fields(Reader& r, std::span<const FieldInfo> fields, std::vector<doubl
   }
 }
 
-namespace {
-
-// TOML allows characters beyond ASCII only in strings and comments: one elsewhere is refused
-// here, naming its line, column and byte. (What keeps toml++ 3.3 from its undefined behaviour
-// on some of them, wherever they stand, is parse_toml(): this scan cannot always tell where
-// toml++ sees a string, e.g. a quote inside a bare value.)
-void refuse_non_ascii_outside_strings(std::string_view t, const std::string& source) {
-  std::size_t line = 1, column = 1;
-  auto advance = [&](std::size_t n) {
-    for (std::size_t k = 0; k < n; ++k) {
-      if (t[k] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
-    }
-    t.remove_prefix(n);
-  };
-  // Skips a string opened by `quote` (1 or 3 characters) to its end; basic strings have escapes.
-  // An unterminated string ends the scan's interest in it: toml++ reports it.
-  auto skip_string = [&](std::string_view quote, bool basic, bool multiline) {
-    advance(quote.size());
-    while (!t.empty() && !t.starts_with(quote)) {
-      if (!multiline && t.front() == '\n') return;
-      advance(basic && t.front() == '\\' && t.size() > 1 ? 2 : 1);
-    }
-    if (!t.empty()) advance(quote.size());
-  };
-  while (!t.empty()) {
-    const char c = t.front();
-    if (c == '#') {
-      const std::size_t end = t.find('\n');
-      advance(end == std::string_view::npos ? t.size() : end);
-    } else if (t.starts_with(R"(""")")) {
-      skip_string(R"(""")", true, true);
-    } else if (c == '"') {
-      skip_string("\"", true, false);
-    } else if (t.starts_with("'''")) {
-      skip_string("'''", false, true);
-    } else if (c == '\'') {
-      skip_string("'", false, false);
-    } else if (static_cast<unsigned char>(c) >= 0x80) {
-      char byte[8];
-      std::snprintf(byte, sizeof byte, "0x%02X",
-                    static_cast<unsigned>(static_cast<unsigned char>(c)));
-      throw ScenarioError(source + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                          ": TOML syntax error: a character beyond ASCII (byte " + byte +
-                          ") outside a string or comment; TOML allows those only in strings and "
-                          "comments");
-    } else {
-      advance(1);
-    }
-  }
-}
-
-}  // namespace
-
 toml::table parse_document(std::string_view text, const std::string& source_name) {
-  refuse_non_ascii_outside_strings(text, source_name);
+  check_toml_text(text, source_name);
   try {
     return parse_toml(text, source_name);
   } catch (const toml::parse_error& e) {
@@ -101,7 +41,7 @@ void apply_override(toml::table& root, const ScenarioOverride& o, const std::str
   const std::string where = source + ": override " + o.key + "=" + o.value;
   toml::table value_doc;
   const std::string document = "v = " + o.value;
-  refuse_non_ascii_outside_strings(document, where);
+  check_toml_text(document, where);
   try {
     value_doc = parse_toml(document, where);
   } catch (const toml::parse_error& e) {

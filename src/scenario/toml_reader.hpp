@@ -29,6 +29,9 @@ inline std::string fmt_number(double v) {
   return format_number(v);
 }
 
+/// Refuses, with line and column, what toml++ must not read (toml_prescan.cpp): a character
+/// beyond ASCII outside strings and comments, and more than 128 dotted-key parts on one line.
+void check_toml_text(std::string_view text, const std::string& source_name);
 /// toml::parse(text, source_name), without toml++ 3.3's undefined behaviour on some code points
 /// beyond ASCII (toml_code_points.cpp): the same table, keys, strings and messages. Throws
 /// toml::parse_error, or ScenarioError for what it cannot read safely.
