@@ -109,6 +109,7 @@ add_library(
   src/engine/plants.cpp
   src/engine/simulator.cpp
   src/engine/together.cpp
+  src/io/json_input.cpp
   src/io/output.cpp
   src/io/output_files.cpp
   src/model/actuation.cpp

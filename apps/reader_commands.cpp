@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "hyservo/io/json_input.hpp"
 #include "hyservo/io/run.hpp"
 #include "hyservo/scenario/scenario.hpp"
 #include "signals.hpp"
@@ -174,12 +175,16 @@ int table_command(const std::vector<std::string>& paths) {
       return kExitBadInput;
     }
     try {
-      nlohmann::json j = nlohmann::json::parse(text);
+      nlohmann::json j = hyservo::parse_json_input(text);
       (void)metrics_table({j});  // every field it reads is there and of its type
       summaries.push_back(std::move(j));
     } catch (const nlohmann::json::parse_error& e) {
       std::cerr << "hyservo table: " << file.string() << ": not a hyservo summary (not JSON at "
                 << "byte " << e.byte << ")\n";
+      return kExitBadInput;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "hyservo table: " << file.string() << ": not a hyservo summary (" << e.what()
+                << ")\n";
       return kExitBadInput;
     } catch (const nlohmann::json::exception& e) {
       // The library's text after its "[json.exception...] " prefix: what is missing or mistyped.

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <thread>
 
+#include "hyservo/io/json_input.hpp"
 #include "hyservo/io/mat_output.hpp"
 #include "hyservo/io/output.hpp"
 #include "hyservo/io/run.hpp"
@@ -201,4 +202,17 @@ TEST(SeriesSize, TheDefaultKeepsAtMostTwentyThousandStepsAndSaysSo) {
   EXPECT_EQ(j["series"]["every"], 5);
   EXPECT_DOUBLE_EQ(j["series"]["interval_s"].get<double>(), 1e-3);
   EXPECT_NE(j["series"]["chosen"].get<std::string>().find("default"), std::string::npos);
+}
+
+// JSON from outside is refused past 64 levels before it is parsed (a copy of a document recurses).
+TEST(JsonInput, NestingCountsContainersNotStrings) {
+  EXPECT_EQ(json_nesting(R"({"a": "[[[{", "b": [[1, {"c": "\"]]"}]]})"), 4);
+  EXPECT_EQ(json_nesting("1"), 0);
+  const std::string at_limit = std::string(64, '[') + std::string(64, ']');
+  EXPECT_EQ(parse_json_input(at_limit).size(), 1u);
+  const std::string deeper = "[" + at_limit + "]";
+  EXPECT_THROW((void)parse_json_input(deeper), std::invalid_argument);
+  EXPECT_TRUE(parse_json_input_or_discarded(deeper).is_discarded());
+  EXPECT_TRUE(parse_json_input_or_discarded("[1,").is_discarded());
+  EXPECT_THROW((void)parse_json_input("[1,"), nlohmann::json::parse_error);
 }

@@ -15,8 +15,14 @@ import sys
 
 
 def _load(path):
-    with open(path) as f:
-        return json.load(f)
+    """The JSON file at path; a broken one ends the command with one line naming it (exit 2)."""
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError, RecursionError) as e:
+        why = "nested too deep" if isinstance(e, RecursionError) else str(e)
+        print("hyservo: %s: not readable as JSON (%s)" % (path, why), file=sys.stderr)
+        sys.exit(2)
 
 
 def collect(root):

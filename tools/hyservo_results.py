@@ -44,6 +44,8 @@ def read_json(path):
             return json.load(f)
     except (OSError, ValueError) as e:
         die("%s: not readable as JSON (%s)" % (path, e), 2)
+    except RecursionError:  # Python's decoder recurses: nesting past its limit
+        die("%s: not readable as JSON (nested deeper than Python's JSON reader goes)" % path, 2)
 
 
 MAX_LINE_BYTES = 1 << 20  # a run's rows are well under 1 kB; a sparse or binary file has no line

@@ -1,7 +1,8 @@
 """The benchmark's scorecard in the HTML report (`hyservo benchmark`, docs/benchmark.md): a
 results root's benchmark folders, each with its scorecard.json, as tables at the top of the page."""
-import json
 import os
+
+from hyservo_results import read_json
 
 
 def benchmark_folders(root):
@@ -49,8 +50,7 @@ def scorecard_section(root, escape):
     """The section's HTML, or "" when root holds no benchmark."""
     out = ""
     for folder in benchmark_folders(root):
-        with open(os.path.join(root, folder, "scorecard.json")) as f:
-            card = json.load(f)
+        card = read_json(os.path.join(root, folder, "scorecard.json"))
         out += ("<h3>%s (<code>%s/scorecard.md</code>)</h3><p>%s</p>%s"
                 "<p class='small'>Bold: the best of the column; &ndash;: the step does not run the "
                 "controller; stopped: its run stopped; n/a: the step gives no such number (a gain "

@@ -14,6 +14,7 @@
 #include <system_error>
 
 #include "hyservo/core/version.hpp"
+#include "hyservo/io/json_input.hpp"
 #include "hyservo/io/output.hpp"
 #include "hyservo/scenario/scenario.hpp"
 
@@ -214,7 +215,7 @@ void ResultsFolder::find_earlier_run() {
     std::string text, why;
     nlohmann::json j;
     if (read_input_file(manifest.string(), text, why)) {
-      j = nlohmann::json::parse(text, nullptr, false);
+      j = parse_json_input_or_discarded(text);
     }
     if (j.is_object() && j.contains("files") && j["files"].is_array()) {
       for (const auto& f : j["files"]) {

@@ -9,6 +9,7 @@
 #include "hyservo/core/hash.hpp"
 #include "hyservo/core/interrupt.hpp"
 #include "hyservo/core/version.hpp"
+#include "hyservo/io/json_input.hpp"
 #include "hyservo/io/output.hpp"
 #include "hyservo/io/results_folder.hpp"
 #include "hyservo/io/run.hpp"
@@ -151,7 +152,7 @@ json batch_step(const BenchmarkStep& step, const StepScenario& in,
     const json metrics = metrics_json(r.metrics);
     json row = metrics;
     for (const ScenarioOverride& o : variants[r.variant]) {  // the grid's value: 10, not "10"
-      const json v = json::parse(o.value, nullptr, false);
+      const json v = parse_json_input_or_discarded(o.value);
       row[o.key] = v.is_discarded() ? json(o.value) : v;
     }
     row["completed"] = r.completed;
@@ -279,7 +280,8 @@ void claim_folder(const BenchmarkSuite& suite, const fs::path& dir) {
   fs::create_directories(dir);
   const fs::path marker = dir / "benchmark.json";
   if (fs::exists(marker)) {
-    const json m = json::parse(read_text(marker, "the benchmark folder's marker"), nullptr, false);
+    const json m =
+        parse_json_input_or_discarded(read_text(marker, "the benchmark folder's marker"));
     if (m.is_discarded() || m.value("suite", "") != suite.name) {
       throw std::invalid_argument(dir.string() + " holds another benchmark (" + marker.string() +
                                   "): choose another --out");
@@ -336,7 +338,7 @@ BenchmarkOutcome run_benchmark(const BenchmarkSuite& suite, const BenchmarkSetti
     const fs::path result_file = step_dir / "result.json";
     bool changed = false;
     if (fs::exists(result_file)) {
-      const json earlier = json::parse(read_text(result_file, "a step's result"), nullptr, false);
+      const json earlier = parse_json_input_or_discarded(read_text(result_file, "a step's result"));
       changed = earlier.is_discarded() || earlier.value("inputs", "") != inputs;
       if (changed && !settings.redo_changed) {
         throw std::invalid_argument(
