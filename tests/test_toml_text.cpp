@@ -94,6 +94,14 @@ TEST(TomlText, DeepDottedKeysAreRefusedBeforeTheyNest) {
   EXPECT_NE(e.find("s.toml:15:257: more than 128"), std::string::npos) << e.substr(0, 300);
   e = error_of(case1_with(kMass), {{"plant.mass_kg", "{ " + deep + " = 1 }"}});
   EXPECT_NE(e.find("more than 128 dotted-key parts"), std::string::npos) << e.substr(0, 300);
+  // An override's key is split into parts and nested by the reader itself (Python's
+  // load_scenario with such a key crashed, exit 139).
+  e = error_of(case1_with(kMass), {{deep, "1"}});
+  EXPECT_NE(e.find("s.toml: override key of 200001 parts: more than 128 dotted-key parts"),
+            std::string::npos)
+      << e.substr(0, 300);
+  EXPECT_NE(error_of(case1_with(kMass), {{deep.substr(0, 255), "1"}}).find("unknown key"),
+            std::string::npos);
   // Inline tables on one line add up; 128 parts are read (and the key refused as unknown).
   e = error_of(case1_with(kMass + "\nx = { " + deep.substr(0, 200) + " = { " + deep.substr(0, 200) +
                           " = 1 } }"));

@@ -19,8 +19,6 @@
 namespace hyservo::detail {
 namespace {
 
-constexpr int kMaxKeyPartsOnALine = 128;
-
 class PreScan {
  public:
   PreScan(std::string_view text, const std::string& source) : t_(text), source_(source) {}

@@ -1,5 +1,7 @@
 #include "toml_reader.hpp"
 
+#include <algorithm>
+
 namespace hyservo::detail {
 
 /// The value of a node as written, with its TOML type, for messages.
@@ -38,6 +40,13 @@ toml::table parse_document(std::string_view text, const std::string& source_name
 
 // Sets the dotted key `o.key` to the TOML value `o.value`, creating tables on the way.
 void apply_override(toml::table& root, const ScenarioOverride& o, const std::string& source) {
+  // Before anything quotes the key: a table is nested for each part (toml_prescan.cpp).
+  const auto dots = static_cast<std::size_t>(std::count(o.key.begin(), o.key.end(), '.'));
+  if (dots >= static_cast<std::size_t>(kMaxKeyPartsOnALine)) {
+    throw ScenarioError(source + ": override key of " + std::to_string(dots + 1) +
+                        " parts: more than " + std::to_string(kMaxKeyPartsOnALine) +
+                        " dotted-key parts; the TOML reader nests a table for each part");
+  }
   const std::string where = source + ": override " + o.key + "=" + o.value;
   toml::table value_doc;
   const std::string document = "v = " + o.value;

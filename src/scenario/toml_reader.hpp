@@ -29,6 +29,9 @@ inline std::string fmt_number(double v) {
   return format_number(v);
 }
 
+/// The most dotted-key parts on one line of a TOML text, and in an override's key: toml++ nests a
+/// table for each part and walks and frees the tree recursively (10^5 parts overflow the stack).
+inline constexpr int kMaxKeyPartsOnALine = 128;
 /// Refuses, with line and column, what toml++ must not read (toml_prescan.cpp): a character
 /// beyond ASCII outside strings and comments, and more than 128 dotted-key parts on one line.
 void check_toml_text(std::string_view text, const std::string& source_name);
