@@ -63,7 +63,7 @@ int freqresp_command(const FreqrespOptions& o) {
   std::vector<std::string> names = split_list(o.controllers);
   if (names.empty()) names = s.controllers;
   try {
-    options.validate(s.simulation.period_s);
+    options.validate(s.simulation.period_s, s.simulation.u_sat_V);
     for (const std::string& n : names) (void)make_controller(s, n);
   } catch (const std::exception& e) {
     std::cerr << "hyservo freqresp: " << failure_text(e) << "\n";

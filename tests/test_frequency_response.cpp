@@ -160,7 +160,7 @@ TEST(FrequencyResponse, BadOptionsAreRefusedNamingThem) {
   const Scenario s = case1();
   auto refusal = [&](const FrequencyResponseOptions& o) {
     try {
-      o.validate(s.simulation.period_s);
+      o.validate(s.simulation.period_s, s.simulation.u_sat_V);
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }
@@ -177,6 +177,28 @@ TEST(FrequencyResponse, BadOptionsAreRefusedNamingThem) {
   o = {};
   o.from_Hz = 2000.0;
   EXPECT_NE(refusal(o).find("from_Hz = 2000"), std::string::npos) << refusal(o);
+  // A sine at or above the valve's limit only saturates it (1e300 V gave infinite margins, exit
+  // 0); a lowest frequency or a window whose run cannot be held is refused, not attempted
+  // (1e-300 Hz asked for a vector of 10^304 samples).
+  o = {};
+  o.amplitude_V = 0.8;
+  EXPECT_NE(refusal(o).find("amplitude_V = 0.8: expected below simulation.u_sat_V = 0.8 V"),
+            std::string::npos)
+      << refusal(o);
+  o = {};
+  o.from_Hz = 1e-300;
+  EXPECT_NE(refusal(o).find("from_Hz = 1e-300 with window_s = 1 s and settle_s = 5 s: a "
+                            "frequency's run of "),
+            std::string::npos)
+      << refusal(o);
+  o = {};
+  o.window_s = 1e4;
+  EXPECT_NE(refusal(o).find("more than 10000000; raise from_Hz or shorten the windows"),
+            std::string::npos)
+      << refusal(o);
+  o = {};
+  o.from_Hz = 0.01;  // 4 cycles: 400 s a window, 1 005 s in all (5.0e6 periods)
+  EXPECT_EQ(refusal(o), "");
   EXPECT_THROW(LinearLoop(s, "nope", 0.0), std::exception);
 }
 

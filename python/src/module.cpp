@@ -266,7 +266,7 @@ void bind_scenario(py::module_& m) {
 // closed form's L where there is one), the per-frequency checks, and freqresp.json's text.
 py::dict freqresp_py(const Scenario& s, const py::object& controller,
                      const FrequencyResponseOptions& o) {
-  o.validate(s.simulation.period_s);
+  o.validate(s.simulation.period_s, s.simulation.u_sat_V);
   InterruptScope interrupt;
   LoopAnalysis a;
   if (py::isinstance<py::str>(controller)) {

@@ -63,11 +63,14 @@ Window window_for(double f_Hz, const FrequencyResponseOptions& o, double period_
 
 }  // namespace
 
-void FrequencyResponseOptions::validate(double period_s) const {
+void FrequencyResponseOptions::validate(double period_s, double u_sat_V) const {
   auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
   const double top = highest_analysed_Hz(period_s);
   if (!(std::isfinite(amplitude_V) && amplitude_V > 0.0))
     fail("amplitude_V = " + toml_number(amplitude_V) + ": expected a number > 0");
+  if (!(amplitude_V < u_sat_V))
+    fail("amplitude_V = " + toml_number(amplitude_V) + ": expected below simulation.u_sat_V = " +
+         toml_number(u_sat_V) + " V (a larger sine only holds the valve at its limit)");
   if (!(from_Hz > 0.0 && from_Hz <= to_Hz))
     fail("from_Hz = " + toml_number(from_Hz) + ": expected > 0 and <= to_Hz (" +
          toml_number(to_Hz) + ")");
@@ -80,6 +83,14 @@ void FrequencyResponseOptions::validate(double period_s) const {
     fail("settle_s = " + toml_number(settle_s) + ": expected 0 to 1e4 s");
   if (!(window_s > 0.0 && window_s <= 1e4))
     fail("window_s = " + toml_number(window_s) + ": expected > 0 and <= 1e4 s");
+  // The longest run is at from_Hz: a window of max(4 cycles, window_s rounded up to cycles).
+  const double window = std::max(4.0 / from_Hz, window_s + 1.0 / from_Hz);
+  const double periods = (settle_s + 2.0 / from_Hz + 2.0 * window) / period_s;
+  if (!(periods <= kMaxPeriodsPerFrequency))
+    fail("from_Hz = " + toml_number(from_Hz) + " with window_s = " + toml_number(window_s) +
+         " s and settle_s = " + toml_number(settle_s) + " s: a frequency's run of " +
+         toml_number(periods) + " periods, more than " + toml_number(kMaxPeriodsPerFrequency) +
+         "; raise from_Hz or shorten the windows");
 }
 
 MeasuredResponse measure_frequency(const Scenario& s, std::string_view controller,
@@ -209,14 +220,14 @@ void refine_peak_sensitivity(const Scenario& s, Controller& controller,
 
 FrequencyResponse estimate_frequency_response(const Scenario& s, std::string_view controller,
                                               const FrequencyResponseOptions& o) {
-  o.validate(s.simulation.period_s);
+  o.validate(s.simulation.period_s, s.simulation.u_sat_V);
   const std::unique_ptr<Controller> c = make_controller(s, controller);
   return estimate_frequency_response(s, *c, o);
 }
 
 FrequencyResponse estimate_frequency_response(const Scenario& s, Controller& controller,
                                               const FrequencyResponseOptions& o) {
-  o.validate(s.simulation.period_s);
+  o.validate(s.simulation.period_s, s.simulation.u_sat_V);
   FrequencyResponse out;
   out.controller = controller.name();
   out.amplitude_V = o.amplitude_V;

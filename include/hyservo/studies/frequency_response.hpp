@@ -32,8 +32,12 @@ struct FrequencyResponseOptions {
   /// Measure again where the margins are read: each crossover and the bandwidth by the secant
   /// (three steps), the peak of |S| by a golden-section search: about 35 more runs.
   bool refine_margins = true;
-  /// Throws std::invalid_argument naming the first option out of range.
-  void validate(double period_s) const;
+  /// The most controller periods one frequency's run may take (settle_s, two cycles and two
+  /// windows at from_Hz): its signals are held for the transform (about 320 MB at this bound).
+  static constexpr double kMaxPeriodsPerFrequency = 1e7;
+  /// Throws std::invalid_argument naming the first option out of range for a loop of
+  /// controller period `period_s` whose valve limit is `u_sat_V` (the sine stays below it).
+  void validate(double period_s, double u_sat_V) const;
 };
 
 /// One measured frequency.
