@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "hyservo/hyservo.hpp"
@@ -211,4 +212,41 @@ TEST(Tune, MarginConstraintsNeedALinearisation) {
               std::string::npos)
         << e.what();
   }
+}
+
+// A NaN bound or one no loop can have was taken and met by nothing: "no gains met every
+// constraint", exit 1, with no word on why. Refused naming the setting.
+TEST(Tune, BoundsNoLoopCanMeetAreRefused) {
+  const Scenario s =
+      parse_scenario(scenario_text("consistent-case1"), "case1", {{"simulation.horizon_s", "0.5"}});
+  auto refusal = [&](auto set) {
+    TuneSettings t;
+    t.controller = "pid";
+    t.max_evaluations = 2;
+    set(t);
+    try {
+      (void)tune(s, t);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(refusal([&](TuneSettings& t) { t.min_phase_margin_deg = nan; }),
+            "min_phase_margin_deg = nan: expected -180 to 180 deg");
+  EXPECT_EQ(refusal([](TuneSettings& t) { t.min_phase_margin_deg = 1e300; }),
+            "min_phase_margin_deg = 1e+300: expected -180 to 180 deg");
+  EXPECT_NE(refusal([](TuneSettings& t) {
+              t.min_gain_margin_dB = -std::numeric_limits<double>::infinity();
+            }).find("min_gain_margin_dB = -inf"),
+            std::string::npos);
+  EXPECT_NE(refusal([](TuneSettings& t) {
+              t.max_peak_sensitivity = 0.5;
+            }).find("max_peak_sensitivity = 0.5: expected 1 to 1e6"),
+            std::string::npos);
+  EXPECT_NE(refusal([](TuneSettings& t) {
+              t.max_variation_V_per_s = std::numeric_limits<double>::infinity();
+            }).find("chattering bound"),
+            std::string::npos);
+  EXPECT_EQ(refusal([](TuneSettings& t) { t.min_phase_margin_deg = 30.0; }), "");
 }

@@ -284,9 +284,24 @@ void finish_result(TuneResult& result, const Search& search) {
 void check_settings(const Scenario& s, const TuneSettings& settings) {
   if (settings.max_evaluations < 1)
     throw std::invalid_argument("tune: max evaluations must be >= 1");
-  if (!(settings.max_variation_V_per_s > 0)) {
-    throw std::invalid_argument("tune: the chattering bound must be > 0 V/s");
+  if (!(settings.max_variation_V_per_s > 0 && std::isfinite(settings.max_variation_V_per_s))) {
+    throw std::invalid_argument("tune: the chattering bound must be > 0 V/s and finite");
   }
+  // A NaN bound is met by nothing, and no message would say why; so is one outside what a loop
+  // can have (a phase margin beyond 180 degrees, max |S| below 1): both refused.
+  auto bound = [](const std::optional<double>& v, const char* name, double low, double high,
+                  const char* expected) {
+    if (v && !(*v >= low && *v <= high)) {
+      throw std::invalid_argument(std::string(name) + " = " + toml_number(*v) + ": expected " +
+                                  expected);
+    }
+  };
+  bound(settings.min_phase_margin_deg, "min_phase_margin_deg", -180.0, 180.0, "-180 to 180 deg");
+  bound(settings.min_gain_margin_dB, "min_gain_margin_dB", -1e3, 1e3,
+        "a finite gain margin, "
+        "-1000 to 1000 dB");
+  bound(settings.max_peak_sensitivity, "max_peak_sensitivity", 1.0, 1e6,
+        "1 to 1e6 (max |S| of a stable loop is at least 1)");
   if (settings.margins_constrained() &&
       !make_controller(s, settings.controller)->linearised({}, {})) {
     throw std::invalid_argument("tune: margins constrained, but controller '" +
