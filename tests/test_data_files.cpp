@@ -160,3 +160,20 @@ TEST_F(DataFiles, InlineSamplesAreTheFileReference) {
       refusal(case1_text() + "\n[[disturbance]]\ntype = \"samples\"\nstep_s = 0.1\nf_N = [1.0]\n");
   EXPECT_NE(force.find("disturbance[1].f_N: expected two samples"), std::string::npos) << force;
 }
+
+// One dropped sample in a long log moves the mean step: the first row off it was far from the
+// drop (the message named row 2 for a gap at row 2503). The interval that differs is named.
+TEST(UniformStep, NamesTheIntervalThatDiffers) {
+  std::vector<double> t;
+  for (int i = 0; i < 5000; ++i) t.push_back((i < 2502 ? i : i + 1) * 0.0002);
+  try {
+    (void)uniform_step(t);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "time_s = 0.5006 at row 2503: the samples must be uniformly spaced (a step of "
+              "0.0004 s after 2501 steps of 0.0002 s)");
+  }
+  t.resize(2502);
+  EXPECT_DOUBLE_EQ(uniform_step(t), 0.0002);
+}

@@ -28,9 +28,10 @@ inline constexpr std::size_t kMaxDataFileBytes = std::size_t{256} << 20;
 DataColumns read_data_columns(const std::filesystem::path& path);
 
 /// The step Δ of a time column with t_i = t_0 + i Δ for every row (within 1e-6 Δ). Throws
-/// std::invalid_argument naming the first row that is off ("time_s = 0.3 at row 4: the samples
-/// must be uniformly spaced (expected 0.0006 s for a step of 0.0002 s)") or "time_s must
-/// increase".
+/// std::invalid_argument naming the first interval unlike the first one ("time_s = 0.5006 at
+/// row 2503: the samples must be uniformly spaced (a step of 0.0004 s after 2501 steps of 0.0002
+/// s)": a dropped sample), else the first row off the mean step ("… (expected 0.0006 s for a step
+/// of 0.0002 s)"), or "time_s must increase".
 double uniform_step(const std::vector<double>& t);
 
 }  // namespace hyservo
