@@ -28,10 +28,14 @@ int json_nesting(std::string_view text) noexcept {
   return deepest;
 }
 
-nlohmann::json parse_json_input(std::string_view text) {
-  if (json_nesting(text) > kMaxJsonDepth) {
+void check_json_depth(int depth) {
+  if (depth > kMaxJsonDepth) {
     throw std::invalid_argument("nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   }
+}
+
+nlohmann::json parse_json_input(std::string_view text) {
+  check_json_depth(json_nesting(text));
   return nlohmann::json::parse(text);
 }
 

@@ -81,24 +81,31 @@ DataColumns read_data_columns(const std::filesystem::path& path) {
   return c;
 }
 
+namespace {
+
+// A dropped or repeated sample moves the mean step, so that the first row off it can be far from
+// the cause: throws naming the first interval unlike the first one, where there is one.
+void refuse_uneven_interval(const std::vector<double>& t) {
+  const double first = t[1] - t[0];
+  for (std::size_t j = 2; j < t.size(); ++j) {
+    if (std::fabs((t[j] - t[j - 1]) - first) > 1e-6 * std::fabs(first)) {
+      throw std::invalid_argument(
+          "time_s = " + format_number(t[j]) + " at row " + std::to_string(j + 1) +
+          ": the samples must be uniformly spaced (a step of " + format_number(t[j] - t[j - 1]) +
+          " s after " + std::to_string(j - 1) + " steps of " + format_number(first) + " s)");
+    }
+  }
+}
+
+}  // namespace
+
 double uniform_step(const std::vector<double>& t) {
   const double step = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
   if (!(step > 0.0)) throw std::invalid_argument("time_s must increase");
   for (std::size_t i = 0; i < t.size(); ++i) {
     const double expected = t.front() + static_cast<double>(i) * step;
     if (std::fabs(t[i] - expected) > 1e-6 * step) {
-      // A dropped or repeated sample moves the mean step, so that the first row off it can be far
-      // from the cause: name the first interval unlike the first one, where there is one.
-      const double first = t[1] - t[0];
-      for (std::size_t j = 2; j < t.size(); ++j) {
-        if (std::fabs((t[j] - t[j - 1]) - first) > 1e-6 * std::fabs(first)) {
-          throw std::invalid_argument(
-              "time_s = " + format_number(t[j]) + " at row " + std::to_string(j + 1) +
-              ": the samples must be uniformly spaced (a step of " +
-              format_number(t[j] - t[j - 1]) + " s after " + std::to_string(j - 1) + " steps of " +
-              format_number(first) + " s)");
-        }
-      }
+      refuse_uneven_interval(t);
       throw std::invalid_argument(
           "time_s = " + format_number(t[i]) + " at row " + std::to_string(i + 1) +
           ": the samples must be uniformly spaced (expected " + format_number(expected) +

@@ -101,32 +101,32 @@ std::string moved_back(std::string_view s) {
   return replaced(s, moved_here, [](char32_t c) { return c - kPlane15; });
 }
 
-// Whether `s` holds a code point that moving would put in plane 15 (0), or one of plane 15
-// already, raw or as a \U000F escape (1: then the move could not be told from it).
-bool has_code_point(std::string_view s, bool plane15) {
-  if (plane15 && (s.find("\\U000F") != std::string_view::npos ||
-                  s.find("\\U000f") != std::string_view::npos)) {
-    return true;
-  }
+// Whether `s` holds a well-formed code point for which `pred` holds.
+template <class Pred>
+bool any_code_point(std::string_view s, Pred&& pred) {
   while (!s.empty()) {
     const auto [c, n] = decode(s);
-    if (n != 0 && (plane15 ? (c >= kPlane15 && c <= 0xFFFFF) : unreachable_in_toml_whitespace(c)))
-      return true;
+    if (n != 0 && pred(c)) return true;
     s.remove_prefix(n == 0 ? 1 : n);
   }
   return false;
 }
 
+// A document's own plane-15 characters could not be told from moved ones.
+bool in_plane_15(char32_t c) noexcept {
+  return c >= kPlane15 && c <= 0xFFFFF;
+}
+
 void move_back(toml::node& n, const std::string& source);
 
 void move_back_keys(toml::table& t, const std::string& source) {
-  std::vector<toml::key> moved;
+  std::vector<std::pair<toml::key, std::string>> moved;  // a key and its name moved back
   for (auto&& [k, v] : t) {
     move_back(v, source);
-    if (k.str() != moved_back(k.str())) moved.push_back(k);
+    std::string name = moved_back(k.str());
+    if (name != k.str()) moved.emplace_back(k, std::move(name));
   }
-  for (const toml::key& k : moved) {
-    const std::string name = moved_back(k.str());
+  for (const auto& [k, name] : moved) {
     if (t.contains(name)) {
       std::ostringstream os;
       os << source << ":" << k.source().begin.line << ":" << k.source().begin.column
@@ -152,8 +152,10 @@ void move_back(toml::node& n, const std::string& source) {
 }  // namespace
 
 toml::table parse_toml(std::string_view text, const std::string& source_name) {
-  if (!has_code_point(text, false)) return toml::parse(text, source_name);
-  if (has_code_point(text, true)) {
+  check_toml_text(text, source_name);
+  if (!any_code_point(text, unreachable_in_toml_whitespace)) return toml::parse(text, source_name);
+  if (any_code_point(text, in_plane_15) || text.find("\\U000F") != std::string_view::npos ||
+      text.find("\\U000f") != std::string_view::npos) {  // raw, or as an escape
     throw ScenarioError(source_name +
                         ": a private-use character of Unicode plane 15 (U+F0000 to U+FFFFF) "
                         "cannot stand beside characters of [U+00A1, U+0499], [U+2C5E, U+3057] or "

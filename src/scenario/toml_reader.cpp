@@ -27,7 +27,6 @@ void read_fields(Reader& r, std::span<const FieldInfo> fields, std::vector<doubl
 }
 
 toml::table parse_document(std::string_view text, const std::string& source_name) {
-  check_toml_text(text, source_name);
   try {
     return parse_toml(text, source_name);
   } catch (const toml::parse_error& e) {
@@ -50,7 +49,6 @@ void apply_override(toml::table& root, const ScenarioOverride& o, const std::str
   const std::string where = source + ": override " + o.key + "=" + o.value;
   toml::table value_doc;
   const std::string document = "v = " + o.value;
-  check_toml_text(document, where);
   try {
     value_doc = parse_toml(document, where);
   } catch (const toml::parse_error& e) {

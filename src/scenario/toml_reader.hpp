@@ -35,9 +35,10 @@ inline constexpr int kMaxKeyPartsOnALine = 128;
 /// Refuses, with line and column, what toml++ must not read (toml_prescan.cpp): a character
 /// beyond ASCII outside strings and comments, and more than 128 dotted-key parts on one line.
 void check_toml_text(std::string_view text, const std::string& source_name);
-/// toml::parse(text, source_name), without toml++ 3.3's undefined behaviour on some code points
-/// beyond ASCII (toml_code_points.cpp): the same table, keys, strings and messages. Throws
-/// toml::parse_error, or ScenarioError for what it cannot read safely.
+/// check_toml_text(), then toml::parse(text, source_name) without toml++ 3.3's undefined
+/// behaviour on some code points beyond ASCII (toml_code_points.cpp): the same table, keys,
+/// strings and messages. Throws toml::parse_error, or ScenarioError for what it cannot read
+/// safely.
 toml::table parse_toml(std::string_view text, const std::string& source_name);
 /// Parses a scenario file's text; a syntax error becomes a ScenarioError naming file, line and
 /// column.

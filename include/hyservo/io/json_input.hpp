@@ -17,6 +17,10 @@ inline constexpr int kMaxJsonDepth = 64;
 /// skipped. Not a validation: a text that is not JSON gets some number, then nlohmann's error.
 int json_nesting(std::string_view text) noexcept;
 
+/// Throws std::invalid_argument ("nested deeper than 64 levels") for a depth past kMaxJsonDepth:
+/// for a whole text or a parser callback's depth.
+void check_json_depth(int depth);
+
 /// nlohmann::json::parse(text) where json_nesting(text) <= kMaxJsonDepth. Throws
 /// std::invalid_argument ("nested deeper than 64 levels") where it is deeper and
 /// nlohmann::json::parse_error where the text is not JSON.

@@ -274,10 +274,7 @@ MonteCarloRows read_partial_from(Input&& input, const std::string& source) {
     std::string top_key;   // the key of the top-level member being parsed
     bool in_list = false;  // that member is an array (draws and runs are)
     const json::parser_callback_t take = [&](int depth, Event event, json& parsed) {
-      if (depth > kMaxJsonDepth) {  // as parse_json_input() refuses a whole text
-        throw std::invalid_argument("nested deeper than " + std::to_string(kMaxJsonDepth) +
-                                    " levels");
-      }
+      check_json_depth(depth);  // as parse_json_input() for a whole text
       if (depth == 1 && event == Event::key) {
         top_key = parsed.get<std::string>();
         if (top_key == "draws" || top_key == "runs") rows.restart(top_key == "draws");

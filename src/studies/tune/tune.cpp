@@ -298,8 +298,7 @@ void check_settings(const Scenario& s, const TuneSettings& settings) {
   };
   bound(settings.min_phase_margin_deg, "min_phase_margin_deg", -180.0, 180.0, "-180 to 180 deg");
   bound(settings.min_gain_margin_dB, "min_gain_margin_dB", -1e3, 1e3,
-        "a finite gain margin, "
-        "-1000 to 1000 dB");
+        "a finite gain margin, -1000 to 1000 dB");
   bound(settings.max_peak_sensitivity, "max_peak_sensitivity", 1.0, 1e6,
         "1 to 1e6 (max |S| of a stable loop is at least 1)");
   if (settings.margins_constrained() &&
