@@ -23,6 +23,7 @@ set(HYSERVO_TESTS
     test_step_response
     test_frequency_response
     test_identify
+    test_excitation
     test_disturbance
     test_controller
     test_simulator

@@ -1,6 +1,6 @@
-// Identification of the design model (studies/identify.hpp) and its excitation signals
-// (studies/excitation.hpp): closed forms, the LFSR's period, the estimator's coverage on logs the
-// linear plant gives, its honesty on logs of other plants, and bad logs refused by name.
+// Identification of the design model (studies/identify.hpp): closed forms, the estimator's
+// coverage on logs the linear plant gives, its honesty on logs of other plants, and bad logs
+// refused by name. The excitation signals are tested in test_excitation.cpp.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -87,83 +87,6 @@ TEST(Identify, RecoversThetaOfTheLinearPlantWithCalibratedIntervals) {
     std::printf("theta%d: worst relative error %.2e, truth inside the 95 %% interval %d/%d\n",
                 i + 1, worst[i], covered[i], kRepetitions);
   }
-}
-
-// Every order's register runs through all 2^n − 1 non-zero states before it repeats: a
-// maximal-length sequence, with 2^(n−1) ones in a period.
-TEST(Excitation, EveryLfsrOrderIsMaximalLength) {
-  for (int order = 2; order <= 20; ++order) {
-    const std::size_t period = (std::size_t{1} << order) - 1;
-    const std::vector<std::uint8_t> bits = lfsr_bits(order, 1, 2 * period);
-    std::size_t ones = 0;
-    for (std::size_t i = 0; i < period; ++i) ones += bits[i];
-    EXPECT_EQ(ones, period / 2 + 1) << order;
-    EXPECT_TRUE(std::equal(bits.begin(), bits.begin() + static_cast<long>(period),
-                           bits.begin() + static_cast<long>(period)))
-        << order;
-    // No shorter period: the window of `order` bits at i is the register, distinct for all i.
-    std::vector<bool> seen(std::size_t{1} << order, false);
-    for (std::size_t i = 0; i < period; ++i) {
-      std::size_t w = 0;
-      for (int b = 0; b < order; ++b)
-        w = (w << 1) | bits[(i + static_cast<std::size_t>(b)) % period];
-      EXPECT_FALSE(seen[w]) << order << " at " << i;
-      seen[w] = true;
-    }
-  }
-  EXPECT_THROW(lfsr_bits(25, 1, 10), std::invalid_argument);
-}
-
-TEST(Excitation, EachSignalStaysWithinItsAmplitudeAndBand) {
-  ExcitationOptions o;
-  o.amplitude_V = 0.1;
-  o.duration_s = 2.0;
-  const std::vector<double> prbs = excitation_signal(o, 2e-4);
-  ASSERT_EQ(prbs.size(), 10001U);
-  for (std::size_t k = 0; k < prbs.size(); ++k) {
-    EXPECT_EQ(std::fabs(prbs[k]), 0.1);
-    if (k % 4 != 0) {  // a bit every clock_periods = 4
-      EXPECT_EQ(prbs[k], prbs[k - 1]) << k;
-    }
-  }
-  for (const ExcitationKind kind : {ExcitationKind::multisine, ExcitationKind::chirp}) {
-    o.kind = kind;
-    o.from_Hz = 2.0;
-    o.to_Hz = 100.0;
-    const std::vector<double> u = excitation_signal(o, 2e-4);
-    double peak = 0.0;
-    for (const double v : u) peak = std::max(peak, std::fabs(v));
-    EXPECT_LE(peak, 0.1 * (1 + 1e-12));
-    EXPECT_GT(peak, 0.099);
-  }
-  // The chirp's phase: 2π f0 L (e^{t/L} − 1), so its instantaneous frequency is f0 at t = 0 and
-  // to_Hz at the end; its zero crossings at t = 0 and where the phase is π.
-  o.kind = ExcitationKind::chirp;
-  EXPECT_EQ(excitation_signal(o, 2e-4).front(), 0.0);
-}
-
-TEST(Excitation, BadOptionsAreRefusedByName) {
-  auto message = [](const ExcitationOptions& o, double period) {
-    try {
-      o.validate(period);
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
-  ExcitationOptions o;
-  o.amplitude_V = -1.0;
-  EXPECT_NE(message(o, 2e-4).find("amplitude_V = -1"), std::string::npos) << message(o, 2e-4);
-  o = {};
-  o.kind = ExcitationKind::multisine;
-  o.to_Hz = 3000.0;
-  EXPECT_NE(message(o, 2e-4).find("Nyquist"), std::string::npos) << message(o, 2e-4);
-  o.to_Hz = 0.5;
-  EXPECT_NE(message(o, 2e-4).find("must be below to_Hz"), std::string::npos);
-  o = {};
-  o.duration_s = 1e-3;
-  o.clock_periods = 100;
-  EXPECT_NE(message(o, 2e-4).find("fewer than two bits"), std::string::npos);
 }
 
 // θ of the table's plant back to its m, B and k_g with A, V_t, β_e, k_t fixed: the closed form.
@@ -259,6 +182,32 @@ TEST(Identify, BadLogsAreRefusedWithWhatIsWrong) {
   std::string flat = "time_s,u_V,x1_m\n";
   for (int k = 0; k < 300; ++k) flat += std::to_string(k * 2e-4) + ",0.2,0\n";
   EXPECT_NE(message_of(flat).find("u_V is constant"), std::string::npos) << message_of(flat);
+}
+
+// A record shorter than twice the filter's settling time 10/λ would leave only start-up samples
+// (with a period of 1e-300 s every filtered regressor is zero, once reported as "x1 does not
+// move").
+TEST(Identify, ARecordShorterThanTheFiltersSettlingIsRefused) {
+  MeasuredLog log{"rig.csv", 2e-4, {}, {}, {}, {}};
+  for (int k = 0; k < 300; ++k) {
+    log.u_V.push_back(k % 3 ? 0.1 : -0.1);
+    log.x1_m.push_back(1e-6 * k);
+  }
+  IdentifyOptions slow;
+  slow.filter_bandwidth_Hz = 10.0;  // 20/λ = 0.318 s against the log's 0.0598 s
+  auto refusal = [&](const IdentifyOptions& o) -> std::string {
+    try {
+      (void)identify_design_model(log, o);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return {};
+  };
+  EXPECT_NE(refusal(slow).find("rig.csv: the log is 0.0598 s long, shorter than 0.3183098862 s, "
+                               "twice the settling time"),
+            std::string::npos);
+  log.period_s = 1e-300;
+  EXPECT_NE(refusal({}).find("(filter_bandwidth_Hz = 250): a longer record"), std::string::npos);
 }
 
 // The identified fragment appended to consistent Case 1 (its [nominal] and [uncertainty]):

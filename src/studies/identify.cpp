@@ -18,6 +18,9 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
+// The filter's start-up left out of the regression: its first kFilterSettlingTimes / λ seconds.
+constexpr double kFilterSettlingTimes = 10.0;
+
 // The three regressors of (5) for the filtered signals (θ1: s³F x1, θ2: s F x1, θ3: s² F x1) and
 // the filtered u, from row `skip` on (the filter's start-up left out).
 struct Regression {
@@ -35,8 +38,8 @@ Regression filtered_regression(const MeasuredLog& log, double lambda) {
   B(3) = lambda;
   const detail::Discretised d = detail::discretise(A, B, log.period_s);
   const std::size_t n = log.u_V.size();
-  const auto skip =
-      std::min(n / 2, static_cast<std::size_t>(std::ceil(10.0 / (lambda * log.period_s))));
+  const auto skip = std::min(
+      n / 2, static_cast<std::size_t>(std::ceil(kFilterSettlingTimes / (lambda * log.period_s))));
   Regression r{MatrixXd(static_cast<Eigen::Index>(n - skip), 3),
                VectorXd(static_cast<Eigen::Index>(n - skip))};
   VectorXd zx = VectorXd::Zero(4), zu = VectorXd::Zero(4);
@@ -53,6 +56,21 @@ Regression filtered_regression(const MeasuredLog& log, double lambda) {
     zu = d.phi * zu + d.held * log.u_V[k];
   }
   return r;
+}
+
+// The equation error leaves the filter's first 10/λ seconds out and needs as long again to
+// regress on; a shorter record (or a period far below 1/λ) would leave only settling samples.
+void refuse_record_shorter_than_the_filter(const MeasuredLog& log, double lambda,
+                                           double bandwidth_Hz) {
+  const double record_s = static_cast<double>(log.u_V.size() - 1) * log.period_s;
+  if (!(lambda * record_s >= 2.0 * kFilterSettlingTimes)) {
+    throw std::invalid_argument(
+        log.source + ": the log is " + format_number(record_s) + " s long, shorter than " +
+        format_number(2.0 * kFilterSettlingTimes / lambda) +
+        " s, twice the settling time 10/lambda of the equation error's filter "
+        "(filter_bandwidth_Hz = " +
+        format_number(bandwidth_Hz) + "): a longer record or a higher filter_bandwidth_Hz");
+  }
 }
 
 ThetaEstimate equation_error(const MeasuredLog& log, double lambda, double& condition) {
@@ -122,6 +140,7 @@ Identification identify_design_model(const MeasuredLog& log, const IdentifyOptio
   options.validate(log.period_s);
   Identification id;
   const double lambda = 2.0 * std::numbers::pi * options.filter_bandwidth_Hz;
+  refuse_record_shorter_than_the_filter(log, lambda, options.filter_bandwidth_Hz);
   id.equation_error = equation_error(log, lambda, id.regressor_condition);
   Theta start = id.equation_error.theta;
   if (!(start.theta1 > 0.0 && start.theta2 > 0.0)) {
