@@ -246,7 +246,10 @@ TEST(Tune, BoundsNoLoopCanMeetAreRefused) {
             std::string::npos);
   EXPECT_NE(refusal([](TuneSettings& t) {
               t.max_variation_V_per_s = std::numeric_limits<double>::infinity();
-            }).find("chattering bound"),
+            }).find("max_variation_V_per_s = inf: expected a chattering bound"),
             std::string::npos);
+  // The command line puts "hyservo tune: " before a refusal: the library's own says no "tune:".
+  EXPECT_EQ(refusal([](TuneSettings& t) { t.max_evaluations = 0; }),
+            "max_evaluations = 0: expected at least 1");
   EXPECT_EQ(refusal([](TuneSettings& t) { t.min_phase_margin_deg = 30.0; }), "");
 }

@@ -36,7 +36,7 @@ GainSet tunable_gains(const Scenario& s, const std::string& controller) {
     }
   }
   if (g.names.empty()) {
-    throw std::invalid_argument("tune: no tunable gains for controller '" + controller + "'");
+    throw std::invalid_argument("no tunable gains for controller '" + controller + "'");
   }
   return g;
 }

@@ -282,10 +282,14 @@ void finish_result(TuneResult& result, const Search& search) {
 }
 
 void check_settings(const Scenario& s, const TuneSettings& settings) {
-  if (settings.max_evaluations < 1)
-    throw std::invalid_argument("tune: max evaluations must be >= 1");
+  if (settings.max_evaluations < 1) {
+    throw std::invalid_argument("max_evaluations = " + std::to_string(settings.max_evaluations) +
+                                ": expected at least 1");
+  }
   if (!(settings.max_variation_V_per_s > 0 && std::isfinite(settings.max_variation_V_per_s))) {
-    throw std::invalid_argument("tune: the chattering bound must be > 0 V/s and finite");
+    throw std::invalid_argument(
+        "max_variation_V_per_s = " + toml_number(settings.max_variation_V_per_s) +
+        ": expected a chattering bound > 0 V/s, finite");
   }
   // A NaN bound is met by nothing, and no message would say why; so is one outside what a loop
   // can have (a phase margin beyond 180 degrees, max |S| below 1): both refused.
@@ -303,8 +307,7 @@ void check_settings(const Scenario& s, const TuneSettings& settings) {
         "1 to 1e6 (max |S| of a stable loop is at least 1)");
   if (settings.margins_constrained() &&
       !make_controller(s, settings.controller)->linearised({}, {})) {
-    throw std::invalid_argument("tune: margins constrained, but controller '" +
-                                settings.controller +
+    throw std::invalid_argument("margins constrained, but controller '" + settings.controller +
                                 "' offers no linearisation to measure them on");
   }
 }
