@@ -34,7 +34,14 @@ int check_command(const CheckOptions& o) {
     return kExitBadInput;
   }
   if (!hyservo::cli::report_plausibility("check", scenario, o.strict)) return kExitBadInput;
-  const hyservo::TheoryReport r = hyservo::check_theory(scenario, !o.no_identity);
+  hyservo::TheoryReport r;
+  try {
+    r = hyservo::check_theory(scenario, !o.no_identity);
+  } catch (const std::invalid_argument& e) {  // a scenario the checks do not apply to
+    std::cerr << "hyservo check: " << (o.path.empty() ? "the built-in scenario" : o.path) << ": "
+              << hyservo::cli::failure_text(e) << "\n";
+    return kExitBadInput;
+  }
   // Stopped part way, the checks' numbers are not the scenario's: none are printed.
   if (hyservo::cli::stop_signal()) return hyservo::cli::interrupted_exit("check");
   if (o.json) {
@@ -254,13 +261,14 @@ int main(int argc, char** argv) {
     }
   }
   hyservo::cli::install_stop_signals();
-  try {
-    for (const Command& c : commands) {
-      if (*c.sub) return c.run();
+  for (const Command& c : commands) {
+    if (!*c.sub) continue;
+    try {
+      return c.run();
+    } catch (const std::exception& e) {
+      std::cerr << "hyservo " << c.sub->get_name() << ": " << hyservo::cli::failure_text(e) << "\n";
+      return kExitRunFailed;
     }
-  } catch (const std::exception& e) {
-    std::cerr << "hyservo: " << hyservo::cli::failure_text(e) << "\n";
-    return kExitRunFailed;
   }
   return kExitBadInput;
 }

@@ -134,6 +134,11 @@ check "check: no convergence verdict where the identity does not apply" /usr/bin
 import json, sys; d = json.load(open('$tmp/out'))['lyapunov_identity_22']
 sys.exit(0 if not d['applicable'] and d['converges'] is None else 1)"
 expect_exit 2 "check of a bad scenario" "$bin" check "$tmp/nope.toml"
+# A scenario whose true plant is not (5)'s: refused as input, naming the command and the file.
+expect_exit 2 "check of a plant the checks do not apply to" "$bin" check \
+  "$src/scenarios/single-rod-case1.toml"
+check "the refusal names the command and the file" \
+  grep -q "^hyservo check: .*single-rod-case1.toml: the theory checks need" "$tmp/out"
 
 expect_exit 0 "run --no-series" "$bin" run --no-series --out "$tmp/noseries"
 check "no CSV with --no-series" test ! -e "$tmp/noseries/srise.csv"
