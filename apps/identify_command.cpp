@@ -154,16 +154,9 @@ int excite_command(const ExciteOptions& o) {
   } else if (o.respond) {
     log = excitation_log(s, u, &failure, o.loaded);
   }
-  std::string csv = log_csv(log);
-  if (!o.respond) {  // time_s and u_V only
-    std::ostringstream os;
-    std::istringstream in(csv);
-    for (std::string line; std::getline(in, line);) os << line.substr(0, line.rfind(',')) << "\n";
-    csv = os.str();
-  }
   if (stop_signal()) return interrupted_exit("excite");
   try {
-    write_file_atomically(o.out, csv);
+    write_stream_atomically(o.out, [&](std::ostream& os) { write_log_csv(os, log, o.respond); });
   } catch (const std::exception& e) {
     std::cerr << "hyservo excite: " << failure_text(e) << "\n";
     return kExitRunFailed;

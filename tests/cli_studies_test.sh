@@ -197,6 +197,10 @@ check "the refusal lists the signals" grep -q "\-\-signal = 'square': expected \
 expect_exit 0 "excite a multisine, u only" "$bin" excite --signal multisine --from-Hz 2 --to-Hz 50 \
   --duration-s 1 --out "$tmp/ms.csv"
 check "u only" grep -q "^time_s,u_V$" "$tmp/ms.csv"
+expect_exit 2 "excite of 5e8 rows (once held in memory until killed)" "$bin" excite \
+  --duration-s 100000 --out "$tmp/long.csv"
+check "the refusal names the longest record" grep -q "is more than 2000000 rows (400 s)" "$tmp/out"
+check "nothing written by the refused excite" test ! -e "$tmp/long.csv"
 expect_exit 0 "excite a closed-loop experiment" "$bin" excite "$src/scenarios/single-rod-case1.toml" \
   --respond --closed-loop pid --duration-s 1 --out "$tmp/cl.csv"
 check "its log has 5001 rows" test "$(wc -l < "$tmp/cl.csv")" -eq 5002

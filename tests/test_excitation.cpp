@@ -87,4 +87,14 @@ TEST(Excitation, BadOptionsAreRefusedByName) {
   o.duration_s = 1e-3;
   o.clock_periods = 100;
   EXPECT_NE(message(o, 2e-4).find("fewer than two bits"), std::string::npos);
+  // 10^5 s at 5 kHz is 5·10^8 rows: `hyservo excite` held its CSV in memory until the kernel
+  // killed it (23 GB). At most kMaxExcitationRows.
+  o = {};
+  o.duration_s = 1e5;
+  EXPECT_NE(message(o, 2e-4).find("duration_s = 100000 s at the period 0.0002 s is more than "
+                                  "2000000 rows (400 s)"),
+            std::string::npos)
+      << message(o, 2e-4);
+  o.duration_s = 399.0;
+  EXPECT_EQ(message(o, 2e-4), "");
 }

@@ -76,6 +76,13 @@ std::vector<double> chirp(const ExcitationOptions& o, std::size_t rows, double p
 void ExcitationOptions::validate(double period_s) const {
   validate_fields("excitation", *this, kExcitationFields);
   if (!(period_s > 0.0)) throw std::invalid_argument("excitation: the period must be positive");
+  if (!(duration_s / period_s < static_cast<double>(kMaxExcitationRows))) {
+    throw std::invalid_argument(
+        "excitation: duration_s = " + format_number(duration_s) + " s at the period " +
+        format_number(period_s) + " s is more than " + std::to_string(kMaxExcitationRows) +
+        " rows (" + format_number(static_cast<double>(kMaxExcitationRows) * period_s) +
+        " s), the longest record: a log of it would be larger than hyservo identify reads");
+  }
   const double nyquist = 0.5 / period_s;
   if (kind != ExcitationKind::prbs) {
     if (!(from_Hz < to_Hz)) {

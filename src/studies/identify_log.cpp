@@ -2,8 +2,8 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <ostream>
 #include <span>
-#include <sstream>
 #include <stdexcept>
 
 #include "hyservo/core/random.hpp"
@@ -63,18 +63,18 @@ MeasuredLog read_log(const std::filesystem::path& path) {
   return log;
 }
 
-std::string log_csv(const MeasuredLog& log) {
-  std::ostringstream os;
+void write_log_csv(std::ostream& os, const MeasuredLog& log, bool with_response) {
+  const bool pL = with_response && !log.pL_Pa.empty(), f = with_response && !log.f_N.empty();
   os.precision(17);
-  os << "time_s,u_V,x1_m" << (log.pL_Pa.empty() ? "" : ",pL_Pa") << (log.f_N.empty() ? "" : ",f_N")
+  os << "time_s,u_V" << (with_response ? ",x1_m" : "") << (pL ? ",pL_Pa" : "") << (f ? ",f_N" : "")
      << "\n";
   for (std::size_t k = 0; k < log.u_V.size(); ++k) {
-    os << static_cast<double>(k) * log.period_s << ',' << log.u_V[k] << ',' << log.x1_m[k];
-    if (!log.pL_Pa.empty()) os << ',' << log.pL_Pa[k];
-    if (!log.f_N.empty()) os << ',' << log.f_N[k];
+    os << static_cast<double>(k) * log.period_s << ',' << log.u_V[k];
+    if (with_response) os << ',' << log.x1_m[k];
+    if (pL) os << ',' << log.pL_Pa[k];
+    if (f) os << ',' << log.f_N[k];
     os << '\n';
   }
-  return os.str();
 }
 
 MeasuredLog excitation_log(const Scenario& s, const std::vector<double>& u, std::string* failure,

@@ -11,6 +11,7 @@
 // u over the record divided by θ2 per second; identify.hpp's excitation_excursion() says how far.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 #include <vector>
@@ -30,11 +31,17 @@ struct ExcitationOptions {
   double to_Hz = 300.0;       ///< multisine, chirp: the highest frequency
   std::uint64_t seed = 1;     ///< prbs: the register's start state (any value)
   /// Throws std::invalid_argument naming the first option out of range (the field table's
-  /// ranges, then from_Hz < to_Hz ≤ 0.5 / T_s, a record of two bits or more).
+  /// ranges, then from_Hz < to_Hz ≤ 0.5 / T_s, a record of two bits or more and at most
+  /// kMaxExcitationRows rows).
   void validate(double period_s) const;
 };
 
 inline constexpr std::string_view kExcitationKinds[] = {"prbs", "multisine", "chirp"};
+
+/// The longest record, in rows: 2·10⁶ (400 s at 5 kHz). Its log with every column (17 digits a
+/// number) stays under the 256 MiB that `hyservo identify` reads, and its columns in memory under
+/// 80 MB.
+inline constexpr std::size_t kMaxExcitationRows = 2'000'000;
 
 /// The options as a field table (`hyservo excite`'s options and their validation).
 inline constexpr Field<ExcitationOptions> kExcitationFields[] = {
@@ -64,7 +71,7 @@ std::vector<double> excitation_signal(const ExcitationOptions& o, double period_
 
 /// The maximal-length sequence of the Fibonacci LFSR of `order` (2 … 24) started from `state`
 /// (its low `order` bits; zero is replaced by 1): `count` bits, each 0 or 1. Its period is
-/// 2^order − 1 (tests/test_identify.cpp).
+/// 2^order − 1 (tests/test_excitation.cpp).
 std::vector<std::uint8_t> lfsr_bits(int order, std::uint64_t state, std::size_t count);
 
 }  // namespace hyservo

@@ -19,6 +19,7 @@
 #include <array>
 #include <cstddef>
 #include <filesystem>
+#include <iosfwd>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -48,8 +49,9 @@ inline constexpr std::size_t kMinLogRows = 200;
 /// Reads a log CSV (columns time_s, u_V, x1_m; pL_Pa and f_N if present; the run CSV's names and
 /// units), uniformly sampled. Throws std::invalid_argument "PATH: what is wrong".
 MeasuredLog read_log(const std::filesystem::path& path);
-/// The log as CSV text (time_s from 0, u_V, x1_m, then pL_Pa and f_N where logged).
-std::string log_csv(const MeasuredLog& log);
+/// The log as CSV (time_s from 0, u_V, x1_m, then pL_Pa and f_N where logged), written to `os`
+/// row by row; without `with_response` only time_s and u_V (an excitation for a rig to play).
+void write_log_csv(std::ostream& os, const MeasuredLog& log, bool with_response = true);
 
 /// The log a rig would record when `u` (one value a controller period, excitation_signal()) is
 /// played open loop on the scenario's true plant from its initial state, unloaded or (`loaded`)
