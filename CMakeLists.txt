@@ -153,6 +153,7 @@ add_library(
   src/studies/identify_output.cpp
   src/studies/identify_plant.cpp
   src/studies/identify_results.cpp
+  src/studies/montecarlo/memory.cpp
   src/studies/montecarlo/merge.cpp
   src/studies/montecarlo/partial.cpp
   src/studies/montecarlo/run.cpp

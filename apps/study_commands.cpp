@@ -194,12 +194,13 @@ int montecarlo_command(const MonteCarloOptions& o) {
   MonteCarloRows rows;
   const auto start = std::chrono::steady_clock::now();
   try {
-    // Checked before the folder is touched: bad controllers, too many shards.
+    // Checked before the folder is touched: bad controllers, too many shards, too little memory.
     for (const auto& c : settings.controllers) (void)make_controller(s, c);
     if (settings.shard.count > settings.samples) {
       throw std::invalid_argument("--shard " + o.shard + ": more shards than the " +
                                   std::to_string(settings.samples) + " samples");
     }
+    check_montecarlo_fits(s, settings);
     folder = partial ? open_output("montecarlo", dir, o.force, {partial_name},
                                    "-" + partial_name.substr(0, partial_name.size() - 5))
                      : open_output("montecarlo", dir, o.force, {"montecarlo.json", "samples.csv"});
@@ -232,6 +233,7 @@ int merge_command(const MergeOptions& o) {
   for (const std::string& p : o.partials) {
     try {
       parts.push_back(read_partial_file(p));  // streamed: the partial's text never held whole
+      if (parts.size() == 1) check_merge_fits(parts.front());  // before the rest are read
     } catch (const json::parse_error& e) {
       std::cerr << "hyservo merge: " << p << ": not JSON: " << failure_text(e) << "\n";
       return kExitBadInput;

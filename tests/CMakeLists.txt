@@ -43,6 +43,7 @@ set(HYSERVO_TESTS
     test_fmu_units
     test_montecarlo
     test_montecarlo_merge
+    test_montecarlo_memory
     test_results_folder
     test_stiffness
     test_random

@@ -191,6 +191,7 @@ std::tuple<std::string, py::list, std::string> merge_py(
     for (const auto& [is_path, value, source] : partials) {
       try {
         parts.push_back(is_path ? read_partial_file(value) : read_partial(value, source));
+        if (parts.size() == 1) check_merge_fits(parts.front());
       } catch (const nlohmann::json::parse_error& e) {
         throw std::invalid_argument(source + ": not JSON: " + e.what());
       }

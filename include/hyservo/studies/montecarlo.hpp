@@ -70,6 +70,10 @@ struct MonteCarloSettings {
   std::size_t samples_together = 8;
   /// (runs done, runs of this shard) as samples finish (a group of samples reports once)
   ProgressFn progress = {};
+  /// The shard's results are held in memory until they are written (montecarlo_results_bytes());
+  /// a study whose results need more is refused before it starts. 0: half of
+  /// usable_memory_bytes().
+  std::size_t results_budget_bytes = 0;
 };
 
 /// One controller on one sample.
@@ -93,6 +97,25 @@ struct MonteCarloRows {
   std::vector<SampleDraw> draws;  ///< by sample index
   std::vector<SampleRun> runs;    ///< by (sample, controller order)
 };
+
+/// The memory a shard's results take until they are written: a SampleDraw a sample and a SampleRun
+/// a sample and controller (their fixed sizes; a failure's text and a controller name longer than
+/// 15 characters add to it).
+std::size_t montecarlo_results_bytes(std::size_t samples, std::size_t controllers);
+/// The memory this process may use: the least of the machine's RAM, the address-space limit
+/// (ulimit -v) and the memory.max of its cgroup (a container's or a batch job's limit).
+std::size_t usable_memory_bytes();
+/// Throws std::invalid_argument when the results of `samples` samples x `controllers` need more
+/// than `budget_bytes` (0: half of usable_memory_bytes()), saying how much and what to do:
+/// run_montecarlo() and `hyservo merge` check it before they draw or read the rest.
+void check_montecarlo_results_fit(std::size_t samples, std::size_t controllers,
+                                  std::size_t budget_bytes = 0);
+/// The same for the shard of `settings` of a study of `s` (run_montecarlo() checks it first; a
+/// caller can before it creates anything).
+void check_montecarlo_fits(const Scenario& s, const MonteCarloSettings& settings);
+/// The same for the whole study a partial result belongs to (its header's samples and
+/// controllers): what merging its shards holds.
+void check_merge_fits(const MonteCarloRows& part);
 
 /// Runs the shard's samples on `threads` threads. Controllers not defined by the scenario are
 /// rejected (ScenarioError) before anything runs.

@@ -181,6 +181,14 @@ void check_settings(const MonteCarloSettings& settings) {
 
 }  // namespace
 
+void check_montecarlo_fits(const Scenario& s, const MonteCarloSettings& settings) {
+  const auto [first, last] = shard_range(settings.shard, settings.samples);
+  const std::size_t controllers =
+      settings.controllers.empty() ? s.controllers.size() : settings.controllers.size();
+  check_montecarlo_results_fit(static_cast<std::size_t>(last - first), controllers,
+                               settings.results_budget_bytes);
+}
+
 MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& settings) {
   const UncertaintySet& uncertainty = uncertainty_of(s);
   check_settings(settings);
@@ -191,6 +199,7 @@ MonteCarloRows run_montecarlo(const Scenario& s, const MonteCarloSettings& setti
   MonteCarloRows rows;
   rows.shard = settings.shard;
   rows.header = study_header(s, settings, controllers);
+  check_montecarlo_fits(s, settings);
   const auto [first, last] = shard_range(settings.shard, settings.samples);
   for (std::uint64_t k = first; k < last; ++k)
     rows.draws.push_back(draw_sample(s, settings.seed, k));
