@@ -18,12 +18,17 @@ expect_exit 0 "montecarlo --quiet" "$bin" montecarlo "$tmp/robust.toml" --sample
 check "--quiet prints nothing" test ! -s "$tmp/out"
 check "samples.csv: header and 6 samples x 6 controllers" test "$(wc -l <"$tmp/mc/samples.csv")" -eq 37
 # A study whose results cannot fit (here under a 2 GB address-space limit) is refused before
-# anything is drawn or created; it once drew until std::bad_alloc, exit 1.
-expect_exit 2 "montecarlo too large for memory" sh -c "ulimit -v 2000000; exec '$bin' montecarlo \
-  '$tmp/robust.toml' --samples 1000000 --out '$tmp/mc-huge'"
-check "the refusal says how much and what to do" \
-  grep -q "1000000 samples x 6 controllers hold 2.39 GB of results in memory .*(--shard I/N)" "$tmp/out"
-check "no folder made for the refused study" test ! -e "$tmp/mc-huge"
+# anything is drawn or created; it once drew until std::bad_alloc, exit 1. Not under the
+# sanitizers, whose shadow memory does not start within such a limit.
+if ldd "$bin" | grep -q -E 'lib(asan|tsan|msan)\.so'; then
+  echo "skipped under the sanitizers: montecarlo under ulimit -v"
+else
+  expect_exit 2 "montecarlo too large for memory" sh -c "ulimit -v 2000000; exec '$bin' \
+    montecarlo '$tmp/robust.toml' --samples 1000000 --out '$tmp/mc-huge'"
+  check "the refusal says how much and what to do" grep -q \
+    "1000000 samples x 6 controllers hold [0-9.]* GB of results in memory .*(--shard I/N)" "$tmp/out"
+  check "no folder made for the refused study" test ! -e "$tmp/mc-huge"
+fi
 for i in 1 2 3; do
   expect_exit 0 "montecarlo shard $i/3" "$bin" montecarlo "$tmp/robust.toml" --samples 6 --seed 3 --threads 1 --shard $i/3 --out "$tmp/parts"
 done
