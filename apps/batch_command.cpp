@@ -147,7 +147,7 @@ int batch_command(const BatchOptions& o) {
     std::cerr << "hyservo batch: " << failure_text(e) << "\n";
     return kExitRunFailed;
   }
-  if (!commit_output("batch", *folder)) return kExitRunFailed;
+  if (const int code = commit_output("batch", *folder); code != kExitOk) return code;
   std::printf(
       "%zu variants x %zu controllers = %zu runs in %.3f s (%.1f runs/s); %d failed; "
       "wrote %s\n",

@@ -88,11 +88,11 @@ int freqresp_command(const FreqrespOptions& o) {
     write_file_atomically(folder->staging() / "freqresp.json",
                           frequency_response_json(s, options, analyses).dump(2) + "\n");
     write_file_atomically(folder->staging() / "freqresp.txt", table);
-    folder->commit();
   } catch (const std::exception& e) {
     std::cerr << "hyservo freqresp: " << failure_text(e) << "\n";
     return kExitRunFailed;
   }
+  if (const int code = commit_output("freqresp", *folder); code != kExitOk) return code;
   if (!o.quiet)
     std::cout << "wrote " << (dir / "freqresp.json").string()
               << ", freqresp.csv and freqresp.txt\n";

@@ -155,8 +155,15 @@ int excite_command(const ExciteOptions& o) {
     log = excitation_log(s, u, &failure, o.loaded);
   }
   if (stop_signal()) return interrupted_exit("excite");
+  struct Interrupted {};
   try {
-    write_stream_atomically(o.out, [&](std::ostream& os) { write_log_csv(os, log, o.respond); });
+    // A stop signal while the rows are written (seconds for the longest record) discards them.
+    write_stream_atomically(o.out, [&](std::ostream& os) {
+      write_log_csv(os, log, o.respond);
+      if (stop_signal()) throw Interrupted{};
+    });
+  } catch (const Interrupted&) {
+    return interrupted_exit("excite");
   } catch (const std::exception& e) {
     std::cerr << "hyservo excite: " << failure_text(e) << "\n";
     return kExitRunFailed;
@@ -248,11 +255,11 @@ int identify_command(const IdentifyCommandOptions& o) {
     write_file_atomically(folder->staging() / "identify.json", j.dump(2) + "\n");
     if (no_fragment.empty()) write_file_atomically(folder->staging() / "identified.toml", fragment);
     write_file_atomically(folder->staging() / "fit.csv", identification_fit_csv(id, log));
-    folder->commit();
   } catch (const std::exception& e) {
     std::cerr << "hyservo identify: " << failure_text(e) << "\n";
     return kExitRunFailed;
   }
+  if (const int code = commit_output("identify", *folder); code != kExitOk) return code;
   if (!no_fragment.empty()) {
     std::cerr << "hyservo identify: no identified.toml: " << no_fragment << "\n";
     std::cout << "wrote " << (dir / "identify.json").string() << " and fit.csv\n";

@@ -138,7 +138,7 @@ int run_command(const RunOptions& o) {
   }
   if (stop_signal()) return interrupted_exit("run");
   const bool replaced = !folder->earlier_files().empty();
-  if (!commit_output("run", *folder)) return kExitRunFailed;
+  if (const int code = commit_output("run", *folder); code != kExitOk) return code;
   if (replaced && !o.quiet) std::cout << "replaced the earlier run in " << out.string() << "\n";
   if (const auto& b = result.failed_bound13) {
     std::cerr << "hyservo run: warning: " << scenario.name

@@ -42,13 +42,14 @@ std::unique_ptr<ResultsFolder> open_output(const char* command, const std::files
 }
 
 // Moves the staged result into place; false (with the message) when that fails.
-bool commit_output(const char* command, ResultsFolder& folder) {
+int commit_output(const char* command, ResultsFolder& folder) {
+  if (stop_signal()) return interrupted_exit(command);
   try {
     folder.commit();
-    return true;
-  } catch (const ResultsFolderError& e) {
+    return kExitOk;
+  } catch (const std::exception& e) {
     std::cerr << "hyservo " << command << ": " << failure_text(e) << "\n";
-    return false;
+    return kExitRunFailed;
   }
 }
 
@@ -113,7 +114,7 @@ int write_study(const char* command, ResultsFolder& folder, const MonteCarloRows
               << "; the output folder is as it was\n";
     return kExitRunFailed;
   }
-  if (!commit_output(command, folder)) return kExitRunFailed;
+  if (const int code = commit_output(command, folder); code != kExitOk) return code;
   if (!quiet) {
     print_summary(summary, rows.header, std::cout);
     std::cout << "wrote " << (dir / "montecarlo.json").string() << " and "
@@ -138,7 +139,7 @@ int write_shard(const MonteCarloOptions& o, ResultsFolder& folder, const MonteCa
     std::cerr << "hyservo montecarlo: " << failure_text(e) << "; the output folder is as it was\n";
     return kExitRunFailed;
   }
-  if (!commit_output("montecarlo", folder)) return kExitRunFailed;
+  if (const int code = commit_output("montecarlo", folder); code != kExitOk) return code;
   if (!o.quiet) {
     const fs::path& dir = folder.dir();
     std::cout << "wrote " << (dir / partial_name).string() << " (shard " << o.shard

@@ -37,8 +37,10 @@ std::vector<std::string> split_list(const std::string& s);
 std::unique_ptr<ResultsFolder> open_output(const char* command, const std::filesystem::path& dir,
                                            bool force, std::vector<std::string> legacy,
                                            std::string set = "");
-/// Moves the staged result into place; false (with the message) when that fails.
-bool commit_output(const char* command, ResultsFolder& folder);
+/// Moves the staged result into place: kExitOk. When a stop signal came while the files were
+/// written, nothing is moved and the interrupted exit (130 / 143, after its message) is returned;
+/// when the move fails, kExitRunFailed after the message.
+int commit_output(const char* command, ResultsFolder& folder);
 
 struct RunOptions {
   std::string scenario;

@@ -102,19 +102,19 @@ int tune_command(const TuneOptions& o) {
                             tuned_scenario_text(text, o.scenario, s, o.controller, r.after,
                                                 tuned_comment(tune_command_line(o), settings, r)));
     }
-    folder->commit();
-    if (r.found_feasible) {
-      std::cout << "wrote " << (dir / tuned_file).string() << ", " << (dir / "tune.json").string()
-                << " and tune.txt\n";
-    } else {
-      std::cout << "no gains met every constraint (the least infeasible are in "
-                << (dir / "tune.json").string() << "); no tuned scenario written\n";
-    }
   } catch (const std::exception& e) {
     std::cerr << "hyservo tune: " << failure_text(e) << "\n";
     return kExitRunFailed;
   }
-  return r.found_feasible ? kExitOk : kExitRunFailed;
+  if (const int code = commit_output("tune", *folder); code != kExitOk) return code;
+  if (!r.found_feasible) {
+    std::cout << "no gains met every constraint (the least infeasible are in "
+              << (dir / "tune.json").string() << "); no tuned scenario written\n";
+    return kExitRunFailed;
+  }
+  std::cout << "wrote " << (dir / tuned_file).string() << ", " << (dir / "tune.json").string()
+            << " and tune.txt\n";
+  return kExitOk;
 }
 
 }  // namespace hyservo::cli

@@ -91,6 +91,35 @@ wait "$first"
 check "batch: SIGINT exit 130" test $? -eq 130
 check "batch: the earlier file untouched" cmp -s "$tmp/b.csv" "$tmp/b.before"
 
+# A signal while the results are written (after the last period) discards them too: exit 130 and
+# nothing presented. A study's samples.csv and excite's rows once went on into place, exit 0.
+wait_file() {  # wait_file PATTERN: until a file matching the glob PATTERN exists
+  for _ in $(seq 3000); do
+    if compgen -G "$1" >/dev/null; then return 0; fi
+    sleep 0.01
+  done
+  return 1
+}
+sed 's/^horizon_s = .*/horizon_s = 0.002/' "$src/scenarios/robust-case1.toml" >"$tmp/tiny.toml"
+"$bin" montecarlo "$tmp/tiny.toml" --samples 100000 --controller srise,rise,pid --threads 1 \
+  --out "$tmp/mcw" --quiet >"$tmp/mcw.out" 2>&1 &
+first=$!
+check "montecarlo: samples.csv being written" wait_file "$tmp/mcw/.hyservo.staging-*/.samples.csv.*"
+kill -INT "$first"
+wait "$first"
+check "montecarlo stopped while writing: exit 130" test $? -eq 130
+check "montecarlo stopped while writing: no result in the folder" \
+  test -z "$(ls "$tmp/mcw")" -a -z "$(leftovers "$tmp/mcw")"
+"$bin" excite "$src/scenarios/robust-case1.toml" --respond --duration-s 100 --out "$tmp/ex.csv" \
+  >"$tmp/ex.out" 2>&1 &
+first=$!
+check "excite: its rows being written" wait_file "$tmp/.ex.csv.*"
+kill -INT "$first"
+wait "$first"
+check "excite stopped while writing: exit 130" test $? -eq 130
+check "excite stopped while writing: no file, no temporary" \
+  test ! -e "$tmp/ex.csv" -a -z "$(ls -A "$tmp" | grep '^\.ex\.csv')"
+
 # batch --out DIR/ (or an existing folder): refused with exit 2, nothing made there.
 mkdir -p "$tmp/bdir"
 "$bin" batch "$scenario" --grid plant.mass_kg=20 --controller pid --out "$tmp/bdir/" >"$tmp/bdir.out" 2>&1
