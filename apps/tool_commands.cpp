@@ -1,10 +1,12 @@
 // The plot/report front ends over tools/hyservo_report.py.
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hyservo/io/run.hpp"
+#include "signals.hpp"
 #include "study_commands.hpp"
 
 namespace fs = std::filesystem;
@@ -46,6 +49,9 @@ std::string python() {
   return "python3";
 }
 
+// Runs `args` and waits for it: its exit status, 128 + the signal that ended it, or -1 when it
+// could not be started. A stop signal hyservo gets while it waits is passed on to the child (a
+// terminal's Ctrl-C reaches both; `kill PID` reaches only hyservo), which then ends as it does.
 int spawn(const std::vector<std::string>& args, bool quiet = false) {
   std::vector<char*> argv;
   argv.reserve(args.size() + 1);
@@ -62,7 +68,18 @@ int spawn(const std::vector<std::string>& args, bool quiet = false) {
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) return -1;
   int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
+  bool passed_on = false;
+  for (;;) {
+    const pid_t done = waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) return -1;
+    if (!passed_on && stop_signal() != 0) {
+      ::kill(pid, stop_signal());
+      passed_on = true;
+    }
+    ::usleep(20'000);
+  }
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -85,7 +102,10 @@ int report_tool(const char* command, const std::vector<std::string>& args) {
   std::vector<std::string> argv = {py, script, command};
   argv.insert(argv.end(), args.begin(), args.end());
   const int rc = spawn(argv);
-  return rc == 0 ? kExitOk : (rc == 2 ? kExitBadInput : kExitRunFailed);
+  if (rc == 0 || rc == kExitBadInput) return rc;
+  // Stopped: the tool said so (or died by the signal); nothing more to add.
+  if (rc == 128 + SIGINT || rc == 128 + SIGTERM) return rc;
+  return kExitRunFailed;
 }
 
 }  // namespace hyservo::cli

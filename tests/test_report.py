@@ -12,10 +12,12 @@ import json
 import os
 import re
 import shutil
+import signal
 import struct
 import subprocess
 import sys
 import tempfile
+import time
 import xml.etree.ElementTree as ET
 
 hyservo, src = sys.argv[1], sys.argv[2]
@@ -72,6 +74,29 @@ with tempfile.TemporaryDirectory() as tmp:
             check(stem + ".svg is SVG", tree.tag.endswith("svg"))
             check(stem + ".svg is 504 pt wide, got " + tree.get("width", ""),
                   tree.get("width", "").startswith("504"))
+
+    # SIGTERM to hyservo alone while the figures are drawn: passed on to the tool, exit 143, no
+    # temporary left and every figure in place whole (they were written in place, and a plot
+    # stopped part way exited 1 with a traceback, or 0 when only hyservo got the signal).
+    stopped_dir = os.path.join(tmp, "stopped")
+    shutil.copytree(run_dir, stopped_dir, ignore=shutil.ignore_patterns("figures"))
+    p = subprocess.Popen([hyservo, "plot", stopped_dir], stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True)
+    fig_dir = os.path.join(stopped_dir, "figures")
+    for _ in range(3000):
+        if os.path.isdir(fig_dir) and any(f.endswith(".png") for f in os.listdir(fig_dir)):
+            break
+        time.sleep(0.01)
+    p.send_signal(signal.SIGTERM)
+    out = p.communicate()[0]
+    check("plot stopped by SIGTERM: exit 143, got %d: %s" % (p.returncode, out),
+          p.returncode == 143 and "interrupted by SIGTERM" in out and "Traceback" not in out)
+    left = sorted(os.listdir(fig_dir)) if os.path.isdir(fig_dir) else []
+    check("plot stopped: no temporary left: %s" % left, not any(f.startswith(".") for f in left))
+    for f in (f for f in left if f.endswith(".png")):
+        data = open(os.path.join(fig_dir, f), "rb").read()
+        check("plot stopped: %s whole" % f, data[:8] == b"\x89PNG\r\n\x1a\n" and
+              data[-8:-4] == b"IEND")
 
     # A frequency response: its Bode figures and its section of the report.
     fr_dir = os.path.join(root, "freqresp-small")

@@ -11,7 +11,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from hyservo_results import (column, die, load_run, load_study, minmax_decimate,  # noqa: E402
-                             ordered, style)
+                             ordered, style, write_atomically)
 
 try:
     import matplotlib
@@ -34,9 +34,11 @@ plt.rcParams.update({"font.size": 14, "axes.titlesize": 14, "axes.labelsize": 14
                      "figure.titlesize": 14, "lines.linewidth": 1.6, "legend.frameon": False})
 
 
-def save(fig, out_dir, stem):
+def save(fig, out_dir, stem, **options):
+    """The figure as PNG, SVG and PDF, each file written whole or not at all."""
     for ext in ("png", "svg", "pdf"):
-        fig.savefig(os.path.join(out_dir, stem + "." + ext), dpi=FIG_DPI)
+        write_atomically(os.path.join(out_dir, stem + "." + ext),
+                         lambda tmp, ext=ext: fig.savefig(tmp, format=ext, dpi=FIG_DPI, **options))
     plt.close(fig)
 
 
@@ -348,7 +350,5 @@ def plot_comparison(stem, study_dirs):
                 ax.axvline(first - 0.5, color="#999999", lw=0.8)
     fig.suptitle("Monte Carlo comparison")
     os.makedirs(os.path.dirname(os.path.abspath(stem)), exist_ok=True)
-    for ext in ("png", "svg", "pdf"):
-        fig.savefig(stem + "." + ext, dpi=FIG_DPI, bbox_inches="tight")
-    plt.close(fig)
+    save(fig, os.path.dirname(os.path.abspath(stem)), os.path.basename(stem), bbox_inches="tight")
     print("wrote %s.png, .svg and .pdf" % stem)

@@ -16,12 +16,13 @@ import base64
 import html
 import json
 import os
+import signal
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hyservo_compare  # noqa: E402  (installed beside this script)
-from hyservo_results import (FIGURES, METRICS, die, load_run,  # noqa: E402
-                             ordered, read_json, style)
+from hyservo_results import (FIGURES, METRICS, Stopped, die, load_run,  # noqa: E402
+                             ordered, read_json, stop_on_signals, style, write_atomically)
 
 
 def metric_rows():
@@ -305,10 +306,10 @@ def report(root, out_path):
         "fluctuations under the disturbance, RISE's does; 5a the error decays; 5b Theorem 1's "
         "conditions hold.</p>%s</body></html>" %
         (CSS, html.escape(folder), contents, scorecard, head, overview_rows, sections))
-    tmp = out_path + ".tmp%d" % os.getpid()
-    with open(tmp, "w") as f:
-        f.write(page)
-    os.replace(tmp, out_path)
+    def write(tmp):
+        with open(tmp, "w") as f:
+            f.write(page)
+    write_atomically(out_path, write)
     print("wrote %s (%d scenarios, %.2f MB)" % (out_path, len(runs), len(page) / 1e6))
 
 
@@ -345,8 +346,15 @@ def main(argv):
 
 
 if __name__ == "__main__":
+    stop_on_signals()
     try:
         sys.exit(main(sys.argv[1:]))
+    except Stopped as e:
+        sys.stderr.write("hyservo %s: interrupted by %s; the file being written was discarded "
+                         "(files finished before it are in place)\n" %
+                         (sys.argv[1] if len(sys.argv) > 1 else "report",
+                          "SIGINT" if e.signum == signal.SIGINT else "SIGTERM"))
+        sys.exit(128 + e.signum)
     except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
         # A file of the right name and the wrong content, found past the readers' checks: one
         # line saying what, never a traceback.

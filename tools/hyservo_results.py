@@ -9,6 +9,7 @@ Needs numpy (a dependency of python3-matplotlib).
 import csv
 import json
 import os
+import signal
 import sys
 
 import numpy as np
@@ -35,6 +36,40 @@ def learn_schema(doc):
 def die(message, code=1):
     sys.stderr.write("hyservo: " + message + "\n")
     sys.exit(code)
+
+
+class Stopped(BaseException):
+    """SIGINT or SIGTERM, raised where the tool is (stop_on_signals()); `signum` says which."""
+
+    def __init__(self, signum):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def stop_on_signals():
+    """SIGINT and SIGTERM raise Stopped; a second signal, while the first one unwinds, is ignored
+    (a terminal's Ctrl-C reaches both hyservo and this tool, and hyservo passes a SIGTERM on)."""
+    def stop(signum, _frame):
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        raise Stopped(signum)
+    signal.signal(signal.SIGINT, stop)
+    signal.signal(signal.SIGTERM, stop)
+
+
+def write_atomically(path, write):
+    """Calls write(temporary path) and then moves the temporary into place by one rename: `path`
+    is either its earlier content or the whole new one, never half a file, whatever stops the
+    tool (the temporary, ".NAME.tmpPID" beside it, is removed)."""
+    folder, name = os.path.split(os.path.abspath(path))
+    tmp = os.path.join(folder, ".%s.tmp%d" % (name, os.getpid()))
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
 
 
 def read_json(path):
