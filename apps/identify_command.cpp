@@ -158,7 +158,7 @@ int excite_command(const ExciteOptions& o) {
   struct Interrupted {};
   try {
     // A stop signal while the rows are written (seconds for the longest record) discards them.
-    write_stream_atomically(o.out, [&](std::ostream& os) {
+    write_new_file(o.out, [&](std::ostream& os) {
       write_log_csv(os, log, o.respond);
       if (stop_signal()) throw Interrupted{};
     });

@@ -120,6 +120,21 @@ check "excite stopped while writing: exit 130" test $? -eq 130
 check "excite stopped while writing: no file, no temporary" \
   test ! -e "$tmp/ex.csv" -a -z "$(ls -A "$tmp" | grep '^\.ex\.csv')"
 
+# Two excites of one --out at once: one writes it, the other is refused (before, or at its move:
+# the later rename replaced the earlier file, and both said "wrote").
+"$bin" excite --duration-s 20 --seed 1 --out "$tmp/race.csv" >"$tmp/race1.out" 2>&1 &
+first=$!
+"$bin" excite --duration-s 20 --seed 2 --out "$tmp/race.csv" >"$tmp/race2.out" 2>&1
+second=$?
+wait "$first"
+firstcode=$?
+check "excite race: exactly one wrote (exits $firstcode, $second)" \
+  test $((firstcode == 0)) -ne $((second == 0))
+winner=$([ "$firstcode" -eq 0 ] && echo 1 || echo 2)
+"$bin" excite --duration-s 20 --seed "$winner" --out "$tmp/race-ref.csv" >/dev/null 2>&1
+check "excite race: the file is the winner's whole" cmp -s "$tmp/race.csv" "$tmp/race-ref.csv"
+check "excite race: no temporary left" test -z "$(ls -A "$tmp" | grep '^\.race')"
+
 # batch --out DIR/ (or an existing folder): refused with exit 2, nothing made there.
 mkdir -p "$tmp/bdir"
 "$bin" batch "$scenario" --grid plant.mass_kg=20 --controller pid --out "$tmp/bdir/" >"$tmp/bdir.out" 2>&1

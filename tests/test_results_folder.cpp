@@ -1,5 +1,6 @@
 // The results folder: an earlier run survives a refused, failed or second writer; --force removes
-// only what hyservo's manifest lists; leftovers of dead processes are removed.
+// only what hyservo's manifest lists; leftovers of dead processes are removed; a file that
+// must not exist is never replaced.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -11,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "hyservo/io/output.hpp"
 #include "hyservo/io/results_folder.hpp"
 
 namespace {
@@ -247,4 +249,30 @@ TEST(ResultsFolder, ALockThatIsALinkOrAFifoIsRefusedAndNothingIsTouched) {
   }
   fs::remove_all(d);
   fs::remove_all(outside);
+}
+
+// A file that must not exist (excite's --out): a second writer, or a file made while this one
+// wrote, was replaced by the rename; now the move refuses and the temporary goes.
+TEST(WriteNewFile, NeverReplacesWhatIsThereByThen) {
+  const fs::path d = fresh_folder("new-file");
+  fs::create_directories(d);
+  const fs::path p = d / "u.csv";
+  hyservo::write_new_file(p, [](std::ostream& os) { os << "first\n"; });
+  EXPECT_EQ(get(p), "first\n");
+  std::string message;
+  try {
+    hyservo::write_new_file(p, [](std::ostream& os) { os << "second\n"; });
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(message, p.string() + ": exists (made while this wrote)");
+  EXPECT_EQ(get(p), "first\n");
+  fs::create_symlink(d / "nowhere", d / "link.csv");  // a dangling link is there too
+  EXPECT_THROW(hyservo::write_new_file(d / "link.csv", [](std::ostream& os) { os << "x"; }),
+               std::runtime_error);
+  EXPECT_FALSE(fs::exists(d / "nowhere"));
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d)) ++entries;
+  EXPECT_EQ(entries, 2U);  // u.csv and link.csv: no temporary left
+  fs::remove_all(d);
 }

@@ -1,6 +1,8 @@
 // Writing files so that a reader never sees half of one: a temporary beside the file, renamed
 // into place when whole (the CSV of a run streamed, summaries and samples.csv in one piece or
 // streamed); the numbers in their shortest round-trip form.
+#include <fcntl.h>
+#include <stdio.h>  // renameat2
 #include <unistd.h>
 
 #include <atomic>
@@ -48,6 +50,24 @@ void move_into_place(const std::filesystem::path& tmp, const std::filesystem::pa
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
     throw std::runtime_error(path.string() + ": cannot rename into place: " + ec.message());
+  }
+}
+
+// The same where nothing may be at `path`: one step that fails if something is (renameat2's
+// RENAME_NOREPLACE; a hard link then the temporary's removal where the file system lacks it).
+void move_into_new_place(const std::filesystem::path& tmp, const std::filesystem::path& path) {
+  int rc = ::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, path.c_str(), RENAME_NOREPLACE);
+  if (rc != 0 && (errno == EINVAL || errno == ENOSYS)) {
+    rc = ::link(tmp.c_str(), path.c_str());
+    if (rc == 0) ::unlink(tmp.c_str());
+  }
+  if (rc != 0) {
+    const int error = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(
+        path.string() + (error == EEXIST
+                             ? std::string(": exists (made while this wrote)")
+                             : ": cannot move into place: " + std::string(std::strerror(error))));
   }
 }
 
@@ -131,9 +151,12 @@ void CsvFileSink::end(bool /*completed*/) {
   move_into_place(tmp_, path_);
 }
 
-void write_stream_atomically(const std::filesystem::path& path,
-                             const std::function<void(std::ostream&)>& write) {
-  const std::filesystem::path tmp = temporary_beside(path);
+namespace {
+
+// Writes the temporary beside `path` whole: its path, or throws (the temporary removed).
+std::filesystem::path write_temporary(const std::filesystem::path& path,
+                                      const std::function<void(std::ostream&)>& write) {
+  std::filesystem::path tmp = temporary_beside(path);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing");
@@ -151,7 +174,19 @@ void write_stream_atomically(const std::filesystem::path& path,
       throw write_failed(path);
     }
   }
-  move_into_place(tmp, path);
+  return tmp;
+}
+
+}  // namespace
+
+void write_stream_atomically(const std::filesystem::path& path,
+                             const std::function<void(std::ostream&)>& write) {
+  move_into_place(write_temporary(path, write), path);
+}
+
+void write_new_file(const std::filesystem::path& path,
+                    const std::function<void(std::ostream&)>& write) {
+  move_into_new_place(write_temporary(path, write), path);
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents) {

@@ -121,5 +121,10 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 /// is then never held in memory whole); the file appears only if everything was written.
 void write_stream_atomically(const std::filesystem::path& path,
                              const std::function<void(std::ostream&)>& write);
+/// The same for a file that must not exist: moved into place only if nothing is at `path` by
+/// then, in one step (a second writer or a file made meanwhile is never replaced); otherwise
+/// std::runtime_error "PATH: exists (made while this wrote)", the temporary removed.
+void write_new_file(const std::filesystem::path& path,
+                    const std::function<void(std::ostream&)>& write);
 
 }  // namespace hyservo
