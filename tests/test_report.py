@@ -138,6 +138,15 @@ with tempfile.TemporaryDirectory() as tmp:
     code, out = run("report", root)
     check("report exit 0: " + out, code == 0)
     page = open(os.path.join(root, "report.html")).read()
+    # --out replaces an earlier page, never a file of anything else (it overwrote thesis.tex).
+    code, out = run("report", root, "--out", os.path.join(root, "report.html"))
+    check("report replaces its earlier page: " + out, code == 0)
+    thesis = os.path.join(tmp, "thesis.tex")
+    open(thesis, "w").write("my thesis\n")
+    code, out = run("report", root, "--out", thesis)
+    check("report refuses to replace another file: %d %s" % (code, out),
+          code == 2 and "thesis.tex exists and is not a hyservo report: not replaced" in out and
+          open(thesis).read() == "my thesis\n")
     card = json.load(open(os.path.join(root, "benchmark", "scorecard.json")))
     check("report has the scorecard first",
           "<h2 id='scorecard'>Scorecard</h2>" in page and

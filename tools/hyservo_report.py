@@ -241,7 +241,28 @@ def run_section(d, claim_ids):
     return row, section, (anchor, name)
 
 
+PAGE_START = "<!DOCTYPE html><html><head><meta charset='utf-8'><title>hyservo report</title>"
+
+
+def check_replaceable(out_path):
+    """The page replaces only an earlier page of this tool: a file of anything else at --out
+    (`--out thesis.tex`, a typo) ends the command, nothing written."""
+    if os.path.isdir(out_path):
+        die("report: %s is a folder; --out names the page's file" % out_path, 2)
+    if not os.path.lexists(out_path):
+        return
+    try:
+        with open(out_path, "rb") as f:
+            start = f.read(len(PAGE_START))
+    except OSError as e:
+        die("report: %s exists and cannot be read (%s): not replaced" % (out_path, e), 2)
+    if start != PAGE_START.encode():
+        die("report: %s exists and is not a hyservo report: not replaced (remove it or give "
+            "another --out)" % out_path, 2)
+
+
 def report(root, out_path):
+    check_replaceable(out_path)
     runs = []
     # The paper as printed first, then the rest, each alphabetically.
     for entry in sorted(os.listdir(root), key=lambda e: (not e.startswith("paper"), e)):
@@ -290,7 +311,7 @@ def report(root, out_path):
     # The folder by its own name only: the page says nothing about the machine it was made on.
     folder = os.path.basename(os.path.normpath(os.path.abspath(root)))
     page = (
-        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>hyservo report</title>"
+        PAGE_START +
         "<style>%s</style></head><body>"
         "<h1>hyservo: the paper's claims, run by run</h1>"
         "<p>Saturated RISE (SRISE) against RISE and the other controllers on the hydraulic servo "
