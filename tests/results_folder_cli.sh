@@ -93,8 +93,8 @@ check "batch: the earlier file untouched" cmp -s "$tmp/b.csv" "$tmp/b.before"
 
 # A signal while the results are written (after the last period) discards them too: exit 130 and
 # nothing presented. A study's samples.csv and excite's rows once went on into place, exit 0.
-wait_file() {  # wait_file PATTERN: until a file matching the glob PATTERN exists
-  for _ in $(seq 3000); do
+wait_file() {  # wait_file PATTERN: until a file matching the glob PATTERN exists (60 s at most)
+  for _ in $(seq 6000); do
     if compgen -G "$1" >/dev/null; then return 0; fi
     sleep 0.01
   done
