@@ -264,7 +264,11 @@ int main(int argc, char** argv) {
   for (const Command& c : commands) {
     if (!*c.sub) continue;
     try {
-      return c.run();
+      const int code = c.run();
+      // A command that ended in failure after a stop signal (an input it was waiting on, say)
+      // was stopped: 130 / 143, whatever its own code.
+      const int sig = hyservo::cli::stop_signal();
+      return sig != 0 && code != kExitOk ? 128 + sig : code;
     } catch (const std::exception& e) {
       std::cerr << "hyservo " << c.sub->get_name() << ": " << hyservo::cli::failure_text(e) << "\n";
       return kExitRunFailed;

@@ -134,6 +134,20 @@ check "check: no convergence verdict where the identity does not apply" /usr/bin
 import json, sys; d = json.load(open('$tmp/out'))['lyapunov_identity_22']
 sys.exit(0 if not d['applicable'] and d['converges'] is None else 1)"
 expect_exit 2 "check of a bad scenario" "$bin" check "$tmp/nope.toml"
+# An input that is a FIFO with no writer (or a pipe that never writes) is waited on, but a stop
+# signal ends the wait: exit 143, naming the file (the first SIGTERM was ignored: blocked in open).
+mkfifo "$tmp/fifo.toml"
+"$bin" run "$tmp/fifo.toml" --out "$tmp/fifo-out" >"$tmp/fifo.out" 2>&1 &
+waiter=$!
+sleep 0.3
+kill -TERM "$waiter"
+wait "$waiter"
+check "a FIFO input: SIGTERM ends the wait, exit 143" test $? -eq 143
+check "a FIFO input: says so" grep -q "fifo.toml: interrupted while waiting for its contents" "$tmp/fifo.out"
+(sleep 0.3; cat "$src/scenarios/consistent-case1.toml" >"$tmp/fifo.toml") &
+expect_exit 0 "a FIFO input whose writer comes later is read" "$bin" check "$tmp/fifo.toml" --no-identity
+expect_exit 0 "a pipe is read (process substitution)" bash -c \
+  "'$bin' check <(cat '$src/scenarios/consistent-case1.toml') --no-identity"
 # A scenario whose true plant is not (5)'s: refused as input, naming the command and the file.
 expect_exit 2 "check of a plant the checks do not apply to" "$bin" check \
   "$src/scenarios/single-rod-case1.toml"

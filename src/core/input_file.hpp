@@ -28,17 +28,23 @@ class CappedFileBuffer : public std::streambuf {
                                                 std::uintmax_t limit, const std::string& noun,
                                                 const std::string& cannot_open, std::string& why);
   bool capped() const noexcept { return capped_; }
+  /// Whether reading ended because a stop was requested (stop_requested()) while a pipe, FIFO or
+  /// device had nothing to read: such an input is waited on in steps, never in one blocking call.
+  bool interrupted() const noexcept { return interrupted_; }
 
  protected:
   int_type underflow() override;
 
  private:
-  CappedFileBuffer(std::FILE* f, std::uintmax_t limit) noexcept
-      : file_(f, &std::fclose), left_(limit) {}
+  CappedFileBuffer(std::FILE* f, std::uintmax_t limit, bool waits) noexcept
+      : file_(f, &std::fclose), left_(limit), waits_(waits) {}
+  bool wait_for_input();
   static constexpr std::size_t kChunk = std::size_t{1} << 16;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_;
   std::uintmax_t left_;
   bool capped_ = false;
+  bool waits_;  // not a regular file: may have nothing to read yet
+  bool interrupted_ = false;
   std::array<char, kChunk> chunk_{};
 };
 

@@ -295,8 +295,9 @@ bool read_input_file(const std::filesystem::path& path, std::string& text, std::
   for (std::streamsize n = 0; (n = in->sgetn(chunk.data(), chunk.size())) > 0;) {
     text.append(chunk.data(), static_cast<std::size_t>(n));
   }
-  if (in->capped()) {
-    why = detail::larger_than(limit);
+  if (in->capped() || in->interrupted()) {
+    why = in->interrupted() ? "interrupted while waiting for its contents"
+                            : detail::larger_than(limit);
     text.clear();
     return false;
   }

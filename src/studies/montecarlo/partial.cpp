@@ -317,6 +317,9 @@ MonteCarloRows read_partial_file(const std::filesystem::path& path, std::uintmax
     return read_partial(in, source);
   } catch (const json::parse_error&) {
     if (buffer->capped()) throw std::invalid_argument(source + ": " + detail::larger_than(limit));
+    if (buffer->interrupted()) {
+      throw std::invalid_argument(source + ": interrupted while waiting for its contents");
+    }
     throw;
   }
 }
