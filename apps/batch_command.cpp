@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -76,6 +77,19 @@ std::optional<fs::path> batch_file(const BatchOptions& o, const std::string& sce
               << ": is a folder; a batch writes one CSV file (for example "
               << (out / "batch.csv").lexically_normal().string() << ")\n";
     return std::nullopt;
+  }
+  // An existing file is replaced (with --force) only if it is a batch table, whose header starts
+  // with the variant column: a user's own CSV of that name is never written over.
+  if (fs::exists(fs::symlink_status(out, ec))) {
+    std::ifstream in(out, std::ios::binary);
+    std::string start(8, '\0');
+    in.read(start.data(), static_cast<std::streamsize>(start.size()));
+    if (!in || start != "variant,") {
+      std::cerr << "hyservo batch: --out " << out.string()
+                << ": exists and is not a table hyservo batch wrote: not replaced, even with "
+                   "--force (remove it or name another)\n";
+      return std::nullopt;
+    }
   }
   return out;
 }

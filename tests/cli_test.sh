@@ -188,6 +188,12 @@ expect_exit 2 "batch --out onto an existing file" "$bin" batch --grid plant.mass
 check "batch refuses to replace it without --force" grep -q "holds an earlier run (b1.csv).*--force" "$tmp/out"
 check "the existing batch file is untouched" cmp -s "$tmp/b1.csv" "$tmp/b1.keep"
 expect_exit 0 "batch --out --force replaces it" "$bin" batch --grid plant.mass_kg=25 --grid simulation.horizon_s=1.0 --controller pid --out "$tmp/b1.csv" --force
+# A user's own CSV of the name is never written over, not even with --force (it was).
+printf 'my,data\n1,2\n' >"$tmp/mine.csv"
+expect_exit 2 "batch --force onto a user's CSV" "$bin" batch --grid plant.mass_kg=25 \
+  --grid simulation.horizon_s=1.0 --controller pid --out "$tmp/mine.csv" --force
+check "the refusal says why" grep -q "mine.csv: exists and is not a table hyservo batch wrote" "$tmp/out"
+check "the user's CSV is untouched" test "$(cat "$tmp/mine.csv")" = "$(printf 'my,data\n1,2')"
 expect_exit 2 "batch with a key given twice" "$bin" batch --grid plant.mass_kg=25 --grid plant.mass_kg=35 --out "$tmp/b4.csv"
 check "batch says the key is given twice" grep -q "'plant.mass_kg' is given twice" "$tmp/out"
 expect_exit 2 "batch with a grid too large" "$bin" batch --grid plant.mass_kg=1:2:10000 --grid plant.area_m2=1e-4:1e-3:10000 --out "$tmp/b4.csv"
