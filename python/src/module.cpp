@@ -350,9 +350,17 @@ PYBIND11_MODULE(_hyservo, m) {
     return samples_csv(rows);
   });
   // A scenario file's bytes through the CLI's capped reader: (true, text) or (false, the reason).
+  // A FIFO or pipe is waited on until it writes (input_file.hpp): Ctrl-C ends the wait
+  // (KeyboardInterrupt), and other Python threads run meanwhile.
   m.def("read_scenario_file", [](const std::string& path) {
     std::string text, why;
-    const bool ok = read_input_file(path, text, why);
+    InterruptScope interrupt;
+    bool ok = false;
+    {
+      py::gil_scoped_release release;
+      ok = read_input_file(path, text, why);
+    }
+    interrupt.raise_if_interrupted();
     return std::pair<bool, py::bytes>(ok, py::bytes(ok ? text : why));
   });
   py::class_<FrequencyResponseOptions>(m, "FrequencyResponseOptions")

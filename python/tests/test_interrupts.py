@@ -112,3 +112,28 @@ def test_other_threads_run_while_a_long_run_is_summarised():
         t.join()
     assert r.completed
     assert max(gaps) < 0.5, max(gaps)
+
+
+def test_ctrl_c_ends_the_wait_on_a_fifo_with_no_writer(tmp_path):
+    # A FIFO input is waited on until a writer comes (without the GIL); Ctrl-C ends the wait.
+    fifo = tmp_path / "scenario.toml"
+    os.mkfifo(fifo)
+    code = textwrap.dedent("""
+        import sys, hyservo
+        print("ready", flush=True)
+        hyservo.load_scenario(sys.argv[2])
+        print("finished", flush=True)
+    """)
+    p = subprocess.Popen([sys.executable, "-c", code, CASE1, str(fifo)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    start = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert time.monotonic() - start < 5
+    assert p.returncode != 0 and "KeyboardInterrupt" in err and "finished" not in out
+    # With a writer it is read as a file is.
+    writer = subprocess.Popen(["sh", "-c", 'sleep 0.3; cat "$0" > "$1"', CASE1, str(fifo)])
+    assert hyservo.load_scenario(str(fifo)).name == "consistent-case1"
+    writer.wait()
