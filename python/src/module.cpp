@@ -8,7 +8,6 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 #include <atomic>
-
 #include <csignal>
 #include <sstream>
 #include <utility>
@@ -176,15 +175,15 @@ std::tuple<std::string, py::list, std::string> montecarlo_py(const Scenario& s,
   return study_texts(rows);
 }
 
-// `hyservo merge` on (text, source) pairs: read, merged, every draw re-derived from the scenario
-// (given, or loaded from the path the shards ran), the study's texts as montecarlo_py's.
-// Each partial is (is a path, the text or the path, its name in messages); a path is read
-// streamed, as `hyservo merge` reads it (a device or an endless file is refused, not read).
+// `hyservo merge` on (is a path, the text or the path, its name in messages) triples: read (a path
+// streamed, as the CLI does), merged, every draw re-derived from the scenario (given, or the path
+// the shards ran); the study's texts as montecarlo_py's.
 std::tuple<std::string, py::list, std::string> merge_py(
     const std::vector<std::tuple<bool, std::string, std::string>>& partials,
     const Scenario* scenario) {
   MonteCarloRows rows;
-  {
+  InterruptScope interrupt;  // Ctrl-C ends the wait on a FIFO partial: KeyboardInterrupt
+  try {
     py::gil_scoped_release release;
     std::vector<MonteCarloRows> parts;
     std::vector<std::string> sources;
@@ -204,6 +203,9 @@ std::tuple<std::string, py::list, std::string> merge_py(
       const std::string path = rows.header.at("source").get<std::string>();
       verify_draws(rows, load_scenario(path), path);
     }
+  } catch (const std::invalid_argument&) {
+    interrupt.raise_if_interrupted();
+    throw;
   }
   return study_texts(rows);
 }
@@ -350,19 +352,18 @@ PYBIND11_MODULE(_hyservo, m) {
     return samples_csv(rows);
   });
   // A scenario file's bytes through the CLI's capped reader: (true, text) or (false, the reason).
-  // A FIFO or pipe is waited on until it writes (input_file.hpp): Ctrl-C ends the wait
-  // (KeyboardInterrupt), and other Python threads run meanwhile.
+  // A FIFO is waited on until it writes (input_file.hpp), without the GIL; Ctrl-C ends the wait.
   m.def("read_scenario_file", [](const std::string& path) {
     std::string text, why;
     InterruptScope interrupt;
-    bool ok = false;
-    {
+    const bool ok = [&] {
       py::gil_scoped_release release;
-      ok = read_input_file(path, text, why);
-    }
+      return read_input_file(path, text, why);
+    }();
     interrupt.raise_if_interrupted();
     return std::pair<bool, py::bytes>(ok, py::bytes(ok ? text : why));
   });
+
   py::class_<FrequencyResponseOptions>(m, "FrequencyResponseOptions")
       .def(py::init<>())
       .def_readwrite("amplitude_V", &FrequencyResponseOptions::amplitude_V)

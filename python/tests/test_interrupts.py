@@ -118,21 +118,23 @@ def test_ctrl_c_ends_the_wait_on_a_fifo_with_no_writer(tmp_path):
     # A FIFO input is waited on until a writer comes (without the GIL); Ctrl-C ends the wait.
     fifo = tmp_path / "scenario.toml"
     os.mkfifo(fifo)
-    code = textwrap.dedent("""
-        import sys, hyservo
-        print("ready", flush=True)
-        hyservo.load_scenario(sys.argv[2])
-        print("finished", flush=True)
-    """)
-    p = subprocess.Popen([sys.executable, "-c", code, CASE1, str(fifo)], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, env=os.environ.copy())
-    assert p.stdout.readline().strip() == "ready"
-    time.sleep(0.5)
-    start = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
-    assert time.monotonic() - start < 5
-    assert p.returncode != 0 and "KeyboardInterrupt" in err and "finished" not in out
+    for call in ("hyservo.load_scenario(sys.argv[2])", "hyservo.merge([sys.argv[2]])"):
+        code = textwrap.dedent("""
+            import sys, hyservo
+            print("ready", flush=True)
+            %s
+            print("finished", flush=True)
+        """ % call)
+        p = subprocess.Popen([sys.executable, "-c", code, CASE1, str(fifo)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env=os.environ.copy())
+        assert p.stdout.readline().strip() == "ready"
+        time.sleep(0.5)
+        start = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=60)
+        assert time.monotonic() - start < 5, call
+        assert p.returncode != 0 and "KeyboardInterrupt" in err and "finished" not in out, err
     # With a writer it is read as a file is.
     writer = subprocess.Popen(["sh", "-c", 'sleep 0.3; cat "$0" > "$1"', CASE1, str(fifo)])
     assert hyservo.load_scenario(str(fifo)).name == "consistent-case1"
