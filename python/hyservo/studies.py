@@ -127,6 +127,25 @@ def batch(scenario, grid, controllers=None, threads=0):
     return Table.from_columns(columns)
 
 
+def _write_new_file(path, text):
+    """Writes `text` to a temporary beside `path` and links it there, which fails if anything is at
+    `path` by then (FileExistsError): the file is whole or absent, whatever stops the write, and
+    never replaces another."""
+    folder, name = os.path.split(os.path.abspath(path))
+    tmp = os.path.join(folder, ".%s.tmp%d" % (name, os.getpid()))
+    try:
+        with open(tmp, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+        try:
+            os.link(tmp, path)
+        except FileExistsError:
+            raise FileExistsError("write: %s already exists (a study is never written over "
+                                  "another)" % path) from None
+    finally:
+        if os.path.lexists(tmp):
+            os.remove(tmp)
+
+
 class MonteCarloResult:
     """A Monte Carlo study: .samples (a Table with samples.csv's columns), .summary
     (montecarlo.json as a dict; None for a shard) and .partial (the shard's partial result, what
@@ -157,8 +176,7 @@ class MonteCarloResult:
                                       "another)" % path)
         os.makedirs(folder, exist_ok=True)
         for path, text in zip(paths, files.values()):
-            with open(path, "x", encoding="utf-8", newline="") as f:
-                f.write(text)
+            _write_new_file(path, text)
         return paths
 
     def __repr__(self):

@@ -40,6 +40,8 @@ def test_write_gives_the_cli_files(cli_study, tmp_path):
         mc.write(tmp_path / "py")
     written = (tmp_path / "py" / "samples.csv").read_bytes()
     assert written == (cli_study / "samples.csv").read_bytes()
+    assert sorted(p.name for p in (tmp_path / "py").iterdir()) == ["montecarlo.json",
+                                                                  "samples.csv"]  # no temporary
     shard = hyservo.montecarlo(hyservo.load_scenario(ROBUST), shard="1/2", **ARGS)
     with pytest.raises(ValueError, match="merge the shards first"):
         shard.write(tmp_path / "shard")
