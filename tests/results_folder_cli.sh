@@ -100,23 +100,25 @@ wait_file() {  # wait_file PATTERN: until a file matching the glob PATTERN exist
   done
   return 1
 }
+# stopped_while_writing NAME PATTERN COMMAND...: COMMAND in the background, SIGINT once a file
+# matching PATTERN (its temporary) exists; it must exit 130.
+stopped_while_writing() {
+  local name="$1" pattern="$2"
+  shift 2
+  "$@" >"$tmp/$name.out" 2>&1 &
+  local pid=$!
+  check "$name: its results being written" wait_file "$pattern"
+  kill -INT "$pid"
+  wait "$pid"
+  check "$name stopped while writing: exit 130" test $? -eq 130
+}
 sed 's/^horizon_s = .*/horizon_s = 0.002/' "$src/scenarios/robust-case1.toml" >"$tmp/tiny.toml"
-"$bin" montecarlo "$tmp/tiny.toml" --samples 100000 --controller srise,rise,pid --threads 1 \
-  --out "$tmp/mcw" --quiet >"$tmp/mcw.out" 2>&1 &
-first=$!
-check "montecarlo: samples.csv being written" wait_file "$tmp/mcw/.hyservo.staging-*/.samples.csv.*"
-kill -INT "$first"
-wait "$first"
-check "montecarlo stopped while writing: exit 130" test $? -eq 130
+stopped_while_writing montecarlo "$tmp/mcw/.hyservo.staging-*/.samples.csv.*" "$bin" montecarlo \
+  "$tmp/tiny.toml" --samples 100000 --controller srise,rise,pid --threads 1 --out "$tmp/mcw" --quiet
 check "montecarlo stopped while writing: no result in the folder" \
   test -z "$(ls "$tmp/mcw")" -a -z "$(leftovers "$tmp/mcw")"
-"$bin" excite "$src/scenarios/robust-case1.toml" --respond --duration-s 100 --out "$tmp/ex.csv" \
-  >"$tmp/ex.out" 2>&1 &
-first=$!
-check "excite: its rows being written" wait_file "$tmp/.ex.csv.*"
-kill -INT "$first"
-wait "$first"
-check "excite stopped while writing: exit 130" test $? -eq 130
+stopped_while_writing excite "$tmp/.ex.csv.*" "$bin" excite "$src/scenarios/robust-case1.toml" \
+  --respond --duration-s 100 --out "$tmp/ex.csv"
 check "excite stopped while writing: no file, no temporary" \
   test ! -e "$tmp/ex.csv" -a -z "$(ls -A "$tmp" | grep '^\.ex\.csv')"
 
